@@ -1,0 +1,379 @@
+//! What the program reports (PHYSICS.md §6-7): exact solutions of the
+//! validation flows, flow errors against them, and the cell metrics.
+
+use crate::scene::seed::{inside, perimeter_area};
+use crate::scene::{Flow, Scene};
+use crate::state::{Geometry, Kind, Ring, State};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Plane Poiseuille start-up between walls at `y = 0, L` (Morris et al. 1997).
+pub fn poiseuille_exact(y: f64, t: f64, f: f64, l: f64, nu: f64) -> f64 {
+    let mut v = f * y * (l - y) / (2.0 * nu);
+    for n in 0..200 {
+        let k = (2 * n + 1) as f64;
+        v -= 4.0 * f * l * l / (nu * PI.powi(3) * k.powi(3))
+            * (k * PI * y / l).sin()
+            * (-k * k * PI * PI * nu * t / (l * l)).exp();
+    }
+    v
+}
+
+/// Couette start-up, upper wall at `V0` from `t = 0` (Morris et al. 1997).
+pub fn couette_exact(y: f64, t: f64, v0: f64, l: f64, nu: f64) -> f64 {
+    let mut v = v0 * y / l;
+    for n in 1..400 {
+        let k = n as f64;
+        let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+        v += 2.0 * v0 / (k * PI) * sign * (k * PI * y / l).sin() * (-k * k * PI * PI * nu * t / (l * l)).exp();
+    }
+    v
+}
+
+/// The exact velocity of a validation flow at `(x, y, t)`, with its reference speed;
+/// `None` for flows without one.
+pub fn exact_velocity(scene: &Scene, p: [f64; 2], t: f64) -> Option<([f64; 2], f64)> {
+    let l = scene.file.domain.height;
+    let nu = scene.nu();
+    match scene.file.flow {
+        Flow::Poiseuille { body_force } => Some((
+            [poiseuille_exact(p[1], t, body_force, l, nu), 0.0],
+            body_force * l * l / (8.0 * nu),
+        )),
+        Flow::Couette { wall_velocity } => {
+            Some(([couette_exact(p[1], t, wall_velocity, l, nu), 0.0], wall_velocity))
+        }
+        Flow::TaylorGreen { amplitude } => {
+            let lx = scene.file.domain.length;
+            let u = amplitude * (-8.0 * PI * PI * nu * t / (lx * lx)).exp();
+            let (sx, cx) = (2.0 * PI * p[0] / lx).sin_cos();
+            let (sy, cy) = (2.0 * PI * p[1] / lx).sin_cos();
+            Some(([-u * cx * sy, u * sx * cy], u))
+        }
+        _ => None,
+    }
+}
+
+/// The viscous time `L²/ν` of a channel flow (the start-up profiles are sampled in it).
+pub fn viscous_time(scene: &Scene) -> f64 {
+    let l = scene.file.domain.height;
+    l * l / scene.nu()
+}
+
+/// Fluid-wide measures of one observation.
+#[derive(Debug, Clone, Serialize)]
+pub struct FlowMetrics {
+    /// `max |ρ/ρ0 - 1|` over fluid and membrane particles.
+    pub max_density_error: f64,
+    /// Largest speed of a moving particle.
+    pub max_speed: f64,
+    /// Kinetic energy per unit depth.
+    pub kinetic_energy: f64,
+    /// L∞ velocity error against the exact flow, over the reference speed.
+    pub linf_error: Option<f64>,
+    /// Taylor-Green: `|max speed / (U e^{bt}) - 1|`.
+    pub decay_error: Option<f64>,
+    /// Moving particles found outside the fluid region (through a wall).
+    pub wall_crossings: usize,
+    /// First non-finite particle id, if any.
+    pub non_finite: Option<u32>,
+    /// Id of the fastest particle.
+    pub fastest: u32,
+    /// Id of the particle with the largest density error.
+    pub densest: u32,
+}
+
+/// Measure the fluid.
+pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
+    let rho0 = scene.file.fluid.density;
+    let mut m = FlowMetrics {
+        max_density_error: 0.0,
+        max_speed: 0.0,
+        kinetic_energy: 0.0,
+        linf_error: None,
+        decay_error: None,
+        wall_crossings: 0,
+        non_finite: None,
+        fastest: 0,
+        densest: 0,
+    };
+    let mut linf: Option<(f64, f64)> = None;
+    for i in 0..s.len() {
+        let k = Kind::from_u32(s.kind[i]);
+        if !k.is_moving() {
+            continue;
+        }
+        let (p, v) = (s.pos[i], s.vel[i]);
+        if !(p[0].is_finite() && p[1].is_finite() && v[0].is_finite() && v[1].is_finite() && s.rho[i].is_finite()) {
+            m.non_finite.get_or_insert(s.id[i]);
+            continue;
+        }
+        let de = (s.rho[i] / rho0 - 1.0).abs();
+        if de > m.max_density_error {
+            m.max_density_error = de;
+            m.densest = s.id[i];
+        }
+        let sp = (v[0] * v[0] + v[1] * v[1]).sqrt();
+        if sp > m.max_speed {
+            m.max_speed = sp;
+            m.fastest = s.id[i];
+        }
+        m.kinetic_energy += 0.5 * scene.mass * sp * sp;
+        let outside_y = !geo.periodic_y && (p[1] < 0.0 || p[1] > geo.height);
+        let outside_x = !geo.periodic_x && (p[0] < 0.0 || p[0] > geo.length);
+        let in_block = scene.file.walls.block.iter().any(|b| p[0] > b.x0 && p[0] < b.x1 && p[1] > b.y0 && p[1] < b.y1);
+        if outside_x || outside_y || in_block {
+            m.wall_crossings += 1;
+        }
+        if let Some((ve, vref)) = exact_velocity(scene, p, s.time) {
+            let e = ((v[0] - ve[0]).powi(2) + (v[1] - ve[1]).powi(2)).sqrt();
+            let cur = linf.get_or_insert((0.0, vref));
+            cur.0 = cur.0.max(e);
+        }
+    }
+    if let Some((e, vref)) = linf {
+        m.linf_error = Some(e / vref);
+        if let Flow::TaylorGreen { .. } = scene.file.flow {
+            m.decay_error = Some((m.max_speed / vref - 1.0).abs());
+        }
+    }
+    m
+}
+
+/// Shape and motion of one cell at one observation (PHYSICS.md §6).
+#[derive(Debug, Clone, Serialize)]
+pub struct CellShape {
+    /// Polygon area.
+    pub area: f64,
+    /// Polygon perimeter.
+    pub perimeter: f64,
+    /// `ΔA / A0`.
+    pub area_change: f64,
+    /// `ΔP / P0`.
+    pub perimeter_change: f64,
+    /// Centroid (unwrapped near the marker node).
+    pub centroid: [f64; 2],
+    /// Major-axis angle to `x`, degrees in `(-90, 90]`.
+    pub inclination_deg: f64,
+    /// `L / B` from node extents along the principal axes.
+    pub aspect_ratio: f64,
+    /// `(L - B) / (L + B)`.
+    pub taylor_deformation: f64,
+    /// Angle of the marker node about the centroid, radians.
+    pub marker_angle: f64,
+    /// Longest segment over its rest length.
+    pub max_stretch: f64,
+    /// Parachute depth: the membrane on the cell's axis (rear surface) ahead of the
+    /// rearmost node, in `a` (positive: the axis leads the rim).
+    pub parachute_depth: f64,
+}
+
+/// The nodes of a ring, unwrapped into one continuous polygon starting at node 0.
+pub fn ring_polygon(geo: &Geometry, ring: &Ring, slots: &[u32], s: &State) -> Vec<[f64; 2]> {
+    let n = ring.len();
+    let mut out = Vec::with_capacity(n);
+    let mut prev = s.pos[slots[ring.first_id as usize] as usize];
+    out.push(prev);
+    for k in 1..n {
+        let p = s.pos[slots[ring.first_id as usize + k] as usize];
+        let d = geo.delta(p, prev);
+        prev = [prev[0] + d[0], prev[1] + d[1]];
+        out.push(prev);
+    }
+    out
+}
+
+/// Measure a cell's shape.
+pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
+    let n = poly.len();
+    let (perimeter, area) = perimeter_area(poly);
+    // Centroid and second moments of the polygon (Green's theorem).
+    let (mut cx, mut cy) = (0.0, 0.0);
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        let cr = a[0] * b[1] - b[0] * a[1];
+        cx += (a[0] + b[0]) * cr;
+        cy += (a[1] + b[1]) * cr;
+    }
+    cx /= 6.0 * area;
+    cy /= 6.0 * area;
+    let (mut ixx, mut iyy, mut ixy) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let a = [poly[i][0] - cx, poly[i][1] - cy];
+        let b = [poly[(i + 1) % n][0] - cx, poly[(i + 1) % n][1] - cy];
+        let cr = a[0] * b[1] - b[0] * a[1];
+        ixx += (a[0] * a[0] + a[0] * b[0] + b[0] * b[0]) * cr / 12.0; // ∫x² dA
+        iyy += (a[1] * a[1] + a[1] * b[1] + b[1] * b[1]) * cr / 12.0; // ∫y² dA
+        ixy += (a[0] * b[1] + 2.0 * a[0] * a[1] + 2.0 * b[0] * b[1] + b[0] * a[1]) * cr / 24.0;
+    }
+    let theta = 0.5 * (2.0 * ixy).atan2(ixx - iyy);
+    let (st, ct) = theta.sin_cos();
+    let (mut lmin, mut lmax, mut bmin, mut bmax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in poly {
+        let d = [p[0] - cx, p[1] - cy];
+        let u = d[0] * ct + d[1] * st;
+        let w = -d[0] * st + d[1] * ct;
+        lmin = lmin.min(u);
+        lmax = lmax.max(u);
+        bmin = bmin.min(w);
+        bmax = bmax.max(w);
+    }
+    let (l, b) = (lmax - lmin, bmax - bmin);
+    let mut max_stretch: f64 = 0.0;
+    for k in 0..n {
+        let (a, c) = (poly[k], poly[(k + 1) % n]);
+        let len = ((c[0] - a[0]).powi(2) + (c[1] - a[1]).powi(2)).sqrt();
+        max_stretch = max_stretch.max(len / ring.l0[k]);
+    }
+    // Parachute: crossings of the horizontal line through the centroid.
+    let xmin = poly.iter().map(|p| p[0]).fold(f64::MAX, f64::min);
+    let mut rear_axis = f64::MAX;
+    for k in 0..n {
+        let (a, c) = (poly[k], poly[(k + 1) % n]);
+        if (a[1] - cy) * (c[1] - cy) <= 0.0 && a[1] != c[1] {
+            let x = a[0] + (cy - a[1]) * (c[0] - a[0]) / (c[1] - a[1]);
+            rear_axis = rear_axis.min(x);
+        }
+    }
+    let m = poly[0];
+    let mut theta_deg = theta.to_degrees();
+    if theta_deg <= -90.0 {
+        theta_deg += 180.0;
+    }
+    CellShape {
+        area,
+        perimeter,
+        area_change: area / ring.area0 - 1.0,
+        perimeter_change: perimeter / ring.perimeter0 - 1.0,
+        centroid: [cx, cy],
+        inclination_deg: theta_deg,
+        aspect_ratio: l / b,
+        taylor_deformation: (l - b) / (l + b),
+        marker_angle: (m[1] - cy).atan2(m[0] - cx),
+        max_stretch,
+        parachute_depth: if rear_axis < f64::MAX { rear_axis - xmin } else { 0.0 },
+    }
+}
+
+/// Fluid particles on the wrong side of a membrane: cytoplasm outside every
+/// cell plus plasma inside one.
+pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
+    let boxes: Vec<([f64; 2], [f64; 2], [f64; 2])> = polys
+        .iter()
+        .map(|p| {
+            let lo = [p.iter().map(|q| q[0]).fold(f64::MAX, f64::min), p.iter().map(|q| q[1]).fold(f64::MAX, f64::min)];
+            let hi = [p.iter().map(|q| q[0]).fold(f64::MIN, f64::max), p.iter().map(|q| q[1]).fold(f64::MIN, f64::max)];
+            (lo, hi, [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0])
+        })
+        .collect();
+    let mut count = 0;
+    for i in 0..s.len() {
+        let k = Kind::from_u32(s.kind[i]);
+        if k != Kind::Plasma && k != Kind::Cytoplasm {
+            continue;
+        }
+        let mut is_in = false;
+        for (poly, (lo, hi, c)) in polys.iter().zip(&boxes) {
+            let d = geo.delta(s.pos[i], *c);
+            let q = [c[0] + d[0], c[1] + d[1]];
+            if q[0] >= lo[0] && q[0] <= hi[0] && q[1] >= lo[1] && q[1] <= hi[1] && inside(poly, q) {
+                is_in = true;
+                break;
+            }
+        }
+        if is_in != (k == Kind::Cytoplasm) {
+            count += 1;
+        }
+    }
+    count
+}
+
+/// Follows a cell through time: unwrapped inclination and marker phase, for the
+/// tank-treading frequency and the tumbling verdict.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+pub struct CellTracker {
+    theta: Option<f64>,
+    phase: Option<f64>,
+    /// `(t, unwrapped θ in rad, unwrapped marker phase relative to the axis, centroid)`.
+    pub history: Vec<(f64, f64, f64, [f64; 2])>,
+}
+
+impl CellTracker {
+    /// Add an observation.
+    pub fn observe(&mut self, t: f64, shape: &CellShape, geo: &Geometry) {
+        let th = shape.inclination_deg.to_radians();
+        let theta = match self.theta {
+            None => th,
+            Some(prev) => prev + wrap_to(th - prev, PI),
+        };
+        let rel = shape.marker_angle - theta;
+        let phase = match self.phase {
+            None => rel,
+            Some(prev) => prev + wrap_to(rel - prev, 2.0 * PI),
+        };
+        self.theta = Some(theta);
+        self.phase = Some(phase);
+        let c = match self.history.last() {
+            None => shape.centroid,
+            Some(&(_, _, _, prev)) => {
+                let d = geo.delta(shape.centroid, prev);
+                [prev[0] + d[0], prev[1] + d[1]]
+            }
+        };
+        self.history.push((t, theta, phase, c));
+    }
+
+    /// Slope of a column over the later half of the history (least squares).
+    fn late_slope(&self, col: impl Fn(&(f64, f64, f64, [f64; 2])) -> f64) -> f64 {
+        let n = self.history.len();
+        if n < 3 {
+            return 0.0;
+        }
+        let h = &self.history[n / 2..];
+        let m = h.len() as f64;
+        let tm = h.iter().map(|r| r.0).sum::<f64>() / m;
+        let ym = h.iter().map(&col).sum::<f64>() / m;
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for r in h {
+            sxy += (r.0 - tm) * (col(r) - ym);
+            sxx += (r.0 - tm) * (r.0 - tm);
+        }
+        if sxx > 0.0 {
+            sxy / sxx
+        } else {
+            0.0
+        }
+    }
+
+    /// Marker rotation frequency relative to the major axis, `|dφ/dt| / 2π`, over the later half.
+    pub fn frequency(&self) -> f64 {
+        self.late_slope(|r| r.2).abs() / (2.0 * PI)
+    }
+
+    /// Rate of change of the inclination (rad per time) over the later half.
+    pub fn tumbling_rate(&self) -> f64 {
+        self.late_slope(|r| r.1)
+    }
+
+    /// Centroid velocity over the later half.
+    pub fn velocity(&self) -> [f64; 2] {
+        [self.late_slope(|r| r.3[0]), self.late_slope(|r| r.3[1])]
+    }
+
+    /// `"tumbling"` when the axis turned through 180°, `"tank-treading"` when the
+    /// marker went once around relative to the axis, else `"steady"`.
+    pub fn motion(&self) -> &'static str {
+        let (Some(first), Some(last)) = (self.history.first(), self.history.last()) else { return "steady" };
+        if (last.1 - first.1).abs() >= PI {
+            "tumbling"
+        } else if (last.2 - first.2).abs() >= 2.0 * PI {
+            "tank-treading"
+        } else {
+            "steady"
+        }
+    }
+}
+
+fn wrap_to(d: f64, period: f64) -> f64 {
+    d - period * (d / period).round()
+}

@@ -1,0 +1,20 @@
+//! The one interface the CLI, tests and benchmarks step a simulation through.
+
+use crate::error::Result;
+use crate::state::State;
+
+/// A way of stepping a scene: the CPU reference or the GPU.
+pub trait Backend {
+    /// `"cpu"` or `"gpu"`.
+    fn name(&self) -> &'static str;
+    /// The device that runs it (CPU model and threads, or the GPU adapter).
+    fn adapter(&self) -> String;
+    /// Set the time step used by later steps.
+    fn set_dt(&mut self, dt: f64);
+    /// Take `steps` steps.
+    fn advance(&mut self, steps: u64) -> Result<()>;
+    /// The current state (any order; particles carry ids).
+    fn state(&mut self) -> State;
+    /// Wall seconds spent in each stage so far, by stage name.
+    fn stage_seconds(&self) -> Vec<(String, f64)>;
+}

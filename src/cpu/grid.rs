@@ -1,0 +1,159 @@
+//! Stages `sort` and `cell_ranges`: particles into a uniform grid of cells of
+//! side ≥ 2h by a stable sort on the cell key (the GPU runs a stable radix
+//! sort of the same (key, index) pairs, so both give the same order).
+
+use crate::state::Geometry;
+
+/// The uniform neighbour grid.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    /// Lower corner.
+    pub lo: [f64; 2],
+    /// Cell side along each axis (≥ 2h).
+    pub side: [f64; 2],
+    /// Cells along each axis.
+    pub n: [u32; 2],
+    /// Periodic axes.
+    pub periodic: [bool; 2],
+    /// Periodic lengths.
+    pub period: [f64; 2],
+}
+
+impl Grid {
+    /// Cells of side at least `support` covering the box.
+    pub fn new(geo: &Geometry, support: f64) -> Grid {
+        let ext = [geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]];
+        let n = [0, 1].map(|a| ((ext[a] / support).floor() as u32).max(1));
+        Grid {
+            lo: geo.lo,
+            side: [ext[0] / n[0] as f64, ext[1] / n[1] as f64],
+            n,
+            periodic: [geo.periodic_x, geo.periodic_y],
+            period: [geo.length, geo.height],
+        }
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        (self.n[0] * self.n[1]) as usize
+    }
+
+    /// Cell coordinates of a position (clamped into the grid).
+    #[inline]
+    pub fn coords(&self, p: [f64; 2]) -> [u32; 2] {
+        [0, 1].map(|a| {
+            let c = ((p[a] - self.lo[a]) / self.side[a]).floor();
+            c.clamp(0.0, (self.n[a] - 1) as f64) as u32
+        })
+    }
+
+    /// Linear cell key, row-major in `x`.
+    #[inline]
+    pub fn key(&self, p: [f64; 2]) -> u32 {
+        let c = self.coords(p);
+        c[1] * self.n[0] + c[0]
+    }
+
+    /// Visit every particle in the 3×3 block of cells around `p` with
+    /// `r_ij = p - pos_j` (periodic images by whole-period shifts) and
+    /// `r² < support²`; `j` is the sorted index.
+    #[inline]
+    pub fn for_each_neighbor(
+        &self,
+        p: [f64; 2],
+        pos: &[[f64; 2]],
+        ranges: &CellRanges,
+        support2: f64,
+        mut f: impl FnMut(usize, [f64; 2], f64),
+    ) {
+        let c = self.coords(p);
+        for dy in -1i32..=1 {
+            let Some((cy, sy)) = self.neighbor_cell(1, c[1], dy) else { continue };
+            for dx in -1i32..=1 {
+                let Some((cx, sx)) = self.neighbor_cell(0, c[0], dx) else { continue };
+                let k = (cy * self.n[0] + cx) as usize;
+                for j in ranges.start[k] as usize..ranges.end[k] as usize {
+                    let q = pos[j];
+                    let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
+                    let r2 = r[0] * r[0] + r[1] * r[1];
+                    if r2 < support2 {
+                        f(j, r, r2);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The neighbouring cell index along `axis` and the shift that brings its
+    /// particles next to `c` across a periodic seam.
+    #[inline]
+    fn neighbor_cell(&self, axis: usize, c: u32, d: i32) -> Option<(u32, f64)> {
+        let n = self.n[axis] as i32;
+        let mut t = c as i32 + d;
+        let mut shift = 0.0;
+        if self.periodic[axis] {
+            if t < 0 {
+                t += n;
+                shift = -self.period[axis];
+            } else if t >= n {
+                t -= n;
+                shift = self.period[axis];
+            }
+        } else if t < 0 || t >= n {
+            return None;
+        }
+        Some((t as u32, shift))
+    }
+}
+
+/// `start[k]..end[k]` is the sorted range of cell `k`.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct CellRanges {
+    /// First sorted index in each cell.
+    pub start: Vec<u32>,
+    /// One past the last.
+    pub end: Vec<u32>,
+}
+
+/// Stage `sort`: keys of all particles and the stable order by key.
+/// Returns `(sorted keys, order)` where `order[s]` is the old index of sorted slot `s`.
+pub fn sort(grid: &Grid, pos: &[[f64; 2]]) -> (Vec<u32>, Vec<u32>) {
+    let keys: Vec<u32> = pos.iter().map(|&p| grid.key(p)).collect();
+    // Stable counting sort: the order a stable LSD radix sort produces.
+    let mut count = vec![0u32; grid.cells() + 1];
+    for &k in &keys {
+        count[k as usize + 1] += 1;
+    }
+    for k in 0..grid.cells() {
+        count[k + 1] += count[k];
+    }
+    let mut order = vec![0u32; keys.len()];
+    let mut sorted = vec![0u32; keys.len()];
+    for (i, &k) in keys.iter().enumerate() {
+        let s = count[k as usize] as usize;
+        count[k as usize] += 1;
+        order[s] = i as u32;
+        sorted[s] = k;
+    }
+    (sorted, order)
+}
+
+/// Stage `cell_ranges`: where each cell's run of sorted keys starts and ends
+/// (empty cells get `start = end = 0`).
+pub fn cell_ranges(grid: &Grid, sorted_keys: &[u32]) -> CellRanges {
+    let mut r = CellRanges { start: vec![0; grid.cells()], end: vec![0; grid.cells()] };
+    for (s, &k) in sorted_keys.iter().enumerate() {
+        if s == 0 || sorted_keys[s - 1] != k {
+            r.start[k as usize] = s as u32;
+        }
+        if s + 1 == sorted_keys.len() || sorted_keys[s + 1] != k {
+            r.end[k as usize] = s as u32 + 1;
+        }
+    }
+    r
+}
+
+/// Gather an array into sorted order.
+pub fn gather<T: Copy>(order: &[u32], v: &[T]) -> Vec<T> {
+    order.iter().map(|&i| v[i as usize]).collect()
+}

@@ -1,0 +1,197 @@
+//! The CPU reference path: one function per stage, each the twin of the
+//! shader of the same name; [`CpuBackend::step`] reads like the algorithm.
+
+pub mod body_force;
+pub mod bending;
+pub mod density;
+pub mod eos;
+pub mod grid;
+pub mod integrate;
+pub mod pressure;
+pub mod skalak;
+pub mod viscosity;
+pub mod wall;
+
+use crate::backend::Backend;
+use crate::error::Result;
+use crate::params::Params;
+use crate::plan::{Plan, Stage};
+use crate::state::{Geometry, Ring, State};
+use grid::{CellRanges, Grid};
+use std::time::Instant;
+
+/// The CPU reference backend (f64, threads through rayon).
+pub struct CpuBackend {
+    geo: Geometry,
+    grid: Grid,
+    prm: Params,
+    plan: Plan,
+    rings: Vec<Ring>,
+    dt: f64,
+    /// State in sorted order.
+    s: State,
+    ranges: CellRanges,
+    slots: Vec<u32>,
+    acc: Vec<[f64; 2]>,
+    ghost: Vec<[f64; 2]>,
+    pos0: Vec<[f64; 2]>,
+    vel0: Vec<[f64; 2]>,
+    seconds: Vec<f64>,
+}
+
+const ALL_STAGES: [Stage; 13] = [
+    Stage::Sort,
+    Stage::CellRanges,
+    Stage::Density,
+    Stage::WallVelocity,
+    Stage::Viscosity,
+    Stage::BodyForce,
+    Stage::Skalak,
+    Stage::Bending,
+    Stage::Predict,
+    Stage::Eos,
+    Stage::WallPressure,
+    Stage::Pressure,
+    Stage::Correct,
+];
+
+impl CpuBackend {
+    /// Set up from the initial state.
+    pub fn new(geo: Geometry, prm: Params, plan: Plan, rings: Vec<Ring>, state: State) -> CpuBackend {
+        let n = state.len();
+        let grid = Grid::new(&geo, 2.0 * prm.h);
+        CpuBackend {
+            geo,
+            grid,
+            prm,
+            dt: plan.dt,
+            plan,
+            rings,
+            s: state,
+            ranges: CellRanges::default(),
+            slots: vec![0; n],
+            acc: vec![[0.0; 2]; n],
+            ghost: vec![[0.0; 2]; n],
+            pos0: vec![[0.0; 2]; n],
+            vel0: vec![[0.0; 2]; n],
+            seconds: vec![0.0; ALL_STAGES.len()],
+        }
+    }
+
+    fn timed<T>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> T) -> T {
+        let t0 = Instant::now();
+        let out = f(self);
+        let k = ALL_STAGES.iter().position(|&s| s == stage).unwrap_or(0);
+        self.seconds[k] += t0.elapsed().as_secs_f64();
+        out
+    }
+
+    /// Stages `sort` and `cell_ranges`: reorder every per-particle array.
+    fn sort_and_ranges(&mut self, carry_old: bool) {
+        let order = self.timed(Stage::Sort, |b| {
+            let (keys, order) = grid::sort(&b.grid, &b.s.pos);
+            let s = &mut b.s;
+            s.pos = grid::gather(&order, &s.pos);
+            s.vel = grid::gather(&order, &s.vel);
+            s.rho = grid::gather(&order, &s.rho);
+            s.p = grid::gather(&order, &s.p);
+            s.kind = grid::gather(&order, &s.kind);
+            s.id = grid::gather(&order, &s.id);
+            if carry_old {
+                b.pos0 = grid::gather(&order, &b.pos0);
+                b.vel0 = grid::gather(&order, &b.vel0);
+            }
+            for (slot, &id) in s.id.iter().enumerate() {
+                b.slots[id as usize] = slot as u32;
+            }
+            keys
+        });
+        self.timed(Stage::CellRanges, |b| b.ranges = grid::cell_ranges(&b.grid, &order));
+    }
+
+    /// One step of the two-step scheme (PHYSICS.md §3).
+    pub fn step(&mut self) {
+        let dt = self.dt;
+        // Evaluation at r(t): viscosity, body force, membrane → predictor.
+        self.sort_and_ranges(false);
+        self.timed(Stage::Density, |b| {
+            density::density(&b.grid, &b.ranges, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
+        });
+        if self.plan.walls {
+            self.timed(Stage::WallVelocity, |b| {
+                wall::wall_velocity(&b.grid, &b.ranges, &b.s.pos, &b.s.vel, &b.s.kind, &b.prm, &mut b.ghost)
+            });
+        } else {
+            self.ghost.copy_from_slice(&self.s.vel);
+        }
+        self.timed(Stage::Viscosity, |b| {
+            viscosity::viscosity(&b.grid, &b.ranges, &b.s.pos, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc)
+        });
+        if self.plan.stages.contains(&Stage::BodyForce) {
+            self.timed(Stage::BodyForce, |b| body_force::body_force(&b.s.kind, &b.prm, &mut b.acc));
+        }
+        if self.plan.membrane {
+            self.timed(Stage::Skalak, |b| {
+                skalak::skalak(&b.geo, &b.rings, &b.slots, &b.s.pos, &b.prm, &mut b.acc)
+            });
+        }
+        if self.plan.bending {
+            self.timed(Stage::Bending, |b| {
+                bending::bending(&b.geo, &b.rings, &b.slots, &b.s.pos, b.prm.mass, &mut b.acc)
+            });
+        }
+        self.timed(Stage::Predict, |b| {
+            b.pos0.copy_from_slice(&b.s.pos);
+            b.vel0.copy_from_slice(&b.s.vel);
+            integrate::predict(&b.geo, &b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
+        });
+        // Evaluation at r̃: density, pressure → corrector.
+        self.sort_and_ranges(true);
+        self.timed(Stage::Density, |b| {
+            density::density(&b.grid, &b.ranges, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
+        });
+        self.timed(Stage::Eos, |b| eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p));
+        if self.plan.walls {
+            self.timed(Stage::WallPressure, |b| {
+                wall::wall_pressure(&b.grid, &b.ranges, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
+            });
+        }
+        self.timed(Stage::Pressure, |b| {
+            pressure::pressure(&b.grid, &b.ranges, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc)
+        });
+        self.timed(Stage::Correct, |b| {
+            integrate::correct(&b.geo, &b.s.kind, &b.acc, &b.pos0, &b.vel0, dt, &mut b.s.pos, &mut b.s.vel)
+        });
+        self.s.time += dt;
+        self.s.step += 1;
+    }
+}
+
+impl Backend for CpuBackend {
+    fn name(&self) -> &'static str {
+        "cpu"
+    }
+    fn adapter(&self) -> String {
+        format!("CPU reference (f64, {} threads)", rayon::current_num_threads())
+    }
+    fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+    fn advance(&mut self, steps: u64) -> Result<()> {
+        for _ in 0..steps {
+            self.step();
+        }
+        Ok(())
+    }
+    fn state(&mut self) -> State {
+        self.s.clone()
+    }
+    fn stage_seconds(&self) -> Vec<(String, f64)> {
+        ALL_STAGES
+            .iter()
+            .zip(&self.seconds)
+            .filter(|(s, _)| self.plan.stages.contains(s))
+            .map(|(s, &t)| (s.name().to_string(), t))
+            .collect()
+    }
+}

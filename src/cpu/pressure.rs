@@ -1,0 +1,58 @@
+//! Stage `pressure`: pressure acceleration (eq. 2.14) with Monaghan's (2000)
+//! artificial stress against the tensile instability (eq. 2.17):
+//! `a_i = -Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + R_ij f_ij⁴) ∇_i W_ij`,
+//! `f_ij = W(r_ij)/W(dx)`, `R_i = ε |p_i| / ρ_i²` where `p_i < 0`.
+
+use super::grid::{CellRanges, Grid};
+use crate::params::Params;
+use crate::physics::{kernel_dwdr, kernel_w};
+use crate::state::Kind;
+use rayon::prelude::*;
+
+#[inline]
+fn artificial_r(p: f64, rho: f64, eps: f64) -> f64 {
+    if p < 0.0 {
+        eps * (-p) / (rho * rho)
+    } else {
+        0.0
+    }
+}
+
+/// Pressure acceleration of every moving particle (walls get zero).
+#[allow(clippy::too_many_arguments)]
+pub fn pressure(
+    grid: &Grid,
+    ranges: &CellRanges,
+    pos: &[[f64; 2]],
+    rho: &[f64],
+    p: &[f64],
+    kind: &[u32],
+    prm: &Params,
+    acc: &mut [[f64; 2]],
+) {
+    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+        *a = [0.0, 0.0];
+        if kind[i] == Kind::Wall as u32 {
+            return;
+        }
+        let pi = p[i] / (rho[i] * rho[i]);
+        let ri = artificial_r(p[i], rho[i], prm.epsilon);
+        let mut s = [0.0, 0.0];
+        grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, rij, r2| {
+            if r2 == 0.0 {
+                return;
+            }
+            let r = r2.sqrt();
+            let mut term = pi + p[j] / (rho[j] * rho[j]);
+            if prm.epsilon > 0.0 {
+                let f = kernel_w(r, prm.h) / prm.w_dx;
+                let f2 = f * f;
+                term += (ri + artificial_r(p[j], rho[j], prm.epsilon)) * f2 * f2;
+            }
+            let g = prm.mass * term * kernel_dwdr(r, prm.h) / r;
+            s[0] -= g * rij[0];
+            s[1] -= g * rij[1];
+        });
+        *a = s;
+    });
+}

@@ -1,0 +1,45 @@
+//! Stage `viscosity`: Morris et al. (1997) viscous acceleration (eq. 2.15),
+//! `Π_i = Σ_j m_j (μ_i + μ_j) (r_ij·∇_i W_ij) / (ρ_i ρ_j (r_ij² + 0.01h²)) v_ij`.
+//! Walls enter with their ghost velocity (no slip).
+
+use super::grid::{CellRanges, Grid};
+use crate::params::Params;
+use crate::physics::{kernel_dwdr, ETA2_OVER_H2};
+use crate::state::Kind;
+use rayon::prelude::*;
+
+/// Viscous acceleration of every moving particle (walls get zero).
+#[allow(clippy::too_many_arguments)]
+pub fn viscosity(
+    grid: &Grid,
+    ranges: &CellRanges,
+    pos: &[[f64; 2]],
+    ghost_vel: &[[f64; 2]],
+    rho: &[f64],
+    kind: &[u32],
+    prm: &Params,
+    acc: &mut [[f64; 2]],
+) {
+    let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+        *a = [0.0, 0.0];
+        if kind[i] == Kind::Wall as u32 {
+            return;
+        }
+        let mu_i = prm.mu(kind[i]);
+        let vi = ghost_vel[i];
+        let mut s = [0.0, 0.0];
+        grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
+            if r2 == 0.0 {
+                return;
+            }
+            let r = r2.sqrt();
+            // r_ij · ∇_i W_ij = r dW/dr
+            let coef = prm.mass * (mu_i + prm.mu(kind[j])) * r * kernel_dwdr(r, prm.h)
+                / (rho[i] * rho[j] * (r2 + eta2));
+            s[0] += coef * (vi[0] - ghost_vel[j][0]);
+            s[1] += coef * (vi[1] - ghost_vel[j][1]);
+        });
+        *a = s;
+    });
+}

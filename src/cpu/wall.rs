@@ -1,0 +1,87 @@
+//! Stages `wall_velocity` and `wall_pressure`: the wall model of Adami, Hu &
+//! Adams (2012, J. Comput. Phys. 231:7057). Wall particles take a ghost
+//! velocity `2 v_w - Σ v_f W / Σ W` (no slip) and a pressure
+//! `(Σ p_f W + g · Σ ρ_f r_wf W) / Σ W` (no penetration, hydrostatics),
+//! with the density the EOS gives for that pressure.
+
+use super::grid::{CellRanges, Grid};
+use crate::params::Params;
+use crate::physics::{eos_density, kernel_w};
+use crate::state::Kind;
+use rayon::prelude::*;
+
+/// Ghost velocities: walls extrapolated from their fluid neighbours, others their own velocity.
+pub fn wall_velocity(
+    grid: &Grid,
+    ranges: &CellRanges,
+    pos: &[[f64; 2]],
+    vel: &[[f64; 2]],
+    kind: &[u32],
+    prm: &Params,
+    ghost: &mut [[f64; 2]],
+) {
+    ghost.par_iter_mut().enumerate().for_each(|(i, out)| {
+        if kind[i] != Kind::Wall as u32 {
+            *out = vel[i];
+            return;
+        }
+        let (mut sw, mut sv) = (0.0, [0.0, 0.0]);
+        grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
+            if kind[j] != Kind::Wall as u32 {
+                let w = kernel_w(r2.sqrt(), prm.h);
+                sw += w;
+                sv[0] += vel[j][0] * w;
+                sv[1] += vel[j][1] * w;
+            }
+        });
+        *out = if sw > 0.0 {
+            [2.0 * vel[i][0] - sv[0] / sw, 2.0 * vel[i][1] - sv[1] / sw]
+        } else {
+            vel[i]
+        };
+    });
+}
+
+/// Wall pressure and density from the fluid, in place (walls only).
+pub fn wall_pressure(
+    grid: &Grid,
+    ranges: &CellRanges,
+    pos: &[[f64; 2]],
+    kind: &[u32],
+    prm: &Params,
+    rho: &mut [f64],
+    p: &mut [f64],
+) {
+    let rho_in: &[f64] = rho;
+    let p_in: &[f64] = p;
+    let out: Vec<Option<(f64, f64)>> = (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            if kind[i] != Kind::Wall as u32 {
+                return None;
+            }
+            let (mut sw, mut sp, mut srr) = (0.0, 0.0, [0.0, 0.0]);
+            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, r, r2| {
+                if kind[j] != Kind::Wall as u32 {
+                    let w = kernel_w(r2.sqrt(), prm.h);
+                    sw += w;
+                    sp += p_in[j] * w;
+                    srr[0] += rho_in[j] * r[0] * w;
+                    srr[1] += rho_in[j] * r[1] * w;
+                }
+            });
+            if sw > 0.0 {
+                let pw = (sp + prm.g[0] * srr[0] + prm.g[1] * srr[1]) / sw;
+                Some((pw, eos_density(pw, prm.rho0, prm.c)))
+            } else {
+                Some((0.0, prm.rho0))
+            }
+        })
+        .collect();
+    for (i, o) in out.into_iter().enumerate() {
+        if let Some((pw, rw)) = o {
+            p[i] = pw;
+            rho[i] = rw;
+        }
+    }
+}

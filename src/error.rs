@@ -1,0 +1,46 @@
+//! Typed errors of the library; every message is one line.
+
+use thiserror::Error;
+
+/// Everything the library can fail with.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A scene file is malformed or describes impossible physics.
+    #[error("{file}: key `{key}`: {reason}")]
+    Scene {
+        /// The scene file.
+        file: String,
+        /// The dotted key at fault.
+        key: String,
+        /// Why.
+        reason: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {reason}")]
+    Io {
+        /// The path.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// The run became numerically unstable.
+    #[error("blow-up at step {step}, t = {time:.6}: particle {particle}: {cause} (likely limit: {limit})")]
+    BlowUp {
+        /// Step number.
+        step: u64,
+        /// Simulated time.
+        time: f64,
+        /// Particle id.
+        particle: u32,
+        /// What was detected.
+        cause: String,
+        /// The Δt limit that was likely violated.
+        limit: String,
+    },
+    /// The requested backend cannot run here.
+    #[error("backend: {0}")]
+    Backend(String),
+}
+
+/// Result with the library's error.
+pub type Result<T> = std::result::Result<T, Error>;

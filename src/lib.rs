@@ -1,0 +1,28 @@
+//! rbc-sph: a 2D smoothed-particle-hydrodynamics model of red blood cells in
+//! capillary flows, after the paper in `shared/paper` (cubic-spline kernel,
+//! density summation, Tait EOS, Morris viscosity, the two-step explicit
+//! scheme, Monaghan's artificial stress; a membrane of Skalak springs with
+//! element-bending-group bending about the biconcave rest shape).
+//!
+//! Flow of data: a [`scene::Scene`] (TOML) is seeded into a [`state::State`];
+//! its [`plan::Plan`] lists the stages and Δt limits the scene needs; a
+//! [`backend::Backend`] steps it; [`run::run`] observes and writes outputs.
+
+pub mod analysis;
+pub mod backend;
+pub mod cpu;
+pub mod error;
+pub mod output;
+pub mod params;
+pub mod physics;
+pub mod plan;
+pub mod run;
+pub mod scene;
+pub mod stability;
+pub mod state;
+pub mod validate;
+
+pub use backend::Backend;
+pub use error::{Error, Result};
+pub use plan::Plan;
+pub use scene::Scene;

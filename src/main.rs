@@ -1,0 +1,106 @@
+//! The `rbc-sph` command line: run a scene, validate, and more.
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use rbc_sph::run::{self, BackendChoice, RunOptions};
+use rbc_sph::{validate, Error, Scene};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit code for a bad scene or bad arguments.
+const EXIT_INPUT: u8 = 2;
+/// Exit code for a detected numerical blow-up.
+const EXIT_BLOWUP: u8 = 3;
+/// Exit code for a failed validation check.
+const EXIT_FAILED: u8 = 1;
+
+#[derive(Parser)]
+#[command(name = "rbc-sph", version, about = "2D SPH red blood cells in capillary flows")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a scene and write DIR/metrics.csv and DIR/summary.json.
+    Run {
+        /// Scene file (TOML).
+        case: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "runs/out")]
+        out: PathBuf,
+        /// Backend.
+        #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+        backend: BackendChoice,
+        /// End time (overrides run.until).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Override a scene key: --set resolution.dx=0.02 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Write into a non-empty output directory.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run the validation cases against their exact solutions.
+    Validate {
+        /// Coarser, faster versions.
+        #[arg(long)]
+        quick: bool,
+        /// Backend.
+        #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+        backend: BackendChoice,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match real_main(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            let code = match e.downcast_ref::<Error>() {
+                Some(Error::BlowUp { .. }) => EXIT_BLOWUP,
+                Some(Error::Scene { .. }) | Some(Error::Io { .. }) => EXIT_INPUT,
+                _ => EXIT_FAILED,
+            };
+            eprintln!("error: {e}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.cmd {
+        Cmd::Run { case, out, backend, until, set, force } => {
+            let scene = Scene::load(&case, &set)?;
+            // Validate the output directory before anything is written.
+            rbc_sph::output::check_out_dir(&out, force)?;
+            let opts = RunOptions { until, backend, out: Some(out.clone()), force, verbose: true };
+            let o = run::run(&scene, &opts)?;
+            let m = &o.summary.metrics;
+            if let Some(e) = m.linf_error {
+                println!("linf_error = {:.4} %", 100.0 * e);
+            }
+            println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
+            for (i, c) in m.cells.iter().enumerate() {
+                println!(
+                    "cell {i}: L/B = {:.3}, θ = {:.2}°, ΔP/P0 = {:+.3} %, ΔA/A0 = {:+.3} %, {} (f/k = {:.3}), leakage {}",
+                    c.aspect_ratio,
+                    c.inclination_deg,
+                    100.0 * c.perimeter_change,
+                    100.0 * c.area_change,
+                    c.motion,
+                    c.tank_treading_f_over_k,
+                    c.leakage
+                );
+            }
+            println!("wrote {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Validate { quick, backend } => {
+            let checks = validate::validation(quick, backend).context("validation run failed")?;
+            Ok(if validate::print_table(&checks) { ExitCode::SUCCESS } else { ExitCode::from(EXIT_FAILED) })
+        }
+    }
+}

@@ -1,0 +1,179 @@
+//! Run outputs: `metrics.csv` (one row per observation, flushed as it goes,
+//! so a stopped run keeps every good row) and `summary.json` (written
+//! atomically: temporary file, then rename). Also the progress display.
+
+use crate::error::{Error, Result};
+use crate::run::{Row, Summary};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fs::{self, File};
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Io { path: path.display().to_string(), reason: e.to_string() }
+}
+
+/// Write `bytes` to `path` atomically (same-directory temporary file, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    {
+        let mut f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+        f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
+        f.sync_all().map_err(|e| io_err(&tmp, e))?;
+    }
+    fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+}
+
+/// Check that `dir` can take a run's output: absent, empty, or `force`.
+pub fn check_out_dir(dir: &Path, force: bool) -> Result<()> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(io_err(dir, "exists and is not a directory"));
+        }
+        let non_empty = fs::read_dir(dir).map_err(|e| io_err(dir, e))?.next().is_some();
+        if non_empty && !force {
+            return Err(io_err(dir, "output directory is not empty (use --force to write into it)"));
+        }
+    }
+    Ok(())
+}
+
+/// Writes one run's files.
+pub struct RunWriter {
+    dir: PathBuf,
+    csv: BufWriter<File>,
+    header: bool,
+}
+
+impl RunWriter {
+    /// Create the directory and `metrics.csv`.
+    pub fn create(dir: &Path, force: bool) -> Result<RunWriter> {
+        check_out_dir(dir, force)?;
+        fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        let path = dir.join("metrics.csv");
+        let f = File::create(&path).map_err(|e| io_err(&path, e))?;
+        Ok(RunWriter { dir: dir.to_path_buf(), csv: BufWriter::new(f), header: false })
+    }
+
+    /// Append an observation.
+    pub fn row(&mut self, r: &Row) -> Result<()> {
+        let path = self.dir.join("metrics.csv");
+        if !self.header {
+            let mut h = String::from(
+                "time,step,dt,max_density_error,max_speed,kinetic_energy,linf_error,decay_error,wall_crossings,leakage",
+            );
+            for i in 0..r.cells.len() {
+                for k in CELL_COLUMNS {
+                    h.push_str(&format!(",cell{i}_{k}"));
+                }
+            }
+            writeln!(self.csv, "{h}").map_err(|e| io_err(&path, e))?;
+            self.header = true;
+        }
+        let opt = |v: Option<f64>| v.map(|x| format!("{x:.6e}")).unwrap_or_default();
+        let f = &r.flow;
+        let mut line = format!(
+            "{:.8e},{},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{},{}",
+            r.time, r.step, r.dt, f.max_density_error, f.max_speed, f.kinetic_energy,
+            opt(f.linf_error), opt(f.decay_error), f.wall_crossings, r.leakage
+        );
+        for c in &r.cells {
+            for v in [
+                c.area_change,
+                c.perimeter_change,
+                c.aspect_ratio,
+                c.taylor_deformation,
+                c.inclination_deg,
+                c.centroid[0],
+                c.centroid[1],
+                c.parachute_depth,
+                c.max_stretch,
+            ] {
+                line.push_str(&format!(",{v:.6e}"));
+            }
+        }
+        writeln!(self.csv, "{line}").map_err(|e| io_err(&path, e))?;
+        self.flush()
+    }
+
+    /// Flush the CSV.
+    pub fn flush(&mut self) -> Result<()> {
+        let path = self.dir.join("metrics.csv");
+        self.csv.flush().map_err(|e| io_err(&path, e))
+    }
+
+    /// Write `summary.json` atomically.
+    pub fn summary(&mut self, s: &Summary) -> Result<()> {
+        self.flush()?;
+        let path = self.dir.join("summary.json");
+        let text = serde_json::to_string_pretty(s).map_err(|e| io_err(&path, e))?;
+        write_atomic(&path, text.as_bytes())
+    }
+}
+
+/// Per-cell columns of `metrics.csv`, in order.
+pub const CELL_COLUMNS: [&str; 9] = [
+    "area_change",
+    "perimeter_change",
+    "aspect_ratio",
+    "taylor_deformation",
+    "inclination_deg",
+    "centroid_x",
+    "centroid_y",
+    "parachute_depth",
+    "max_stretch",
+];
+
+/// A progress bar with ETA on a terminal, plain lines at every tenth otherwise.
+pub struct Progress {
+    bar: Option<ProgressBar>,
+    plain: bool,
+    until: f64,
+    next: std::cell::Cell<f64>,
+}
+
+impl Progress {
+    /// A progress display for a run to `until`.
+    pub fn new(enabled: bool, until: f64) -> Progress {
+        let term = enabled && std::io::stderr().is_terminal();
+        let bar = term.then(|| {
+            let b = ProgressBar::new(1000);
+            if let Ok(st) = ProgressStyle::with_template("{bar:40} {percent:>3}% t={msg} elapsed {elapsed} ETA {eta}") {
+                b.set_style(st);
+            }
+            b
+        });
+        Progress { bar, plain: enabled && !term, until, next: std::cell::Cell::new(0.1) }
+    }
+
+    /// Report simulated time `t`.
+    pub fn update(&self, t: f64) {
+        let frac = (t / self.until).clamp(0.0, 1.0);
+        if let Some(b) = &self.bar {
+            b.set_position((frac * 1000.0) as u64);
+            b.set_message(format!("{t:.4}"));
+        } else if self.plain && frac + 1e-9 >= self.next.get() {
+            eprintln!("  t = {t:.4} ({:.0}%)", frac * 100.0);
+            self.next.set(self.next.get() + 0.1);
+        }
+    }
+
+    /// Done.
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Print the stage timings of a run.
+pub fn print_stage_table(s: &Summary) {
+    let total: f64 = s.stage_seconds.iter().map(|(_, t)| t).sum();
+    eprintln!(
+        "{} particles × {} steps in {:.2} s = {:.3e} particle-steps/s ({})",
+        s.particles, s.steps, s.wall_seconds, s.particle_steps_per_second, s.adapter
+    );
+    for (name, t) in &s.stage_seconds {
+        eprintln!("  {name:<14} {t:>9.3} s  {:>5.1}%", 100.0 * t / total.max(1e-12));
+    }
+}

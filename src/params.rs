@@ -1,0 +1,66 @@
+//! Per-run constants every stage reads, derived once from the Scene.
+
+use crate::physics::kernel_w;
+use crate::scene::Scene;
+use crate::state::Kind;
+
+/// Constants of the step (reduced units).
+#[derive(Debug, Clone, Copy)]
+pub struct Params {
+    /// Smoothing length `h`.
+    pub h: f64,
+    /// `(2h)²`, the neighbour cut-off squared.
+    pub support2: f64,
+    /// Particle mass `m = ρ0 dx²`.
+    pub mass: f64,
+    /// Rest density `ρ0`.
+    pub rho0: f64,
+    /// Sound speed `c`.
+    pub c: f64,
+    /// Plasma viscosity (also membrane nodes and walls).
+    pub mu_plasma: f64,
+    /// Cytoplasm viscosity.
+    pub mu_cytoplasm: f64,
+    /// Artificial-stress coefficient `ε` (0 = off).
+    pub epsilon: f64,
+    /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
+    pub w_dx: f64,
+    /// Body force per unit mass.
+    pub g: [f64; 2],
+    /// Membrane shear modulus `E_S`.
+    pub es: f64,
+    /// Skalak `C`.
+    pub c_skalak: f64,
+}
+
+impl Params {
+    /// From a resolved scene.
+    pub fn new(scene: &Scene) -> Params {
+        let h = scene.h;
+        let m = scene.moduli;
+        Params {
+            h,
+            support2: 4.0 * h * h,
+            mass: scene.mass,
+            rho0: scene.file.fluid.density,
+            c: scene.sound_speed,
+            mu_plasma: scene.mu_plasma,
+            mu_cytoplasm: scene.mu_cytoplasm,
+            epsilon: scene.file.fluid.artificial_stress,
+            w_dx: kernel_w(scene.dx(), h),
+            g: scene.body_force,
+            es: m.map(|m| m.es).unwrap_or(0.0),
+            c_skalak: m.map(|m| m.c).unwrap_or(0.0),
+        }
+    }
+
+    /// Dynamic viscosity of a particle of kind `k`.
+    #[inline]
+    pub fn mu(&self, k: u32) -> f64 {
+        if k == Kind::Cytoplasm as u32 {
+            self.mu_cytoplasm
+        } else {
+            self.mu_plasma
+        }
+    }
+}

@@ -1,0 +1,201 @@
+//! The Plan: which stages a scene needs and the time-step limits of exactly
+//! the effects that are on ("simulate only the effects a scene calls for").
+//! Both backends run the same Plan.
+
+use crate::physics::{self, dt_limit};
+use crate::scene::Scene;
+use crate::state::{Geometry, Kind, Ring, State};
+use serde::Serialize;
+use std::fmt;
+
+/// One stage of the step, in the order [`Plan::stages`] lists them. Each has a
+/// CPU function of the same name in `cpu/`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// Cell keys and a stable sort of particles into the uniform grid.
+    Sort,
+    /// Start/end of each grid cell in the sorted order.
+    CellRanges,
+    /// Density summation (eq. 2.16).
+    Density,
+    /// Wall ghost velocities extrapolated from the fluid (Adami et al. 2012).
+    WallVelocity,
+    /// Morris viscous acceleration (eq. 2.15).
+    Viscosity,
+    /// Body force `g`.
+    BodyForce,
+    /// Skalak springs between membrane nodes (eq. 2.4).
+    Skalak,
+    /// Element-bending-group bending (eq. 2.6, §2.5).
+    Bending,
+    /// Predictor: `ṽ = v + Δt a`, `r̃ = r + Δt ṽ` (§2.4 step 1).
+    Predict,
+    /// Tait equation of state (eq. 2.9).
+    Eos,
+    /// Wall pressure and density extrapolated from the fluid (Adami et al. 2012).
+    WallPressure,
+    /// Pressure acceleration (eq. 2.14), with Monaghan's artificial stress when on.
+    Pressure,
+    /// Corrector `v = ṽ + Δt a^p` (eq. 2.17 with its Δt) and positions (eq. 2.18).
+    Correct,
+}
+
+impl Stage {
+    /// The stage's name, as in `shaders/` and `cpu/`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Sort => "sort",
+            Stage::CellRanges => "cell_ranges",
+            Stage::Density => "density",
+            Stage::WallVelocity => "wall_velocity",
+            Stage::Viscosity => "viscosity",
+            Stage::BodyForce => "body_force",
+            Stage::Skalak => "skalak",
+            Stage::Bending => "bending",
+            Stage::Predict => "predict",
+            Stage::Eos => "eos",
+            Stage::WallPressure => "wall_pressure",
+            Stage::Pressure => "pressure",
+            Stage::Correct => "correct",
+        }
+    }
+}
+
+/// One time-step limit.
+#[derive(Debug, Clone, Serialize)]
+pub struct Limit {
+    /// Which effect.
+    pub name: &'static str,
+    /// Its value.
+    pub dt: f64,
+}
+
+/// What a scene needs.
+#[derive(Debug, Clone, Serialize)]
+pub struct Plan {
+    /// Stages per step, in order (the sort/density pair runs once at `r` and once at `r̃`).
+    pub stages: Vec<Stage>,
+    /// The limits of the active effects.
+    pub limits: Vec<Limit>,
+    /// The time step used.
+    pub dt: f64,
+    /// Which limit set it (or "fixed" when the scene gives `run.dt`).
+    pub dt_from: String,
+    /// Walls present.
+    pub walls: bool,
+    /// Monaghan's artificial stress on.
+    pub artificial_stress: bool,
+    /// Membrane rings present.
+    pub membrane: bool,
+    /// Bending on.
+    pub bending: bool,
+    /// Viscosity contrast on (cytoplasm differs from plasma).
+    pub viscosity_contrast: bool,
+}
+
+impl Plan {
+    /// The Plan of a scene for its current state (Δt uses the current speed and strain).
+    pub fn new(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> Plan {
+        let walls = scene.wall_layers > 0;
+        let g = scene.body_force;
+        let body = g[0] != 0.0 || g[1] != 0.0;
+        let membrane = !rings.is_empty();
+        let bending = rings.iter().any(|r| r.eb > 0.0);
+        let artificial_stress = scene.file.fluid.artificial_stress > 0.0;
+        let viscosity_contrast = membrane && scene.mu_cytoplasm != scene.mu_plasma;
+        let mut stages = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
+        if walls {
+            stages.push(Stage::WallVelocity);
+        }
+        stages.push(Stage::Viscosity);
+        if body {
+            stages.push(Stage::BodyForce);
+        }
+        if membrane {
+            stages.push(Stage::Skalak);
+        }
+        if bending {
+            stages.push(Stage::Bending);
+        }
+        stages.extend([Stage::Predict, Stage::Sort, Stage::CellRanges, Stage::Density, Stage::Eos]);
+        if walls {
+            stages.push(Stage::WallPressure);
+        }
+        stages.extend([Stage::Pressure, Stage::Correct]);
+
+        let limits = limits(scene, rings, state, geo);
+        let (mut dt, mut dt_from) = limits
+            .iter()
+            .map(|l| (l.dt, l.name.to_string()))
+            .fold((f64::INFINITY, String::new()), |a, b| if b.0 < a.0 { b } else { a });
+        dt *= scene.file.run.dt_safety;
+        if let Some(fixed) = scene.file.run.dt {
+            dt = fixed;
+            dt_from = "fixed".into();
+        }
+        Plan { stages, limits, dt, dt_from, walls, artificial_stress, membrane, bending, viscosity_contrast }
+    }
+
+    /// Limits that a fixed `dt` exceeds, for a warning.
+    pub fn violated(&self) -> Vec<&Limit> {
+        self.limits.iter().filter(|l| self.dt > l.dt * (1.0 + 1e-12)).collect()
+    }
+}
+
+/// The time-step limits of the active effects (PHYSICS.md §3).
+pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> Vec<Limit> {
+    let rho0 = scene.file.fluid.density;
+    let h = scene.h;
+    let mut v_max = scene.velocity_max;
+    for (v, &k) in state.vel.iter().zip(&state.kind) {
+        if Kind::from_u32(k).is_moving() {
+            v_max = v_max.max((v[0] * v[0] + v[1] * v[1]).sqrt());
+        }
+    }
+    let mu_max = if rings.is_empty() { scene.mu_plasma } else { scene.mu_plasma.max(scene.mu_cytoplasm) };
+    let mut out = vec![
+        Limit { name: "viscous", dt: dt_limit::viscous(rho0, h, mu_max) },
+        Limit { name: "acoustic", dt: dt_limit::acoustic(h, scene.sound_speed, v_max) },
+    ];
+    let g = (scene.body_force[0].powi(2) + scene.body_force[1].powi(2)).sqrt();
+    if g > 0.0 {
+        out.push(Limit { name: "body_force", dt: dt_limit::body_force(h, g) });
+    }
+    if let (Some(m), false) = (scene.moduli, rings.is_empty()) {
+        let slots = state.slots();
+        let mut spring = f64::INFINITY;
+        let mut bend = f64::INFINITY;
+        for ring in rings {
+            let n = ring.len();
+            for k in 0..n {
+                let a = state.pos[slots[ring.first_id as usize + k] as usize];
+                let b = state.pos[slots[ring.first_id as usize + (k + 1) % n] as usize];
+                let d = geo.delta(b, a);
+                let lam = (d[0] * d[0] + d[1] * d[1]).sqrt() / ring.l0[k];
+                let stiff = physics::skalak_stiffness(lam, m.es, m.c).max(1e-300);
+                spring = spring.min(dt_limit::springs(scene.mass, ring.l0[k], stiff));
+                if ring.eb > 0.0 {
+                    bend = bend.min(dt_limit::bending(scene.mass, ring.l0[k], ring.eb));
+                }
+            }
+        }
+        out.push(Limit { name: "springs", dt: spring });
+        if bend.is_finite() {
+            out.push(Limit { name: "bending", dt: bend });
+        }
+    }
+    out
+}
+
+impl fmt::Display for Plan {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let names: Vec<&str> = self.stages.iter().map(|s| s.name()).collect();
+        writeln!(f, "plan: {}", names.join(" → "))?;
+        for l in &self.limits {
+            let mark = if l.name == self.dt_from { "  ← smallest" } else { "" };
+            writeln!(f, "  Δt limit {:<11} {:.4e}{mark}", l.name, l.dt)?;
+        }
+        write!(f, "  Δt = {:.4e} ({})", self.dt, self.dt_from)
+    }
+}

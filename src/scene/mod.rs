@@ -1,0 +1,749 @@
+//! Scene files: the TOML schema, `--set` overrides, validation, and the
+//! resolved [`Scene`] every backend runs from.
+//!
+//! All lengths are in `a` (the cell radius), velocities in the scene's
+//! velocity scale `U`, densities in `ρ0` (PHYSICS.md §1). Membrane moduli may
+//! be given as the paper's groups (`[membrane]`) or in SI (`[si]`).
+
+pub mod seed;
+
+use crate::error::{Error, Result};
+use crate::physics;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The scene file as written: every key named, unknown keys rejected.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Scene name, used in outputs.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The box.
+    pub domain: Domain,
+    /// Particle spacing and smoothing length.
+    pub resolution: Resolution,
+    /// Fluid properties.
+    pub fluid: Fluid,
+    /// What drives the flow, and how it starts.
+    pub flow: Flow,
+    /// Wall particles.
+    #[serde(default)]
+    pub walls: Walls,
+    /// Membrane groups `G`, `EB`, `C` (paper eqs. 3.1-3.3).
+    pub membrane: Option<Membrane>,
+    /// Membrane and fluid in SI units, converted to the groups on load.
+    pub si: Option<Si>,
+    /// Red blood cells.
+    #[serde(default)]
+    pub cell: Vec<CellSpec>,
+    /// Run length and time step.
+    pub run: Run,
+}
+
+/// The box of fluid.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Extent along `x` (flow direction), in `a`.
+    pub length: f64,
+    /// Extent along `y`: the fluid gap between the walls, in `a`.
+    pub height: f64,
+    /// Periodic in `x` (else side walls close the box).
+    #[serde(default = "yes")]
+    pub periodic_x: bool,
+    /// Periodic in `y` (no top/bottom walls; Taylor-Green).
+    #[serde(default)]
+    pub periodic_y: bool,
+}
+
+/// Lattice spacing and smoothing length.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resolution {
+    /// Lattice spacing `dx`, in `a`.
+    pub dx: f64,
+    /// Smoothing length over spacing, `h/dx`.
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+}
+
+/// Fluid properties.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// Rest density `ρ0`.
+    #[serde(default = "one")]
+    pub density: f64,
+    /// Plasma dynamic viscosity `μ` (reduced). Give this or `reynolds`.
+    pub viscosity: Option<f64>,
+    /// Reynolds number `ρ0 U a / μ`; sets `μ`. Give this or `viscosity`.
+    pub reynolds: Option<f64>,
+    /// Cytoplasm over plasma viscosity.
+    #[serde(default = "one")]
+    pub viscosity_ratio: f64,
+    /// Allowed density variation `δ` for the sound-speed rule.
+    #[serde(default = "default_delta")]
+    pub delta: f64,
+    /// Sound speed; overrides the rule when given.
+    pub sound_speed: Option<f64>,
+    /// Monaghan's artificial-stress coefficient `ε` (0 switches it off).
+    #[serde(default = "default_epsilon")]
+    pub artificial_stress: f64,
+}
+
+/// What drives the flow and its initial state.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Flow {
+    /// Walls at `±k H / 2`; starts from the linear profile. `U = k a`.
+    Shear {
+        /// Shear rate `k`.
+        #[serde(default = "one")]
+        shear_rate: f64,
+    },
+    /// Pressure-driven channel: body force for mean velocity `U_m` in plane
+    /// Poiseuille flow, starting from the parabolic profile. `U = U_m`.
+    Channel {
+        /// Mean velocity `U_m`.
+        #[serde(default = "one")]
+        mean_velocity: f64,
+    },
+    /// Poiseuille start-up from rest under body force `F` (Morris et al. 1997).
+    Poiseuille {
+        /// Body force per unit mass along `x`.
+        body_force: f64,
+    },
+    /// Couette start-up: the top wall moves at `V0` from `t = 0`.
+    Couette {
+        /// Top-wall speed `V0`.
+        wall_velocity: f64,
+    },
+    /// Taylor-Green vortex in the periodic unit square.
+    TaylorGreen {
+        /// Initial velocity amplitude `U`.
+        #[serde(default = "one")]
+        amplitude: f64,
+    },
+    /// Fluid at rest in a closed box, under gravity `g` along `-y`.
+    Rest {
+        /// Gravity magnitude.
+        #[serde(default)]
+        gravity: f64,
+    },
+}
+
+/// Wall particles.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Walls {
+    /// Layers of wall particles; default `ceil(2h/dx)`.
+    pub layers: Option<u32>,
+    /// Extra solid rectangles inside the box, e.g. a contraction.
+    #[serde(default)]
+    pub block: Vec<Block>,
+}
+
+/// An axis-aligned solid rectangle `[x0, x1] × [y0, y1]` in `a`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    /// Left edge.
+    pub x0: f64,
+    /// Right edge.
+    pub x1: f64,
+    /// Bottom edge.
+    pub y0: f64,
+    /// Top edge.
+    pub y1: f64,
+}
+
+/// The paper's membrane groups (eqs. 3.1-3.3).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Membrane {
+    /// `G = μ U / E_S`.
+    #[serde(rename = "G")]
+    pub g: f64,
+    /// `Ê_B = E_B / (a² E_S)`.
+    #[serde(rename = "EB")]
+    pub eb: f64,
+    /// `C = E_D / E_S`.
+    #[serde(rename = "C")]
+    pub c: f64,
+}
+
+/// Physiological values in SI, converted to `G`, `Ê_B`, `C` on load.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Si {
+    /// Cell radius `a` (m).
+    pub radius: f64,
+    /// Plasma viscosity (Pa·s).
+    pub viscosity: f64,
+    /// Membrane shear modulus `E_S` (N/m).
+    pub shear_modulus: f64,
+    /// Dilatation modulus `E_D` (N/m).
+    pub dilatation_modulus: f64,
+    /// Bending modulus `E_B` (N·m).
+    pub bending_modulus: f64,
+    /// Velocity scale `U` (m/s): `k a` in shear, `U_m` in a channel.
+    pub velocity: f64,
+}
+
+/// Rest shape of a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Shape {
+    /// Evans-Fung biconcave contour (eq. 2.5).
+    Biconcave,
+    /// Circle of radius `radius`.
+    Circle,
+    /// Ellipse with semi-axes `radius` and `radius · aspect`.
+    Ellipse,
+}
+
+/// One red blood cell.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellSpec {
+    /// Centre position `[x, y]` in `a`.
+    pub center: [f64; 2],
+    /// Orientation of the long axis from `x`, degrees.
+    #[serde(default)]
+    pub angle_deg: f64,
+    /// Number of membrane nodes `N`.
+    #[serde(default = "default_nodes")]
+    pub nodes: u32,
+    /// Rest shape.
+    #[serde(default = "default_shape")]
+    pub shape: Shape,
+    /// Semi-major axis in `a`.
+    #[serde(default = "one")]
+    pub radius: f64,
+    /// Minor over major semi-axis for `shape = "ellipse"`.
+    #[serde(default = "default_aspect")]
+    pub aspect: f64,
+    /// Multiplies the bending modulus of this cell (stiff-cell studies).
+    #[serde(default = "one")]
+    pub stiffness_scale: f64,
+}
+
+/// Run control.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Run {
+    /// End time, in `a/U`.
+    pub until: f64,
+    /// Fixed time step; default is the smallest active limit times `dt_safety`.
+    pub dt: Option<f64>,
+    /// Factor on the smallest Δt limit.
+    #[serde(default = "one")]
+    pub dt_safety: f64,
+    /// Observation interval (metrics rows), in `a/U`; default `until / 200`.
+    pub observe_every: Option<f64>,
+}
+
+fn yes() -> bool {
+    true
+}
+fn one() -> f64 {
+    1.0
+}
+fn default_h_over_dx() -> f64 {
+    1.2
+}
+fn default_delta() -> f64 {
+    0.01
+}
+fn default_epsilon() -> f64 {
+    0.2
+}
+fn default_nodes() -> u32 {
+    96
+}
+fn default_shape() -> Shape {
+    Shape::Biconcave
+}
+fn default_aspect() -> f64 {
+    0.5
+}
+
+/// A validated scene with every derived quantity resolved.
+#[derive(Debug, Clone, Serialize)]
+pub struct Scene {
+    /// Where it came from (for messages).
+    pub source: String,
+    /// The file as parsed (after overrides).
+    pub file: SceneFile,
+    /// Smoothing length `h`.
+    pub h: f64,
+    /// Particle mass `ρ0 dx²` (per unit depth).
+    pub mass: f64,
+    /// Plasma viscosity `μ`.
+    pub mu_plasma: f64,
+    /// Cytoplasm viscosity.
+    pub mu_cytoplasm: f64,
+    /// Sound speed `c`.
+    pub sound_speed: f64,
+    /// Body force per unit mass.
+    pub body_force: [f64; 2],
+    /// Bottom and top wall velocities along `x`.
+    pub wall_velocity: [f64; 2],
+    /// Velocity scale `U` of the scene.
+    pub velocity_scale: f64,
+    /// Largest speed expected (sound-speed rule, acoustic limit).
+    pub velocity_max: f64,
+    /// Wall layers.
+    pub wall_layers: u32,
+    /// Membrane moduli `(E_S, E_D, E_B)` in reduced units, when there are cells.
+    pub moduli: Option<Moduli>,
+}
+
+/// Membrane moduli in reduced units (PHYSICS.md §1).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Moduli {
+    /// `G`.
+    pub g: f64,
+    /// `Ê_B`.
+    pub eb_hat: f64,
+    /// `C`.
+    pub c: f64,
+    /// Shear modulus `E_S = μ U / G`.
+    pub es: f64,
+    /// Bending modulus `E_B = Ê_B a² E_S`.
+    pub eb: f64,
+}
+
+impl Scene {
+    /// Read, override and validate a scene file.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene> {
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: source.clone(),
+            reason: e.to_string(),
+        })?;
+        Scene::from_str(&text, &source, overrides)
+    }
+
+    /// Parse from text; `source` names the file in messages.
+    pub fn from_str(text: &str, source: &str, overrides: &[String]) -> Result<Scene> {
+        let mut value: toml::Value = toml::from_str(text).map_err(|e| Error::Scene {
+            file: source.to_string(),
+            key: String::from("(syntax)"),
+            reason: one_line(&toml_syntax_message(&e)),
+        })?;
+        for ov in overrides {
+            apply_override(&mut value, ov).map_err(|(key, reason)| Error::Scene {
+                file: source.to_string(),
+                key,
+                reason,
+            })?;
+        }
+        let file: SceneFile = serde_path_to_error::deserialize(value).map_err(|e| {
+            let key = e.path().to_string();
+            Error::Scene {
+                file: source.to_string(),
+                key: if key == "." { "(top level)".into() } else { key },
+                reason: one_line(e.inner().message()),
+            }
+        })?;
+        Scene::resolve(file, source)
+    }
+
+    fn resolve(file: SceneFile, source: &str) -> Result<Scene> {
+        let bad = |key: &str, reason: String| Error::Scene {
+            file: source.to_string(),
+            key: key.to_string(),
+            reason,
+        };
+        let d = &file.domain;
+        let r = &file.resolution;
+        let f = &file.fluid;
+        finite_positive(r.dx).map_err(|m| bad("resolution.dx", m))?;
+        if !(0.8..=2.0).contains(&r.h_over_dx) {
+            return Err(bad(
+                "resolution.h_over_dx",
+                format!("{} is outside the sane range 0.8-2.0", r.h_over_dx),
+            ));
+        }
+        finite_positive(d.length).map_err(|m| bad("domain.length", m))?;
+        finite_positive(d.height).map_err(|m| bad("domain.height", m))?;
+        let h = r.h_over_dx * r.dx;
+        for (key, len, periodic) in [
+            ("domain.length", d.length, d.periodic_x),
+            ("domain.height", d.height, d.periodic_y),
+        ] {
+            let n = len / r.dx;
+            if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
+                return Err(bad(
+                    key,
+                    format!("{len} is not a whole number of dx = {} ({n:.4} dx)", r.dx),
+                ));
+            }
+            // The neighbour grid needs at least 3 cells of side 2h across a
+            // periodic direction for minimum-image distances to be unique.
+            if periodic && len < 3.0 * 2.0 * h {
+                return Err(bad(
+                    key,
+                    format!("{len} is smaller than 3 kernel supports (6h = {:.4})", 6.0 * h),
+                ));
+            }
+            if len < 2.0 * h {
+                return Err(bad(key, format!("{len} is smaller than the kernel support 2h")));
+            }
+        }
+        finite_positive(f.density).map_err(|m| bad("fluid.density", m))?;
+        if !(f.delta > 0.0 && f.delta <= 0.1) {
+            return Err(bad("fluid.delta", format!("{} is outside (0, 0.1]", f.delta)));
+        }
+        if !(f.artificial_stress >= 0.0 && f.artificial_stress < 1.0) {
+            return Err(bad(
+                "fluid.artificial_stress",
+                format!("{} is outside [0, 1)", f.artificial_stress),
+            ));
+        }
+        finite_positive(f.viscosity_ratio).map_err(|m| bad("fluid.viscosity_ratio", m))?;
+        let walls_needed = !d.periodic_x || !d.periodic_y;
+        let wall_layers = match file.walls.layers {
+            Some(n) => n,
+            None => (2.0 * h / r.dx - 1e-9).ceil() as u32,
+        };
+        if walls_needed && (wall_layers as f64) * r.dx < 2.0 * h - 1e-12 {
+            return Err(bad(
+                "walls.layers",
+                format!(
+                    "{wall_layers} layers ({:.4}) are thinner than the kernel support 2h = {:.4}",
+                    wall_layers as f64 * r.dx,
+                    2.0 * h
+                ),
+            ));
+        }
+
+        // Velocity scale U and the flow's drive.
+        let rho0 = f.density;
+        let (velocity_scale, needs_walls) = match &file.flow {
+            Flow::Shear { shear_rate } => {
+                finite_positive(*shear_rate).map_err(|m| bad("flow.shear_rate", m))?;
+                (*shear_rate, true)
+            }
+            Flow::Channel { mean_velocity } => {
+                finite_positive(*mean_velocity).map_err(|m| bad("flow.mean_velocity", m))?;
+                (*mean_velocity, true)
+            }
+            Flow::Poiseuille { body_force } => {
+                finite_positive(*body_force).map_err(|m| bad("flow.body_force", m))?;
+                (0.0, true)
+            }
+            Flow::Couette { wall_velocity } => {
+                finite_positive(*wall_velocity).map_err(|m| bad("flow.wall_velocity", m))?;
+                (*wall_velocity, true)
+            }
+            Flow::TaylorGreen { amplitude } => {
+                finite_positive(*amplitude).map_err(|m| bad("flow.amplitude", m))?;
+                (*amplitude, false)
+            }
+            Flow::Rest { gravity } => {
+                if !(gravity.is_finite() && *gravity >= 0.0) {
+                    return Err(bad("flow.gravity", format!("{gravity} must be >= 0")));
+                }
+                (0.0, true)
+            }
+        };
+        if needs_walls && d.periodic_y {
+            return Err(bad(
+                "domain.periodic_y",
+                "this flow needs top and bottom walls; set periodic_y = false".into(),
+            ));
+        }
+        if !needs_walls && !(d.periodic_x && d.periodic_y) {
+            return Err(bad(
+                "domain.periodic_y",
+                "taylor-green needs a doubly periodic box".into(),
+            ));
+        }
+        let mu_plasma = match (f.viscosity, f.reynolds) {
+            (Some(_), Some(_)) => {
+                return Err(bad("fluid.reynolds", "give viscosity or reynolds, not both".into()))
+            }
+            (None, None) => {
+                return Err(bad("fluid.viscosity", "missing: give viscosity or reynolds".into()))
+            }
+            (Some(mu), None) => {
+                finite_positive(mu).map_err(|m| bad("fluid.viscosity", m))?;
+                mu
+            }
+            (None, Some(re)) => {
+                finite_positive(re).map_err(|m| bad("fluid.reynolds", m))?;
+                if velocity_scale == 0.0 {
+                    return Err(bad(
+                        "fluid.reynolds",
+                        "this flow has no velocity scale before the viscosity is known; give viscosity".into(),
+                    ));
+                }
+                rho0 * velocity_scale * 1.0 / re
+            }
+        };
+        let nu = mu_plasma / rho0;
+        let hgap = d.height;
+        let (body_force, wall_velocity, velocity_max) = match &file.flow {
+            Flow::Shear { shear_rate } => {
+                let uw = shear_rate * hgap / 2.0;
+                ([0.0, 0.0], [-uw, uw], uw)
+            }
+            Flow::Channel { mean_velocity } => (
+                [12.0 * nu * mean_velocity / (hgap * hgap), 0.0],
+                [0.0, 0.0],
+                1.5 * mean_velocity,
+            ),
+            Flow::Poiseuille { body_force } => (
+                [*body_force, 0.0],
+                [0.0, 0.0],
+                body_force * hgap * hgap / (8.0 * nu),
+            ),
+            Flow::Couette { wall_velocity } => ([0.0, 0.0], [0.0, *wall_velocity], *wall_velocity),
+            Flow::TaylorGreen { amplitude } => ([0.0, 0.0], [0.0, 0.0], *amplitude),
+            Flow::Rest { gravity } => ([0.0, -gravity], [0.0, 0.0], 0.0),
+        };
+        let velocity_scale = if velocity_scale == 0.0 { velocity_max } else { velocity_scale };
+
+        // Membrane groups, from [membrane] or [si].
+        let moduli = match (&file.membrane, &file.si) {
+            (Some(_), Some(_)) => {
+                return Err(bad("si", "give [membrane] or [si], not both".into()))
+            }
+            (None, None) => None,
+            (Some(m), None) => Some((m.g, m.eb, m.c, "membrane")),
+            (None, Some(s)) => {
+                for (k, v) in [
+                    ("si.radius", s.radius),
+                    ("si.viscosity", s.viscosity),
+                    ("si.shear_modulus", s.shear_modulus),
+                    ("si.dilatation_modulus", s.dilatation_modulus),
+                    ("si.velocity", s.velocity),
+                ] {
+                    finite_positive(v).map_err(|m| bad(k, m))?;
+                }
+                Some((
+                    s.viscosity * s.velocity / s.shear_modulus,
+                    s.bending_modulus / (s.radius * s.radius * s.shear_modulus),
+                    s.dilatation_modulus / s.shear_modulus,
+                    "si",
+                ))
+            }
+        };
+        let moduli = match moduli {
+            None => None,
+            Some((g, eb_hat, c, table)) => {
+                finite_positive(g).map_err(|m| bad(&format!("{table}.G"), m))?;
+                finite_positive(c).map_err(|m| bad(&format!("{table}.C"), m))?;
+                if !(eb_hat.is_finite() && eb_hat >= 0.0) {
+                    return Err(bad(&format!("{table}.EB"), format!("{eb_hat} must be >= 0")));
+                }
+                if velocity_scale == 0.0 {
+                    return Err(bad("flow.type", "cells need a shear or channel flow".into()));
+                }
+                let es = mu_plasma * velocity_scale / g;
+                Some(Moduli { g, eb_hat, c, es, eb: eb_hat * es })
+            }
+        };
+        if !file.cell.is_empty() && moduli.is_none() {
+            return Err(bad("membrane", "cells need [membrane] or [si]".into()));
+        }
+        if file.cell.is_empty() && moduli.is_some() && file.si.is_none() {
+            // harmless: a membrane table without cells only sets moduli
+        }
+
+        let length_for_c = if file.cell.is_empty() {
+            match file.flow {
+                Flow::TaylorGreen { .. } => 1.0,
+                _ => hgap / 2.0,
+            }
+        } else {
+            1.0
+        };
+        let g_mag = (body_force[0].powi(2) + body_force[1].powi(2)).sqrt();
+        let sound_speed = match f.sound_speed {
+            Some(c) => {
+                finite_positive(c).map_err(|m| bad("fluid.sound_speed", m))?;
+                c
+            }
+            None => physics::sound_speed(velocity_max, mu_plasma, rho0, length_for_c, g_mag, f.delta),
+        };
+        if sound_speed == 0.0 {
+            return Err(bad(
+                "fluid.sound_speed",
+                "the flow has no speed or force to set it from; give sound_speed".into(),
+            ));
+        }
+
+        let run = &file.run;
+        finite_positive(run.until).map_err(|m| bad("run.until", m))?;
+        finite_positive(run.dt_safety).map_err(|m| bad("run.dt_safety", m))?;
+        if let Some(dt) = run.dt {
+            finite_positive(dt).map_err(|m| bad("run.dt", m))?;
+        }
+        if let Some(o) = run.observe_every {
+            finite_positive(o).map_err(|m| bad("run.observe_every", m))?;
+        }
+        for (i, b) in file.walls.block.iter().enumerate() {
+            if !(b.x1 > b.x0 && b.y1 > b.y0) {
+                return Err(bad(&format!("walls.block[{i}]"), "needs x1 > x0 and y1 > y0".into()));
+            }
+        }
+
+        let scene = Scene {
+            source: source.to_string(),
+            h,
+            mass: rho0 * r.dx * r.dx,
+            mu_plasma,
+            mu_cytoplasm: mu_plasma * f.viscosity_ratio,
+            sound_speed,
+            body_force,
+            wall_velocity,
+            velocity_scale,
+            velocity_max,
+            wall_layers: if walls_needed { wall_layers } else { 0 },
+            moduli,
+            file,
+        };
+        seed::check_cells(&scene)?;
+        Ok(scene)
+    }
+
+    /// Kinematic plasma viscosity.
+    pub fn nu(&self) -> f64 {
+        self.mu_plasma / self.file.fluid.density
+    }
+
+    /// Lattice spacing.
+    pub fn dx(&self) -> f64 {
+        self.file.resolution.dx
+    }
+
+    /// Observation interval.
+    pub fn observe_every(&self) -> f64 {
+        self.file.run.observe_every.unwrap_or(self.file.run.until / 200.0)
+    }
+
+    /// An error about this scene's key.
+    pub fn error(&self, key: &str, reason: String) -> Error {
+        Error::Scene { file: self.source.clone(), key: key.to_string(), reason }
+    }
+}
+
+fn finite_positive(v: f64) -> std::result::Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{v} must be a positive number"))
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn toml_syntax_message(e: &toml::de::Error) -> String {
+    // toml's Display shows a multi-line snippet; keep the message and line.
+    match e.span() {
+        Some(_) => {
+            let full = e.to_string();
+            let line = full
+                .lines()
+                .next()
+                .unwrap_or("")
+                .trim_start_matches("TOML parse error at ")
+                .to_string();
+            format!("{} ({line})", e.message())
+        }
+        None => e.message().to_string(),
+    }
+}
+
+/// Apply `key=value` to the parsed TOML. Dotted keys reach into tables;
+/// a number segment indexes an array (`cell.0.center=[4,2]`). The value is
+/// read as TOML (`1e-3`, `true`, `[1,2]`, `"text"`), else taken as a string.
+fn apply_override(root: &mut toml::Value, ov: &str) -> std::result::Result<(), (String, String)> {
+    let (key, raw) = ov
+        .split_once('=')
+        .ok_or_else(|| (ov.to_string(), "an override must read key=value".to_string()))?;
+    let key = key.trim();
+    let raw = raw.trim();
+    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err((key.to_string(), "empty key segment".into()));
+    }
+    let mut cur = root;
+    for (i, part) in parts.iter().enumerate() {
+        let last = i + 1 == parts.len();
+        cur = match cur {
+            toml::Value::Table(t) => {
+                if last {
+                    t.insert(part.to_string(), value);
+                    return Ok(());
+                }
+                t.entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            toml::Value::Array(a) => {
+                let idx: usize = part
+                    .parse()
+                    .map_err(|_| (key.to_string(), format!("`{part}` indexes an array; use a number")))?;
+                let len = a.len();
+                let slot = a
+                    .get_mut(idx)
+                    .ok_or_else(|| (key.to_string(), format!("index {idx} is past the {len} entries")))?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => return Err((key.to_string(), "reaches into a value that is not a table".into())),
+        };
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINI: &str = r#"
+name = "mini"
+[domain]
+length = 0.5
+height = 1.0
+[resolution]
+dx = 0.05
+[fluid]
+viscosity = 1.0
+[flow]
+type = "poiseuille"
+body_force = 1.0
+[run]
+until = 0.1
+"#;
+
+    #[test]
+    fn override_reaches_nested_keys() {
+        let s = Scene::from_str(MINI, "mini.toml", &["resolution.dx=0.025".into()]).unwrap();
+        assert_eq!(s.dx(), 0.025);
+        assert!((s.h - 0.03).abs() < 1e-15);
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let e = Scene::from_str(MINI, "mini.toml", &["resolution.dxx=0.1".into()]).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("mini.toml") && msg.contains("dxx"), "{msg}");
+        assert!(!msg.contains('\n'));
+    }
+}

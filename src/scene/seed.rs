@@ -1,0 +1,304 @@
+//! Seeding: the lattice of fluid and wall particles, the membrane rings, and
+//! the initial velocity field (PHYSICS.md §2, §4, §5).
+
+use super::{CellSpec, Flow, Scene, Shape};
+use crate::error::Result;
+use crate::physics::{evans_fung_point, three_point_curvature};
+use crate::state::{Geometry, Kind, Ring, State};
+use std::f64::consts::PI;
+
+/// Fluid lattice points closer than this (in `dx`) to a membrane segment are
+/// removed: the ring's nodes, spaced `l0 ≈ dx`, stand in for one lattice row.
+const CLEARANCE_DX: f64 = 0.5;
+
+/// The box of a scene (walls included).
+pub fn geometry(scene: &Scene) -> Geometry {
+    let d = &scene.file.domain;
+    let wall = scene.wall_layers as f64 * scene.dx();
+    let (xlo, xhi) = if d.periodic_x { (0.0, d.length) } else { (-wall, d.length + wall) };
+    let (ylo, yhi) = if d.periodic_y { (0.0, d.height) } else { (-wall, d.height + wall) };
+    Geometry {
+        length: d.length,
+        height: d.height,
+        periodic_x: d.periodic_x,
+        periodic_y: d.periodic_y,
+        lo: [xlo, ylo],
+        hi: [xhi, yhi],
+    }
+}
+
+/// The contour of a cell, unit size, `m` points counter-clockwise from the rim tip at `+x`.
+fn unit_contour(spec: &CellSpec, m: usize) -> Vec<[f64; 2]> {
+    (0..m)
+        .map(|k| {
+            let phi = 2.0 * PI * k as f64 / m as f64;
+            match spec.shape {
+                Shape::Biconcave => evans_fung_point(phi),
+                Shape::Circle => [phi.cos(), phi.sin()],
+                Shape::Ellipse => [phi.cos(), spec.aspect * phi.sin()],
+            }
+        })
+        .collect()
+}
+
+/// The `N` membrane nodes of a cell at equal arc length, placed and rotated
+/// (positions not wrapped: the ring is continuous around its centre).
+pub fn ring_nodes(spec: &CellSpec) -> Vec<[f64; 2]> {
+    let m = 20_000;
+    let dense = unit_contour(spec, m);
+    let mut cum = vec![0.0; m + 1];
+    for k in 0..m {
+        let a = dense[k];
+        let b = dense[(k + 1) % m];
+        cum[k + 1] = cum[k] + ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+    }
+    let total = cum[m];
+    let n = spec.nodes as usize;
+    let (s, c) = spec.angle_deg.to_radians().sin_cos();
+    let mut seg = 0;
+    (0..n)
+        .map(|i| {
+            let target = total * i as f64 / n as f64;
+            while cum[seg + 1] < target {
+                seg += 1;
+            }
+            let t = (target - cum[seg]) / (cum[seg + 1] - cum[seg]);
+            let a = dense[seg];
+            let b = dense[(seg + 1) % m];
+            let p = [
+                spec.radius * (a[0] + t * (b[0] - a[0])),
+                spec.radius * (a[1] + t * (b[1] - a[1])),
+            ];
+            [spec.center[0] + c * p[0] - s * p[1], spec.center[1] + s * p[0] + c * p[1]]
+        })
+        .collect()
+}
+
+/// Polygon perimeter and signed (shoelace) area.
+pub fn perimeter_area(nodes: &[[f64; 2]]) -> (f64, f64) {
+    let n = nodes.len();
+    let (mut per, mut area) = (0.0, 0.0);
+    for i in 0..n {
+        let a = nodes[i];
+        let b = nodes[(i + 1) % n];
+        per += ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        area += 0.5 * (a[0] * b[1] - b[0] * a[1]);
+    }
+    (per, area)
+}
+
+/// Even-odd point-in-polygon test.
+pub fn inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let n = poly.len();
+    let mut c = false;
+    let mut j = n - 1;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[j]);
+        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0] {
+            c = !c;
+        }
+        j = i;
+    }
+    c
+}
+
+/// Distance from `p` to the closed polygon.
+pub fn distance_to_polygon(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let n = poly.len();
+    let mut best = f64::INFINITY;
+    for i in 0..n {
+        let a = poly[i];
+        let b = poly[(i + 1) % n];
+        let ab = [b[0] - a[0], b[1] - a[1]];
+        let ap = [p[0] - a[0], p[1] - a[1]];
+        let t = ((ap[0] * ab[0] + ap[1] * ab[1]) / (ab[0] * ab[0] + ab[1] * ab[1])).clamp(0.0, 1.0);
+        let d = ((ap[0] - t * ab[0]).powi(2) + (ap[1] - t * ab[1]).powi(2)).sqrt();
+        best = best.min(d);
+    }
+    best
+}
+
+/// Whether a lattice point lies in a solid block.
+fn in_block(scene: &Scene, p: [f64; 2]) -> bool {
+    scene
+        .file
+        .walls
+        .block
+        .iter()
+        .any(|b| p[0] > b.x0 && p[0] < b.x1 && p[1] > b.y0 && p[1] < b.y1)
+}
+
+/// Check that cells fit: inside the fluid, clear of walls, blocks and each other,
+/// and that the membrane spacing `l0` is within the kernel support.
+pub fn check_cells(scene: &Scene) -> Result<()> {
+    let geo = geometry(scene);
+    let dx = scene.dx();
+    let margin = CLEARANCE_DX * dx;
+    let rings: Vec<Vec<[f64; 2]>> = scene.file.cell.iter().map(ring_nodes).collect();
+    for (ci, (spec, nodes)) in scene.file.cell.iter().zip(&rings).enumerate() {
+        let key = |k: &str| format!("cell[{ci}].{k}");
+        if spec.nodes < 12 {
+            return Err(scene.error(&key("nodes"), format!("{} nodes are too few (need >= 12)", spec.nodes)));
+        }
+        if !(spec.radius.is_finite() && spec.radius > 0.0) {
+            return Err(scene.error(&key("radius"), format!("{} must be positive", spec.radius)));
+        }
+        if spec.shape == Shape::Ellipse && !(spec.aspect > 0.0 && spec.aspect <= 1.0) {
+            return Err(scene.error(&key("aspect"), format!("{} is outside (0, 1]", spec.aspect)));
+        }
+        if !(spec.stiffness_scale.is_finite() && spec.stiffness_scale >= 0.0) {
+            return Err(scene.error(&key("stiffness_scale"), "must be >= 0".into()));
+        }
+        let (per, _) = perimeter_area(nodes);
+        let l0 = per / spec.nodes as f64;
+        if l0 > 2.0 * scene.h {
+            return Err(scene.error(
+                &key("nodes"),
+                format!("membrane spacing l0 = {l0:.4} exceeds the kernel support 2h = {:.4}: fluid would leak", 2.0 * scene.h),
+            ));
+        }
+        for p in nodes {
+            let out_y = !geo.periodic_y && (p[1] < margin || p[1] > geo.height - margin);
+            let out_x = !geo.periodic_x && (p[0] < margin || p[0] > geo.length - margin);
+            if out_y || out_x {
+                return Err(scene.error(
+                    &key("center"),
+                    format!("the cell reaches ({:.3}, {:.3}), into a wall (fluid is [0, {}] x [0, {}])", p[0], p[1], geo.length, geo.height),
+                ));
+            }
+            let q = geo.wrap(*p);
+            let near_block = scene.file.walls.block.iter().any(|b| {
+                q[0] > b.x0 - margin && q[0] < b.x1 + margin && q[1] > b.y0 - margin && q[1] < b.y1 + margin
+            });
+            if near_block {
+                return Err(scene.error(&key("center"), format!("the cell overlaps a wall block at ({:.3}, {:.3})", q[0], q[1])));
+            }
+        }
+        for (cj, other) in rings.iter().enumerate().take(ci) {
+            let centre = spec.center;
+            let local = |p: [f64; 2]| {
+                let d = geo.delta(p, centre);
+                [centre[0] + d[0], centre[1] + d[1]]
+            };
+            let mine: Vec<[f64; 2]> = nodes.iter().map(|&p| local(p)).collect();
+            let overlap = other.iter().any(|&p| {
+                let q = local(p);
+                inside(&mine, q) || distance_to_polygon(&mine, q) < dx
+            });
+            if overlap {
+                return Err(scene.error(&key("center"), format!("the cell overlaps cell[{cj}]")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Build the initial state and the membrane rings of a scene.
+pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
+    let geo = geometry(scene);
+    let d = &scene.file.domain;
+    let dx = scene.dx();
+    let rho0 = scene.file.fluid.density;
+    let nx = (d.length / dx).round() as i64;
+    let ny = (d.height / dx).round() as i64;
+    let layers = scene.wall_layers as i64;
+    let (ix0, ix1) = if d.periodic_x { (0, nx) } else { (-layers, nx + layers) };
+    let (iy0, iy1) = if d.periodic_y { (0, ny) } else { (-layers, ny + layers) };
+
+    // Rings first, so their nodes get the low ids and the marker is id `first_id`.
+    let mut pos = Vec::new();
+    let mut kind = Vec::new();
+    let mut rings = Vec::new();
+    let mut polys = Vec::new();
+    for spec in &scene.file.cell {
+        let nodes = ring_nodes(spec);
+        let n = nodes.len();
+        let first_id = pos.len() as u32;
+        let l0: Vec<f64> = (0..n)
+            .map(|k| {
+                let a = nodes[k];
+                let b = nodes[(k + 1) % n];
+                ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+            })
+            .collect();
+        let kappa0: Vec<f64> = (0..n)
+            .map(|k| three_point_curvature(nodes[(k + n - 1) % n], nodes[k], nodes[(k + 1) % n]))
+            .collect();
+        let (perimeter0, area0) = perimeter_area(&nodes);
+        let eb = scene.moduli.map(|m| m.eb).unwrap_or(0.0) * spec.stiffness_scale;
+        rings.push(Ring { first_id, l0, kappa0, eb, perimeter0, area0 });
+        for p in &nodes {
+            pos.push(geo.wrap(*p));
+            kind.push(Kind::Membrane as u32);
+        }
+        polys.push((spec.center, nodes));
+    }
+
+    for j in iy0..iy1 {
+        for i in ix0..ix1 {
+            let p = [(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx];
+            let in_fluid_box = (0..nx).contains(&i) && (0..ny).contains(&j);
+            if !in_fluid_box || in_block(scene, p) {
+                pos.push(p);
+                kind.push(Kind::Wall as u32);
+                continue;
+            }
+            let mut k = Kind::Plasma;
+            let mut removed = false;
+            for (centre, nodes) in &polys {
+                let dl = geo.delta(p, *centre);
+                let q = [centre[0] + dl[0], centre[1] + dl[1]];
+                if distance_to_polygon(nodes, q) < CLEARANCE_DX * dx {
+                    removed = true;
+                    break;
+                }
+                if inside(nodes, q) {
+                    k = Kind::Cytoplasm;
+                }
+            }
+            if !removed {
+                pos.push(p);
+                kind.push(k as u32);
+            }
+        }
+    }
+
+    let n = pos.len();
+    let mut vel = vec![[0.0; 2]; n];
+    let [ub, ut] = scene.wall_velocity;
+    let h = d.height;
+    for i in 0..n {
+        let [x, y] = pos[i];
+        vel[i] = if kind[i] == Kind::Wall as u32 {
+            if in_block(scene, pos[i]) || (y > 0.0 && y < h) {
+                [0.0, 0.0]
+            } else if y < 0.0 {
+                [ub, 0.0]
+            } else {
+                [ut, 0.0]
+            }
+        } else {
+            match &scene.file.flow {
+                Flow::Shear { .. } => [ub + (ut - ub) * y / h, 0.0],
+                Flow::Channel { mean_velocity } => [6.0 * mean_velocity * y * (h - y) / (h * h), 0.0],
+                Flow::TaylorGreen { amplitude } => {
+                    let (sx, cx) = (2.0 * PI * x / d.length).sin_cos();
+                    let (sy, cy) = (2.0 * PI * y / d.height).sin_cos();
+                    [-amplitude * cx * sy, amplitude * sx * cy]
+                }
+                Flow::Poiseuille { .. } | Flow::Couette { .. } | Flow::Rest { .. } => [0.0, 0.0],
+            }
+        };
+    }
+    let state = State {
+        pos,
+        vel,
+        rho: vec![rho0; n],
+        p: vec![0.0; n],
+        kind,
+        id: (0..n as u32).collect(),
+        time: 0.0,
+        step: 0,
+    };
+    (state, rings)
+}

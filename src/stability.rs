@@ -1,0 +1,66 @@
+//! Blow-up detection at each observation: non-finite values, supersonic
+//! speed, density error past a bound, a membrane segment stretched past a
+//! bound, a particle through a wall. Stops the run with a typed error naming
+//! step, time, particle, cause and the limit most likely violated.
+
+use crate::error::{Error, Result};
+use crate::plan::Plan;
+use crate::run::Row;
+use crate::scene::Scene;
+use crate::state::State;
+
+/// Density error past which the weakly compressible model is no longer valid
+/// (the sound speed was chosen for 1 %; 10× that means the scheme broke).
+pub const MAX_DENSITY_ERROR: f64 = 0.1;
+/// Membrane stretch `l/l0` past which the ring can no longer hold fluid (2h ≈ 2.4 l0).
+pub const MAX_STRETCH: f64 = 2.5;
+
+fn tightest(plan: &Plan) -> String {
+    plan.limits
+        .iter()
+        .min_by(|a, b| a.dt.total_cmp(&b.dt))
+        .map(|l| format!("{} Δt ≤ {:.3e} (Δt was {:.3e})", l.name, l.dt, plan.dt))
+        .unwrap_or_default()
+}
+
+/// Check one observation.
+pub fn check(scene: &Scene, plan: &Plan, row: &Row, s: &State) -> Result<()> {
+    let f = &row.flow;
+    let blow = |particle: u32, cause: String, limit: String| Error::BlowUp {
+        step: row.step,
+        time: row.time,
+        particle,
+        cause,
+        limit,
+    };
+    if let Some(id) = f.non_finite {
+        return Err(blow(id, "non-finite position, velocity or density".into(), tightest(plan)));
+    }
+    if f.max_speed > scene.sound_speed {
+        return Err(blow(
+            f.fastest,
+            format!("speed {:.3e} exceeds the sound speed {:.3e}", f.max_speed, scene.sound_speed),
+            tightest(plan),
+        ));
+    }
+    if f.max_density_error > MAX_DENSITY_ERROR {
+        return Err(blow(
+            f.densest,
+            format!("density error {:.3} exceeds {MAX_DENSITY_ERROR}", f.max_density_error),
+            plan.limits.iter().find(|l| l.name == "acoustic").map(|l| format!("acoustic Δt ≤ {:.3e}", l.dt)).unwrap_or_default(),
+        ));
+    }
+    for (i, c) in row.cells.iter().enumerate() {
+        if c.max_stretch > MAX_STRETCH {
+            return Err(blow(
+                s.id.first().copied().unwrap_or(0),
+                format!("cell {i}: a membrane segment is stretched to {:.2} l0 (bound {MAX_STRETCH})", c.max_stretch),
+                plan.limits.iter().find(|l| l.name == "springs").map(|l| format!("springs Δt ≤ {:.3e}", l.dt)).unwrap_or_default(),
+            ));
+        }
+    }
+    if f.wall_crossings > 0 {
+        return Err(blow(0, format!("{} particles went through a wall", f.wall_crossings), tightest(plan)));
+    }
+    Ok(())
+}

@@ -1,0 +1,187 @@
+//! `rbc-sph validate`: the validation cases against their exact solutions
+//! (PHYSICS.md §7), measured-vs-expected with pass/fail. The same checks
+//! back the tests. Case files are embedded so the binary runs anywhere.
+
+use crate::error::Result;
+use crate::run::{self, BackendChoice, Outcome, RunOptions};
+use crate::scene::Scene;
+use std::time::Instant;
+
+/// The validation scenes, embedded.
+pub const CASES: [(&str, &str); 4] = [
+    ("cases/poiseuille.toml", include_str!("../cases/poiseuille.toml")),
+    ("cases/couette.toml", include_str!("../cases/couette.toml")),
+    ("cases/taylor-green.toml", include_str!("../cases/taylor-green.toml")),
+    ("cases/rest.toml", include_str!("../cases/rest.toml")),
+];
+
+/// One line of the validation table.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Check {
+    /// What is checked.
+    pub name: String,
+    /// The measured figure.
+    pub measured: String,
+    /// The bound it must meet.
+    pub expected: String,
+    /// Whether it did.
+    pub pass: bool,
+    /// Wall seconds of the runs behind it.
+    pub seconds: f64,
+}
+
+/// Load an embedded case with overrides.
+pub fn case(name: &str, overrides: &[&str]) -> Result<Scene> {
+    let (path, text) = CASES
+        .iter()
+        .find(|(p, _)| p.contains(name))
+        .copied()
+        .unwrap_or(CASES[0]);
+    let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scene::from_str(text, path, &ov)
+}
+
+/// Run an embedded case on a backend.
+pub fn run_case(name: &str, overrides: &[&str], backend: BackendChoice) -> Result<Outcome> {
+    let scene = case(name, overrides)?;
+    run::run(&scene, &RunOptions { backend, ..RunOptions::default() })
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.3} %", 100.0 * x)
+}
+
+/// A channel start-up flow (Poiseuille or Couette): steady error at 40
+/// across, the start-up profiles, and convergence over three resolutions.
+fn channel_checks(name: &str, quick: bool, backend: BackendChoice, out: &mut Vec<Check>) -> Result<()> {
+    let t0 = Instant::now();
+    let main = run_case(name, &[], backend)?;
+    let m = &main.summary.metrics;
+    let steady = m.linf_error.unwrap_or(f64::NAN);
+    let secs = t0.elapsed().as_secs_f64();
+    out.push(Check {
+        name: format!("{name}: steady L∞ error, 40 across"),
+        measured: pct(steady),
+        expected: "≤ 1 % of peak".into(),
+        pass: steady <= 0.01,
+        seconds: secs,
+    });
+    for &(t, e) in &m.profile_errors {
+        out.push(Check {
+            name: format!("{name}: profile L∞ error at t = {t} L²/ν"),
+            measured: pct(e),
+            expected: "≤ 2 % of peak".into(),
+            pass: e <= 0.02,
+            seconds: 0.0,
+        });
+    }
+    out.push(conservation(name, &main));
+    let levels: &[(&str, &str)] = if quick {
+        &[("0.1", "10"), ("0.05", "20"), ("0.025", "40")]
+    } else {
+        &[("0.05", "20"), ("0.025", "40"), ("0.0125", "80")]
+    };
+    let t0 = Instant::now();
+    let mut errs = Vec::new();
+    for (dx, _) in levels {
+        let o = if *dx == "0.025" {
+            main.clone()
+        } else {
+            // Keep the periodic length ≥ 6h at the coarsest level.
+            let len = match *dx { "0.1" => "0.8", "0.05" => "0.4", _ => "0.25" };
+            run_case(name, &[&format!("resolution.dx={dx}"), &format!("domain.length={len}")], backend)?
+        };
+        errs.push(o.summary.metrics.linf_error.unwrap_or(f64::NAN));
+    }
+    let falls = errs.windows(2).all(|w| w[1] < w[0]);
+    let order = (errs[0] / errs[errs.len() - 1]).log2() / (levels.len() - 1) as f64;
+    out.push(Check {
+        name: format!(
+            "{name}: error falls with resolution ({} across)",
+            levels.iter().map(|l| l.1).collect::<Vec<_>>().join(", ")
+        ),
+        measured: format!(
+            "{} (order {order:.2})",
+            errs.iter().map(|e| pct(*e)).collect::<Vec<_>>().join(" → ")
+        ),
+        expected: "strictly decreasing".into(),
+        pass: falls,
+        seconds: t0.elapsed().as_secs_f64(),
+    });
+    Ok(())
+}
+
+fn conservation(name: &str, o: &Outcome) -> Check {
+    let m = &o.summary.metrics;
+    Check {
+        name: format!("{name}: mass conserved, no wall crossing"),
+        measured: format!("mass {:.15} → {:.15}, {} crossings", m.mass[0], m.mass[1], m.wall_crossings),
+        expected: "equal, 0".into(),
+        pass: m.mass[0] == m.mass[1] && m.wall_crossings == 0,
+        seconds: 0.0,
+    }
+}
+
+/// All validation checks. `quick` uses coarser Taylor-Green and convergence levels.
+pub fn validation(quick: bool, backend: BackendChoice) -> Result<Vec<Check>> {
+    let mut out = Vec::new();
+    channel_checks("poiseuille", quick, backend, &mut out)?;
+    channel_checks("couette", quick, backend, &mut out)?;
+
+    let t0 = Instant::now();
+    let tg = if quick {
+        run_case("taylor-green", &["resolution.dx=0.02"], backend)?
+    } else {
+        run_case("taylor-green", &[], backend)?
+    };
+    let e = tg.summary.metrics.decay_error.unwrap_or(f64::NAN);
+    out.push(Check {
+        name: format!(
+            "taylor-green Re=100: max-speed decay vs e^(bt) at t = 1, {0}×{0}",
+            if quick { 50 } else { 100 }
+        ),
+        measured: pct(e),
+        expected: "≤ 5 %".into(),
+        pass: e <= 0.05,
+        seconds: t0.elapsed().as_secs_f64(),
+    });
+
+    let t0 = Instant::now();
+    let rest = run_case("rest", &[], backend)?;
+    let m = &rest.summary.metrics;
+    out.push(Check {
+        name: format!("rest: spurious speed after {} steps", rest.summary.steps),
+        measured: format!("{:.2e} c", m.max_speed_over_c),
+        expected: "< 1e-3 c".into(),
+        pass: m.max_speed_over_c < 1e-3,
+        seconds: t0.elapsed().as_secs_f64(),
+    });
+    out.push(Check {
+        name: "rest: max density error".into(),
+        measured: pct(m.max_density_error),
+        expected: "< 1 %".into(),
+        pass: m.max_density_error < 0.01,
+        seconds: 0.0,
+    });
+    out.push(conservation("rest", &rest));
+    Ok(out)
+}
+
+/// Print the table; true when every check passed.
+pub fn print_table(checks: &[Check]) -> bool {
+    println!("| check | measured | expected | pass | s |");
+    println!("|---|---|---|---|---|");
+    for c in checks {
+        println!(
+            "| {} | {} | {} | {} | {:.1} |",
+            c.name,
+            c.measured,
+            c.expected,
+            if c.pass { "pass" } else { "FAIL" },
+            c.seconds
+        );
+    }
+    let failed = checks.iter().filter(|c| !c.pass).count();
+    println!("{} passed, {} failed", checks.len() - failed, failed);
+    failed == 0
+}
