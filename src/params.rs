@@ -23,6 +23,8 @@ pub struct Params {
     pub mu_cytoplasm: f64,
     /// Artificial-stress coefficient `ε` (0 = off).
     pub epsilon: f64,
+    /// Background pressure `p_b` added to the EOS (0 in the paper's scheme).
+    pub background_pressure: f64,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
     pub w_dx: f64,
     /// Body force per unit mass.
@@ -47,6 +49,7 @@ impl Params {
             mu_plasma: scene.mu_plasma,
             mu_cytoplasm: scene.mu_cytoplasm,
             epsilon: scene.file.fluid.artificial_stress,
+            background_pressure: scene.file.fluid.background_pressure,
             w_dx: kernel_w(scene.dx(), h),
             g: scene.body_force,
             es: m.map(|m| m.es).unwrap_or(0.0),

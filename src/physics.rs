@@ -45,19 +45,20 @@ pub fn kernel_dwdr(r: f64, h: f64) -> f64 {
     SIGMA_2D / (h * h * h) * f
 }
 
-/// Tait equation of state `p = p0 [(ρ/ρ0)^7 - 1]`, `p0 = ρ0 c² / 7` (eq. 2.9).
+/// Tait equation of state `p = p0 [(ρ/ρ0)^7 - 1] + p_b`, `p0 = ρ0 c² / 7`
+/// (eq. 2.9; the background pressure `p_b` is 0 in the paper's scheme).
 #[inline]
-pub fn eos_pressure(rho: f64, rho0: f64, c: f64) -> f64 {
+pub fn eos_pressure(rho: f64, rho0: f64, c: f64, pb: f64) -> f64 {
     let p0 = rho0 * c * c / TAIT_GAMMA as f64;
-    p0 * ((rho / rho0).powi(TAIT_GAMMA) - 1.0)
+    p0 * ((rho / rho0).powi(TAIT_GAMMA) - 1.0) + pb
 }
 
 /// Inverse of [`eos_pressure`]: the density at which the EOS gives `p`.
 /// Used by the wall model (Adami et al. 2012) to give wall particles a density.
 #[inline]
-pub fn eos_density(p: f64, rho0: f64, c: f64) -> f64 {
+pub fn eos_density(p: f64, rho0: f64, c: f64, pb: f64) -> f64 {
     let p0 = rho0 * c * c / TAIT_GAMMA as f64;
-    let base = (p / p0 + 1.0).max(1e-6);
+    let base = ((p - pb) / p0 + 1.0).max(1e-6);
     rho0 * base.powf(1.0 / TAIT_GAMMA as f64)
 }
 
@@ -183,10 +184,10 @@ mod tests {
     #[test]
     fn eos_round_trip() {
         for rho in [0.98, 1.0, 1.013] {
-            let p = eos_pressure(rho, 1.0, 10.0);
-            assert!((eos_density(p, 1.0, 10.0) - rho).abs() < 1e-12);
+            let p = eos_pressure(rho, 1.0, 10.0, 0.5);
+            assert!((eos_density(p, 1.0, 10.0, 0.5) - rho).abs() < 1e-12);
         }
-        assert_eq!(eos_pressure(1.0, 1.0, 10.0), 0.0);
+        assert_eq!(eos_pressure(1.0, 1.0, 10.0, 0.0), 0.0);
     }
 
     #[test]

@@ -72,9 +72,9 @@ pub fn wall_pressure(
             });
             if sw > 0.0 {
                 let pw = (sp + prm.g[0] * srr[0] + prm.g[1] * srr[1]) / sw;
-                Some((pw, eos_density(pw, prm.rho0, prm.c)))
+                Some((pw, eos_density(pw, prm.rho0, prm.c, prm.background_pressure)))
             } else {
-                Some((0.0, prm.rho0))
+                Some((prm.background_pressure, prm.rho0))
             }
         })
         .collect();

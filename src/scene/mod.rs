@@ -92,6 +92,9 @@ pub struct Fluid {
     /// Monaghan's artificial-stress coefficient `ε` (0 switches it off).
     #[serde(default = "default_epsilon")]
     pub artificial_stress: f64,
+    /// Background pressure added to the EOS (0: the paper's scheme).
+    #[serde(default)]
+    pub background_pressure: f64,
 }
 
 /// What drives the flow and its initial state.
@@ -404,6 +407,9 @@ impl Scene {
                 "fluid.artificial_stress",
                 format!("{} is outside [0, 1)", f.artificial_stress),
             ));
+        }
+        if !(f.background_pressure.is_finite() && f.background_pressure >= 0.0) {
+            return Err(bad("fluid.background_pressure", format!("{} must be >= 0", f.background_pressure)));
         }
         finite_positive(f.viscosity_ratio).map_err(|m| bad("fluid.viscosity_ratio", m))?;
         let walls_needed = !d.periodic_x || !d.periodic_y;

@@ -1,0 +1,101 @@
+//! Bad scenes: each is rejected with a one-line message naming the file and
+//! the key, the CLI exits non-zero, and nothing is written.
+
+use rbc_sph::Scene;
+use std::process::Command;
+
+const GOOD: &str = include_str!("../cases/poiseuille.toml");
+
+/// The error message for the Poiseuille case with one override.
+fn message(ov: &str) -> String {
+    match Scene::from_str(GOOD, "cases/poiseuille.toml", &[ov.to_string()]) {
+        Ok(_) => panic!("`{ov}` was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_names(ov: &str, key: &str, why: &str) {
+    let m = message(ov);
+    assert!(m.starts_with("cases/poiseuille.toml: "), "{ov}: no file in `{m}`");
+    assert!(m.contains(key), "{ov}: key `{key}` not named in `{m}`");
+    assert!(m.contains(why), "{ov}: reason `{why}` not in `{m}`");
+    assert!(!m.contains('\n'), "{ov}: message is not one line: `{m}`");
+}
+
+#[test]
+fn good_case_loads() {
+    Scene::from_str(GOOD, "cases/poiseuille.toml", &[]).expect("the shipped case is valid");
+}
+
+#[test]
+fn unknown_key() {
+    assert_names("resolution.dxx=0.1", "dxx", "unknown field");
+    assert_names("fluid.viscosty=1", "viscosty", "unknown field");
+}
+
+#[test]
+fn wrong_type() {
+    assert_names("resolution.dx=\"small\"", "resolution.dx", "invalid type");
+    assert_names("domain.periodic_x=3", "domain.periodic_x", "invalid type");
+}
+
+#[test]
+fn impossible_values() {
+    assert_names("resolution.dx=0", "resolution.dx", "positive");
+    assert_names("resolution.dx=-0.1", "resolution.dx", "positive");
+    assert_names("domain.length=0.2505", "domain.length", "whole number of dx");
+    assert_names("walls.layers=2", "walls.layers", "thinner than the kernel support");
+    assert_names("resolution.h_over_dx=3", "resolution.h_over_dx", "sane range");
+    assert_names("resolution.h_over_dx=0.5", "resolution.h_over_dx", "sane range");
+    assert_names("fluid.viscosity=-1", "fluid.viscosity", "positive");
+    assert_names("domain.height=0", "domain.height", "positive");
+    assert_names("domain.length=0.05", "domain.length", "kernel supports");
+    assert_names("flow.type=\"vortex\"", "flow", "unknown variant");
+    assert_names("run.until=-1", "run.until", "positive");
+    assert_names("fluid.delta=0.5", "fluid.delta", "outside");
+}
+
+#[test]
+fn malformed_toml() {
+    let e = Scene::from_str("name = \"x\"\n[domain\nlength = 1", "bad.toml", &[]).unwrap_err().to_string();
+    assert!(e.starts_with("bad.toml: key `(syntax)`"), "{e}");
+    assert!(!e.contains('\n'), "{e}");
+}
+
+#[test]
+fn cli_rejects_bad_scene_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("typo.toml");
+    std::fs::write(&scene, GOOD.replace("h_over_dx", "h_over_dxx")).unwrap();
+    let out = dir.path().join("out");
+    let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+        .args(["run", scene.to_str().unwrap(), "--backend", "cpu", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "exit code; stderr: {err}");
+    assert!(err.contains("h_over_dxx") && err.contains("typo.toml"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(!out.exists(), "output directory was created");
+}
+
+#[test]
+fn cli_refuses_non_empty_output_dir() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("keep.txt"), "x").unwrap();
+    let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+        .args(["run", "cases/poiseuille.toml", "--backend", "cpu", "--until", "0.001", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("not empty"));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "something was written");
+}
+
+#[test]
+fn override_sets_any_key() {
+    let s = Scene::from_str(GOOD, "p.toml", &["resolution.dx=0.05".into(), "domain.length=0.4".into()]).unwrap();
+    assert_eq!(s.dx(), 0.05);
+    assert_eq!(s.file.domain.length, 0.4);
+}

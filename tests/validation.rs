@@ -1,0 +1,55 @@
+//! The fluid solver against exact flows (PHYSICS.md §7), fast versions of
+//! `rbc-sph validate`.
+
+use rbc_sph::run::BackendChoice::Cpu;
+use rbc_sph::validate::run_case;
+
+fn steady(name: &str, ov: &[&str]) -> f64 {
+    run_case(name, ov, Cpu).unwrap().summary.metrics.linf_error.unwrap()
+}
+
+#[test]
+fn poiseuille_steady_and_startup_within_bounds() {
+    let o = run_case("poiseuille", &[], Cpu).unwrap();
+    let m = &o.summary.metrics;
+    // Issue bound: steady L∞ ≤ 1 % of the peak with 40 particles across.
+    let e = m.linf_error.unwrap();
+    assert!(e <= 0.01, "steady error {e}");
+    // Start-up profiles at 0.0225, 0.045, 0.1125 L²/ν within 2 % of the peak.
+    assert_eq!(m.profile_errors.len(), 3);
+    for &(t, e) in &m.profile_errors {
+        assert!(e <= 0.02, "profile error {e} at t = {t}");
+    }
+    // Mass exactly conserved, no particle through a wall.
+    assert_eq!(m.mass[0], m.mass[1]);
+    assert_eq!(m.wall_crossings, 0);
+}
+
+#[test]
+fn poiseuille_error_falls_with_resolution() {
+    let e10 = steady("poiseuille", &["resolution.dx=0.1", "domain.length=0.8"]);
+    let e20 = steady("poiseuille", &["resolution.dx=0.05", "domain.length=0.4"]);
+    let e40 = steady("poiseuille", &[]);
+    assert!(e20 < e10 && e40 < e20, "errors {e10} {e20} {e40} do not fall");
+}
+
+#[test]
+fn couette_steady_within_bound_at_three_resolutions() {
+    // The Couette error does not fall with dx at fixed h/dx (README: it is the
+    // lattice-sum error, set by h/dx); it must stay under 1 % at every level.
+    for (dx, len) in [("0.1", "0.8"), ("0.05", "0.4"), ("0.025", "0.25")] {
+        let e = steady("couette", &[&format!("resolution.dx={dx}"), &format!("domain.length={len}")]);
+        assert!(e <= 0.01, "dx = {dx}: steady error {e}");
+    }
+}
+
+#[test]
+fn fluid_at_rest_stays_at_rest() {
+    let o = run_case("rest", &[], Cpu).unwrap();
+    let m = &o.summary.metrics;
+    assert!(o.summary.steps >= 10_000, "{} steps", o.summary.steps);
+    assert!(m.max_speed_over_c < 1e-3, "spurious speed {} c", m.max_speed_over_c);
+    assert!(m.max_density_error < 0.01, "density error {}", m.max_density_error);
+    assert_eq!(m.mass[0], m.mass[1]);
+    assert_eq!(m.wall_crossings, 0);
+}
