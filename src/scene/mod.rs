@@ -130,11 +130,15 @@ pub enum Flow {
         #[serde(default = "one")]
         amplitude: f64,
     },
-    /// Fluid at rest in a closed box, under gravity `g` along `-y`.
+    /// Fluid at rest in a box under gravity `g` along `-y` (closed unless
+    /// `periodic_x`); `velocity_scale` is the `U` that sets `E_S = μU/G` for cells.
     Rest {
         /// Gravity magnitude.
         #[serde(default)]
         gravity: f64,
+        /// Velocity scale `U` for the membrane groups.
+        #[serde(default = "one")]
+        velocity_scale: f64,
     },
 }
 
@@ -451,11 +455,12 @@ impl Scene {
                 finite_positive(*amplitude).map_err(|m| bad("flow.amplitude", m))?;
                 (*amplitude, false)
             }
-            Flow::Rest { gravity } => {
+            Flow::Rest { gravity, velocity_scale } => {
                 if !(gravity.is_finite() && *gravity >= 0.0) {
                     return Err(bad("flow.gravity", format!("{gravity} must be >= 0")));
                 }
-                (0.0, true)
+                finite_positive(*velocity_scale).map_err(|m| bad("flow.velocity_scale", m))?;
+                (*velocity_scale, true)
             }
         };
         if needs_walls && d.periodic_y {
@@ -511,9 +516,10 @@ impl Scene {
             ),
             Flow::Couette { wall_velocity } => ([0.0, 0.0], [0.0, *wall_velocity], *wall_velocity),
             Flow::TaylorGreen { amplitude } => ([0.0, 0.0], [0.0, 0.0], *amplitude),
-            Flow::Rest { gravity } => ([0.0, -gravity], [0.0, 0.0], 0.0),
+            Flow::Rest { gravity, .. } => ([0.0, -gravity], [0.0, 0.0], 0.0),
         };
         let velocity_scale = if velocity_scale == 0.0 { velocity_max } else { velocity_scale };
+        let velocity_max = if matches!(file.flow, Flow::Rest { .. }) { 0.0 } else { velocity_max };
 
         // Membrane groups, from [membrane] or [si].
         let moduli = match (&file.membrane, &file.si) {
@@ -557,9 +563,6 @@ impl Scene {
         };
         if !file.cell.is_empty() && moduli.is_none() {
             return Err(bad("membrane", "cells need [membrane] or [si]".into()));
-        }
-        if file.cell.is_empty() && moduli.is_some() && file.si.is_none() {
-            // harmless: a membrane table without cells only sets moduli
         }
 
         let length_for_c = if file.cell.is_empty() {

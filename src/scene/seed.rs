@@ -7,8 +7,8 @@ use crate::physics::{evans_fung_point, three_point_curvature};
 use crate::state::{Geometry, Kind, Ring, State};
 use std::f64::consts::PI;
 
-/// Fluid lattice points closer than this (in `dx`) to a membrane segment are
-/// removed: the ring's nodes, spaced `l0 ≈ dx`, stand in for one lattice row.
+/// Minimum clearance (in `dx`) kept between a cell and a wall or another cell
+/// when a scene is checked.
 const CLEARANCE_DX: f64 = 0.5;
 
 /// The box of a scene (walls included).
@@ -234,6 +234,14 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
         polys.push((spec.center, nodes));
     }
 
+    // Lattice sites: walls, and fluid sites with the cell they are inside (if
+    // any) and their distance to the nearest contour.
+    struct Site {
+        p: [f64; 2],
+        inside: Option<usize>,
+        near: Option<(usize, f64)>,
+    }
+    let mut sites = Vec::new();
     for j in iy0..iy1 {
         for i in ix0..ix1 {
             let p = [(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx];
@@ -243,23 +251,49 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
                 kind.push(Kind::Wall as u32);
                 continue;
             }
-            let mut k = Kind::Plasma;
-            let mut removed = false;
-            for (centre, nodes) in &polys {
+            let mut site = Site { p, inside: None, near: None };
+            for (c, (centre, nodes)) in polys.iter().enumerate() {
                 let dl = geo.delta(p, *centre);
                 let q = [centre[0] + dl[0], centre[1] + dl[1]];
-                if distance_to_polygon(nodes, q) < CLEARANCE_DX * dx {
-                    removed = true;
-                    break;
-                }
                 if inside(nodes, q) {
-                    k = Kind::Cytoplasm;
+                    site.inside = Some(c);
+                }
+                let d = distance_to_polygon(nodes, q);
+                if d < 2.0 * dx && site.near.is_none_or(|(_, dn)| d < dn) {
+                    site.near = Some((c, d));
                 }
             }
-            if !removed {
-                pos.push(p);
-                kind.push(k as u32);
+            sites.push(site);
+        }
+    }
+    // Each ring replaces lattice sites next to it so that mass balances
+    // exactly: the cytoplasm plus half the nodes carry ρ0 A0, and the ring
+    // takes as many sites as it has nodes. The sites removed are those
+    // closest to the contour, on each side.
+    let mut removed = vec![false; sites.len()];
+    for (c, ring) in rings.iter().enumerate() {
+        let n_nodes = ring.len() as i64;
+        let inside_sites = sites.iter().filter(|s| s.inside == Some(c)).count() as i64;
+        let target_inside = (ring.area0 / (dx * dx) - 0.5 * n_nodes as f64).round() as i64;
+        let k_in = (inside_sites - target_inside).clamp(0, n_nodes);
+        let k_out = n_nodes - k_in;
+        for (want_inside, k) in [(true, k_in), (false, k_out)] {
+            let mut cand: Vec<(f64, usize)> = sites
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| (s.inside == Some(c)) == want_inside)
+                .filter_map(|(i, s)| s.near.filter(|n| n.0 == c).map(|n| (n.1, i)))
+                .collect();
+            cand.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for &(_, i) in cand.iter().take(k as usize) {
+                removed[i] = true;
             }
+        }
+    }
+    for (s, gone) in sites.iter().zip(&removed) {
+        if !gone {
+            pos.push(s.p);
+            kind.push(if s.inside.is_some() { Kind::Cytoplasm as u32 } else { Kind::Plasma as u32 });
         }
     }
 
