@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 /// Density of every moving particle, in place.
 pub fn density(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], kind: &[u32], prm: &Params, rho: &mut [f64]) {
-    rho.par_iter_mut().enumerate().for_each(|(i, rho_i)| {
+    rho.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, rho_i)| {
         if kind[i] == Kind::Wall as u32 {
             return;
         }

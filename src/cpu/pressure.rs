@@ -30,7 +30,7 @@ pub fn pressure(
     prm: &Params,
     acc: &mut [[f64; 2]],
 ) {
-    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+    acc.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, a)| {
         *a = [0.0, 0.0];
         if kind[i] == Kind::Wall as u32 {
             return;

@@ -21,7 +21,7 @@ pub fn viscosity(
     acc: &mut [[f64; 2]],
 ) {
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
-    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+    acc.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, a)| {
         *a = [0.0, 0.0];
         if kind[i] == Kind::Wall as u32 {
             return;

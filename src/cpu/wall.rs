@@ -20,7 +20,7 @@ pub fn wall_velocity(
     prm: &Params,
     ghost: &mut [[f64; 2]],
 ) {
-    ghost.par_iter_mut().enumerate().for_each(|(i, out)| {
+    ghost.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
         if kind[i] != Kind::Wall as u32 {
             *out = vel[i];
             return;

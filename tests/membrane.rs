@@ -1,0 +1,151 @@
+//! Membrane forces on known shapes: the rest shape is force-free, each
+//! bending group exerts zero net force and torque, a displaced node is
+//! pushed back, and the seeded ring has the Evans-Fung geometry.
+
+use rbc_sph::cpu::{bending::bending, skalak::skalak};
+use rbc_sph::params::Params;
+use rbc_sph::physics::three_point_curvature;
+use rbc_sph::scene::seed::{perimeter_area, ring_nodes};
+use rbc_sph::scene::{CellSpec, Scene, Shape};
+use rbc_sph::state::{Geometry, Ring};
+
+fn spec(nodes: u32) -> CellSpec {
+    CellSpec { center: [4.0, 2.0], angle_deg: 30.0, nodes, shape: Shape::Biconcave, radius: 1.0, aspect: 0.5, stiffness_scale: 1.0 }
+}
+
+fn geo() -> Geometry {
+    Geometry { length: 8.0, height: 4.0, periodic_x: true, periodic_y: false, lo: [0.0, -0.2], hi: [8.0, 4.2] }
+}
+
+fn ring_of(nodes: &[[f64; 2]], eb: f64) -> Ring {
+    let n = nodes.len();
+    let l0 = (0..n)
+        .map(|k| {
+            let (a, b) = (nodes[k], nodes[(k + 1) % n]);
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+        })
+        .collect();
+    let kappa0 = (0..n).map(|k| three_point_curvature(nodes[(k + n - 1) % n], nodes[k], nodes[(k + 1) % n])).collect();
+    let (perimeter0, area0) = perimeter_area(nodes);
+    Ring { first_id: 0, l0, kappa0, eb, perimeter0, area0 }
+}
+
+fn params() -> Params {
+    let s = Scene::from_str(include_str!("../cases/shear.toml"), "shear.toml", &[]).unwrap();
+    Params::new(&s)
+}
+
+/// Spring and bending accelerations (times mass = forces) of a ring at `pos`.
+fn forces(ring: &Ring, pos: &[[f64; 2]], prm: &Params) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let slots: Vec<u32> = (0..pos.len() as u32).collect();
+    let mut fs = vec![[0.0; 2]; pos.len()];
+    let mut fb = vec![[0.0; 2]; pos.len()];
+    skalak(&geo(), std::slice::from_ref(ring), &slots, pos, prm, &mut fs);
+    bending(&geo(), std::slice::from_ref(ring), &slots, pos, prm.mass, &mut fb);
+    let m = prm.mass;
+    (fs.iter().map(|a| [a[0] * m, a[1] * m]).collect(), fb.iter().map(|a| [a[0] * m, a[1] * m]).collect())
+}
+
+#[test]
+fn seeded_ring_has_evans_fung_geometry() {
+    // The contour itself matches P0 = 4.9285 a and A0 = 0.8910 a² to 0.1 %
+    // (physics::tests::evans_fung_geometry). The 96-node polygon inscribed in
+    // it loses the circular segments cut off by its chords, Σ l0³ κ / 12 ≈
+    // 0.15 % of the area at the rim curvature κ ≈ -12 / a, and O(l0² κ²) of
+    // the perimeter: it must be within 0.2 % and 0.1 %, and below the contour.
+    let nodes = ring_nodes(&spec(96));
+    let (p, a) = perimeter_area(&nodes);
+    assert!((p / 4.9285 - 1.0).abs() < 1e-3, "perimeter {p}");
+    assert!((a / 0.8910 - 1.0).abs() < 2e-3 && a < 0.8910, "area {a}");
+    // Equal arc length: chords agree to 1 %.
+    let r = ring_of(&nodes, 0.0);
+    let (lo, hi) = r.l0.iter().fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
+    assert!(hi / lo < 1.01, "chords {lo}..{hi}");
+}
+
+#[test]
+fn rest_shape_is_force_free() {
+    let prm = params();
+    let nodes = ring_nodes(&spec(96));
+    let ring = ring_of(&nodes, 0.0112);
+    let (fs, fb) = forces(&ring, &nodes, &prm);
+    let scale = prm.es; // force scale
+    for k in 0..nodes.len() {
+        for f in [fs[k], fb[k]] {
+            assert!(f[0].abs() + f[1].abs() < 1e-9 * scale, "node {k}: {f:?}");
+        }
+    }
+}
+
+#[test]
+fn bending_groups_have_zero_net_force_and_torque() {
+    let prm = params();
+    let rest = ring_nodes(&spec(96));
+    let ring = ring_of(&rest, 0.0112);
+    // A deformed ring: every node displaced by a smooth and a rough field.
+    let pos: Vec<[f64; 2]> = rest
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let t = k as f64;
+            [p[0] + 0.01 * (0.3 * t).sin() + 0.002 * (2.1 * t).cos(), p[1] + 0.015 * (0.2 * t).cos()]
+        })
+        .collect();
+    let (fs, fb) = forces(&ring, &pos, &prm);
+    for (name, f) in [("springs", &fs), ("bending", &fb)] {
+        let (mut sx, mut sy, mut tq, mut mag) = (0.0, 0.0, 0.0, 0.0);
+        for (p, f) in pos.iter().zip(f.iter()) {
+            sx += f[0];
+            sy += f[1];
+            tq += (p[0] - 4.0) * f[1] - (p[1] - 2.0) * f[0];
+            mag += f[0].abs() + f[1].abs();
+        }
+        assert!(mag > 0.0, "{name}: a deformed ring must feel a force");
+        // Every group's couples cancel, so the sums vanish to round-off.
+        assert!(sx.abs() < 1e-10 * mag && sy.abs() < 1e-10 * mag, "{name}: net force {sx}, {sy} (of {mag})");
+        assert!(tq.abs() < 1e-10 * mag, "{name}: net torque {tq} (of {mag})");
+    }
+}
+
+#[test]
+fn displaced_node_is_pushed_back() {
+    let prm = params();
+    let rest = ring_nodes(&spec(96));
+    let ring = ring_of(&rest, 0.0112);
+    let n = rest.len();
+    // Node 0 is a rim tip, node n/4 is in the dimple: push each along the
+    // outward normal and inward, and check both forces point back.
+    for k in [0usize, n / 4, n / 8] {
+        let (a, b) = (rest[(k + n - 1) % n], rest[(k + 1) % n]);
+        let t = [b[0] - a[0], b[1] - a[1]];
+        let len = (t[0] * t[0] + t[1] * t[1]).sqrt();
+        let outward = [t[1] / len, -t[0] / len]; // right normal of a CCW ring
+        for sign in [1.0, -1.0] {
+            let d = 0.1 * ring.l0[k] * sign;
+            let mut pos = rest.clone();
+            pos[k] = [pos[k][0] + d * outward[0], pos[k][1] + d * outward[1]];
+            let (fs, fb) = forces(&ring, &pos, &prm);
+            let along = |f: [f64; 2]| (f[0] * outward[0] + f[1] * outward[1]) * sign;
+            assert!(along(fb[k]) < 0.0, "bending at node {k}, sign {sign}: {:?}", fb[k]);
+            assert!(along([fs[k][0] + fb[k][0], fs[k][1] + fb[k][1]]) < 0.0, "total at node {k}, sign {sign}");
+        }
+    }
+}
+
+#[test]
+fn ring_across_the_seam_feels_the_same_forces() {
+    // The same deformed ring centred on the periodic seam x = 0 gives the same
+    // forces as one in the middle: forces use minimum-image differences.
+    let prm = params();
+    let rest = ring_nodes(&spec(48));
+    let ring = ring_of(&rest, 0.0112);
+    let pos: Vec<[f64; 2]> = rest.iter().enumerate().map(|(k, p)| [p[0] + 0.01 * (0.7 * k as f64).sin(), p[1]]).collect();
+    let shifted: Vec<[f64; 2]> = pos.iter().map(|p| geo().wrap([p[0] - 4.0, p[1]])).collect();
+    let (fs, fb) = forces(&ring, &pos, &prm);
+    let (gs, gb) = forces(&ring, &shifted, &prm);
+    for k in 0..pos.len() {
+        for (a, b) in [(fs[k], gs[k]), (fb[k], gb[k])] {
+            assert!((a[0] - b[0]).abs() + (a[1] - b[1]).abs() < 1e-9 * (1.0 + a[0].abs() + a[1].abs()), "node {k}");
+        }
+    }
+}
