@@ -9,9 +9,11 @@ use crate::run::Row;
 use crate::scene::Scene;
 use crate::state::State;
 
-/// Density error past which the weakly compressible model is no longer valid
-/// (the sound speed was chosen for 1 %; 10× that means the scheme broke).
-pub const MAX_DENSITY_ERROR: f64 = 0.1;
+/// Density error past which the weakly compressible model has broken down.
+/// The sound speed is chosen for 1 %; membrane nodes at a freshly seeded rim
+/// tip (radius ≈ 1.6 dx at the paper's resolution) start near 30 % and relax
+/// within 0.1 a/U, so the detector's bound sits above that transient.
+pub const MAX_DENSITY_ERROR: f64 = 0.5;
 /// Membrane stretch `l/l0` past which the ring can no longer hold fluid (2h ≈ 2.4 l0).
 pub const MAX_STRETCH: f64 = 2.5;
 

@@ -504,11 +504,32 @@ impl Scene {
                 let uw = shear_rate * hgap / 2.0;
                 ([0.0, 0.0], [-uw, uw], uw)
             }
-            Flow::Channel { mean_velocity } => (
-                [12.0 * nu * mean_velocity / (hgap * hgap), 0.0],
-                [0.0, 0.0],
-                1.5 * mean_velocity,
-            ),
+            Flow::Channel { mean_velocity } => {
+                // Lubrication estimate of the body force for mean velocity U_m in the
+                // full-width part: g = 12 ν U_m H ⟨1/h(x)³⟩ over the open width h(x)
+                // (= 12 ν U_m / H² without blocks).
+                let nxs = (d.length / r.dx).round().max(1.0) as usize;
+                let mut inv3 = 0.0;
+                for i in 0..nxs {
+                    let x = (i as f64 + 0.5) * r.dx;
+                    let blocked: f64 = file
+                        .walls
+                        .block
+                        .iter()
+                        .filter(|b| x > b.x0 && x < b.x1)
+                        .map(|b| (b.y1.min(hgap) - b.y0.max(0.0)).max(0.0))
+                        .sum();
+                    let open = hgap - blocked;
+                    if open <= 2.0 * r.dx {
+                        return Err(bad("walls.block", format!("the channel is closed near x = {x:.3}")));
+                    }
+                    inv3 += 1.0 / (open * open * open);
+                }
+                inv3 /= nxs as f64;
+                let hmin = (1.0 / (inv3 * hgap.powi(3))).cbrt() * hgap;
+                let g = 12.0 * nu * mean_velocity * hgap * inv3;
+                ([g, 0.0], [0.0, 0.0], 1.5 * mean_velocity * (hgap / hmin.min(hgap)).max(1.0))
+            }
             Flow::Poiseuille { body_force } => (
                 [*body_force, 0.0],
                 [0.0, 0.0],

@@ -11,6 +11,9 @@ use std::f64::consts::PI;
 /// when a scene is checked.
 const CLEARANCE_DX: f64 = 0.5;
 
+/// Lattice sites closer than this (in `dx`) to a contour are always removed.
+const MIN_GAP_DX: f64 = 0.3;
+
 /// The box of a scene (walls included).
 pub fn geometry(scene: &Scene) -> Geometry {
     let d = &scene.file.domain;
@@ -275,8 +278,17 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
         let n_nodes = ring.len() as i64;
         let inside_sites = sites.iter().filter(|s| s.inside == Some(c)).count() as i64;
         let target_inside = (ring.area0 / (dx * dx) - 0.5 * n_nodes as f64).round() as i64;
-        let k_in = (inside_sites - target_inside).clamp(0, n_nodes);
-        let k_out = n_nodes - k_in;
+        // Never keep a site closer than MIN_GAP_DX to the contour: it would sit
+        // on a node and spike the density.
+        let too_close = |want_inside: bool| {
+            sites
+                .iter()
+                .filter(|s| (s.inside == Some(c)) == want_inside)
+                .filter(|s| s.near.is_some_and(|n| n.0 == c && n.1 < MIN_GAP_DX * dx))
+                .count() as i64
+        };
+        let k_in = (inside_sites - target_inside).clamp(0, n_nodes).max(too_close(true));
+        let k_out = (n_nodes - k_in).max(too_close(false));
         for (want_inside, k) in [(true, k_in), (false, k_out)] {
             let mut cand: Vec<(f64, usize)> = sites
                 .iter()
