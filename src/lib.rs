@@ -12,6 +12,7 @@ pub mod analysis;
 pub mod backend;
 pub mod cpu;
 pub mod error;
+pub mod gpu;
 pub mod output;
 pub mod params;
 pub mod physics;

@@ -4,7 +4,8 @@
 use crate::analysis::{self, CellTracker, FlowMetrics};
 use crate::backend::Backend;
 use crate::cpu::CpuBackend;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::gpu::{GpuBackend, GpuContext};
 use crate::output;
 use crate::params::Params;
 use crate::plan::Plan;
@@ -185,13 +186,21 @@ pub struct Outcome {
 
 /// Make the backend for a scene.
 pub fn make_backend(choice: BackendChoice, scene: &Scene, geo: Geometry, plan: Plan, rings: Vec<Ring>, state: State) -> Result<Box<dyn Backend>> {
+    let cpu = |geo, plan, rings, state| -> Result<Box<dyn Backend>> {
+        Ok(Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, state)))
+    };
     match choice {
-        BackendChoice::Cpu | BackendChoice::Auto => {
-            Ok(Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, state)))
+        BackendChoice::Cpu => cpu(geo, plan, rings, state),
+        BackendChoice::Gpu => {
+            let ctx = GpuContext::new()?;
+            Ok(Box::new(GpuBackend::new(ctx, geo, Params::new(scene), plan, &rings, &state)?))
         }
-        BackendChoice::Gpu => Err(Error::Backend(
-            "the GPU path is not built yet in this version; use --backend cpu".into(),
-        )),
+        BackendChoice::Auto => match GpuContext::new() {
+            // A hardware GPU is always faster; on the software adapter the CPU
+            // path measured faster at every size here (README, "auto").
+            Ok(ctx) if !ctx.software => Ok(Box::new(GpuBackend::new(ctx, geo, Params::new(scene), plan, &rings, &state)?)),
+            _ => cpu(geo, plan, rings, state),
+        },
     }
 }
 

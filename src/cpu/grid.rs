@@ -38,12 +38,21 @@ impl Grid {
         (self.n[0] * self.n[1]) as usize
     }
 
-    /// Cell coordinates of a position (clamped into the grid).
+    /// `1/side` in f32, as the shaders receive it.
+    pub fn inv_side32(&self) -> [f32; 2] {
+        [(1.0 / self.side[0]) as f32, (1.0 / self.side[1]) as f32]
+    }
+
+    /// Cell coordinates of a position (clamped into the grid). Computed in f32
+    /// exactly as `cell_coords` in `shaders/common.wgsl` (a subtraction and a
+    /// multiplication, both correctly rounded in WGSL), so that CPU and GPU
+    /// give the same keys for the same f32 positions.
     #[inline]
     pub fn coords(&self, p: [f64; 2]) -> [u32; 2] {
+        let inv = self.inv_side32();
         [0, 1].map(|a| {
-            let c = ((p[a] - self.lo[a]) / self.side[a]).floor();
-            c.clamp(0.0, (self.n[a] - 1) as f64) as u32
+            let c = ((p[a] as f32 - self.lo[a] as f32) * inv[a]).floor();
+            c.clamp(0.0, (self.n[a] - 1) as f32) as u32
         })
     }
 

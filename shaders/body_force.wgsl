@@ -1,0 +1,8 @@
+// body_force.wgsl: stage `body_force`: add g to fluid and membrane
+// accelerations; twin of cpu::body_force::body_force.
+@compute @workgroup_size(64)
+fn body_force(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n || kind[i] == KIND_WALL) { return; }
+    acc[i] += vec2<f32>(prm.g_x, prm.g_y);
+}

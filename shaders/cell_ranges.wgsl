@@ -1,0 +1,11 @@
+// cell_ranges.wgsl: stage `cell_ranges`: where each cell's run of sorted keys
+// starts and ends (the buffers are cleared to 0 first, so empty cells are
+// 0..0); twin of cpu::grid::cell_ranges.
+@compute @workgroup_size(64)
+fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let s = gid.x;
+    if (s >= prm.n) { return; }
+    let k = keys[s];
+    if (s == 0u || keys[s - 1u] != k) { cell_start[k] = s; }
+    if (s + 1u == prm.n || keys[s + 1u] != k) { cell_end[k] = s + 1u; }
+}

@@ -1,0 +1,193 @@
+// common.wgsl: the structs, bindings and helpers every stage shares. The
+// Rust twins are in src/gpu/layout.rs (checked field by field by a test)
+// and src/physics.rs (kernel, EOS).
+
+struct Params {
+    n: u32,              // particles
+    n_membrane: u32,     // membrane nodes over all rings
+    cells_x: u32,
+    cells_y: u32,
+    periodic_x: u32,
+    periodic_y: u32,
+    _pad0: u32,
+    _pad1: u32,
+    lo_x: f32,
+    lo_y: f32,
+    inv_side_x: f32,
+    inv_side_y: f32,
+    period_x: f32,
+    period_y: f32,
+    h: f32,
+    support2: f32,
+    mass: f32,
+    rho0: f32,
+    c: f32,
+    background_pressure: f32,
+    mu_plasma: f32,
+    mu_cytoplasm: f32,
+    epsilon: f32,
+    w_dx: f32,
+    g_x: f32,
+    g_y: f32,
+    es: f32,
+    c_skalak: f32,
+    dt: f32,
+    _pad2: f32,
+    _pad3: f32,
+    _pad4: f32,
+}
+
+// One membrane node: its ring neighbours by id and its rest geometry.
+struct MemNode {
+    id: u32,
+    prev: u32,
+    next: u32,
+    prev2: u32,
+    next2: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    l0: f32,          // rest length of segment self → next
+    l0_prev: f32,     // rest length of segment prev → self
+    eb: f32,          // bending modulus of this ring
+    kappa0_prev: f32, // rest curvature at prev, self, next
+    kappa0: f32,
+    kappa0_next: f32,
+    _pad3: f32,
+    _pad4: f32,
+}
+
+const KIND_PLASMA: u32 = 0u;
+const KIND_CYTOPLASM: u32 = 1u;
+const KIND_MEMBRANE: u32 = 2u;
+const KIND_WALL: u32 = 3u;
+const SIGMA_2D: f32 = 0.45472840883398667; // 10 / (7π), eq. 2.13
+const ETA2_OVER_H2: f32 = 0.01;
+
+@group(0) @binding(0) var<uniform> prm: Params;
+@group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vec2<f32>>;
+@group(0) @binding(3) var<storage, read_write> rho: array<f32>;
+@group(0) @binding(4) var<storage, read_write> prs: array<f32>;
+@group(0) @binding(5) var<storage, read_write> kind: array<u32>;
+@group(0) @binding(6) var<storage, read_write> pid: array<u32>;
+@group(0) @binding(7) var<storage, read_write> pos0: array<vec2<f32>>;
+@group(0) @binding(8) var<storage, read_write> vel0: array<vec2<f32>>;
+@group(0) @binding(9) var<storage, read_write> acc: array<vec2<f32>>;
+@group(0) @binding(10) var<storage, read_write> ghost: array<vec2<f32>>;
+@group(0) @binding(11) var<storage, read_write> keys: array<u32>;
+@group(0) @binding(12) var<storage, read_write> order: array<u32>;
+@group(0) @binding(13) var<storage, read_write> cell_start: array<u32>;
+@group(0) @binding(14) var<storage, read_write> cell_end: array<u32>;
+@group(0) @binding(15) var<storage, read_write> slots: array<u32>;
+@group(0) @binding(16) var<storage, read_write> mem: array<MemNode>;
+// Gather targets: the particle arrays in sorted order, copied back after `gather`.
+@group(0) @binding(17) var<storage, read_write> pos_s: array<vec2<f32>>;
+@group(0) @binding(18) var<storage, read_write> vel_s: array<vec2<f32>>;
+@group(0) @binding(19) var<storage, read_write> rho_s: array<f32>;
+@group(0) @binding(20) var<storage, read_write> prs_s: array<f32>;
+@group(0) @binding(21) var<storage, read_write> kind_s: array<u32>;
+@group(0) @binding(22) var<storage, read_write> pid_s: array<u32>;
+@group(0) @binding(23) var<storage, read_write> pos0_s: array<vec2<f32>>;
+@group(0) @binding(24) var<storage, read_write> vel0_s: array<vec2<f32>>;
+
+// Cubic spline W(r, h), support 2h (eq. 2.13); twin of physics::kernel_w.
+fn kernel_w(r: f32, h: f32) -> f32 {
+    let s = r / h;
+    var f = 0.0;
+    if (s < 1.0) {
+        f = 1.0 - 1.5 * s * s + 0.75 * s * s * s;
+    } else if (s < 2.0) {
+        let t = 2.0 - s;
+        f = 0.25 * t * t * t;
+    }
+    return SIGMA_2D / (h * h) * f;
+}
+
+// dW/dr; twin of physics::kernel_dwdr.
+fn kernel_dwdr(r: f32, h: f32) -> f32 {
+    let s = r / h;
+    var f = 0.0;
+    if (s < 1.0) {
+        f = -3.0 * s + 2.25 * s * s;
+    } else if (s < 2.0) {
+        let t = 2.0 - s;
+        f = -0.75 * t * t;
+    }
+    return SIGMA_2D / (h * h * h) * f;
+}
+
+// Tait EOS with background pressure (eq. 2.9); twin of physics::eos_pressure.
+fn eos_pressure(r: f32) -> f32 {
+    let p0 = prm.rho0 * prm.c * prm.c / 7.0;
+    let x = r / prm.rho0;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    return p0 * (x4 * x2 * x - 1.0) + prm.background_pressure;
+}
+
+// Grid coordinates of a position, clamped; twin of cpu::grid::Grid::coords
+// (the same f32 arithmetic, so keys agree exactly).
+fn cell_coords(p: vec2<f32>) -> vec2<i32> {
+    let cx = clamp(i32(floor((p.x - prm.lo_x) * prm.inv_side_x)), 0, i32(prm.cells_x) - 1);
+    let cy = clamp(i32(floor((p.y - prm.lo_y) * prm.inv_side_y)), 0, i32(prm.cells_y) - 1);
+    return vec2<i32>(cx, cy);
+}
+
+// Neighbouring cell along x (axis 0) or y (axis 1) and the shift that brings
+// its particles next to us across a periodic seam; .x < 0 when outside.
+fn neighbor_cell(axis: u32, c: i32, d: i32) -> vec2<f32> {
+    var n = i32(prm.cells_x);
+    var periodic = prm.periodic_x;
+    var period = prm.period_x;
+    if (axis == 1u) {
+        n = i32(prm.cells_y);
+        periodic = prm.periodic_y;
+        period = prm.period_y;
+    }
+    var t = c + d;
+    var shift = 0.0;
+    if (periodic == 1u) {
+        if (t < 0) {
+            t = t + n;
+            shift = -period;
+        } else if (t >= n) {
+            t = t - n;
+            shift = period;
+        }
+    } else if (t < 0 || t >= n) {
+        return vec2<f32>(-1.0, 0.0);
+    }
+    return vec2<f32>(f32(t), shift);
+}
+
+// Minimum-image difference a - b; twin of state::Geometry::delta.
+fn min_image(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    var d = a - b;
+    if (prm.periodic_x == 1u) {
+        d.x = d.x - prm.period_x * round(d.x / prm.period_x);
+    }
+    if (prm.periodic_y == 1u) {
+        d.y = d.y - prm.period_y * round(d.y / prm.period_y);
+    }
+    return d;
+}
+
+// Wrap a position into the periodic box; twin of state::Geometry::wrap.
+fn wrap(p: vec2<f32>) -> vec2<f32> {
+    var q = p;
+    if (prm.periodic_x == 1u) {
+        q.x = q.x - prm.period_x * floor(q.x / prm.period_x);
+        if (q.x >= prm.period_x) { q.x = q.x - prm.period_x; }
+    }
+    if (prm.periodic_y == 1u) {
+        q.y = q.y - prm.period_y * floor(q.y / prm.period_y);
+        if (q.y >= prm.period_y) { q.y = q.y - prm.period_y; }
+    }
+    return q;
+}
+
+fn mu_of(k: u32) -> f32 {
+    if (k == KIND_CYTOPLASM) { return prm.mu_cytoplasm; }
+    return prm.mu_plasma;
+}

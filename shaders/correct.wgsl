@@ -1,0 +1,13 @@
+// correct.wgsl: stage `correct`: v = ṽ + Δt a^p (eq. 2.17 with its Δt) and
+// r = r(t) + Δt/2 (v(t) + v) (eq. 2.18). Twin of cpu::integrate::correct.
+@compute @workgroup_size(64)
+fn correct(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n) { return; }
+    var v = vel[i];
+    if (kind[i] != KIND_WALL) {
+        v = v + prm.dt * acc[i];
+    }
+    vel[i] = v;
+    pos[i] = wrap(pos0[i] + 0.5 * prm.dt * (vel0[i] + v));
+}

@@ -1,0 +1,16 @@
+// gather.wgsl: stage `sort`, last step: the particle arrays into sorted
+// order (order[s] is the old index of sorted slot s); twin of cpu::grid::gather.
+@compute @workgroup_size(64)
+fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let s = gid.x;
+    if (s >= prm.n) { return; }
+    let o = order[s];
+    pos_s[s] = pos[o];
+    vel_s[s] = vel[o];
+    rho_s[s] = rho[o];
+    prs_s[s] = prs[o];
+    kind_s[s] = kind[o];
+    pid_s[s] = pid[o];
+    pos0_s[s] = pos0[o];
+    vel0_s[s] = vel0[o];
+}

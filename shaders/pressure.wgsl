@@ -1,0 +1,46 @@
+// pressure.wgsl: stage `pressure`: pressure acceleration (eq. 2.14) with
+// Monaghan's (2000) artificial stress R_ij f_ij^4, f = W(r)/W(dx), R_i =
+// ε|p_i|/ρ_i² where p_i < 0 (eq. 2.17). Twin of cpu::pressure::pressure.
+fn artificial_r(p: f32, r: f32) -> f32 {
+    if (p < 0.0) { return prm.epsilon * (-p) / (r * r); }
+    return 0.0;
+}
+
+@compute @workgroup_size(64)
+fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n) { return; }
+    if (kind[i] == KIND_WALL) {
+        acc[i] = vec2<f32>(0.0, 0.0);
+        return;
+    }
+    let p = pos[i];
+    let c = cell_coords(p);
+    let pi = prs[i] / (rho[i] * rho[i]);
+    let ri = artificial_r(prs[i], rho[i]);
+    var s = vec2<f32>(0.0, 0.0);
+    for (var dy = -1; dy <= 1; dy++) {
+        let ny = neighbor_cell(1u, c.y, dy);
+        if (ny.x < 0.0) { continue; }
+        for (var dx = -1; dx <= 1; dx++) {
+            let nx = neighbor_cell(0u, c.x, dx);
+            if (nx.x < 0.0) { continue; }
+            let k = u32(ny.x) * prm.cells_x + u32(nx.x);
+            for (var j = cell_start[k]; j < cell_end[k]; j++) {
+                let r = p - (pos[j] + vec2<f32>(nx.y, ny.y));
+                let r2 = dot(r, r);
+                if (r2 < prm.support2 && r2 > 0.0) {
+                    let rr = sqrt(r2);
+                    var term = pi + prs[j] / (rho[j] * rho[j]);
+                    if (prm.epsilon > 0.0) {
+                        let f = kernel_w(rr, prm.h) / prm.w_dx;
+                        let f2 = f * f;
+                        term += (ri + artificial_r(prs[j], rho[j])) * f2 * f2;
+                    }
+                    s -= prm.mass * term * kernel_dwdr(rr, prm.h) / rr * r;
+                }
+            }
+        }
+    }
+    acc[i] = s;
+}

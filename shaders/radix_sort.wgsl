@@ -1,0 +1,101 @@
+// radix_sort.wgsl: stage `sort`, the middle: a stable LSD radix sort of
+// (key, index) pairs, 4 bits per pass, with no subgroup operations so it
+// runs on every backend (llvmpipe included). Per pass: `sort_histogram`
+// counts digits per block of 128, `sort_scan` turns the digit-major counts
+// into global offsets, `sort_scatter` ranks each element within its block
+// (a workgroup scan of packed 8-bit counters keeps equal digits in input
+// order, hence stability) and writes it out. Twin of cpu::grid::sort, which
+// gives the same order with a stable counting sort.
+
+struct SortParams {
+    n: u32,
+    shift: u32,
+    num_blocks: u32,
+    _pad: u32,
+}
+
+@group(0) @binding(0) var<uniform> sp: SortParams;
+@group(0) @binding(1) var<storage, read_write> keys_in: array<u32>;
+@group(0) @binding(2) var<storage, read_write> vals_in: array<u32>;
+@group(0) @binding(3) var<storage, read_write> keys_out: array<u32>;
+@group(0) @binding(4) var<storage, read_write> vals_out: array<u32>;
+@group(0) @binding(5) var<storage, read_write> hist: array<u32>;
+
+const BLOCK: u32 = 128u;
+const RADIX: u32 = 16u;
+
+var<workgroup> counts: array<atomic<u32>, 16>;
+var<workgroup> partial: array<u32, 256>;
+var<workgroup> ranks: array<vec4<u32>, 128>;
+
+@compute @workgroup_size(128)
+fn sort_histogram(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    if (lid.x < RADIX) { atomicStore(&counts[lid.x], 0u); }
+    workgroupBarrier();
+    let i = wid.x * BLOCK + lid.x;
+    if (i < sp.n) {
+        atomicAdd(&counts[(keys_in[i] >> sp.shift) & 15u], 1u);
+    }
+    workgroupBarrier();
+    if (lid.x < RADIX) {
+        hist[lid.x * sp.num_blocks + wid.x] = atomicLoad(&counts[lid.x]);
+    }
+}
+
+// One workgroup: exclusive scan of the 16 × num_blocks counts, in place.
+@compute @workgroup_size(256)
+fn sort_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
+    let len = RADIX * sp.num_blocks;
+    let chunk = (len + 255u) / 256u;
+    let start = min(lid.x * chunk, len);
+    let end = min(start + chunk, len);
+    var s = 0u;
+    for (var i = start; i < end; i++) { s += hist[i]; }
+    partial[lid.x] = s;
+    workgroupBarrier();
+    for (var off = 1u; off < 256u; off = off << 1u) {
+        var v = 0u;
+        if (lid.x >= off) { v = partial[lid.x - off]; }
+        workgroupBarrier();
+        partial[lid.x] += v;
+        workgroupBarrier();
+    }
+    var run = partial[lid.x] - s;
+    for (var i = start; i < end; i++) {
+        let h = hist[i];
+        hist[i] = run;
+        run += h;
+    }
+}
+
+@compute @workgroup_size(128)
+fn sort_scatter(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let i = wid.x * BLOCK + lid.x;
+    var d = RADIX;
+    var key = 0u;
+    var val = 0u;
+    if (i < sp.n) {
+        key = keys_in[i];
+        val = vals_in[i];
+        d = (key >> sp.shift) & 15u;
+    }
+    // One-hot 8-bit counter for digit d in a vec4 of packed counters.
+    var mine = vec4<u32>(0u, 0u, 0u, 0u);
+    if (d < RADIX) { mine[d / 4u] = 1u << (8u * (d % 4u)); }
+    ranks[lid.x] = mine;
+    workgroupBarrier();
+    for (var off = 1u; off < BLOCK; off = off << 1u) {
+        var v = vec4<u32>(0u, 0u, 0u, 0u);
+        if (lid.x >= off) { v = ranks[lid.x - off]; }
+        workgroupBarrier();
+        ranks[lid.x] += v;
+        workgroupBarrier();
+    }
+    if (d < RADIX) {
+        let incl = ranks[lid.x][d / 4u];
+        let rank = ((incl >> (8u * (d % 4u))) & 255u) - 1u;
+        let dest = hist[d * sp.num_blocks + wid.x] + rank;
+        keys_out[dest] = key;
+        vals_out[dest] = val;
+    }
+}

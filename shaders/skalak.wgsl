@@ -1,0 +1,28 @@
+// skalak.wgsl: stage `skalak`: Skalak tension T(λ) (eq. 2.4) of the two
+// segments at each membrane node, gathered per node; twin of
+// cpu::skalak::skalak and physics::skalak_tension.
+fn skalak_tension(lambda: f32) -> f32 {
+    let c = prm.c_skalak;
+    let l2 = lambda * lambda;
+    let l4 = l2 * l2;
+    let a = 1.0 + c * l4;
+    let b = 1.0 + c * l2;
+    return 0.5 * prm.es * lambda * (l2 - 1.0) * sqrt(a / b) * (1.0 + c * b / (a * a));
+}
+
+@compute @workgroup_size(64)
+fn skalak(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let m = gid.x;
+    if (m >= prm.n_membrane) { return; }
+    let node = mem[m];
+    let i = slots[node.id];
+    let pi = pos[i];
+    var f = vec2<f32>(0.0, 0.0);
+    let dn = min_image(pos[slots[node.next]], pi);
+    let ln = length(dn);
+    f += skalak_tension(ln / node.l0) * dn / ln;
+    let dp = min_image(pos[slots[node.prev]], pi);
+    let lp = length(dp);
+    f += skalak_tension(lp / node.l0_prev) * dp / lp;
+    acc[i] += f / prm.mass;
+}

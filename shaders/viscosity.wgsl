@@ -1,0 +1,39 @@
+// viscosity.wgsl: stage `viscosity`: Morris et al. (1997) viscous
+// acceleration (eq. 2.15) with walls at their ghost velocity. Writes acc,
+// which body_force, skalak and bending then add to. Twin of
+// cpu::viscosity::viscosity.
+@compute @workgroup_size(64)
+fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n) { return; }
+    if (kind[i] == KIND_WALL) {
+        acc[i] = vec2<f32>(0.0, 0.0);
+        return;
+    }
+    let p = pos[i];
+    let c = cell_coords(p);
+    let mu_i = mu_of(kind[i]);
+    let vi = ghost[i];
+    let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+    var s = vec2<f32>(0.0, 0.0);
+    for (var dy = -1; dy <= 1; dy++) {
+        let ny = neighbor_cell(1u, c.y, dy);
+        if (ny.x < 0.0) { continue; }
+        for (var dx = -1; dx <= 1; dx++) {
+            let nx = neighbor_cell(0u, c.x, dx);
+            if (nx.x < 0.0) { continue; }
+            let k = u32(ny.x) * prm.cells_x + u32(nx.x);
+            for (var j = cell_start[k]; j < cell_end[k]; j++) {
+                let r = p - (pos[j] + vec2<f32>(nx.y, ny.y));
+                let r2 = dot(r, r);
+                if (r2 < prm.support2 && r2 > 0.0) {
+                    let rr = sqrt(r2);
+                    let coef = prm.mass * (mu_i + mu_of(kind[j])) * rr * kernel_dwdr(rr, prm.h)
+                        / (rho[i] * rho[j] * (r2 + eta2));
+                    s += coef * (vi - ghost[j]);
+                }
+            }
+        }
+    }
+    acc[i] = s;
+}

@@ -1,0 +1,42 @@
+// wall_pressure.wgsl: stage `wall_pressure`: wall pressure
+// (Σ p_f W + g · Σ ρ_f r_wf W) / Σ W and the density the EOS gives for it
+// (Adami et al. 2012, no penetration). Twin of cpu::wall::wall_pressure.
+// Reads fluid rho/prs and writes only wall entries, so there is no race.
+@compute @workgroup_size(64)
+fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n || kind[i] != KIND_WALL) { return; }
+    let p = pos[i];
+    let c = cell_coords(p);
+    var sw = 0.0;
+    var sp = 0.0;
+    var srr = vec2<f32>(0.0, 0.0);
+    for (var dy = -1; dy <= 1; dy++) {
+        let ny = neighbor_cell(1u, c.y, dy);
+        if (ny.x < 0.0) { continue; }
+        for (var dx = -1; dx <= 1; dx++) {
+            let nx = neighbor_cell(0u, c.x, dx);
+            if (nx.x < 0.0) { continue; }
+            let k = u32(ny.x) * prm.cells_x + u32(nx.x);
+            for (var j = cell_start[k]; j < cell_end[k]; j++) {
+                let r = p - (pos[j] + vec2<f32>(nx.y, ny.y));
+                let r2 = dot(r, r);
+                if (r2 < prm.support2 && kind[j] != KIND_WALL) {
+                    let w = kernel_w(sqrt(r2), prm.h);
+                    sw += w;
+                    sp += prs[j] * w;
+                    srr += rho[j] * r * w;
+                }
+            }
+        }
+    }
+    if (sw > 0.0) {
+        let pw = (sp + prm.g_x * srr.x + prm.g_y * srr.y) / sw;
+        let p0 = prm.rho0 * prm.c * prm.c / 7.0;
+        prs[i] = pw;
+        rho[i] = prm.rho0 * pow(max((pw - prm.background_pressure) / p0 + 1.0, 1e-6), 1.0 / 7.0);
+    } else {
+        prs[i] = prm.background_pressure;
+        rho[i] = prm.rho0;
+    }
+}

@@ -1,0 +1,39 @@
+// wall_velocity.wgsl: stage `wall_velocity`: ghost velocity of wall particles
+// 2 v_w - Σ v_f W / Σ W (Adami et al. 2012, no slip); other particles copy
+// their own. Twin of cpu::wall::wall_velocity.
+@compute @workgroup_size(64)
+fn wall_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n) { return; }
+    if (kind[i] != KIND_WALL) {
+        ghost[i] = vel[i];
+        return;
+    }
+    let p = pos[i];
+    let c = cell_coords(p);
+    var sw = 0.0;
+    var sv = vec2<f32>(0.0, 0.0);
+    for (var dy = -1; dy <= 1; dy++) {
+        let ny = neighbor_cell(1u, c.y, dy);
+        if (ny.x < 0.0) { continue; }
+        for (var dx = -1; dx <= 1; dx++) {
+            let nx = neighbor_cell(0u, c.x, dx);
+            if (nx.x < 0.0) { continue; }
+            let k = u32(ny.x) * prm.cells_x + u32(nx.x);
+            for (var j = cell_start[k]; j < cell_end[k]; j++) {
+                let r = p - (pos[j] + vec2<f32>(nx.y, ny.y));
+                let r2 = dot(r, r);
+                if (r2 < prm.support2 && kind[j] != KIND_WALL) {
+                    let w = kernel_w(sqrt(r2), prm.h);
+                    sw += w;
+                    sv += vel[j] * w;
+                }
+            }
+        }
+    }
+    if (sw > 0.0) {
+        ghost[i] = 2.0 * vel[i] - sv / sw;
+    } else {
+        ghost[i] = vel[i];
+    }
+}

@@ -1,0 +1,113 @@
+//! Structs shared with WGSL (`shaders/common.wgsl`, `shaders/radix_sort.wgsl`)
+//! and the shader sources. A test parses every shader with naga and checks
+//! each struct's size and field offsets against these.
+
+use bytemuck::{Pod, Zeroable};
+
+/// `Params` in `shaders/common.wgsl`: the per-run constants of [`crate::params::Params`] in f32,
+/// plus the grid and the time step.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+#[allow(missing_docs)]
+pub struct GpuParams {
+    pub n: u32,
+    pub n_membrane: u32,
+    pub cells_x: u32,
+    pub cells_y: u32,
+    pub periodic_x: u32,
+    pub periodic_y: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub lo_x: f32,
+    pub lo_y: f32,
+    pub inv_side_x: f32,
+    pub inv_side_y: f32,
+    pub period_x: f32,
+    pub period_y: f32,
+    pub h: f32,
+    pub support2: f32,
+    pub mass: f32,
+    pub rho0: f32,
+    pub c: f32,
+    pub background_pressure: f32,
+    pub mu_plasma: f32,
+    pub mu_cytoplasm: f32,
+    pub epsilon: f32,
+    pub w_dx: f32,
+    pub g_x: f32,
+    pub g_y: f32,
+    pub es: f32,
+    pub c_skalak: f32,
+    pub dt: f32,
+    pub _pad2: f32,
+    pub _pad3: f32,
+    pub _pad4: f32,
+}
+
+/// `MemNode` in `shaders/common.wgsl`: one membrane node, its ring neighbours by id and rest geometry.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+#[allow(missing_docs)]
+pub struct MemNode {
+    pub id: u32,
+    pub prev: u32,
+    pub next: u32,
+    pub prev2: u32,
+    pub next2: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+    pub l0: f32,
+    pub l0_prev: f32,
+    pub eb: f32,
+    pub kappa0_prev: f32,
+    pub kappa0: f32,
+    pub kappa0_next: f32,
+    pub _pad3: f32,
+    pub _pad4: f32,
+}
+
+/// `SortParams` in `shaders/radix_sort.wgsl`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+#[allow(missing_docs)]
+pub struct SortParams {
+    pub n: u32,
+    pub shift: u32,
+    pub num_blocks: u32,
+    pub _pad: u32,
+}
+
+/// The shared header every stage shader is prefixed with.
+pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
+/// The radix sort (its own bindings, no header).
+pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
+
+/// Stage shaders: `(file stem, entry point, source)`. One file per stage; the
+/// entry point is named after the stage (`slots` → `slots_table`, as `slots`
+/// names the buffer).
+pub const STAGES: [(&str, &str, &str); 15] = [
+    ("sort_keys", "sort_keys", include_str!("../../shaders/sort_keys.wgsl")),
+    ("cell_ranges", "cell_ranges", include_str!("../../shaders/cell_ranges.wgsl")),
+    ("gather", "gather", include_str!("../../shaders/gather.wgsl")),
+    ("slots", "slots_table", include_str!("../../shaders/slots.wgsl")),
+    ("density", "density", include_str!("../../shaders/density.wgsl")),
+    ("wall_velocity", "wall_velocity", include_str!("../../shaders/wall_velocity.wgsl")),
+    ("viscosity", "viscosity", include_str!("../../shaders/viscosity.wgsl")),
+    ("body_force", "body_force", include_str!("../../shaders/body_force.wgsl")),
+    ("skalak", "skalak", include_str!("../../shaders/skalak.wgsl")),
+    ("bending", "bending", include_str!("../../shaders/bending.wgsl")),
+    ("predict", "predict", include_str!("../../shaders/predict.wgsl")),
+    ("eos", "eos", include_str!("../../shaders/eos.wgsl")),
+    ("wall_pressure", "wall_pressure", include_str!("../../shaders/wall_pressure.wgsl")),
+    ("pressure", "pressure", include_str!("../../shaders/pressure.wgsl")),
+    ("correct", "correct", include_str!("../../shaders/correct.wgsl")),
+];
+
+/// The full source of a stage: the common header, then the stage.
+pub fn stage_source(stem: &str) -> Option<String> {
+    STAGES.iter().find(|s| s.0 == stem).map(|s| format!("{COMMON}\n{}", s.2))
+}
+
+/// Number of storage buffers the stage bind group holds (bindings 1..=24 of common.wgsl).
+pub const STAGE_STORAGE_BUFFERS: u32 = 24;

@@ -1,0 +1,603 @@
+//! The GPU path: the WGSL stages of `shaders/` run through wgpu on a
+//! radix-sorted uniform grid. [`GpuBackend::encode_step`] reads like the
+//! algorithm; only the stages in the scene's Plan get a pipeline.
+
+pub mod layout;
+
+use crate::backend::Backend;
+use crate::cpu::grid::Grid;
+use crate::error::{Error, Result};
+use crate::params::Params;
+use crate::plan::{Plan, Stage};
+use crate::state::{Geometry, Ring, State};
+use layout::{GpuParams, MemNode, SortParams};
+use std::collections::HashMap;
+use std::time::Instant;
+use wgpu::util::DeviceExt;
+
+const WG: u32 = 64;
+const SORT_BLOCK: u32 = 128;
+/// Steps encoded into one command submission.
+const STEPS_PER_SUBMIT: u64 = 64;
+
+/// A device and queue on the best adapter there is.
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// Adapter name and backend, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
+    pub adapter: String,
+    /// Whether the adapter is a software rasteriser.
+    pub software: bool,
+}
+
+impl GpuContext {
+    /// Take the best hardware adapter, else the software one (Vulkan preferred).
+    pub fn new() -> Result<GpuContext> {
+        // GL offers 16 storage buffers per stage and the stages bind 24, so only
+        // the primary backends (Vulkan, Metal, DX12) are asked.
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends &= wgpu::Backends::PRIMARY;
+        let instance = wgpu::Instance::new(desc);
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
+        let score = |a: &wgpu::Adapter| {
+            let i = a.get_info();
+            let t = match i.device_type {
+                wgpu::DeviceType::DiscreteGpu => 40,
+                wgpu::DeviceType::IntegratedGpu => 30,
+                wgpu::DeviceType::VirtualGpu => 20,
+                wgpu::DeviceType::Cpu => 10,
+                wgpu::DeviceType::Other => 0,
+            };
+            let b = if i.backend == wgpu::Backend::Vulkan { 2 } else { 0 };
+            // The stages bind 24 storage buffers at once (GL offers 16).
+            let ok = a.limits().max_storage_buffers_per_shader_stage >= layout::STAGE_STORAGE_BUFFERS;
+            if ok {
+                t + b
+            } else {
+                -1
+            }
+        };
+        let adapter = adapters
+            .into_iter()
+            .filter(|a| score(a) >= 0)
+            .max_by_key(score)
+            .ok_or_else(|| {
+                Error::Backend(
+                    "no GPU adapter with 24 storage buffers per stage was found (install mesa-vulkan-drivers for the software adapter, or use --backend cpu)".into(),
+                )
+            })?;
+        let info = adapter.get_info();
+        let lim = adapter.limits();
+        let limits = wgpu::Limits {
+            max_storage_buffers_per_shader_stage: layout::STAGE_STORAGE_BUFFERS,
+            max_storage_buffer_binding_size: lim.max_storage_buffer_binding_size,
+            max_buffer_size: lim.max_buffer_size,
+            max_compute_workgroups_per_dimension: lim.max_compute_workgroups_per_dimension,
+            ..wgpu::Limits::default()
+        };
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("rbc.device"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Backend(format!("could not open the device on {}: {e}", info.name)))?;
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
+            software: info.device_type == wgpu::DeviceType::Cpu,
+        })
+    }
+}
+
+/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-24.
+struct Buffers {
+    params: wgpu::Buffer,
+    /// Bindings 1..=24, in order.
+    storage: Vec<wgpu::Buffer>,
+    keys_tmp: wgpu::Buffer,
+    order_tmp: wgpu::Buffer,
+    hist: wgpu::Buffer,
+}
+
+// Indices into `Buffers::storage` (binding - 1).
+const B_POS: usize = 0;
+const B_VEL: usize = 1;
+const B_RHO: usize = 2;
+const B_PRS: usize = 3;
+const B_KIND: usize = 4;
+const B_PID: usize = 5;
+const B_GHOST: usize = 9;
+const B_KEYS: usize = 10;
+const B_ORDER: usize = 11;
+const B_CELL_START: usize = 12;
+const B_CELL_END: usize = 13;
+const B_SLOTS: usize = 14;
+/// The gathered (sorted) copies: bindings 17..=24 mirror 1..=8.
+const B_SORTED: usize = 16;
+
+/// The GPU backend.
+pub struct GpuBackend {
+    ctx: GpuContext,
+    plan: Plan,
+    prm: GpuParams,
+    n: u32,
+    n_cells: u32,
+    bufs: Buffers,
+    stage_bg: wgpu::BindGroup,
+    pipelines: HashMap<&'static str, wgpu::ComputePipeline>,
+    sort_pipelines: [wgpu::ComputePipeline; 3],
+    sort_bgs: Vec<wgpu::BindGroup>,
+    time: f64,
+    step: u64,
+    seconds: f64,
+}
+
+impl GpuBackend {
+    /// Upload a scene's initial state and build the pipelines of its Plan.
+    pub fn new(ctx: GpuContext, geo: Geometry, prm: Params, plan: Plan, rings: &[Ring], state: &State) -> Result<GpuBackend> {
+        let dev = &ctx.device;
+        let n = state.len() as u32;
+        let grid = Grid::new(&geo, 2.0 * prm.h);
+        let n_cells = grid.n[0] * grid.n[1];
+        let mem = mem_nodes(rings);
+        let gp = GpuParams {
+            n,
+            n_membrane: mem.len() as u32,
+            cells_x: grid.n[0],
+            cells_y: grid.n[1],
+            periodic_x: geo.periodic_x as u32,
+            periodic_y: geo.periodic_y as u32,
+            lo_x: grid.lo[0] as f32,
+            lo_y: grid.lo[1] as f32,
+            inv_side_x: grid.inv_side32()[0],
+            inv_side_y: grid.inv_side32()[1],
+            period_x: geo.length as f32,
+            period_y: geo.height as f32,
+            h: prm.h as f32,
+            support2: prm.support2 as f32,
+            mass: prm.mass as f32,
+            rho0: prm.rho0 as f32,
+            c: prm.c as f32,
+            background_pressure: prm.background_pressure as f32,
+            mu_plasma: prm.mu_plasma as f32,
+            mu_cytoplasm: prm.mu_cytoplasm as f32,
+            epsilon: prm.epsilon as f32,
+            w_dx: prm.w_dx as f32,
+            g_x: prm.g[0] as f32,
+            g_y: prm.g[1] as f32,
+            es: prm.es as f32,
+            c_skalak: prm.c_skalak as f32,
+            dt: plan.dt as f32,
+            ..GpuParams::default()
+        };
+        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let v2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> { v.iter().map(|a| [a[0] as f32, a[1] as f32]).collect() };
+        let f1 = |v: &[f64]| -> Vec<f32> { v.iter().map(|&a| a as f32).collect() };
+        let init = |label: &str, bytes: &[u8]| {
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage })
+        };
+        let zeros = |label: &str, size: u64| {
+            dev.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: size.max(16), usage, mapped_at_creation: false })
+        };
+        let nn = n as u64;
+        let mem_bytes: Vec<u8> = if mem.is_empty() {
+            vec![0u8; std::mem::size_of::<MemNode>()]
+        } else {
+            bytemuck::cast_slice(&mem).to_vec()
+        };
+        let storage = vec![
+            init("rbc.pos", bytemuck::cast_slice(&v2(&state.pos))),
+            init("rbc.vel", bytemuck::cast_slice(&v2(&state.vel))),
+            init("rbc.rho", bytemuck::cast_slice(&f1(&state.rho))),
+            init("rbc.prs", bytemuck::cast_slice(&f1(&state.p))),
+            init("rbc.kind", bytemuck::cast_slice(&state.kind)),
+            init("rbc.pid", bytemuck::cast_slice(&state.id)),
+            zeros("rbc.pos0", nn * 8),
+            zeros("rbc.vel0", nn * 8),
+            zeros("rbc.acc", nn * 8),
+            zeros("rbc.ghost", nn * 8),
+            zeros("rbc.keys", nn * 4),
+            zeros("rbc.order", nn * 4),
+            zeros("rbc.cell_start", n_cells as u64 * 4),
+            zeros("rbc.cell_end", n_cells as u64 * 4),
+            zeros("rbc.slots", nn * 4),
+            init("rbc.mem", &mem_bytes),
+            zeros("rbc.pos_s", nn * 8),
+            zeros("rbc.vel_s", nn * 8),
+            zeros("rbc.rho_s", nn * 4),
+            zeros("rbc.prs_s", nn * 4),
+            zeros("rbc.kind_s", nn * 4),
+            zeros("rbc.pid_s", nn * 4),
+            zeros("rbc.pos0_s", nn * 8),
+            zeros("rbc.vel0_s", nn * 8),
+        ];
+        let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("rbc.params"),
+            contents: bytemuck::bytes_of(&gp),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let num_blocks = n.div_ceil(SORT_BLOCK);
+        let bufs = Buffers {
+            params,
+            storage,
+            keys_tmp: zeros("rbc.keys_tmp", nn * 4),
+            order_tmp: zeros("rbc.order_tmp", nn * 4),
+            hist: zeros("rbc.hist", 16 * num_blocks as u64 * 4),
+        };
+
+        // Stage pipelines: one layout for all (bindings of common.wgsl).
+        let storage_entry = |binding: u32| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let uniform_entry = wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let mut entries = vec![uniform_entry];
+        entries.extend((1..=layout::STAGE_STORAGE_BUFFERS).map(storage_entry));
+        let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("rbc.stages"), entries: &entries });
+        let mut bg_entries = vec![wgpu::BindGroupEntry { binding: 0, resource: bufs.params.as_entire_binding() }];
+        for (k, b) in bufs.storage.iter().enumerate() {
+            bg_entries.push(wgpu::BindGroupEntry { binding: k as u32 + 1, resource: b.as_entire_binding() });
+        }
+        let stage_bg = dev.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("rbc.stages"), layout: &bgl, entries: &bg_entries });
+        let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("rbc.stages"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let mut wanted: Vec<&str> = vec!["sort_keys", "cell_ranges", "gather", "slots"];
+        for s in &plan.stages {
+            let name = s.name();
+            if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
+                wanted.push(name);
+            }
+        }
+        let mut pipelines = HashMap::new();
+        for (stem, entry, _) in layout::STAGES.iter() {
+            if !wanted.contains(stem) {
+                continue;
+            }
+            let src = layout::stage_source(stem).unwrap_or_default();
+            let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(stem),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            });
+            let p = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(stem),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            pipelines.insert(*stem, p);
+        }
+
+        // Radix sort: its own layout, one bind group per pass (shift, direction).
+        let sort_entries: Vec<wgpu::BindGroupLayoutEntry> =
+            std::iter::once(uniform_entry).chain((1..=5).map(storage_entry)).collect();
+        let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("rbc.sort"), entries: &sort_entries });
+        let spl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("rbc.sort"),
+            bind_group_layouts: &[Some(&sbgl)],
+            immediate_size: 0,
+        });
+        let smod = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("radix_sort"),
+            source: wgpu::ShaderSource::Wgsl(layout::RADIX_SORT.into()),
+        });
+        let sp = |entry: &str| {
+            dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&spl),
+                module: &smod,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let sort_pipelines = [sp("sort_histogram"), sp("sort_scan"), sp("sort_scatter")];
+        let passes = sort_passes(n_cells);
+        let mut sort_bgs = Vec::new();
+        for pass in 0..passes {
+            let spar = SortParams { n, shift: 4 * pass, num_blocks, _pad: 0 };
+            let ub = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("rbc.sort_params"),
+                contents: bytemuck::bytes_of(&spar),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let (ki, vi, ko, vo) = if pass % 2 == 0 {
+                (&bufs.storage[B_KEYS], &bufs.storage[B_ORDER], &bufs.keys_tmp, &bufs.order_tmp)
+            } else {
+                (&bufs.keys_tmp, &bufs.order_tmp, &bufs.storage[B_KEYS], &bufs.storage[B_ORDER])
+            };
+            let res = [&ub, ki, vi, ko, vo, &bufs.hist];
+            let e: Vec<wgpu::BindGroupEntry> = res
+                .iter()
+                .enumerate()
+                .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
+                .collect();
+            sort_bgs.push(dev.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("rbc.sort"), layout: &sbgl, entries: &e }));
+        }
+
+        Ok(GpuBackend {
+            ctx,
+            plan,
+            prm: gp,
+            n,
+            n_cells,
+            bufs,
+            stage_bg,
+            pipelines,
+            sort_pipelines,
+            sort_bgs,
+            time: state.time,
+            step: state.step,
+            seconds: 0.0,
+        })
+    }
+
+    fn groups(&self, count: u32, per: u32) -> u32 {
+        count.div_ceil(per).max(1)
+    }
+
+    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, stage: &str, count: u32) {
+        if let Some(p) = self.pipelines.get(stage) {
+            pass.set_pipeline(p);
+            pass.set_bind_group(0, &self.stage_bg, &[]);
+            pass.dispatch_workgroups(self.groups(count, WG), 1, 1);
+        }
+    }
+
+    /// Stages `sort` and `cell_ranges`: keys, radix sort, ranges, gather into
+    /// sorted order, id → slot table.
+    pub fn encode_sort(&self, enc: &mut wgpu::CommandEncoder) {
+        let s = &self.bufs.storage;
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.sort"), timestamp_writes: None });
+            self.dispatch(&mut pass, "sort_keys", self.n);
+            let blocks = self.groups(self.n, SORT_BLOCK);
+            for bg in &self.sort_bgs {
+                pass.set_bind_group(0, bg, &[]);
+                pass.set_pipeline(&self.sort_pipelines[0]);
+                pass.dispatch_workgroups(blocks, 1, 1);
+                pass.set_pipeline(&self.sort_pipelines[1]);
+                pass.dispatch_workgroups(1, 1, 1);
+                pass.set_pipeline(&self.sort_pipelines[2]);
+                pass.dispatch_workgroups(blocks, 1, 1);
+            }
+        }
+        enc.clear_buffer(&s[B_CELL_START], 0, None);
+        enc.clear_buffer(&s[B_CELL_END], 0, None);
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.ranges"), timestamp_writes: None });
+            self.dispatch(&mut pass, "cell_ranges", self.n);
+            self.dispatch(&mut pass, "gather", self.n);
+        }
+        for k in 0..8 {
+            enc.copy_buffer_to_buffer(&s[B_SORTED + k], 0, &s[k], 0, None);
+        }
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.slots"), timestamp_writes: None });
+        self.dispatch(&mut pass, "slots", self.n);
+    }
+
+    /// One step of the two-step scheme (PHYSICS.md §3), as the CPU's `step`.
+    pub fn encode_step(&self, enc: &mut wgpu::CommandEncoder) {
+        let s = &self.bufs.storage;
+        let nm = self.prm.n_membrane;
+        // Evaluation at r(t): viscosity, body force, membrane → predictor.
+        self.encode_sort(enc);
+        if !self.plan.walls {
+            enc.copy_buffer_to_buffer(&s[B_VEL], 0, &s[B_GHOST], 0, None);
+        }
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.predictor"), timestamp_writes: None });
+            self.dispatch(&mut pass, "density", self.n);
+            self.dispatch(&mut pass, "wall_velocity", self.n);
+            self.dispatch(&mut pass, "viscosity", self.n);
+            self.dispatch(&mut pass, "body_force", self.n);
+            if nm > 0 {
+                self.dispatch(&mut pass, "skalak", nm);
+                self.dispatch(&mut pass, "bending", nm);
+            }
+            self.dispatch(&mut pass, "predict", self.n);
+        }
+        // Evaluation at r̃: density, pressure → corrector.
+        self.encode_sort(enc);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.corrector"), timestamp_writes: None });
+        self.dispatch(&mut pass, "density", self.n);
+        self.dispatch(&mut pass, "eos", self.n);
+        self.dispatch(&mut pass, "wall_pressure", self.n);
+        self.dispatch(&mut pass, "pressure", self.n);
+        self.dispatch(&mut pass, "correct", self.n);
+    }
+
+    /// Dispatches per step (for `bench --plan`).
+    pub fn dispatches_per_step(&self) -> usize {
+        let sort = 1 + 3 * self.sort_bgs.len() + 3;
+        let physics = ["density", "wall_velocity", "viscosity", "body_force", "skalak", "bending", "predict"]
+            .iter()
+            .filter(|s| self.pipelines.contains_key(*s))
+            .count()
+            + ["density", "eos", "wall_pressure", "pressure", "correct"].iter().filter(|s| self.pipelines.contains_key(*s)).count();
+        2 * sort + physics
+    }
+
+    /// Read buffers back (blocking).
+    fn read(&self, idx: &[usize]) -> Vec<Vec<u8>> {
+        let dev = &self.ctx.device;
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rbc.readback") });
+        let staging: Vec<wgpu::Buffer> = idx
+            .iter()
+            .map(|&k| {
+                let src = &self.bufs.storage[k];
+                let b = dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("rbc.staging"),
+                    size: src.size(),
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                enc.copy_buffer_to_buffer(src, 0, &b, 0, None);
+                b
+            })
+            .collect();
+        self.ctx.queue.submit(Some(enc.finish()));
+        for b in &staging {
+            b.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+        }
+        let _ = dev.poll(wgpu::PollType::wait_indefinitely());
+        staging
+            .iter()
+            .map(|b| {
+                let v = b.slice(..).get_mapped_range().map(|m| m.to_vec()).unwrap_or_default();
+                b.unmap();
+                v
+            })
+            .collect()
+    }
+
+    /// Read one u32 buffer (for the parity tests): `"keys"`, `"order"`, `"cell_start"`, `"cell_end"`, `"slots"`.
+    pub fn read_u32(&self, name: &str) -> Vec<u32> {
+        let k = match name {
+            "keys" => B_KEYS,
+            "order" => B_ORDER,
+            "cell_start" => B_CELL_START,
+            "cell_end" => B_CELL_END,
+            "slots" => B_SLOTS,
+            "kind" => B_KIND,
+            _ => B_PID,
+        };
+        bytemuck::cast_slice::<u8, u32>(&self.read(&[k])[0]).to_vec()
+    }
+
+    /// Read the accelerations, ghost velocities, densities and pressures (parity tests).
+    pub fn read_fields(&self) -> (Vec<[f32; 2]>, Vec<[f32; 2]>, Vec<f32>, Vec<f32>) {
+        let r = self.read(&[8, B_GHOST, B_RHO, B_PRS]);
+        (
+            bytemuck::cast_slice(&r[0]).to_vec(),
+            bytemuck::cast_slice(&r[1]).to_vec(),
+            bytemuck::cast_slice(&r[2]).to_vec(),
+            bytemuck::cast_slice(&r[3]).to_vec(),
+        )
+    }
+
+    /// Run a named list of stages once (parity tests): `"sort"` runs the whole sort.
+    pub fn run_stages(&self, stages: &[&str]) {
+        let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rbc.stages") });
+        for st in stages {
+            if *st == "sort" {
+                self.encode_sort(&mut enc);
+            } else {
+                let count = if matches!(*st, "skalak" | "bending") { self.prm.n_membrane } else { self.n };
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(st), timestamp_writes: None });
+                self.dispatch(&mut pass, st, count);
+            }
+        }
+        self.ctx.queue.submit(Some(enc.finish()));
+        let _ = self.ctx.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+
+    /// Number of grid cells.
+    pub fn cells(&self) -> u32 {
+        self.n_cells
+    }
+}
+
+/// Radix passes for keys below `cells`: 4 bits each, an even count so the
+/// result lands back in the `keys`/`order` buffers.
+pub fn sort_passes(cells: u32) -> u32 {
+    let bits = 32 - cells.saturating_sub(1).leading_zeros();
+    let p = bits.div_ceil(4).max(1);
+    p + p % 2
+}
+
+/// The membrane table the ring kernels read, one entry per node.
+pub fn mem_nodes(rings: &[Ring]) -> Vec<MemNode> {
+    let mut out = Vec::new();
+    for ring in rings {
+        let n = ring.len();
+        let id = |k: usize| ring.first_id + (k % n) as u32;
+        for k in 0..n {
+            out.push(MemNode {
+                id: id(k),
+                prev: id(k + n - 1),
+                next: id(k + 1),
+                prev2: id(k + n - 2),
+                next2: id(k + 2),
+                l0: ring.l0[k] as f32,
+                l0_prev: ring.l0[(k + n - 1) % n] as f32,
+                eb: ring.eb as f32,
+                kappa0_prev: ring.kappa0[(k + n - 1) % n] as f32,
+                kappa0: ring.kappa0[k] as f32,
+                kappa0_next: ring.kappa0[(k + 1) % n] as f32,
+                ..MemNode::default()
+            });
+        }
+    }
+    out
+}
+
+impl Backend for GpuBackend {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+    fn adapter(&self) -> String {
+        self.ctx.adapter.clone()
+    }
+    fn set_dt(&mut self, dt: f64) {
+        self.prm.dt = dt as f32;
+        self.ctx.queue.write_buffer(&self.bufs.params, 0, bytemuck::bytes_of(&self.prm));
+    }
+    fn advance(&mut self, steps: u64) -> Result<()> {
+        let t0 = Instant::now();
+        let mut left = steps;
+        while left > 0 {
+            let k = left.min(STEPS_PER_SUBMIT);
+            let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rbc.steps") });
+            for _ in 0..k {
+                self.encode_step(&mut enc);
+            }
+            self.ctx.queue.submit(Some(enc.finish()));
+            left -= k;
+        }
+        let _ = self.ctx.device.poll(wgpu::PollType::wait_indefinitely());
+        self.time += steps as f64 * self.prm.dt as f64;
+        self.step += steps;
+        self.seconds += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+    fn state(&mut self) -> State {
+        let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID]);
+        let v2 = |b: &[u8]| -> Vec<[f64; 2]> {
+            bytemuck::cast_slice::<u8, [f32; 2]>(b).iter().map(|a| [a[0] as f64, a[1] as f64]).collect()
+        };
+        let f1 = |b: &[u8]| -> Vec<f64> { bytemuck::cast_slice::<u8, f32>(b).iter().map(|&a| a as f64).collect() };
+        State {
+            pos: v2(&r[0]),
+            vel: v2(&r[1]),
+            rho: f1(&r[2]),
+            p: f1(&r[3]),
+            kind: bytemuck::cast_slice::<u8, u32>(&r[4]).to_vec(),
+            id: bytemuck::cast_slice::<u8, u32>(&r[5]).to_vec(),
+            time: self.time,
+            step: self.step,
+        }
+    }
+    fn stage_seconds(&self) -> Vec<(String, f64)> {
+        vec![("all stages (GPU)".to_string(), self.seconds)]
+    }
+}
