@@ -35,6 +35,11 @@ pub struct GpuContext {
 impl GpuContext {
     /// Take the best hardware adapter, else the software one (Vulkan preferred).
     pub fn new() -> Result<GpuContext> {
+        // Mesa's Vulkan drivers probe for a Wayland display and complain on
+        // stderr when XDG_RUNTIME_DIR is unset (headless machines, CI).
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+        }
         // GL offers 16 storage buffers per stage and the stages bind 24, so only
         // the primary backends (Vulkan, Metal, DX12) are asked.
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();

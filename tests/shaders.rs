@@ -1,0 +1,69 @@
+//! Every shader parses and validates with naga (no GPU needed), and each
+//! struct shared with Rust has the same size and field offsets on both sides.
+
+use rbc_sph::gpu::layout::{self, GpuParams, MemNode, SortParams};
+use std::mem::{offset_of, size_of};
+
+fn module(src: &str, name: &str) -> naga::Module {
+    let m = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+        .validate(&m)
+        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    m
+}
+
+/// `(member name, offset)` of a WGSL struct, and its size.
+fn wgsl_layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
+    for (_, ty) in m.types.iter() {
+        if ty.name.as_deref() == Some(name) {
+            if let naga::TypeInner::Struct { members, span } = &ty.inner {
+                return (members.iter().map(|mm| (mm.name.clone().unwrap_or_default(), mm.offset)).collect(), *span);
+            }
+        }
+    }
+    panic!("struct {name} not found");
+}
+
+#[test]
+fn every_stage_shader_validates_and_names_its_entry_point() {
+    for (stem, entry, _) in layout::STAGES {
+        let src = layout::stage_source(stem).unwrap();
+        let m = module(&src, stem);
+        assert!(m.entry_points.iter().any(|e| e.name == entry), "{stem}: no entry point `{entry}`");
+        assert!(std::path::Path::new(&format!("shaders/{stem}.wgsl")).exists());
+    }
+    let m = module(layout::RADIX_SORT, "radix_sort");
+    for e in ["sort_histogram", "sort_scan", "sort_scatter"] {
+        assert!(m.entry_points.iter().any(|p| p.name == e), "radix_sort: no `{e}`");
+    }
+}
+
+macro_rules! rust_offsets {
+    ($t:ty; $($f:ident),*) => { vec![$((stringify!($f).to_string(), offset_of!($t, $f) as u32)),*] };
+}
+
+#[test]
+fn shared_structs_match_rust() {
+    let common = module(&layout::stage_source("density").unwrap(), "common");
+    let sort = module(layout::RADIX_SORT, "radix_sort");
+    let cases = [
+        (
+            wgsl_layout(&common, "Params"),
+            rust_offsets!(GpuParams; n, n_membrane, cells_x, cells_y, periodic_x, periodic_y, _pad0, _pad1, lo_x, lo_y,
+                inv_side_x, inv_side_y, period_x, period_y, h, support2, mass, rho0, c, background_pressure, mu_plasma,
+                mu_cytoplasm, epsilon, w_dx, g_x, g_y, es, c_skalak, dt, _pad2, _pad3, _pad4),
+            size_of::<GpuParams>() as u32,
+        ),
+        (
+            wgsl_layout(&common, "MemNode"),
+            rust_offsets!(MemNode; id, prev, next, prev2, next2, _pad0, _pad1, _pad2, l0, l0_prev, eb, kappa0_prev,
+                kappa0, kappa0_next, _pad3, _pad4),
+            size_of::<MemNode>() as u32,
+        ),
+        (wgsl_layout(&sort, "SortParams"), rust_offsets!(SortParams; n, shift, num_blocks, _pad), size_of::<SortParams>() as u32),
+    ];
+    for ((wgsl, wsize), rust, rsize) in cases {
+        assert_eq!(wgsl, rust, "field names and offsets differ");
+        assert_eq!(wsize, rsize, "sizes differ");
+    }
+}
