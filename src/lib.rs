@@ -10,6 +10,7 @@
 
 pub mod analysis;
 pub mod backend;
+pub mod bench;
 pub mod cpu;
 pub mod error;
 pub mod gpu;

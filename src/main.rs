@@ -43,6 +43,21 @@ enum Cmd {
         #[arg(long)]
         force: bool,
     },
+    /// Particle-steps per second of each backend at ~12k, 50k, 200k, 1M particles.
+    Bench {
+        /// Which backends: cpu, gpu or both.
+        #[arg(long, default_value = "both")]
+        backend: String,
+        /// Scale factors of the 8a × 4a shear scene (1 → 13k particles).
+        #[arg(long, value_delimiter = ',', default_values_t = rbc_sph::bench::SCALES)]
+        scales: Vec<u32>,
+        /// Write the results as JSON here too.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Instead: the Plan of each paper scene, dispatches per step and stage shares.
+        #[arg(long)]
+        plan: bool,
+    },
     /// Run the validation cases against their exact solutions.
     Validate {
         /// Coarser, faster versions.
@@ -96,6 +111,24 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                 );
             }
             println!("wrote {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Bench { backend, scales, json, plan } => {
+            let value = if plan {
+                serde_json::to_value(rbc_sph::bench::plan_costs(&rbc_sph::bench::PLAN_SCENES, 50)?)?
+            } else {
+                let (cpu, gpu) = match backend.as_str() {
+                    "cpu" => (true, false),
+                    "gpu" => (false, true),
+                    "both" => (true, true),
+                    other => anyhow::bail!("--backend {other}: use cpu, gpu or both"),
+                };
+                serde_json::to_value(rbc_sph::bench::throughput(&scales, cpu, gpu)?)?
+            };
+            if let Some(path) = json {
+                rbc_sph::output::write_atomic(&path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+                println!("wrote {}", path.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Validate { quick, backend } => {

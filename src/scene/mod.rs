@@ -600,7 +600,16 @@ impl Scene {
                 finite_positive(c).map_err(|m| bad("fluid.sound_speed", m))?;
                 c
             }
-            None => physics::sound_speed(velocity_max, mu_plasma, rho0, length_for_c, g_mag, f.delta),
+            None => {
+                // Morris et al.'s rule, plus a membrane term: the pressure jump a
+                // stretched membrane carries scales with its stiffness dT/dλ = 2E_S over
+                // the cell radius, so c² ≥ 2 E_S / (ρ0 a δ) keeps it within δ too.
+                let c = physics::sound_speed(velocity_max, mu_plasma, rho0, length_for_c, g_mag, f.delta);
+                match (&moduli, file.cell.is_empty()) {
+                    (Some(m), false) => c.max((2.0 * m.es / (rho0 * 1.0 * f.delta)).sqrt()),
+                    _ => c,
+                }
+            }
         };
         if sound_speed == 0.0 {
             return Err(bad(

@@ -1,0 +1,175 @@
+//! `rbc-sph bench`: particle-steps per second of each backend at several
+//! sizes of the shear scene, and (`--plan`) what each paper scene's stages
+//! cost.
+
+use crate::backend::Backend;
+use crate::cpu::CpuBackend;
+use crate::error::Result;
+use crate::gpu::{GpuBackend, GpuContext};
+use crate::params::Params;
+use crate::plan::Plan;
+use crate::scene::{seed, Scene};
+use serde::Serialize;
+use std::time::Instant;
+
+/// The shear scene, embedded (bench runs from any directory).
+const SHEAR: &str = include_str!("../cases/shear.toml");
+
+/// One measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    /// `"cpu"` or `"gpu"`.
+    pub backend: String,
+    /// Adapter or CPU.
+    pub adapter: String,
+    /// Particles.
+    pub particles: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Seconds for those steps.
+    pub seconds: f64,
+    /// Particle-steps per second.
+    pub particle_steps_per_second: f64,
+    /// Microseconds per step.
+    pub us_per_step: f64,
+}
+
+/// The shear scene scaled `s` times in each direction (one cell in the middle).
+pub fn shear_scaled(s: u32) -> Result<Scene> {
+    let (l, h) = (8.0 * s as f64, 4.0 * s as f64);
+    Scene::from_str(
+        SHEAR,
+        "cases/shear.toml",
+        &[
+            format!("domain.length={l}"),
+            format!("domain.height={h}"),
+            format!("cell.0.center=[{}, {}]", l / 2.0, h / 2.0),
+        ],
+    )
+}
+
+/// Scale factors giving about 12k, 50k, 200k and 1M particles.
+pub const SCALES: [u32; 4] = [1, 2, 4, 9];
+
+/// Time `steps` steps of a scene on a backend (after one warm-up step).
+pub fn time_backend(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
+    let geo = seed::geometry(scene);
+    let (st, rings) = seed::seed(scene);
+    let plan = Plan::new(scene, &rings, &st, &geo);
+    let n = st.len();
+    let mut b: Box<dyn Backend> = if gpu {
+        Box::new(GpuBackend::new(GpuContext::new()?, geo, Params::new(scene), plan, &rings, &st)?)
+    } else {
+        Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, st))
+    };
+    b.advance(1)?;
+    let t0 = Instant::now();
+    b.advance(steps)?;
+    let secs = t0.elapsed().as_secs_f64();
+    Ok(BenchRow {
+        backend: b.name().into(),
+        adapter: b.adapter(),
+        particles: n,
+        steps,
+        seconds: secs,
+        particle_steps_per_second: n as f64 * steps as f64 / secs,
+        us_per_step: 1e6 * secs / steps as f64,
+    })
+}
+
+/// Steps to time at `n` particles: about 4e6 particle-steps, 3 to 200 steps.
+pub fn steps_for(n: usize) -> u64 {
+    (4e6 / n as f64).clamp(3.0, 200.0) as u64
+}
+
+/// The throughput table.
+pub fn throughput(scales: &[u32], cpu: bool, gpu: bool) -> Result<Vec<BenchRow>> {
+    let mut rows = Vec::new();
+    for &s in scales {
+        let scene = shear_scaled(s)?;
+        let n = seed::seed(&scene).0.len();
+        let steps = steps_for(n);
+        if cpu {
+            rows.push(time_backend(&scene, false, steps)?);
+            print_row(rows.last().unwrap_or_else(|| unreachable!()));
+        }
+        if gpu {
+            rows.push(time_backend(&scene, true, steps)?);
+            print_row(rows.last().unwrap_or_else(|| unreachable!()));
+        }
+    }
+    Ok(rows)
+}
+
+fn print_row(r: &BenchRow) {
+    println!(
+        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step {:>10.3e} particle-steps/s  {}",
+        r.backend, r.particles, r.steps, r.us_per_step, r.particle_steps_per_second, r.adapter
+    );
+}
+
+/// One paper scene's Plan and where its time goes.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanCost {
+    /// Scene.
+    pub scene: String,
+    /// Particles.
+    pub particles: usize,
+    /// Stages in the Plan.
+    pub stages: Vec<String>,
+    /// GPU dispatches per step.
+    pub gpu_dispatches_per_step: usize,
+    /// CPU particle-steps per second.
+    pub cpu_particle_steps_per_second: f64,
+    /// Share of CPU time per stage.
+    pub cpu_stage_share: Vec<(String, f64)>,
+}
+
+/// The cost of each effect, per paper scene (CPU timing per stage).
+pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> {
+    let mut out = Vec::new();
+    for (name, text) in scenes {
+        let scene = Scene::from_str(text, name, &[])?;
+        let geo = seed::geometry(&scene);
+        let (st, rings) = seed::seed(&scene);
+        let plan = Plan::new(&scene, &rings, &st, &geo);
+        let n = st.len();
+        let dispatches = match GpuContext::new() {
+            Ok(ctx) => GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &st)?.dispatches_per_step(),
+            Err(_) => 0,
+        };
+        let stages = plan.stages.iter().map(|s| s.name().to_string()).collect();
+        let mut cpu = CpuBackend::new(geo, Params::new(&scene), plan, rings, st);
+        let t0 = Instant::now();
+        cpu.advance(steps)?;
+        let secs = t0.elapsed().as_secs_f64();
+        let per = cpu.stage_seconds();
+        let total: f64 = per.iter().map(|p| p.1).sum();
+        out.push(PlanCost {
+            scene: scene.file.name.clone(),
+            particles: n,
+            stages,
+            gpu_dispatches_per_step: dispatches,
+            cpu_particle_steps_per_second: n as f64 * steps as f64 / secs,
+            cpu_stage_share: per.into_iter().map(|(s, t)| (s, t / total.max(1e-12))).collect(),
+        });
+        let p = out.last().unwrap_or_else(|| unreachable!());
+        println!(
+            "{}: {} particles, {} GPU dispatches/step, CPU {:.3e} particle-steps/s",
+            p.scene, p.particles, p.gpu_dispatches_per_step, p.cpu_particle_steps_per_second
+        );
+        for (s, f) in &p.cpu_stage_share {
+            println!("    {s:<14} {:>5.1} %", 100.0 * f);
+        }
+    }
+    Ok(out)
+}
+
+/// The paper scenes `bench --plan` reports, embedded.
+pub const PLAN_SCENES: [(&str, &str); 5] = [
+    ("cases/shear.toml", include_str!("../cases/shear.toml")),
+    ("cases/channel.toml", include_str!("../cases/channel.toml")),
+    ("cases/contraction.toml", include_str!("../cases/contraction.toml")),
+    ("cases/poiseuille.toml", include_str!("../cases/poiseuille.toml")),
+    ("cases/taylor-green.toml", include_str!("../cases/taylor-green.toml")),
+];
