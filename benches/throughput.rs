@@ -4,7 +4,10 @@
 fn main() {
     let gpu = rbc_sph::gpu::GpuContext::new().is_ok();
     match rbc_sph::bench::throughput(&[1, 2], true, gpu) {
-        Ok(rows) => println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default()),
+        Ok(rows) => println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).unwrap_or_default()
+        ),
         Err(e) => {
             eprintln!("bench: {e}");
             std::process::exit(1);

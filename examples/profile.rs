@@ -13,7 +13,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut rows: Vec<(f64, f64, f64)> = (0..s.len())
         .filter(|&i| Kind::from_u32(s.kind[i]).is_moving())
         .map(|i| {
-            let ex = rbc_sph::analysis::exact_velocity(&scene, s.pos[i], s.time).map(|e| e.0[0]).unwrap_or(0.0);
+            let ex = rbc_sph::analysis::exact_velocity(&scene, s.pos[i], s.time)
+                .map(|e| e.0[0])
+                .unwrap_or(0.0);
             (s.pos[i][1], s.vel[i][0], ex)
         })
         .collect();

@@ -4,7 +4,7 @@
 use crate::scene::seed::{inside, perimeter_area};
 use crate::scene::{Flow, Scene};
 use crate::state::{Geometry, Kind, Ring, State};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Plane Poiseuille start-up between walls at `y = 0, L` (Morris et al. 1997).
@@ -25,7 +25,10 @@ pub fn couette_exact(y: f64, t: f64, v0: f64, l: f64, nu: f64) -> f64 {
     for n in 1..400 {
         let k = n as f64;
         let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
-        v += 2.0 * v0 / (k * PI) * sign * (k * PI * y / l).sin() * (-k * k * PI * PI * nu * t / (l * l)).exp();
+        v += 2.0 * v0 / (k * PI)
+            * sign
+            * (k * PI * y / l).sin()
+            * (-k * k * PI * PI * nu * t / (l * l)).exp();
     }
     v
 }
@@ -40,9 +43,10 @@ pub fn exact_velocity(scene: &Scene, p: [f64; 2], t: f64) -> Option<([f64; 2], f
             [poiseuille_exact(p[1], t, body_force, l, nu), 0.0],
             body_force * l * l / (8.0 * nu),
         )),
-        Flow::Couette { wall_velocity } => {
-            Some(([couette_exact(p[1], t, wall_velocity, l, nu), 0.0], wall_velocity))
-        }
+        Flow::Couette { wall_velocity } => Some((
+            [couette_exact(p[1], t, wall_velocity, l, nu), 0.0],
+            wall_velocity,
+        )),
         Flow::TaylorGreen { amplitude } => {
             let lx = scene.file.domain.length;
             let u = amplitude * (-8.0 * PI * PI * nu * t / (lx * lx)).exp();
@@ -61,7 +65,7 @@ pub fn viscous_time(scene: &Scene) -> f64 {
 }
 
 /// Fluid-wide measures of one observation.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FlowMetrics {
     /// `max |ρ/ρ0 - 1|` over fluid and membrane particles.
     pub max_density_error: f64,
@@ -104,7 +108,12 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
             continue;
         }
         let (p, v) = (s.pos[i], s.vel[i]);
-        if !(p[0].is_finite() && p[1].is_finite() && v[0].is_finite() && v[1].is_finite() && s.rho[i].is_finite()) {
+        if !(p[0].is_finite()
+            && p[1].is_finite()
+            && v[0].is_finite()
+            && v[1].is_finite()
+            && s.rho[i].is_finite())
+        {
             m.non_finite.get_or_insert(s.id[i]);
             continue;
         }
@@ -121,7 +130,12 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
         m.kinetic_energy += 0.5 * scene.mass * sp * sp;
         let outside_y = !geo.periodic_y && (p[1] < 0.0 || p[1] > geo.height);
         let outside_x = !geo.periodic_x && (p[0] < 0.0 || p[0] > geo.length);
-        let in_block = scene.file.walls.block.iter().any(|b| p[0] > b.x0 && p[0] < b.x1 && p[1] > b.y0 && p[1] < b.y1);
+        let in_block = scene
+            .file
+            .walls
+            .block
+            .iter()
+            .any(|b| p[0] > b.x0 && p[0] < b.x1 && p[1] > b.y0 && p[1] < b.y1);
         if outside_x || outside_y || in_block {
             m.wall_crossings += 1;
         }
@@ -141,7 +155,7 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
 }
 
 /// Shape and motion of one cell at one observation (PHYSICS.md §6).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CellShape {
     /// Polygon area.
     pub area: f64,
@@ -251,7 +265,11 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
         taylor_deformation: (l - b) / (l + b),
         marker_angle: (m[1] - cy).atan2(m[0] - cx),
         max_stretch,
-        parachute_depth: if rear_axis < f64::MAX { rear_axis - xmin } else { 0.0 },
+        parachute_depth: if rear_axis < f64::MAX {
+            rear_axis - xmin
+        } else {
+            0.0
+        },
     }
 }
 
@@ -261,8 +279,14 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
     let boxes: Vec<([f64; 2], [f64; 2], [f64; 2])> = polys
         .iter()
         .map(|p| {
-            let lo = [p.iter().map(|q| q[0]).fold(f64::MAX, f64::min), p.iter().map(|q| q[1]).fold(f64::MAX, f64::min)];
-            let hi = [p.iter().map(|q| q[0]).fold(f64::MIN, f64::max), p.iter().map(|q| q[1]).fold(f64::MIN, f64::max)];
+            let lo = [
+                p.iter().map(|q| q[0]).fold(f64::MAX, f64::min),
+                p.iter().map(|q| q[1]).fold(f64::MAX, f64::min),
+            ];
+            let hi = [
+                p.iter().map(|q| q[0]).fold(f64::MIN, f64::max),
+                p.iter().map(|q| q[1]).fold(f64::MIN, f64::max),
+            ];
             (lo, hi, [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0])
         })
         .collect();
@@ -290,7 +314,7 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
 
 /// Follows a cell through time: unwrapped inclination and marker phase, for the
 /// tank-treading frequency and the tumbling verdict.
-#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct CellTracker {
     theta: Option<f64>,
     phase: Option<f64>,
@@ -363,7 +387,9 @@ impl CellTracker {
     /// `"tumbling"` when the axis turned through 180°, `"tank-treading"` when the
     /// marker went once around relative to the axis, else `"steady"`.
     pub fn motion(&self) -> &'static str {
-        let (Some(first), Some(last)) = (self.history.first(), self.history.last()) else { return "steady" };
+        let (Some(first), Some(last)) = (self.history.first(), self.history.last()) else {
+            return "steady";
+        };
         if (last.1 - first.1).abs() >= PI {
             "tumbling"
         } else if (last.2 - first.2).abs() >= 2.0 * PI {

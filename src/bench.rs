@@ -58,7 +58,14 @@ pub fn time_backend(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
     let plan = Plan::new(scene, &rings, &st, &geo);
     let n = st.len();
     let mut b: Box<dyn Backend> = if gpu {
-        Box::new(GpuBackend::new(GpuContext::new()?, geo, Params::new(scene), plan, &rings, &st)?)
+        Box::new(GpuBackend::new(
+            GpuContext::new()?,
+            geo,
+            Params::new(scene),
+            plan,
+            &rings,
+            &st,
+        )?)
     } else {
         Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, st))
     };
@@ -135,7 +142,8 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> 
         let plan = Plan::new(&scene, &rings, &st, &geo);
         let n = st.len();
         let dispatches = match GpuContext::new() {
-            Ok(ctx) => GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &st)?.dispatches_per_step(),
+            Ok(ctx) => GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &st)?
+                .dispatches_per_step(),
             Err(_) => 0,
         };
         let stages = plan.stages.iter().map(|s| s.name().to_string()).collect();
@@ -151,7 +159,10 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> 
             stages,
             gpu_dispatches_per_step: dispatches,
             cpu_particle_steps_per_second: n as f64 * steps as f64 / secs,
-            cpu_stage_share: per.into_iter().map(|(s, t)| (s, t / total.max(1e-12))).collect(),
+            cpu_stage_share: per
+                .into_iter()
+                .map(|(s, t)| (s, t / total.max(1e-12)))
+                .collect(),
         });
         let p = out.last().unwrap_or_else(|| unreachable!());
         println!(
@@ -169,7 +180,16 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> 
 pub const PLAN_SCENES: [(&str, &str); 5] = [
     ("cases/shear.toml", include_str!("../cases/shear.toml")),
     ("cases/channel.toml", include_str!("../cases/channel.toml")),
-    ("cases/contraction.toml", include_str!("../cases/contraction.toml")),
-    ("cases/poiseuille.toml", include_str!("../cases/poiseuille.toml")),
-    ("cases/taylor-green.toml", include_str!("../cases/taylor-green.toml")),
+    (
+        "cases/contraction.toml",
+        include_str!("../cases/contraction.toml"),
+    ),
+    (
+        "cases/poiseuille.toml",
+        include_str!("../cases/poiseuille.toml"),
+    ),
+    (
+        "cases/taylor-green.toml",
+        include_str!("../cases/taylor-green.toml"),
+    ),
 ];

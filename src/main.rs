@@ -15,7 +15,11 @@ const EXIT_BLOWUP: u8 = 3;
 const EXIT_FAILED: u8 = 1;
 
 #[derive(Parser)]
-#[command(name = "rbc-sph", version, about = "2D SPH red blood cells in capillary flows")]
+#[command(
+    name = "rbc-sph",
+    version,
+    about = "2D SPH red blood cells in capillary flows"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -42,6 +46,14 @@ enum Cmd {
         /// Write into a non-empty output directory.
         #[arg(long)]
         force: bool,
+        /// Write DIR/checkpoint.json every T (simulated time); `rbc-sph resume DIR` continues.
+        #[arg(long, value_name = "T")]
+        checkpoint_every: Option<f64>,
+    },
+    /// Continue a run from DIR/checkpoint.json; the output equals an uninterrupted run's.
+    Resume {
+        /// The run's output directory.
+        dir: PathBuf,
     },
     /// Particle-steps per second of each backend at ~12k, 50k, 200k, 1M particles.
     Bench {
@@ -87,35 +99,53 @@ fn main() -> ExitCode {
 
 fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.cmd {
-        Cmd::Run { case, out, backend, until, set, force } => {
+        Cmd::Resume { dir } => {
+            let o = run::resume(&dir, true)?;
+            print_result(&o.summary.metrics);
+            println!("wrote {}", dir.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Run {
+            case,
+            out,
+            backend,
+            until,
+            set,
+            force,
+            checkpoint_every,
+        } => {
             let scene = Scene::load(&case, &set)?;
             // Validate the output directory before anything is written.
             rbc_sph::output::check_out_dir(&out, force)?;
-            let opts = RunOptions { until, backend, out: Some(out.clone()), force, verbose: true };
+            if let Some(t) = checkpoint_every {
+                if !(t.is_finite() && t > 0.0) {
+                    anyhow::bail!("--checkpoint-every {t}: must be a positive time");
+                }
+            }
+            let opts = RunOptions {
+                until,
+                backend,
+                out: Some(out.clone()),
+                force,
+                verbose: true,
+                checkpoint_every,
+            };
             let o = run::run(&scene, &opts)?;
-            let m = &o.summary.metrics;
-            if let Some(e) = m.linf_error {
-                println!("linf_error = {:.4} %", 100.0 * e);
-            }
-            println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
-            for (i, c) in m.cells.iter().enumerate() {
-                println!(
-                    "cell {i}: L/B = {:.3}, θ = {:.2}°, ΔP/P0 = {:+.3} %, ΔA/A0 = {:+.3} %, {} (f/k = {:.3}), leakage {}",
-                    c.aspect_ratio,
-                    c.inclination_deg,
-                    100.0 * c.perimeter_change,
-                    100.0 * c.area_change,
-                    c.motion,
-                    c.tank_treading_f_over_k,
-                    c.leakage
-                );
-            }
+            print_result(&o.summary.metrics);
             println!("wrote {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
-        Cmd::Bench { backend, scales, json, plan } => {
+        Cmd::Bench {
+            backend,
+            scales,
+            json,
+            plan,
+        } => {
             let value = if plan {
-                serde_json::to_value(rbc_sph::bench::plan_costs(&rbc_sph::bench::PLAN_SCENES, 50)?)?
+                serde_json::to_value(rbc_sph::bench::plan_costs(
+                    &rbc_sph::bench::PLAN_SCENES,
+                    50,
+                )?)?
             } else {
                 let (cpu, gpu) = match backend.as_str() {
                     "cpu" => (true, false),
@@ -126,14 +156,40 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                 serde_json::to_value(rbc_sph::bench::throughput(&scales, cpu, gpu)?)?
             };
             if let Some(path) = json {
-                rbc_sph::output::write_atomic(&path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+                rbc_sph::output::write_atomic(
+                    &path,
+                    serde_json::to_string_pretty(&value)?.as_bytes(),
+                )?;
                 println!("wrote {}", path.display());
             }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Validate { quick, backend } => {
             let checks = validate::validation(quick, backend).context("validation run failed")?;
-            Ok(if validate::print_table(&checks) { ExitCode::SUCCESS } else { ExitCode::from(EXIT_FAILED) })
+            Ok(if validate::print_table(&checks) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(EXIT_FAILED)
+            })
         }
+    }
+}
+
+fn print_result(m: &rbc_sph::run::Metrics) {
+    if let Some(e) = m.linf_error {
+        println!("linf_error = {:.4} %", 100.0 * e);
+    }
+    println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
+    for (i, c) in m.cells.iter().enumerate() {
+        println!(
+            "cell {i}: L/B = {:.3}, θ = {:.2}°, ΔP/P0 = {:+.3} %, ΔA/A0 = {:+.3} %, {} (f/k = {:.3}), leakage {}",
+            c.aspect_ratio,
+            c.inclination_deg,
+            100.0 * c.perimeter_change,
+            100.0 * c.area_change,
+            c.motion,
+            c.tank_treading_f_over_k,
+            c.leakage
+        );
     }
 }

@@ -10,7 +10,10 @@ use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Io { path: path.display().to_string(), reason: e.to_string() }
+    Error::Io {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
 }
 
 /// Write `bytes` to `path` atomically (same-directory temporary file, then rename).
@@ -30,9 +33,15 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<()> {
         if !dir.is_dir() {
             return Err(io_err(dir, "exists and is not a directory"));
         }
-        let non_empty = fs::read_dir(dir).map_err(|e| io_err(dir, e))?.next().is_some();
+        let non_empty = fs::read_dir(dir)
+            .map_err(|e| io_err(dir, e))?
+            .next()
+            .is_some();
         if non_empty && !force {
-            return Err(io_err(dir, "output directory is not empty (use --force to write into it)"));
+            return Err(io_err(
+                dir,
+                "output directory is not empty (use --force to write into it)",
+            ));
         }
     }
     Ok(())
@@ -52,7 +61,38 @@ impl RunWriter {
         fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let path = dir.join("metrics.csv");
         let f = File::create(&path).map_err(|e| io_err(&path, e))?;
-        Ok(RunWriter { dir: dir.to_path_buf(), csv: BufWriter::new(f), header: false })
+        Ok(RunWriter {
+            dir: dir.to_path_buf(),
+            csv: BufWriter::new(f),
+            header: false,
+        })
+    }
+
+    /// Reopen a run's directory to continue after `rows`: `metrics.csv` is
+    /// rewritten (atomically) with exactly those rows, then appended to.
+    pub fn reopen(dir: &Path, rows: &[Row]) -> Result<RunWriter> {
+        let path = dir.join("metrics.csv");
+        let tmp = dir.join("metrics.csv.tmp");
+        let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+        let mut w = RunWriter {
+            dir: dir.to_path_buf(),
+            csv: BufWriter::new(f),
+            header: false,
+        };
+        for r in rows {
+            w.row(r)?;
+        }
+        w.flush()?;
+        fs::rename(&tmp, &path).map_err(|e| io_err(&path, e))?;
+        let f = fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| io_err(&path, e))?;
+        Ok(RunWriter {
+            dir: dir.to_path_buf(),
+            csv: BufWriter::new(f),
+            header: true,
+        })
     }
 
     /// Append an observation.
@@ -74,8 +114,16 @@ impl RunWriter {
         let f = &r.flow;
         let mut line = format!(
             "{:.8e},{},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{},{}",
-            r.time, r.step, r.dt, f.max_density_error, f.max_speed, f.kinetic_energy,
-            opt(f.linf_error), opt(f.decay_error), f.wall_crossings, r.leakage
+            r.time,
+            r.step,
+            r.dt,
+            f.max_density_error,
+            f.max_speed,
+            f.kinetic_energy,
+            opt(f.linf_error),
+            opt(f.decay_error),
+            f.wall_crossings,
+            r.leakage
         );
         for c in &r.cells {
             for v in [
@@ -138,12 +186,19 @@ impl Progress {
         let term = enabled && std::io::stderr().is_terminal();
         let bar = term.then(|| {
             let b = ProgressBar::new(1000);
-            if let Ok(st) = ProgressStyle::with_template("{bar:40} {percent:>3}% t={msg} elapsed {elapsed} ETA {eta}") {
+            if let Ok(st) = ProgressStyle::with_template(
+                "{bar:40} {percent:>3}% t={msg} elapsed {elapsed} ETA {eta}",
+            ) {
                 b.set_style(st);
             }
             b
         });
-        Progress { bar, plain: enabled && !term, until, next: std::cell::Cell::new(0.1) }
+        Progress {
+            bar,
+            plain: enabled && !term,
+            until,
+            next: std::cell::Cell::new(0.1),
+        }
     }
 
     /// Report simulated time `t`.
@@ -174,6 +229,9 @@ pub fn print_stage_table(s: &Summary) {
         s.particles, s.steps, s.wall_seconds, s.particle_steps_per_second, s.adapter
     );
     for (name, t) in &s.stage_seconds {
-        eprintln!("  {name:<14} {t:>9.3} s  {:>5.1}%", 100.0 * t / total.max(1e-12));
+        eprintln!(
+            "  {name:<14} {t:>9.3} s  {:>5.1}%",
+            100.0 * t / total.max(1e-12)
+        );
     }
 }

@@ -118,28 +118,47 @@ impl Plan {
         if bending {
             stages.push(Stage::Bending);
         }
-        stages.extend([Stage::Predict, Stage::Sort, Stage::CellRanges, Stage::Density, Stage::Eos]);
+        stages.extend([
+            Stage::Predict,
+            Stage::Sort,
+            Stage::CellRanges,
+            Stage::Density,
+            Stage::Eos,
+        ]);
         if walls {
             stages.push(Stage::WallPressure);
         }
         stages.extend([Stage::Pressure, Stage::Correct]);
 
         let limits = limits(scene, rings, state, geo);
-        let (mut dt, mut dt_from) = limits
-            .iter()
-            .map(|l| (l.dt, l.name.to_string()))
-            .fold((f64::INFINITY, String::new()), |a, b| if b.0 < a.0 { b } else { a });
+        let (mut dt, mut dt_from) = limits.iter().map(|l| (l.dt, l.name.to_string())).fold(
+            (f64::INFINITY, String::new()),
+            |a, b| if b.0 < a.0 { b } else { a },
+        );
         dt *= scene.file.run.dt_safety;
         if let Some(fixed) = scene.file.run.dt {
             dt = fixed;
             dt_from = "fixed".into();
         }
-        Plan { stages, limits, dt, dt_from, walls, artificial_stress, membrane, bending, viscosity_contrast }
+        Plan {
+            stages,
+            limits,
+            dt,
+            dt_from,
+            walls,
+            artificial_stress,
+            membrane,
+            bending,
+            viscosity_contrast,
+        }
     }
 
     /// Limits that a fixed `dt` exceeds, for a warning.
     pub fn violated(&self) -> Vec<&Limit> {
-        self.limits.iter().filter(|l| self.dt > l.dt * (1.0 + 1e-12)).collect()
+        self.limits
+            .iter()
+            .filter(|l| self.dt > l.dt * (1.0 + 1e-12))
+            .collect()
     }
 }
 
@@ -153,14 +172,27 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
             v_max = v_max.max((v[0] * v[0] + v[1] * v[1]).sqrt());
         }
     }
-    let mu_max = if rings.is_empty() { scene.mu_plasma } else { scene.mu_plasma.max(scene.mu_cytoplasm) };
+    let mu_max = if rings.is_empty() {
+        scene.mu_plasma
+    } else {
+        scene.mu_plasma.max(scene.mu_cytoplasm)
+    };
     let mut out = vec![
-        Limit { name: "viscous", dt: dt_limit::viscous(rho0, h, mu_max) },
-        Limit { name: "acoustic", dt: dt_limit::acoustic(h, scene.sound_speed, v_max) },
+        Limit {
+            name: "viscous",
+            dt: dt_limit::viscous(rho0, h, mu_max),
+        },
+        Limit {
+            name: "acoustic",
+            dt: dt_limit::acoustic(h, scene.sound_speed, v_max),
+        },
     ];
     let g = (scene.body_force[0].powi(2) + scene.body_force[1].powi(2)).sqrt();
     if g > 0.0 {
-        out.push(Limit { name: "body_force", dt: dt_limit::body_force(h, g) });
+        out.push(Limit {
+            name: "body_force",
+            dt: dt_limit::body_force(h, g),
+        });
     }
     if let (Some(m), false) = (scene.moduli, rings.is_empty()) {
         let slots = state.slots();
@@ -180,9 +212,15 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
                 }
             }
         }
-        out.push(Limit { name: "springs", dt: spring });
+        out.push(Limit {
+            name: "springs",
+            dt: spring,
+        });
         if bend.is_finite() {
-            out.push(Limit { name: "bending", dt: bend });
+            out.push(Limit {
+                name: "bending",
+                dt: bend,
+            });
         }
     }
     out
@@ -193,7 +231,11 @@ impl fmt::Display for Plan {
         let names: Vec<&str> = self.stages.iter().map(|s| s.name()).collect();
         writeln!(f, "plan: {}", names.join(" → "))?;
         for l in &self.limits {
-            let mark = if l.name == self.dt_from { "  ← smallest" } else { "" };
+            let mark = if l.name == self.dt_from {
+                "  ← smallest"
+            } else {
+                ""
+            };
             writeln!(f, "  Δt limit {:<11} {:.4e}{mark}", l.name, l.dt)?;
         }
         write!(f, "  Δt = {:.4e} ({})", self.dt, self.dt_from)

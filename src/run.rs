@@ -11,12 +11,12 @@ use crate::params::Params;
 use crate::plan::Plan;
 use crate::scene::{seed, Flow, Scene};
 use crate::state::{Geometry, Ring, State};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
 
 /// Which backend to run on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BackendChoice {
     /// The fastest available for this scene (see README).
@@ -40,16 +40,25 @@ pub struct RunOptions {
     pub force: bool,
     /// Print the Plan and progress.
     pub verbose: bool,
+    /// Write `checkpoint.json` at this simulated-time interval.
+    pub checkpoint_every: Option<f64>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { until: None, backend: BackendChoice::Cpu, out: None, force: false, verbose: false }
+        RunOptions {
+            until: None,
+            backend: BackendChoice::Cpu,
+            out: None,
+            force: false,
+            verbose: false,
+            checkpoint_every: None,
+        }
     }
 }
 
 /// One row of `metrics.csv`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Row {
     /// Simulated time.
     pub time: f64,
@@ -185,20 +194,47 @@ pub struct Outcome {
 }
 
 /// Make the backend for a scene.
-pub fn make_backend(choice: BackendChoice, scene: &Scene, geo: Geometry, plan: Plan, rings: Vec<Ring>, state: State) -> Result<Box<dyn Backend>> {
+pub fn make_backend(
+    choice: BackendChoice,
+    scene: &Scene,
+    geo: Geometry,
+    plan: Plan,
+    rings: Vec<Ring>,
+    state: State,
+) -> Result<Box<dyn Backend>> {
     let cpu = |geo, plan, rings, state| -> Result<Box<dyn Backend>> {
-        Ok(Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, state)))
+        Ok(Box::new(CpuBackend::new(
+            geo,
+            Params::new(scene),
+            plan,
+            rings,
+            state,
+        )))
     };
     match choice {
         BackendChoice::Cpu => cpu(geo, plan, rings, state),
         BackendChoice::Gpu => {
             let ctx = GpuContext::new()?;
-            Ok(Box::new(GpuBackend::new(ctx, geo, Params::new(scene), plan, &rings, &state)?))
+            Ok(Box::new(GpuBackend::new(
+                ctx,
+                geo,
+                Params::new(scene),
+                plan,
+                &rings,
+                &state,
+            )?))
         }
         BackendChoice::Auto => match GpuContext::new() {
             // A hardware GPU is always faster; on the software adapter the CPU
             // path measured faster at every size here (README, "auto").
-            Ok(ctx) if !ctx.software => Ok(Box::new(GpuBackend::new(ctx, geo, Params::new(scene), plan, &rings, &state)?)),
+            Ok(ctx) if !ctx.software => Ok(Box::new(GpuBackend::new(
+                ctx,
+                geo,
+                Params::new(scene),
+                plan,
+                &rings,
+                &state,
+            )?)),
             _ => cpu(geo, plan, rings, state),
         },
     }
@@ -208,8 +244,14 @@ pub fn make_backend(choice: BackendChoice, scene: &Scene, geo: Geometry, plan: P
 /// the channel validation flows, plus the end.
 fn schedule(scene: &Scene, until: f64) -> Vec<f64> {
     let every = scene.observe_every();
-    let mut t: Vec<f64> = (1..).map(|k| k as f64 * every).take_while(|&x| x < until * (1.0 - 1e-9)).collect();
-    if matches!(scene.file.flow, Flow::Poiseuille { .. } | Flow::Couette { .. }) {
+    let mut t: Vec<f64> = (1..)
+        .map(|k| k as f64 * every)
+        .take_while(|&x| x < until * (1.0 - 1e-9))
+        .collect();
+    if matches!(
+        scene.file.flow,
+        Flow::Poiseuille { .. } | Flow::Couette { .. }
+    ) {
         let tv = analysis::viscous_time(scene);
         t.extend(PROFILE_TIMES.iter().map(|f| f * tv).filter(|&x| x < until));
     }
@@ -222,94 +264,263 @@ fn schedule(scene: &Scene, until: f64) -> Vec<f64> {
 /// Start-up profile sample times in viscous times `L²/ν` (Morris et al. 1997, Fig. 2-3).
 pub const PROFILE_TIMES: [f64; 3] = [0.0225, 0.045, 0.1125];
 
+/// Everything needed to continue a run exactly: the scene as given, the
+/// state, the time step and every observation so far (all the summary's
+/// figures derive from those rows).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Scene file name.
+    pub source: String,
+    /// Scene file text.
+    pub text: String,
+    /// `--set` overrides.
+    pub overrides: Vec<String>,
+    /// End time.
+    pub until: f64,
+    /// Backend.
+    pub backend: BackendChoice,
+    /// Checkpoint interval.
+    pub checkpoint_every: Option<f64>,
+    /// The state at the checkpoint.
+    pub state: State,
+    /// The time step in force.
+    pub dt: f64,
+    /// Observations so far.
+    pub rows: Vec<Row>,
+}
+
 /// Run a scene.
 pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome> {
+    run_from(scene, opts, None)
+}
+
+/// Continue the run checkpointed in `dir`.
+pub fn resume(dir: &std::path::Path, verbose: bool) -> Result<Outcome> {
+    let path = dir.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| crate::error::Error::Io {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let ck: Checkpoint = serde_json::from_str(&text).map_err(|e| crate::error::Error::Io {
+        path: path.display().to_string(),
+        reason: format!("not a checkpoint: {e}"),
+    })?;
+    let scene = Scene::from_str(&ck.text, &ck.source, &ck.overrides)?;
+    let opts = RunOptions {
+        until: Some(ck.until),
+        backend: ck.backend,
+        out: Some(dir.to_path_buf()),
+        force: true,
+        verbose,
+        checkpoint_every: ck.checkpoint_every,
+    };
+    run_from(&scene, &opts, Some(ck))
+}
+
+fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Result<Outcome> {
     let until = opts.until.unwrap_or(scene.file.run.until);
     if !(until.is_finite() && until > 0.0) {
         return Err(scene.error("run.until", format!("{until} must be a positive number")));
     }
     let geo = seed::geometry(scene);
-    let (state, rings) = seed::seed(scene);
-    let plan = Plan::new(scene, &rings, &state, &geo);
+    let (initial, rings) = seed::seed(scene);
+    let mass0 = initial.len() as f64 * scene.mass;
+    let plan = Plan::new(scene, &rings, &initial, &geo);
     let membrane_nodes: usize = rings.iter().map(|r| r.len()).sum();
-    let mut backend = make_backend(opts.backend, scene, geo, plan.clone(), rings.clone(), state.clone())?;
+    let (start, mut rows, mut dt) = match from {
+        Some(ck) => (ck.state, ck.rows, ck.dt),
+        None => (initial, Vec::new(), plan.dt),
+    };
+    let mut backend = make_backend(
+        opts.backend,
+        scene,
+        geo,
+        plan.clone(),
+        rings.clone(),
+        start.clone(),
+    )?;
+    backend.set_dt(dt);
     let mut writer = match &opts.out {
+        Some(dir) if !rows.is_empty() => Some(output::RunWriter::reopen(dir, &rows)?),
         Some(dir) => Some(output::RunWriter::create(dir, opts.force)?),
         None => None,
     };
     if opts.verbose {
-        eprintln!("rbc-sph: {} on {} [{}], {} particles", scene.file.name, backend.name(), backend.adapter(), state.len());
+        eprintln!(
+            "rbc-sph: {} on {} [{}], {} particles",
+            scene.file.name,
+            backend.name(),
+            backend.adapter(),
+            start.len()
+        );
         eprintln!("{plan}");
         for l in plan.violated() {
-            eprintln!("warning: Δt = {:.4e} exceeds the {} limit {:.4e}", plan.dt, l.name, l.dt);
+            eprintln!(
+                "warning: Δt = {:.4e} exceeds the {} limit {:.4e}",
+                plan.dt, l.name, l.dt
+            );
+        }
+        if start.step > 0 {
+            eprintln!("resuming at step {}, t = {:.6}", start.step, start.time);
         }
     }
-    let mass0 = state.len() as f64 * scene.mass;
-    let times = schedule(scene, until);
-    let mut rows: Vec<Row> = Vec::new();
-    let mut trackers = vec![CellTracker::default(); rings.len()];
-    let mut dt = plan.dt;
-    let mut profile_errors = Vec::new();
-    let mut max_density_error: f64 = 0.0;
-    let mut wall_crossings = 0;
-    let mut max_leak = vec![0usize; rings.len()];
-    let mut max_pdrift = vec![0f64; rings.len()];
-    let mut max_adrift = vec![0f64; rings.len()];
+    let times: Vec<f64> = schedule(scene, until)
+        .into_iter()
+        .filter(|&t| t > start.time + 0.5 * dt)
+        .collect();
     let progress = output::Progress::new(opts.verbose, until);
+    let mut next_checkpoint = opts
+        .checkpoint_every
+        .map(|e| (start.time / e).floor() * e + e);
     let t0 = Instant::now();
-    let mut last = state;
+    let mut last = start;
     let observe = |s: &State, dt: f64| -> Row {
         let flow = analysis::flow_metrics(scene, &geo, s);
         let slots = s.slots();
-        let polys: Vec<Vec<[f64; 2]>> = rings.iter().map(|r| analysis::ring_polygon(&geo, r, &slots, s)).collect();
-        let cells = rings.iter().zip(&polys).map(|(r, p)| analysis::cell_shape(r, p)).collect();
-        let leakage = if rings.is_empty() { 0 } else { analysis::leakage(&geo, &polys, s) };
-        Row { time: s.time, step: s.step, dt, flow, cells, leakage }
+        let polys: Vec<Vec<[f64; 2]>> = rings
+            .iter()
+            .map(|r| analysis::ring_polygon(&geo, r, &slots, s))
+            .collect();
+        let cells = rings
+            .iter()
+            .zip(&polys)
+            .map(|(r, p)| analysis::cell_shape(r, p))
+            .collect();
+        let leakage = if rings.is_empty() {
+            0
+        } else {
+            analysis::leakage(&geo, &polys, s)
+        };
+        Row {
+            time: s.time,
+            step: s.step,
+            dt,
+            flow,
+            cells,
+            leakage,
+        }
     };
     for &target in &times {
         let steps = ((target - last.time) / dt).round().max(0.0) as u64;
         backend.advance(steps)?;
         last = backend.state();
         let row = observe(&last, dt);
+        // Stop before recording a bad observation: the files keep the good ones.
+        crate::stability::check(scene, &plan, &row, &last)?;
         if let Some(w) = writer.as_mut() {
             w.row(&row)?;
-        }
-        if let Err(e) = crate::stability::check(scene, &plan, &row, &last) {
-            if let Some(w) = writer.as_mut() {
-                w.flush()?;
-            }
-            return Err(e);
-        }
-        max_density_error = max_density_error.max(row.flow.max_density_error);
-        wall_crossings = wall_crossings.max(row.flow.wall_crossings);
-        for (i, c) in row.cells.iter().enumerate() {
-            trackers[i].observe(row.time, c, &geo);
-            max_pdrift[i] = max_pdrift[i].max(c.perimeter_change.abs());
-            max_adrift[i] = max_adrift[i].max(c.area_change.abs());
-        }
-        if !rings.is_empty() {
-            for m in max_leak.iter_mut() {
-                *m = (*m).max(row.leakage);
-            }
-        }
-        if matches!(scene.file.flow, Flow::Poiseuille { .. } | Flow::Couette { .. }) {
-            let tv = analysis::viscous_time(scene);
-            for f in PROFILE_TIMES {
-                if (row.time - f * tv).abs() < 0.5 * dt {
-                    profile_errors.push((f, row.flow.linf_error.unwrap_or(f64::NAN)));
-                }
-            }
         }
         progress.update(row.time);
         rows.push(row);
         if scene.file.run.dt.is_none() {
-            let p = Plan::new(scene, &rings, &last, &geo);
-            dt = p.dt;
+            dt = Plan::new(scene, &rings, &last, &geo).dt;
             backend.set_dt(dt);
+        }
+        if let (Some(next), Some(every), Some(dir)) =
+            (next_checkpoint, opts.checkpoint_every, &opts.out)
+        {
+            if last.time + 0.5 * dt >= next && last.time < until * (1.0 - 1e-12) {
+                let ck = Checkpoint {
+                    source: scene.source.clone(),
+                    text: scene.text.clone(),
+                    overrides: scene.overrides.clone(),
+                    until,
+                    backend: opts.backend,
+                    checkpoint_every: opts.checkpoint_every,
+                    state: last.clone(),
+                    dt,
+                    rows: rows.clone(),
+                };
+                let json = serde_json::to_vec(&ck).map_err(|e| crate::error::Error::Io {
+                    path: dir.display().to_string(),
+                    reason: e.to_string(),
+                })?;
+                output::write_atomic(&dir.join("checkpoint.json"), &json)?;
+                next_checkpoint =
+                    Some(next + every * ((last.time - next) / every).floor().max(0.0) + every);
+            }
         }
     }
     progress.finish();
     let wall_seconds = t0.elapsed().as_secs_f64();
+    let summary = summarize(
+        scene,
+        &geo,
+        &rings,
+        &rows,
+        &last,
+        SummaryParts {
+            backend: backend.name().into(),
+            adapter: backend.adapter(),
+            membrane_nodes,
+            wall_seconds,
+            plan,
+            stage_seconds: backend.stage_seconds(),
+            mass0,
+        },
+    );
+    if let Some(w) = writer.as_mut() {
+        w.summary(&summary)?;
+    }
+    if opts.verbose {
+        output::print_stage_table(&summary);
+    }
+    Ok(Outcome {
+        summary,
+        rows,
+        state: last,
+    })
+}
+
+/// What the summary takes besides the rows.
+struct SummaryParts {
+    backend: String,
+    adapter: String,
+    membrane_nodes: usize,
+    wall_seconds: f64,
+    plan: Plan,
+    stage_seconds: Vec<(String, f64)>,
+    mass0: f64,
+}
+
+/// The summary: every figure derives from the rows (so a resumed run gives the same).
+fn summarize(
+    scene: &Scene,
+    geo: &Geometry,
+    rings: &[Ring],
+    rows: &[Row],
+    last: &State,
+    p: SummaryParts,
+) -> Summary {
+    let mut trackers = vec![CellTracker::default(); rings.len()];
+    let mut max_leak = 0usize;
+    let mut max_pdrift = vec![0f64; rings.len()];
+    let mut max_adrift = vec![0f64; rings.len()];
+    let mut profile_errors = Vec::new();
+    let mut max_density_error: f64 = 0.0;
+    let mut wall_crossings = 0;
+    let tv = analysis::viscous_time(scene);
+    let channel = matches!(
+        scene.file.flow,
+        Flow::Poiseuille { .. } | Flow::Couette { .. }
+    );
+    for row in rows {
+        max_density_error = max_density_error.max(row.flow.max_density_error);
+        wall_crossings = wall_crossings.max(row.flow.wall_crossings);
+        max_leak = max_leak.max(row.leakage);
+        for (i, c) in row.cells.iter().enumerate() {
+            trackers[i].observe(row.time, c, geo);
+            max_pdrift[i] = max_pdrift[i].max(c.perimeter_change.abs());
+            max_adrift[i] = max_adrift[i].max(c.area_change.abs());
+        }
+        if channel {
+            for f in PROFILE_TIMES {
+                if (row.time - f * tv).abs() < 0.5 * row.dt {
+                    profile_errors.push((f, row.flow.linf_error.unwrap_or(f64::NAN)));
+                }
+            }
+        }
+    }
     let end = rows.last().expect("schedule always ends with `until`");
     let shear_rate = match scene.file.flow {
         Flow::Shear { shear_rate } => shear_rate,
@@ -330,7 +541,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome> {
                 tank_treading_f_over_k: tr.frequency() / shear_rate,
                 tumbling_rate: tr.tumbling_rate(),
                 leakage: end.leakage,
-                max_leakage: max_leak[i],
+                max_leakage: max_leak,
                 parachute_depth: c.parachute_depth,
                 centroid: c.centroid,
                 velocity: tr.velocity(),
@@ -346,22 +557,22 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome> {
         max_density_error,
         max_speed_over_c: end.flow.max_speed / scene.sound_speed,
         wall_crossings,
-        mass: [mass0, last.len() as f64 * scene.mass],
+        mass: [p.mass0, last.len() as f64 * scene.mass],
         cells,
     };
-    let summary = Summary {
+    Summary {
         scene: scene.file.name.clone(),
         source: scene.source.clone(),
-        backend: backend.name().into(),
-        adapter: backend.adapter(),
+        backend: p.backend,
+        adapter: p.adapter,
         particles: last.len(),
-        membrane_nodes,
+        membrane_nodes: p.membrane_nodes,
         steps: last.step,
         simulated_time: last.time,
-        wall_seconds,
-        particle_steps_per_second: last.len() as f64 * last.step as f64 / wall_seconds.max(1e-12),
-        plan,
-        stage_seconds: backend.stage_seconds(),
+        wall_seconds: p.wall_seconds,
+        particle_steps_per_second: last.len() as f64 * last.step as f64 / p.wall_seconds.max(1e-12),
+        plan: p.plan,
+        stage_seconds: p.stage_seconds,
         metrics,
         resolved: Resolved {
             h: scene.h,
@@ -372,12 +583,5 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome> {
             body_force: scene.body_force,
             moduli: scene.moduli,
         },
-    };
-    if let Some(w) = writer.as_mut() {
-        w.summary(&summary)?;
     }
-    if opts.verbose {
-        output::print_stage_table(&summary);
-    }
-    Ok(Outcome { summary, rows, state: last })
 }

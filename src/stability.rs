@@ -36,33 +36,58 @@ pub fn check(scene: &Scene, plan: &Plan, row: &Row, s: &State) -> Result<()> {
         limit,
     };
     if let Some(id) = f.non_finite {
-        return Err(blow(id, "non-finite position, velocity or density".into(), tightest(plan)));
+        return Err(blow(
+            id,
+            "non-finite position, velocity or density".into(),
+            tightest(plan),
+        ));
     }
     if f.max_speed > scene.sound_speed {
         return Err(blow(
             f.fastest,
-            format!("speed {:.3e} exceeds the sound speed {:.3e}", f.max_speed, scene.sound_speed),
+            format!(
+                "speed {:.3e} exceeds the sound speed {:.3e}",
+                f.max_speed, scene.sound_speed
+            ),
             tightest(plan),
         ));
     }
     if f.max_density_error > MAX_DENSITY_ERROR {
         return Err(blow(
             f.densest,
-            format!("density error {:.3} exceeds {MAX_DENSITY_ERROR}", f.max_density_error),
-            plan.limits.iter().find(|l| l.name == "acoustic").map(|l| format!("acoustic Δt ≤ {:.3e}", l.dt)).unwrap_or_default(),
+            format!(
+                "density error {:.3} exceeds {MAX_DENSITY_ERROR}",
+                f.max_density_error
+            ),
+            plan.limits
+                .iter()
+                .find(|l| l.name == "acoustic")
+                .map(|l| format!("acoustic Δt ≤ {:.3e}", l.dt))
+                .unwrap_or_default(),
         ));
     }
     for (i, c) in row.cells.iter().enumerate() {
         if c.max_stretch > MAX_STRETCH {
             return Err(blow(
                 s.id.first().copied().unwrap_or(0),
-                format!("cell {i}: a membrane segment is stretched to {:.2} l0 (bound {MAX_STRETCH})", c.max_stretch),
-                plan.limits.iter().find(|l| l.name == "springs").map(|l| format!("springs Δt ≤ {:.3e}", l.dt)).unwrap_or_default(),
+                format!(
+                    "cell {i}: a membrane segment is stretched to {:.2} l0 (bound {MAX_STRETCH})",
+                    c.max_stretch
+                ),
+                plan.limits
+                    .iter()
+                    .find(|l| l.name == "springs")
+                    .map(|l| format!("springs Δt ≤ {:.3e}", l.dt))
+                    .unwrap_or_default(),
             ));
         }
     }
     if f.wall_crossings > 0 {
-        return Err(blow(0, format!("{} particles went through a wall", f.wall_crossings), tightest(plan)));
+        return Err(blow(
+            0,
+            format!("{} particles went through a wall", f.wall_crossings),
+            tightest(plan),
+        ));
     }
     Ok(())
 }

@@ -9,9 +9,15 @@ use std::time::Instant;
 
 /// The validation scenes, embedded.
 pub const CASES: [(&str, &str); 4] = [
-    ("cases/poiseuille.toml", include_str!("../cases/poiseuille.toml")),
+    (
+        "cases/poiseuille.toml",
+        include_str!("../cases/poiseuille.toml"),
+    ),
     ("cases/couette.toml", include_str!("../cases/couette.toml")),
-    ("cases/taylor-green.toml", include_str!("../cases/taylor-green.toml")),
+    (
+        "cases/taylor-green.toml",
+        include_str!("../cases/taylor-green.toml"),
+    ),
     ("cases/rest.toml", include_str!("../cases/rest.toml")),
 ];
 
@@ -46,7 +52,13 @@ pub fn case(name: &str, overrides: &[&str]) -> Result<Scene> {
 /// Run an embedded case on a backend.
 pub fn run_case(name: &str, overrides: &[&str], backend: BackendChoice) -> Result<Outcome> {
     let scene = case(name, overrides)?;
-    run::run(&scene, &RunOptions { backend, ..RunOptions::default() })
+    run::run(
+        &scene,
+        &RunOptions {
+            backend,
+            ..RunOptions::default()
+        },
+    )
 }
 
 fn pct(x: f64) -> String {
@@ -55,7 +67,12 @@ fn pct(x: f64) -> String {
 
 /// A channel start-up flow (Poiseuille or Couette): steady error at 40
 /// across, the start-up profiles, and convergence over three resolutions.
-fn channel_checks(name: &str, quick: bool, backend: BackendChoice, out: &mut Vec<Check>) -> Result<()> {
+fn channel_checks(
+    name: &str,
+    quick: bool,
+    backend: BackendChoice,
+    out: &mut Vec<Check>,
+) -> Result<()> {
     let t0 = Instant::now();
     let main = run_case(name, &[], backend)?;
     let m = &main.summary.metrics;
@@ -92,8 +109,19 @@ fn channel_checks(name: &str, quick: bool, backend: BackendChoice, out: &mut Vec
             main.clone()
         } else {
             // Keep the periodic length ≥ 6h at the coarsest level.
-            let len = match *dx { "0.1" => "0.8", "0.05" => "0.4", _ => "0.25" };
-            run_case(name, &[&format!("resolution.dx={dx}"), &format!("domain.length={len}")], backend)?
+            let len = match *dx {
+                "0.1" => "0.8",
+                "0.05" => "0.4",
+                _ => "0.25",
+            };
+            run_case(
+                name,
+                &[
+                    &format!("resolution.dx={dx}"),
+                    &format!("domain.length={len}"),
+                ],
+                backend,
+            )?
         };
         errs.push(o.summary.metrics.linf_error.unwrap_or(f64::NAN));
     }
@@ -122,7 +150,10 @@ fn conservation(name: &str, o: &Outcome) -> Check {
     let m = &o.summary.metrics;
     Check {
         name: format!("{name}: mass conserved, no wall crossing"),
-        measured: format!("mass {:.15} → {:.15}, {} crossings", m.mass[0], m.mass[1], m.wall_crossings),
+        measured: format!(
+            "mass {:.15} → {:.15}, {} crossings",
+            m.mass[0], m.mass[1], m.wall_crossings
+        ),
         expected: "equal, 0".into(),
         pass: m.mass[0] == m.mass[1] && m.wall_crossings == 0,
         seconds: 0.0,

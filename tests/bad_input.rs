@@ -16,7 +16,10 @@ fn message(ov: &str) -> String {
 
 fn assert_names(ov: &str, key: &str, why: &str) {
     let m = message(ov);
-    assert!(m.starts_with("cases/poiseuille.toml: "), "{ov}: no file in `{m}`");
+    assert!(
+        m.starts_with("cases/poiseuille.toml: "),
+        "{ov}: no file in `{m}`"
+    );
     assert!(m.contains(key), "{ov}: key `{key}` not named in `{m}`");
     assert!(m.contains(why), "{ov}: reason `{why}` not in `{m}`");
     assert!(!m.contains('\n'), "{ov}: message is not one line: `{m}`");
@@ -43,10 +46,26 @@ fn wrong_type() {
 fn impossible_values() {
     assert_names("resolution.dx=0", "resolution.dx", "positive");
     assert_names("resolution.dx=-0.1", "resolution.dx", "positive");
-    assert_names("domain.length=0.2505", "domain.length", "whole number of dx");
-    assert_names("walls.layers=2", "walls.layers", "thinner than the kernel support");
-    assert_names("resolution.h_over_dx=3", "resolution.h_over_dx", "sane range");
-    assert_names("resolution.h_over_dx=0.5", "resolution.h_over_dx", "sane range");
+    assert_names(
+        "domain.length=0.2505",
+        "domain.length",
+        "whole number of dx",
+    );
+    assert_names(
+        "walls.layers=2",
+        "walls.layers",
+        "thinner than the kernel support",
+    );
+    assert_names(
+        "resolution.h_over_dx=3",
+        "resolution.h_over_dx",
+        "sane range",
+    );
+    assert_names(
+        "resolution.h_over_dx=0.5",
+        "resolution.h_over_dx",
+        "sane range",
+    );
     assert_names("fluid.viscosity=-1", "fluid.viscosity", "positive");
     assert_names("domain.height=0", "domain.height", "positive");
     assert_names("domain.length=0.05", "domain.length", "kernel supports");
@@ -57,7 +76,9 @@ fn impossible_values() {
 
 #[test]
 fn malformed_toml() {
-    let e = Scene::from_str("name = \"x\"\n[domain\nlength = 1", "bad.toml", &[]).unwrap_err().to_string();
+    let e = Scene::from_str("name = \"x\"\n[domain\nlength = 1", "bad.toml", &[])
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("bad.toml: key `(syntax)`"), "{e}");
     assert!(!e.contains('\n'), "{e}");
 }
@@ -69,12 +90,22 @@ fn cli_rejects_bad_scene_and_writes_nothing() {
     std::fs::write(&scene, GOOD.replace("h_over_dx", "h_over_dxx")).unwrap();
     let out = dir.path().join("out");
     let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
-        .args(["run", scene.to_str().unwrap(), "--backend", "cpu", "--out", out.to_str().unwrap()])
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "exit code; stderr: {err}");
-    assert!(err.contains("h_over_dxx") && err.contains("typo.toml"), "{err}");
+    assert!(
+        err.contains("h_over_dxx") && err.contains("typo.toml"),
+        "{err}"
+    );
     assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
     assert!(!out.exists(), "output directory was created");
 }
@@ -84,18 +115,35 @@ fn cli_refuses_non_empty_output_dir() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("keep.txt"), "x").unwrap();
     let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
-        .args(["run", "cases/poiseuille.toml", "--backend", "cpu", "--until", "0.001", "--out"])
+        .args([
+            "run",
+            "cases/poiseuille.toml",
+            "--backend",
+            "cpu",
+            "--until",
+            "0.001",
+            "--out",
+        ])
         .arg(dir.path())
         .output()
         .unwrap();
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("not empty"));
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "something was written");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "something was written"
+    );
 }
 
 #[test]
 fn override_sets_any_key() {
-    let s = Scene::from_str(GOOD, "p.toml", &["resolution.dx=0.05".into(), "domain.length=0.4".into()]).unwrap();
+    let s = Scene::from_str(
+        GOOD,
+        "p.toml",
+        &["resolution.dx=0.05".into(), "domain.length=0.4".into()],
+    )
+    .unwrap();
     assert_eq!(s.dx(), 0.05);
     assert_eq!(s.file.domain.length, 0.4);
 }

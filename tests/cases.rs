@@ -23,12 +23,24 @@ fn every_case_loads_and_steps() {
             let (st, rings) = rbc_sph::scene::seed::seed(&scene);
             rbc_sph::Plan::new(&scene, &rings, &st, &geo).dt
         };
-        let o = run(&scene, &RunOptions { until: Some(5.0 * dt), backend: BackendChoice::Cpu, ..RunOptions::default() })
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let o = run(
+            &scene,
+            &RunOptions {
+                until: Some(5.0 * dt),
+                backend: BackendChoice::Cpu,
+                ..RunOptions::default()
+            },
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(o.summary.steps, 5, "{}", path.display());
         let m = &o.summary.metrics;
         // Below the blow-up detector's bound (the seeded rim tips start high, src/stability.rs).
-        assert!(m.max_density_error < rbc_sph::stability::MAX_DENSITY_ERROR, "{}: density error {}", path.display(), m.max_density_error);
+        assert!(
+            m.max_density_error < rbc_sph::stability::MAX_DENSITY_ERROR,
+            "{}: density error {}",
+            path.display(),
+            m.max_density_error
+        );
         for c in &m.cells {
             assert_eq!(c.leakage, 0, "{}: leakage at the start", path.display());
         }

@@ -7,20 +7,43 @@ fn run_writes_metrics_and_summary() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p");
     let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
-        .args(["run", "cases/poiseuille.toml", "--backend", "cpu", "--until", "0.05", "--out"])
+        .args([
+            "run",
+            "cases/poiseuille.toml",
+            "--backend",
+            "cpu",
+            "--until",
+            "0.05",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let err = String::from_utf8_lossy(&r.stderr);
-    assert!(err.contains("plan: sort"), "the Plan is printed at the start: {err}");
+    assert!(
+        err.contains("plan: sort"),
+        "the Plan is printed at the start: {err}"
+    );
     let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert!(lines[0].starts_with("time,step,dt,max_density_error"));
     // 0.05 at observe_every 0.02 → rows at 0.02, 0.0225, 0.04, 0.045, 0.05.
     assert_eq!(lines.len(), 1 + 5, "{csv}");
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    for key in ["scene", "backend", "adapter", "particles", "steps", "simulated_time", "wall_seconds", "particle_steps_per_second", "plan", "metrics"] {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "scene",
+        "backend",
+        "adapter",
+        "particles",
+        "steps",
+        "simulated_time",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "plan",
+        "metrics",
+    ] {
         assert!(s.get(key).is_some(), "summary.json lacks `{key}`");
     }
     assert_eq!(s["scene"], "poiseuille");
@@ -28,7 +51,18 @@ fn run_writes_metrics_and_summary() {
     let t = s["simulated_time"].as_f64().unwrap();
     assert!((t - 0.05).abs() < 1e-3, "simulated_time {t}");
     let e = s["metrics"]["linf_error"].as_f64().unwrap();
-    assert!(e > 0.0 && e < 0.05, "start-up error at t=0.05 is small but measured: {e}");
-    let stages: Vec<&str> = s["plan"]["stages"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    assert!(stages.contains(&"wall_pressure") && !stages.contains(&"skalak"), "{stages:?}");
+    assert!(
+        e > 0.0 && e < 0.05,
+        "start-up error at t=0.05 is small but measured: {e}"
+    );
+    let stages: Vec<&str> = s["plan"]["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(
+        stages.contains(&"wall_pressure") && !stages.contains(&"skalak"),
+        "{stages:?}"
+    );
 }

@@ -6,7 +6,9 @@
 //! cell edges and on the periodic seam, and a membrane ring across the seam.
 
 use rbc_sph::backend::Backend;
-use rbc_sph::cpu::{bending, body_force, density, integrate, eos, grid, pressure, skalak, viscosity, wall};
+use rbc_sph::cpu::{
+    bending, body_force, density, eos, grid, integrate, pressure, skalak, viscosity, wall,
+};
 use rbc_sph::gpu::{GpuBackend, GpuContext};
 use rbc_sph::params::Params;
 use rbc_sph::plan::Plan;
@@ -20,13 +22,24 @@ const TOL: f64 = 1e-4;
 
 fn hostile_scene() -> (Scene, State, Vec<Ring>) {
     let text = include_str!("../cases/shear-coarse.toml");
-    let scene = Scene::from_str(text, "shear-coarse.toml", &["cell.0.center=[0.0, 2.0]".into()]).unwrap();
+    let scene = Scene::from_str(
+        text,
+        "shear-coarse.toml",
+        &["cell.0.center=[0.0, 2.0]".into()],
+    )
+    .unwrap();
     let (st, rings) = seed::seed(&scene);
     let geo = seed::geometry(&scene);
     let g = grid::Grid::new(&geo, 2.0 * scene.h);
     // A hole of plasma removed: empty cells. Ids stay 0..n, rings first.
     let keep: Vec<usize> = (0..st.len())
-        .filter(|&i| !(st.kind[i] == Kind::Plasma as u32 && st.pos[i][0] > 3.0 && st.pos[i][0] < 4.2 && st.pos[i][1] > 1.0 && st.pos[i][1] < 2.6))
+        .filter(|&i| {
+            !(st.kind[i] == Kind::Plasma as u32
+                && st.pos[i][0] > 3.0
+                && st.pos[i][0] < 4.2
+                && st.pos[i][1] > 1.0
+                && st.pos[i][1] < 2.6)
+        })
         .collect();
     let mut s = State {
         pos: keep.iter().map(|&i| st.pos[i]).collect(),
@@ -42,7 +55,11 @@ fn hostile_scene() -> (Scene, State, Vec<Ring>) {
     let mut moved = 0;
     for i in 0..s.len() {
         if s.kind[i] == Kind::Plasma as u32 && s.pos[i][1] > 3.0 && moved < 6 {
-            s.pos[i][0] = if moved % 2 == 0 { 0.0 } else { g.side[0] as f32 as f64 * 3.0 };
+            s.pos[i][0] = if moved % 2 == 0 {
+                0.0
+            } else {
+                g.side[0] as f32 as f64 * 3.0
+            };
             moved += 1;
         }
     }
@@ -51,17 +68,27 @@ fn hostile_scene() -> (Scene, State, Vec<Ring>) {
     for i in 0..s.len() {
         let t = i as f64;
         s.pos[i] = [s.pos[i][0] as f32 as f64, s.pos[i][1] as f32 as f64];
-        let v = [s.vel[i][0] + 0.01 * (1.7 * t).sin(), s.vel[i][1] + 0.01 * (2.3 * t).cos()];
+        let v = [
+            s.vel[i][0] + 0.01 * (1.7 * t).sin(),
+            s.vel[i][1] + 0.01 * (2.3 * t).cos(),
+        ];
         s.vel[i] = [v[0] as f32 as f64, v[1] as f32 as f64];
     }
-    assert_ne!(s.len() % 64, 0, "the count must not be a multiple of the workgroup size");
+    assert_ne!(
+        s.len() % 64,
+        0,
+        "the count must not be a multiple of the workgroup size"
+    );
     (scene, s, rings)
 }
 
 /// Largest difference over the largest magnitude.
 fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-30);
-    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
 }
 
 fn flat2(v: &[[f32; 2]]) -> Vec<f64> {
@@ -90,7 +117,10 @@ fn every_stage_matches_its_cpu_twin() {
     assert_eq!(gpu.read_u32("order"), order, "sorted order");
     assert_eq!(gpu.read_u32("cell_start"), ranges.start, "cell starts");
     assert_eq!(gpu.read_u32("cell_end"), ranges.end, "cell ends");
-    assert!(ranges.start.iter().zip(&ranges.end).any(|(a, b)| a == b), "the input must leave some cells empty");
+    assert!(
+        ranges.start.iter().zip(&ranges.end).any(|(a, b)| a == b),
+        "the input must leave some cells empty"
+    );
     let pos: Vec<[f64; 2]> = grid::gather(&order, &s0.pos);
     let vel: Vec<[f64; 2]> = grid::gather(&order, &s0.vel);
     let kind: Vec<u32> = grid::gather(&order, &s0.kind);
@@ -126,7 +156,11 @@ fn every_stage_matches_its_cpu_twin() {
     assert!(e < TOL, "viscosity: {e:e}");
 
     let added = |before: &[[f32; 2]], after: &[[f32; 2]]| -> Vec<f64> {
-        before.iter().zip(after).flat_map(|(a, b)| [(b[0] - a[0]) as f64, (b[1] - a[1]) as f64]).collect()
+        before
+            .iter()
+            .zip(after)
+            .flat_map(|(a, b)| [(b[0] - a[0]) as f64, (b[1] - a[1]) as f64])
+            .collect()
     };
     // Springs and bending: the seeded ring is force-free by construction, so
     // both paths get the same deformed ring, already in sorted order.
@@ -138,13 +172,30 @@ fn every_stage_matches_its_cpu_twin() {
     }
     let gpu_d = {
         // A second device state with the deformed ring, already in sorted order.
-        let mut s = State { pos: pos_d.clone(), vel: vel.clone(), rho: rho.clone(), p: vec![0.0; pos.len()], kind: kind.clone(), id: id.clone(), time: 0.0, step: 0 };
+        let mut s = State {
+            pos: pos_d.clone(),
+            vel: vel.clone(),
+            rho: rho.clone(),
+            p: vec![0.0; pos.len()],
+            kind: kind.clone(),
+            id: id.clone(),
+            time: 0.0,
+            step: 0,
+        };
         for p in s.pos.iter_mut() {
             *p = [p[0] as f32 as f64, p[1] as f32 as f64];
         }
         pos_d = s.pos.clone();
         let ctx = GpuContext::new().unwrap();
-        let b = GpuBackend::new(ctx, geo, prm, Plan::new(&scene, &rings, &s, &geo), &rings, &s).unwrap();
+        let b = GpuBackend::new(
+            ctx,
+            geo,
+            prm,
+            Plan::new(&scene, &rings, &s, &geo),
+            &rings,
+            &s,
+        )
+        .unwrap();
         b.run_stages(&["slots", "skalak"]);
         let (a1, _, _, _) = b.read_fields();
         b.run_stages(&["bending"]);
@@ -154,12 +205,18 @@ fn every_stage_matches_its_cpu_twin() {
     let mut fs = vec![[0.0; 2]; pos.len()];
     skalak::skalak(&geo, &rings, &slots, &pos_d, &prm, &mut fs);
     let e = rel_err(&flat2(&gpu_d.0), &flat2d(&fs));
-    assert!(fs.iter().any(|f| f[0] != 0.0), "skalak must act on the deformed ring");
+    assert!(
+        fs.iter().any(|f| f[0] != 0.0),
+        "skalak must act on the deformed ring"
+    );
     assert!(e < TOL, "skalak: {e:e}");
     let mut fb = vec![[0.0; 2]; pos.len()];
     bending::bending(&geo, &rings, &slots, &pos_d, prm.mass, &mut fb);
     let e = rel_err(&added(&gpu_d.0, &gpu_d.1), &flat2d(&fb));
-    assert!(fb.iter().any(|f| f[0] != 0.0), "bending must act on the deformed ring");
+    assert!(
+        fb.iter().any(|f| f[0] != 0.0),
+        "bending must act on the deformed ring"
+    );
     // Bending differences the curvatures of nearly straight triples: f32
     // cancellation there is ~1e-7 · κ l0 / Δκ ≈ 1e-5 of the largest force.
     assert!(e < TOL, "bending: {e:e}");
@@ -186,7 +243,12 @@ fn every_stage_matches_its_cpu_twin() {
 #[test]
 fn whole_run_matches_cpu_and_is_deterministic() {
     // The coarse shear scene for 2,000 steps on GPU and CPU.
-    let scene = Scene::from_str(include_str!("../cases/shear-coarse.toml"), "shear-coarse.toml", &[]).unwrap();
+    let scene = Scene::from_str(
+        include_str!("../cases/shear-coarse.toml"),
+        "shear-coarse.toml",
+        &[],
+    )
+    .unwrap();
     let geo = seed::geometry(&scene);
     let (s0, rings) = seed::seed(&scene);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
@@ -196,24 +258,45 @@ fn whole_run_matches_cpu_and_is_deterministic() {
     cpu.advance(steps).unwrap();
     let c = cpu.state().by_id();
     let run_gpu = || {
-        let mut g = GpuBackend::new(GpuContext::new().unwrap(), geo, prm, plan.clone(), &rings, &s0).unwrap();
+        let mut g = GpuBackend::new(
+            GpuContext::new().unwrap(),
+            geo,
+            prm,
+            plan.clone(),
+            &rings,
+            &s0,
+        )
+        .unwrap();
         g.advance(steps).unwrap();
         g.state().by_id()
     };
     let g1 = run_gpu();
     let g2 = run_gpu();
     // Bitwise identical on one device: no float atomics, fixed order.
-    assert!(g1.pos == g2.pos && g1.vel == g2.vel && g1.rho == g2.rho, "two GPU runs differ");
+    assert!(
+        g1.pos == g2.pos && g1.vel == g2.vel && g1.rho == g2.rho,
+        "two GPU runs differ"
+    );
     let dx = scene.dx();
     let mut worst: f64 = 0.0;
     for i in 0..c.len() {
         let d = geo.delta(g1.pos[i], c.pos[i]);
         worst = worst.max((d[0] * d[0] + d[1] * d[1]).sqrt());
     }
-    assert!(worst < 1e-3 * dx, "largest position difference {worst:e} = {:.2e} dx", worst / dx);
+    assert!(
+        worst < 1e-3 * dx,
+        "largest position difference {worst:e} = {:.2e} dx",
+        worst / dx
+    );
     // Cell metrics within 0.5 %.
-    let mc = rbc_sph::analysis::cell_shape(&rings[0], &rbc_sph::analysis::ring_polygon(&geo, &rings[0], &c.slots(), &c));
-    let mg = rbc_sph::analysis::cell_shape(&rings[0], &rbc_sph::analysis::ring_polygon(&geo, &rings[0], &g1.slots(), &g1));
+    let mc = rbc_sph::analysis::cell_shape(
+        &rings[0],
+        &rbc_sph::analysis::ring_polygon(&geo, &rings[0], &c.slots(), &c),
+    );
+    let mg = rbc_sph::analysis::cell_shape(
+        &rings[0],
+        &rbc_sph::analysis::ring_polygon(&geo, &rings[0], &g1.slots(), &g1),
+    );
     for (name, a, b) in [
         ("aspect ratio", mg.aspect_ratio, mc.aspect_ratio),
         ("perimeter", mg.perimeter, mc.perimeter),
@@ -221,13 +304,20 @@ fn whole_run_matches_cpu_and_is_deterministic() {
     ] {
         assert!((a / b - 1.0).abs() < 5e-3, "{name}: gpu {a} cpu {b}");
     }
-    assert!((mg.inclination_deg - mc.inclination_deg).abs() < 0.005 * mc.inclination_deg.abs().max(1.0));
+    assert!(
+        (mg.inclination_deg - mc.inclination_deg).abs() < 0.005 * mc.inclination_deg.abs().max(1.0)
+    );
 }
 
 #[test]
 fn body_force_predict_and_correct_match() {
     // Poiseuille has the body force; one whole step, stage by stage.
-    let scene = Scene::from_str(include_str!("../cases/poiseuille.toml"), "poiseuille.toml", &[]).unwrap();
+    let scene = Scene::from_str(
+        include_str!("../cases/poiseuille.toml"),
+        "poiseuille.toml",
+        &[],
+    )
+    .unwrap();
     let geo = seed::geometry(&scene);
     let (mut s0, rings) = seed::seed(&scene);
     for (i, v) in s0.vel.iter_mut().enumerate() {
@@ -257,8 +347,16 @@ fn body_force_predict_and_correct_match() {
     let (a0, _, _, _) = gpu.read_fields();
     gpu.run_stages(&["body_force"]);
     let (a1, _, _, _) = gpu.read_fields();
-    let gadd: Vec<f64> = a0.iter().zip(&a1).flat_map(|(x, y)| [(y[0] - x[0]) as f64, (y[1] - x[1]) as f64]).collect();
-    let cadd: Vec<f64> = before.iter().zip(&acc).flat_map(|(x, y)| [y[0] - x[0], y[1] - x[1]]).collect();
+    let gadd: Vec<f64> = a0
+        .iter()
+        .zip(&a1)
+        .flat_map(|(x, y)| [(y[0] - x[0]) as f64, (y[1] - x[1]) as f64])
+        .collect();
+    let cadd: Vec<f64> = before
+        .iter()
+        .zip(&acc)
+        .flat_map(|(x, y)| [y[0] - x[0], y[1] - x[1]])
+        .collect();
     assert!(rel_err(&gadd, &cadd) < TOL, "body_force");
     let e = rel_err(&flat2(&a1), &flat2d(&acc));
     assert!(e < TOL, "viscosity + body force: {e:e}");
@@ -270,19 +368,31 @@ fn body_force_predict_and_correct_match() {
     let st = gpu_b.state();
     // Positions are stored in f32: agreement to a few units in the last place
     // of the largest coordinate is all that can be asked.
-    let ulp = 4.0 * f32::EPSILON as f64 * pos.iter().fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
-    let close = |a: &[[f64; 2]], b: &[[f64; 2]]| a.iter().zip(b).all(|(x, y)| {
-        let d = geo.delta(*x, *y);
-        d[0].abs() <= ulp && d[1].abs() <= ulp
-    });
-    assert!(close(&st.pos, &pos), "predict positions differ by more than {ulp:e}");
+    let ulp = 4.0
+        * f32::EPSILON as f64
+        * pos
+            .iter()
+            .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
+    let close = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+        a.iter().zip(b).all(|(x, y)| {
+            let d = geo.delta(*x, *y);
+            d[0].abs() <= ulp && d[1].abs() <= ulp
+        })
+    };
+    assert!(
+        close(&st.pos, &pos),
+        "predict positions differ by more than {ulp:e}"
+    );
     let e = rel_err(&flat2d(&st.vel), &flat2d(&vel));
     assert!(e < TOL, "predict velocities: {e:e}");
     // Corrector, fed the acceleration both sides hold (viscosity + body force).
     integrate::correct(&geo, &kind, &acc, &pos0, &vel0, dt, &mut pos, &mut vel);
     gpu_b.run_stages(&["correct"]);
     let st = gpu_b.state();
-    assert!(close(&st.pos, &pos), "correct positions differ by more than {ulp:e}");
+    assert!(
+        close(&st.pos, &pos),
+        "correct positions differ by more than {ulp:e}"
+    );
     let e = rel_err(&flat2d(&st.vel), &flat2d(&vel));
     assert!(e < TOL, "correct velocities: {e:e}");
 }

@@ -10,11 +10,26 @@ use rbc_sph::scene::{CellSpec, Scene, Shape};
 use rbc_sph::state::{Geometry, Ring};
 
 fn spec(nodes: u32) -> CellSpec {
-    CellSpec { center: [4.0, 2.0], angle_deg: 30.0, nodes, shape: Shape::Biconcave, radius: 1.0, aspect: 0.5, stiffness_scale: 1.0 }
+    CellSpec {
+        center: [4.0, 2.0],
+        angle_deg: 30.0,
+        nodes,
+        shape: Shape::Biconcave,
+        radius: 1.0,
+        aspect: 0.5,
+        stiffness_scale: 1.0,
+    }
 }
 
 fn geo() -> Geometry {
-    Geometry { length: 8.0, height: 4.0, periodic_x: true, periodic_y: false, lo: [0.0, -0.2], hi: [8.0, 4.2] }
+    Geometry {
+        length: 8.0,
+        height: 4.0,
+        periodic_x: true,
+        periodic_y: false,
+        lo: [0.0, -0.2],
+        hi: [8.0, 4.2],
+    }
 }
 
 fn ring_of(nodes: &[[f64; 2]], eb: f64) -> Ring {
@@ -25,9 +40,18 @@ fn ring_of(nodes: &[[f64; 2]], eb: f64) -> Ring {
             ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
         })
         .collect();
-    let kappa0 = (0..n).map(|k| three_point_curvature(nodes[(k + n - 1) % n], nodes[k], nodes[(k + 1) % n])).collect();
+    let kappa0 = (0..n)
+        .map(|k| three_point_curvature(nodes[(k + n - 1) % n], nodes[k], nodes[(k + 1) % n]))
+        .collect();
     let (perimeter0, area0) = perimeter_area(nodes);
-    Ring { first_id: 0, l0, kappa0, eb, perimeter0, area0 }
+    Ring {
+        first_id: 0,
+        l0,
+        kappa0,
+        eb,
+        perimeter0,
+        area0,
+    }
 }
 
 fn params() -> Params {
@@ -40,10 +64,27 @@ fn forces(ring: &Ring, pos: &[[f64; 2]], prm: &Params) -> (Vec<[f64; 2]>, Vec<[f
     let slots: Vec<u32> = (0..pos.len() as u32).collect();
     let mut fs = vec![[0.0; 2]; pos.len()];
     let mut fb = vec![[0.0; 2]; pos.len()];
-    skalak(&geo(), std::slice::from_ref(ring), &slots, pos, prm, &mut fs);
-    bending(&geo(), std::slice::from_ref(ring), &slots, pos, prm.mass, &mut fb);
+    skalak(
+        &geo(),
+        std::slice::from_ref(ring),
+        &slots,
+        pos,
+        prm,
+        &mut fs,
+    );
+    bending(
+        &geo(),
+        std::slice::from_ref(ring),
+        &slots,
+        pos,
+        prm.mass,
+        &mut fb,
+    );
     let m = prm.mass;
-    (fs.iter().map(|a| [a[0] * m, a[1] * m]).collect(), fb.iter().map(|a| [a[0] * m, a[1] * m]).collect())
+    (
+        fs.iter().map(|a| [a[0] * m, a[1] * m]).collect(),
+        fb.iter().map(|a| [a[0] * m, a[1] * m]).collect(),
+    )
 }
 
 #[test]
@@ -59,7 +100,9 @@ fn seeded_ring_has_evans_fung_geometry() {
     assert!((a / 0.8910 - 1.0).abs() < 2e-3 && a < 0.8910, "area {a}");
     // Equal arc length: chords agree to 1 %.
     let r = ring_of(&nodes, 0.0);
-    let (lo, hi) = r.l0.iter().fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
+    let (lo, hi) =
+        r.l0.iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
     assert!(hi / lo < 1.01, "chords {lo}..{hi}");
 }
 
@@ -88,7 +131,10 @@ fn bending_groups_have_zero_net_force_and_torque() {
         .enumerate()
         .map(|(k, p)| {
             let t = k as f64;
-            [p[0] + 0.01 * (0.3 * t).sin() + 0.002 * (2.1 * t).cos(), p[1] + 0.015 * (0.2 * t).cos()]
+            [
+                p[0] + 0.01 * (0.3 * t).sin() + 0.002 * (2.1 * t).cos(),
+                p[1] + 0.015 * (0.2 * t).cos(),
+            ]
         })
         .collect();
     let (fs, fb) = forces(&ring, &pos, &prm);
@@ -102,7 +148,10 @@ fn bending_groups_have_zero_net_force_and_torque() {
         }
         assert!(mag > 0.0, "{name}: a deformed ring must feel a force");
         // Every group's couples cancel, so the sums vanish to round-off.
-        assert!(sx.abs() < 1e-10 * mag && sy.abs() < 1e-10 * mag, "{name}: net force {sx}, {sy} (of {mag})");
+        assert!(
+            sx.abs() < 1e-10 * mag && sy.abs() < 1e-10 * mag,
+            "{name}: net force {sx}, {sy} (of {mag})"
+        );
         assert!(tq.abs() < 1e-10 * mag, "{name}: net torque {tq} (of {mag})");
     }
 }
@@ -126,8 +175,15 @@ fn displaced_node_is_pushed_back() {
             pos[k] = [pos[k][0] + d * outward[0], pos[k][1] + d * outward[1]];
             let (fs, fb) = forces(&ring, &pos, &prm);
             let along = |f: [f64; 2]| (f[0] * outward[0] + f[1] * outward[1]) * sign;
-            assert!(along(fb[k]) < 0.0, "bending at node {k}, sign {sign}: {:?}", fb[k]);
-            assert!(along([fs[k][0] + fb[k][0], fs[k][1] + fb[k][1]]) < 0.0, "total at node {k}, sign {sign}");
+            assert!(
+                along(fb[k]) < 0.0,
+                "bending at node {k}, sign {sign}: {:?}",
+                fb[k]
+            );
+            assert!(
+                along([fs[k][0] + fb[k][0], fs[k][1] + fb[k][1]]) < 0.0,
+                "total at node {k}, sign {sign}"
+            );
         }
     }
 }
@@ -139,13 +195,20 @@ fn ring_across_the_seam_feels_the_same_forces() {
     let prm = params();
     let rest = ring_nodes(&spec(48));
     let ring = ring_of(&rest, 0.0112);
-    let pos: Vec<[f64; 2]> = rest.iter().enumerate().map(|(k, p)| [p[0] + 0.01 * (0.7 * k as f64).sin(), p[1]]).collect();
+    let pos: Vec<[f64; 2]> = rest
+        .iter()
+        .enumerate()
+        .map(|(k, p)| [p[0] + 0.01 * (0.7 * k as f64).sin(), p[1]])
+        .collect();
     let shifted: Vec<[f64; 2]> = pos.iter().map(|p| geo().wrap([p[0] - 4.0, p[1]])).collect();
     let (fs, fb) = forces(&ring, &pos, &prm);
     let (gs, gb) = forces(&ring, &shifted, &prm);
     for k in 0..pos.len() {
         for (a, b) in [(fs[k], gs[k]), (fb[k], gb[k])] {
-            assert!((a[0] - b[0]).abs() + (a[1] - b[1]).abs() < 1e-9 * (1.0 + a[0].abs() + a[1].abs()), "node {k}");
+            assert!(
+                (a[0] - b[0]).abs() + (a[1] - b[1]).abs() < 1e-9 * (1.0 + a[0].abs() + a[1].abs()),
+                "node {k}"
+            );
         }
     }
 }

@@ -5,10 +5,14 @@ use rbc_sph::gpu::layout::{self, GpuParams, MemNode, SortParams};
 use std::mem::{offset_of, size_of};
 
 fn module(src: &str, name: &str) -> naga::Module {
-    let m = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
-    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-        .validate(&m)
-        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    let m = naga::front::wgsl::parse_str(src)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&m)
+    .unwrap_or_else(|e| panic!("{name}: {e:?}"));
     m
 }
 
@@ -17,7 +21,13 @@ fn wgsl_layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
     for (_, ty) in m.types.iter() {
         if ty.name.as_deref() == Some(name) {
             if let naga::TypeInner::Struct { members, span } = &ty.inner {
-                return (members.iter().map(|mm| (mm.name.clone().unwrap_or_default(), mm.offset)).collect(), *span);
+                return (
+                    members
+                        .iter()
+                        .map(|mm| (mm.name.clone().unwrap_or_default(), mm.offset))
+                        .collect(),
+                    *span,
+                );
             }
         }
     }
@@ -29,12 +39,18 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
     for (stem, entry, _) in layout::STAGES {
         let src = layout::stage_source(stem).unwrap();
         let m = module(&src, stem);
-        assert!(m.entry_points.iter().any(|e| e.name == entry), "{stem}: no entry point `{entry}`");
+        assert!(
+            m.entry_points.iter().any(|e| e.name == entry),
+            "{stem}: no entry point `{entry}`"
+        );
         assert!(std::path::Path::new(&format!("shaders/{stem}.wgsl")).exists());
     }
     let m = module(layout::RADIX_SORT, "radix_sort");
     for e in ["sort_histogram", "sort_scan", "sort_scatter"] {
-        assert!(m.entry_points.iter().any(|p| p.name == e), "radix_sort: no `{e}`");
+        assert!(
+            m.entry_points.iter().any(|p| p.name == e),
+            "radix_sort: no `{e}`"
+        );
     }
 }
 
@@ -60,7 +76,11 @@ fn shared_structs_match_rust() {
                 kappa0, kappa0_next, _pad3, _pad4),
             size_of::<MemNode>() as u32,
         ),
-        (wgsl_layout(&sort, "SortParams"), rust_offsets!(SortParams; n, shift, num_blocks, _pad), size_of::<SortParams>() as u32),
+        (
+            wgsl_layout(&sort, "SortParams"),
+            rust_offsets!(SortParams; n, shift, num_blocks, _pad),
+            size_of::<SortParams>() as u32,
+        ),
     ];
     for ((wgsl, wsize), rust, rsize) in cases {
         assert_eq!(wgsl, rust, "field names and offsets differ");

@@ -5,7 +5,12 @@ use rbc_sph::run::BackendChoice::Cpu;
 use rbc_sph::validate::run_case;
 
 fn steady(name: &str, ov: &[&str]) -> f64 {
-    run_case(name, ov, Cpu).unwrap().summary.metrics.linf_error.unwrap()
+    run_case(name, ov, Cpu)
+        .unwrap()
+        .summary
+        .metrics
+        .linf_error
+        .unwrap()
 }
 
 #[test]
@@ -30,7 +35,10 @@ fn poiseuille_error_falls_with_resolution() {
     let e10 = steady("poiseuille", &["resolution.dx=0.1", "domain.length=0.8"]);
     let e20 = steady("poiseuille", &["resolution.dx=0.05", "domain.length=0.4"]);
     let e40 = steady("poiseuille", &[]);
-    assert!(e20 < e10 && e40 < e20, "errors {e10} {e20} {e40} do not fall");
+    assert!(
+        e20 < e10 && e40 < e20,
+        "errors {e10} {e20} {e40} do not fall"
+    );
 }
 
 #[test]
@@ -38,7 +46,13 @@ fn couette_steady_within_bound_at_three_resolutions() {
     // The Couette error does not fall with dx at fixed h/dx (README: it is the
     // lattice-sum error, set by h/dx); it must stay under 1 % at every level.
     for (dx, len) in [("0.1", "0.8"), ("0.05", "0.4"), ("0.025", "0.25")] {
-        let e = steady("couette", &[&format!("resolution.dx={dx}"), &format!("domain.length={len}")]);
+        let e = steady(
+            "couette",
+            &[
+                &format!("resolution.dx={dx}"),
+                &format!("domain.length={len}"),
+            ],
+        );
         assert!(e <= 0.01, "dx = {dx}: steady error {e}");
     }
 }
@@ -48,8 +62,16 @@ fn fluid_at_rest_stays_at_rest() {
     let o = run_case("rest", &[], Cpu).unwrap();
     let m = &o.summary.metrics;
     assert!(o.summary.steps >= 10_000, "{} steps", o.summary.steps);
-    assert!(m.max_speed_over_c < 1e-3, "spurious speed {} c", m.max_speed_over_c);
-    assert!(m.max_density_error < 0.01, "density error {}", m.max_density_error);
+    assert!(
+        m.max_speed_over_c < 1e-3,
+        "spurious speed {} c",
+        m.max_speed_over_c
+    );
+    assert!(
+        m.max_density_error < 0.01,
+        "density error {}",
+        m.max_density_error
+    );
     assert_eq!(m.mass[0], m.mass[1]);
     assert_eq!(m.wall_crossings, 0);
 }

@@ -11,7 +11,14 @@ use crate::physics::three_point_curvature;
 use crate::state::{Geometry, Ring};
 
 /// Add bending accelerations to the membrane nodes.
-pub fn bending(geo: &Geometry, rings: &[Ring], slots: &[u32], pos: &[[f64; 2]], mass: f64, acc: &mut [[f64; 2]]) {
+pub fn bending(
+    geo: &Geometry,
+    rings: &[Ring],
+    slots: &[u32],
+    pos: &[[f64; 2]],
+    mass: f64,
+    acc: &mut [[f64; 2]],
+) {
     for ring in rings {
         if ring.eb == 0.0 {
             continue;

@@ -77,9 +77,13 @@ impl Grid {
     ) {
         let c = self.coords(p);
         for dy in -1i32..=1 {
-            let Some((cy, sy)) = self.neighbor_cell(1, c[1], dy) else { continue };
+            let Some((cy, sy)) = self.neighbor_cell(1, c[1], dy) else {
+                continue;
+            };
             for dx in -1i32..=1 {
-                let Some((cx, sx)) = self.neighbor_cell(0, c[0], dx) else { continue };
+                let Some((cx, sx)) = self.neighbor_cell(0, c[0], dx) else {
+                    continue;
+                };
                 let k = (cy * self.n[0] + cx) as usize;
                 for j in ranges.start[k] as usize..ranges.end[k] as usize {
                     let q = pos[j];
@@ -150,7 +154,10 @@ pub fn sort(grid: &Grid, pos: &[[f64; 2]]) -> (Vec<u32>, Vec<u32>) {
 /// Stage `cell_ranges`: where each cell's run of sorted keys starts and ends
 /// (empty cells get `start = end = 0`).
 pub fn cell_ranges(grid: &Grid, sorted_keys: &[u32]) -> CellRanges {
-    let mut r = CellRanges { start: vec![0; grid.cells()], end: vec![0; grid.cells()] };
+    let mut r = CellRanges {
+        start: vec![0; grid.cells()],
+        end: vec![0; grid.cells()],
+    };
     for (s, &k) in sorted_keys.iter().enumerate() {
         if s == 0 || sorted_keys[s - 1] != k {
             r.start[k as usize] = s as u32;

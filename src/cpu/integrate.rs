@@ -5,14 +5,24 @@ use crate::state::{Geometry, Kind};
 use rayon::prelude::*;
 
 /// Predictor: `ṽ = v + Δt a`, `r̃ = r + Δt ṽ` (walls: `r̃ = r + Δt v_w`), in place.
-pub fn predict(geo: &Geometry, kind: &[u32], acc: &[[f64; 2]], dt: f64, pos: &mut [[f64; 2]], vel: &mut [[f64; 2]]) {
-    pos.par_iter_mut().zip(vel.par_iter_mut()).enumerate().for_each(|(i, (r, v))| {
-        if kind[i] != Kind::Wall as u32 {
-            v[0] += dt * acc[i][0];
-            v[1] += dt * acc[i][1];
-        }
-        *r = geo.wrap([r[0] + dt * v[0], r[1] + dt * v[1]]);
-    });
+pub fn predict(
+    geo: &Geometry,
+    kind: &[u32],
+    acc: &[[f64; 2]],
+    dt: f64,
+    pos: &mut [[f64; 2]],
+    vel: &mut [[f64; 2]],
+) {
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (r, v))| {
+            if kind[i] != Kind::Wall as u32 {
+                v[0] += dt * acc[i][0];
+                v[1] += dt * acc[i][1];
+            }
+            *r = geo.wrap([r[0] + dt * v[0], r[1] + dt * v[1]]);
+        });
 }
 
 /// Corrector `v = ṽ + Δt a^p` (eq. 2.17, with the Δt its print lacks) and
@@ -28,12 +38,18 @@ pub fn correct(
     pos: &mut [[f64; 2]],
     vel: &mut [[f64; 2]],
 ) {
-    pos.par_iter_mut().zip(vel.par_iter_mut()).enumerate().for_each(|(i, (r, v))| {
-        if kind[i] != Kind::Wall as u32 {
-            v[0] += dt * acc[i][0];
-            v[1] += dt * acc[i][1];
-        }
-        let r0 = pos0[i];
-        *r = geo.wrap([r0[0] + 0.5 * dt * (vel0[i][0] + v[0]), r0[1] + 0.5 * dt * (vel0[i][1] + v[1])]);
-    });
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (r, v))| {
+            if kind[i] != Kind::Wall as u32 {
+                v[0] += dt * acc[i][0];
+                v[1] += dt * acc[i][1];
+            }
+            let r0 = pos0[i];
+            *r = geo.wrap([
+                r0[0] + 0.5 * dt * (vel0[i][0] + v[0]),
+                r0[1] + 0.5 * dt * (vel0[i][1] + v[1]),
+            ]);
+        });
 }

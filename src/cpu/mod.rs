@@ -1,8 +1,8 @@
 //! The CPU reference path: one function per stage, each the twin of the
 //! shader of the same name; [`CpuBackend::step`] reads like the algorithm.
 
-pub mod body_force;
 pub mod bending;
+pub mod body_force;
 pub mod density;
 pub mod eos;
 pub mod grid;
@@ -57,7 +57,13 @@ const ALL_STAGES: [Stage; 13] = [
 
 impl CpuBackend {
     /// Set up from the initial state.
-    pub fn new(geo: Geometry, prm: Params, plan: Plan, rings: Vec<Ring>, state: State) -> CpuBackend {
+    pub fn new(
+        geo: Geometry,
+        prm: Params,
+        plan: Plan,
+        rings: Vec<Ring>,
+        state: State,
+    ) -> CpuBackend {
         let n = state.len();
         let grid = Grid::new(&geo, 2.0 * prm.h);
         CpuBackend {
@@ -106,7 +112,9 @@ impl CpuBackend {
             }
             keys
         });
-        self.timed(Stage::CellRanges, |b| b.ranges = grid::cell_ranges(&b.grid, &order));
+        self.timed(Stage::CellRanges, |b| {
+            b.ranges = grid::cell_ranges(&b.grid, &order)
+        });
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3).
@@ -115,20 +123,39 @@ impl CpuBackend {
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
         self.sort_and_ranges(false);
         self.timed(Stage::Density, |b| {
-            density::density(&b.grid, &b.ranges, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
+            density::density(
+                &b.grid,
+                &b.ranges,
+                &b.s.pos,
+                &b.s.kind,
+                &b.prm,
+                &mut b.s.rho,
+            )
         });
         if self.plan.walls {
             self.timed(Stage::WallVelocity, |b| {
-                wall::wall_velocity(&b.grid, &b.ranges, &b.s.pos, &b.s.vel, &b.s.kind, &b.prm, &mut b.ghost)
+                wall::wall_velocity(
+                    &b.grid,
+                    &b.ranges,
+                    &b.s.pos,
+                    &b.s.vel,
+                    &b.s.kind,
+                    &b.prm,
+                    &mut b.ghost,
+                )
             });
         } else {
             self.ghost.copy_from_slice(&self.s.vel);
         }
         self.timed(Stage::Viscosity, |b| {
-            viscosity::viscosity(&b.grid, &b.ranges, &b.s.pos, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc)
+            viscosity::viscosity(
+                &b.grid, &b.ranges, &b.s.pos, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc,
+            )
         });
         if self.plan.stages.contains(&Stage::BodyForce) {
-            self.timed(Stage::BodyForce, |b| body_force::body_force(&b.s.kind, &b.prm, &mut b.acc));
+            self.timed(Stage::BodyForce, |b| {
+                body_force::body_force(&b.s.kind, &b.prm, &mut b.acc)
+            });
         }
         if self.plan.membrane {
             self.timed(Stage::Skalak, |b| {
@@ -148,19 +175,47 @@ impl CpuBackend {
         // Evaluation at r̃: density, pressure → corrector.
         self.sort_and_ranges(true);
         self.timed(Stage::Density, |b| {
-            density::density(&b.grid, &b.ranges, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
+            density::density(
+                &b.grid,
+                &b.ranges,
+                &b.s.pos,
+                &b.s.kind,
+                &b.prm,
+                &mut b.s.rho,
+            )
         });
-        self.timed(Stage::Eos, |b| eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p));
+        self.timed(Stage::Eos, |b| {
+            eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p)
+        });
         if self.plan.walls {
             self.timed(Stage::WallPressure, |b| {
-                wall::wall_pressure(&b.grid, &b.ranges, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
+                wall::wall_pressure(
+                    &b.grid,
+                    &b.ranges,
+                    &b.s.pos,
+                    &b.s.kind,
+                    &b.prm,
+                    &mut b.s.rho,
+                    &mut b.s.p,
+                )
             });
         }
         self.timed(Stage::Pressure, |b| {
-            pressure::pressure(&b.grid, &b.ranges, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc)
+            pressure::pressure(
+                &b.grid, &b.ranges, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc,
+            )
         });
         self.timed(Stage::Correct, |b| {
-            integrate::correct(&b.geo, &b.s.kind, &b.acc, &b.pos0, &b.vel0, dt, &mut b.s.pos, &mut b.s.vel)
+            integrate::correct(
+                &b.geo,
+                &b.s.kind,
+                &b.acc,
+                &b.pos0,
+                &b.vel0,
+                dt,
+                &mut b.s.pos,
+                &mut b.s.vel,
+            )
         });
         self.s.time += dt;
         self.s.step += 1;
@@ -172,7 +227,10 @@ impl Backend for CpuBackend {
         "cpu"
     }
     fn adapter(&self) -> String {
-        format!("CPU reference (f64, {} threads)", rayon::current_num_threads())
+        format!(
+            "CPU reference (f64, {} threads)",
+            rayon::current_num_threads()
+        )
     }
     fn set_dt(&mut self, dt: f64) {
         self.dt = dt;

@@ -30,29 +30,32 @@ pub fn pressure(
     prm: &Params,
     acc: &mut [[f64; 2]],
 ) {
-    acc.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, a)| {
-        *a = [0.0, 0.0];
-        if kind[i] == Kind::Wall as u32 {
-            return;
-        }
-        let pi = p[i] / (rho[i] * rho[i]);
-        let ri = artificial_r(p[i], rho[i], prm.epsilon);
-        let mut s = [0.0, 0.0];
-        grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, rij, r2| {
-            if r2 == 0.0 {
+    acc.par_iter_mut()
+        .with_min_len(256)
+        .enumerate()
+        .for_each(|(i, a)| {
+            *a = [0.0, 0.0];
+            if kind[i] == Kind::Wall as u32 {
                 return;
             }
-            let r = r2.sqrt();
-            let mut term = pi + p[j] / (rho[j] * rho[j]);
-            if prm.epsilon > 0.0 {
-                let f = kernel_w(r, prm.h) / prm.w_dx;
-                let f2 = f * f;
-                term += (ri + artificial_r(p[j], rho[j], prm.epsilon)) * f2 * f2;
-            }
-            let g = prm.mass * term * kernel_dwdr(r, prm.h) / r;
-            s[0] -= g * rij[0];
-            s[1] -= g * rij[1];
+            let pi = p[i] / (rho[i] * rho[i]);
+            let ri = artificial_r(p[i], rho[i], prm.epsilon);
+            let mut s = [0.0, 0.0];
+            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, rij, r2| {
+                if r2 == 0.0 {
+                    return;
+                }
+                let r = r2.sqrt();
+                let mut term = pi + p[j] / (rho[j] * rho[j]);
+                if prm.epsilon > 0.0 {
+                    let f = kernel_w(r, prm.h) / prm.w_dx;
+                    let f2 = f * f;
+                    term += (ri + artificial_r(p[j], rho[j], prm.epsilon)) * f2 * f2;
+                }
+                let g = prm.mass * term * kernel_dwdr(r, prm.h) / r;
+                s[0] -= g * rij[0];
+                s[1] -= g * rij[1];
+            });
+            *a = s;
         });
-        *a = s;
-    });
 }

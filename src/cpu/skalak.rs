@@ -7,7 +7,14 @@ use crate::physics::skalak_tension;
 use crate::state::{Geometry, Ring};
 
 /// Add spring accelerations to the membrane nodes; `slots[id]` locates a node.
-pub fn skalak(geo: &Geometry, rings: &[Ring], slots: &[u32], pos: &[[f64; 2]], prm: &Params, acc: &mut [[f64; 2]]) {
+pub fn skalak(
+    geo: &Geometry,
+    rings: &[Ring],
+    slots: &[u32],
+    pos: &[[f64; 2]],
+    prm: &Params,
+    acc: &mut [[f64; 2]],
+) {
     for ring in rings {
         let n = ring.len();
         let at = |k: usize| slots[ring.first_id as usize + k % n] as usize;
@@ -15,7 +22,10 @@ pub fn skalak(geo: &Geometry, rings: &[Ring], slots: &[u32], pos: &[[f64; 2]], p
             let i = at(k);
             let mut f = [0.0, 0.0];
             // Segment k → k+1 (rest l0[k]) and segment k → k-1 (rest l0[k-1]).
-            for (nb, l0) in [(at(k + 1), ring.l0[k]), (at(k + n - 1), ring.l0[(k + n - 1) % n])] {
+            for (nb, l0) in [
+                (at(k + 1), ring.l0[k]),
+                (at(k + n - 1), ring.l0[(k + n - 1) % n]),
+            ] {
                 let d = geo.delta(pos[nb], pos[i]);
                 let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 let t = skalak_tension(l / l0, prm.es, prm.c_skalak);

@@ -21,25 +21,28 @@ pub fn viscosity(
     acc: &mut [[f64; 2]],
 ) {
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
-    acc.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, a)| {
-        *a = [0.0, 0.0];
-        if kind[i] == Kind::Wall as u32 {
-            return;
-        }
-        let mu_i = prm.mu(kind[i]);
-        let vi = ghost_vel[i];
-        let mut s = [0.0, 0.0];
-        grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
-            if r2 == 0.0 {
+    acc.par_iter_mut()
+        .with_min_len(256)
+        .enumerate()
+        .for_each(|(i, a)| {
+            *a = [0.0, 0.0];
+            if kind[i] == Kind::Wall as u32 {
                 return;
             }
-            let r = r2.sqrt();
-            // r_ij · ∇_i W_ij = r dW/dr
-            let coef = prm.mass * (mu_i + prm.mu(kind[j])) * r * kernel_dwdr(r, prm.h)
-                / (rho[i] * rho[j] * (r2 + eta2));
-            s[0] += coef * (vi[0] - ghost_vel[j][0]);
-            s[1] += coef * (vi[1] - ghost_vel[j][1]);
+            let mu_i = prm.mu(kind[i]);
+            let vi = ghost_vel[i];
+            let mut s = [0.0, 0.0];
+            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
+                if r2 == 0.0 {
+                    return;
+                }
+                let r = r2.sqrt();
+                // r_ij · ∇_i W_ij = r dW/dr
+                let coef = prm.mass * (mu_i + prm.mu(kind[j])) * r * kernel_dwdr(r, prm.h)
+                    / (rho[i] * rho[j] * (r2 + eta2));
+                s[0] += coef * (vi[0] - ghost_vel[j][0]);
+                s[1] += coef * (vi[1] - ghost_vel[j][1]);
+            });
+            *a = s;
         });
-        *a = s;
-    });
 }

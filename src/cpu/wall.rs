@@ -20,26 +20,30 @@ pub fn wall_velocity(
     prm: &Params,
     ghost: &mut [[f64; 2]],
 ) {
-    ghost.par_iter_mut().with_min_len(256).enumerate().for_each(|(i, out)| {
-        if kind[i] != Kind::Wall as u32 {
-            *out = vel[i];
-            return;
-        }
-        let (mut sw, mut sv) = (0.0, [0.0, 0.0]);
-        grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
-            if kind[j] != Kind::Wall as u32 {
-                let w = kernel_w(r2.sqrt(), prm.h);
-                sw += w;
-                sv[0] += vel[j][0] * w;
-                sv[1] += vel[j][1] * w;
+    ghost
+        .par_iter_mut()
+        .with_min_len(256)
+        .enumerate()
+        .for_each(|(i, out)| {
+            if kind[i] != Kind::Wall as u32 {
+                *out = vel[i];
+                return;
             }
+            let (mut sw, mut sv) = (0.0, [0.0, 0.0]);
+            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
+                if kind[j] != Kind::Wall as u32 {
+                    let w = kernel_w(r2.sqrt(), prm.h);
+                    sw += w;
+                    sv[0] += vel[j][0] * w;
+                    sv[1] += vel[j][1] * w;
+                }
+            });
+            *out = if sw > 0.0 {
+                [2.0 * vel[i][0] - sv[0] / sw, 2.0 * vel[i][1] - sv[1] / sw]
+            } else {
+                vel[i]
+            };
         });
-        *out = if sw > 0.0 {
-            [2.0 * vel[i][0] - sv[0] / sw, 2.0 * vel[i][1] - sv[1] / sw]
-        } else {
-            vel[i]
-        };
-    });
 }
 
 /// Wall pressure and density from the fluid, in place (walls only).
@@ -72,7 +76,10 @@ pub fn wall_pressure(
             });
             if sw > 0.0 {
                 let pw = (sp + prm.g[0] * srr[0] + prm.g[1] * srr[1]) / sw;
-                Some((pw, eos_density(pw, prm.rho0, prm.c, prm.background_pressure)))
+                Some((
+                    pw,
+                    eos_density(pw, prm.rho0, prm.c, prm.background_pressure),
+                ))
             } else {
                 Some((prm.background_pressure, prm.rho0))
             }

@@ -87,26 +87,85 @@ pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 /// entry point is named after the stage (`slots` → `slots_table`, as `slots`
 /// names the buffer).
 pub const STAGES: [(&str, &str, &str); 15] = [
-    ("sort_keys", "sort_keys", include_str!("../../shaders/sort_keys.wgsl")),
-    ("cell_ranges", "cell_ranges", include_str!("../../shaders/cell_ranges.wgsl")),
-    ("gather", "gather", include_str!("../../shaders/gather.wgsl")),
-    ("slots", "slots_table", include_str!("../../shaders/slots.wgsl")),
-    ("density", "density", include_str!("../../shaders/density.wgsl")),
-    ("wall_velocity", "wall_velocity", include_str!("../../shaders/wall_velocity.wgsl")),
-    ("viscosity", "viscosity", include_str!("../../shaders/viscosity.wgsl")),
-    ("body_force", "body_force", include_str!("../../shaders/body_force.wgsl")),
-    ("skalak", "skalak", include_str!("../../shaders/skalak.wgsl")),
-    ("bending", "bending", include_str!("../../shaders/bending.wgsl")),
-    ("predict", "predict", include_str!("../../shaders/predict.wgsl")),
+    (
+        "sort_keys",
+        "sort_keys",
+        include_str!("../../shaders/sort_keys.wgsl"),
+    ),
+    (
+        "cell_ranges",
+        "cell_ranges",
+        include_str!("../../shaders/cell_ranges.wgsl"),
+    ),
+    (
+        "gather",
+        "gather",
+        include_str!("../../shaders/gather.wgsl"),
+    ),
+    (
+        "slots",
+        "slots_table",
+        include_str!("../../shaders/slots.wgsl"),
+    ),
+    (
+        "density",
+        "density",
+        include_str!("../../shaders/density.wgsl"),
+    ),
+    (
+        "wall_velocity",
+        "wall_velocity",
+        include_str!("../../shaders/wall_velocity.wgsl"),
+    ),
+    (
+        "viscosity",
+        "viscosity",
+        include_str!("../../shaders/viscosity.wgsl"),
+    ),
+    (
+        "body_force",
+        "body_force",
+        include_str!("../../shaders/body_force.wgsl"),
+    ),
+    (
+        "skalak",
+        "skalak",
+        include_str!("../../shaders/skalak.wgsl"),
+    ),
+    (
+        "bending",
+        "bending",
+        include_str!("../../shaders/bending.wgsl"),
+    ),
+    (
+        "predict",
+        "predict",
+        include_str!("../../shaders/predict.wgsl"),
+    ),
     ("eos", "eos", include_str!("../../shaders/eos.wgsl")),
-    ("wall_pressure", "wall_pressure", include_str!("../../shaders/wall_pressure.wgsl")),
-    ("pressure", "pressure", include_str!("../../shaders/pressure.wgsl")),
-    ("correct", "correct", include_str!("../../shaders/correct.wgsl")),
+    (
+        "wall_pressure",
+        "wall_pressure",
+        include_str!("../../shaders/wall_pressure.wgsl"),
+    ),
+    (
+        "pressure",
+        "pressure",
+        include_str!("../../shaders/pressure.wgsl"),
+    ),
+    (
+        "correct",
+        "correct",
+        include_str!("../../shaders/correct.wgsl"),
+    ),
 ];
 
 /// The full source of a stage: the common header, then the stage.
 pub fn stage_source(stem: &str) -> Option<String> {
-    STAGES.iter().find(|s| s.0 == stem).map(|s| format!("{COMMON}\n{}", s.2))
+    STAGES
+        .iter()
+        .find(|s| s.0 == stem)
+        .map(|s| format!("{COMMON}\n{}", s.2))
 }
 
 /// Number of storage buffers the stage bind group holds (bindings 1..=24 of common.wgsl).

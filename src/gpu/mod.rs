@@ -55,9 +55,14 @@ impl GpuContext {
                 wgpu::DeviceType::Cpu => 10,
                 wgpu::DeviceType::Other => 0,
             };
-            let b = if i.backend == wgpu::Backend::Vulkan { 2 } else { 0 };
+            let b = if i.backend == wgpu::Backend::Vulkan {
+                2
+            } else {
+                0
+            };
             // The stages bind 24 storage buffers at once (GL offers 16).
-            let ok = a.limits().max_storage_buffers_per_shader_stage >= layout::STAGE_STORAGE_BUFFERS;
+            let ok =
+                a.limits().max_storage_buffers_per_shader_stage >= layout::STAGE_STORAGE_BUFFERS;
             if ok {
                 t + b
             } else {
@@ -143,7 +148,14 @@ pub struct GpuBackend {
 
 impl GpuBackend {
     /// Upload a scene's initial state and build the pipelines of its Plan.
-    pub fn new(ctx: GpuContext, geo: Geometry, prm: Params, plan: Plan, rings: &[Ring], state: &State) -> Result<GpuBackend> {
+    pub fn new(
+        ctx: GpuContext,
+        geo: Geometry,
+        prm: Params,
+        plan: Plan,
+        rings: &[Ring],
+        state: &State,
+    ) -> Result<GpuBackend> {
         let dev = &ctx.device;
         let n = state.len() as u32;
         let grid = Grid::new(&geo, 2.0 * prm.h);
@@ -179,14 +191,27 @@ impl GpuBackend {
             dt: plan.dt as f32,
             ..GpuParams::default()
         };
-        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let v2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> { v.iter().map(|a| [a[0] as f32, a[1] as f32]).collect() };
+        let usage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST;
+        let v2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> {
+            v.iter().map(|a| [a[0] as f32, a[1] as f32]).collect()
+        };
         let f1 = |v: &[f64]| -> Vec<f32> { v.iter().map(|&a| a as f32).collect() };
         let init = |label: &str, bytes: &[u8]| {
-            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage })
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            })
         };
         let zeros = |label: &str, size: u64| {
-            dev.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: size.max(16), usage, mapped_at_creation: false })
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            })
         };
         let nn = n as u64;
         let mem_bytes: Vec<u8> = if mem.is_empty() {
@@ -248,17 +273,34 @@ impl GpuBackend {
         let uniform_entry = wgpu::BindGroupLayoutEntry {
             binding: 0,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
             count: None,
         };
         let mut entries = vec![uniform_entry];
         entries.extend((1..=layout::STAGE_STORAGE_BUFFERS).map(storage_entry));
-        let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("rbc.stages"), entries: &entries });
-        let mut bg_entries = vec![wgpu::BindGroupEntry { binding: 0, resource: bufs.params.as_entire_binding() }];
+        let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("rbc.stages"),
+            entries: &entries,
+        });
+        let mut bg_entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: bufs.params.as_entire_binding(),
+        }];
         for (k, b) in bufs.storage.iter().enumerate() {
-            bg_entries.push(wgpu::BindGroupEntry { binding: k as u32 + 1, resource: b.as_entire_binding() });
+            bg_entries.push(wgpu::BindGroupEntry {
+                binding: k as u32 + 1,
+                resource: b.as_entire_binding(),
+            });
         }
-        let stage_bg = dev.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("rbc.stages"), layout: &bgl, entries: &bg_entries });
+        let stage_bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("rbc.stages"),
+            layout: &bgl,
+            entries: &bg_entries,
+        });
         let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("rbc.stages"),
             bind_group_layouts: &[Some(&bgl)],
@@ -293,9 +335,13 @@ impl GpuBackend {
         }
 
         // Radix sort: its own layout, one bind group per pass (shift, direction).
-        let sort_entries: Vec<wgpu::BindGroupLayoutEntry> =
-            std::iter::once(uniform_entry).chain((1..=5).map(storage_entry)).collect();
-        let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("rbc.sort"), entries: &sort_entries });
+        let sort_entries: Vec<wgpu::BindGroupLayoutEntry> = std::iter::once(uniform_entry)
+            .chain((1..=5).map(storage_entry))
+            .collect();
+        let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("rbc.sort"),
+            entries: &sort_entries,
+        });
         let spl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("rbc.sort"),
             bind_group_layouts: &[Some(&sbgl)],
@@ -319,24 +365,46 @@ impl GpuBackend {
         let passes = sort_passes(n_cells);
         let mut sort_bgs = Vec::new();
         for pass in 0..passes {
-            let spar = SortParams { n, shift: 4 * pass, num_blocks, _pad: 0 };
+            let spar = SortParams {
+                n,
+                shift: 4 * pass,
+                num_blocks,
+                _pad: 0,
+            };
             let ub = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("rbc.sort_params"),
                 contents: bytemuck::bytes_of(&spar),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
             let (ki, vi, ko, vo) = if pass % 2 == 0 {
-                (&bufs.storage[B_KEYS], &bufs.storage[B_ORDER], &bufs.keys_tmp, &bufs.order_tmp)
+                (
+                    &bufs.storage[B_KEYS],
+                    &bufs.storage[B_ORDER],
+                    &bufs.keys_tmp,
+                    &bufs.order_tmp,
+                )
             } else {
-                (&bufs.keys_tmp, &bufs.order_tmp, &bufs.storage[B_KEYS], &bufs.storage[B_ORDER])
+                (
+                    &bufs.keys_tmp,
+                    &bufs.order_tmp,
+                    &bufs.storage[B_KEYS],
+                    &bufs.storage[B_ORDER],
+                )
             };
             let res = [&ub, ki, vi, ko, vo, &bufs.hist];
             let e: Vec<wgpu::BindGroupEntry> = res
                 .iter()
                 .enumerate()
-                .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
+                .map(|(k, b)| wgpu::BindGroupEntry {
+                    binding: k as u32,
+                    resource: b.as_entire_binding(),
+                })
                 .collect();
-            sort_bgs.push(dev.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("rbc.sort"), layout: &sbgl, entries: &e }));
+            sort_bgs.push(dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("rbc.sort"),
+                layout: &sbgl,
+                entries: &e,
+            }));
         }
 
         Ok(GpuBackend {
@@ -373,7 +441,10 @@ impl GpuBackend {
     pub fn encode_sort(&self, enc: &mut wgpu::CommandEncoder) {
         let s = &self.bufs.storage;
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.sort"), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("rbc.sort"),
+                timestamp_writes: None,
+            });
             self.dispatch(&mut pass, "sort_keys", self.n);
             let blocks = self.groups(self.n, SORT_BLOCK);
             for bg in &self.sort_bgs {
@@ -389,14 +460,20 @@ impl GpuBackend {
         enc.clear_buffer(&s[B_CELL_START], 0, None);
         enc.clear_buffer(&s[B_CELL_END], 0, None);
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.ranges"), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("rbc.ranges"),
+                timestamp_writes: None,
+            });
             self.dispatch(&mut pass, "cell_ranges", self.n);
             self.dispatch(&mut pass, "gather", self.n);
         }
         for k in 0..8 {
             enc.copy_buffer_to_buffer(&s[B_SORTED + k], 0, &s[k], 0, None);
         }
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.slots"), timestamp_writes: None });
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("rbc.slots"),
+            timestamp_writes: None,
+        });
         self.dispatch(&mut pass, "slots", self.n);
     }
 
@@ -410,7 +487,10 @@ impl GpuBackend {
             enc.copy_buffer_to_buffer(&s[B_VEL], 0, &s[B_GHOST], 0, None);
         }
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.predictor"), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("rbc.predictor"),
+                timestamp_writes: None,
+            });
             self.dispatch(&mut pass, "density", self.n);
             self.dispatch(&mut pass, "wall_velocity", self.n);
             self.dispatch(&mut pass, "viscosity", self.n);
@@ -423,7 +503,10 @@ impl GpuBackend {
         }
         // Evaluation at r̃: density, pressure → corrector.
         self.encode_sort(enc);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("rbc.corrector"), timestamp_writes: None });
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("rbc.corrector"),
+            timestamp_writes: None,
+        });
         self.dispatch(&mut pass, "density", self.n);
         self.dispatch(&mut pass, "eos", self.n);
         self.dispatch(&mut pass, "wall_pressure", self.n);
@@ -434,18 +517,31 @@ impl GpuBackend {
     /// Dispatches per step (for `bench --plan`).
     pub fn dispatches_per_step(&self) -> usize {
         let sort = 1 + 3 * self.sort_bgs.len() + 3;
-        let physics = ["density", "wall_velocity", "viscosity", "body_force", "skalak", "bending", "predict"]
-            .iter()
-            .filter(|s| self.pipelines.contains_key(*s))
-            .count()
-            + ["density", "eos", "wall_pressure", "pressure", "correct"].iter().filter(|s| self.pipelines.contains_key(*s)).count();
+        let physics = [
+            "density",
+            "wall_velocity",
+            "viscosity",
+            "body_force",
+            "skalak",
+            "bending",
+            "predict",
+        ]
+        .iter()
+        .filter(|s| self.pipelines.contains_key(*s))
+        .count()
+            + ["density", "eos", "wall_pressure", "pressure", "correct"]
+                .iter()
+                .filter(|s| self.pipelines.contains_key(*s))
+                .count();
         2 * sort + physics
     }
 
     /// Read buffers back (blocking).
     fn read(&self, idx: &[usize]) -> Vec<Vec<u8>> {
         let dev = &self.ctx.device;
-        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rbc.readback") });
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("rbc.readback"),
+        });
         let staging: Vec<wgpu::Buffer> = idx
             .iter()
             .map(|&k| {
@@ -468,7 +564,11 @@ impl GpuBackend {
         staging
             .iter()
             .map(|b| {
-                let v = b.slice(..).get_mapped_range().map(|m| m.to_vec()).unwrap_or_default();
+                let v = b
+                    .slice(..)
+                    .get_mapped_range()
+                    .map(|m| m.to_vec())
+                    .unwrap_or_default();
                 b.unmap();
                 v
             })
@@ -502,13 +602,25 @@ impl GpuBackend {
 
     /// Run a named list of stages once (parity tests): `"sort"` runs the whole sort.
     pub fn run_stages(&self, stages: &[&str]) {
-        let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rbc.stages") });
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("rbc.stages"),
+            });
         for st in stages {
             if *st == "sort" {
                 self.encode_sort(&mut enc);
             } else {
-                let count = if matches!(*st, "skalak" | "bending") { self.prm.n_membrane } else { self.n };
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(st), timestamp_writes: None });
+                let count = if matches!(*st, "skalak" | "bending") {
+                    self.prm.n_membrane
+                } else {
+                    self.n
+                };
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(st),
+                    timestamp_writes: None,
+                });
                 self.dispatch(&mut pass, st, count);
             }
         }
@@ -565,14 +677,21 @@ impl Backend for GpuBackend {
     }
     fn set_dt(&mut self, dt: f64) {
         self.prm.dt = dt as f32;
-        self.ctx.queue.write_buffer(&self.bufs.params, 0, bytemuck::bytes_of(&self.prm));
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.params, 0, bytemuck::bytes_of(&self.prm));
     }
     fn advance(&mut self, steps: u64) -> Result<()> {
         let t0 = Instant::now();
         let mut left = steps;
         while left > 0 {
             let k = left.min(STEPS_PER_SUBMIT);
-            let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("rbc.steps") });
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("rbc.steps"),
+                });
             for _ in 0..k {
                 self.encode_step(&mut enc);
             }
@@ -588,9 +707,17 @@ impl Backend for GpuBackend {
     fn state(&mut self) -> State {
         let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID]);
         let v2 = |b: &[u8]| -> Vec<[f64; 2]> {
-            bytemuck::cast_slice::<u8, [f32; 2]>(b).iter().map(|a| [a[0] as f64, a[1] as f64]).collect()
+            bytemuck::cast_slice::<u8, [f32; 2]>(b)
+                .iter()
+                .map(|a| [a[0] as f64, a[1] as f64])
+                .collect()
         };
-        let f1 = |b: &[u8]| -> Vec<f64> { bytemuck::cast_slice::<u8, f32>(b).iter().map(|&a| a as f64).collect() };
+        let f1 = |b: &[u8]| -> Vec<f64> {
+            bytemuck::cast_slice::<u8, f32>(b)
+                .iter()
+                .map(|&a| a as f64)
+                .collect()
+        };
         State {
             pos: v2(&r[0]),
             vel: v2(&r[1]),

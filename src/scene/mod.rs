@@ -283,6 +283,11 @@ fn default_aspect() -> f64 {
 pub struct Scene {
     /// Where it came from (for messages).
     pub source: String,
+    /// The file's text, as read (checkpoints carry it).
+    #[serde(skip)]
+    pub text: String,
+    /// The `--set` overrides applied to it.
+    pub overrides: Vec<String>,
     /// The file as parsed (after overrides).
     pub file: SceneFile,
     /// Smoothing length `h`.
@@ -353,11 +358,18 @@ impl Scene {
             let key = e.path().to_string();
             Error::Scene {
                 file: source.to_string(),
-                key: if key == "." { "(top level)".into() } else { key },
+                key: if key == "." {
+                    "(top level)".into()
+                } else {
+                    key
+                },
                 reason: one_line(e.inner().message()),
             }
         })?;
-        Scene::resolve(file, source)
+        let mut scene = Scene::resolve(file, source)?;
+        scene.text = text.to_string();
+        scene.overrides = overrides.to_vec();
+        Ok(scene)
     }
 
     fn resolve(file: SceneFile, source: &str) -> Result<Scene> {
@@ -395,16 +407,25 @@ impl Scene {
             if periodic && len < 3.0 * 2.0 * h {
                 return Err(bad(
                     key,
-                    format!("{len} is smaller than 3 kernel supports (6h = {:.4})", 6.0 * h),
+                    format!(
+                        "{len} is smaller than 3 kernel supports (6h = {:.4})",
+                        6.0 * h
+                    ),
                 ));
             }
             if len < 2.0 * h {
-                return Err(bad(key, format!("{len} is smaller than the kernel support 2h")));
+                return Err(bad(
+                    key,
+                    format!("{len} is smaller than the kernel support 2h"),
+                ));
             }
         }
         finite_positive(f.density).map_err(|m| bad("fluid.density", m))?;
         if !(f.delta > 0.0 && f.delta <= 0.1) {
-            return Err(bad("fluid.delta", format!("{} is outside (0, 0.1]", f.delta)));
+            return Err(bad(
+                "fluid.delta",
+                format!("{} is outside (0, 0.1]", f.delta),
+            ));
         }
         if !(f.artificial_stress >= 0.0 && f.artificial_stress < 1.0) {
             return Err(bad(
@@ -413,7 +434,10 @@ impl Scene {
             ));
         }
         if !(f.background_pressure.is_finite() && f.background_pressure >= 0.0) {
-            return Err(bad("fluid.background_pressure", format!("{} must be >= 0", f.background_pressure)));
+            return Err(bad(
+                "fluid.background_pressure",
+                format!("{} must be >= 0", f.background_pressure),
+            ));
         }
         finite_positive(f.viscosity_ratio).map_err(|m| bad("fluid.viscosity_ratio", m))?;
         let walls_needed = !d.periodic_x || !d.periodic_y;
@@ -455,7 +479,10 @@ impl Scene {
                 finite_positive(*amplitude).map_err(|m| bad("flow.amplitude", m))?;
                 (*amplitude, false)
             }
-            Flow::Rest { gravity, velocity_scale } => {
+            Flow::Rest {
+                gravity,
+                velocity_scale,
+            } => {
                 if !(gravity.is_finite() && *gravity >= 0.0) {
                     return Err(bad("flow.gravity", format!("{gravity} must be >= 0")));
                 }
@@ -477,10 +504,16 @@ impl Scene {
         }
         let mu_plasma = match (f.viscosity, f.reynolds) {
             (Some(_), Some(_)) => {
-                return Err(bad("fluid.reynolds", "give viscosity or reynolds, not both".into()))
+                return Err(bad(
+                    "fluid.reynolds",
+                    "give viscosity or reynolds, not both".into(),
+                ))
             }
             (None, None) => {
-                return Err(bad("fluid.viscosity", "missing: give viscosity or reynolds".into()))
+                return Err(bad(
+                    "fluid.viscosity",
+                    "missing: give viscosity or reynolds".into(),
+                ))
             }
             (Some(mu), None) => {
                 finite_positive(mu).map_err(|m| bad("fluid.viscosity", m))?;
@@ -521,14 +554,21 @@ impl Scene {
                         .sum();
                     let open = hgap - blocked;
                     if open <= 2.0 * r.dx {
-                        return Err(bad("walls.block", format!("the channel is closed near x = {x:.3}")));
+                        return Err(bad(
+                            "walls.block",
+                            format!("the channel is closed near x = {x:.3}"),
+                        ));
                     }
                     inv3 += 1.0 / (open * open * open);
                 }
                 inv3 /= nxs as f64;
                 let hmin = (1.0 / (inv3 * hgap.powi(3))).cbrt() * hgap;
                 let g = 12.0 * nu * mean_velocity * hgap * inv3;
-                ([g, 0.0], [0.0, 0.0], 1.5 * mean_velocity * (hgap / hmin.min(hgap)).max(1.0))
+                (
+                    [g, 0.0],
+                    [0.0, 0.0],
+                    1.5 * mean_velocity * (hgap / hmin.min(hgap)).max(1.0),
+                )
             }
             Flow::Poiseuille { body_force } => (
                 [*body_force, 0.0],
@@ -539,8 +579,16 @@ impl Scene {
             Flow::TaylorGreen { amplitude } => ([0.0, 0.0], [0.0, 0.0], *amplitude),
             Flow::Rest { gravity, .. } => ([0.0, -gravity], [0.0, 0.0], 0.0),
         };
-        let velocity_scale = if velocity_scale == 0.0 { velocity_max } else { velocity_scale };
-        let velocity_max = if matches!(file.flow, Flow::Rest { .. }) { 0.0 } else { velocity_max };
+        let velocity_scale = if velocity_scale == 0.0 {
+            velocity_max
+        } else {
+            velocity_scale
+        };
+        let velocity_max = if matches!(file.flow, Flow::Rest { .. }) {
+            0.0
+        } else {
+            velocity_max
+        };
 
         // Membrane groups, from [membrane] or [si].
         let moduli = match (&file.membrane, &file.si) {
@@ -573,13 +621,25 @@ impl Scene {
                 finite_positive(g).map_err(|m| bad(&format!("{table}.G"), m))?;
                 finite_positive(c).map_err(|m| bad(&format!("{table}.C"), m))?;
                 if !(eb_hat.is_finite() && eb_hat >= 0.0) {
-                    return Err(bad(&format!("{table}.EB"), format!("{eb_hat} must be >= 0")));
+                    return Err(bad(
+                        &format!("{table}.EB"),
+                        format!("{eb_hat} must be >= 0"),
+                    ));
                 }
                 if velocity_scale == 0.0 {
-                    return Err(bad("flow.type", "cells need a shear or channel flow".into()));
+                    return Err(bad(
+                        "flow.type",
+                        "cells need a shear or channel flow".into(),
+                    ));
                 }
                 let es = mu_plasma * velocity_scale / g;
-                Some(Moduli { g, eb_hat, c, es, eb: eb_hat * es })
+                Some(Moduli {
+                    g,
+                    eb_hat,
+                    c,
+                    es,
+                    eb: eb_hat * es,
+                })
             }
         };
         if !file.cell.is_empty() && moduli.is_none() {
@@ -604,7 +664,14 @@ impl Scene {
                 // Morris et al.'s rule, plus a membrane term: the pressure jump a
                 // stretched membrane carries scales with its stiffness dT/dλ = 2E_S over
                 // the cell radius, so c² ≥ 2 E_S / (ρ0 a δ) keeps it within δ too.
-                let c = physics::sound_speed(velocity_max, mu_plasma, rho0, length_for_c, g_mag, f.delta);
+                let c = physics::sound_speed(
+                    velocity_max,
+                    mu_plasma,
+                    rho0,
+                    length_for_c,
+                    g_mag,
+                    f.delta,
+                );
                 match (&moduli, file.cell.is_empty()) {
                     (Some(m), false) => c.max((2.0 * m.es / (rho0 * 1.0 * f.delta)).sqrt()),
                     _ => c,
@@ -629,12 +696,17 @@ impl Scene {
         }
         for (i, b) in file.walls.block.iter().enumerate() {
             if !(b.x1 > b.x0 && b.y1 > b.y0) {
-                return Err(bad(&format!("walls.block[{i}]"), "needs x1 > x0 and y1 > y0".into()));
+                return Err(bad(
+                    &format!("walls.block[{i}]"),
+                    "needs x1 > x0 and y1 > y0".into(),
+                ));
             }
         }
 
         let scene = Scene {
             source: source.to_string(),
+            text: String::new(),
+            overrides: Vec::new(),
             h,
             mass: rho0 * r.dx * r.dx,
             mu_plasma,
@@ -664,12 +736,19 @@ impl Scene {
 
     /// Observation interval.
     pub fn observe_every(&self) -> f64 {
-        self.file.run.observe_every.unwrap_or(self.file.run.until / 200.0)
+        self.file
+            .run
+            .observe_every
+            .unwrap_or(self.file.run.until / 200.0)
     }
 
     /// An error about this scene's key.
     pub fn error(&self, key: &str, reason: String) -> Error {
-        Error::Scene { file: self.source.clone(), key: key.to_string(), reason }
+        Error::Scene {
+            file: self.source.clone(),
+            key: key.to_string(),
+            reason,
+        }
     }
 }
 
@@ -706,9 +785,12 @@ fn toml_syntax_message(e: &toml::de::Error) -> String {
 /// a number segment indexes an array (`cell.0.center=[4,2]`). The value is
 /// read as TOML (`1e-3`, `true`, `[1,2]`, `"text"`), else taken as a string.
 fn apply_override(root: &mut toml::Value, ov: &str) -> std::result::Result<(), (String, String)> {
-    let (key, raw) = ov
-        .split_once('=')
-        .ok_or_else(|| (ov.to_string(), "an override must read key=value".to_string()))?;
+    let (key, raw) = ov.split_once('=').ok_or_else(|| {
+        (
+            ov.to_string(),
+            "an override must read key=value".to_string(),
+        )
+    })?;
     let key = key.trim();
     let raw = raw.trim();
     let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
@@ -732,20 +814,31 @@ fn apply_override(root: &mut toml::Value, ov: &str) -> std::result::Result<(), (
                     .or_insert_with(|| toml::Value::Table(toml::Table::new()))
             }
             toml::Value::Array(a) => {
-                let idx: usize = part
-                    .parse()
-                    .map_err(|_| (key.to_string(), format!("`{part}` indexes an array; use a number")))?;
+                let idx: usize = part.parse().map_err(|_| {
+                    (
+                        key.to_string(),
+                        format!("`{part}` indexes an array; use a number"),
+                    )
+                })?;
                 let len = a.len();
-                let slot = a
-                    .get_mut(idx)
-                    .ok_or_else(|| (key.to_string(), format!("index {idx} is past the {len} entries")))?;
+                let slot = a.get_mut(idx).ok_or_else(|| {
+                    (
+                        key.to_string(),
+                        format!("index {idx} is past the {len} entries"),
+                    )
+                })?;
                 if last {
                     *slot = value;
                     return Ok(());
                 }
                 slot
             }
-            _ => return Err((key.to_string(), "reaches into a value that is not a table".into())),
+            _ => {
+                return Err((
+                    key.to_string(),
+                    "reaches into a value that is not a table".into(),
+                ))
+            }
         };
     }
     Ok(())

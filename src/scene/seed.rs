@@ -18,8 +18,16 @@ const MIN_GAP_DX: f64 = 0.3;
 pub fn geometry(scene: &Scene) -> Geometry {
     let d = &scene.file.domain;
     let wall = scene.wall_layers as f64 * scene.dx();
-    let (xlo, xhi) = if d.periodic_x { (0.0, d.length) } else { (-wall, d.length + wall) };
-    let (ylo, yhi) = if d.periodic_y { (0.0, d.height) } else { (-wall, d.height + wall) };
+    let (xlo, xhi) = if d.periodic_x {
+        (0.0, d.length)
+    } else {
+        (-wall, d.length + wall)
+    };
+    let (ylo, yhi) = if d.periodic_y {
+        (0.0, d.height)
+    } else {
+        (-wall, d.height + wall)
+    };
     Geometry {
         length: d.length,
         height: d.height,
@@ -72,7 +80,10 @@ pub fn ring_nodes(spec: &CellSpec) -> Vec<[f64; 2]> {
                 spec.radius * (a[0] + t * (b[0] - a[0])),
                 spec.radius * (a[1] + t * (b[1] - a[1])),
             ];
-            [spec.center[0] + c * p[0] - s * p[1], spec.center[1] + s * p[0] + c * p[1]]
+            [
+                spec.center[0] + c * p[0] - s * p[1],
+                spec.center[1] + s * p[0] + c * p[1],
+            ]
         })
         .collect()
 }
@@ -97,7 +108,9 @@ pub fn inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
     let mut j = n - 1;
     for i in 0..n {
         let (a, b) = (poly[i], poly[j]);
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0] {
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
             c = !c;
         }
         j = i;
@@ -141,7 +154,10 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
     for (ci, (spec, nodes)) in scene.file.cell.iter().zip(&rings).enumerate() {
         let key = |k: &str| format!("cell[{ci}].{k}");
         if spec.nodes < 12 {
-            return Err(scene.error(&key("nodes"), format!("{} nodes are too few (need >= 12)", spec.nodes)));
+            return Err(scene.error(
+                &key("nodes"),
+                format!("{} nodes are too few (need >= 12)", spec.nodes),
+            ));
         }
         if !(spec.radius.is_finite() && spec.radius > 0.0) {
             return Err(scene.error(&key("radius"), format!("{} must be positive", spec.radius)));
@@ -166,15 +182,27 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
             if out_y || out_x {
                 return Err(scene.error(
                     &key("center"),
-                    format!("the cell reaches ({:.3}, {:.3}), into a wall (fluid is [0, {}] x [0, {}])", p[0], p[1], geo.length, geo.height),
+                    format!(
+                        "the cell reaches ({:.3}, {:.3}), into a wall (fluid is [0, {}] x [0, {}])",
+                        p[0], p[1], geo.length, geo.height
+                    ),
                 ));
             }
             let q = geo.wrap(*p);
             let near_block = scene.file.walls.block.iter().any(|b| {
-                q[0] > b.x0 - margin && q[0] < b.x1 + margin && q[1] > b.y0 - margin && q[1] < b.y1 + margin
+                q[0] > b.x0 - margin
+                    && q[0] < b.x1 + margin
+                    && q[1] > b.y0 - margin
+                    && q[1] < b.y1 + margin
             });
             if near_block {
-                return Err(scene.error(&key("center"), format!("the cell overlaps a wall block at ({:.3}, {:.3})", q[0], q[1])));
+                return Err(scene.error(
+                    &key("center"),
+                    format!(
+                        "the cell overlaps a wall block at ({:.3}, {:.3})",
+                        q[0], q[1]
+                    ),
+                ));
             }
         }
         for (cj, other) in rings.iter().enumerate().take(ci) {
@@ -205,8 +233,16 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     let nx = (d.length / dx).round() as i64;
     let ny = (d.height / dx).round() as i64;
     let layers = scene.wall_layers as i64;
-    let (ix0, ix1) = if d.periodic_x { (0, nx) } else { (-layers, nx + layers) };
-    let (iy0, iy1) = if d.periodic_y { (0, ny) } else { (-layers, ny + layers) };
+    let (ix0, ix1) = if d.periodic_x {
+        (0, nx)
+    } else {
+        (-layers, nx + layers)
+    };
+    let (iy0, iy1) = if d.periodic_y {
+        (0, ny)
+    } else {
+        (-layers, ny + layers)
+    };
 
     // Rings first, so their nodes get the low ids and the marker is id `first_id`.
     let mut pos = Vec::new();
@@ -229,7 +265,14 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
             .collect();
         let (perimeter0, area0) = perimeter_area(&nodes);
         let eb = scene.moduli.map(|m| m.eb).unwrap_or(0.0) * spec.stiffness_scale;
-        rings.push(Ring { first_id, l0, kappa0, eb, perimeter0, area0 });
+        rings.push(Ring {
+            first_id,
+            l0,
+            kappa0,
+            eb,
+            perimeter0,
+            area0,
+        });
         for p in &nodes {
             pos.push(geo.wrap(*p));
             kind.push(Kind::Membrane as u32);
@@ -254,7 +297,11 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
                 kind.push(Kind::Wall as u32);
                 continue;
             }
-            let mut site = Site { p, inside: None, near: None };
+            let mut site = Site {
+                p,
+                inside: None,
+                near: None,
+            };
             for (c, (centre, nodes)) in polys.iter().enumerate() {
                 let dl = geo.delta(p, *centre);
                 let q = [centre[0] + dl[0], centre[1] + dl[1]];
@@ -287,7 +334,9 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
                 .filter(|s| s.near.is_some_and(|n| n.0 == c && n.1 < MIN_GAP_DX * dx))
                 .count() as i64
         };
-        let k_in = (inside_sites - target_inside).clamp(0, n_nodes).max(too_close(true));
+        let k_in = (inside_sites - target_inside)
+            .clamp(0, n_nodes)
+            .max(too_close(true));
         let k_out = (n_nodes - k_in).max(too_close(false));
         for (want_inside, k) in [(true, k_in), (false, k_out)] {
             let mut cand: Vec<(f64, usize)> = sites
@@ -305,7 +354,11 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     for (s, gone) in sites.iter().zip(&removed) {
         if !gone {
             pos.push(s.p);
-            kind.push(if s.inside.is_some() { Kind::Cytoplasm as u32 } else { Kind::Plasma as u32 });
+            kind.push(if s.inside.is_some() {
+                Kind::Cytoplasm as u32
+            } else {
+                Kind::Plasma as u32
+            });
         }
     }
 
@@ -326,7 +379,9 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
         } else {
             match &scene.file.flow {
                 Flow::Shear { .. } => [ub + (ut - ub) * y / h, 0.0],
-                Flow::Channel { mean_velocity } => [6.0 * mean_velocity * y * (h - y) / (h * h), 0.0],
+                Flow::Channel { mean_velocity } => {
+                    [6.0 * mean_velocity * y * (h - y) / (h * h), 0.0]
+                }
                 Flow::TaylorGreen { amplitude } => {
                     let (sx, cx) = (2.0 * PI * x / d.length).sin_cos();
                     let (sy, cy) = (2.0 * PI * y / d.height).sin_cos();

@@ -1,0 +1,106 @@
+//! Checkpoints: a run killed with SIGKILL (its checkpoint possibly half
+//! written) resumes from the last complete checkpoint and finishes with
+//! output identical to an uninterrupted run, on each backend.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+}
+
+fn run_args(backend: &str, until: &str, out: &Path) -> Vec<String> {
+    [
+        "run",
+        "cases/shear-coarse.toml",
+        "--backend",
+        backend,
+        "--until",
+        until,
+        "--checkpoint-every",
+        "0.1",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect()
+}
+
+fn checkpoint_time(dir: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(dir.join("checkpoint.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v["state"]["time"].as_f64()
+}
+
+fn kill_and_resume(backend: &str, until: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let ok = bin().args(run_args(backend, until, &a)).output().unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+
+    let mut child = bin()
+        .args(run_args(backend, until, &b))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    // Wait for the second checkpoint, then kill without warning.
+    while checkpoint_time(&b).is_none_or(|t| t < 0.15) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(300),
+            "no checkpoint appeared"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be killed"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let at = checkpoint_time(&b).unwrap();
+    // A kill mid-write leaves a partial temporary file; the checkpoint itself is whole.
+    std::fs::write(b.join("checkpoint.tmp"), b"{\"source\": \"trunc").unwrap();
+    assert!(
+        !b.join("summary.json").exists(),
+        "the killed run must not have finished"
+    );
+
+    let r = bin()
+        .args(["resume", &b.display().to_string()])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("resuming at step"),
+        "resumed from t = {at}"
+    );
+    let (ma, mb) = (
+        std::fs::read(a.join("metrics.csv")).unwrap(),
+        std::fs::read(b.join("metrics.csv")).unwrap(),
+    );
+    assert!(ma == mb, "metrics.csv differs after resuming from t = {at}");
+    let sa: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
+    let sb: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sa["metrics"], sb["metrics"], "final metrics differ");
+    assert_eq!(sa["steps"], sb["steps"]);
+}
+
+#[test]
+fn killed_cpu_run_resumes_identically() {
+    kill_and_resume("cpu", "0.6");
+}
+
+#[test]
+fn killed_gpu_run_resumes_identically() {
+    kill_and_resume("gpu", "0.4");
+}
