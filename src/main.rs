@@ -49,6 +49,18 @@ enum Cmd {
         /// Write DIR/checkpoint.json every T (simulated time); `rbc-sph resume DIR` continues.
         #[arg(long, value_name = "T")]
         checkpoint_every: Option<f64>,
+        /// PNG frames over the run, in DIR/frames (0: none).
+        #[arg(long, default_value_t = 50)]
+        frames: u32,
+        /// Frame size, WxH pixels.
+        #[arg(long, default_value = "1200x600")]
+        frame_size: String,
+        /// Frame colouring.
+        #[arg(long, value_enum, default_value_t = rbc_sph::output::frames::ColorBy::Kind)]
+        color_by: rbc_sph::output::frames::ColorBy,
+        /// ParaView files over the run, in DIR/vtk with DIR/particles.pvd (0: none).
+        #[arg(long, default_value_t = 0)]
+        vtk: u32,
     },
     /// Continue a run from DIR/checkpoint.json; the output equals an uninterrupted run's.
     Resume {
@@ -113,7 +125,15 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             set,
             force,
             checkpoint_every,
+            frames,
+            frame_size,
+            color_by,
+            vtk,
         } => {
+            let frame_size = match frame_size.split_once('x').map(|(w, h)| (w.parse::<u32>(), h.parse::<u32>())) {
+                Some((Ok(w), Ok(h))) if (64..=8192).contains(&w) && (64..=8192).contains(&h) => (w, h),
+                _ => anyhow::bail!("--frame-size {frame_size}: give WxH, each 64-8192 pixels"),
+            };
             let scene = Scene::load(&case, &set)?;
             // Validate the output directory before anything is written.
             rbc_sph::output::check_out_dir(&out, force)?;
@@ -129,6 +149,10 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                 force,
                 verbose: true,
                 checkpoint_every,
+                frames,
+                frame_size,
+                color_by,
+                vtk,
             };
             let o = run::run(&scene, &opts)?;
             print_result(&o.summary.metrics);

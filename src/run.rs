@@ -42,6 +42,14 @@ pub struct RunOptions {
     pub verbose: bool,
     /// Write `checkpoint.json` at this simulated-time interval.
     pub checkpoint_every: Option<f64>,
+    /// PNG frames over the run (0: none).
+    pub frames: u32,
+    /// Frame size in pixels.
+    pub frame_size: (u32, u32),
+    /// Frame colouring.
+    pub color_by: output::frames::ColorBy,
+    /// VTK files over the run (0: none).
+    pub vtk: u32,
 }
 
 impl Default for RunOptions {
@@ -53,6 +61,10 @@ impl Default for RunOptions {
             force: false,
             verbose: false,
             checkpoint_every: None,
+            frames: 0,
+            frame_size: (1200, 600),
+            color_by: output::frames::ColorBy::Kind,
+            vtk: 0,
         }
     }
 }
@@ -281,6 +293,8 @@ pub struct Checkpoint {
     pub backend: BackendChoice,
     /// Checkpoint interval.
     pub checkpoint_every: Option<f64>,
+    /// Frames, size, colouring and VTK files asked for.
+    pub frames: (u32, (u32, u32), output::frames::ColorBy, u32),
     /// The state at the checkpoint.
     pub state: State,
     /// The time step in force.
@@ -313,6 +327,10 @@ pub fn resume(dir: &std::path::Path, verbose: bool) -> Result<Outcome> {
         force: true,
         verbose,
         checkpoint_every: ck.checkpoint_every,
+        frames: ck.frames.0,
+        frame_size: ck.frames.1,
+        color_by: ck.frames.2,
+        vtk: ck.frames.3,
     };
     run_from(&scene, &opts, Some(ck))
 }
@@ -364,10 +382,36 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
             eprintln!("resuming at step {}, t = {:.6}", start.step, start.time);
         }
     }
-    let times: Vec<f64> = schedule(scene, until)
-        .into_iter()
-        .filter(|&t| t > start.time + 0.5 * dt)
-        .collect();
+    let all_times = schedule(scene, until);
+    let times: Vec<f64> = all_times.iter().copied().filter(|&t| t > start.time + 0.5 * dt).collect();
+    // Frames and VTK files every k-th observation (index 0 is the initial state).
+    let every = |n: u32| if n == 0 { 0 } else { (all_times.len() / n as usize).max(1) };
+    let (frame_every, vtk_every) = (every(opts.frames), every(opts.vtk));
+    let mut vtk_times: Vec<(usize, f64)> = Vec::new();
+    let mut frame_seconds = 0.0;
+    let visuals = |index: usize, s: &State, vtk_times: &mut Vec<(usize, f64)>| -> Result<f64> {
+        let t0 = Instant::now();
+        if let Some(dir) = &opts.out {
+            if frame_every > 0 && index % frame_every == 0 {
+                let img = output::frames::render(&geo, &rings, s, opts.frame_size, opts.color_by, scene.dx());
+                output::frames::write_frame(dir, index, &img)?;
+            }
+            if vtk_every > 0 && index % vtk_every == 0 {
+                vtk_times.push((index, s.time));
+                output::vtk::write_step(dir, index, vtk_times, &output::vtk::polydata(&geo, &rings, s))?;
+            }
+        }
+        Ok(t0.elapsed().as_secs_f64())
+    };
+    if rows.is_empty() {
+        frame_seconds += visuals(0, &start, &mut vtk_times)?;
+    } else {
+        // Resuming: the VTK index lists what was written before.
+        vtk_times = (0..=rows.len())
+            .filter(|k| vtk_every > 0 && k % vtk_every == 0)
+            .map(|k| (k, if k == 0 { 0.0 } else { rows[k - 1].time }))
+            .collect();
+    }
     let progress = output::Progress::new(opts.verbose, until);
     let mut next_checkpoint = opts
         .checkpoint_every
@@ -412,6 +456,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         }
         progress.update(row.time);
         rows.push(row);
+        frame_seconds += visuals(rows.len(), &last, &mut vtk_times)?;
         if scene.file.run.dt.is_none() {
             dt = Plan::new(scene, &rings, &last, &geo).dt;
             backend.set_dt(dt);
@@ -427,6 +472,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
                     until,
                     backend: opts.backend,
                     checkpoint_every: opts.checkpoint_every,
+                    frames: (opts.frames, opts.frame_size, opts.color_by, opts.vtk),
                     state: last.clone(),
                     dt,
                     rows: rows.clone(),
@@ -455,7 +501,11 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
             membrane_nodes,
             wall_seconds,
             plan,
-            stage_seconds: backend.stage_seconds(),
+            stage_seconds: {
+                let mut st = backend.stage_seconds();
+                st.push(("frames_and_vtk".into(), frame_seconds));
+                st
+            },
             mass0,
         },
     );

@@ -2,6 +2,9 @@
 //! so a stopped run keeps every good row) and `summary.json` (written
 //! atomically: temporary file, then rename). Also the progress display.
 
+pub mod frames;
+pub mod vtk;
+
 use crate::error::{Error, Result};
 use crate::run::{Row, Summary};
 use indicatif::{ProgressBar, ProgressStyle};
