@@ -163,7 +163,7 @@ pub fn render(geo: &Geometry, rings: &[Ring], s: &State, size: (u32, u32), color
                 let b = [poly[(k + 1) % n][0] + sh, poly[(k + 1) % n][1]];
                 line(&mut img, view.px(a), view.px(b), (0.25 * dx * scale).max(0.7), MEMBRANE_COLOR);
             }
-            disk(&mut img, view.px([poly[0][0] + sh, poly[0][1]]), (1.2 * dx * scale).max(2.5), MARKER_COLOR);
+            disk(&mut img, view.px([poly[0][0] + sh, poly[0][1]]), (0.7 * dx * scale).max(2.5), MARKER_COLOR);
         }
     }
     if bar > 0 {

@@ -1,0 +1,103 @@
+//! What the run writes for people to look at: PNG frames decode to the asked
+//! size with the membrane where the metrics say the cell is; CPU and GPU
+//! frames of the same run agree; VTK files read back with every field.
+
+use rbc_sph::backend::Backend;
+use rbc_sph::output::frames::{render, ColorBy, MEMBRANE_COLOR};
+use rbc_sph::run::{run, BackendChoice, RunOptions};
+use rbc_sph::scene::{seed, Scene};
+
+fn coarse_shear() -> Scene {
+    Scene::from_str(include_str!("../cases/shear-coarse.toml"), "shear-coarse.toml", &[]).unwrap()
+}
+
+#[test]
+fn frames_show_the_cell_where_the_metrics_put_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = coarse_shear();
+    let opts = RunOptions {
+        until: Some(0.5),
+        out: Some(dir.path().join("run")),
+        frames: 5,
+        frame_size: (800, 400),
+        ..RunOptions::default()
+    };
+    let o = run(&scene, &opts).unwrap();
+    let mut frames: Vec<_> = std::fs::read_dir(dir.path().join("run/frames")).unwrap().map(|e| e.unwrap().path()).collect();
+    frames.sort();
+    assert!(frames.len() >= 5, "{} frames", frames.len());
+    let img = image::open(frames.last().unwrap()).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (800, 400));
+    // Centroid of membrane-coloured pixels against the metrics' centroid.
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    for (x, y, p) in img.enumerate_pixels() {
+        if p.0 == MEMBRANE_COLOR {
+            sx += x as f64 + 0.5;
+            sy += y as f64 + 0.5;
+            n += 1.0;
+        }
+    }
+    assert!(n > 100.0, "membrane pixels: {n}");
+    let geo = seed::geometry(&scene);
+    let c = o.summary.metrics.cells[0].centroid;
+    let ext = [geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]];
+    let scale = (800.0 / ext[0]).min(400.0 / ext[1]);
+    let px = ((c[0] - geo.lo[0]) * scale, 400.0 - (0.5 * (400.0 - ext[1] * scale) + (c[1] - geo.lo[1]) * scale));
+    let d = ((sx / n - px.0).powi(2) + (sy / n - px.1).powi(2)).sqrt();
+    // The curve's pixel centroid is the perimeter centroid, not the area one;
+    // for this near-symmetric cell they differ by well under 4 px (0.05 a);
+    // the marker disk hides a few membrane pixels at one tip (~1-2 px shift).
+    assert!(d < 4.0, "membrane pixels centred {d:.1} px from the cell centroid ({:.1},{:.1}) vs ({:.1},{:.1})", sx / n, sy / n, px.0, px.1);
+}
+
+#[test]
+fn cpu_and_gpu_frames_of_one_run_agree() {
+    let scene = coarse_shear();
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = rbc_sph::Plan::new(&scene, &rings, &s0, &geo);
+    let prm = rbc_sph::params::Params::new(&scene);
+    let mut cpu = rbc_sph::cpu::CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
+    let ctx = rbc_sph::gpu::GpuContext::new().expect("a GPU adapter (software in CI)");
+    let mut gpu = rbc_sph::gpu::GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
+    cpu.advance(200).unwrap();
+    gpu.advance(200).unwrap();
+    for color in [ColorBy::Kind, ColorBy::Speed] {
+        let a = render(&geo, &rings, &cpu.state(), (600, 300), color, scene.dx());
+        let b = render(&geo, &rings, &gpu.state(), (600, 300), color, scene.dx());
+        // Measure: the share of pixels whose colour differs by more than 8 in any channel.
+        let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p.0.iter().zip(q.0.iter()).any(|(x, y)| x.abs_diff(*y) > 8)).count();
+        let share = differ as f64 / (600.0 * 300.0);
+        assert!(share < 0.005, "{color:?}: {:.3} % of pixels differ", 100.0 * share);
+    }
+}
+
+#[test]
+fn vtk_files_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = coarse_shear();
+    let out = dir.path().join("run");
+    let opts = RunOptions { until: Some(0.2), out: Some(out.clone()), vtk: 2, backend: BackendChoice::Cpu, ..RunOptions::default() };
+    let o = run(&scene, &opts).unwrap();
+    let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
+    let files: Vec<&str> = pvd.lines().filter_map(|l| l.split("file=\"").nth(1)).map(|f| f.trim_end_matches("\"/>")).collect();
+    assert!(files.len() >= 2, "{pvd}");
+    let text = std::fs::read_to_string(out.join(files.last().unwrap())).unwrap();
+    let attr = |name: &str| -> usize {
+        let at = text.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+        text[at..].split('"').next().unwrap().parse().unwrap()
+    };
+    let n = o.summary.particles;
+    let nodes = o.summary.membrane_nodes;
+    assert_eq!(attr("NumberOfVerts"), n);
+    assert_eq!(attr("NumberOfPoints"), n + nodes);
+    assert_eq!(attr("NumberOfLines"), 1);
+    for (field, comps) in [("kind", 1), ("id", 1), ("velocity", 3), ("pressure", 1), ("density", 1)] {
+        let start = text.find(&format!("Name=\"{field}\"")).unwrap_or_else(|| panic!("no {field}"));
+        let body = &text[start..];
+        let body = &body[body.find('>').unwrap() + 1..body.find("</DataArray>").unwrap()];
+        let count = body.split_whitespace().count();
+        assert_eq!(count, comps * (n + nodes), "{field}");
+        assert!(body.split_whitespace().all(|v| v.parse::<f64>().is_ok_and(f64::is_finite)), "{field} has a bad value");
+    }
+}
