@@ -90,6 +90,11 @@ const ETA2_OVER_H2: f32 = 0.01;
 @group(0) @binding(22) var<storage, read_write> pid_s: array<u32>;
 @group(0) @binding(23) var<storage, read_write> pos0_s: array<vec2<f32>>;
 @group(0) @binding(24) var<storage, read_write> vel0_s: array<vec2<f32>>;
+// Kahan compensation of moving-wall positions: a wall adds Δt·v_w to a
+// coordinate of order the box every step, and plain f32 sums drift by
+// ~1e-7 of the box per step (4e-3 dx in 2,000 steps of the shear scene).
+@group(0) @binding(25) var<storage, read_write> comp: array<vec2<f32>>;
+@group(0) @binding(26) var<storage, read_write> comp_s: array<vec2<f32>>;
 
 // Cubic spline W(r, h), support 2h (eq. 2.13); twin of physics::kernel_w.
 fn kernel_w(r: f32, h: f32) -> f32 {
@@ -118,12 +123,13 @@ fn kernel_dwdr(r: f32, h: f32) -> f32 {
 }
 
 // Tait EOS with background pressure (eq. 2.9); twin of physics::eos_pressure.
+// (1+d)^7 - 1 is expanded in d = ρ/ρ0 - 1 so that f32 does not lose the
+// small difference to cancellation (d is ~1e-3).
 fn eos_pressure(r: f32) -> f32 {
     let p0 = prm.rho0 * prm.c * prm.c / 7.0;
-    let x = r / prm.rho0;
-    let x2 = x * x;
-    let x4 = x2 * x2;
-    return p0 * (x4 * x2 * x - 1.0) + prm.background_pressure;
+    let d = (r - prm.rho0) / prm.rho0;
+    let poly = d * (7.0 + d * (21.0 + d * (35.0 + d * (35.0 + d * (21.0 + d * (7.0 + d))))));
+    return p0 * poly + prm.background_pressure;
 }
 
 // Grid coordinates of a position, clamped; twin of cpu::grid::Grid::coords

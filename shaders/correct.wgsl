@@ -4,10 +4,11 @@
 fn correct(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= prm.n) { return; }
-    var v = vel[i];
-    if (kind[i] != KIND_WALL) {
-        v = v + prm.dt * acc[i];
+    if (kind[i] == KIND_WALL) {
+        // r0 + Δt/2 (v_w + v_w) is where `predict` already put the wall.
+        return;
     }
+    let v = vel[i] + prm.dt * acc[i];
     vel[i] = v;
     pos[i] = wrap(pos0[i] + 0.5 * prm.dt * (vel0[i] + v));
 }

@@ -130,8 +130,13 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             color_by,
             vtk,
         } => {
-            let frame_size = match frame_size.split_once('x').map(|(w, h)| (w.parse::<u32>(), h.parse::<u32>())) {
-                Some((Ok(w), Ok(h))) if (64..=8192).contains(&w) && (64..=8192).contains(&h) => (w, h),
+            let frame_size = match frame_size
+                .split_once('x')
+                .map(|(w, h)| (w.parse::<u32>(), h.parse::<u32>()))
+            {
+                Some((Ok(w), Ok(h))) if (64..=8192).contains(&w) && (64..=8192).contains(&h) => {
+                    (w, h)
+                }
                 _ => anyhow::bail!("--frame-size {frame_size}: give WxH, each 64-8192 pixels"),
             };
             let scene = Scene::load(&case, &set)?;

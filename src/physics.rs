@@ -50,7 +50,10 @@ pub fn kernel_dwdr(r: f64, h: f64) -> f64 {
 #[inline]
 pub fn eos_pressure(rho: f64, rho0: f64, c: f64, pb: f64) -> f64 {
     let p0 = rho0 * c * c / TAIT_GAMMA as f64;
-    p0 * ((rho / rho0).powi(TAIT_GAMMA) - 1.0) + pb
+    // (1+d)^7 - 1 expanded in d = ρ/ρ0 - 1: no cancellation (the shader's f32 needs it).
+    let d = (rho - rho0) / rho0;
+    let poly = d * (7.0 + d * (21.0 + d * (35.0 + d * (35.0 + d * (21.0 + d * (7.0 + d))))));
+    p0 * poly + pb
 }
 
 /// Inverse of [`eos_pressure`]: the density at which the EOS gives `p`.

@@ -383,9 +383,19 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         }
     }
     let all_times = schedule(scene, until);
-    let times: Vec<f64> = all_times.iter().copied().filter(|&t| t > start.time + 0.5 * dt).collect();
+    let times: Vec<f64> = all_times
+        .iter()
+        .copied()
+        .filter(|&t| t > start.time + 0.5 * dt)
+        .collect();
     // Frames and VTK files every k-th observation (index 0 is the initial state).
-    let every = |n: u32| if n == 0 { 0 } else { (all_times.len() / n as usize).max(1) };
+    let every = |n: u32| {
+        if n == 0 {
+            0
+        } else {
+            (all_times.len() / n as usize).max(1)
+        }
+    };
     let (frame_every, vtk_every) = (every(opts.frames), every(opts.vtk));
     let mut vtk_times: Vec<(usize, f64)> = Vec::new();
     let mut frame_seconds = 0.0;
@@ -393,12 +403,24 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         let t0 = Instant::now();
         if let Some(dir) = &opts.out {
             if frame_every > 0 && index % frame_every == 0 {
-                let img = output::frames::render(&geo, &rings, s, opts.frame_size, opts.color_by, scene.dx());
+                let img = output::frames::render(
+                    &geo,
+                    &rings,
+                    s,
+                    opts.frame_size,
+                    opts.color_by,
+                    scene.dx(),
+                );
                 output::frames::write_frame(dir, index, &img)?;
             }
             if vtk_every > 0 && index % vtk_every == 0 {
                 vtk_times.push((index, s.time));
-                output::vtk::write_step(dir, index, vtk_times, &output::vtk::polydata(&geo, &rings, s))?;
+                output::vtk::write_step(
+                    dir,
+                    index,
+                    vtk_times,
+                    &output::vtk::polydata(&geo, &rings, s),
+                )?;
             }
         }
         Ok(t0.elapsed().as_secs_f64())

@@ -279,14 +279,24 @@ fn whole_run_matches_cpu_and_is_deterministic() {
     );
     let dx = scene.dx();
     let mut worst: f64 = 0.0;
+    let mut at = 0;
+    let mut all = Vec::new();
     for i in 0..c.len() {
         let d = geo.delta(g1.pos[i], c.pos[i]);
-        worst = worst.max((d[0] * d[0] + d[1] * d[1]).sqrt());
+        let e = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        all.push(e);
+        if e > worst {
+            worst = e;
+            at = i;
+        }
     }
+    all.sort_by(f64::total_cmp);
     assert!(
         worst < 1e-3 * dx,
-        "largest position difference {worst:e} = {:.2e} dx",
-        worst / dx
+        "largest position difference {worst:e} = {:.2e} dx at id {at} (kind {}); median {:e}",
+        worst / dx,
+        c.kind[at],
+        all[all.len() / 2]
     );
     // Cell metrics within 0.5 %.
     let mc = rbc_sph::analysis::cell_shape(

@@ -8,7 +8,12 @@ use rbc_sph::run::{run, BackendChoice, RunOptions};
 use rbc_sph::scene::{seed, Scene};
 
 fn coarse_shear() -> Scene {
-    Scene::from_str(include_str!("../cases/shear-coarse.toml"), "shear-coarse.toml", &[]).unwrap()
+    Scene::from_str(
+        include_str!("../cases/shear-coarse.toml"),
+        "shear-coarse.toml",
+        &[],
+    )
+    .unwrap()
 }
 
 #[test]
@@ -23,7 +28,10 @@ fn frames_show_the_cell_where_the_metrics_put_it() {
         ..RunOptions::default()
     };
     let o = run(&scene, &opts).unwrap();
-    let mut frames: Vec<_> = std::fs::read_dir(dir.path().join("run/frames")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut frames: Vec<_> = std::fs::read_dir(dir.path().join("run/frames"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     frames.sort();
     assert!(frames.len() >= 5, "{} frames", frames.len());
     let img = image::open(frames.last().unwrap()).unwrap().to_rgb8();
@@ -42,12 +50,22 @@ fn frames_show_the_cell_where_the_metrics_put_it() {
     let c = o.summary.metrics.cells[0].centroid;
     let ext = [geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]];
     let scale = (800.0 / ext[0]).min(400.0 / ext[1]);
-    let px = ((c[0] - geo.lo[0]) * scale, 400.0 - (0.5 * (400.0 - ext[1] * scale) + (c[1] - geo.lo[1]) * scale));
+    let px = (
+        (c[0] - geo.lo[0]) * scale,
+        400.0 - (0.5 * (400.0 - ext[1] * scale) + (c[1] - geo.lo[1]) * scale),
+    );
     let d = ((sx / n - px.0).powi(2) + (sy / n - px.1).powi(2)).sqrt();
     // The curve's pixel centroid is the perimeter centroid, not the area one;
     // for this near-symmetric cell they differ by well under 4 px (0.05 a);
     // the marker disk hides a few membrane pixels at one tip (~1-2 px shift).
-    assert!(d < 4.0, "membrane pixels centred {d:.1} px from the cell centroid ({:.1},{:.1}) vs ({:.1},{:.1})", sx / n, sy / n, px.0, px.1);
+    assert!(
+        d < 4.0,
+        "membrane pixels centred {d:.1} px from the cell centroid ({:.1},{:.1}) vs ({:.1},{:.1})",
+        sx / n,
+        sy / n,
+        px.0,
+        px.1
+    );
 }
 
 #[test]
@@ -66,9 +84,17 @@ fn cpu_and_gpu_frames_of_one_run_agree() {
         let a = render(&geo, &rings, &cpu.state(), (600, 300), color, scene.dx());
         let b = render(&geo, &rings, &gpu.state(), (600, 300), color, scene.dx());
         // Measure: the share of pixels whose colour differs by more than 8 in any channel.
-        let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p.0.iter().zip(q.0.iter()).any(|(x, y)| x.abs_diff(*y) > 8)).count();
+        let differ = a
+            .pixels()
+            .zip(b.pixels())
+            .filter(|(p, q)| p.0.iter().zip(q.0.iter()).any(|(x, y)| x.abs_diff(*y) > 8))
+            .count();
         let share = differ as f64 / (600.0 * 300.0);
-        assert!(share < 0.005, "{color:?}: {:.3} % of pixels differ", 100.0 * share);
+        assert!(
+            share < 0.005,
+            "{color:?}: {:.3} % of pixels differ",
+            100.0 * share
+        );
     }
 }
 
@@ -77,10 +103,20 @@ fn vtk_files_read_back() {
     let dir = tempfile::tempdir().unwrap();
     let scene = coarse_shear();
     let out = dir.path().join("run");
-    let opts = RunOptions { until: Some(0.2), out: Some(out.clone()), vtk: 2, backend: BackendChoice::Cpu, ..RunOptions::default() };
+    let opts = RunOptions {
+        until: Some(0.2),
+        out: Some(out.clone()),
+        vtk: 2,
+        backend: BackendChoice::Cpu,
+        ..RunOptions::default()
+    };
     let o = run(&scene, &opts).unwrap();
     let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
-    let files: Vec<&str> = pvd.lines().filter_map(|l| l.split("file=\"").nth(1)).map(|f| f.trim_end_matches("\"/>")).collect();
+    let files: Vec<&str> = pvd
+        .lines()
+        .filter_map(|l| l.split("file=\"").nth(1))
+        .map(|f| f.trim_end_matches("\"/>"))
+        .collect();
     assert!(files.len() >= 2, "{pvd}");
     let text = std::fs::read_to_string(out.join(files.last().unwrap())).unwrap();
     let attr = |name: &str| -> usize {
@@ -92,12 +128,24 @@ fn vtk_files_read_back() {
     assert_eq!(attr("NumberOfVerts"), n);
     assert_eq!(attr("NumberOfPoints"), n + nodes);
     assert_eq!(attr("NumberOfLines"), 1);
-    for (field, comps) in [("kind", 1), ("id", 1), ("velocity", 3), ("pressure", 1), ("density", 1)] {
-        let start = text.find(&format!("Name=\"{field}\"")).unwrap_or_else(|| panic!("no {field}"));
+    for (field, comps) in [
+        ("kind", 1),
+        ("id", 1),
+        ("velocity", 3),
+        ("pressure", 1),
+        ("density", 1),
+    ] {
+        let start = text
+            .find(&format!("Name=\"{field}\""))
+            .unwrap_or_else(|| panic!("no {field}"));
         let body = &text[start..];
         let body = &body[body.find('>').unwrap() + 1..body.find("</DataArray>").unwrap()];
         let count = body.split_whitespace().count();
         assert_eq!(count, comps * (n + nodes), "{field}");
-        assert!(body.split_whitespace().all(|v| v.parse::<f64>().is_ok_and(f64::is_finite)), "{field} has a bad value");
+        assert!(
+            body.split_whitespace()
+                .all(|v| v.parse::<f64>().is_ok_and(f64::is_finite)),
+            "{field} has a bad value"
+        );
     }
 }

@@ -168,5 +168,5 @@ pub fn stage_source(stem: &str) -> Option<String> {
         .map(|s| format!("{COMMON}\n{}", s.2))
 }
 
-/// Number of storage buffers the stage bind group holds (bindings 1..=24 of common.wgsl).
-pub const STAGE_STORAGE_BUFFERS: u32 = 24;
+/// Number of storage buffers the stage bind group holds (bindings 1..=26 of common.wgsl).
+pub const STAGE_STORAGE_BUFFERS: u32 = 26;

@@ -40,7 +40,7 @@ impl GpuContext {
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
             std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
         }
-        // GL offers 16 storage buffers per stage and the stages bind 24, so only
+        // GL offers 16 storage buffers per stage and the stages bind 26, so only
         // the primary backends (Vulkan, Metal, DX12) are asked.
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends &= wgpu::Backends::PRIMARY;
@@ -60,7 +60,7 @@ impl GpuContext {
             } else {
                 0
             };
-            // The stages bind 24 storage buffers at once (GL offers 16).
+            // The stages bind 26 storage buffers at once (GL offers 16).
             let ok =
                 a.limits().max_storage_buffers_per_shader_stage >= layout::STAGE_STORAGE_BUFFERS;
             if ok {
@@ -75,7 +75,7 @@ impl GpuContext {
             .max_by_key(score)
             .ok_or_else(|| {
                 Error::Backend(
-                    "no GPU adapter with 24 storage buffers per stage was found (install mesa-vulkan-drivers for the software adapter, or use --backend cpu)".into(),
+                    "no GPU adapter with 26 storage buffers per stage was found (install mesa-vulkan-drivers for the software adapter, or use --backend cpu)".into(),
                 )
             })?;
         let info = adapter.get_info();
@@ -103,10 +103,10 @@ impl GpuContext {
     }
 }
 
-/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-24.
+/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-26.
 struct Buffers {
     params: wgpu::Buffer,
-    /// Bindings 1..=24, in order.
+    /// Bindings 1..=26, in order.
     storage: Vec<wgpu::Buffer>,
     keys_tmp: wgpu::Buffer,
     order_tmp: wgpu::Buffer,
@@ -128,6 +128,8 @@ const B_CELL_END: usize = 13;
 const B_SLOTS: usize = 14;
 /// The gathered (sorted) copies: bindings 17..=24 mirror 1..=8.
 const B_SORTED: usize = 16;
+const B_COMP: usize = 24;
+const B_COMP_SORTED: usize = 25;
 
 /// The GPU backend.
 pub struct GpuBackend {
@@ -244,6 +246,8 @@ impl GpuBackend {
             zeros("rbc.pid_s", nn * 4),
             zeros("rbc.pos0_s", nn * 8),
             zeros("rbc.vel0_s", nn * 8),
+            zeros("rbc.comp", nn * 8),
+            zeros("rbc.comp_s", nn * 8),
         ];
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),
@@ -470,6 +474,7 @@ impl GpuBackend {
         for k in 0..8 {
             enc.copy_buffer_to_buffer(&s[B_SORTED + k], 0, &s[k], 0, None);
         }
+        enc.copy_buffer_to_buffer(&s[B_COMP_SORTED], 0, &s[B_COMP], 0, None);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("rbc.slots"),
             timestamp_writes: None,

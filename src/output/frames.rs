@@ -10,7 +10,9 @@ use image::{Rgb, RgbImage};
 use std::path::Path;
 
 /// What colours the particles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
 pub enum ColorBy {
     /// Plasma, cytoplasm, membrane, wall.
     Kind,
@@ -21,7 +23,12 @@ pub enum ColorBy {
 }
 
 /// Colours by kind.
-pub const KIND_COLORS: [[u8; 3]; 4] = [[140, 180, 230], [230, 110, 100], [150, 20, 20], [90, 90, 90]];
+pub const KIND_COLORS: [[u8; 3]; 4] = [
+    [140, 180, 230],
+    [230, 110, 100],
+    [150, 20, 20],
+    [90, 90, 90],
+];
 /// The membrane curve.
 pub const MEMBRANE_COLOR: [u8; 3] = [150, 20, 20];
 /// The marker node.
@@ -50,14 +57,23 @@ struct View {
 
 impl View {
     fn px(&self, p: [f64; 2]) -> (f64, f64) {
-        (self.off[0] + (p[0] - self.lo[0]) * self.scale, self.height as f64 - (self.off[1] + (p[1] - self.lo[1]) * self.scale))
+        (
+            self.off[0] + (p[0] - self.lo[0]) * self.scale,
+            self.height as f64 - (self.off[1] + (p[1] - self.lo[1]) * self.scale),
+        )
     }
 }
 
 fn disk(img: &mut RgbImage, c: (f64, f64), r: f64, col: [u8; 3]) {
     let (w, h) = img.dimensions();
-    let (x0, x1) = ((c.0 - r).floor().max(0.0) as u32, ((c.0 + r).ceil() as u32).min(w.saturating_sub(1)));
-    let (y0, y1) = ((c.1 - r).floor().max(0.0) as u32, ((c.1 + r).ceil() as u32).min(h.saturating_sub(1)));
+    let (x0, x1) = (
+        (c.0 - r).floor().max(0.0) as u32,
+        ((c.0 + r).ceil() as u32).min(w.saturating_sub(1)),
+    );
+    let (y0, y1) = (
+        (c.1 - r).floor().max(0.0) as u32,
+        ((c.1 + r).ceil() as u32).min(h.saturating_sub(1)),
+    );
     for y in y0..=y1 {
         for x in x0..=x1 {
             let (dx, dy) = (x as f64 + 0.5 - c.0, y as f64 + 0.5 - c.1);
@@ -69,10 +85,17 @@ fn disk(img: &mut RgbImage, c: (f64, f64), r: f64, col: [u8; 3]) {
 }
 
 fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width: f64, col: [u8; 3]) {
-    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 2.0).ceil().max(1.0) as usize;
+    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 2.0)
+        .ceil()
+        .max(1.0) as usize;
     for k in 0..=n {
         let t = k as f64 / n as f64;
-        disk(img, (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)), width, col);
+        disk(
+            img,
+            (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)),
+            width,
+            col,
+        );
     }
 }
 
@@ -112,7 +135,10 @@ fn text(img: &mut RgbImage, s: &str, x0: u32, y0: u32, px: u32) {
                 if bits & (4 >> col) != 0 {
                     for dy in 0..px {
                         for dx in 0..px {
-                            let (x, y) = (x0 + (k as u32 * 4 + col) * px + dx, y0 + row as u32 * px + dy);
+                            let (x, y) = (
+                                x0 + (k as u32 * 4 + col) * px + dx,
+                                y0 + row as u32 * px + dy,
+                            );
                             if x < img.width() && y < img.height() {
                                 img.put_pixel(x, y, Rgb([0, 0, 0]));
                             }
@@ -125,22 +151,40 @@ fn text(img: &mut RgbImage, s: &str, x0: u32, y0: u32, px: u32) {
 }
 
 /// Draw one frame of the state.
-pub fn render(geo: &Geometry, rings: &[Ring], s: &State, size: (u32, u32), color: ColorBy, dx: f64) -> RgbImage {
+pub fn render(
+    geo: &Geometry,
+    rings: &[Ring],
+    s: &State,
+    size: (u32, u32),
+    color: ColorBy,
+    dx: f64,
+) -> RgbImage {
     let (w, h) = size;
     let bar = if color == ColorBy::Kind { 0 } else { 24 };
     let ext = [geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]];
     let scale = ((w - bar) as f64 / ext[0]).min(h as f64 / ext[1]);
-    let view = View { lo: geo.lo, scale, height: h, off: [0.0, 0.5 * (h as f64 - ext[1] * scale)] };
+    let view = View {
+        lo: geo.lo,
+        scale,
+        height: h,
+        off: [0.0, 0.5 * (h as f64 - ext[1] * scale)],
+    };
     let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
     let field: Vec<f64> = match color {
-        ColorBy::Speed => s.vel.iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).collect(),
+        ColorBy::Speed => s
+            .vel
+            .iter()
+            .map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt())
+            .collect(),
         ColorBy::Pressure => s.p.clone(),
         ColorBy::Kind => Vec::new(),
     };
     let moving = |i: usize| Kind::from_u32(s.kind[i]).is_moving();
     let (fmin, fmax) = (0..s.len())
         .filter(|&i| !field.is_empty() && moving(i))
-        .fold((f64::MAX, f64::MIN), |(a, b), i| (a.min(field[i]), b.max(field[i])));
+        .fold((f64::MAX, f64::MIN), |(a, b), i| {
+            (a.min(field[i]), b.max(field[i]))
+        });
     let r = (0.45 * dx * scale).max(0.6);
     for i in 0..s.len() {
         let k = s.kind[i] as usize;
@@ -156,14 +200,29 @@ pub fn render(geo: &Geometry, rings: &[Ring], s: &State, size: (u32, u32), color
         let poly = ring_polygon(geo, ring, &slots, s);
         let n = poly.len();
         // Draw each copy the periodic box shows (a ring across the seam appears on both sides).
-        let shifts: Vec<f64> = if geo.periodic_x { vec![-geo.length, 0.0, geo.length] } else { vec![0.0] };
+        let shifts: Vec<f64> = if geo.periodic_x {
+            vec![-geo.length, 0.0, geo.length]
+        } else {
+            vec![0.0]
+        };
         for sh in shifts {
             for k in 0..n {
                 let a = [poly[k][0] + sh, poly[k][1]];
                 let b = [poly[(k + 1) % n][0] + sh, poly[(k + 1) % n][1]];
-                line(&mut img, view.px(a), view.px(b), (0.25 * dx * scale).max(0.7), MEMBRANE_COLOR);
+                line(
+                    &mut img,
+                    view.px(a),
+                    view.px(b),
+                    (0.25 * dx * scale).max(0.7),
+                    MEMBRANE_COLOR,
+                );
             }
-            disk(&mut img, view.px([poly[0][0] + sh, poly[0][1]]), (0.7 * dx * scale).max(2.5), MARKER_COLOR);
+            disk(
+                &mut img,
+                view.px([poly[0][0] + sh, poly[0][1]]),
+                (0.7 * dx * scale).max(2.5),
+                MARKER_COLOR,
+            );
         }
     }
     if bar > 0 {
@@ -182,7 +241,13 @@ pub fn render(geo: &Geometry, rings: &[Ring], s: &State, size: (u32, u32), color
 /// Draw and write `DIR/frames/frame_NNNNNN.png`.
 pub fn write_frame(dir: &Path, index: usize, img: &RgbImage) -> Result<()> {
     let frames = dir.join("frames");
-    std::fs::create_dir_all(&frames).map_err(|e| Error::Io { path: frames.display().to_string(), reason: e.to_string() })?;
+    std::fs::create_dir_all(&frames).map_err(|e| Error::Io {
+        path: frames.display().to_string(),
+        reason: e.to_string(),
+    })?;
     let path = frames.join(format!("frame_{index:06}.png"));
-    img.save(&path).map_err(|e| Error::Io { path: path.display().to_string(), reason: e.to_string() })
+    img.save(&path).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })
 }
