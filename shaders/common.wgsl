@@ -90,11 +90,15 @@ const ETA2_OVER_H2: f32 = 0.01;
 @group(0) @binding(22) var<storage, read_write> pid_s: array<u32>;
 @group(0) @binding(23) var<storage, read_write> pos0_s: array<vec2<f32>>;
 @group(0) @binding(24) var<storage, read_write> vel0_s: array<vec2<f32>>;
-// Kahan compensation of moving-wall positions: a wall adds Δt·v_w to a
-// coordinate of order the box every step, and plain f32 sums drift by
-// ~1e-7 of the box per step (4e-3 dx in 2,000 steps of the shear scene).
-@group(0) @binding(25) var<storage, read_write> comp: array<vec2<f32>>;
-@group(0) @binding(26) var<storage, read_write> comp_s: array<vec2<f32>>;
+// Rigid wall motion without f32 drift: a wall adding Δt·v_w to a coordinate
+// of order the box every step drifts by ~1e-7 of the box per step (4e-3 dx
+// in 2,000 steps of the shear scene), and compensated sums do not survive
+// shader compilers' algebraic simplification. So each wall particle keeps
+// its position at the last rebase (xy) and the steps since (z, exact in f32
+// below 2^24), and sits at home + z Δt v_w (`wall_clock.wgsl` rebases
+// whenever Δt changes).
+@group(0) @binding(25) var<storage, read_write> home: array<vec4<f32>>;
+@group(0) @binding(26) var<storage, read_write> home_s: array<vec4<f32>>;
 
 // Cubic spline W(r, h), support 2h (eq. 2.13); twin of physics::kernel_w.
 fn kernel_w(r: f32, h: f32) -> f32 {

@@ -13,5 +13,5 @@ fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     pid_s[s] = pid[o];
     pos0_s[s] = pos0[o];
     vel0_s[s] = vel0[o];
-    comp_s[s] = comp[o];
+    home_s[s] = home[o];
 }

@@ -14,10 +14,9 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
         pos[i] = wrap(pos[i] + prm.dt * v);
         return;
     }
-    // Walls move rigidly; compensated sum (see `comp` in common.wgsl). The
-    // wrap subtracts the period exactly (Sterbenz), so the compensation holds.
-    let y = prm.dt * v - comp[i];
-    let t = pos[i] + y;
-    comp[i] = (t - pos[i]) - y;
-    pos[i] = wrap(t);
+    // Walls move rigidly: home + (steps since the rebase) Δt v_w, see `home`.
+    var hm = home[i];
+    hm.z = hm.z + 1.0;
+    home[i] = hm;
+    pos[i] = wrap(hm.xy + (hm.z * prm.dt) * v);
 }

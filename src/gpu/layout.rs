@@ -86,7 +86,7 @@ pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 /// Stage shaders: `(file stem, entry point, source)`. One file per stage; the
 /// entry point is named after the stage (`slots` → `slots_table`, as `slots`
 /// names the buffer).
-pub const STAGES: [(&str, &str, &str); 15] = [
+pub const STAGES: [(&str, &str, &str); 16] = [
     (
         "sort_keys",
         "sort_keys",
@@ -157,6 +157,11 @@ pub const STAGES: [(&str, &str, &str); 15] = [
         "correct",
         "correct",
         include_str!("../../shaders/correct.wgsl"),
+    ),
+    (
+        "wall_clock",
+        "wall_clock",
+        include_str!("../../shaders/wall_clock.wgsl"),
     ),
 ];
 

@@ -128,8 +128,8 @@ const B_CELL_END: usize = 13;
 const B_SLOTS: usize = 14;
 /// The gathered (sorted) copies: bindings 17..=24 mirror 1..=8.
 const B_SORTED: usize = 16;
-const B_COMP: usize = 24;
-const B_COMP_SORTED: usize = 25;
+const B_HOME: usize = 24;
+const B_HOME_SORTED: usize = 25;
 
 /// The GPU backend.
 pub struct GpuBackend {
@@ -246,8 +246,8 @@ impl GpuBackend {
             zeros("rbc.pid_s", nn * 4),
             zeros("rbc.pos0_s", nn * 8),
             zeros("rbc.vel0_s", nn * 8),
-            zeros("rbc.comp", nn * 8),
-            zeros("rbc.comp_s", nn * 8),
+            zeros("rbc.home", nn * 16),
+            zeros("rbc.home_s", nn * 16),
         ];
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),
@@ -310,7 +310,8 @@ impl GpuBackend {
             bind_group_layouts: &[Some(&bgl)],
             immediate_size: 0,
         });
-        let mut wanted: Vec<&str> = vec!["sort_keys", "cell_ranges", "gather", "slots"];
+        let mut wanted: Vec<&str> =
+            vec!["sort_keys", "cell_ranges", "gather", "slots", "wall_clock"];
         for s in &plan.stages {
             let name = s.name();
             if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
@@ -411,7 +412,7 @@ impl GpuBackend {
             }));
         }
 
-        Ok(GpuBackend {
+        let backend = GpuBackend {
             ctx,
             plan,
             prm: gp,
@@ -425,7 +426,9 @@ impl GpuBackend {
             time: state.time,
             step: state.step,
             seconds: 0.0,
-        })
+        };
+        backend.run_stages(&["wall_clock"]);
+        Ok(backend)
     }
 
     fn groups(&self, count: u32, per: u32) -> u32 {
@@ -474,7 +477,7 @@ impl GpuBackend {
         for k in 0..8 {
             enc.copy_buffer_to_buffer(&s[B_SORTED + k], 0, &s[k], 0, None);
         }
-        enc.copy_buffer_to_buffer(&s[B_COMP_SORTED], 0, &s[B_COMP], 0, None);
+        enc.copy_buffer_to_buffer(&s[B_HOME_SORTED], 0, &s[B_HOME], 0, None);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("rbc.slots"),
             timestamp_writes: None,
@@ -594,6 +597,11 @@ impl GpuBackend {
         bytemuck::cast_slice::<u8, u32>(&self.read(&[k])[0]).to_vec()
     }
 
+    /// Read the raw f32 contents of the buffer at `binding` of `shaders/common.wgsl` (diagnostics).
+    pub fn read_f32(&self, binding: usize) -> Vec<f32> {
+        bytemuck::cast_slice::<u8, f32>(&self.read(&[binding - 1])[0]).to_vec()
+    }
+
     /// Read the accelerations, ghost velocities, densities and pressures (parity tests).
     pub fn read_fields(&self) -> (Vec<[f32; 2]>, Vec<[f32; 2]>, Vec<f32>, Vec<f32>) {
         let r = self.read(&[8, B_GHOST, B_RHO, B_PRS]);
@@ -681,6 +689,8 @@ impl Backend for GpuBackend {
         self.ctx.adapter.clone()
     }
     fn set_dt(&mut self, dt: f64) {
+        // Rebase the walls' clocks first: their positions restart from here.
+        self.run_stages(&["wall_clock"]);
         self.prm.dt = dt as f32;
         self.ctx
             .queue
