@@ -33,5 +33,5 @@ fn bending(@builtin(global_invocation_id) gid: vec3<u32>) {
     let dim = c0 - pm1;
     let ni = vec2<f32>(-di.y, di.x) / dot(di, di);
     let nim = vec2<f32>(-dim.y, dim.x) / dot(dim, dim);
-    acc[i] += ((mp - m0) * ni + (mm - m0) * nim) / prm.mass;
+    acc[i] += ((mp - m0) * ni + (mm - m0) * nim) / prm.mass_membrane;
 }

@@ -32,7 +32,7 @@ struct Params {
     es: f32,
     c_skalak: f32,
     dt: f32,
-    _pad2: f32,
+    mass_membrane: f32,
     _pad3: f32,
     _pad4: f32,
 }
@@ -195,6 +195,11 @@ fn wrap(p: vec2<f32>) -> vec2<f32> {
         if (q.y >= prm.period_y) { q.y = q.y - prm.period_y; }
     }
     return q;
+}
+
+fn mass_of(k: u32) -> f32 {
+    if (k == KIND_MEMBRANE) { return prm.mass_membrane; }
+    return prm.mass;
 }
 
 fn mu_of(k: u32) -> f32 {

@@ -19,7 +19,7 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let r = p - (pos[j] + vec2<f32>(nx.y, ny.y));
                 let r2 = dot(r, r);
                 if (r2 < prm.support2) {
-                    sum += prm.mass * kernel_w(sqrt(r2), prm.h);
+                    sum += mass_of(kind[j]) * kernel_w(sqrt(r2), prm.h);
                 }
             }
         }

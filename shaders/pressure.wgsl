@@ -37,7 +37,7 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
                         let f2 = f * f;
                         term += (ri + artificial_r(prs[j], rho[j])) * f2 * f2;
                     }
-                    s -= prm.mass * term * kernel_dwdr(rr, prm.h) / rr * r;
+                    s -= mass_of(kind[j]) * term * kernel_dwdr(rr, prm.h) / rr * r;
                 }
             }
         }

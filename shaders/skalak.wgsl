@@ -24,5 +24,5 @@ fn skalak(@builtin(global_invocation_id) gid: vec3<u32>) {
     let dp = min_image(pos[slots[node.prev]], pi);
     let lp = length(dp);
     f += skalak_tension(lp / node.l0_prev) * dp / lp;
-    acc[i] += f / prm.mass;
+    acc[i] += f / prm.mass_membrane;
 }

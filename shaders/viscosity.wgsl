@@ -28,7 +28,7 @@ fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let r2 = dot(r, r);
                 if (r2 < prm.support2 && r2 > 0.0) {
                     let rr = sqrt(r2);
-                    let coef = prm.mass * (mu_i + mu_of(kind[j])) * rr * kernel_dwdr(rr, prm.h)
+                    let coef = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) * rr * kernel_dwdr(rr, prm.h)
                         / (rho[i] * rho[j] * (r2 + eta2));
                     s += coef * (vi - ghost[j]);
                 }

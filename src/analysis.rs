@@ -127,7 +127,7 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
             m.max_speed = sp;
             m.fastest = s.id[i];
         }
-        m.kinetic_energy += 0.5 * scene.mass * sp * sp;
+        m.kinetic_energy += 0.5 * scene.mass_of(s.kind[i]) * sp * sp;
         let outside_y = !geo.periodic_y && (p[1] < 0.0 || p[1] > geo.height);
         let outside_x = !geo.periodic_x && (p[0] < 0.0 || p[0] > geo.length);
         let in_block = scene

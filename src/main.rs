@@ -87,6 +87,9 @@ enum Cmd {
         /// Coarser, faster versions.
         #[arg(long)]
         quick: bool,
+        /// Instead: run every hard case in cases/hard to its end.
+        #[arg(long)]
+        hard: bool,
         /// Backend.
         #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
         backend: BackendChoice,
@@ -193,7 +196,29 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Cmd::Validate { quick, backend } => {
+        Cmd::Validate {
+            hard: true,
+            backend,
+            ..
+        } => {
+            println!("| case | steps | t | end state | max density error | leakage | perimeter drift | s |");
+            println!("|---|---|---|---|---|---|---|---|");
+            let rows = validate::hard(backend, None)?;
+            let blown = rows
+                .iter()
+                .filter(|r| !r.end.starts_with("completed"))
+                .count();
+            println!(
+                "hard cases: {} completed, {blown} stopped by the detector",
+                rows.len() - blown
+            );
+            Ok(if blown == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(EXIT_FAILED)
+            })
+        }
+        Cmd::Validate { quick, backend, .. } => {
             let checks = validate::validation(quick, backend).context("validation run failed")?;
             Ok(if validate::print_table(&checks) {
                 ExitCode::SUCCESS

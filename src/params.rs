@@ -13,6 +13,8 @@ pub struct Params {
     pub support2: f64,
     /// Particle mass `m = ρ0 dx²`.
     pub mass: f64,
+    /// Membrane node mass `ρ0 dx l0`.
+    pub mass_membrane: f64,
     /// Rest density `ρ0`.
     pub rho0: f64,
     /// Sound speed `c`.
@@ -44,6 +46,7 @@ impl Params {
             h,
             support2: 4.0 * h * h,
             mass: scene.mass,
+            mass_membrane: scene.membrane_mass,
             rho0: scene.file.fluid.density,
             c: scene.sound_speed,
             mu_plasma: scene.mu_plasma,
@@ -54,6 +57,16 @@ impl Params {
             g: scene.body_force,
             es: m.map(|m| m.es).unwrap_or(0.0),
             c_skalak: m.map(|m| m.c).unwrap_or(0.0),
+        }
+    }
+
+    /// Mass of a particle of kind `k`.
+    #[inline]
+    pub fn mass_of(&self, k: u32) -> f64 {
+        if k == Kind::Membrane as u32 {
+            self.mass_membrane
+        } else {
+            self.mass
         }
     }
 

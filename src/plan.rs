@@ -206,9 +206,9 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
                 let d = geo.delta(b, a);
                 let lam = (d[0] * d[0] + d[1] * d[1]).sqrt() / ring.l0[k];
                 let stiff = physics::skalak_stiffness(lam, m.es, m.c).max(1e-300);
-                spring = spring.min(dt_limit::springs(scene.mass, ring.l0[k], stiff));
+                spring = spring.min(dt_limit::springs(scene.membrane_mass, ring.l0[k], stiff));
                 if ring.eb > 0.0 {
-                    bend = bend.min(dt_limit::bending(scene.mass, ring.l0[k], ring.eb));
+                    bend = bend.min(dt_limit::bending(scene.membrane_mass, ring.l0[k], ring.eb));
                 }
             }
         }

@@ -342,7 +342,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
     }
     let geo = seed::geometry(scene);
     let (initial, rings) = seed::seed(scene);
-    let mass0 = initial.len() as f64 * scene.mass;
+    let mass0 = scene.total_mass(&initial);
     let plan = Plan::new(scene, &rings, &initial, &geo);
     let membrane_nodes: usize = rings.iter().map(|r| r.len()).sum();
     let (start, mut rows, mut dt) = match from {
@@ -629,7 +629,7 @@ fn summarize(
         max_density_error,
         max_speed_over_c: end.flow.max_speed / scene.sound_speed,
         wall_crossings,
-        mass: [p.mass0, last.len() as f64 * scene.mass],
+        mass: [p.mass0, scene.total_mass(last)],
         cells,
     };
     Summary {

@@ -147,3 +147,119 @@ fn override_sets_any_key() {
     assert_eq!(s.dx(), 0.05);
     assert_eq!(s.file.domain.length, 0.4);
 }
+
+const CELL: &str = include_str!("../cases/shear-coarse.toml");
+const CHANNEL: &str = include_str!("../cases/channel-coarse.toml");
+
+fn cell_message(text: &str, ov: &[&str]) -> String {
+    let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+    match Scene::from_str(text, "cell.toml", &ov) {
+        Ok(_) => panic!("{ov:?} was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn impossible_cells() {
+    let cases: [(&str, &[&str], &str, &str); 8] = [
+        (
+            CELL,
+            &["cell.0.center=[4.0, 0.2]"],
+            "cell[0].center",
+            "into a wall",
+        ),
+        (
+            CHANNEL,
+            &["domain.height=1.505", "cell.0.center=[2.5, 0.75]"],
+            "cell[0].center",
+            "into a wall",
+        ),
+        (
+            CELL,
+            &["cell.0.nodes=16"],
+            "cell[0].nodes",
+            "exceeds the kernel support",
+        ),
+        (CELL, &["membrane.G=0"], "membrane.G", "positive"),
+        (CELL, &["membrane.C=-1"], "membrane.C", "positive"),
+        (CELL, &["membrane.EB=-0.1"], "membrane.EB", ">= 0"),
+        (
+            CELL,
+            &["cell.0.shape=\"triangle\""],
+            "cell",
+            "unknown variant",
+        ),
+        (CELL, &["cell.0.radius=0"], "cell[0].radius", "positive"),
+    ];
+    for (text, ov, key, why) in cases {
+        let m = cell_message(text, ov);
+        assert!(
+            m.contains(key) && m.contains(why),
+            "{ov:?}: `{m}` should name `{key}` and say `{why}`"
+        );
+        assert!(!m.contains('\n'));
+    }
+}
+
+#[test]
+fn overlapping_cells() {
+    let two = format!("{CELL}\n[[cell]]\ncenter = [4.5, 2.0]\nnodes = 48\n");
+    let m = cell_message(&two, &[]);
+    assert!(
+        m.contains("cell[1].center") && m.contains("overlaps cell[0]"),
+        "{m}"
+    );
+    let apart = format!("{CELL}\n[[cell]]\ncenter = [6.5, 2.0]\nnodes = 48\n");
+    assert!(
+        Scene::from_str(&apart, "cell.toml", &[]).is_ok(),
+        "cells 2.5 a apart are fine"
+    );
+}
+
+#[test]
+fn membrane_without_moduli() {
+    let text = CELL.replace("[membrane]\nG = 0.234\nEB = 2.63e-3\nC = 2.0e4\n", "");
+    let m = match Scene::from_str(&text, "cell.toml", &[]) {
+        Ok(_) => panic!("a cell without moduli was accepted"),
+        Err(e) => e.to_string(),
+    };
+    assert!(m.contains("membrane") && m.contains("cells need"), "{m}");
+}
+
+#[test]
+fn domain_smaller_than_the_kernel() {
+    assert_names("domain.length=0.075", "domain.length", "kernel supports");
+}
+
+#[test]
+fn cli_rejects_unwritable_output_dir_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+        .args([
+            "run",
+            "cases/poiseuille.toml",
+            "--backend",
+            "cpu",
+            "--until",
+            "0.001",
+            "--out",
+        ])
+        .arg(file.join("sub"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        r.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "something was written"
+    );
+}

@@ -211,7 +211,7 @@ fn every_stage_matches_its_cpu_twin() {
     );
     assert!(e < TOL, "skalak: {e:e}");
     let mut fb = vec![[0.0; 2]; pos.len()];
-    bending::bending(&geo, &rings, &slots, &pos_d, prm.mass, &mut fb);
+    bending::bending(&geo, &rings, &slots, &pos_d, prm.mass_membrane, &mut fb);
     let e = rel_err(&added(&gpu_d.0, &gpu_d.1), &flat2d(&fb));
     assert!(
         fb.iter().any(|f| f[0] != 0.0),

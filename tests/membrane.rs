@@ -77,10 +77,10 @@ fn forces(ring: &Ring, pos: &[[f64; 2]], prm: &Params) -> (Vec<[f64; 2]>, Vec<[f
         std::slice::from_ref(ring),
         &slots,
         pos,
-        prm.mass,
+        prm.mass_membrane,
         &mut fb,
     );
-    let m = prm.mass;
+    let m = prm.mass_membrane;
     (
         fs.iter().map(|a| [a[0] * m, a[1] * m]).collect(),
         fb.iter().map(|a| [a[0] * m, a[1] * m]).collect(),

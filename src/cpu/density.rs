@@ -25,8 +25,8 @@ pub fn density(
                 return;
             }
             let mut sum = 0.0;
-            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |_, _, r2| {
-                sum += prm.mass * kernel_w(r2.sqrt(), prm.h);
+            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
+                sum += prm.mass_of(kind[j]) * kernel_w(r2.sqrt(), prm.h);
             });
             *rho_i = sum;
         });

@@ -164,7 +164,14 @@ impl CpuBackend {
         }
         if self.plan.bending {
             self.timed(Stage::Bending, |b| {
-                bending::bending(&b.geo, &b.rings, &b.slots, &b.s.pos, b.prm.mass, &mut b.acc)
+                bending::bending(
+                    &b.geo,
+                    &b.rings,
+                    &b.slots,
+                    &b.s.pos,
+                    b.prm.mass_membrane,
+                    &mut b.acc,
+                )
             });
         }
         self.timed(Stage::Predict, |b| {

@@ -52,7 +52,7 @@ pub fn pressure(
                     let f2 = f * f;
                     term += (ri + artificial_r(p[j], rho[j], prm.epsilon)) * f2 * f2;
                 }
-                let g = prm.mass * term * kernel_dwdr(r, prm.h) / r;
+                let g = prm.mass_of(kind[j]) * term * kernel_dwdr(r, prm.h) / r;
                 s[0] -= g * rij[0];
                 s[1] -= g * rij[1];
             });

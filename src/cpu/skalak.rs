@@ -32,8 +32,8 @@ pub fn skalak(
                 f[0] += t * d[0] / l;
                 f[1] += t * d[1] / l;
             }
-            acc[i][0] += f[0] / prm.mass;
-            acc[i][1] += f[1] / prm.mass;
+            acc[i][0] += f[0] / prm.mass_membrane;
+            acc[i][1] += f[1] / prm.mass_membrane;
         }
     }
 }

@@ -38,8 +38,9 @@ pub fn viscosity(
                 }
                 let r = r2.sqrt();
                 // r_ij · ∇_i W_ij = r dW/dr
-                let coef = prm.mass * (mu_i + prm.mu(kind[j])) * r * kernel_dwdr(r, prm.h)
-                    / (rho[i] * rho[j] * (r2 + eta2));
+                let coef =
+                    prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j])) * r * kernel_dwdr(r, prm.h)
+                        / (rho[i] * rho[j] * (r2 + eta2));
                 s[0] += coef * (vi[0] - ghost_vel[j][0]);
                 s[1] += coef * (vi[1] - ghost_vel[j][1]);
             });

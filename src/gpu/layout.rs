@@ -39,7 +39,7 @@ pub struct GpuParams {
     pub es: f32,
     pub c_skalak: f32,
     pub dt: f32,
-    pub _pad2: f32,
+    pub mass_membrane: f32,
     pub _pad3: f32,
     pub _pad4: f32,
 }

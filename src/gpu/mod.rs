@@ -191,6 +191,7 @@ impl GpuBackend {
             es: prm.es as f32,
             c_skalak: prm.c_skalak as f32,
             dt: plan.dt as f32,
+            mass_membrane: prm.mass_membrane as f32,
             ..GpuParams::default()
         };
         let usage = wgpu::BufferUsages::STORAGE

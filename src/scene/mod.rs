@@ -253,6 +253,9 @@ pub struct Run {
     pub observe_every: Option<f64>,
 }
 
+/// The most lattice sites a scene may have (about 3 GB of state on the GPU).
+pub const MAX_SITES: f64 = 1e8;
+
 fn yes() -> bool {
     true
 }
@@ -294,6 +297,9 @@ pub struct Scene {
     pub h: f64,
     /// Particle mass `ρ0 dx²` (per unit depth).
     pub mass: f64,
+    /// Membrane node mass `ρ0 dx l0` (`l0` the mean node spacing): the ring
+    /// then carries the line density of one lattice row whatever `l0/dx` is.
+    pub membrane_mass: f64,
     /// Plasma viscosity `μ`.
     pub mu_plasma: f64,
     /// Cytoplasm viscosity.
@@ -391,6 +397,13 @@ impl Scene {
         finite_positive(d.length).map_err(|m| bad("domain.length", m))?;
         finite_positive(d.height).map_err(|m| bad("domain.height", m))?;
         let h = r.h_over_dx * r.dx;
+        let sites = (d.length / r.dx) * (d.height / r.dx);
+        if sites > MAX_SITES {
+            return Err(bad(
+                "resolution.dx",
+                format!("{} gives {sites:.3e} lattice sites, more than the {MAX_SITES:.0e} this tool handles", r.dx),
+            ));
+        }
         for (key, len, periodic) in [
             ("domain.length", d.length, d.periodic_x),
             ("domain.height", d.height, d.periodic_y),
@@ -709,6 +722,7 @@ impl Scene {
             overrides: Vec::new(),
             h,
             mass: rho0 * r.dx * r.dx,
+            membrane_mass: rho0 * r.dx * r.dx,
             mu_plasma,
             mu_cytoplasm: mu_plasma * f.viscosity_ratio,
             sound_speed,
@@ -721,7 +735,31 @@ impl Scene {
             file,
         };
         seed::check_cells(&scene)?;
+        let mut scene = scene;
+        let (per, nodes) = scene.file.cell.iter().fold((0.0, 0.0), |(p, n), c| {
+            (
+                p + seed::perimeter_area(&seed::ring_nodes(c)).0,
+                n + c.nodes as f64,
+            )
+        });
+        if nodes > 0.0 {
+            scene.membrane_mass = rho0 * r_dx(&scene) * per / nodes;
+        }
         Ok(scene)
+    }
+
+    /// Mass of a particle of kind `k`.
+    pub fn mass_of(&self, k: u32) -> f64 {
+        if k == crate::state::Kind::Membrane as u32 {
+            self.membrane_mass
+        } else {
+            self.mass
+        }
+    }
+
+    /// Total mass of a state.
+    pub fn total_mass(&self, s: &crate::state::State) -> f64 {
+        s.kind.iter().map(|&k| self.mass_of(k)).sum()
     }
 
     /// Kinematic plasma viscosity.
@@ -750,6 +788,10 @@ impl Scene {
             reason,
         }
     }
+}
+
+fn r_dx(s: &Scene) -> f64 {
+    s.file.resolution.dx
 }
 
 fn finite_positive(v: f64) -> std::result::Result<(), String> {

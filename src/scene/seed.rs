@@ -322,9 +322,10 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     // closest to the contour, on each side.
     let mut removed = vec![false; sites.len()];
     for (c, ring) in rings.iter().enumerate() {
-        let n_nodes = ring.len() as i64;
         let inside_sites = sites.iter().filter(|s| s.inside == Some(c)).count() as i64;
-        let target_inside = (ring.area0 / (dx * dx) - 0.5 * n_nodes as f64).round() as i64;
+        // The ring's mass in lattice sites: N ρ0 dx l0 / (ρ0 dx²) = P / dx.
+        let ring_sites = (ring.perimeter0 / dx).round() as i64;
+        let target_inside = (ring.area0 / (dx * dx) - 0.5 * ring_sites as f64).round() as i64;
         // Never keep a site closer than MIN_GAP_DX to the contour: it would sit
         // on a node and spike the density.
         let too_close = |want_inside: bool| {
@@ -335,9 +336,9 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
                 .count() as i64
         };
         let k_in = (inside_sites - target_inside)
-            .clamp(0, n_nodes)
+            .clamp(0, ring_sites)
             .max(too_close(true));
-        let k_out = (n_nodes - k_in).max(too_close(false));
+        let k_out = (ring_sites - k_in).max(too_close(false));
         for (want_inside, k) in [(true, k_in), (false, k_out)] {
             let mut cand: Vec<(f64, usize)> = sites
                 .iter()
