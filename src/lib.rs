@@ -22,6 +22,7 @@ pub mod run;
 pub mod scene;
 pub mod stability;
 pub mod state;
+pub mod sweep;
 pub mod validate;
 
 pub use backend::Backend;

@@ -82,6 +82,23 @@ enum Cmd {
         #[arg(long)]
         plan: bool,
     },
+    /// Run a grid of variants of a scene: error against wall time (sweep.csv, sweep.md, sweep.png).
+    Sweep {
+        /// Scene file.
+        case: PathBuf,
+        /// A key and its values, e.g. resolution.dx=0.05,0.025 (repeatable; `backend=cpu,gpu` too).
+        #[arg(long, required = true)]
+        vary: Vec<String>,
+        /// Override a key in every variant.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Backend unless varied.
+        #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+        backend: BackendChoice,
+        /// Output directory.
+        #[arg(long, default_value = "runs/sweep")]
+        out: PathBuf,
+    },
     /// Run the validation cases against their exact solutions.
     Validate {
         /// Coarser, faster versions.
@@ -114,6 +131,17 @@ fn main() -> ExitCode {
 
 fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.cmd {
+        Cmd::Sweep {
+            case,
+            vary,
+            set,
+            backend,
+            out,
+        } => {
+            rbc_sph::sweep::sweep(&case, &vary, &set, backend, &out)?;
+            println!("wrote {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::Resume { dir } => {
             let o = run::resume(&dir, true)?;
             print_result(&o.summary.metrics);

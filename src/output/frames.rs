@@ -115,12 +115,14 @@ fn glyph(c: char) -> [u8; 5] {
         '.' => [0, 0, 0, 0, 2],
         '=' => [0, 7, 0, 7, 0],
         't' => [2, 7, 2, 2, 3],
+        'e' => [7, 5, 7, 4, 7],
         '-' => [0, 0, 7, 0, 0],
         _ => [0, 0, 0, 0, 0],
     }
 }
 
-fn text(img: &mut RgbImage, s: &str, x0: u32, y0: u32, px: u32) {
+/// Write `s` (digits, `.`, `=`, `t`, `e`, `-`) at pixel `(x0, y0)`, `px` pixels per font pixel.
+pub fn text(img: &mut RgbImage, s: &str, x0: u32, y0: u32, px: u32) {
     // A white box behind the label keeps it readable over particles.
     let (bw, bh) = ((s.chars().count() as u32 * 4 + 1) * px, 7 * px);
     for y in y0.saturating_sub(px)..(y0 + bh).min(img.height()) {

@@ -1,0 +1,351 @@
+//! `rbc-sph sweep`: what accuracy costs in time. Runs the grid of variants
+//! of one scene, measures each run's error (against the exact solution for
+//! the validation flows, against the finest run for the cell metrics) and
+//! its wall time, and writes `sweep.csv`, `sweep.md` and `sweep.png` (error
+//! against wall time, log-log, the cheapest run at each error level marked).
+
+use crate::error::{Error, Result};
+use crate::run::{self, BackendChoice, RunOptions, Summary};
+use crate::scene::Scene;
+use image::{Rgb, RgbImage};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One run of the sweep.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SweepRow {
+    /// The overrides of this variant.
+    pub variant: Vec<(String, String)>,
+    /// Backend that ran it.
+    pub backend: String,
+    /// Particles.
+    pub particles: usize,
+    /// Steps.
+    pub steps: u64,
+    /// Wall seconds.
+    pub wall_seconds: f64,
+    /// The error measure (see [`sweep`]).
+    pub error: f64,
+    /// Cell metrics `(L/B, θ, f/k, ΔP/P0)` of cell 0, when there is a cell.
+    pub cell: Option<[f64; 4]>,
+    /// On the cheapest-for-its-error front.
+    pub pareto: bool,
+}
+
+fn parse_vary(v: &str) -> Result<(String, Vec<String>)> {
+    let (k, vals) = v
+        .split_once('=')
+        .ok_or_else(|| Error::Backend(format!("--vary {v}: give key=v1,v2,...")))?;
+    let vals: Vec<String> = vals
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if vals.is_empty() {
+        return Err(Error::Backend(format!("--vary {v}: no values")));
+    }
+    Ok((k.trim().to_string(), vals))
+}
+
+/// The cartesian product of the `--vary` lists; the key `backend` picks the
+/// backend. Keys joined by `+` move together: `a+b=1:2,3:4` gives (a=1, b=2)
+/// and (a=3, b=4) (resolution and membrane nodes, say).
+fn grid(varies: &[(String, Vec<String>)]) -> Result<Vec<Vec<(String, String)>>> {
+    let mut out = vec![Vec::new()];
+    for (k, vals) in varies {
+        let keys: Vec<&str> = k.split('+').collect();
+        let mut options = Vec::new();
+        for v in vals {
+            let parts: Vec<&str> = v.split(':').collect();
+            if parts.len() != keys.len() {
+                return Err(Error::Backend(format!(
+                    "--vary {k}={v}: {} keys but {} values",
+                    keys.len(),
+                    parts.len()
+                )));
+            }
+            options.push(
+                keys.iter()
+                    .zip(parts)
+                    .map(|(k, p)| (k.to_string(), p.to_string()))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        out = out
+            .into_iter()
+            .flat_map(|base| {
+                options.iter().map(move |o| {
+                    let mut b = base.clone();
+                    b.extend(o.iter().cloned());
+                    b
+                })
+            })
+            .collect();
+    }
+    Ok(out)
+}
+
+fn cell_metrics(s: &Summary) -> Option<[f64; 4]> {
+    s.metrics.cells.first().map(|c| {
+        [
+            c.aspect_ratio,
+            c.inclination_deg,
+            c.tank_treading_f_over_k,
+            c.perimeter_change,
+        ]
+    })
+}
+
+/// Run the sweep. The error of a validation flow is its `linf_error` (Taylor-
+/// Green: the decay error); with cells it is the largest relative change of
+/// `L/B`, `θ`, `f/k` and `1 + ΔP/P0` against the run with the most particles.
+pub fn sweep(
+    case: &Path,
+    varies: &[String],
+    base: &[String],
+    default_backend: BackendChoice,
+    out: &Path,
+) -> Result<Vec<SweepRow>> {
+    let varies: Vec<(String, Vec<String>)> = varies
+        .iter()
+        .map(|v| parse_vary(v))
+        .collect::<Result<_>>()?;
+    let variants = grid(&varies)?;
+    // Validate every variant before running any.
+    let mut scenes = Vec::new();
+    for v in &variants {
+        let mut ov: Vec<String> = base.to_vec();
+        let mut backend = default_backend;
+        for (k, val) in v {
+            if k == "backend" {
+                backend = match val.as_str() {
+                    "cpu" => BackendChoice::Cpu,
+                    "gpu" => BackendChoice::Gpu,
+                    "auto" => BackendChoice::Auto,
+                    other => {
+                        return Err(Error::Backend(format!(
+                            "--vary backend={other}: use cpu, gpu or auto"
+                        )))
+                    }
+                };
+            } else {
+                ov.push(format!("{k}={val}"));
+            }
+        }
+        scenes.push((Scene::load(case, &ov)?, backend));
+    }
+    crate::output::check_out_dir(out, true)?;
+    std::fs::create_dir_all(out).map_err(|e| Error::Io {
+        path: out.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let bar = ProgressBar::new(scenes.len() as u64);
+    if let Ok(st) =
+        ProgressStyle::with_template("sweep {bar:30} {pos}/{len} elapsed {elapsed} ETA {eta} {msg}")
+    {
+        bar.set_style(st);
+    }
+    let mut rows = Vec::new();
+    let mut summaries = Vec::new();
+    for ((scene, backend), v) in scenes.iter().zip(&variants) {
+        bar.set_message(
+            v.iter()
+                .map(|(k, x)| format!("{k}={x}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+        );
+        let o = run::run(
+            scene,
+            &RunOptions {
+                backend: *backend,
+                ..RunOptions::default()
+            },
+        )?;
+        let m = &o.summary.metrics;
+        rows.push(SweepRow {
+            variant: v.clone(),
+            backend: o.summary.backend.clone(),
+            particles: o.summary.particles,
+            steps: o.summary.steps,
+            wall_seconds: o.summary.wall_seconds,
+            error: m.decay_error.or(m.linf_error).unwrap_or(f64::NAN),
+            cell: cell_metrics(&o.summary),
+            pareto: false,
+        });
+        summaries.push(o.summary);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    // Cells: error against the finest run.
+    if let Some(fine) = rows.iter().max_by_key(|r| r.particles).and_then(|r| r.cell) {
+        for r in rows.iter_mut() {
+            if let Some(c) = r.cell {
+                let rel = |a: f64, b: f64| ((a - b) / b).abs();
+                r.error = rel(c[0], fine[0])
+                    .max(rel(c[1], fine[1]))
+                    .max(rel(c[2], fine[2]))
+                    .max(rel(1.0 + c[3], 1.0 + fine[3]));
+            }
+        }
+    }
+    // The cheapest run for each error level: no other run is both faster and more accurate.
+    for i in 0..rows.len() {
+        let (e, t) = (rows[i].error, rows[i].wall_seconds);
+        rows[i].pareto = !rows.iter().any(|o| o.wall_seconds < t && o.error <= e);
+    }
+    write_outputs(out, &rows)?;
+    Ok(rows)
+}
+
+fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
+    let keys: Vec<String> = rows
+        .first()
+        .map(|r| r.variant.iter().map(|(k, _)| k.clone()).collect())
+        .unwrap_or_default();
+    let mut csv = keys.join(",");
+    csv.push_str(",backend,particles,steps,wall_seconds,error,aspect_ratio,inclination_deg,f_over_k,perimeter_change,pareto\n");
+    let mut md = format!("| {} | backend | particles | steps | wall s | error | L/B | θ | f/k | ΔP/P0 | cheapest |\n", keys.join(" | "));
+    md.push_str(&format!("|{}\n", "---|".repeat(keys.len() + 10)));
+    for r in rows {
+        let vals: Vec<&str> = r.variant.iter().map(|(_, v)| v.as_str()).collect();
+        let c = r.cell.unwrap_or([f64::NAN; 4]);
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{:.3},{:.6e},{:.5},{:.4},{:.5},{:.5},{}",
+            vals.join(","),
+            r.backend,
+            r.particles,
+            r.steps,
+            r.wall_seconds,
+            r.error,
+            c[0],
+            c[1],
+            c[2],
+            c[3],
+            r.pareto
+        );
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.1} | {:.3} % | {:.3} | {:.2} | {:.3} | {:+.2} % | {} |",
+            vals.join(" | "),
+            r.backend,
+            r.particles,
+            r.steps,
+            r.wall_seconds,
+            100.0 * r.error,
+            c[0],
+            c[1],
+            c[2],
+            100.0 * c[3],
+            if r.pareto { "◀" } else { "" }
+        );
+    }
+    let io = |p: &Path, e: std::io::Error| Error::Io {
+        path: p.display().to_string(),
+        reason: e.to_string(),
+    };
+    std::fs::write(out.join("sweep.csv"), csv).map_err(|e| io(&out.join("sweep.csv"), e))?;
+    std::fs::write(out.join("sweep.md"), &md).map_err(|e| io(&out.join("sweep.md"), e))?;
+    print!("{md}");
+    let png = out.join("sweep.png");
+    plot_error_vs_time(rows).save(&png).map_err(|e| Error::Io {
+        path: png.display().to_string(),
+        reason: e.to_string(),
+    })
+}
+
+/// Error against wall time, log-log: a dot per run, cheapest runs ringed and joined.
+fn plot_error_vs_time(rows: &[SweepRow]) -> RgbImage {
+    let (w, h, m) = (640u32, 480u32, 50.0);
+    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    let pts: Vec<(f64, f64, bool)> = rows
+        .iter()
+        .filter(|r| r.error > 0.0 && r.error.is_finite() && r.wall_seconds > 0.0)
+        .map(|r| (r.wall_seconds.log10(), r.error.log10(), r.pareto))
+        .collect();
+    if pts.is_empty() {
+        return img;
+    }
+    let (x0, x1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (x0, x1) = (x0.floor(), x1.ceil().max(x0.floor() + 1.0));
+    let (y0, y1) = (y0.floor(), y1.ceil().max(y0.floor() + 1.0));
+    let px = |x: f64, y: f64| {
+        (
+            m + (x - x0) / (x1 - x0) * (w as f64 - 2.0 * m),
+            h as f64 - m - (y - y0) / (y1 - y0) * (h as f64 - 2.0 * m),
+        )
+    };
+    let mut put = |x: f64, y: f64, c: [u8; 3]| {
+        if x >= 0.0 && y >= 0.0 && (x as u32) < w && (y as u32) < h {
+            img.put_pixel(x as u32, y as u32, Rgb(c));
+        }
+    };
+    // Decade grid lines: x is wall seconds, y is the error (fractions); labels 1eN.
+    for d in (x0 as i32)..=(x1 as i32) {
+        let (gx, _) = px(d as f64, y0);
+        for y in (m as u32)..(h - m as u32) {
+            put(gx, y as f64, [220, 220, 220]);
+        }
+    }
+    for d in (y0 as i32)..=(y1 as i32) {
+        let (_, gy) = px(x0, d as f64);
+        for x in (m as u32)..(w - m as u32) {
+            put(x as f64, gy, [220, 220, 220]);
+        }
+    }
+    let mut front: Vec<&(f64, f64, bool)> = pts.iter().filter(|p| p.2).collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for pair in front.windows(2) {
+        let (a, b) = (px(pair[0].0, pair[0].1), px(pair[1].0, pair[1].1));
+        for k in 0..=200 {
+            let t = k as f64 / 200.0;
+            put(a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1), [200, 60, 60]);
+        }
+    }
+    for p in &pts {
+        let (cx, cy) = px(p.0, p.1);
+        for dy in -4i32..=4 {
+            for dx in -4i32..=4 {
+                let r2 = dx * dx + dy * dy;
+                if r2 <= 9 || (p.2 && (16..=25).contains(&r2)) {
+                    put(
+                        cx + dx as f64,
+                        cy + dy as f64,
+                        if r2 <= 9 {
+                            [30, 60, 160]
+                        } else {
+                            [200, 60, 60]
+                        },
+                    );
+                }
+            }
+        }
+    }
+    for d in (x0 as i32)..=(x1 as i32) {
+        let (gx, _) = px(d as f64, y0);
+        crate::output::frames::text(
+            &mut img,
+            &format!("1e{d}"),
+            (gx as u32).saturating_sub(8),
+            h - m as u32 + 8,
+            2,
+        );
+    }
+    for d in (y0 as i32)..=(y1 as i32) {
+        let (_, gy) = px(x0, d as f64);
+        crate::output::frames::text(
+            &mut img,
+            &format!("1e{d}"),
+            4,
+            (gy as u32).saturating_sub(5),
+            2,
+        );
+    }
+    img
+}
