@@ -13,6 +13,7 @@ pub mod backend;
 pub mod bench;
 pub mod cpu;
 pub mod error;
+pub mod figure;
 pub mod gpu;
 pub mod output;
 pub mod params;

@@ -99,6 +99,16 @@ enum Cmd {
         #[arg(long, default_value = "runs/sweep")]
         out: PathBuf,
     },
+    /// Paper-style figures from a run: DIR/figure.png (the frames at the paper's
+    /// times), DIR/metrics.png, DIR/profiles.png; with --overlay, the final shapes of several runs.
+    Figure {
+        /// Run directories (one, or several with --overlay).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Overlay the final membrane shapes of the runs into this PNG.
+        #[arg(long)]
+        overlay: Option<PathBuf>,
+    },
     /// Run the validation cases against their exact solutions.
     Validate {
         /// Coarser, faster versions.
@@ -140,6 +150,19 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
         } => {
             rbc_sph::sweep::sweep(&case, &vary, &set, backend, &out)?;
             println!("wrote {}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Figure { dirs, overlay } => {
+            if let Some(out) = overlay {
+                rbc_sph::figure::overlay(&dirs, &out)?;
+                println!("wrote {}", out.display());
+            } else {
+                for d in &dirs {
+                    for p in rbc_sph::figure::figures(d)? {
+                        println!("wrote {}", p.display());
+                    }
+                }
+            }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Resume { dir } => {

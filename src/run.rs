@@ -91,6 +91,8 @@ pub struct Row {
 pub struct CellSummary {
     /// `L/B`.
     pub aspect_ratio: f64,
+    /// The final membrane nodes relative to the centroid (for shape overlays).
+    pub shape: Vec<[f64; 2]>,
     /// Taylor `D`.
     pub taylor_deformation: f64,
     /// `θ`, degrees.
@@ -479,6 +481,15 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         progress.update(row.time);
         rows.push(row);
         frame_seconds += visuals(rows.len(), &last, &mut vtk_times)?;
+        if let Some(dir) = &opts.out {
+            output::write_profile(
+                dir,
+                scene,
+                &last,
+                rows.last().map(|r| r.dt).unwrap_or(dt),
+                until,
+            )?;
+        }
         if scene.file.run.dt.is_none() {
             dt = Plan::new(scene, &rings, &last, &geo).dt;
             backend.set_dt(dt);
@@ -619,6 +630,13 @@ fn summarize(
                 velocity: tr.velocity(),
                 max_perimeter_drift: max_pdrift[i],
                 max_area_drift: max_adrift[i],
+                shape: {
+                    let slots = last.slots();
+                    analysis::ring_polygon(geo, &rings[i], &slots, last)
+                        .iter()
+                        .map(|p| [p[0] - c.centroid[0], p[1] - c.centroid[1]])
+                        .collect()
+                },
             }
         })
         .collect();

@@ -149,3 +149,38 @@ fn vtk_files_read_back() {
         );
     }
 }
+
+#[test]
+fn figure_stacks_frames_and_plots_profiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    let scene = Scene::from_str(
+        include_str!("../cases/poiseuille.toml"),
+        "poiseuille.toml",
+        &[],
+    )
+    .unwrap();
+    let opts = RunOptions {
+        until: Some(0.2),
+        out: Some(out.clone()),
+        frames: 10,
+        frame_size: (300, 200),
+        ..RunOptions::default()
+    };
+    run(&scene, &opts).unwrap();
+    let written = rbc_sph::figure::figures(&out).unwrap();
+    assert!(
+        written.iter().any(|p| p.ends_with("figure.png")),
+        "{written:?}"
+    );
+    assert!(
+        written.iter().any(|p| p.ends_with("profiles.png")),
+        "{written:?}"
+    );
+    // Not a paper scene: five frames evenly over the run, stacked with 4 px gaps.
+    let fig = image::open(out.join("figure.png")).unwrap().to_rgb8();
+    assert_eq!(fig.dimensions(), (300, 5 * (200 + 4)));
+    // The profile samples at 0.0225, 0.045, 0.1125 and the end: 4 profiles of 40 rows.
+    let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4 * 40, "{}", csv.lines().count());
+}

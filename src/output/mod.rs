@@ -162,6 +162,68 @@ impl RunWriter {
     }
 }
 
+/// For the channel validation flows, append the velocity profile (mean `v_x`
+/// of each lattice row against the exact solution) at the start-up sample
+/// times and the end to `profiles.csv`.
+pub fn write_profile(
+    dir: &Path,
+    scene: &crate::scene::Scene,
+    s: &crate::state::State,
+    dt: f64,
+    until: f64,
+) -> Result<()> {
+    use crate::scene::Flow;
+    if !matches!(
+        scene.file.flow,
+        Flow::Poiseuille { .. } | Flow::Couette { .. }
+    ) {
+        return Ok(());
+    }
+    let tv = crate::analysis::viscous_time(scene);
+    let at_sample = crate::run::PROFILE_TIMES
+        .iter()
+        .any(|f| (s.time - f * tv).abs() < 0.5 * dt);
+    let at_end = (s.time - until).abs() < 0.5 * dt;
+    if !(at_sample || at_end) {
+        return Ok(());
+    }
+    let dx = scene.dx();
+    let rows = (scene.file.domain.height / dx).round() as usize;
+    let mut sum = vec![(0.0, 0usize); rows];
+    for i in 0..s.len() {
+        if crate::state::Kind::from_u32(s.kind[i]).is_moving() {
+            let r = ((s.pos[i][1] / dx).floor().max(0.0) as usize).min(rows - 1);
+            sum[r].0 += s.vel[i][0];
+            sum[r].1 += 1;
+        }
+    }
+    let path = dir.join("profiles.csv");
+    let new = !path.exists();
+    let mut f = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(|e| io_err(&path, e))?;
+    let mut text = String::new();
+    if new {
+        text.push_str("time,y,vx,exact\n");
+    }
+    for (r, (v, n)) in sum.iter().enumerate() {
+        if *n > 0 {
+            let y = (r as f64 + 0.5) * dx;
+            let ex = crate::analysis::exact_velocity(scene, [0.0, y], s.time)
+                .map(|e| e.0[0])
+                .unwrap_or(f64::NAN);
+            text.push_str(&format!(
+                "{:.8e},{y:.6e},{:.6e},{ex:.6e}\n",
+                s.time,
+                v / *n as f64
+            ));
+        }
+    }
+    f.write_all(text.as_bytes()).map_err(|e| io_err(&path, e))
+}
+
 /// Per-cell columns of `metrics.csv`, in order.
 pub const CELL_COLUMNS: [&str; 9] = [
     "area_change",
