@@ -1,0 +1,95 @@
+//! The Plan simulates only the effects a scene calls for, and its Δt comes
+//! from the limits of exactly those effects.
+
+use rbc_sph::plan::{Plan, Stage};
+use rbc_sph::scene::{seed, Scene};
+use std::process::Command;
+
+fn plan_of(text: &str, ov: &[&str]) -> Plan {
+    let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+    let s = Scene::from_str(text, "case.toml", &ov).unwrap();
+    let geo = seed::geometry(&s);
+    let (st, rings) = seed::seed(&s);
+    Plan::new(&s, &rings, &st, &geo)
+}
+
+fn names(p: &Plan) -> Vec<&'static str> {
+    p.limits.iter().map(|l| l.name).collect()
+}
+
+#[test]
+fn stages_follow_the_effects() {
+    let channel = include_str!("../cases/channel-coarse.toml");
+    let with = plan_of(channel, &[]);
+    assert!(with.stages.contains(&Stage::Skalak) && with.stages.contains(&Stage::Bending));
+    assert!(with.stages.contains(&Stage::BodyForce) && with.stages.contains(&Stage::WallPressure));
+    assert_eq!(
+        names(&with),
+        ["viscous", "acoustic", "body_force", "springs", "bending"]
+    );
+    // No bending modulus: no bending stage and no bending limit.
+    let no_bend = plan_of(channel, &["membrane.EB=0"]);
+    assert!(no_bend.stages.contains(&Stage::Skalak) && !no_bend.stages.contains(&Stage::Bending));
+    assert!(!names(&no_bend).contains(&"bending"));
+    // Taylor-Green: no walls, no body force, no membrane.
+    let tg = plan_of(include_str!("../cases/taylor-green.toml"), &[]);
+    for s in [
+        Stage::WallVelocity,
+        Stage::WallPressure,
+        Stage::BodyForce,
+        Stage::Skalak,
+        Stage::Bending,
+    ] {
+        assert!(!tg.stages.contains(&s), "{s:?} in a doubly periodic fluid");
+    }
+    assert_eq!(names(&tg), ["viscous", "acoustic"]);
+    // Shear: walls but no body force.
+    let shear = plan_of(include_str!("../cases/shear-coarse.toml"), &[]);
+    assert!(
+        !shear.stages.contains(&Stage::BodyForce) && shear.stages.contains(&Stage::WallVelocity)
+    );
+}
+
+#[test]
+fn dt_is_the_smallest_limit_times_the_safety_factor() {
+    let p = plan_of(
+        include_str!("../cases/channel-coarse.toml"),
+        &["run.dt_safety=0.5"],
+    );
+    let min = p.limits.iter().map(|l| l.dt).fold(f64::INFINITY, f64::min);
+    assert!(
+        (p.dt - 0.5 * min).abs() < 1e-15 * min,
+        "{} vs {}",
+        p.dt,
+        min
+    );
+    let lim = p.limits.iter().find(|l| l.dt == min).unwrap();
+    assert_eq!(p.dt_from, lim.name);
+}
+
+#[test]
+fn a_fixed_dt_above_a_limit_warns_and_names_it() {
+    let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+        .args([
+            "run",
+            "cases/poiseuille.toml",
+            "--backend",
+            "cpu",
+            "--until",
+            "0.001",
+            "--frames",
+            "0",
+            "--set",
+            "run.dt=2e-4",
+            "--out",
+        ])
+        .arg(tempfile::tempdir().unwrap().path().join("o"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(
+        err.contains("warning: Δt = 2.0000e-4 exceeds the viscous limit 1.1250e-4"),
+        "{err}"
+    );
+}
