@@ -99,7 +99,7 @@ fn cell_metrics(s: &Summary) -> Option<[f64; 4]> {
 
 /// Run the sweep. The error of a validation flow is its `linf_error` (Taylor-
 /// Green: the decay error); with cells it is the largest relative change of
-/// `L/B`, `θ`, `f/k` and `1 + ΔP/P0` against the run with the most particles.
+/// `L/B`, `θ`, `f/k` and `1 + ΔP/P0` against the finest run (most particles, then most steps).
 pub fn sweep(
     case: &Path,
     varies: &[String],
@@ -177,8 +177,9 @@ pub fn sweep(
         bar.inc(1);
     }
     bar.finish_and_clear();
-    // Cells: error against the finest run.
-    if let Some(fine) = rows.iter().max_by_key(|r| r.particles).and_then(|r| r.cell) {
+    // Cells: error against the finest run (most particles, then most steps:
+    // the smallest Re or Δt among equals).
+    if let Some(fine) = rows.iter().max_by_key(|r| (r.particles, r.steps)).and_then(|r| r.cell) {
         for r in rows.iter_mut() {
             if let Some(c) = r.cell {
                 let rel = |a: f64, b: f64| ((a - b) / b).abs();
