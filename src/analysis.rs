@@ -64,6 +64,10 @@ pub fn viscous_time(scene: &Scene) -> f64 {
     l * l / scene.nu()
 }
 
+/// How far past a wall surface (in `dx`) a moving particle must be to count
+/// as through the wall: into the first row of wall particles.
+pub const WALL_PENETRATION_DX: f64 = 0.5;
+
 /// Fluid-wide measures of one observation.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FlowMetrics {
@@ -128,14 +132,18 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
             m.fastest = s.id[i];
         }
         m.kinetic_energy += 0.5 * scene.mass_of(s.kind[i]) * sp * sp;
-        let outside_y = !geo.periodic_y && (p[1] < 0.0 || p[1] > geo.height);
-        let outside_x = !geo.periodic_x && (p[0] < 0.0 || p[0] > geo.length);
+        // Through a wall: more than half a spacing past a wall surface, i.e. into
+        // the first row of wall particles (a weakly compressible fluid presses
+        // a little into the wall's smoothing zone, most at corners).
+        let tol = WALL_PENETRATION_DX * scene.dx();
+        let outside_y = !geo.periodic_y && (p[1] < -tol || p[1] > geo.height + tol);
+        let outside_x = !geo.periodic_x && (p[0] < -tol || p[0] > geo.length + tol);
         let in_block = scene
             .file
             .walls
             .block
             .iter()
-            .any(|b| p[0] > b.x0 && p[0] < b.x1 && p[1] > b.y0 && p[1] < b.y1);
+            .any(|b| p[0] > b.x0 + tol && p[0] < b.x1 - tol && p[1] > b.y0 + tol && p[1] < b.y1 - tol);
         if outside_x || outside_y || in_block {
             m.wall_crossings += 1;
         }
