@@ -138,12 +138,9 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
         let tol = WALL_PENETRATION_DX * scene.dx();
         let outside_y = !geo.periodic_y && (p[1] < -tol || p[1] > geo.height + tol);
         let outside_x = !geo.periodic_x && (p[0] < -tol || p[0] > geo.length + tol);
-        let in_block = scene
-            .file
-            .walls
-            .block
-            .iter()
-            .any(|b| p[0] > b.x0 + tol && p[0] < b.x1 - tol && p[1] > b.y0 + tol && p[1] < b.y1 - tol);
+        let in_block = scene.file.walls.block.iter().any(|b| {
+            p[0] > b.x0 + tol && p[0] < b.x1 - tol && p[1] > b.y0 + tol && p[1] < b.y1 - tol
+        });
         if outside_x || outside_y || in_block {
             m.wall_crossings += 1;
         }

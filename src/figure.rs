@@ -125,7 +125,11 @@ fn strip(dir: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<Option<PathBuf>> 
     }
     let end = avail.last().map(|a| a.1).unwrap_or(0.0);
     let times: Vec<f64> = match paper_times(scene) {
-        Some(t) => t.iter().copied().filter(|&x| x <= end + 1e-6).collect(),
+        Some(t) => t
+            .iter()
+            .copied()
+            .filter(|&x| x <= end * (1.0 + 1e-3) + 1e-9)
+            .collect(),
         None => (0..5).map(|i| end * i as f64 / 4.0).collect(),
     };
     let mut picked: Vec<usize> = times

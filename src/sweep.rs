@@ -179,7 +179,11 @@ pub fn sweep(
     bar.finish_and_clear();
     // Cells: error against the finest run (most particles, then most steps:
     // the smallest Re or Δt among equals).
-    if let Some(fine) = rows.iter().max_by_key(|r| (r.particles, r.steps)).and_then(|r| r.cell) {
+    if let Some(fine) = rows
+        .iter()
+        .max_by_key(|r| (r.particles, r.steps))
+        .and_then(|r| r.cell)
+    {
         for r in rows.iter_mut() {
             if let Some(c) = r.cell {
                 let rel = |a: f64, b: f64| ((a - b) / b).abs();
