@@ -52,8 +52,8 @@ enum Cmd {
         /// PNG frames over the run, in DIR/frames (0: none).
         #[arg(long, default_value_t = 50)]
         frames: u32,
-        /// Frame size, WxH pixels.
-        #[arg(long, default_value = "1200x600")]
+        /// Frame size, WxH pixels, or `auto` (1200 wide, the box's aspect).
+        #[arg(long, default_value = "auto")]
         frame_size: String,
         /// Frame colouring.
         #[arg(long, value_enum, default_value_t = rbc_sph::output::frames::ColorBy::Kind)]
@@ -131,7 +131,8 @@ fn main() -> ExitCode {
             let code = match e.downcast_ref::<Error>() {
                 Some(Error::BlowUp { .. }) => EXIT_BLOWUP,
                 Some(Error::Scene { .. }) | Some(Error::Io { .. }) => EXIT_INPUT,
-                _ => EXIT_FAILED,
+                // Bad arguments, a missing backend, unreadable files: the input is at fault.
+                _ => EXIT_INPUT,
             };
             eprintln!("error: {e}");
             ExitCode::from(code)
@@ -184,16 +185,35 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             color_by,
             vtk,
         } => {
-            let frame_size = match frame_size
-                .split_once('x')
-                .map(|(w, h)| (w.parse::<u32>(), h.parse::<u32>()))
-            {
-                Some((Ok(w), Ok(h))) if (64..=8192).contains(&w) && (64..=8192).contains(&h) => {
-                    (w, h)
-                }
-                _ => anyhow::bail!("--frame-size {frame_size}: give WxH, each 64-8192 pixels"),
-            };
             let scene = Scene::load(&case, &set)?;
+            let frame_size = if frame_size == "auto" {
+                // 1200 pixels wide, as tall as the box (walls included) needs.
+                let g = rbc_sph::scene::seed::geometry(&scene);
+                let aspect = (g.hi[1] - g.lo[1]) / (g.hi[0] - g.lo[0]);
+                let bar = if color_by == rbc_sph::output::frames::ColorBy::Kind {
+                    0.0
+                } else {
+                    24.0
+                };
+                (
+                    1200,
+                    ((1200.0 - bar) * aspect).round().clamp(64.0, 4800.0) as u32,
+                )
+            } else {
+                match frame_size
+                    .split_once('x')
+                    .map(|(w, h)| (w.parse::<u32>(), h.parse::<u32>()))
+                {
+                    Some((Ok(w), Ok(h)))
+                        if (64..=8192).contains(&w) && (64..=8192).contains(&h) =>
+                    {
+                        (w, h)
+                    }
+                    _ => anyhow::bail!(
+                        "--frame-size {frame_size}: give WxH (each 64-8192 pixels) or auto"
+                    ),
+                }
+            };
             // Validate the output directory before anything is written.
             rbc_sph::output::check_out_dir(&out, force)?;
             if let Some(t) = checkpoint_every {
