@@ -379,6 +379,13 @@ impl CellTracker {
         self.late_slope(|r| r.2).abs() / (2.0 * PI)
     }
 
+    /// Angular velocity of the marker node about the centroid (rad per time,
+    /// counter-clockwise positive) over the later half: a rigid ring in shear
+    /// turns at -k/2.
+    pub fn marker_rotation_rate(&self) -> f64 {
+        self.late_slope(|r| r.1 + r.2)
+    }
+
     /// Rate of change of the inclination (rad per time) over the later half.
     pub fn tumbling_rate(&self) -> f64 {
         self.late_slope(|r| r.1)

@@ -107,6 +107,9 @@ pub struct CellSummary {
     pub tank_treading_f_over_k: f64,
     /// Inclination rate (rad per time) over the later half of the run.
     pub tumbling_rate: f64,
+    /// Marker angular velocity about the centroid over the shear rate, `|ω|/k`
+    /// (later half; a rigid circular ring gives 0.5).
+    pub rotation_over_k: f64,
     /// Wrong-side fluid particles at the end.
     pub leakage: usize,
     /// Largest leakage seen.
@@ -623,6 +626,7 @@ fn summarize(
                 motion: tr.motion().into(),
                 tank_treading_f_over_k: tr.frequency() / shear_rate,
                 tumbling_rate: tr.tumbling_rate(),
+                rotation_over_k: tr.marker_rotation_rate().abs() / shear_rate,
                 leakage: end.leakage,
                 max_leakage: max_leak,
                 parachute_depth: c.parachute_depth,
