@@ -38,13 +38,16 @@ pub struct Check {
     pub seconds: f64,
 }
 
-/// Load an embedded case with overrides.
+/// Load an embedded case with overrides (`name` is the file stem, e.g. `"couette"`).
 pub fn case(name: &str, overrides: &[&str]) -> Result<Scene> {
     let (path, text) = CASES
         .iter()
-        .find(|(p, _)| p.contains(name))
+        .find(|(p, _)| *p == format!("cases/{name}.toml"))
         .copied()
-        .unwrap_or(CASES[0]);
+        .ok_or_else(|| crate::error::Error::Io {
+            path: format!("cases/{name}.toml"),
+            reason: "not one of the embedded validation cases".into(),
+        })?;
     let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Scene::from_str(text, path, &ov)
 }

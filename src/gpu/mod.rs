@@ -137,7 +137,6 @@ pub struct GpuBackend {
     plan: Plan,
     prm: GpuParams,
     n: u32,
-    n_cells: u32,
     bufs: Buffers,
     stage_bg: wgpu::BindGroup,
     pipelines: HashMap<&'static str, wgpu::ComputePipeline>,
@@ -418,7 +417,6 @@ impl GpuBackend {
             plan,
             prm: gp,
             n,
-            n_cells,
             bufs,
             stage_bg,
             pipelines,
@@ -449,10 +447,7 @@ impl GpuBackend {
     pub fn encode_sort(&self, enc: &mut wgpu::CommandEncoder) {
         let s = &self.bufs.storage;
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("rbc.sort"),
-                timestamp_writes: None,
-            });
+            let mut pass = compute_pass(enc, "rbc.sort");
             self.dispatch(&mut pass, "sort_keys", self.n);
             let blocks = self.groups(self.n, SORT_BLOCK);
             for bg in &self.sort_bgs {
@@ -468,10 +463,7 @@ impl GpuBackend {
         enc.clear_buffer(&s[B_CELL_START], 0, None);
         enc.clear_buffer(&s[B_CELL_END], 0, None);
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("rbc.ranges"),
-                timestamp_writes: None,
-            });
+            let mut pass = compute_pass(enc, "rbc.ranges");
             self.dispatch(&mut pass, "cell_ranges", self.n);
             self.dispatch(&mut pass, "gather", self.n);
         }
@@ -479,10 +471,7 @@ impl GpuBackend {
             enc.copy_buffer_to_buffer(&s[B_SORTED + k], 0, &s[k], 0, None);
         }
         enc.copy_buffer_to_buffer(&s[B_HOME_SORTED], 0, &s[B_HOME], 0, None);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("rbc.slots"),
-            timestamp_writes: None,
-        });
+        let mut pass = compute_pass(enc, "rbc.slots");
         self.dispatch(&mut pass, "slots", self.n);
     }
 
@@ -496,10 +485,7 @@ impl GpuBackend {
             enc.copy_buffer_to_buffer(&s[B_VEL], 0, &s[B_GHOST], 0, None);
         }
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("rbc.predictor"),
-                timestamp_writes: None,
-            });
+            let mut pass = compute_pass(enc, "rbc.predictor");
             self.dispatch(&mut pass, "density", self.n);
             self.dispatch(&mut pass, "wall_velocity", self.n);
             self.dispatch(&mut pass, "viscosity", self.n);
@@ -512,10 +498,7 @@ impl GpuBackend {
         }
         // Evaluation at r̃: density, pressure → corrector.
         self.encode_sort(enc);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("rbc.corrector"),
-            timestamp_writes: None,
-        });
+        let mut pass = compute_pass(enc, "rbc.corrector");
         self.dispatch(&mut pass, "density", self.n);
         self.dispatch(&mut pass, "eos", self.n);
         self.dispatch(&mut pass, "wall_pressure", self.n);
@@ -598,11 +581,6 @@ impl GpuBackend {
         bytemuck::cast_slice::<u8, u32>(&self.read(&[k])[0]).to_vec()
     }
 
-    /// Read the raw f32 contents of the buffer at `binding` of `shaders/common.wgsl` (diagnostics).
-    pub fn read_f32(&self, binding: usize) -> Vec<f32> {
-        bytemuck::cast_slice::<u8, f32>(&self.read(&[binding - 1])[0]).to_vec()
-    }
-
     /// Read the accelerations, ghost velocities, densities and pressures (parity tests).
     pub fn read_fields(&self) -> (Vec<[f32; 2]>, Vec<[f32; 2]>, Vec<f32>, Vec<f32>) {
         let r = self.read(&[8, B_GHOST, B_RHO, B_PRS]);
@@ -631,21 +609,21 @@ impl GpuBackend {
                 } else {
                     self.n
                 };
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(st),
-                    timestamp_writes: None,
-                });
+                let mut pass = compute_pass(&mut enc, st);
                 self.dispatch(&mut pass, st, count);
             }
         }
         self.ctx.queue.submit(Some(enc.finish()));
         let _ = self.ctx.device.poll(wgpu::PollType::wait_indefinitely());
     }
+}
 
-    /// Number of grid cells.
-    pub fn cells(&self) -> u32 {
-        self.n_cells
-    }
+/// A compute pass with a label (no timestamps).
+fn compute_pass<'e>(enc: &'e mut wgpu::CommandEncoder, label: &str) -> wgpu::ComputePass<'e> {
+    enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some(label),
+        timestamp_writes: None,
+    })
 }
 
 /// Radix passes for keys below `cells`: 4 bits each, an even count so the

@@ -743,7 +743,7 @@ impl Scene {
             )
         });
         if nodes > 0.0 {
-            scene.membrane_mass = rho0 * r_dx(&scene) * per / nodes;
+            scene.membrane_mass = rho0 * scene.dx() * per / nodes;
         }
         Ok(scene)
     }
@@ -788,10 +788,6 @@ impl Scene {
             reason,
         }
     }
-}
-
-fn r_dx(s: &Scene) -> f64 {
-    s.file.resolution.dx
 }
 
 fn finite_positive(v: f64) -> std::result::Result<(), String> {
