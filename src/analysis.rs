@@ -182,6 +182,8 @@ pub struct CellShape {
     pub marker_angle: f64,
     /// Longest segment over its rest length.
     pub max_stretch: f64,
+    /// Node index (in the ring) where that segment starts.
+    pub max_stretch_node: usize,
     /// Parachute depth: the membrane on the cell's axis (rear surface) ahead of the
     /// rearmost node, in `a` (positive: the axis leads the rim).
     pub parachute_depth: f64,
@@ -238,11 +240,14 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
         bmax = bmax.max(w);
     }
     let (l, b) = (lmax - lmin, bmax - bmin);
-    let mut max_stretch: f64 = 0.0;
+    let (mut max_stretch, mut max_stretch_node) = (0.0f64, 0usize);
     for k in 0..n {
         let (a, c) = (poly[k], poly[(k + 1) % n]);
         let len = ((c[0] - a[0]).powi(2) + (c[1] - a[1]).powi(2)).sqrt();
-        max_stretch = max_stretch.max(len / ring.l0[k]);
+        if len / ring.l0[k] > max_stretch {
+            max_stretch = len / ring.l0[k];
+            max_stretch_node = k;
+        }
     }
     // Parachute: crossings of the horizontal line through the centroid.
     let xmin = poly.iter().map(|p| p[0]).fold(f64::MAX, f64::min);
@@ -270,6 +275,7 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
         taylor_deformation: (l - b) / (l + b),
         marker_angle: (m[1] - cy).atan2(m[0] - cx),
         max_stretch,
+        max_stretch_node,
         parachute_depth: if rear_axis < f64::MAX {
             rear_axis - xmin
         } else {

@@ -477,7 +477,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         last = backend.state();
         let row = observe(&last, dt);
         // Stop before recording a bad observation: the files keep the good ones.
-        crate::stability::check(scene, &plan, &row, &last)?;
+        crate::stability::check(scene, &plan, &rings, &row)?;
         if let Some(w) = writer.as_mut() {
             w.row(&row)?;
         }

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::plan::Plan;
 use crate::run::Row;
 use crate::scene::Scene;
-use crate::state::State;
+use crate::state::Ring;
 
 /// Density error past which the weakly compressible model has broken down.
 /// The sound speed is chosen for 1 %; membrane nodes at a freshly seeded rim
@@ -26,7 +26,7 @@ fn tightest(plan: &Plan) -> String {
 }
 
 /// Check one observation.
-pub fn check(scene: &Scene, plan: &Plan, row: &Row, s: &State) -> Result<()> {
+pub fn check(scene: &Scene, plan: &Plan, rings: &[Ring], row: &Row) -> Result<()> {
     let f = &row.flow;
     let blow = |particle: u32, cause: String, limit: String| Error::BlowUp {
         step: row.step,
@@ -69,7 +69,10 @@ pub fn check(scene: &Scene, plan: &Plan, row: &Row, s: &State) -> Result<()> {
     for (i, c) in row.cells.iter().enumerate() {
         if c.max_stretch > MAX_STRETCH {
             return Err(blow(
-                s.id.first().copied().unwrap_or(0),
+                rings
+                    .get(i)
+                    .map(|r| r.first_id + c.max_stretch_node as u32)
+                    .unwrap_or(0),
                 format!(
                     "cell {i}: a membrane segment is stretched to {:.2} l0 (bound {MAX_STRETCH})",
                     c.max_stretch
