@@ -180,6 +180,8 @@ pub struct CellShape {
     pub taylor_deformation: f64,
     /// Angle of the marker node about the centroid, radians.
     pub marker_angle: f64,
+    /// Offset of the marker node from the centroid.
+    pub marker_offset: [f64; 2],
     /// Longest segment over its rest length.
     pub max_stretch: f64,
     /// Node index (in the ring) where that segment starts.
@@ -274,6 +276,7 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
         aspect_ratio: l / b,
         taylor_deformation: (l - b) / (l + b),
         marker_angle: (m[1] - cy).atan2(m[0] - cx),
+        marker_offset: [m[0] - cx, m[1] - cy],
         max_stretch,
         max_stretch_node,
         parachute_depth: if rear_axis < f64::MAX {
@@ -325,6 +328,14 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
 
 /// Follows a cell through time: unwrapped inclination and marker phase, for the
 /// tank-treading frequency and the tumbling verdict.
+///
+/// The marker phase is the *elliptic* phase `φ = atan2(w L/B, u)` of the marker
+/// in the body frame `(u, w)` of the principal axes: a material point of a
+/// tank-treading ellipse moves as `(L/2 cos φ, B/2 sin φ)` with `φ̇` constant
+/// (Keller & Skalak 1982), whereas its polar angle about the centroid races
+/// along the flat sides and crawls round the tips, which biases any rate fitted
+/// over less than a whole turn (an `L/B = 6` cell turns a quarter of the way
+/// round by `kt = 10`).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct CellTracker {
     theta: Option<f64>,
@@ -341,7 +352,10 @@ impl CellTracker {
             None => th,
             Some(prev) => prev + wrap_to(th - prev, PI),
         };
-        let rel = shape.marker_angle - theta;
+        let (st, ct) = theta.sin_cos();
+        let [dx, dy] = shape.marker_offset;
+        let (u, w) = (dx * ct + dy * st, -dx * st + dy * ct);
+        let rel = (w * shape.aspect_ratio).atan2(u);
         let phase = match self.phase {
             None => rel,
             Some(prev) => prev + wrap_to(rel - prev, 2.0 * PI),
@@ -380,9 +394,36 @@ impl CellTracker {
         }
     }
 
-    /// Marker rotation frequency relative to the major axis, `|dφ/dt| / 2π`, over the later half.
+    /// Tank-treading angular rate `|dφ/dt|` of the marker's elliptic phase relative
+    /// to the major axis (rad per time), over the later half.
+    pub fn tank_treading_rate(&self) -> f64 {
+        self.late_slope(|r| r.2).abs()
+    }
+
+    /// Tank-treading frequency, the inverse of the period: `|dφ/dt| / 2π`.
     pub fn frequency(&self) -> f64 {
-        self.late_slope(|r| r.2).abs() / (2.0 * PI)
+        self.tank_treading_rate() / (2.0 * PI)
+    }
+
+    /// Full Jeffery period of a tumbling cell: twice the mean time the axis takes
+    /// to turn through π, measured between the first and last times the unwrapped
+    /// inclination crosses a multiple of π (linear interpolation between
+    /// observations). `None` until it has crossed twice.
+    pub fn tumbling_period(&self) -> Option<f64> {
+        let mut crossings = Vec::new();
+        for w in self.history.windows(2) {
+            let (a, b) = ((w[0].1 / PI).floor(), (w[1].1 / PI).floor());
+            if a != b {
+                let level = a.max(b) * PI;
+                let f = (level - w[0].1) / (w[1].1 - w[0].1);
+                crossings.push(w[0].0 + f * (w[1].0 - w[0].0));
+            }
+        }
+        if crossings.len() < 2 {
+            return None;
+        }
+        let turns = (crossings.len() - 1) as f64;
+        Some(2.0 * (crossings[crossings.len() - 1] - crossings[0]) / turns)
     }
 
     /// Angular velocity of the marker node about the centroid (rad per time,
@@ -403,14 +444,17 @@ impl CellTracker {
     }
 
     /// `"tumbling"` when the axis turned through 180°, `"tank-treading"` when the
-    /// marker went once around relative to the axis, else `"steady"`.
+    /// marker's elliptic phase advanced by at least π/4 relative to the axis
+    /// (an eighth of a turn: at the paper's `ω/k ≈ 0.16` that takes `kt ≈ 5`,
+    /// while a steady, non-treading shape drifts by a few hundredths), else
+    /// `"steady"`.
     pub fn motion(&self) -> &'static str {
         let (Some(first), Some(last)) = (self.history.first(), self.history.last()) else {
             return "steady";
         };
         if (last.1 - first.1).abs() >= PI {
             "tumbling"
-        } else if (last.2 - first.2).abs() >= 2.0 * PI {
+        } else if (last.2 - first.2).abs() >= 0.25 * PI {
             "tank-treading"
         } else {
             "steady"

@@ -307,14 +307,18 @@ fn print_result(m: &rbc_sph::run::Metrics) {
     println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
     for (i, c) in m.cells.iter().enumerate() {
         println!(
-            "cell {i}: L/B = {:.3}, θ = {:.2}°, ΔP/P0 = {:+.3} %, ΔA/A0 = {:+.3} %, {} (f/k = {:.3}), leakage {}",
+            "cell {i}: L/B = {:.3}, θ = {:.2}°, ΔP/P0 = {:+.3} %, ΔA/A0 = {:+.3} %, {} (ω/k = {:.3}, f/k = {:.4}), leakage {}",
             c.aspect_ratio,
             c.inclination_deg,
             100.0 * c.perimeter_change,
             100.0 * c.area_change,
             c.motion,
+            c.tank_treading_omega_over_k,
             c.tank_treading_f_over_k,
             c.leakage
         );
+        if let Some(kt) = c.tumbling_period_k {
+            println!("cell {i}: tumbling period kT = {kt:.3}");
+        }
     }
 }

@@ -103,8 +103,15 @@ pub struct CellSummary {
     pub area_change: f64,
     /// `tank-treading`, `tumbling` or `steady`.
     pub motion: String,
-    /// Marker frequency over the shear rate (shear scenes), else frequency.
+    /// Tank-treading frequency (inverse period, turns per time) over the shear
+    /// rate (shear scenes), else the frequency itself.
     pub tank_treading_f_over_k: f64,
+    /// Tank-treading angular rate of the marker's elliptic phase over the shear
+    /// rate, `|φ̇|/k` = `2π f/k`: the quantity the paper calls `f/k` (README).
+    pub tank_treading_omega_over_k: f64,
+    /// Full tumbling period times the shear rate, `kT`, once the axis has
+    /// turned through π twice (Jeffery: `2π (a² + b²)/(a b)`).
+    pub tumbling_period_k: Option<f64>,
     /// Inclination rate (rad per time) over the later half of the run.
     pub tumbling_rate: f64,
     /// Marker angular velocity about the centroid over the shear rate, `|ω|/k`
@@ -625,6 +632,8 @@ fn summarize(
                 area_change: c.area_change,
                 motion: tr.motion().into(),
                 tank_treading_f_over_k: tr.frequency() / shear_rate,
+                tank_treading_omega_over_k: tr.tank_treading_rate() / shear_rate,
+                tumbling_period_k: tr.tumbling_period().map(|t| t * shear_rate),
                 tumbling_rate: tr.tumbling_rate(),
                 rotation_over_k: tr.marker_rotation_rate().abs() / shear_rate,
                 leakage: end.leakage,
