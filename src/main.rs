@@ -117,6 +117,14 @@ enum Cmd {
         /// Instead: run every hard case in cases/hard to its end.
         #[arg(long)]
         hard: bool,
+        /// Instead: the paper-resolution cell scenes against the paper's values
+        /// and the exact ring answers (long: tens of minutes per group on 2 cores).
+        #[arg(long)]
+        cells: bool,
+        /// With --cells: only these groups (shear, tumbling, g-sweep, channel,
+        /// contraction, rings); repeatable.
+        #[arg(long = "group")]
+        groups: Vec<String>,
         /// Backend.
         #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
         backend: BackendChoice,
@@ -284,6 +292,35 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                 rows.len() - blown
             );
             Ok(if blown == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(EXIT_FAILED)
+            })
+        }
+        Cmd::Validate {
+            cells: true,
+            groups,
+            backend,
+            ..
+        } => {
+            if let Some(g) = groups
+                .iter()
+                .find(|g| !validate::CELL_GROUPS.contains(&g.as_str()))
+            {
+                return Err(anyhow::anyhow!(
+                    "--group {g}: not one of {}",
+                    validate::CELL_GROUPS.join(", ")
+                ));
+            }
+            println!("| check | measured | expected | pass | s |");
+            println!("|---|---|---|---|---|");
+            let checks = validate::cells(&groups, backend).context("cell validation run failed")?;
+            let failed = checks.iter().filter(|c| !c.pass).count();
+            println!(
+                "cell validation: {} passed, {failed} not met",
+                checks.len() - failed
+            );
+            Ok(if failed == 0 {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::from(EXIT_FAILED)

@@ -382,3 +382,306 @@ pub fn hard(backend: BackendChoice, until: Option<f64>) -> Result<Vec<HardRow>> 
     }
     Ok(out)
 }
+
+/// The paper-resolution cell scenes behind `validate --cells`, embedded.
+pub const CELL_CASES: [(&str, &str); 8] = [
+    ("cases/shear.toml", include_str!("../cases/shear.toml")),
+    (
+        "cases/shear-tumbling.toml",
+        include_str!("../cases/shear-tumbling.toml"),
+    ),
+    (
+        "cases/shear-g-low.toml",
+        include_str!("../cases/shear-g-low.toml"),
+    ),
+    (
+        "cases/shear-g-high.toml",
+        include_str!("../cases/shear-g-high.toml"),
+    ),
+    ("cases/channel.toml", include_str!("../cases/channel.toml")),
+    (
+        "cases/contraction.toml",
+        include_str!("../cases/contraction.toml"),
+    ),
+    (
+        "cases/ring-circle.toml",
+        include_str!("../cases/ring-circle.toml"),
+    ),
+    (
+        "cases/ellipse-stiff.toml",
+        include_str!("../cases/ellipse-stiff.toml"),
+    ),
+];
+
+/// The groups of `validate --cells`, each a set of cell scenes and its checks.
+pub const CELL_GROUPS: [&str; 6] = [
+    "shear",
+    "tumbling",
+    "g-sweep",
+    "channel",
+    "contraction",
+    "rings",
+];
+
+fn run_cell_case(stem: &str, backend: BackendChoice) -> Result<(Outcome, Scene, f64)> {
+    let (path, text) = CELL_CASES
+        .iter()
+        .find(|(p, _)| *p == format!("cases/{stem}.toml"))
+        .copied()
+        .expect("embedded cell case");
+    let scene = Scene::from_str(text, path, &[])?;
+    let t0 = Instant::now();
+    let o = run::run(
+        &scene,
+        &RunOptions {
+            backend,
+            ..RunOptions::default()
+        },
+    )?;
+    Ok((o, scene, t0.elapsed().as_secs_f64()))
+}
+
+fn check(name: &str, measured: String, expected: &str, pass: bool, seconds: f64) -> Check {
+    Check {
+        name: name.into(),
+        measured,
+        expected: expected.into(),
+        pass,
+        info: false,
+        seconds,
+    }
+}
+
+/// The paper-resolution cell checks of issue-level targets (PHYSICS.md §7,
+/// README "The cell"), one group at a time: `groups` picks from
+/// [`CELL_GROUPS`] (empty: all). Each check prints as soon as its runs end.
+pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
+    let want = |g: &str| groups.is_empty() || groups.iter().any(|x| x == g);
+    let mut out: Vec<Check> = Vec::new();
+    let emit = |c: Check, out: &mut Vec<Check>| {
+        println!(
+            "| {} | {} | {} | {} | {:.1} |",
+            c.name,
+            c.measured,
+            c.expected,
+            if c.pass { "pass" } else { "FAIL" },
+            c.seconds
+        );
+        out.push(c);
+    };
+    if want("shear") || want("g-sweep") {
+        let (o, _, s) = run_cell_case("shear", backend)?;
+        let c = &o.summary.metrics.cells[0];
+        let m = &o.summary.metrics;
+        if want("shear") {
+            emit(
+                check(
+                    "shear (Fig. 3): L/B",
+                    format!("{:.3}", c.aspect_ratio),
+                    "6.22 ± 15 %",
+                    (c.aspect_ratio / 6.22 - 1.0).abs() <= 0.15,
+                    s,
+                ),
+                &mut out,
+            );
+            emit(
+                check(
+                    "shear: inclination θ",
+                    format!("{:.2}°", c.inclination_deg),
+                    "13° ± 4°",
+                    (c.inclination_deg - 13.0).abs() <= 4.0,
+                    0.0,
+                ),
+                &mut out,
+            );
+            emit(
+                check(
+                    "shear: motion",
+                    c.motion.clone(),
+                    "tank-treading",
+                    c.motion == "tank-treading",
+                    0.0,
+                ),
+                &mut out,
+            );
+            emit(
+                check(
+                    "shear: tank-treading rate ω/k (the paper's f/k)",
+                    format!(
+                        "{:.3} (f/k in turns {:.4})",
+                        c.tank_treading_omega_over_k, c.tank_treading_f_over_k
+                    ),
+                    "0.163 ± 25 %",
+                    (c.tank_treading_omega_over_k / 0.163 - 1.0).abs() <= 0.25,
+                    0.0,
+                ),
+                &mut out,
+            );
+            emit(
+                check(
+                    "shear: perimeter change",
+                    pct(c.perimeter_change),
+                    "+2 % to +5 %",
+                    (0.02..=0.05).contains(&c.perimeter_change),
+                    0.0,
+                ),
+                &mut out,
+            );
+            emit(
+                check(
+                    "shear: leakage (largest seen)",
+                    c.max_leakage.to_string(),
+                    "0",
+                    c.max_leakage == 0,
+                    0.0,
+                ),
+                &mut out,
+            );
+            emit(
+                check(
+                    "shear: max density error",
+                    pct(m.max_density_error),
+                    "< 1 %",
+                    m.max_density_error < 0.01,
+                    0.0,
+                ),
+                &mut out,
+            );
+        }
+        if want("g-sweep") {
+            let (lo, _, s1) = run_cell_case("shear-g-low", backend)?;
+            let (hi, _, s2) = run_cell_case("shear-g-high", backend)?;
+            let (a, b) = (&lo.summary.metrics.cells[0], &hi.summary.metrics.cells[0]);
+            emit(
+                check(
+                    "G sweep (Fig. 5, ×25): L/B rises with G",
+                    format!(
+                        "{:.3} → {:.3} → {:.3}",
+                        a.aspect_ratio, c.aspect_ratio, b.aspect_ratio
+                    ),
+                    "increasing",
+                    a.aspect_ratio < c.aspect_ratio && c.aspect_ratio < b.aspect_ratio,
+                    s1 + s2,
+                ),
+                &mut out,
+            );
+            emit(
+                check(
+                    "G sweep: θ falls with G",
+                    format!(
+                        "{:.2}° → {:.2}° → {:.2}°",
+                        a.inclination_deg, c.inclination_deg, b.inclination_deg
+                    ),
+                    "decreasing",
+                    a.inclination_deg > c.inclination_deg && c.inclination_deg > b.inclination_deg,
+                    0.0,
+                ),
+                &mut out,
+            );
+        }
+    }
+    if want("tumbling") {
+        let (o, _, s) = run_cell_case("shear-tumbling", backend)?;
+        let c = &o.summary.metrics.cells[0];
+        emit(
+            check(
+                "shear, Ê_B = 0.262: motion",
+                c.motion.clone(),
+                "tumbling",
+                c.motion == "tumbling",
+                s,
+            ),
+            &mut out,
+        );
+    }
+    if want("channel") {
+        let (o, sc, s) = run_cell_case("channel", backend)?;
+        let c = &o.summary.metrics.cells[0];
+        let axis = 0.5 * sc.file.domain.height;
+        let off = c.centroid[1] - axis;
+        emit(
+            check(
+                "channel (Fig. 6): parachute depth",
+                format!("{:+.3} a", c.parachute_depth),
+                "> 0 (the axis leads the rim)",
+                c.parachute_depth > 0.0,
+                s,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "channel: centroid off the axis",
+                format!("{off:+.4} a"),
+                "|Δy| ≤ 0.05 a",
+                off.abs() <= 0.05,
+                0.0,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "channel: perimeter change",
+                pct(c.perimeter_change),
+                "< 3 %",
+                c.perimeter_change.abs() < 0.03,
+                0.0,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "channel: leakage (largest seen)",
+                c.max_leakage.to_string(),
+                "0",
+                c.max_leakage == 0,
+                0.0,
+            ),
+            &mut out,
+        );
+    }
+    if want("contraction") {
+        let (o, _, s) = run_cell_case("contraction", backend)?;
+        let c = &o.summary.metrics.cells[0];
+        emit(
+            check(
+                "contraction (Fig. 9): leakage (largest seen)",
+                c.max_leakage.to_string(),
+                "0",
+                c.max_leakage == 0,
+                s,
+            ),
+            &mut out,
+        );
+    }
+    if want("rings") {
+        let (o, _, s) = run_cell_case("ring-circle", backend)?;
+        let c = &o.summary.metrics.cells[0];
+        emit(
+            check(
+                "circular ring: |ω|/k",
+                format!("{:.4}", c.rotation_over_k),
+                "0.5 ± 5 %",
+                (c.rotation_over_k / 0.5 - 1.0).abs() <= 0.05,
+                s,
+            ),
+            &mut out,
+        );
+        let (o, sc, s) = run_cell_case("ellipse-stiff", backend)?;
+        let c = &o.summary.metrics.cells[0];
+        let b = sc.file.cell[0].aspect;
+        let jeffery = 2.0 * std::f64::consts::PI * (1.0 + b * b) / b;
+        let measured = c.tumbling_period_k.unwrap_or(f64::NAN);
+        emit(
+            check(
+                "stiff ellipse: tumbling period kT",
+                format!("{measured:.3} (Jeffery {jeffery:.3})"),
+                "Jeffery ± 10 %",
+                (measured / jeffery - 1.0).abs() <= 0.10,
+                s,
+            ),
+            &mut out,
+        );
+    }
+    Ok(out)
+}

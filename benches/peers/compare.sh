@@ -41,12 +41,12 @@ echo "PySPH Taylor-Green wcsph + cubic spline, 200 x 200, 150 steps" >&2
 # (0.4 L, 16 dx: the same 800 particles with walls), to steady state.
 echo "rbc-sph Poiseuille, $across across" >&2
 "$bin" run "$root/cases/poiseuille.toml" --backend cpu --out "$out/ours-poiseuille" --force \
-  --frames 0 --set domain.length=0.4 >/dev/null
+  --frames 0 --set domain.length=0.4 >"$out/ours-poiseuille.log" 2>&1
 # Taylor-Green at 200 x 200 (40,000 particles), about 150 steps.
 echo "rbc-sph Taylor-Green, 200 x 200" >&2
 "$bin" run "$root/cases/taylor-green.toml" --backend cpu --out "$out/ours-tg" --force \
   --frames 0 --set resolution.dx=0.005 --until 0.02 \
-  --set run.observe_every=0.02 >/dev/null
+  --set run.observe_every=0.02 >"$out/ours-tg.log" 2>&1
 
 python3 - "$out" <<'PY'
 import json, sys, os
