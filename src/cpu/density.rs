@@ -2,21 +2,13 @@
 //! membrane and wall neighbours (eq. 2.16). Wall densities are left to
 //! `wall_pressure`.
 
-use super::grid::{CellRanges, Grid};
+use super::grid::Neighbors;
 use crate::params::Params;
-use crate::physics::kernel_w;
 use crate::state::Kind;
 use rayon::prelude::*;
 
 /// Density of every moving particle, in place.
-pub fn density(
-    grid: &Grid,
-    ranges: &CellRanges,
-    pos: &[[f64; 2]],
-    kind: &[u32],
-    prm: &Params,
-    rho: &mut [f64],
-) {
+pub fn density(nb: &Neighbors, kind: &[u32], prm: &Params, rho: &mut [f64]) {
     rho.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -25,9 +17,9 @@ pub fn density(
                 return;
             }
             let mut sum = 0.0;
-            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
-                sum += prm.mass_of(kind[j]) * kernel_w(r2.sqrt(), prm.h);
-            });
+            for q in nb.of(i) {
+                sum += prm.mass_of(kind[q.j as usize]) * q.w;
+            }
             *rho_i = sum;
         });
 }

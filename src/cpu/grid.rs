@@ -100,7 +100,7 @@ impl Grid {
     /// The neighbouring cell index along `axis` and the shift that brings its
     /// particles next to `c` across a periodic seam.
     #[inline]
-    fn neighbor_cell(&self, axis: usize, c: u32, d: i32) -> Option<(u32, f64)> {
+    pub(crate) fn neighbor_cell(&self, axis: usize, c: u32, d: i32) -> Option<(u32, f64)> {
         let n = self.n[axis] as i32;
         let mut t = c as i32 + d;
         let mut shift = 0.0;
@@ -172,4 +172,155 @@ pub fn cell_ranges(grid: &Grid, sorted_keys: &[u32]) -> CellRanges {
 /// Gather an array into sorted order.
 pub fn gather<T: Copy>(order: &[u32], v: &[T]) -> Vec<T> {
     order.iter().map(|&i| v[i as usize]).collect()
+}
+
+/// One neighbour pair `i → j` within the kernel support, with the kernel
+/// values every stage needs, computed once per sort.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair {
+    /// Sorted index of the neighbour.
+    pub j: u32,
+    /// `r_ij = r_i - r_j` (minimum image).
+    pub r: [f64; 2],
+    /// `|r_ij|²`.
+    pub r2: f64,
+    /// `|r_ij|`.
+    pub dist: f64,
+    /// `W(|r_ij|, h)`.
+    pub w: f64,
+    /// `dW/dr` at `|r_ij|`.
+    pub dwdr: f64,
+}
+
+/// Particles per block of the neighbour table (built block by block in parallel).
+const BLOCK: usize = 256;
+
+/// The neighbour table of the CPU path: for each particle, its pairs in the
+/// order [`Grid::for_each_neighbor`] visits them (so sums are bitwise those of
+/// a direct grid walk), with `W` and `dW/dr` evaluated once and shared by every
+/// stage at the same positions (density, the wall stages, viscosity at `r(t)`;
+/// density, the wall stages, pressure at `r̃`). The GPU walks the grid in each
+/// kernel instead; the table is only the CPU's way to do the same sums once.
+#[derive(Debug, Clone, Default)]
+pub struct Neighbors {
+    blocks: Vec<(Vec<u32>, Vec<Pair>)>,
+}
+
+impl Neighbors {
+    /// All pairs with `r² < support²` (the self pair included, `r² = 0`).
+    pub fn build(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
+        let mut nb = Neighbors::default();
+        nb.rebuild(grid, ranges, pos, h);
+        nb
+    }
+
+    /// [`Neighbors::build`] into the existing table, reusing its memory (the
+    /// table is rebuilt twice a step; fresh allocations of this size would
+    /// each be mapped and faulted in anew).
+    pub fn rebuild(&mut self, grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) {
+        use rayon::prelude::*;
+        let support2 = 4.0 * h * h;
+        let (cw, cg) = (
+            crate::physics::SIGMA_2D / (h * h),
+            crate::physics::SIGMA_2D / (h * h * h),
+        );
+        // Dense cell starts: cell k holds sorted slots first[k]..first[k + 1],
+        // so the three cells of a row are one contiguous run of slots.
+        let mut first = Vec::with_capacity(grid.cells() + 1);
+        first.push(0u32);
+        for k in 0..grid.cells() {
+            let c = ranges.end[k] - ranges.start[k];
+            first.push(first[k] + c);
+        }
+        let nx = grid.n[0] as i32;
+        self.blocks
+            .resize_with(pos.len().div_ceil(BLOCK), Default::default);
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, (start, pairs))| {
+                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(pos.len()));
+                start.clear();
+                pairs.clear();
+                start.push(0);
+                let visit =
+                    |pairs: &mut Vec<Pair>, p: [f64; 2], a: usize, z: usize, sx: f64, sy: f64| {
+                        for (o, q) in pos[a..z].iter().enumerate() {
+                            let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
+                            let r2 = r[0] * r[0] + r[1] * r[1];
+                            if r2 >= support2 {
+                                continue;
+                            }
+                            let dist = r2.sqrt();
+                            // The cubic spline and its derivative at s = r/h in one
+                            // branch: the same expressions as `kernel_w` and
+                            // `kernel_dwdr`, so the values are bitwise theirs.
+                            let s = dist / h;
+                            let (fw, fg) = if s < 1.0 {
+                                (
+                                    1.0 - 1.5 * s * s + 0.75 * s * s * s,
+                                    -3.0 * s + 2.25 * s * s,
+                                )
+                            } else if s < 2.0 {
+                                let t = 2.0 - s;
+                                (0.25 * t * t * t, -0.75 * t * t)
+                            } else {
+                                (0.0, 0.0)
+                            };
+                            pairs.push(Pair {
+                                j: (a + o) as u32,
+                                r,
+                                r2,
+                                dist,
+                                w: cw * fw,
+                                dwdr: cg * fg,
+                            });
+                        }
+                    };
+                for &p in &pos[lo..hi] {
+                    // The same cells, in the same order, as `Grid::for_each_neighbor`.
+                    let c = grid.coords(p);
+                    for dy in -1i32..=1 {
+                        let Some((cy, sy)) = grid.neighbor_cell(1, c[1], dy) else {
+                            continue;
+                        };
+                        let row = (cy as i32 * nx) as usize;
+                        let (x0, x1) = (c[0] as i32 - 1, c[0] as i32 + 1);
+                        if x0 >= 0 && x1 < nx && nx >= 3 {
+                            // No seam in this row: one run of slots.
+                            let a = first[row + x0 as usize] as usize;
+                            let z = first[row + x1 as usize + 1] as usize;
+                            visit(pairs, p, a, z, 0.0, sy);
+                        } else {
+                            for dx in -1i32..=1 {
+                                let Some((cx, sx)) = grid.neighbor_cell(0, c[0], dx) else {
+                                    continue;
+                                };
+                                let k = row + cx as usize;
+                                visit(pairs, p, first[k] as usize, first[k + 1] as usize, sx, sy);
+                            }
+                        }
+                    }
+                    start.push(pairs.len() as u32);
+                }
+            });
+    }
+
+    /// The pairs of particle `i`.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[Pair] {
+        let (start, pairs) = &self.blocks[i / BLOCK];
+        let k = i % BLOCK;
+        &pairs[start[k] as usize..start[k + 1] as usize]
+    }
+
+    /// Number of pairs (self pairs included).
+    pub fn len(&self) -> usize {
+        self.blocks.iter().map(|b| b.1.len()).sum()
+    }
+
+    /// True when there are no pairs.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }

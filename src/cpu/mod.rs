@@ -17,7 +17,7 @@ use crate::error::Result;
 use crate::params::Params;
 use crate::plan::{Plan, Stage};
 use crate::state::{Geometry, Ring, State};
-use grid::{CellRanges, Grid};
+use grid::{CellRanges, Grid, Neighbors};
 use std::time::Instant;
 
 /// The CPU reference backend (f64, threads through rayon).
@@ -31,6 +31,8 @@ pub struct CpuBackend {
     /// State in sorted order.
     s: State,
     ranges: CellRanges,
+    /// Neighbour pairs at the current positions, rebuilt with every sort.
+    nb: Neighbors,
     slots: Vec<u32>,
     acc: Vec<[f64; 2]>,
     ghost: Vec<[f64; 2]>,
@@ -75,6 +77,7 @@ impl CpuBackend {
             rings,
             s: state,
             ranges: CellRanges::default(),
+            nb: Neighbors::default(),
             slots: vec![0; n],
             acc: vec![[0.0; 2]; n],
             ghost: vec![[0.0; 2]; n],
@@ -113,7 +116,10 @@ impl CpuBackend {
             keys
         });
         self.timed(Stage::CellRanges, |b| {
-            b.ranges = grid::cell_ranges(&b.grid, &order)
+            b.ranges = grid::cell_ranges(&b.grid, &order);
+            // The CPU's neighbour table for the stages at these positions
+            // (timed with `cell_ranges`: it is the CPU's grid walk).
+            b.nb.rebuild(&b.grid, &b.ranges, &b.s.pos, b.prm.h);
         });
     }
 
@@ -123,34 +129,17 @@ impl CpuBackend {
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
         self.sort_and_ranges(false);
         self.timed(Stage::Density, |b| {
-            density::density(
-                &b.grid,
-                &b.ranges,
-                &b.s.pos,
-                &b.s.kind,
-                &b.prm,
-                &mut b.s.rho,
-            )
+            density::density(&b.nb, &b.s.kind, &b.prm, &mut b.s.rho)
         });
         if self.plan.walls {
             self.timed(Stage::WallVelocity, |b| {
-                wall::wall_velocity(
-                    &b.grid,
-                    &b.ranges,
-                    &b.s.pos,
-                    &b.s.vel,
-                    &b.s.kind,
-                    &b.prm,
-                    &mut b.ghost,
-                )
+                wall::wall_velocity(&b.nb, &b.s.vel, &b.s.kind, &mut b.ghost)
             });
         } else {
             self.ghost.copy_from_slice(&self.s.vel);
         }
         self.timed(Stage::Viscosity, |b| {
-            viscosity::viscosity(
-                &b.grid, &b.ranges, &b.s.pos, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc,
-            )
+            viscosity::viscosity(&b.nb, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc)
         });
         if self.plan.stages.contains(&Stage::BodyForce) {
             self.timed(Stage::BodyForce, |b| {
@@ -182,35 +171,18 @@ impl CpuBackend {
         // Evaluation at r̃: density, pressure → corrector.
         self.sort_and_ranges(true);
         self.timed(Stage::Density, |b| {
-            density::density(
-                &b.grid,
-                &b.ranges,
-                &b.s.pos,
-                &b.s.kind,
-                &b.prm,
-                &mut b.s.rho,
-            )
+            density::density(&b.nb, &b.s.kind, &b.prm, &mut b.s.rho)
         });
         self.timed(Stage::Eos, |b| {
             eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p)
         });
         if self.plan.walls {
             self.timed(Stage::WallPressure, |b| {
-                wall::wall_pressure(
-                    &b.grid,
-                    &b.ranges,
-                    &b.s.pos,
-                    &b.s.kind,
-                    &b.prm,
-                    &mut b.s.rho,
-                    &mut b.s.p,
-                )
+                wall::wall_pressure(&b.nb, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
             });
         }
         self.timed(Stage::Pressure, |b| {
-            pressure::pressure(
-                &b.grid, &b.ranges, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc,
-            )
+            pressure::pressure(&b.nb, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc)
         });
         self.timed(Stage::Correct, |b| {
             integrate::correct(

@@ -3,9 +3,8 @@
 //! `a_i = -Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + R_ij f_ij⁴) ∇_i W_ij`,
 //! `f_ij = W(r_ij)/W(dx)`, `R_i = ε |p_i| / ρ_i²` where `p_i < 0`.
 
-use super::grid::{CellRanges, Grid};
+use super::grid::Neighbors;
 use crate::params::Params;
-use crate::physics::{kernel_dwdr, kernel_w};
 use crate::state::Kind;
 use rayon::prelude::*;
 
@@ -19,11 +18,8 @@ fn artificial_r(p: f64, rho: f64, eps: f64) -> f64 {
 }
 
 /// Pressure acceleration of every moving particle (walls get zero).
-#[allow(clippy::too_many_arguments)]
 pub fn pressure(
-    grid: &Grid,
-    ranges: &CellRanges,
-    pos: &[[f64; 2]],
+    nb: &Neighbors,
     rho: &[f64],
     p: &[f64],
     kind: &[u32],
@@ -41,21 +37,21 @@ pub fn pressure(
             let pi = p[i] / (rho[i] * rho[i]);
             let ri = artificial_r(p[i], rho[i], prm.epsilon);
             let mut s = [0.0, 0.0];
-            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, rij, r2| {
-                if r2 == 0.0 {
-                    return;
+            for q in nb.of(i) {
+                if q.r2 == 0.0 {
+                    continue;
                 }
-                let r = r2.sqrt();
+                let j = q.j as usize;
                 let mut term = pi + p[j] / (rho[j] * rho[j]);
                 if prm.epsilon > 0.0 {
-                    let f = kernel_w(r, prm.h) / prm.w_dx;
+                    let f = q.w / prm.w_dx;
                     let f2 = f * f;
                     term += (ri + artificial_r(p[j], rho[j], prm.epsilon)) * f2 * f2;
                 }
-                let g = prm.mass_of(kind[j]) * term * kernel_dwdr(r, prm.h) / r;
-                s[0] -= g * rij[0];
-                s[1] -= g * rij[1];
-            });
+                let g = prm.mass_of(kind[j]) * term * q.dwdr / q.dist;
+                s[0] -= g * q.r[0];
+                s[1] -= g * q.r[1];
+            }
             *a = s;
         });
 }

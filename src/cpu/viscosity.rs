@@ -2,18 +2,15 @@
 //! `Π_i = Σ_j m_j (μ_i + μ_j) (r_ij·∇_i W_ij) / (ρ_i ρ_j (r_ij² + 0.01h²)) v_ij`.
 //! Walls enter with their ghost velocity (no slip).
 
-use super::grid::{CellRanges, Grid};
+use super::grid::Neighbors;
 use crate::params::Params;
-use crate::physics::{kernel_dwdr, ETA2_OVER_H2};
+use crate::physics::ETA2_OVER_H2;
 use crate::state::Kind;
 use rayon::prelude::*;
 
 /// Viscous acceleration of every moving particle (walls get zero).
-#[allow(clippy::too_many_arguments)]
 pub fn viscosity(
-    grid: &Grid,
-    ranges: &CellRanges,
-    pos: &[[f64; 2]],
+    nb: &Neighbors,
     ghost_vel: &[[f64; 2]],
     rho: &[f64],
     kind: &[u32],
@@ -32,18 +29,17 @@ pub fn viscosity(
             let mu_i = prm.mu(kind[i]);
             let vi = ghost_vel[i];
             let mut s = [0.0, 0.0];
-            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
-                if r2 == 0.0 {
-                    return;
+            for q in nb.of(i) {
+                if q.r2 == 0.0 {
+                    continue;
                 }
-                let r = r2.sqrt();
+                let j = q.j as usize;
                 // r_ij · ∇_i W_ij = r dW/dr
-                let coef =
-                    prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j])) * r * kernel_dwdr(r, prm.h)
-                        / (rho[i] * rho[j] * (r2 + eta2));
+                let coef = prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j])) * q.dist * q.dwdr
+                    / (rho[i] * rho[j] * (q.r2 + eta2));
                 s[0] += coef * (vi[0] - ghost_vel[j][0]);
                 s[1] += coef * (vi[1] - ghost_vel[j][1]);
-            });
+            }
             *a = s;
         });
 }

@@ -4,22 +4,14 @@
 //! `(Σ p_f W + g · Σ ρ_f r_wf W) / Σ W` (no penetration, hydrostatics),
 //! with the density the EOS gives for that pressure.
 
-use super::grid::{CellRanges, Grid};
+use super::grid::Neighbors;
 use crate::params::Params;
-use crate::physics::{eos_density, kernel_w};
+use crate::physics::eos_density;
 use crate::state::Kind;
 use rayon::prelude::*;
 
 /// Ghost velocities: walls extrapolated from their fluid neighbours, others their own velocity.
-pub fn wall_velocity(
-    grid: &Grid,
-    ranges: &CellRanges,
-    pos: &[[f64; 2]],
-    vel: &[[f64; 2]],
-    kind: &[u32],
-    prm: &Params,
-    ghost: &mut [[f64; 2]],
-) {
+pub fn wall_velocity(nb: &Neighbors, vel: &[[f64; 2]], kind: &[u32], ghost: &mut [[f64; 2]]) {
     ghost
         .par_iter_mut()
         .with_min_len(256)
@@ -30,14 +22,14 @@ pub fn wall_velocity(
                 return;
             }
             let (mut sw, mut sv) = (0.0, [0.0, 0.0]);
-            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, _, r2| {
+            for q in nb.of(i) {
+                let j = q.j as usize;
                 if kind[j] != Kind::Wall as u32 {
-                    let w = kernel_w(r2.sqrt(), prm.h);
-                    sw += w;
-                    sv[0] += vel[j][0] * w;
-                    sv[1] += vel[j][1] * w;
+                    sw += q.w;
+                    sv[0] += vel[j][0] * q.w;
+                    sv[1] += vel[j][1] * q.w;
                 }
-            });
+            }
             *out = if sw > 0.0 {
                 [2.0 * vel[i][0] - sv[0] / sw, 2.0 * vel[i][1] - sv[1] / sw]
             } else {
@@ -47,33 +39,26 @@ pub fn wall_velocity(
 }
 
 /// Wall pressure and density from the fluid, in place (walls only).
-pub fn wall_pressure(
-    grid: &Grid,
-    ranges: &CellRanges,
-    pos: &[[f64; 2]],
-    kind: &[u32],
-    prm: &Params,
-    rho: &mut [f64],
-    p: &mut [f64],
-) {
+pub fn wall_pressure(nb: &Neighbors, kind: &[u32], prm: &Params, rho: &mut [f64], p: &mut [f64]) {
     let rho_in: &[f64] = rho;
     let p_in: &[f64] = p;
-    let out: Vec<Option<(f64, f64)>> = (0..pos.len())
+    let out: Vec<Option<(f64, f64)>> = (0..kind.len())
         .into_par_iter()
         .map(|i| {
             if kind[i] != Kind::Wall as u32 {
                 return None;
             }
             let (mut sw, mut sp, mut srr) = (0.0, 0.0, [0.0, 0.0]);
-            grid.for_each_neighbor(pos[i], pos, ranges, prm.support2, |j, r, r2| {
+            for q in nb.of(i) {
+                let j = q.j as usize;
                 if kind[j] != Kind::Wall as u32 {
-                    let w = kernel_w(r2.sqrt(), prm.h);
+                    let w = q.w;
                     sw += w;
                     sp += p_in[j] * w;
-                    srr[0] += rho_in[j] * r[0] * w;
-                    srr[1] += rho_in[j] * r[1] * w;
+                    srr[0] += rho_in[j] * q.r[0] * w;
+                    srr[1] += rho_in[j] * q.r[1] * w;
                 }
-            });
+            }
             if sw > 0.0 {
                 let pw = (sp + prm.g[0] * srr[0] + prm.g[1] * srr[1]) / sw;
                 Some((
