@@ -130,6 +130,10 @@ pub struct PlanCost {
     pub cpu_particle_steps_per_second: f64,
     /// Share of CPU time per stage.
     pub cpu_stage_share: Vec<(String, f64)>,
+    /// The GPU adapter, if one was found.
+    pub gpu_adapter: Option<String>,
+    /// Share of GPU device time per stage (timestamp queries), if the adapter has them.
+    pub gpu_stage_share: Vec<(String, f64)>,
 }
 
 /// The cost of each effect, per paper scene (CPU timing per stage).
@@ -141,11 +145,24 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> 
         let (st, rings) = seed::seed(&scene);
         let plan = Plan::new(&scene, &rings, &st, &geo);
         let n = st.len();
-        let dispatches = match GpuContext::new() {
-            Ok(ctx) => GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &st)?
-                .dispatches_per_step(),
-            Err(_) => 0,
-        };
+        let (mut dispatches, mut gpu_adapter, mut gpu_stage_share) = (0, None, Vec::new());
+        if let Ok(ctx) = GpuContext::new() {
+            let mut gpu =
+                GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &st)?;
+            dispatches = gpu.dispatches_per_step();
+            gpu_adapter = Some(gpu.adapter());
+            // One timed step per `advance`: sample a few.
+            for _ in 0..5 {
+                gpu.advance(1)?;
+            }
+            if let Some(p) = gpu.stage_profile() {
+                let total: f64 = p.iter().map(|e| e.1).sum();
+                gpu_stage_share = p
+                    .into_iter()
+                    .map(|(s, t)| (s.to_string(), t / total.max(1e-30)))
+                    .collect();
+            }
+        }
         let stages = plan.stages.iter().map(|s| s.name().to_string()).collect();
         let mut cpu = CpuBackend::new(geo, Params::new(&scene), plan, rings, st);
         let t0 = Instant::now();
@@ -163,6 +180,8 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> 
                 .into_iter()
                 .map(|(s, t)| (s, t / total.max(1e-12)))
                 .collect(),
+            gpu_adapter,
+            gpu_stage_share,
         });
         let p = out.last().unwrap_or_else(|| unreachable!());
         println!(
@@ -170,7 +189,13 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> 
             p.scene, p.particles, p.gpu_dispatches_per_step, p.cpu_particle_steps_per_second
         );
         for (s, f) in &p.cpu_stage_share {
-            println!("    {s:<14} {:>5.1} %", 100.0 * f);
+            println!("    cpu {s:<14} {:>5.1} %", 100.0 * f);
+        }
+        if let Some(a) = &p.gpu_adapter {
+            println!("    GPU device-time shares (timestamp queries) on {a}:");
+            for (s, f) in &p.gpu_stage_share {
+                println!("    gpu {s:<14} {:>5.1} %", 100.0 * f);
+            }
         }
     }
     Ok(out)

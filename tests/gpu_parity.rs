@@ -409,3 +409,84 @@ fn body_force_predict_and_correct_match() {
     let e = rel_err(&flat2d(&st.vel), &flat2d(&vel));
     assert!(e < TOL, "correct velocities: {e:e}");
 }
+
+#[test]
+fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
+    // Stage timing splits one step per `advance` into a timed pass per stage.
+    // That must not change a bit of the result, and the profile must list the
+    // Plan's stages only (no membrane stage in a scene without cells).
+    for (file, text) in [
+        (
+            "shear-coarse.toml",
+            include_str!("../cases/shear-coarse.toml"),
+        ),
+        (
+            "taylor-green.toml",
+            include_str!("../cases/taylor-green.toml"),
+        ),
+    ] {
+        let scene = Scene::from_str(text, file, &[]).unwrap();
+        let geo = seed::geometry(&scene);
+        let (s0, rings) = seed::seed(&scene);
+        let plan = Plan::new(&scene, &rings, &s0, &geo);
+        let prm = Params::new(&scene);
+        let new = || {
+            GpuBackend::new(
+                GpuContext::new().unwrap(),
+                geo,
+                prm,
+                plan.clone(),
+                &rings,
+                &s0,
+            )
+            .unwrap()
+        };
+        let (mut timed, mut plain) = (new(), new());
+        plain.disable_profiling();
+        for _ in 0..20 {
+            timed.advance(3).unwrap(); // the first of each 3 is timed
+            plain.advance(3).unwrap();
+        }
+        let (a, b) = (timed.state(), plain.state());
+        assert!(
+            a.pos == b.pos && a.vel == b.vel && a.rho == b.rho,
+            "{file}: timing changed the result"
+        );
+        let ctx_has_timestamps = GpuContext::new().unwrap().timestamps;
+        let Some(profile) = timed.stage_profile() else {
+            assert!(
+                !ctx_has_timestamps,
+                "{file}: the adapter has timestamps but no profile"
+            );
+            continue;
+        };
+        let names: Vec<&str> = profile.iter().map(|p| p.0).collect();
+        let has_cells = !rings.is_empty();
+        for st in ["skalak", "bending"] {
+            assert_eq!(
+                names.contains(&st),
+                has_cells,
+                "{file}: {st} in the profile: {names:?}"
+            );
+        }
+        assert_eq!(
+            names.contains(&"wall_pressure"),
+            plan.walls,
+            "{file}: {names:?}"
+        );
+        for st in [
+            "sort",
+            "density",
+            "viscosity",
+            "pressure",
+            "predict",
+            "correct",
+        ] {
+            let t = profile.iter().find(|p| p.0 == st).map(|p| p.1);
+            assert!(
+                t.is_some_and(|t| t > 0.0),
+                "{file}: {st} untimed: {profile:?}"
+            );
+        }
+    }
+}

@@ -39,6 +39,8 @@ pub struct CpuBackend {
     pos0: Vec<[f64; 2]>,
     vel0: Vec<[f64; 2]>,
     seconds: Vec<f64>,
+    /// Wall seconds building the neighbour table (the CPU's grid walk).
+    nb_seconds: f64,
 }
 
 const ALL_STAGES: [Stage; 13] = [
@@ -84,6 +86,7 @@ impl CpuBackend {
             pos0: vec![[0.0; 2]; n],
             vel0: vec![[0.0; 2]; n],
             seconds: vec![0.0; ALL_STAGES.len()],
+            nb_seconds: 0.0,
         }
     }
 
@@ -117,10 +120,13 @@ impl CpuBackend {
         });
         self.timed(Stage::CellRanges, |b| {
             b.ranges = grid::cell_ranges(&b.grid, &order);
-            // The CPU's neighbour table for the stages at these positions
-            // (timed with `cell_ranges`: it is the CPU's grid walk).
-            b.nb.rebuild(&b.grid, &b.ranges, &b.s.pos, b.prm.h);
         });
+        // The CPU's neighbour table for the stages at these positions: the
+        // grid walk each GPU kernel does for itself, done once here.
+        let t0 = Instant::now();
+        self.nb
+            .rebuild(&self.grid, &self.ranges, &self.s.pos, self.prm.h);
+        self.nb_seconds += t0.elapsed().as_secs_f64();
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3).
@@ -224,11 +230,18 @@ impl Backend for CpuBackend {
         self.s.clone()
     }
     fn stage_seconds(&self) -> Vec<(String, f64)> {
-        ALL_STAGES
+        let mut out: Vec<(String, f64)> = ALL_STAGES
             .iter()
             .zip(&self.seconds)
             .filter(|(s, _)| self.plan.stages.contains(s))
             .map(|(s, &t)| (s.name().to_string(), t))
-            .collect()
+            .collect();
+        // Right after cell_ranges, where the walk belongs.
+        let at = out
+            .iter()
+            .position(|e| e.0 == "cell_ranges")
+            .map_or(0, |k| k + 1);
+        out.insert(at, ("neighbor_table".to_string(), self.nb_seconds));
+        out
     }
 }

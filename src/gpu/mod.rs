@@ -11,6 +11,7 @@ use crate::params::Params;
 use crate::plan::{Plan, Stage};
 use crate::state::{Geometry, Ring, State};
 use layout::{GpuParams, MemNode, SortParams};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::time::Instant;
 use wgpu::util::DeviceExt;
@@ -19,6 +20,8 @@ const WG: u32 = 64;
 const SORT_BLOCK: u32 = 128;
 /// Steps encoded into one command submission.
 const STEPS_PER_SUBMIT: u64 = 64;
+/// Timestamped passes one profiled step may hold (it uses 20).
+const MAX_TIMED_PASSES: u32 = 32;
 
 /// A device and queue on the best adapter there is.
 pub struct GpuContext {
@@ -30,6 +33,8 @@ pub struct GpuContext {
     pub adapter: String,
     /// Whether the adapter is a software rasteriser.
     pub software: bool,
+    /// Whether the device was opened with timestamp queries.
+    pub timestamps: bool,
 }
 
 impl GpuContext {
@@ -87,9 +92,16 @@ impl GpuContext {
             max_compute_workgroups_per_dimension: lim.max_compute_workgroups_per_dimension,
             ..wgpu::Limits::default()
         };
+        // Timestamp queries time each stage's pass on the device (cost per effect).
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let features = if timestamps {
+            wgpu::Features::TIMESTAMP_QUERY
+        } else {
+            wgpu::Features::empty()
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("rbc.device"),
-            required_features: wgpu::Features::empty(),
+            required_features: features,
             required_limits: limits,
             ..Default::default()
         }))
@@ -99,6 +111,7 @@ impl GpuContext {
             queue,
             adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
             software: info.device_type == wgpu::DeviceType::Cpu,
+            timestamps,
         })
     }
 }
@@ -131,6 +144,24 @@ const B_SORTED: usize = 16;
 const B_HOME: usize = 24;
 const B_HOME_SORTED: usize = 25;
 
+/// Timestamp queries around each stage's pass. One step per observer
+/// interval is encoded with a pass per stage and timed; the others run as
+/// usual, so the profile costs one readback per interval and changes no result
+/// (splitting a pass only adds barriers the dispatches already imply).
+struct Timer {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+    /// Nanoseconds per tick.
+    period_ns: f64,
+    /// Stage of each timed pass of the step being encoded.
+    labels: RefCell<Vec<&'static str>>,
+    /// Device nanoseconds per stage over the sampled steps, in first-seen order.
+    ns: Vec<(&'static str, f64)>,
+    /// Steps sampled.
+    sampled: u64,
+}
+
 /// The GPU backend.
 pub struct GpuBackend {
     ctx: GpuContext,
@@ -145,6 +176,9 @@ pub struct GpuBackend {
     time: f64,
     step: u64,
     seconds: f64,
+    /// Steps advanced by this backend (the profile is scaled to them).
+    steps_run: u64,
+    timer: Option<Timer>,
 }
 
 impl GpuBackend {
@@ -425,7 +459,37 @@ impl GpuBackend {
             time: state.time,
             step: state.step,
             seconds: 0.0,
+            steps_run: 0,
+            timer: None,
         };
+        let mut backend = backend;
+        if backend.ctx.timestamps {
+            let dev = &backend.ctx.device;
+            let bytes = 2 * MAX_TIMED_PASSES as u64 * 8;
+            backend.timer = Some(Timer {
+                set: dev.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("rbc.timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2 * MAX_TIMED_PASSES,
+                }),
+                resolve: dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("rbc.timestamps.resolve"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                read: dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("rbc.timestamps.read"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                period_ns: backend.ctx.queue.get_timestamp_period() as f64,
+                labels: RefCell::new(Vec::new()),
+                ns: Vec::new(),
+                sampled: 0,
+            });
+        }
         backend.run_stages(&["wall_clock"]);
         Ok(backend)
     }
@@ -442,12 +506,69 @@ impl GpuBackend {
         }
     }
 
+    /// A compute pass; when `timed`, with timestamps at its start and end
+    /// recorded under `stage`.
+    fn pass<'e>(
+        &self,
+        enc: &'e mut wgpu::CommandEncoder,
+        stage: &'static str,
+        timed: bool,
+    ) -> wgpu::ComputePass<'e> {
+        let writes = match (&self.timer, timed) {
+            (Some(t), true) => {
+                let mut labels = t.labels.borrow_mut();
+                let k = labels.len() as u32;
+                assert!(k < MAX_TIMED_PASSES, "more timed passes than queries");
+                labels.push(stage);
+                Some(wgpu::ComputePassTimestampWrites {
+                    query_set: &t.set,
+                    beginning_of_pass_write_index: Some(2 * k),
+                    end_of_pass_write_index: Some(2 * k + 1),
+                })
+            }
+            _ => None,
+        };
+        enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(stage),
+            timestamp_writes: writes,
+        })
+    }
+
+    /// Dispatch a group of stages: one pass for the group, or one timed pass
+    /// per stage when profiling. Stages with no items (no membrane) are skipped.
+    fn group(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        label: &'static str,
+        stages: &[(&'static str, u32)],
+        timed: bool,
+    ) {
+        let stages = stages.iter().filter(|s| s.1 > 0);
+        if timed && self.timer.is_some() {
+            for &(st, count) in stages {
+                if self.pipelines.contains_key(st) {
+                    let mut pass = self.pass(enc, st, true);
+                    self.dispatch(&mut pass, st, count);
+                }
+            }
+        } else {
+            let mut pass = self.pass(enc, label, false);
+            for &(st, count) in stages {
+                self.dispatch(&mut pass, st, count);
+            }
+        }
+    }
+
     /// Stages `sort` and `cell_ranges`: keys, radix sort, ranges, gather into
     /// sorted order, id → slot table.
     pub fn encode_sort(&self, enc: &mut wgpu::CommandEncoder) {
+        self.encode_sort_with(enc, false)
+    }
+
+    fn encode_sort_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
         let s = &self.bufs.storage;
         {
-            let mut pass = compute_pass(enc, "rbc.sort");
+            let mut pass = self.pass(enc, "sort", timed);
             self.dispatch(&mut pass, "sort_keys", self.n);
             let blocks = self.groups(self.n, SORT_BLOCK);
             for bg in &self.sort_bgs {
@@ -462,48 +583,111 @@ impl GpuBackend {
         }
         enc.clear_buffer(&s[B_CELL_START], 0, None);
         enc.clear_buffer(&s[B_CELL_END], 0, None);
-        {
-            let mut pass = compute_pass(enc, "rbc.ranges");
-            self.dispatch(&mut pass, "cell_ranges", self.n);
-            self.dispatch(&mut pass, "gather", self.n);
-        }
+        self.group(
+            enc,
+            "rbc.ranges",
+            &[("cell_ranges", self.n), ("gather", self.n)],
+            timed,
+        );
         for k in 0..8 {
             enc.copy_buffer_to_buffer(&s[B_SORTED + k], 0, &s[k], 0, None);
         }
         enc.copy_buffer_to_buffer(&s[B_HOME_SORTED], 0, &s[B_HOME], 0, None);
-        let mut pass = compute_pass(enc, "rbc.slots");
-        self.dispatch(&mut pass, "slots", self.n);
+        self.group(enc, "rbc.slots", &[("slots", self.n)], timed);
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3), as the CPU's `step`.
     pub fn encode_step(&self, enc: &mut wgpu::CommandEncoder) {
+        self.encode_step_with(enc, false)
+    }
+
+    fn encode_step_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
         let s = &self.bufs.storage;
-        let nm = self.prm.n_membrane;
+        let (n, nm) = (self.n, self.prm.n_membrane);
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
-        self.encode_sort(enc);
+        self.encode_sort_with(enc, timed);
         if !self.plan.walls {
             enc.copy_buffer_to_buffer(&s[B_VEL], 0, &s[B_GHOST], 0, None);
         }
-        {
-            let mut pass = compute_pass(enc, "rbc.predictor");
-            self.dispatch(&mut pass, "density", self.n);
-            self.dispatch(&mut pass, "wall_velocity", self.n);
-            self.dispatch(&mut pass, "viscosity", self.n);
-            self.dispatch(&mut pass, "body_force", self.n);
-            if nm > 0 {
-                self.dispatch(&mut pass, "skalak", nm);
-                self.dispatch(&mut pass, "bending", nm);
-            }
-            self.dispatch(&mut pass, "predict", self.n);
-        }
+        self.group(
+            enc,
+            "rbc.predictor",
+            &[
+                ("density", n),
+                ("wall_velocity", n),
+                ("viscosity", n),
+                ("body_force", n),
+                ("skalak", nm),
+                ("bending", nm),
+                ("predict", n),
+            ],
+            timed,
+        );
         // Evaluation at r̃: density, pressure → corrector.
-        self.encode_sort(enc);
-        let mut pass = compute_pass(enc, "rbc.corrector");
-        self.dispatch(&mut pass, "density", self.n);
-        self.dispatch(&mut pass, "eos", self.n);
-        self.dispatch(&mut pass, "wall_pressure", self.n);
-        self.dispatch(&mut pass, "pressure", self.n);
-        self.dispatch(&mut pass, "correct", self.n);
+        self.encode_sort_with(enc, timed);
+        self.group(
+            enc,
+            "rbc.corrector",
+            &[
+                ("density", n),
+                ("eos", n),
+                ("wall_pressure", n),
+                ("pressure", n),
+                ("correct", n),
+            ],
+            timed,
+        );
+    }
+
+    /// One step with a timed pass per stage; adds its device times to the profile.
+    fn profiled_step(&mut self) {
+        let Some(t) = &self.timer else { return };
+        t.labels.borrow_mut().clear();
+        let dev = &self.ctx.device;
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("rbc.profiled_step"),
+        });
+        self.encode_step_with(&mut enc, true);
+        let t = self.timer.as_ref().expect("timer");
+        let passes = t.labels.borrow().len() as u32;
+        enc.resolve_query_set(&t.set, 0..2 * passes, &t.resolve, 0);
+        enc.copy_buffer_to_buffer(&t.resolve, 0, &t.read, 0, Some(16 * passes as u64));
+        self.ctx.queue.submit(Some(enc.finish()));
+        t.read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+        let _ = dev.poll(wgpu::PollType::wait_indefinitely());
+        let ticks: Vec<u64> = t
+            .read
+            .slice(..)
+            .get_mapped_range()
+            .map(|m| bytemuck::cast_slice::<u8, u64>(&m).to_vec())
+            .unwrap_or_default();
+        t.read.unmap();
+        let labels = t.labels.borrow().clone();
+        let t = self.timer.as_mut().expect("timer");
+        for (k, st) in labels.iter().enumerate() {
+            let (a, b) = (ticks[2 * k], ticks[2 * k + 1]);
+            let ns = b.saturating_sub(a) as f64 * t.period_ns;
+            match t.ns.iter_mut().find(|e| e.0 == *st) {
+                Some(e) => e.1 += ns,
+                None => t.ns.push((st, ns)),
+            }
+        }
+        t.sampled += 1;
+    }
+
+    /// Stop timing stages (the profiled step then runs like the others).
+    pub fn disable_profiling(&mut self) {
+        self.timer = None;
+    }
+
+    /// Per-stage device seconds per step from the timestamp profile, if any.
+    pub fn stage_profile(&self) -> Option<Vec<(&'static str, f64)>> {
+        let t = self.timer.as_ref()?;
+        (t.sampled > 0).then(|| {
+            t.ns.iter()
+                .map(|&(s, ns)| (s, ns * 1e-9 / t.sampled as f64))
+                .collect()
+        })
     }
 
     /// Dispatches per step (for `bench --plan`).
@@ -609,21 +793,16 @@ impl GpuBackend {
                 } else {
                     self.n
                 };
-                let mut pass = compute_pass(&mut enc, st);
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(st),
+                    timestamp_writes: None,
+                });
                 self.dispatch(&mut pass, st, count);
             }
         }
         self.ctx.queue.submit(Some(enc.finish()));
         let _ = self.ctx.device.poll(wgpu::PollType::wait_indefinitely());
     }
-}
-
-/// A compute pass with a label (no timestamps).
-fn compute_pass<'e>(enc: &'e mut wgpu::CommandEncoder, label: &str) -> wgpu::ComputePass<'e> {
-    enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-        label: Some(label),
-        timestamp_writes: None,
-    })
 }
 
 /// Radix passes for keys below `cells`: 4 bits each, an even count so the
@@ -678,6 +857,10 @@ impl Backend for GpuBackend {
     fn advance(&mut self, steps: u64) -> Result<()> {
         let t0 = Instant::now();
         let mut left = steps;
+        if left > 0 && self.timer.is_some() {
+            self.profiled_step();
+            left -= 1;
+        }
         while left > 0 {
             let k = left.min(STEPS_PER_SUBMIT);
             let mut enc = self
@@ -696,6 +879,7 @@ impl Backend for GpuBackend {
         self.time += steps as f64 * self.prm.dt as f64;
         self.step += steps;
         self.seconds += t0.elapsed().as_secs_f64();
+        self.steps_run += steps;
         Ok(())
     }
     fn state(&mut self) -> State {
@@ -723,7 +907,31 @@ impl Backend for GpuBackend {
             step: self.step,
         }
     }
+    /// Device time per stage (timestamp queries, sampled once per observer
+    /// interval and scaled to the steps run), and the rest of the wall time
+    /// (encoding, submission, waiting) as `host`; without timestamps, the wall
+    /// time of all stages together.
     fn stage_seconds(&self) -> Vec<(String, f64)> {
-        vec![("all stages (GPU)".to_string(), self.seconds)]
+        match self.stage_profile() {
+            Some(p) => {
+                let mut out: Vec<(String, f64)> = p
+                    .iter()
+                    .map(|&(s, per_step)| (s.to_string(), per_step * self.steps_run as f64))
+                    .collect();
+                let device: f64 = out.iter().map(|e| e.1).sum();
+                if device > self.seconds {
+                    // The timed step (a pass per stage) ran slower than the
+                    // fused ones: keep the measured shares, scaled to the wall time.
+                    for e in &mut out {
+                        e.1 *= self.seconds / device;
+                    }
+                    out.push(("host".to_string(), 0.0));
+                } else {
+                    out.push(("host".to_string(), self.seconds - device));
+                }
+                out
+            }
+            None => vec![("all stages (GPU)".to_string(), self.seconds)],
+        }
     }
 }
