@@ -411,11 +411,18 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
     let (frame_every, vtk_every) = (every(opts.frames), every(opts.vtk));
     let mut vtk_times: Vec<(usize, f64)> = Vec::new();
     let mut frame_seconds = 0.0;
+    // On the GPU backend frames are drawn by a render pass (gpu::render); on
+    // the CPU backend by the CPU rasteriser, from the same layout.
+    let renderer = if frame_every > 0 && opts.out.is_some() && backend.name() == "gpu" {
+        Some(crate::gpu::render::FrameRenderer::new(opts.frame_size)?)
+    } else {
+        None
+    };
     let visuals = |index: usize, s: &State, vtk_times: &mut Vec<(usize, f64)>| -> Result<f64> {
         let t0 = Instant::now();
         if let Some(dir) = &opts.out {
             if frame_every > 0 && index % frame_every == 0 {
-                let img = output::frames::render(
+                let l = output::frames::layout(
                     &geo,
                     &rings,
                     s,
@@ -423,6 +430,11 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
                     opts.color_by,
                     scene.dx(),
                 );
+                let mut img = match &renderer {
+                    Some(r) => r.rasterise(&l)?,
+                    None => output::frames::rasterise(&l),
+                };
+                output::frames::decorate(&mut img, &l);
                 output::frames::write_frame(dir, index, &img)?;
             }
             if vtk_every > 0 && index % vtk_every == 0 {

@@ -424,12 +424,21 @@ pub const CELL_GROUPS: [&str; 6] = [
 ];
 
 fn run_cell_case(stem: &str, backend: BackendChoice) -> Result<(Outcome, Scene, f64)> {
+    run_cell_case_with(stem, &[], backend)
+}
+
+fn run_cell_case_with(
+    stem: &str,
+    overrides: &[&str],
+    backend: BackendChoice,
+) -> Result<(Outcome, Scene, f64)> {
     let (path, text) = CELL_CASES
         .iter()
         .find(|(p, _)| *p == format!("cases/{stem}.toml"))
         .copied()
         .expect("embedded cell case");
-    let scene = Scene::from_str(text, path, &[])?;
+    let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let scene = Scene::from_str(text, path, &ov)?;
     let t0 = Instant::now();
     let o = run::run(
         &scene,
@@ -581,11 +590,23 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         }
     }
     if want("tumbling") {
-        let (o, _, s) = run_cell_case("shear-tumbling", backend)?;
+        // A cell of L/B ≈ 3 flips half a turn in about T/2 = π (r + 1/r)/k ≈ 10.6/k
+        // (Jeffery), so the run goes to kt = 14. At Ê_B = 0.262 the bending limit
+        // holds Δt to 2e-5 at the paper's resolution (45 minutes here), so this
+        // check runs the coarse twin's resolution (48 nodes).
+        let (o, _, s) = run_cell_case_with(
+            "shear-tumbling",
+            &[
+                "resolution.dx=0.10256410256410256",
+                "cell.0.nodes=48",
+                "run.until=14",
+            ],
+            backend,
+        )?;
         let c = &o.summary.metrics.cells[0];
         emit(
             check(
-                "shear, Ê_B = 0.262: motion",
+                "shear, Ê_B = 0.262 (48 nodes, kt = 14): motion",
                 c.motion.clone(),
                 "tumbling",
                 c.motion == "tumbling",

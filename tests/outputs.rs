@@ -3,7 +3,8 @@
 //! frames of the same run agree; VTK files read back with every field.
 
 use rbc_sph::backend::Backend;
-use rbc_sph::output::frames::{render, ColorBy, MEMBRANE_COLOR};
+use rbc_sph::gpu::render::FrameRenderer;
+use rbc_sph::output::frames::{decorate, layout, rasterise, render, ColorBy, MEMBRANE_COLOR};
 use rbc_sph::run::{run, BackendChoice, RunOptions};
 use rbc_sph::scene::{seed, Scene};
 
@@ -80,9 +81,14 @@ fn cpu_and_gpu_frames_of_one_run_agree() {
     let mut gpu = rbc_sph::gpu::GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
     cpu.advance(200).unwrap();
     gpu.advance(200).unwrap();
+    // What each backend writes: the CPU rasteriser on the CPU state, the GPU
+    // render pass on the GPU state.
+    let renderer = FrameRenderer::new((600, 300)).unwrap();
     for color in [ColorBy::Kind, ColorBy::Speed] {
         let a = render(&geo, &rings, &cpu.state(), (600, 300), color, scene.dx());
-        let b = render(&geo, &rings, &gpu.state(), (600, 300), color, scene.dx());
+        let l = layout(&geo, &rings, &gpu.state(), (600, 300), color, scene.dx());
+        let mut b = renderer.rasterise(&l).unwrap();
+        decorate(&mut b, &l);
         // Measure: the share of pixels whose colour differs by more than 8 in any channel.
         let differ = a
             .pixels()
@@ -90,6 +96,10 @@ fn cpu_and_gpu_frames_of_one_run_agree() {
             .filter(|(p, q)| p.0.iter().zip(q.0.iter()).any(|(x, y)| x.abs_diff(*y) > 8))
             .count();
         let share = differ as f64 / (600.0 * 300.0);
+        eprintln!(
+            "{color:?}: {:.3} % of pixels differ by more than 8",
+            100.0 * share
+        );
         assert!(
             share < 0.005,
             "{color:?}: {:.3} % of pixels differ",
@@ -183,4 +193,31 @@ fn figure_stacks_frames_and_plots_profiles() {
     // The profile samples at 0.0225, 0.045, 0.1125 and the end: 4 profiles of 40 rows.
     let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4 * 40, "{}", csv.lines().count());
+}
+
+#[test]
+fn gpu_render_pass_fills_the_same_pixels_as_the_cpu_rasteriser() {
+    // One state, one layout, two rasterisers: the render pass keeps a pixel
+    // when its centre lies within r of the shape's segment, as the CPU does,
+    // but in f32; only pixel centres within f32 rounding (~1e-4 px) of an
+    // edge may fall the other way, so all but a few pixels must be equal.
+    let scene = coarse_shear();
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    for (size, color) in [((800, 400), ColorBy::Kind), ((517, 263), ColorBy::Pressure)] {
+        let l = layout(&geo, &rings, &s0, size, color, scene.dx());
+        let a = rasterise(&l);
+        let b = FrameRenderer::new(size).unwrap().rasterise(&l).unwrap();
+        assert_eq!(b.dimensions(), size);
+        let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+        let total = (size.0 * size.1) as usize;
+        eprintln!("{color:?} {size:?}: {differ} of {total} pixels differ");
+        assert!(
+            differ * 10_000 < total,
+            "{color:?} {size:?}: {differ} of {total} pixels differ"
+        );
+        // The picture is not blank: the membrane colour is there.
+        let membrane = b.pixels().filter(|p| p.0 == MEMBRANE_COLOR).count();
+        assert!(membrane > 200, "{membrane} membrane pixels");
+    }
 }

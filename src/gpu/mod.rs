@@ -3,6 +3,7 @@
 //! algorithm; only the stages in the scene's Plan get a pipeline.
 
 pub mod layout;
+pub mod render;
 
 use crate::backend::Backend;
 use crate::cpu::grid::Grid;

@@ -1,7 +1,9 @@
 //! PNG frames: particles coloured by kind (or speed, or pressure, with a
 //! colour bar), each membrane as a closed curve with its marker node, the
-//! simulated time written in the corner. Drawn from the state either backend
-//! reads back, so `--backend cpu` and `--backend gpu` give the same picture.
+//! simulated time written in the corner. A frame is first laid out as a list
+//! of filled shapes in pixels ([`layout`]); the CPU ([`rasterise`]) or the
+//! GPU (`gpu::render`, a render pass into an offscreen texture) fills them,
+//! and [`decorate`] adds the colour bar and the time label.
 
 use crate::analysis::ring_polygon;
 use crate::error::{Error, Result};
@@ -64,41 +66,6 @@ impl View {
     }
 }
 
-fn disk(img: &mut RgbImage, c: (f64, f64), r: f64, col: [u8; 3]) {
-    let (w, h) = img.dimensions();
-    let (x0, x1) = (
-        (c.0 - r).floor().max(0.0) as u32,
-        ((c.0 + r).ceil() as u32).min(w.saturating_sub(1)),
-    );
-    let (y0, y1) = (
-        (c.1 - r).floor().max(0.0) as u32,
-        ((c.1 + r).ceil() as u32).min(h.saturating_sub(1)),
-    );
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let (dx, dy) = (x as f64 + 0.5 - c.0, y as f64 + 0.5 - c.1);
-            if dx * dx + dy * dy <= r * r {
-                img.put_pixel(x, y, Rgb(col));
-            }
-        }
-    }
-}
-
-fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width: f64, col: [u8; 3]) {
-    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 2.0)
-        .ceil()
-        .max(1.0) as usize;
-    for k in 0..=n {
-        let t = k as f64 / n as f64;
-        disk(
-            img,
-            (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)),
-            width,
-            col,
-        );
-    }
-}
-
 /// 3×5 digits and a few signs, for the time label.
 fn glyph(c: char) -> [u8; 5] {
     match c {
@@ -152,15 +119,44 @@ pub fn text(img: &mut RgbImage, s: &str, x0: u32, y0: u32, px: u32) {
     }
 }
 
-/// Draw one frame of the state.
-pub fn render(
+/// One filled shape of a frame, in pixels (y down): the set of pixels whose
+/// centres lie within `r` of the segment `a`-`b` (a disk when `a = b`). Both
+/// rasterisers fill exactly this set, in order, later shapes on top.
+#[derive(Debug, Clone, Copy)]
+pub struct Shape {
+    /// One end.
+    pub a: [f64; 2],
+    /// The other end.
+    pub b: [f64; 2],
+    /// Radius.
+    pub r: f64,
+    /// Colour.
+    pub col: [u8; 3],
+}
+
+/// Everything a frame shows, laid out in pixels; rasterised by
+/// [`rasterise`] on the CPU or by `gpu::render::FrameRenderer` on the GPU.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// Width and height, pixels.
+    pub size: (u32, u32),
+    /// Particles, then membrane segments, then marker nodes.
+    pub shapes: Vec<Shape>,
+    /// Width of the colour bar at the right (0: colouring by kind).
+    pub bar: u32,
+    /// Simulated time, for the label.
+    pub time: f64,
+}
+
+/// Lay out one frame of the state.
+pub fn layout(
     geo: &Geometry,
     rings: &[Ring],
     s: &State,
     size: (u32, u32),
     color: ColorBy,
     dx: f64,
-) -> RgbImage {
+) -> Layout {
     let (w, h) = size;
     let bar = if color == ColorBy::Kind { 0 } else { 24 };
     let ext = [geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]];
@@ -171,7 +167,10 @@ pub fn render(
         height: h,
         off: [0.0, 0.5 * (h as f64 - ext[1] * scale)],
     };
-    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    let px = |p: [f64; 2]| {
+        let (x, y) = view.px(p);
+        [x, y]
+    };
     let field: Vec<f64> = match color {
         ColorBy::Speed => s
             .vel
@@ -187,6 +186,7 @@ pub fn render(
         .fold((f64::MAX, f64::MIN), |(a, b), i| {
             (a.min(field[i]), b.max(field[i]))
         });
+    let mut shapes = Vec::with_capacity(s.len() + 128);
     let r = (0.45 * dx * scale).max(0.6);
     for i in 0..s.len() {
         let k = s.kind[i] as usize;
@@ -195,13 +195,14 @@ pub fn render(
         } else {
             ramp((field[i] - fmin) / (fmax - fmin).max(1e-30))
         };
-        disk(&mut img, view.px(s.pos[i]), r, col);
+        let c = px(s.pos[i]);
+        shapes.push(Shape { a: c, b: c, r, col });
     }
     let slots = s.slots();
     for ring in rings {
         let poly = ring_polygon(geo, ring, &slots, s);
         let n = poly.len();
-        // Draw each copy the periodic box shows (a ring across the seam appears on both sides).
+        // Each copy the periodic box shows (a ring across the seam appears on both sides).
         let shifts: Vec<f64> = if geo.periodic_x {
             vec![-geo.length, 0.0, geo.length]
         } else {
@@ -209,34 +210,96 @@ pub fn render(
         };
         for sh in shifts {
             for k in 0..n {
-                let a = [poly[k][0] + sh, poly[k][1]];
-                let b = [poly[(k + 1) % n][0] + sh, poly[(k + 1) % n][1]];
-                line(
-                    &mut img,
-                    view.px(a),
-                    view.px(b),
-                    (0.25 * dx * scale).max(0.7),
-                    MEMBRANE_COLOR,
-                );
+                shapes.push(Shape {
+                    a: px([poly[k][0] + sh, poly[k][1]]),
+                    b: px([poly[(k + 1) % n][0] + sh, poly[(k + 1) % n][1]]),
+                    r: (0.25 * dx * scale).max(0.7),
+                    col: MEMBRANE_COLOR,
+                });
             }
-            disk(
-                &mut img,
-                view.px([poly[0][0] + sh, poly[0][1]]),
-                (0.7 * dx * scale).max(2.5),
-                MARKER_COLOR,
-            );
+            let m = px([poly[0][0] + sh, poly[0][1]]);
+            shapes.push(Shape {
+                a: m,
+                b: m,
+                r: (0.7 * dx * scale).max(2.5),
+                col: MARKER_COLOR,
+            });
         }
     }
-    if bar > 0 {
+    Layout {
+        size,
+        shapes,
+        bar,
+        time: s.time,
+    }
+}
+
+/// Fill one shape (the pixels whose centres lie within `r` of the segment).
+fn fill(img: &mut RgbImage, sh: &Shape) {
+    let (w, h) = img.dimensions();
+    let lo = [sh.a[0].min(sh.b[0]) - sh.r, sh.a[1].min(sh.b[1]) - sh.r];
+    let hi = [sh.a[0].max(sh.b[0]) + sh.r, sh.a[1].max(sh.b[1]) + sh.r];
+    if hi[0] < 0.0 || hi[1] < 0.0 || lo[0] >= w as f64 || lo[1] >= h as f64 {
+        return;
+    }
+    let (x0, x1) = (
+        lo[0].floor().max(0.0) as u32,
+        (hi[0].ceil() as u32).min(w - 1),
+    );
+    let (y0, y1) = (
+        lo[1].floor().max(0.0) as u32,
+        (hi[1].ceil() as u32).min(h - 1),
+    );
+    let ab = [sh.b[0] - sh.a[0], sh.b[1] - sh.a[1]];
+    let ab2 = (ab[0] * ab[0] + ab[1] * ab[1]).max(1e-12);
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let p = [x as f64 + 0.5 - sh.a[0], y as f64 + 0.5 - sh.a[1]];
+            let t = ((p[0] * ab[0] + p[1] * ab[1]) / ab2).clamp(0.0, 1.0);
+            let d = [p[0] - t * ab[0], p[1] - t * ab[1]];
+            if d[0] * d[0] + d[1] * d[1] <= sh.r * sh.r {
+                img.put_pixel(x, y, Rgb(sh.col));
+            }
+        }
+    }
+}
+
+/// Rasterise a layout's shapes on the CPU, onto white.
+pub fn rasterise(l: &Layout) -> RgbImage {
+    let mut img = RgbImage::from_pixel(l.size.0, l.size.1, Rgb([255, 255, 255]));
+    for sh in &l.shapes {
+        fill(&mut img, sh);
+    }
+    img
+}
+
+/// The colour bar and the time label, drawn over a rasterised frame.
+pub fn decorate(img: &mut RgbImage, l: &Layout) {
+    let (w, h) = l.size;
+    if l.bar > 0 {
         for y in 0..h {
             let t = 1.0 - y as f64 / h as f64;
-            for x in (w - bar + 6)..(w - 4) {
+            for x in (w - l.bar + 6)..(w - 4) {
                 img.put_pixel(x, y, Rgb(ramp(t)));
             }
         }
     }
     let px = (h / 120).max(2);
-    text(&mut img, &format!("t={:.3}", s.time), 4, 4, px);
+    text(img, &format!("t={:.3}", l.time), 4, 4, px);
+}
+
+/// Draw one frame of the state on the CPU.
+pub fn render(
+    geo: &Geometry,
+    rings: &[Ring],
+    s: &State,
+    size: (u32, u32),
+    color: ColorBy,
+    dx: f64,
+) -> RgbImage {
+    let l = layout(geo, rings, s, size, color, dx);
+    let mut img = rasterise(&l);
+    decorate(&mut img, &l);
     img
 }
 
