@@ -176,20 +176,34 @@ pub fn gather<T: Copy>(order: &[u32], v: &[T]) -> Vec<T> {
 
 /// One neighbour pair `i → j` within the kernel support, with the kernel
 /// values every stage needs, computed once per sort.
+///
+/// 40 bytes: the table is written twice a step and read by three stages, so
+/// its size is what the CPU path's speed follows; `|r|²` and `|r|` are
+/// recomputed from `r` with the expressions that made them (bitwise equal).
 #[derive(Debug, Clone, Copy)]
 pub struct Pair {
-    /// Sorted index of the neighbour.
-    pub j: u32,
     /// `r_ij = r_i - r_j` (minimum image).
     pub r: [f64; 2],
-    /// `|r_ij|²`.
-    pub r2: f64,
-    /// `|r_ij|`.
-    pub dist: f64,
     /// `W(|r_ij|, h)`.
     pub w: f64,
     /// `dW/dr` at `|r_ij|`.
     pub dwdr: f64,
+    /// Sorted index of the neighbour.
+    pub j: u32,
+}
+
+impl Pair {
+    /// `|r_ij|²`.
+    #[inline]
+    pub fn r2(&self) -> f64 {
+        self.r[0] * self.r[0] + self.r[1] * self.r[1]
+    }
+
+    /// `|r_ij|`.
+    #[inline]
+    pub fn dist(&self) -> f64 {
+        self.r2().sqrt()
+    }
 }
 
 /// Particles per block of the neighbour table (built block by block in parallel).
@@ -268,12 +282,10 @@ impl Neighbors {
                                 (0.0, 0.0)
                             };
                             pairs.push(Pair {
-                                j: (a + o) as u32,
                                 r,
-                                r2,
-                                dist,
                                 w: cw * fw,
                                 dwdr: cg * fg,
+                                j: (a + o) as u32,
                             });
                         }
                     };

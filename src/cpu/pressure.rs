@@ -38,7 +38,8 @@ pub fn pressure(
             let ri = artificial_r(p[i], rho[i], prm.epsilon);
             let mut s = [0.0, 0.0];
             for q in nb.of(i) {
-                if q.r2 == 0.0 {
+                let r2 = q.r2();
+                if r2 == 0.0 {
                     continue;
                 }
                 let j = q.j as usize;
@@ -48,7 +49,7 @@ pub fn pressure(
                     let f2 = f * f;
                     term += (ri + artificial_r(p[j], rho[j], prm.epsilon)) * f2 * f2;
                 }
-                let g = prm.mass_of(kind[j]) * term * q.dwdr / q.dist;
+                let g = prm.mass_of(kind[j]) * term * q.dwdr / r2.sqrt();
                 s[0] -= g * q.r[0];
                 s[1] -= g * q.r[1];
             }

@@ -30,13 +30,14 @@ pub fn viscosity(
             let vi = ghost_vel[i];
             let mut s = [0.0, 0.0];
             for q in nb.of(i) {
-                if q.r2 == 0.0 {
+                let r2 = q.r2();
+                if r2 == 0.0 {
                     continue;
                 }
                 let j = q.j as usize;
                 // r_ij · ∇_i W_ij = r dW/dr
-                let coef = prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j])) * q.dist * q.dwdr
-                    / (rho[i] * rho[j] * (q.r2 + eta2));
+                let coef = prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j])) * r2.sqrt() * q.dwdr
+                    / (rho[i] * rho[j] * (r2 + eta2));
                 s[0] += coef * (vi[0] - ghost_vel[j][0]);
                 s[1] += coef * (vi[1] - ghost_vel[j][1]);
             }
