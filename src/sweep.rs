@@ -27,7 +27,7 @@ pub struct SweepRow {
     pub wall_seconds: f64,
     /// The error measure (see [`sweep`]).
     pub error: f64,
-    /// Cell metrics `(L/B, θ, f/k, ΔP/P0)` of cell 0, when there is a cell.
+    /// Cell metrics `(L/B, θ, ω/k, ΔP/P0)` of cell 0, when there is a cell.
     pub cell: Option<[f64; 4]>,
     /// On the cheapest-for-its-error front.
     pub pareto: bool,
@@ -91,7 +91,7 @@ fn cell_metrics(s: &Summary) -> Option<[f64; 4]> {
         [
             c.aspect_ratio,
             c.inclination_deg,
-            c.tank_treading_f_over_k,
+            c.tank_treading_omega_over_k,
             c.perimeter_change,
         ]
     })
@@ -99,7 +99,7 @@ fn cell_metrics(s: &Summary) -> Option<[f64; 4]> {
 
 /// Run the sweep. The error of a validation flow is its `linf_error` (Taylor-
 /// Green: the decay error); with cells it is the largest relative change of
-/// `L/B`, `θ`, `f/k` and `1 + ΔP/P0` against the finest run (most particles, then most steps).
+/// `L/B`, `θ`, `ω/k` (the tank-treading rate) and `1 + ΔP/P0` against the finest run (most particles, then most steps).
 pub fn sweep(
     case: &Path,
     varies: &[String],
@@ -209,8 +209,8 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
         .map(|r| r.variant.iter().map(|(k, _)| k.clone()).collect())
         .unwrap_or_default();
     let mut csv = keys.join(",");
-    csv.push_str(",backend,particles,steps,wall_seconds,error,aspect_ratio,inclination_deg,f_over_k,perimeter_change,pareto\n");
-    let mut md = format!("| {} | backend | particles | steps | wall s | error | L/B | θ | f/k | ΔP/P0 | cheapest |\n", keys.join(" | "));
+    csv.push_str(",backend,particles,steps,wall_seconds,error,aspect_ratio,inclination_deg,omega_over_k,perimeter_change,pareto\n");
+    let mut md = format!("| {} | backend | particles | steps | wall s | error | L/B | θ | ω/k | ΔP/P0 | cheapest |\n", keys.join(" | "));
     md.push_str(&format!("|{}\n", "---|".repeat(keys.len() + 10)));
     for r in rows {
         let vals: Vec<&str> = r.variant.iter().map(|(_, v)| v.as_str()).collect();
