@@ -1,0 +1,108 @@
+//! The cell metrics on shapes moved by known kinematics: a tank-treading
+//! ellipse (Keller-Skalak: material points at `(L/2 cos φ, B/2 sin φ)` with
+//! `φ̇` constant in the frame of a fixed axis) and a tumbling rigid ellipse
+//! (Jeffery's orbit). Each must give back the rate it was made with.
+
+use rbc_sph::analysis::{cell_shape, CellTracker};
+use rbc_sph::state::{Geometry, Ring};
+use std::f64::consts::PI;
+
+const N: usize = 96;
+
+fn geo() -> Geometry {
+    Geometry {
+        length: 100.0,
+        height: 100.0,
+        periodic_x: true,
+        periodic_y: false,
+        lo: [0.0, 0.0],
+        hi: [100.0, 100.0],
+    }
+}
+
+/// Node k of an ellipse with semi-axes (a, b), material phase shifted by `phi`,
+/// axis at angle `theta`, centred at (50, 50). Node 0 is the marker.
+fn ellipse(a: f64, b: f64, phi: f64, theta: f64) -> Vec<[f64; 2]> {
+    (0..N)
+        .map(|k| {
+            let s = phi + 2.0 * PI * k as f64 / N as f64;
+            let (u, w) = (a * s.cos(), b * s.sin());
+            let (st, ct) = theta.sin_cos();
+            [50.0 + u * ct - w * st, 50.0 + u * st + w * ct]
+        })
+        .collect()
+}
+
+fn ring() -> Ring {
+    Ring {
+        first_id: 0,
+        l0: vec![0.05; N],
+        kappa0: vec![0.0; N],
+        eb: 0.0,
+        perimeter0: 1.0,
+        area0: 1.0,
+    }
+}
+
+#[test]
+fn tank_treading_rate_of_an_elongated_ellipse() {
+    // L/B = 6 at θ = 13°, treading at φ̇ = 0.16 (Keller-Skalak's rate for that
+    // shape) for kt = 10: a quarter of a turn, the case where the marker's polar
+    // angle about the centroid misreads the rate.
+    let (omega, theta) = (0.16, 13f64.to_radians());
+    let mut tr = CellTracker::default();
+    let r = ring();
+    let mut polar = Vec::new();
+    for k in 0..=200 {
+        let t = 0.05 * k as f64;
+        // Clockwise treading, as in shear with u = k y.
+        let poly = ellipse(1.2, 0.2, -omega * t, theta);
+        let s = cell_shape(&r, &poly);
+        polar.push((t, s.marker_angle));
+        tr.observe(t, &s, &geo());
+    }
+    let rate = tr.tank_treading_rate();
+    // Node extents of a 96-gon are within 0.1 % of the axes: the rate to 1 %.
+    assert!(
+        (rate / omega - 1.0).abs() < 0.01,
+        "elliptic-phase rate {rate} for {omega}"
+    );
+    assert_eq!(tr.motion(), "tank-treading");
+    // The polar angle over the later half reads a different rate (why it is not used).
+    let h = &polar[100..];
+    let slope = (h[h.len() - 1].1 - h[0].1) / (h[h.len() - 1].0 - h[0].0);
+    assert!(
+        (slope.abs() / omega - 1.0).abs() > 0.5,
+        "the polar angle happened to agree ({slope})"
+    );
+}
+
+#[test]
+fn jeffery_period_of_a_tumbling_rigid_ellipse() {
+    // Jeffery: tan θ = (b/a) tan(-a b k t / (a² + b²)), period 2π (a² + b²)/(a b k).
+    let (a, b) = (1.0, 0.5);
+    let period = 2.0 * PI * (a * a + b * b) / (a * b);
+    let r = ring();
+    let mut tr = CellTracker::default();
+    for k in 0..=400 {
+        let t = 0.05 * k as f64;
+        let psi = -a * b * t / (a * a + b * b);
+        // Unwrapped orientation: atan2 keeps the quadrant of ψ.
+        let theta = (b * psi.sin()).atan2(a * psi.cos());
+        // The membrane moves with the body: the material phase is fixed.
+        let poly = ellipse(a, b, 0.3, theta);
+        tr.observe(t, &cell_shape(&r, &poly), &geo());
+    }
+    let measured = tr
+        .tumbling_period()
+        .expect("two crossings in 20 time units");
+    assert!(
+        (measured / period - 1.0).abs() < 0.01,
+        "tumbling period {measured} for Jeffery's {period}"
+    );
+    assert_eq!(tr.motion(), "tumbling");
+    assert!(
+        tr.tank_treading_rate() < 0.01,
+        "a rigid body does not tread"
+    );
+}
