@@ -58,14 +58,17 @@ pub fn time_backend(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
     let plan = Plan::new(scene, &rings, &st, &geo);
     let n = st.len();
     let mut b: Box<dyn Backend> = if gpu {
-        Box::new(GpuBackend::new(
+        let mut g = GpuBackend::new(
             GpuContext::new()?,
             geo,
             Params::new(scene),
             plan,
             &rings,
             &st,
-        )?)
+        )?;
+        // Throughput of plain steps: no timed step among them.
+        g.disable_profiling();
+        Box::new(g)
     } else {
         Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, st))
     };
