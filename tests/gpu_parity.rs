@@ -136,14 +136,14 @@ fn every_stage_matches_its_cpu_twin() {
     // --- float stages, in step order, each against the same input.
     let mut rho = grid::gather(&order, &s0.rho);
     let nb = Neighbors::build(&g, &ranges, &pos, prm.h);
-    density::density(&nb, &kind, &prm, &mut rho);
+    density::density(&nb, &pos, &kind, &prm, &mut rho);
     gpu.run_stages(&["density"]);
     let (_, _, grho, _) = gpu.read_fields();
     let e = rel_err(&grho.iter().map(|&x| x as f64).collect::<Vec<_>>(), &rho);
     assert!(e < TOL, "density: {e:e}");
 
     let mut ghost = vec![[0.0; 2]; pos.len()];
-    wall::wall_velocity(&nb, &vel, &kind, &mut ghost);
+    wall::wall_velocity(&nb, &pos, &vel, &kind, &mut ghost);
     gpu.run_stages(&["wall_velocity"]);
     let (_, gghost, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gghost), &flat2d(&ghost));
@@ -151,7 +151,7 @@ fn every_stage_matches_its_cpu_twin() {
 
     // The GPU continues from its own f32 density; the CPU from its f64 one.
     let mut acc = vec![[0.0; 2]; pos.len()];
-    viscosity::viscosity(&nb, &ghost, &rho, &kind, &prm, &mut acc);
+    viscosity::viscosity(&nb, &pos, &ghost, &rho, &kind, &prm, &mut acc);
     gpu.run_stages(&["viscosity"]);
     let (gacc_v, _, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gacc_v), &flat2d(&acc));
@@ -227,7 +227,7 @@ fn every_stage_matches_its_cpu_twin() {
     let mut p = vec![0.0; pos.len()];
     eos::eos(&rho, &kind, &prm, &mut p);
     let mut rho_w = rho.clone();
-    wall::wall_pressure(&nb, &kind, &prm, &mut rho_w, &mut p);
+    wall::wall_pressure(&nb, &pos, &kind, &prm, &mut rho_w, &mut p);
     gpu.run_stages(&["eos", "wall_pressure"]);
     let (_, _, grho2, gp) = gpu.read_fields();
     let e = rel_err(&gp.iter().map(|&x| x as f64).collect::<Vec<_>>(), &p);
@@ -235,7 +235,7 @@ fn every_stage_matches_its_cpu_twin() {
     let e = rel_err(&grho2.iter().map(|&x| x as f64).collect::<Vec<_>>(), &rho_w);
     assert!(e < TOL, "wall densities: {e:e}");
     let mut accp = vec![[0.0; 2]; pos.len()];
-    pressure::pressure(&nb, &rho_w, &p, &kind, &prm, &mut accp);
+    pressure::pressure(&nb, &pos, &rho_w, &p, &kind, &prm, &mut accp);
     gpu.run_stages(&["pressure"]);
     let (gaccp, _, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gaccp), &flat2d(&accp));
@@ -349,11 +349,11 @@ fn body_force_predict_and_correct_match() {
     let kind = grid::gather(&order, &s0.kind);
     let mut rho = grid::gather(&order, &s0.rho);
     let nb = Neighbors::build(&g, &ranges, &pos, prm.h);
-    density::density(&nb, &kind, &prm, &mut rho);
+    density::density(&nb, &pos, &kind, &prm, &mut rho);
     let mut ghost = vec![[0.0; 2]; pos.len()];
-    wall::wall_velocity(&nb, &vel, &kind, &mut ghost);
+    wall::wall_velocity(&nb, &pos, &vel, &kind, &mut ghost);
     let mut acc = vec![[0.0; 2]; pos.len()];
-    viscosity::viscosity(&nb, &ghost, &rho, &kind, &prm, &mut acc);
+    viscosity::viscosity(&nb, &pos, &ghost, &rho, &kind, &prm, &mut acc);
     let before = acc.clone();
     body_force::body_force(&kind, &prm, &mut acc);
     gpu.run_stages(&["sort", "density", "wall_velocity", "viscosity"]);

@@ -8,7 +8,7 @@ use crate::state::Kind;
 use rayon::prelude::*;
 
 /// Density of every moving particle, in place.
-pub fn density(nb: &Neighbors, kind: &[u32], prm: &Params, rho: &mut [f64]) {
+pub fn density(nb: &Neighbors, pos: &[[f64; 2]], kind: &[u32], prm: &Params, rho: &mut [f64]) {
     rho.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -17,9 +17,9 @@ pub fn density(nb: &Neighbors, kind: &[u32], prm: &Params, rho: &mut [f64]) {
                 return;
             }
             let mut sum = 0.0;
-            for q in nb.of(i) {
+            nb.for_each(i, pos, |q| {
                 sum += prm.mass_of(kind[q.j as usize]) * q.w;
-            }
+            });
             *rho_i = sum;
         });
 }

@@ -209,19 +209,108 @@ impl Pair {
 /// Particles per block of the neighbour table (built block by block in parallel).
 const BLOCK: usize = 256;
 
-/// The neighbour table of the CPU path: for each particle, its pairs in the
-/// order [`Grid::for_each_neighbor`] visits them (so sums are bitwise those of
-/// a direct grid walk), with `W` and `dW/dr` evaluated once and shared by every
-/// stage at the same positions (density, the wall stages, viscosity at `r(t)`;
-/// density, the wall stages, pressure at `r̃`). The GPU walks the grid in each
-/// kernel instead; the table is only the CPU's way to do the same sums once.
+/// Largest table kept in memory. Above it the pairs no longer stay in cache
+/// between the stages that read them, and walking the grid again in each
+/// stage measured faster (2.3e6 against 1.6e6 particle-steps/s at 200k
+/// particles, README "Speed").
+const TABLE_BYTES: usize = 64 << 20;
+
+/// The CPU path's neighbour pairs at the current positions, in the order
+/// [`Grid::for_each_neighbor`] visits them (so every sum is bitwise that of a
+/// direct grid walk), with `W` and `dW/dr` evaluated once per pair. For scenes
+/// whose table fits [`TABLE_BYTES`] the pairs are stored at each sort and
+/// shared by every stage at those positions (density, the wall stages,
+/// viscosity at `r(t)`; density, the wall stages, pressure at `r̃`); above it
+/// each stage walks the grid again, with the same arithmetic. The GPU kernels
+/// always walk the grid.
 #[derive(Debug, Clone, Default)]
 pub struct Neighbors {
+    /// Dense cell starts: cell k holds sorted slots `first[k]..first[k + 1]`.
+    first: Vec<u32>,
+    grid: Option<Grid>,
+    h: f64,
+    /// Stored pairs, by blocks of [`BLOCK`] particles; empty in walk mode.
     blocks: Vec<(Vec<u32>, Vec<Pair>)>,
+    table: bool,
+}
+
+/// Visit the pairs of a particle at `p`: the same cells, in the same order,
+/// as [`Grid::for_each_neighbor`], with the three cells of a row (contiguous
+/// in sorted order) as one run of slots where no periodic seam cuts the row.
+#[inline]
+fn walk(
+    grid: &Grid,
+    first: &[u32],
+    pos: &[[f64; 2]],
+    p: [f64; 2],
+    h: f64,
+    f: &mut impl FnMut(Pair),
+) {
+    let support2 = 4.0 * h * h;
+    let (cw, cg) = (
+        crate::physics::SIGMA_2D / (h * h),
+        crate::physics::SIGMA_2D / (h * h * h),
+    );
+    let mut visit = |a: usize, z: usize, sx: f64, sy: f64| {
+        for (o, q) in pos[a..z].iter().enumerate() {
+            let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
+            let r2 = r[0] * r[0] + r[1] * r[1];
+            if r2 >= support2 {
+                continue;
+            }
+            // The cubic spline and its derivative at s = r/h in one branch:
+            // the same expressions as `kernel_w` and `kernel_dwdr`, so the
+            // values are bitwise theirs.
+            let s = r2.sqrt() / h;
+            let (fw, fg) = if s < 1.0 {
+                (
+                    1.0 - 1.5 * s * s + 0.75 * s * s * s,
+                    -3.0 * s + 2.25 * s * s,
+                )
+            } else if s < 2.0 {
+                let t = 2.0 - s;
+                (0.25 * t * t * t, -0.75 * t * t)
+            } else {
+                (0.0, 0.0)
+            };
+            f(Pair {
+                r,
+                w: cw * fw,
+                dwdr: cg * fg,
+                j: (a + o) as u32,
+            });
+        }
+    };
+    let nx = grid.n[0] as i32;
+    let c = grid.coords(p);
+    for dy in -1i32..=1 {
+        let Some((cy, sy)) = grid.neighbor_cell(1, c[1], dy) else {
+            continue;
+        };
+        let row = (cy as i32 * nx) as usize;
+        let (x0, x1) = (c[0] as i32 - 1, c[0] as i32 + 1);
+        if x0 >= 0 && x1 < nx && nx >= 3 {
+            visit(
+                first[row + x0 as usize] as usize,
+                first[row + x1 as usize + 1] as usize,
+                0.0,
+                sy,
+            );
+        } else {
+            for dx in -1i32..=1 {
+                let Some((cx, sx)) = grid.neighbor_cell(0, c[0], dx) else {
+                    continue;
+                };
+                let k = row + cx as usize;
+                visit(first[k] as usize, first[k + 1] as usize, sx, sy);
+            }
+        }
+    }
 }
 
 impl Neighbors {
-    /// All pairs with `r² < support²` (the self pair included, `r² = 0`).
+    /// The pairs at `pos` (the self pair included, `r² = 0`), stored when the
+    /// table fits in [`TABLE_BYTES`].
     pub fn build(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
         let mut nb = Neighbors::default();
         nb.rebuild(grid, ranges, pos, h);
@@ -232,21 +321,43 @@ impl Neighbors {
     /// table is rebuilt twice a step; fresh allocations of this size would
     /// each be mapped and faulted in anew).
     pub fn rebuild(&mut self, grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) {
+        self.rebuild_with(grid, ranges, pos, h, TABLE_BYTES)
+    }
+
+    /// Pairs to be walked by each stage, never stored (the path large scenes take).
+    pub fn walking(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
+        let mut nb = Neighbors::default();
+        nb.rebuild_with(grid, ranges, pos, h, 0);
+        nb
+    }
+
+    fn rebuild_with(
+        &mut self,
+        grid: &Grid,
+        ranges: &CellRanges,
+        pos: &[[f64; 2]],
+        h: f64,
+        limit: usize,
+    ) {
         use rayon::prelude::*;
-        let support2 = 4.0 * h * h;
-        let (cw, cg) = (
-            crate::physics::SIGMA_2D / (h * h),
-            crate::physics::SIGMA_2D / (h * h * h),
-        );
-        // Dense cell starts: cell k holds sorted slots first[k]..first[k + 1],
-        // so the three cells of a row are one contiguous run of slots.
-        let mut first = Vec::with_capacity(grid.cells() + 1);
-        first.push(0u32);
+        self.first.clear();
+        self.first.push(0u32);
         for k in 0..grid.cells() {
             let c = ranges.end[k] - ranges.start[k];
-            first.push(first[k] + c);
+            let last = self.first[k];
+            self.first.push(last + c);
         }
-        let nx = grid.n[0] as i32;
+        self.grid = Some(grid.clone());
+        self.h = h;
+        // Pairs per particle on the lattice: the disk of radius 2h in dx² cells.
+        let area = grid.side[0] * grid.side[1] * grid.cells() as f64;
+        let per = std::f64::consts::PI * 4.0 * h * h * pos.len() as f64 / area.max(1e-300) + 1.0;
+        self.table = pos.len() as f64 * per * std::mem::size_of::<Pair>() as f64 <= limit as f64;
+        if !self.table {
+            self.blocks.clear();
+            return;
+        }
+        let first = &self.first;
         self.blocks
             .resize_with(pos.len().div_ceil(BLOCK), Default::default);
         self.blocks
@@ -257,82 +368,30 @@ impl Neighbors {
                 start.clear();
                 pairs.clear();
                 start.push(0);
-                let visit =
-                    |pairs: &mut Vec<Pair>, p: [f64; 2], a: usize, z: usize, sx: f64, sy: f64| {
-                        for (o, q) in pos[a..z].iter().enumerate() {
-                            let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
-                            let r2 = r[0] * r[0] + r[1] * r[1];
-                            if r2 >= support2 {
-                                continue;
-                            }
-                            let dist = r2.sqrt();
-                            // The cubic spline and its derivative at s = r/h in one
-                            // branch: the same expressions as `kernel_w` and
-                            // `kernel_dwdr`, so the values are bitwise theirs.
-                            let s = dist / h;
-                            let (fw, fg) = if s < 1.0 {
-                                (
-                                    1.0 - 1.5 * s * s + 0.75 * s * s * s,
-                                    -3.0 * s + 2.25 * s * s,
-                                )
-                            } else if s < 2.0 {
-                                let t = 2.0 - s;
-                                (0.25 * t * t * t, -0.75 * t * t)
-                            } else {
-                                (0.0, 0.0)
-                            };
-                            pairs.push(Pair {
-                                r,
-                                w: cw * fw,
-                                dwdr: cg * fg,
-                                j: (a + o) as u32,
-                            });
-                        }
-                    };
                 for &p in &pos[lo..hi] {
-                    // The same cells, in the same order, as `Grid::for_each_neighbor`.
-                    let c = grid.coords(p);
-                    for dy in -1i32..=1 {
-                        let Some((cy, sy)) = grid.neighbor_cell(1, c[1], dy) else {
-                            continue;
-                        };
-                        let row = (cy as i32 * nx) as usize;
-                        let (x0, x1) = (c[0] as i32 - 1, c[0] as i32 + 1);
-                        if x0 >= 0 && x1 < nx && nx >= 3 {
-                            // No seam in this row: one run of slots.
-                            let a = first[row + x0 as usize] as usize;
-                            let z = first[row + x1 as usize + 1] as usize;
-                            visit(pairs, p, a, z, 0.0, sy);
-                        } else {
-                            for dx in -1i32..=1 {
-                                let Some((cx, sx)) = grid.neighbor_cell(0, c[0], dx) else {
-                                    continue;
-                                };
-                                let k = row + cx as usize;
-                                visit(pairs, p, first[k] as usize, first[k + 1] as usize, sx, sy);
-                            }
-                        }
-                    }
+                    walk(grid, first, pos, p, h, &mut |q| pairs.push(q));
                     start.push(pairs.len() as u32);
                 }
             });
     }
 
-    /// The pairs of particle `i`.
+    /// Whether the pairs are stored (else each stage walks the grid).
+    pub fn stored(&self) -> bool {
+        self.table
+    }
+
+    /// Visit the pairs of particle `i` at positions `pos` (the positions the
+    /// table was built at).
     #[inline]
-    pub fn of(&self, i: usize) -> &[Pair] {
-        let (start, pairs) = &self.blocks[i / BLOCK];
-        let k = i % BLOCK;
-        &pairs[start[k] as usize..start[k + 1] as usize]
-    }
-
-    /// Number of pairs (self pairs included).
-    pub fn len(&self) -> usize {
-        self.blocks.iter().map(|b| b.1.len()).sum()
-    }
-
-    /// True when there are no pairs.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
+    pub fn for_each(&self, i: usize, pos: &[[f64; 2]], mut f: impl FnMut(&Pair)) {
+        if self.table {
+            let (start, pairs) = &self.blocks[i / BLOCK];
+            let k = i % BLOCK;
+            for q in &pairs[start[k] as usize..start[k + 1] as usize] {
+                f(q);
+            }
+        } else if let Some(g) = &self.grid {
+            walk(g, &self.first, pos, pos[i], self.h, &mut |q| f(&q));
+        }
     }
 }

@@ -135,17 +135,19 @@ impl CpuBackend {
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
         self.sort_and_ranges(false);
         self.timed(Stage::Density, |b| {
-            density::density(&b.nb, &b.s.kind, &b.prm, &mut b.s.rho)
+            density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
         });
         if self.plan.walls {
             self.timed(Stage::WallVelocity, |b| {
-                wall::wall_velocity(&b.nb, &b.s.vel, &b.s.kind, &mut b.ghost)
+                wall::wall_velocity(&b.nb, &b.s.pos, &b.s.vel, &b.s.kind, &mut b.ghost)
             });
         } else {
             self.ghost.copy_from_slice(&self.s.vel);
         }
         self.timed(Stage::Viscosity, |b| {
-            viscosity::viscosity(&b.nb, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc)
+            viscosity::viscosity(
+                &b.nb, &b.s.pos, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc,
+            )
         });
         if self.plan.stages.contains(&Stage::BodyForce) {
             self.timed(Stage::BodyForce, |b| {
@@ -177,18 +179,20 @@ impl CpuBackend {
         // Evaluation at r̃: density, pressure → corrector.
         self.sort_and_ranges(true);
         self.timed(Stage::Density, |b| {
-            density::density(&b.nb, &b.s.kind, &b.prm, &mut b.s.rho)
+            density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
         });
         self.timed(Stage::Eos, |b| {
             eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p)
         });
         if self.plan.walls {
             self.timed(Stage::WallPressure, |b| {
-                wall::wall_pressure(&b.nb, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
+                wall::wall_pressure(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
             });
         }
         self.timed(Stage::Pressure, |b| {
-            pressure::pressure(&b.nb, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc)
+            pressure::pressure(
+                &b.nb, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc,
+            )
         });
         self.timed(Stage::Correct, |b| {
             integrate::correct(

@@ -20,6 +20,7 @@ fn artificial_r(p: f64, rho: f64, eps: f64) -> f64 {
 /// Pressure acceleration of every moving particle (walls get zero).
 pub fn pressure(
     nb: &Neighbors,
+    pos: &[[f64; 2]],
     rho: &[f64],
     p: &[f64],
     kind: &[u32],
@@ -37,10 +38,10 @@ pub fn pressure(
             let pi = p[i] / (rho[i] * rho[i]);
             let ri = artificial_r(p[i], rho[i], prm.epsilon);
             let mut s = [0.0, 0.0];
-            for q in nb.of(i) {
+            nb.for_each(i, pos, |q| {
                 let r2 = q.r2();
                 if r2 == 0.0 {
-                    continue;
+                    return;
                 }
                 let j = q.j as usize;
                 let mut term = pi + p[j] / (rho[j] * rho[j]);
@@ -52,7 +53,7 @@ pub fn pressure(
                 let g = prm.mass_of(kind[j]) * term * q.dwdr / r2.sqrt();
                 s[0] -= g * q.r[0];
                 s[1] -= g * q.r[1];
-            }
+            });
             *a = s;
         });
 }

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 /// Viscous acceleration of every moving particle (walls get zero).
 pub fn viscosity(
     nb: &Neighbors,
+    pos: &[[f64; 2]],
     ghost_vel: &[[f64; 2]],
     rho: &[f64],
     kind: &[u32],
@@ -29,10 +30,10 @@ pub fn viscosity(
             let mu_i = prm.mu(kind[i]);
             let vi = ghost_vel[i];
             let mut s = [0.0, 0.0];
-            for q in nb.of(i) {
+            nb.for_each(i, pos, |q| {
                 let r2 = q.r2();
                 if r2 == 0.0 {
-                    continue;
+                    return;
                 }
                 let j = q.j as usize;
                 // r_ij · ∇_i W_ij = r dW/dr
@@ -40,7 +41,7 @@ pub fn viscosity(
                     / (rho[i] * rho[j] * (r2 + eta2));
                 s[0] += coef * (vi[0] - ghost_vel[j][0]);
                 s[1] += coef * (vi[1] - ghost_vel[j][1]);
-            }
+            });
             *a = s;
         });
 }

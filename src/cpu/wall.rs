@@ -11,7 +11,13 @@ use crate::state::Kind;
 use rayon::prelude::*;
 
 /// Ghost velocities: walls extrapolated from their fluid neighbours, others their own velocity.
-pub fn wall_velocity(nb: &Neighbors, vel: &[[f64; 2]], kind: &[u32], ghost: &mut [[f64; 2]]) {
+pub fn wall_velocity(
+    nb: &Neighbors,
+    pos: &[[f64; 2]],
+    vel: &[[f64; 2]],
+    kind: &[u32],
+    ghost: &mut [[f64; 2]],
+) {
     ghost
         .par_iter_mut()
         .with_min_len(256)
@@ -22,14 +28,14 @@ pub fn wall_velocity(nb: &Neighbors, vel: &[[f64; 2]], kind: &[u32], ghost: &mut
                 return;
             }
             let (mut sw, mut sv) = (0.0, [0.0, 0.0]);
-            for q in nb.of(i) {
+            nb.for_each(i, pos, |q| {
                 let j = q.j as usize;
                 if kind[j] != Kind::Wall as u32 {
                     sw += q.w;
                     sv[0] += vel[j][0] * q.w;
                     sv[1] += vel[j][1] * q.w;
                 }
-            }
+            });
             *out = if sw > 0.0 {
                 [2.0 * vel[i][0] - sv[0] / sw, 2.0 * vel[i][1] - sv[1] / sw]
             } else {
@@ -39,7 +45,14 @@ pub fn wall_velocity(nb: &Neighbors, vel: &[[f64; 2]], kind: &[u32], ghost: &mut
 }
 
 /// Wall pressure and density from the fluid, in place (walls only).
-pub fn wall_pressure(nb: &Neighbors, kind: &[u32], prm: &Params, rho: &mut [f64], p: &mut [f64]) {
+pub fn wall_pressure(
+    nb: &Neighbors,
+    pos: &[[f64; 2]],
+    kind: &[u32],
+    prm: &Params,
+    rho: &mut [f64],
+    p: &mut [f64],
+) {
     let rho_in: &[f64] = rho;
     let p_in: &[f64] = p;
     let out: Vec<Option<(f64, f64)>> = (0..kind.len())
@@ -49,7 +62,7 @@ pub fn wall_pressure(nb: &Neighbors, kind: &[u32], prm: &Params, rho: &mut [f64]
                 return None;
             }
             let (mut sw, mut sp, mut srr) = (0.0, 0.0, [0.0, 0.0]);
-            for q in nb.of(i) {
+            nb.for_each(i, pos, |q| {
                 let j = q.j as usize;
                 if kind[j] != Kind::Wall as u32 {
                     let w = q.w;
@@ -58,7 +71,7 @@ pub fn wall_pressure(nb: &Neighbors, kind: &[u32], prm: &Params, rho: &mut [f64]
                     srr[0] += rho_in[j] * q.r[0] * w;
                     srr[1] += rho_in[j] * q.r[1] * w;
                 }
-            }
+            });
             if sw > 0.0 {
                 let pw = (sp + prm.g[0] * srr[0] + prm.g[1] * srr[1]) / sw;
                 Some((
