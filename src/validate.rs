@@ -2,6 +2,7 @@
 //! (PHYSICS.md §7), measured-vs-expected with pass/fail. The same checks
 //! back the tests. Case files are embedded so the binary runs anywhere.
 
+use crate::analysis;
 use crate::error::Result;
 use crate::run::{self, BackendChoice, Outcome, RunOptions};
 use crate::scene::Scene;
@@ -444,10 +445,24 @@ fn run_cell_case_with(
         &scene,
         &RunOptions {
             backend,
+            // Each run's files stay for inspection (metrics.csv, summary.json, frames).
+            out: Some(std::path::PathBuf::from(format!(
+                "runs/validate-cells/{stem}"
+            ))),
+            force: true,
+            frames: 50,
+            frame_size: auto_frame_size(&scene),
             ..RunOptions::default()
         },
     )?;
     Ok((o, scene, t0.elapsed().as_secs_f64()))
+}
+
+/// 1200 pixels wide at the box's aspect (what `rbc-sph run` draws by default).
+fn auto_frame_size(scene: &Scene) -> (u32, u32) {
+    let geo = crate::scene::seed::geometry(scene);
+    let (w, h) = (geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]);
+    (1200, ((1200.0 * h / w).round() as u32).max(16))
 }
 
 fn check(name: &str, measured: String, expected: &str, pass: bool, seconds: f64) -> Check {
@@ -656,6 +671,32 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 c.max_leakage.to_string(),
                 "0",
                 c.max_leakage == 0,
+                0.0,
+            ),
+            &mut out,
+        );
+        // Steady by U_m t/a ≈ 9: the shape over the last time unit (a/U_m).
+        let end = o.rows.last().map_or(0.0, |r| r.time);
+        let late: Vec<&analysis::CellShape> = o
+            .rows
+            .iter()
+            .filter(|r| r.time >= end - 1.0)
+            .map(|r| &r.cells[0])
+            .collect();
+        let spread = |f: &dyn Fn(&analysis::CellShape) -> f64| {
+            let v: Vec<f64> = late.iter().map(|c| f(c)).collect();
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+            (hi - lo) / hi.abs().max(1e-12)
+        };
+        let (d_ar, d_depth) = (spread(&|c| c.aspect_ratio), spread(&|c| c.parachute_depth));
+        emit(
+            check(
+                "channel: steady over the last a/U_m (spread of L/B, of parachute depth)",
+                format!("{}, {}", pct(d_ar), pct(d_depth)),
+                "each ≤ 2 %",
+                d_ar <= 0.02 && d_depth <= 0.02,
                 0.0,
             ),
             &mut out,
