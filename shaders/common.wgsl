@@ -9,7 +9,7 @@ struct Params {
     cells_y: u32,
     periodic_x: u32,
     periodic_y: u32,
-    _pad0: u32,
+    bond_exclusion: u32, // ring neighbours each side with no pressure pair (0-2)
     _pad1: u32,
     lo_x: f32,
     lo_y: f32,

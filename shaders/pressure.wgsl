@@ -17,6 +17,14 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = pos[i];
     let c = cell_coords(p);
     let pi = prs[i] / (rho[i] * rho[i]);
+    // Bonded ring neighbours exert no pressure on a node (fluid.bond_exclusion).
+    let me = kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u;
+    var nbr = vec4<u32>(0xffffffffu);
+    if (me) {
+        let m = mem[pid[i]];
+        nbr = vec4<u32>(m.prev, m.next, 0xffffffffu, 0xffffffffu);
+        if (prm.bond_exclusion > 1u) { nbr.z = m.prev2; nbr.w = m.next2; }
+    }
     let ri = artificial_r(prs[i], rho[i]);
     var s = vec2<f32>(0.0, 0.0);
     for (var dy = -1; dy <= 1; dy++) {
@@ -29,7 +37,11 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
             for (var j = cell_start[k]; j < cell_end[k]; j++) {
                 let r = p - (pos[j] + vec2<f32>(nx.y, ny.y));
                 let r2 = dot(r, r);
-                if (r2 < prm.support2 && r2 > 0.0) {
+                var bonded = false;
+                if (me && kind[j] == KIND_MEMBRANE) {
+                    bonded = any(nbr == vec4<u32>(pid[j]));
+                }
+                if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
                     let rr = sqrt(r2);
                     var term = pi + prs[j] / (rho[j] * rho[j]);
                     if (prm.epsilon > 0.0) {

@@ -15,6 +15,8 @@ pub struct Params {
     pub mass: f64,
     /// Membrane node mass `ρ0 dx l0`.
     pub mass_membrane: f64,
+    /// Ring neighbours each side excluded from a node's pressure pairs.
+    pub bond_exclusion: u32,
     /// Rest density `ρ0`.
     pub rho0: f64,
     /// Sound speed `c`.
@@ -52,6 +54,7 @@ impl Params {
             mu_plasma: scene.mu_plasma,
             mu_cytoplasm: scene.mu_cytoplasm,
             epsilon: scene.file.fluid.artificial_stress,
+            bond_exclusion: scene.file.fluid.bond_exclusion,
             background_pressure: scene.file.fluid.background_pressure,
             w_dx: kernel_w(scene.dx(), h),
             g: scene.body_force,

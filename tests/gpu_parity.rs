@@ -235,7 +235,17 @@ fn every_stage_matches_its_cpu_twin() {
     let e = rel_err(&grho2.iter().map(|&x| x as f64).collect::<Vec<_>>(), &rho_w);
     assert!(e < TOL, "wall densities: {e:e}");
     let mut accp = vec![[0.0; 2]; pos.len()];
-    pressure::pressure(&nb, &pos, &rho_w, &p, &kind, &prm, &mut accp);
+    pressure::pressure(
+        &nb,
+        &pos,
+        &rho_w,
+        &p,
+        &kind,
+        &id,
+        &rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion),
+        &prm,
+        &mut accp,
+    );
     gpu.run_stages(&["pressure"]);
     let (gaccp, _, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gaccp), &flat2d(&accp));

@@ -212,3 +212,60 @@ fn ring_across_the_seam_feels_the_same_forces() {
         }
     }
 }
+
+#[test]
+fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
+    // A ring alone under a uniform positive pressure. Its nodes repel their
+    // ring neighbours through the SPH pressure term; on a closed ring those
+    // pushes add up to an outward force on every node, which the springs can
+    // only balance by stretching (a tension proportional to c² times the
+    // density excess). With its ring neighbours excluded (fluid.bond_exclusion)
+    // that force goes away.
+    use rbc_sph::cpu::grid::{cell_ranges, gather, sort, Grid, Neighbors};
+    use rbc_sph::cpu::{bonds_of, pressure::pressure};
+    use rbc_sph::state::Kind;
+    let nodes = ring_nodes(&spec(96));
+    let ring = ring_of(&nodes, 0.0);
+    let prm = params();
+    let g = Grid::new(&geo(), 2.0 * prm.h);
+    let (keys, order) = sort(&g, &nodes);
+    let pos = gather(&order, &nodes);
+    let id: Vec<u32> = order.clone();
+    let kind = vec![Kind::Membrane as u32; pos.len()];
+    let nb = Neighbors::build(&g, &cell_ranges(&g, &keys), &pos, prm.h);
+    let rho = vec![prm.rho0; pos.len()];
+    let p = vec![0.01 * prm.rho0 * prm.c * prm.c; pos.len()]; // a 1 % density excess
+    let centre = [4.0, 2.0];
+    let outward = |k: u32| -> (f64, f64) {
+        let mut acc = vec![[0.0; 2]; pos.len()];
+        pressure(&nb, &pos, &rho, &p, &kind, &id, &bonds_of(std::slice::from_ref(&ring), k), &prm, &mut acc);
+        let f: Vec<f64> = (0..pos.len())
+            .map(|i| {
+                let d = [pos[i][0] - centre[0], pos[i][1] - centre[1]];
+                let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                prm.mass_membrane * (acc[i][0] * d[0] + acc[i][1] * d[1]) / r
+            })
+            .collect();
+        (
+            f.iter().sum::<f64>() / f.len() as f64,
+            f.iter().map(|x| x.abs()).fold(0.0, f64::max),
+        )
+    };
+    let (mean0, _) = outward(0);
+    let (mean1, _) = outward(1);
+    let (_, max2) = outward(2);
+    // Literal model: every node pushed outward; the tension that balances a
+    // mean outward force F per node on a ring of radius ~a is about F·a/l0.
+    let tension0 = mean0 * 1.0 / (ring.perimeter0 / 96.0);
+    let es = prm.es;
+    eprintln!("mean outward force per node: {mean0:.4e} (k = 0), {mean1:.4e} (k = 1); tension {tension0:.4} vs E_S {es:.4}");
+    assert!(mean0 > 0.0, "outward push expected, got {mean0}");
+    assert!(
+        tension0 > 0.05 * es,
+        "the literal model's pre-tension {tension0:.3} should be a visible fraction of E_S = {es:.3}"
+    );
+    // Excluding the spring-bonded pair removes most of it; excluding the
+    // second neighbours too (the only other nodes within 2h) removes all.
+    assert!(mean1.abs() < 0.25 * mean0, "one neighbour excluded: {mean1} vs {mean0}");
+    assert!(max2 == 0.0, "two neighbours excluded: a node still felt {max2}");
+}

@@ -23,6 +23,7 @@ fn table_and_walk_give_the_same_sums() {
     let (keys, order) = grid::sort(&g, &st.pos);
     let pos = grid::gather(&order, &st.pos);
     let kind = grid::gather(&order, &st.kind);
+    let ids = grid::gather(&order, &st.id);
     // A velocity field with some shape, so viscosity is not trivially zero.
     let vel: Vec<[f64; 2]> = pos.iter().map(|p| [p[1].sin(), 0.3 * p[0].cos()]).collect();
     let ranges = grid::cell_ranges(&g, &keys);
@@ -41,7 +42,7 @@ fn table_and_walk_give_the_same_sums() {
         eos::eos(&rho, &kind, &prm, &mut p);
         wall::wall_pressure(nb, &pos, &kind, &prm, &mut rho, &mut p);
         let mut acc = vec![[0.0; 2]; n];
-        pressure::pressure(nb, &pos, &rho, &p, &kind, &prm, &mut acc);
+        pressure::pressure(nb, &pos, &rho, &p, &kind, &ids, &[], &prm, &mut acc);
         (rho, ghost, visc, p, acc)
     };
     let (a, b) = (run(&table), run(&walk));

@@ -41,6 +41,8 @@ pub struct CpuBackend {
     seconds: Vec<f64>,
     /// Wall seconds building the neighbour table (the CPU's grid walk).
     nb_seconds: f64,
+    /// Per membrane id, the ids of its ring neighbours whose pressure pair is excluded.
+    bonds: Vec<[u32; 4]>,
 }
 
 const ALL_STAGES: [Stage; 13] = [
@@ -70,6 +72,7 @@ impl CpuBackend {
     ) -> CpuBackend {
         let n = state.len();
         let grid = Grid::new(&geo, 2.0 * prm.h);
+        let rings_for_bonds = rings.clone();
         CpuBackend {
             geo,
             grid,
@@ -87,6 +90,7 @@ impl CpuBackend {
             vel0: vec![[0.0; 2]; n],
             seconds: vec![0.0; ALL_STAGES.len()],
             nb_seconds: 0.0,
+            bonds: bonds_of(&rings_for_bonds, prm.bond_exclusion),
         }
     }
 
@@ -191,7 +195,7 @@ impl CpuBackend {
         }
         self.timed(Stage::Pressure, |b| {
             pressure::pressure(
-                &b.nb, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.prm, &mut b.acc,
+                &b.nb, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.s.id, &b.bonds, &b.prm, &mut b.acc,
             )
         });
         self.timed(Stage::Correct, |b| {
@@ -209,6 +213,29 @@ impl CpuBackend {
         self.s.time += dt;
         self.s.step += 1;
     }
+}
+
+/// Per membrane id, the ids of the ring neighbours (`k` each side, 0-2) that
+/// exert no pressure on it (`u32::MAX` pads); `fluid.bond_exclusion`.
+pub fn bonds_of(rings: &[Ring], k: u32) -> Vec<[u32; 4]> {
+    let mut out = Vec::new();
+    for ring in rings {
+        let n = ring.len();
+        let id = |m: usize| ring.first_id + (m % n) as u32;
+        for m in 0..n {
+            let none = u32::MAX;
+            let b = match k {
+                0 => [none; 4],
+                1 => [id(m + n - 1), id(m + 1), none, none],
+                _ => [id(m + n - 1), id(m + 1), id(m + n - 2), id(m + 2)],
+            };
+            if out.len() <= id(m) as usize {
+                out.resize(id(m) as usize + 1, [none; 4]);
+            }
+            out[id(m) as usize] = b;
+        }
+    }
+    out
 }
 
 impl Backend for CpuBackend {

@@ -18,15 +18,19 @@ fn artificial_r(p: f64, rho: f64, eps: f64) -> f64 {
 }
 
 /// Pressure acceleration of every moving particle (walls get zero).
+#[allow(clippy::too_many_arguments)]
 pub fn pressure(
     nb: &Neighbors,
     pos: &[[f64; 2]],
     rho: &[f64],
     p: &[f64],
     kind: &[u32],
+    id: &[u32],
+    bonds: &[[u32; 4]],
     prm: &Params,
     acc: &mut [[f64; 2]],
 ) {
+    let mem = Kind::Membrane as u32;
     acc.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -38,12 +42,22 @@ pub fn pressure(
             let pi = p[i] / (rho[i] * rho[i]);
             let ri = artificial_r(p[i], rho[i], prm.epsilon);
             let mut s = [0.0, 0.0];
+            let bonded = if kind[i] == mem {
+                bonds.get(id[i] as usize)
+            } else {
+                None
+            };
             nb.for_each(i, pos, |q| {
                 let r2 = q.r2();
                 if r2 == 0.0 {
                     return;
                 }
                 let j = q.j as usize;
+                if let Some(b) = bonded {
+                    if kind[j] == mem && b.contains(&id[j]) {
+                        return;
+                    }
+                }
                 let mut term = pi + p[j] / (rho[j] * rho[j]);
                 if prm.epsilon > 0.0 {
                     let f = q.w / prm.w_dx;

@@ -16,7 +16,7 @@ pub struct GpuParams {
     pub cells_y: u32,
     pub periodic_x: u32,
     pub periodic_y: u32,
-    pub _pad0: u32,
+    pub bond_exclusion: u32,
     pub _pad1: u32,
     pub lo_x: f32,
     pub lo_y: f32,

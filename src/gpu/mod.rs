@@ -204,6 +204,7 @@ impl GpuBackend {
             cells_y: grid.n[1],
             periodic_x: geo.periodic_x as u32,
             periodic_y: geo.periodic_y as u32,
+            bond_exclusion: prm.bond_exclusion,
             lo_x: grid.lo[0] as f32,
             lo_y: grid.lo[1] as f32,
             inv_side_x: grid.inv_side32()[0],

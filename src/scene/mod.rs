@@ -95,6 +95,12 @@ pub struct Fluid {
     /// Background pressure added to the EOS (0: the paper's scheme).
     #[serde(default)]
     pub background_pressure: f64,
+    /// Ring neighbours on each side of a membrane node that exert no SPH
+    /// pressure on it (0, 1 or 2): a spring already sets their spacing, and
+    /// their pairwise pressure would pre-stretch the membrane (README).
+    /// 0 is the paper's model taken literally.
+    #[serde(default = "default_bond_exclusion")]
+    pub bond_exclusion: u32,
 }
 
 /// What drives the flow and its initial state.
@@ -271,6 +277,9 @@ fn default_delta() -> f64 {
 fn default_epsilon() -> f64 {
     0.2
 }
+fn default_bond_exclusion() -> u32 {
+    1
+}
 fn default_nodes() -> u32 {
     96
 }
@@ -438,6 +447,12 @@ impl Scene {
             return Err(bad(
                 "fluid.delta",
                 format!("{} is outside (0, 0.1]", f.delta),
+            ));
+        }
+        if f.bond_exclusion > 2 {
+            return Err(bad(
+                "fluid.bond_exclusion",
+                format!("{} is not 0, 1 or 2", f.bond_exclusion),
             ));
         }
         if !(f.artificial_stress >= 0.0 && f.artificial_stress < 1.0) {
