@@ -238,7 +238,17 @@ fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
     let centre = [4.0, 2.0];
     let outward = |k: u32| -> (f64, f64) {
         let mut acc = vec![[0.0; 2]; pos.len()];
-        pressure(&nb, &pos, &rho, &p, &kind, &id, &bonds_of(std::slice::from_ref(&ring), k), &prm, &mut acc);
+        pressure(
+            &nb,
+            &pos,
+            &rho,
+            &p,
+            &kind,
+            &id,
+            &bonds_of(std::slice::from_ref(&ring), k),
+            &prm,
+            &mut acc,
+        );
         let f: Vec<f64> = (0..pos.len())
             .map(|i| {
                 let d = [pos[i][0] - centre[0], pos[i][1] - centre[1]];
@@ -266,6 +276,12 @@ fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
     );
     // Excluding the spring-bonded pair removes most of it; excluding the
     // second neighbours too (the only other nodes within 2h) removes all.
-    assert!(mean1.abs() < 0.25 * mean0, "one neighbour excluded: {mean1} vs {mean0}");
-    assert!(max2 == 0.0, "two neighbours excluded: a node still felt {max2}");
+    assert!(
+        mean1.abs() < 0.25 * mean0,
+        "one neighbour excluded: {mean1} vs {mean0}"
+    );
+    assert!(
+        max2 == 0.0,
+        "two neighbours excluded: a node still felt {max2}"
+    );
 }
