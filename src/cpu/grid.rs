@@ -178,7 +178,7 @@ pub fn gather<T: Copy>(order: &[u32], v: &[T]) -> Vec<T> {
 /// values every stage needs, computed once per sort.
 ///
 /// 40 bytes: the table is written twice a step and read by three stages, so
-/// its size is what the CPU path's speed follows; `|r|²` and `|r|` are
+/// its size is what the CPU path's speed follows; `|r|²` (and from it `|r|`) is
 /// recomputed from `r` with the expressions that made them (bitwise equal).
 #[derive(Debug, Clone, Copy)]
 pub struct Pair {
@@ -197,12 +197,6 @@ impl Pair {
     #[inline]
     pub fn r2(&self) -> f64 {
         self.r[0] * self.r[0] + self.r[1] * self.r[1]
-    }
-
-    /// `|r_ij|`.
-    #[inline]
-    pub fn dist(&self) -> f64 {
-        self.r2().sqrt()
     }
 }
 

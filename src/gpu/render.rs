@@ -29,7 +29,6 @@ const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub struct FrameRenderer {
     ctx: GpuContext,
     pipeline: wgpu::RenderPipeline,
-    view_buf: wgpu::Buffer,
     bind: wgpu::BindGroup,
     target: wgpu::Texture,
     readback: wgpu::Buffer,
@@ -140,7 +139,6 @@ impl FrameRenderer {
         Ok(FrameRenderer {
             ctx,
             pipeline,
-            view_buf,
             bind,
             target,
             readback,
@@ -252,7 +250,6 @@ impl FrameRenderer {
             }
         }
         self.readback.unmap();
-        let _ = &self.view_buf;
         Ok(img)
     }
 }
