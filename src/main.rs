@@ -195,18 +195,8 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
         } => {
             let scene = Scene::load(&case, &set)?;
             let frame_size = if frame_size == "auto" {
-                // 1200 pixels wide, as tall as the box (walls included) needs.
                 let g = rbc_sph::scene::seed::geometry(&scene);
-                let aspect = (g.hi[1] - g.lo[1]) / (g.hi[0] - g.lo[0]);
-                let bar = if color_by == rbc_sph::output::frames::ColorBy::Kind {
-                    0.0
-                } else {
-                    24.0
-                };
-                (
-                    1200,
-                    ((1200.0 - bar) * aspect).round().clamp(64.0, 4800.0) as u32,
-                )
+                rbc_sph::output::frames::auto_size(&g, color_by)
             } else {
                 match frame_size
                     .split_once('x')

@@ -421,7 +421,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
     let visuals = |index: usize, s: &State, vtk_times: &mut Vec<(usize, f64)>| -> Result<f64> {
         let t0 = Instant::now();
         if let Some(dir) = &opts.out {
-            if frame_every > 0 && index % frame_every == 0 {
+            if frame_every > 0 && index.is_multiple_of(frame_every) {
                 let l = output::frames::layout(
                     &geo,
                     &rings,
@@ -437,7 +437,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
                 output::frames::decorate(&mut img, &l);
                 output::frames::write_frame(dir, index, &img)?;
             }
-            if vtk_every > 0 && index % vtk_every == 0 {
+            if vtk_every > 0 && index.is_multiple_of(vtk_every) {
                 vtk_times.push((index, s.time));
                 output::vtk::write_step(
                     dir,

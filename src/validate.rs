@@ -451,18 +451,14 @@ fn run_cell_case_with(
             ))),
             force: true,
             frames: 50,
-            frame_size: auto_frame_size(&scene),
+            frame_size: crate::output::frames::auto_size(
+                &crate::scene::seed::geometry(&scene),
+                RunOptions::default().color_by,
+            ),
             ..RunOptions::default()
         },
     )?;
     Ok((o, scene, t0.elapsed().as_secs_f64()))
-}
-
-/// 1200 pixels wide at the box's aspect (what `rbc-sph run` draws by default).
-fn auto_frame_size(scene: &Scene) -> (u32, u32) {
-    let geo = crate::scene::seed::geometry(scene);
-    let (w, h) = (geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]);
-    (1200, ((1200.0 * h / w).round() as u32).max(16))
 }
 
 fn check(name: &str, measured: String, expected: &str, pass: bool, seconds: f64) -> Check {

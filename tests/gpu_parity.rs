@@ -167,8 +167,8 @@ fn every_stage_matches_its_cpu_twin() {
     // Springs and bending: the seeded ring is force-free by construction, so
     // both paths get the same deformed ring, already in sorted order.
     let mut pos_d = pos.clone();
-    for k in 0..rings[0].len() {
-        let sl = slots[k] as usize;
+    for (k, &slot) in slots.iter().enumerate().take(rings[0].len()) {
+        let sl = slot as usize;
         pos_d[sl][0] += 0.01 * (0.9 * k as f64).sin();
         pos_d[sl][1] += 0.01 * (1.3 * k as f64).cos();
     }

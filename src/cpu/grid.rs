@@ -85,8 +85,8 @@ impl Grid {
                     continue;
                 };
                 let k = (cy * self.n[0] + cx) as usize;
-                for j in ranges.start[k] as usize..ranges.end[k] as usize {
-                    let q = pos[j];
+                let (a, b) = (ranges.start[k] as usize, ranges.end[k] as usize);
+                for (j, q) in pos.iter().enumerate().take(b).skip(a) {
                     let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
                     let r2 = r[0] * r[0] + r[1] * r[1];
                     if r2 < support2 {

@@ -163,6 +163,9 @@ struct Timer {
     sampled: u64,
 }
 
+/// Accelerations, ghost velocities, densities and pressures, in slot order.
+pub type Fields = (Vec<[f32; 2]>, Vec<[f32; 2]>, Vec<f32>, Vec<f32>);
+
 /// The GPU backend.
 pub struct GpuBackend {
     ctx: GpuContext,
@@ -768,7 +771,7 @@ impl GpuBackend {
     }
 
     /// Read the accelerations, ghost velocities, densities and pressures (parity tests).
-    pub fn read_fields(&self) -> (Vec<[f32; 2]>, Vec<[f32; 2]>, Vec<f32>, Vec<f32>) {
+    pub fn read_fields(&self) -> Fields {
         let r = self.read(&[8, B_GHOST, B_RHO, B_PRS]);
         (
             bytemuck::cast_slice(&r[0]).to_vec(),

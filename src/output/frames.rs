@@ -148,6 +148,24 @@ pub struct Layout {
     pub time: f64,
 }
 
+/// Width of the colour bar for a colouring, pixels.
+fn bar_width(color: ColorBy) -> u32 {
+    if color == ColorBy::Kind {
+        0
+    } else {
+        24
+    }
+}
+
+/// The default frame size: 1200 pixels wide, as tall as the box (walls
+/// included) needs beside the colour bar.
+pub fn auto_size(geo: &Geometry, color: ColorBy) -> (u32, u32) {
+    let aspect = (geo.hi[1] - geo.lo[1]) / (geo.hi[0] - geo.lo[0]);
+    let w = 1200u32;
+    let h = ((w - bar_width(color)) as f64 * aspect).round();
+    (w, h.clamp(64.0, 4800.0) as u32)
+}
+
 /// Lay out one frame of the state.
 pub fn layout(
     geo: &Geometry,
@@ -158,7 +176,7 @@ pub fn layout(
     dx: f64,
 ) -> Layout {
     let (w, h) = size;
-    let bar = if color == ColorBy::Kind { 0 } else { 24 };
+    let bar = bar_width(color);
     let ext = [geo.hi[0] - geo.lo[0], geo.hi[1] - geo.lo[1]];
     let scale = ((w - bar) as f64 / ext[0]).min(h as f64 / ext[1]);
     let view = View {

@@ -524,7 +524,7 @@ impl Scene {
                 "this flow needs top and bottom walls; set periodic_y = false".into(),
             ));
         }
-        if !needs_walls && !(d.periodic_x && d.periodic_y) {
+        if !(needs_walls || d.periodic_x && d.periodic_y) {
             return Err(bad(
                 "domain.periodic_y",
                 "taylor-green needs a doubly periodic box".into(),
