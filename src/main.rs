@@ -117,12 +117,15 @@ enum Cmd {
         /// Instead: run every hard case in cases/hard to its end.
         #[arg(long)]
         hard: bool,
+        /// With --hard: only these cases (file stems in cases/hard); repeatable.
+        #[arg(long = "case")]
+        cases: Vec<String>,
         /// Instead: the paper-resolution cell scenes against the paper's values
         /// and the exact ring answers (long: tens of minutes per group on 2 cores).
         #[arg(long)]
         cells: bool,
-        /// With --cells: only these groups (shear, tumbling, g-sweep, channel,
-        /// contraction, rings); repeatable.
+        /// With --cells: only these groups (shear, knobs, backends, tumbling,
+        /// g-sweep, channel, contraction, rings); repeatable.
         #[arg(long = "group")]
         groups: Vec<String>,
         /// Backend.
@@ -268,11 +271,22 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
         Cmd::Validate {
             hard: true,
             backend,
+            cases,
             ..
         } => {
+            let known: Vec<&str> = validate::HARD
+                .iter()
+                .map(|(p, _)| {
+                    p.trim_start_matches("cases/hard/")
+                        .trim_end_matches(".toml")
+                })
+                .collect();
+            if let Some(c) = cases.iter().find(|c| !known.contains(&c.as_str())) {
+                anyhow::bail!("--case {c}: not one of {}", known.join(", "));
+            }
             println!("| case | steps | t | end state | max density error | leakage | perimeter drift | s |");
             println!("|---|---|---|---|---|---|---|---|");
-            let rows = validate::hard(backend, None)?;
+            let rows = validate::hard(backend, None, &cases)?;
             let blown = rows
                 .iter()
                 .filter(|r| !r.end.starts_with("completed"))

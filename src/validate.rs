@@ -326,10 +326,17 @@ pub struct HardRow {
     pub seconds: f64,
 }
 
-/// Run each hard case to `until` (its own end when `None`) on a backend.
-pub fn hard(backend: BackendChoice, until: Option<f64>) -> Result<Vec<HardRow>> {
+/// Run each hard case (those named in `only`, by file stem; all when empty) to
+/// `until` (its own end when `None`) on a backend.
+pub fn hard(backend: BackendChoice, until: Option<f64>, only: &[String]) -> Result<Vec<HardRow>> {
     let mut out = Vec::new();
     for (path, text) in HARD {
+        let stem = path
+            .trim_start_matches("cases/hard/")
+            .trim_end_matches(".toml");
+        if !only.is_empty() && !only.iter().any(|c| c == stem) {
+            continue;
+        }
         let scene = Scene::from_str(text, path, &[])?;
         let t0 = Instant::now();
         let opts = RunOptions {
@@ -385,7 +392,7 @@ pub fn hard(backend: BackendChoice, until: Option<f64>) -> Result<Vec<HardRow>> 
 }
 
 /// The paper-resolution cell scenes behind `validate --cells`, embedded.
-pub const CELL_CASES: [(&str, &str); 8] = [
+pub const CELL_CASES: [(&str, &str); 11] = [
     ("cases/shear.toml", include_str!("../cases/shear.toml")),
     (
         "cases/shear-tumbling.toml",
@@ -405,6 +412,18 @@ pub const CELL_CASES: [(&str, &str); 8] = [
         include_str!("../cases/contraction.toml"),
     ),
     (
+        "cases/shear-coarse.toml",
+        include_str!("../cases/shear-coarse.toml"),
+    ),
+    (
+        "cases/channel-coarse.toml",
+        include_str!("../cases/channel-coarse.toml"),
+    ),
+    (
+        "cases/contraction-coarse.toml",
+        include_str!("../cases/contraction-coarse.toml"),
+    ),
+    (
         "cases/ring-circle.toml",
         include_str!("../cases/ring-circle.toml"),
     ),
@@ -415,8 +434,10 @@ pub const CELL_CASES: [(&str, &str); 8] = [
 ];
 
 /// The groups of `validate --cells`, each a set of cell scenes and its checks.
-pub const CELL_GROUPS: [&str; 6] = [
+pub const CELL_GROUPS: [&str; 8] = [
     "shear",
+    "knobs",
+    "backends",
     "tumbling",
     "g-sweep",
     "channel",
@@ -430,6 +451,16 @@ fn run_cell_case(stem: &str, backend: BackendChoice) -> Result<(Outcome, Scene, 
 
 fn run_cell_case_with(
     stem: &str,
+    overrides: &[&str],
+    backend: BackendChoice,
+) -> Result<(Outcome, Scene, f64)> {
+    run_cell_case_in(stem, stem, overrides, backend)
+}
+
+/// Run an embedded cell case into `runs/validate-cells/<out>`.
+fn run_cell_case_in(
+    stem: &str,
+    out: &str,
     overrides: &[&str],
     backend: BackendChoice,
 ) -> Result<(Outcome, Scene, f64)> {
@@ -447,7 +478,7 @@ fn run_cell_case_with(
             backend,
             // Each run's files stay for inspection (metrics.csv, summary.json, frames).
             out: Some(std::path::PathBuf::from(format!(
-                "runs/validate-cells/{stem}"
+                "runs/validate-cells/{out}"
             ))),
             force: true,
             frames: 50,
@@ -594,6 +625,145 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                     ),
                     "decreasing",
                     a.inclination_deg > c.inclination_deg && c.inclination_deg > b.inclination_deg,
+                    0.0,
+                ),
+                &mut out,
+            );
+        }
+    }
+    if want("knobs") {
+        // Re and dx are numerical knobs (PHYSICS.md §1): the default shear scene's
+        // metrics must hold when Re is halved (≤ 3 %) and when dx shrinks by √2
+        // (≤ 5 %; rows rounded so the box stays a whole number of rows, nodes
+        // scaled alike so that l0 ≈ dx).
+        let (base, sc, s0) = run_cell_case("shear", backend)?;
+        let f = &sc.file;
+        let re = f.fluid.reynolds.unwrap_or(0.5);
+        let rows = (f.domain.height / f.resolution.dx).round();
+        let rows2 = (rows * std::f64::consts::SQRT_2).round();
+        let nodes2 = (f64::from(f.cell[0].nodes) * rows2 / rows).round() as u32;
+        let re_set = format!("fluid.reynolds={}", re / 2.0);
+        let dx_set = format!("resolution.dx={}", f.domain.height / rows2);
+        let nodes_set = format!("cell.0.nodes={nodes2}");
+        let (half_re, _, s1) = run_cell_case_with("shear", &[&re_set], backend)?;
+        let (fine, _, s2) = run_cell_case_with("shear", &[&dx_set, &nodes_set], backend)?;
+        let a = &base.summary.metrics.cells[0];
+        for (label, o, bound, secs) in [
+            (format!("Re {re} → {}", re / 2.0), &half_re, 0.03, s0 + s1),
+            (
+                format!(
+                    "dx ÷ {:.3} ({rows} → {rows2} rows, {nodes2} nodes)",
+                    rows2 / rows
+                ),
+                &fine,
+                0.05,
+                s2,
+            ),
+        ] {
+            let b = &o.summary.metrics.cells[0];
+            let rel = |x: f64, y: f64| (y / x - 1.0).abs();
+            let changes = [
+                ("L/B", rel(a.aspect_ratio, b.aspect_ratio)),
+                ("θ", rel(a.inclination_deg, b.inclination_deg)),
+                (
+                    "ω/k",
+                    rel(a.tank_treading_omega_over_k, b.tank_treading_omega_over_k),
+                ),
+                (
+                    "1 + ΔP/P0",
+                    rel(1.0 + a.perimeter_change, 1.0 + b.perimeter_change),
+                ),
+            ];
+            let worst = changes.iter().map(|c| c.1).fold(0.0, f64::max);
+            let text: Vec<String> = changes
+                .iter()
+                .map(|(n, v)| format!("{n} {}", pct(*v)))
+                .collect();
+            emit(
+                check(
+                    &format!("shear metrics hold, {label}"),
+                    text.join(", "),
+                    &format!("each ≤ {:.0} %", 100.0 * bound),
+                    worst <= bound,
+                    secs,
+                ),
+                &mut out,
+            );
+        }
+    }
+    if want("backends") {
+        // The paper scenes on both backends: each coarse twin to the paper's end
+        // time (lavapipe runs these in minutes; the paper resolutions take hours
+        // there), compared with the whole-run parity tolerances of tests/gpu_parity.rs.
+        for (stem, until) in [
+            ("shear-coarse", "run.until=10"),
+            ("channel-coarse", "run.until=9"),
+            ("contraction-coarse", "run.until=4"),
+        ] {
+            let (c, sc, s1) =
+                run_cell_case_in(stem, &format!("{stem}-cpu"), &[until], BackendChoice::Cpu)?;
+            let (g, _, s2) =
+                run_cell_case_in(stem, &format!("{stem}-gpu"), &[until], BackendChoice::Gpu)?;
+            let (a, b) = (&c.summary.metrics.cells[0], &g.summary.metrics.cells[0]);
+            let rel = |x: f64, y: f64| (y / x - 1.0).abs();
+            let mut changes = vec![
+                ("L/B", rel(a.aspect_ratio, b.aspect_ratio)),
+                (
+                    "1 + ΔP/P0",
+                    rel(1.0 + a.perimeter_change, 1.0 + b.perimeter_change),
+                ),
+                ("1 + ΔA/A0", rel(1.0 + a.area_change, 1.0 + b.area_change)),
+            ];
+            if stem.starts_with("shear") {
+                changes.push(("θ", rel(a.inclination_deg, b.inclination_deg)));
+                changes.push((
+                    "ω/k",
+                    rel(a.tank_treading_omega_over_k, b.tank_treading_omega_over_k),
+                ));
+            } else {
+                changes.push(("parachute depth", rel(a.parachute_depth, b.parachute_depth)));
+            }
+            let worst = changes.iter().map(|c| c.1).fold(0.0, f64::max);
+            let text: Vec<String> = changes
+                .iter()
+                .map(|(n, v)| format!("{n} {}", pct(*v)))
+                .collect();
+            let same_motion = a.motion == b.motion && a.max_leakage == b.max_leakage;
+            emit(
+                check(
+                    &format!("{stem} ({until}): gpu against cpu, cell metrics"),
+                    format!(
+                        "{}; motion {} / {}, leakage {} / {}",
+                        text.join(", "),
+                        a.motion,
+                        b.motion,
+                        a.max_leakage,
+                        b.max_leakage
+                    ),
+                    "each ≤ 0.5 %, same motion and leakage",
+                    worst <= 5e-3 && same_motion,
+                    s1 + s2,
+                ),
+                &mut out,
+            );
+            // Final positions by particle id (informative over a long run: f32
+            // against f64 drifts apart like any two roundings of a flow).
+            let (pc, pg) = (c.state.by_id(), g.state.by_id());
+            let geo = crate::scene::seed::geometry(&sc);
+            let mut d: Vec<f64> = (0..pc.len())
+                .map(|i| {
+                    let e = geo.delta(pg.pos[i], pc.pos[i]);
+                    (e[0] * e[0] + e[1] * e[1]).sqrt() / sc.dx()
+                })
+                .collect();
+            d.sort_by(f64::total_cmp);
+            let worst = d.last().copied().unwrap_or(0.0);
+            emit(
+                check(
+                    &format!("{stem}: gpu against cpu, final positions"),
+                    format!("largest {worst:.2e} dx, median {:.2e} dx", d[d.len() / 2]),
+                    "largest ≤ 1e-3 dx",
+                    worst <= 1e-3,
                     0.0,
                 ),
                 &mut out,
