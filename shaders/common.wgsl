@@ -33,7 +33,7 @@ struct Params {
     c_skalak: f32,
     dt: f32,
     mass_membrane: f32,
-    _pad3: f32,
+    epsilon_positive: f32,  // artificial stress for p > 0 (0 in the paper)
     _pad4: f32,
 }
 

@@ -1,9 +1,10 @@
 // pressure.wgsl: stage `pressure`: pressure acceleration (eq. 2.14) with
 // Monaghan's (2000) artificial stress R_ij f_ij^4, f = W(r)/W(dx), R_i =
-// ε|p_i|/ρ_i² where p_i < 0 (eq. 2.17). Twin of cpu::pressure::pressure.
+// ε|p_i|/ρ_i² where p_i < 0 (eq. 2.17), ε₊ p_i/ρ_i² where p_i > 0 (0 in the
+// paper's scheme). Twin of cpu::pressure::pressure.
 fn artificial_r(p: f32, r: f32) -> f32 {
     if (p < 0.0) { return prm.epsilon * (-p) / (r * r); }
-    return 0.0;
+    return prm.epsilon_positive * p / (r * r);
 }
 
 @compute @workgroup_size(64)
@@ -44,7 +45,7 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
                     let rr = sqrt(r2);
                     var term = pi + prs[j] / (rho[j] * rho[j]);
-                    if (prm.epsilon > 0.0) {
+                    if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
                         let f = kernel_w(rr, prm.h) / prm.w_dx;
                         let f2 = f * f;
                         term += (ri + artificial_r(prs[j], rho[j])) * f2 * f2;

@@ -25,8 +25,10 @@ pub struct Params {
     pub mu_plasma: f64,
     /// Cytoplasm viscosity.
     pub mu_cytoplasm: f64,
-    /// Artificial-stress coefficient `ε` (0 = off).
+    /// Artificial-stress coefficient `ε` for negative pressures (0 = off).
     pub epsilon: f64,
+    /// Artificial-stress coefficient `ε₊` for positive pressures (0 = off).
+    pub epsilon_positive: f64,
     /// Background pressure `p_b` added to the EOS (0 in the paper's scheme).
     pub background_pressure: f64,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
@@ -54,6 +56,7 @@ impl Params {
             mu_plasma: scene.mu_plasma,
             mu_cytoplasm: scene.mu_cytoplasm,
             epsilon: scene.file.fluid.artificial_stress,
+            epsilon_positive: scene.file.fluid.artificial_stress_positive,
             bond_exclusion: scene.file.fluid.bond_exclusion,
             background_pressure: scene.file.fluid.background_pressure,
             w_dx: kernel_w(scene.dx(), h),

@@ -102,7 +102,8 @@ impl Plan {
         let body = g[0] != 0.0 || g[1] != 0.0;
         let membrane = !rings.is_empty();
         let bending = rings.iter().any(|r| r.eb > 0.0);
-        let artificial_stress = scene.file.fluid.artificial_stress > 0.0;
+        let artificial_stress = scene.file.fluid.artificial_stress > 0.0
+            || scene.file.fluid.artificial_stress_positive > 0.0;
         let viscosity_contrast = membrane && scene.mu_cytoplasm != scene.mu_plasma;
         let mut stages = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
         if walls {

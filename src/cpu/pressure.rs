@@ -1,7 +1,8 @@
 //! Stage `pressure`: pressure acceleration (eq. 2.14) with Monaghan's (2000)
 //! artificial stress against the tensile instability (eq. 2.17):
 //! `a_i = -Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + R_ij f_ij⁴) ∇_i W_ij`,
-//! `f_ij = W(r_ij)/W(dx)`, `R_i = ε |p_i| / ρ_i²` where `p_i < 0`.
+//! `f_ij = W(r_ij)/W(dx)`, `R_i = ε |p_i| / ρ_i²` where `p_i < 0`, and
+//! `R_i = ε₊ p_i / ρ_i²` where `p_i > 0` (0 in the paper's scheme).
 
 use super::grid::Neighbors;
 use crate::params::Params;
@@ -9,11 +10,11 @@ use crate::state::Kind;
 use rayon::prelude::*;
 
 #[inline]
-fn artificial_r(p: f64, rho: f64, eps: f64) -> f64 {
+fn artificial_r(p: f64, rho: f64, prm: &Params) -> f64 {
     if p < 0.0 {
-        eps * (-p) / (rho * rho)
+        prm.epsilon * (-p) / (rho * rho)
     } else {
-        0.0
+        prm.epsilon_positive * p / (rho * rho)
     }
 }
 
@@ -40,7 +41,8 @@ pub fn pressure(
                 return;
             }
             let pi = p[i] / (rho[i] * rho[i]);
-            let ri = artificial_r(p[i], rho[i], prm.epsilon);
+            let ri = artificial_r(p[i], rho[i], prm);
+            let corrected = prm.epsilon > 0.0 || prm.epsilon_positive > 0.0;
             let mut s = [0.0, 0.0];
             let bonded = if kind[i] == mem {
                 bonds.get(id[i] as usize)
@@ -59,10 +61,10 @@ pub fn pressure(
                     }
                 }
                 let mut term = pi + p[j] / (rho[j] * rho[j]);
-                if prm.epsilon > 0.0 {
+                if corrected {
                     let f = q.w / prm.w_dx;
                     let f2 = f * f;
-                    term += (ri + artificial_r(p[j], rho[j], prm.epsilon)) * f2 * f2;
+                    term += (ri + artificial_r(p[j], rho[j], prm)) * f2 * f2;
                 }
                 let g = prm.mass_of(kind[j]) * term * q.dwdr / r2.sqrt();
                 s[0] -= g * q.r[0];

@@ -40,7 +40,7 @@ pub struct GpuParams {
     pub c_skalak: f32,
     pub dt: f32,
     pub mass_membrane: f32,
-    pub _pad3: f32,
+    pub epsilon_positive: f32,
     pub _pad4: f32,
 }
 

@@ -223,6 +223,7 @@ impl GpuBackend {
             mu_plasma: prm.mu_plasma as f32,
             mu_cytoplasm: prm.mu_cytoplasm as f32,
             epsilon: prm.epsilon as f32,
+            epsilon_positive: prm.epsilon_positive as f32,
             w_dx: prm.w_dx as f32,
             g_x: prm.g[0] as f32,
             g_y: prm.g[1] as f32,

@@ -92,6 +92,11 @@ pub struct Fluid {
     /// Monaghan's artificial-stress coefficient `ε` (0 switches it off).
     #[serde(default = "default_epsilon")]
     pub artificial_stress: f64,
+    /// Artificial-stress coefficient for positive pressures, `R_i = ε₊ p_i/ρ_i²`
+    /// where `p_i > 0` (Gray, Monaghan & Swift 2001); 0, the paper's scheme,
+    /// applies the correction to tension only.
+    #[serde(default)]
+    pub artificial_stress_positive: f64,
     /// Background pressure added to the EOS (0: the paper's scheme).
     #[serde(default)]
     pub background_pressure: f64,
@@ -459,6 +464,12 @@ impl Scene {
             return Err(bad(
                 "fluid.artificial_stress",
                 format!("{} is outside [0, 1)", f.artificial_stress),
+            ));
+        }
+        if !(f.artificial_stress_positive >= 0.0 && f.artificial_stress_positive < 1.0) {
+            return Err(bad(
+                "fluid.artificial_stress_positive",
+                format!("{} is outside [0, 1)", f.artificial_stress_positive),
             ));
         }
         if !(f.background_pressure.is_finite() && f.background_pressure >= 0.0) {
