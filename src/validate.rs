@@ -520,11 +520,17 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         );
         out.push(c);
     };
-    if want("shear") || want("g-sweep") {
-        let (o, _, s) = run_cell_case("shear", backend)?;
+    if want("shear") {
+        // The paper's resolution (Fig. 3: 96 nodes, 4a / 78), at the default Re.
+        let (o, _, s) = run_cell_case_in(
+            "shear",
+            "shear-paper",
+            &["resolution.dx=0.05128205128205128", "cell.0.nodes=96"],
+            backend,
+        )?;
         let c = &o.summary.metrics.cells[0];
         let m = &o.summary.metrics;
-        if want("shear") {
+        {
             emit(
                 check(
                     "shear (Fig. 3): L/B",
@@ -599,7 +605,12 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 &mut out,
             );
         }
-        if want("g-sweep") {
+    }
+    if want("g-sweep") {
+        // Fig. 5 at the shear scene's default resolution and Re.
+        {
+            let (o, _, s0) = run_cell_case("shear", backend)?;
+            let c = &o.summary.metrics.cells[0];
             let (lo, _, s1) = run_cell_case("shear-g-low", backend)?;
             let (hi, _, s2) = run_cell_case("shear-g-high", backend)?;
             let (a, b) = (&lo.summary.metrics.cells[0], &hi.summary.metrics.cells[0]);
@@ -612,7 +623,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                     ),
                     "increasing",
                     a.aspect_ratio < c.aspect_ratio && c.aspect_ratio < b.aspect_ratio,
-                    s1 + s2,
+                    s0 + s1 + s2,
                 ),
                 &mut out,
             );

@@ -54,8 +54,18 @@ fn ring_of(nodes: &[[f64; 2]], eb: f64) -> Ring {
     }
 }
 
+/// The shear scene at the paper's resolution (96 nodes, l0 ≈ dx), which the
+/// 96-node rings of these tests assume.
 fn params() -> Params {
-    let s = Scene::from_str(include_str!("../cases/shear.toml"), "shear.toml", &[]).unwrap();
+    let s = Scene::from_str(
+        include_str!("../cases/shear.toml"),
+        "shear.toml",
+        &[
+            "resolution.dx=0.05128205128205128".into(),
+            "cell.0.nodes=96".into(),
+        ],
+    )
+    .unwrap();
     Params::new(&s)
 }
 
