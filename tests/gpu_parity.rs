@@ -26,7 +26,11 @@ fn hostile_scene() -> (Scene, State, Vec<Ring>) {
     let scene = Scene::from_str(
         text,
         "shear-coarse.toml",
-        &["cell.0.center=[0.0, 2.0]".into()],
+        // A ring across the seam; the artificial stress on both signs of pressure.
+        &[
+            "cell.0.center=[0.0, 2.0]".into(),
+            "fluid.artificial_stress_positive=0.2".into(),
+        ],
     )
     .unwrap();
     let (st, rings) = seed::seed(&scene);
