@@ -34,13 +34,16 @@ pub struct BenchRow {
     pub us_per_step: f64,
 }
 
-/// The shear scene scaled `s` times in each direction (one cell in the middle).
+/// The shear scene at the paper's resolution (4a / 78, 96 nodes: 13,104
+/// particles) scaled `s` times in each direction (one cell in the middle).
 pub fn shear_scaled(s: u32) -> Result<Scene> {
     let (l, h) = (8.0 * s as f64, 4.0 * s as f64);
     Scene::from_str(
         SHEAR,
         "cases/shear.toml",
         &[
+            "resolution.dx=0.05128205128205128".to_string(),
+            "cell.0.nodes=96".to_string(),
             format!("domain.length={l}"),
             format!("domain.height={h}"),
             format!("cell.0.center=[{}, {}]", l / 2.0, h / 2.0),
