@@ -34,7 +34,7 @@ struct Params {
     dt: f32,
     mass_membrane: f32,
     epsilon_positive: f32,  // artificial stress for p > 0 (0 in the paper)
-    _pad4: f32,
+    viscosity_central: u32, // 1: central viscous pair force (fluid.viscosity_form)
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

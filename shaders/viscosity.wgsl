@@ -1,5 +1,6 @@
 // viscosity.wgsl: stage `viscosity`: Morris et al. (1997) viscous
-// acceleration (eq. 2.15) with walls at their ghost velocity. Writes acc,
+// acceleration (eq. 2.15), or the central form (fluid.viscosity_form), with
+// walls at their ghost velocity. Writes acc,
 // which body_force, skalak and bending then add to. Twin of
 // cpu::viscosity::viscosity.
 @compute @workgroup_size(64)
@@ -28,9 +29,14 @@ fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let r2 = dot(r, r);
                 if (r2 < prm.support2 && r2 > 0.0) {
                     let rr = sqrt(r2);
-                    let coef = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) * rr * kernel_dwdr(rr, prm.h)
-                        / (rho[i] * rho[j] * (r2 + eta2));
-                    s += coef * (vi - ghost[j]);
+                    let vij = vi - ghost[j];
+                    let base = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) / (rho[i] * rho[j] * (r2 + eta2));
+                    if (prm.viscosity_central != 0u) {
+                        // Central form: along r_ij, no torque (fluid.viscosity_form).
+                        s += 4.0 * base * dot(vij, r) * kernel_dwdr(rr, prm.h) / rr * r;
+                    } else {
+                        s += base * rr * kernel_dwdr(rr, prm.h) * vij;
+                    }
                 }
             }
         }

@@ -17,6 +17,8 @@ pub struct Params {
     pub mass_membrane: f64,
     /// Ring neighbours each side excluded from a node's pressure pairs.
     pub bond_exclusion: u32,
+    /// Central (angular-momentum-conserving) viscous pair force instead of Morris'.
+    pub viscosity_central: bool,
     /// Rest density `ρ0`.
     pub rho0: f64,
     /// Sound speed `c`.
@@ -58,6 +60,8 @@ impl Params {
             epsilon: scene.file.fluid.artificial_stress,
             epsilon_positive: scene.file.fluid.artificial_stress_positive,
             bond_exclusion: scene.file.fluid.bond_exclusion,
+            viscosity_central: scene.file.fluid.viscosity_form
+                == crate::scene::ViscosityForm::Central,
             background_pressure: scene.file.fluid.background_pressure,
             w_dx: kernel_w(scene.dx(), h),
             g: scene.body_force,

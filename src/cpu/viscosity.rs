@@ -1,6 +1,13 @@
 //! Stage `viscosity`: Morris et al. (1997) viscous acceleration (eq. 2.15),
 //! `Π_i = Σ_j m_j (μ_i + μ_j) (r_ij·∇_i W_ij) / (ρ_i ρ_j (r_ij² + 0.01h²)) v_ij`.
 //! Walls enter with their ghost velocity (no slip).
+//!
+//! `fluid.viscosity_form = "central"` takes the pair force along `r_ij`
+//! instead, `(d+2) m_j (μ_i + μ_j) (v_ij·r_ij) ∇_i W_ij / (ρ_i ρ_j (r_ij² + 0.01h²))`
+//! with `d = 2` (Monaghan 1997; Cleary 1998; `2(d+2)` with the harmonic mean
+//! of the viscosities): its continuum limit is `μ/ρ (∇²v + 2∇(∇·v))`, for
+//! incompressible flow the same `∇²v`, but pairs exert no torque, so angular
+//! momentum is conserved.
 
 use super::grid::Neighbors;
 use crate::params::Params;
@@ -36,11 +43,21 @@ pub fn viscosity(
                     return;
                 }
                 let j = q.j as usize;
-                // r_ij · ∇_i W_ij = r dW/dr
-                let coef = prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j])) * r2.sqrt() * q.dwdr
+                let vij = [vi[0] - ghost_vel[j][0], vi[1] - ghost_vel[j][1]];
+                let base = prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j]))
                     / (rho[i] * rho[j] * (r2 + eta2));
-                s[0] += coef * (vi[0] - ghost_vel[j][0]);
-                s[1] += coef * (vi[1] - ghost_vel[j][1]);
+                if prm.viscosity_central {
+                    // ∇_i W_ij = (dW/dr / r) r_ij
+                    let coef =
+                        4.0 * base * (vij[0] * q.r[0] + vij[1] * q.r[1]) * q.dwdr / r2.sqrt();
+                    s[0] += coef * q.r[0];
+                    s[1] += coef * q.r[1];
+                } else {
+                    // r_ij · ∇_i W_ij = r dW/dr
+                    let coef = base * r2.sqrt() * q.dwdr;
+                    s[0] += coef * vij[0];
+                    s[1] += coef * vij[1];
+                }
             });
             *a = s;
         });

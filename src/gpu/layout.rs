@@ -41,7 +41,7 @@ pub struct GpuParams {
     pub dt: f32,
     pub mass_membrane: f32,
     pub epsilon_positive: f32,
-    pub _pad4: f32,
+    pub viscosity_central: u32,
 }
 
 /// `MemNode` in `shaders/common.wgsl`: one membrane node, its ring neighbours by id and rest geometry.

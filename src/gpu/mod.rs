@@ -224,6 +224,7 @@ impl GpuBackend {
             mu_cytoplasm: prm.mu_cytoplasm as f32,
             epsilon: prm.epsilon as f32,
             epsilon_positive: prm.epsilon_positive as f32,
+            viscosity_central: u32::from(prm.viscosity_central),
             w_dx: prm.w_dx as f32,
             g_x: prm.g[0] as f32,
             g_y: prm.g[1] as f32,

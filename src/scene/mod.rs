@@ -106,6 +106,22 @@ pub struct Fluid {
     /// 0 is the paper's model taken literally.
     #[serde(default = "default_bond_exclusion")]
     pub bond_exclusion: u32,
+    /// Form of the viscous pair force: Morris et al. (1997), the paper's
+    /// eq. 2.15, or a central form that conserves angular momentum.
+    #[serde(default)]
+    pub viscosity_form: ViscosityForm,
+}
+
+/// The viscous pair force (stage `viscosity`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscosityForm {
+    /// `∝ (r_ij·∇W) v_ij / r²` (Morris et al. 1997; eq. 2.15): along `v_ij`.
+    #[default]
+    Morris,
+    /// `∝ (d+2) (v_ij·r_ij) ∇W / r²` (Monaghan 1997, Cleary 1998): along
+    /// `r_ij`, so pairs exert no torque; the same `∇²v` for incompressible flow.
+    Central,
 }
 
 /// What drives the flow and its initial state.
