@@ -22,17 +22,18 @@ use rbc_sph::state::{Kind, Ring, State};
 const TOL: f64 = 1e-4;
 
 fn hostile_scene() -> (Scene, State, Vec<Ring>) {
+    hostile_scene_with(&[])
+}
+
+fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
     let text = include_str!("../cases/shear-coarse.toml");
-    let scene = Scene::from_str(
-        text,
-        "shear-coarse.toml",
-        // A ring across the seam; the artificial stress on both signs of pressure.
-        &[
-            "cell.0.center=[0.0, 2.0]".into(),
-            "fluid.artificial_stress_positive=0.2".into(),
-        ],
-    )
-    .unwrap();
+    // A ring across the seam; the artificial stress on both signs of pressure.
+    let mut overrides: Vec<String> = vec![
+        "cell.0.center=[0.0, 2.0]".into(),
+        "fluid.artificial_stress_positive=0.2".into(),
+    ];
+    overrides.extend(extra.iter().map(|s| s.to_string()));
+    let scene = Scene::from_str(text, "shear-coarse.toml", &overrides).unwrap();
     let (st, rings) = seed::seed(&scene);
     let geo = seed::geometry(&scene);
     let g = grid::Grid::new(&geo, 2.0 * scene.h);
@@ -254,6 +255,35 @@ fn every_stage_matches_its_cpu_twin() {
     let (gaccp, _, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gaccp), &flat2d(&accp));
     assert!(e < 10.0 * TOL, "pressure: {e:e}");
+}
+
+#[test]
+fn central_viscosity_matches_its_cpu_twin() {
+    // fluid.viscosity_form = "central": the same hostile input, viscosity stage.
+    let (scene, s0, rings) = hostile_scene_with(&["fluid.viscosity_form=\"central\""]);
+    let geo = seed::geometry(&scene);
+    let prm = Params::new(&scene);
+    assert!(prm.viscosity_central);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
+    let gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
+    let g = grid::Grid::new(&geo, 2.0 * prm.h);
+    let (keys, order) = grid::sort(&g, &s0.pos);
+    let ranges = grid::cell_ranges(&g, &keys);
+    let pos: Vec<[f64; 2]> = grid::gather(&order, &s0.pos);
+    let vel: Vec<[f64; 2]> = grid::gather(&order, &s0.vel);
+    let kind: Vec<u32> = grid::gather(&order, &s0.kind);
+    let nb = Neighbors::build(&g, &ranges, &pos, prm.h);
+    let mut rho = grid::gather(&order, &s0.rho);
+    density::density(&nb, &pos, &kind, &prm, &mut rho);
+    let mut ghost = vec![[0.0; 2]; pos.len()];
+    wall::wall_velocity(&nb, &pos, &vel, &kind, &mut ghost);
+    let mut acc = vec![[0.0; 2]; pos.len()];
+    viscosity::viscosity(&nb, &pos, &ghost, &rho, &kind, &prm, &mut acc);
+    gpu.run_stages(&["sort", "density", "wall_velocity", "viscosity"]);
+    let (gacc, _, _, _) = gpu.read_fields();
+    let e = rel_err(&flat2(&gacc), &flat2d(&acc));
+    assert!(e < TOL, "central viscosity: {e:e}");
 }
 
 #[test]
