@@ -14,7 +14,7 @@ use rbc_sph::gpu::{GpuBackend, GpuContext};
 use rbc_sph::params::Params;
 use rbc_sph::plan::Plan;
 use rbc_sph::scene::{seed, Scene};
-use rbc_sph::state::{Kind, Ring, State};
+use rbc_sph::state::{Geometry, Kind, Ring, State};
 
 /// Relative tolerance of the float stages: f32 sums of ~20 neighbours carry
 /// ~1e-6 relative error; 1e-4 of the field's largest magnitude leaves room for
@@ -88,6 +88,16 @@ fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
     (scene, s, rings)
 }
 
+/// The scene's geometry, parameters and a GPU backend holding `s0`.
+fn gpu_of(scene: &Scene, s0: &State, rings: &[Ring]) -> (Geometry, Params, GpuBackend) {
+    let geo = seed::geometry(scene);
+    let prm = Params::new(scene);
+    let plan = Plan::new(scene, rings, s0, &geo);
+    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
+    let gpu = GpuBackend::new(ctx, geo, prm, plan, rings, s0).unwrap();
+    (geo, prm, gpu)
+}
+
 /// Largest difference over the largest magnitude.
 fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-30);
@@ -108,11 +118,7 @@ fn flat2d(v: &[[f64; 2]]) -> Vec<f64> {
 #[test]
 fn every_stage_matches_its_cpu_twin() {
     let (scene, s0, rings) = hostile_scene();
-    let geo = seed::geometry(&scene);
-    let prm = Params::new(&scene);
-    let plan = Plan::new(&scene, &rings, &s0, &geo);
-    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
-    let gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
 
     // --- integer stages: keys, sorted order, cell ranges, id → slot: exactly equal.
     let g = grid::Grid::new(&geo, 2.0 * prm.h);
@@ -261,12 +267,8 @@ fn every_stage_matches_its_cpu_twin() {
 fn central_viscosity_matches_its_cpu_twin() {
     // fluid.viscosity_form = "central": the same hostile input, viscosity stage.
     let (scene, s0, rings) = hostile_scene_with(&["fluid.viscosity_form=\"central\""]);
-    let geo = seed::geometry(&scene);
-    let prm = Params::new(&scene);
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
     assert!(prm.viscosity_central);
-    let plan = Plan::new(&scene, &rings, &s0, &geo);
-    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
-    let gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
     let g = grid::Grid::new(&geo, 2.0 * prm.h);
     let (keys, order) = grid::sort(&g, &s0.pos);
     let ranges = grid::cell_ranges(&g, &keys);
