@@ -42,8 +42,8 @@ pub fn shear_scaled(s: u32) -> Result<Scene> {
         SHEAR,
         "cases/shear.toml",
         &[
-            "resolution.dx=0.05128205128205128".to_string(),
-            "cell.0.nodes=96".to_string(),
+            crate::validate::SHEAR_PAPER_RESOLUTION[0].to_string(),
+            crate::validate::SHEAR_PAPER_RESOLUTION[1].to_string(),
             format!("domain.length={l}"),
             format!("domain.height={h}"),
             format!("cell.0.center=[{}, {}]", l / 2.0, h / 2.0),

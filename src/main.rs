@@ -276,10 +276,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
         } => {
             let known: Vec<&str> = validate::HARD
                 .iter()
-                .map(|(p, _)| {
-                    p.trim_start_matches("cases/hard/")
-                        .trim_end_matches(".toml")
-                })
+                .map(|(p, _)| validate::hard_case_name(p))
                 .collect();
             if let Some(c) = cases.iter().find(|c| !known.contains(&c.as_str())) {
                 anyhow::bail!("--case {c}: not one of {}", known.join(", "));

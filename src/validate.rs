@@ -326,15 +326,18 @@ pub struct HardRow {
     pub seconds: f64,
 }
 
-/// Run each hard case (those named in `only`, by file stem; all when empty) to
-/// `until` (its own end when `None`) on a backend.
+/// A hard case's name: its file stem in `cases/hard`.
+pub fn hard_case_name(path: &str) -> &str {
+    path.trim_start_matches("cases/hard/")
+        .trim_end_matches(".toml")
+}
+
+/// Run each hard case (those named in `only`, by [`hard_case_name`]; all when
+/// empty) to `until` (its own end when `None`) on a backend.
 pub fn hard(backend: BackendChoice, until: Option<f64>, only: &[String]) -> Result<Vec<HardRow>> {
     let mut out = Vec::new();
     for (path, text) in HARD {
-        let stem = path
-            .trim_start_matches("cases/hard/")
-            .trim_end_matches(".toml");
-        if !only.is_empty() && !only.iter().any(|c| c == stem) {
+        if !only.is_empty() && !only.iter().any(|c| c == hard_case_name(path)) {
             continue;
         }
         let scene = Scene::from_str(text, path, &[])?;
@@ -389,6 +392,37 @@ pub fn hard(backend: BackendChoice, until: Option<f64>, only: &[String]) -> Resu
         out.push(row);
     }
     Ok(out)
+}
+
+/// Overrides that put `cases/shear.toml` (and its variants) at the paper's
+/// resolution, Fig. 3: 4a / 78, 96 nodes. The scenes' default is coarser
+/// (README "What accuracy costs").
+pub const SHEAR_PAPER_RESOLUTION: [&str; 2] =
+    ["resolution.dx=0.05128205128205128", "cell.0.nodes=96"];
+
+/// Relative changes between two runs' cell metrics, by name: `L/B`, `θ`,
+/// `ω/k`, `1 + ΔP/P0`, `1 + ΔA/A0`, `parachute depth`. Returns the largest and
+/// a printable list.
+fn metric_changes(a: &run::CellSummary, b: &run::CellSummary, names: &[&str]) -> (f64, String) {
+    let value = |c: &run::CellSummary, name: &str| match name {
+        "L/B" => c.aspect_ratio,
+        "θ" => c.inclination_deg,
+        "ω/k" => c.tank_treading_omega_over_k,
+        "1 + ΔP/P0" => 1.0 + c.perimeter_change,
+        "1 + ΔA/A0" => 1.0 + c.area_change,
+        "parachute depth" => c.parachute_depth,
+        _ => unreachable!("unknown metric {name}"),
+    };
+    let changes: Vec<(&str, f64)> = names
+        .iter()
+        .map(|&n| (n, (value(b, n) / value(a, n) - 1.0).abs()))
+        .collect();
+    let worst = changes.iter().map(|c| c.1).fold(0.0, f64::max);
+    let text: Vec<String> = changes
+        .iter()
+        .map(|(n, v)| format!("{n} {}", pct(*v)))
+        .collect();
+    (worst, text.join(", "))
 }
 
 /// The paper-resolution cell scenes behind `validate --cells`, embedded.
@@ -522,132 +556,127 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
     };
     if want("shear") {
         // The paper's resolution (Fig. 3: 96 nodes, 4a / 78), at the default Re.
-        let (o, _, s) = run_cell_case_in(
-            "shear",
-            "shear-paper",
-            &["resolution.dx=0.05128205128205128", "cell.0.nodes=96"],
-            backend,
-        )?;
+        let (o, _, s) = run_cell_case_in("shear", "shear-paper", &SHEAR_PAPER_RESOLUTION, backend)?;
         let c = &o.summary.metrics.cells[0];
         let m = &o.summary.metrics;
-        {
-            emit(
-                check(
-                    "shear (Fig. 3): L/B",
-                    format!("{:.3}", c.aspect_ratio),
-                    "6.22 ± 15 %",
-                    (c.aspect_ratio / 6.22 - 1.0).abs() <= 0.15,
-                    s,
+        emit(
+            check(
+                "shear (Fig. 3): L/B",
+                format!("{:.3}", c.aspect_ratio),
+                "6.22 ± 15 %",
+                (c.aspect_ratio / 6.22 - 1.0).abs() <= 0.15,
+                s,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "shear: inclination θ",
+                format!("{:.2}°", c.inclination_deg),
+                "13° ± 4°",
+                (c.inclination_deg - 13.0).abs() <= 4.0,
+                0.0,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "shear: motion",
+                c.motion.clone(),
+                "tank-treading",
+                c.motion == "tank-treading",
+                0.0,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "shear: tank-treading rate ω/k (the paper's f/k)",
+                format!(
+                    "{:.3} (f/k in turns {:.4})",
+                    c.tank_treading_omega_over_k, c.tank_treading_f_over_k
                 ),
-                &mut out,
-            );
-            emit(
-                check(
-                    "shear: inclination θ",
-                    format!("{:.2}°", c.inclination_deg),
-                    "13° ± 4°",
-                    (c.inclination_deg - 13.0).abs() <= 4.0,
-                    0.0,
-                ),
-                &mut out,
-            );
-            emit(
-                check(
-                    "shear: motion",
-                    c.motion.clone(),
-                    "tank-treading",
-                    c.motion == "tank-treading",
-                    0.0,
-                ),
-                &mut out,
-            );
-            emit(
-                check(
-                    "shear: tank-treading rate ω/k (the paper's f/k)",
-                    format!(
-                        "{:.3} (f/k in turns {:.4})",
-                        c.tank_treading_omega_over_k, c.tank_treading_f_over_k
-                    ),
-                    "0.163 ± 25 %",
-                    (c.tank_treading_omega_over_k / 0.163 - 1.0).abs() <= 0.25,
-                    0.0,
-                ),
-                &mut out,
-            );
-            emit(
-                check(
-                    "shear: perimeter change",
-                    pct(c.perimeter_change),
-                    "+2 % to +5 %",
-                    (0.02..=0.05).contains(&c.perimeter_change),
-                    0.0,
-                ),
-                &mut out,
-            );
-            emit(
-                check(
-                    "shear: leakage (largest seen)",
-                    c.max_leakage.to_string(),
-                    "0",
-                    c.max_leakage == 0,
-                    0.0,
-                ),
-                &mut out,
-            );
-            emit(
-                check(
-                    "shear: max density error",
-                    pct(m.max_density_error),
-                    "< 1 %",
-                    m.max_density_error < 0.01,
-                    0.0,
-                ),
-                &mut out,
-            );
-        }
+                "0.163 ± 25 %",
+                (c.tank_treading_omega_over_k / 0.163 - 1.0).abs() <= 0.25,
+                0.0,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "shear: perimeter change",
+                pct(c.perimeter_change),
+                "+2 % to +5 %",
+                (0.02..=0.05).contains(&c.perimeter_change),
+                0.0,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "shear: leakage (largest seen)",
+                c.max_leakage.to_string(),
+                "0",
+                c.max_leakage == 0,
+                0.0,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "shear: max density error",
+                pct(m.max_density_error),
+                "< 1 %",
+                m.max_density_error < 0.01,
+                0.0,
+            ),
+            &mut out,
+        );
     }
-    if want("g-sweep") {
+    // The default shear scene, shared by the G sweep and the knobs.
+    let default_shear = if want("g-sweep") || want("knobs") {
+        Some(run_cell_case("shear", backend)?)
+    } else {
+        None
+    };
+    if let (true, Some((o, _, s0))) = (want("g-sweep"), &default_shear) {
         // Fig. 5 at the shear scene's default resolution and Re.
-        {
-            let (o, _, s0) = run_cell_case("shear", backend)?;
-            let c = &o.summary.metrics.cells[0];
-            let (lo, _, s1) = run_cell_case("shear-g-low", backend)?;
-            let (hi, _, s2) = run_cell_case("shear-g-high", backend)?;
-            let (a, b) = (&lo.summary.metrics.cells[0], &hi.summary.metrics.cells[0]);
-            emit(
-                check(
-                    "G sweep (Fig. 5, ×25): L/B rises with G",
-                    format!(
-                        "{:.3} → {:.3} → {:.3}",
-                        a.aspect_ratio, c.aspect_ratio, b.aspect_ratio
-                    ),
-                    "increasing",
-                    a.aspect_ratio < c.aspect_ratio && c.aspect_ratio < b.aspect_ratio,
-                    s0 + s1 + s2,
+        let c = &o.summary.metrics.cells[0];
+        let (lo, _, s1) = run_cell_case("shear-g-low", backend)?;
+        let (hi, _, s2) = run_cell_case("shear-g-high", backend)?;
+        let (a, b) = (&lo.summary.metrics.cells[0], &hi.summary.metrics.cells[0]);
+        emit(
+            check(
+                "G sweep (Fig. 5, ×25): L/B rises with G",
+                format!(
+                    "{:.3} → {:.3} → {:.3}",
+                    a.aspect_ratio, c.aspect_ratio, b.aspect_ratio
                 ),
-                &mut out,
-            );
-            emit(
-                check(
-                    "G sweep: θ falls with G",
-                    format!(
-                        "{:.2}° → {:.2}° → {:.2}°",
-                        a.inclination_deg, c.inclination_deg, b.inclination_deg
-                    ),
-                    "decreasing",
-                    a.inclination_deg > c.inclination_deg && c.inclination_deg > b.inclination_deg,
-                    0.0,
+                "increasing",
+                a.aspect_ratio < c.aspect_ratio && c.aspect_ratio < b.aspect_ratio,
+                s0 + s1 + s2,
+            ),
+            &mut out,
+        );
+        emit(
+            check(
+                "G sweep: θ falls with G",
+                format!(
+                    "{:.2}° → {:.2}° → {:.2}°",
+                    a.inclination_deg, c.inclination_deg, b.inclination_deg
                 ),
-                &mut out,
-            );
-        }
+                "decreasing",
+                a.inclination_deg > c.inclination_deg && c.inclination_deg > b.inclination_deg,
+                0.0,
+            ),
+            &mut out,
+        );
     }
-    if want("knobs") {
+    if let (true, Some((base, sc, s0))) = (want("knobs"), &default_shear) {
         // Re and dx are numerical knobs (PHYSICS.md §1): the default shear scene's
         // metrics must hold when Re is halved (≤ 3 %) and when dx shrinks by √2
         // (≤ 5 %; rows rounded so the box stays a whole number of rows, nodes
         // scaled alike so that l0 ≈ dx).
-        let (base, sc, s0) = run_cell_case("shear", backend)?;
         let f = &sc.file;
         let re = f.fluid.reynolds.unwrap_or(0.5);
         let rows = (f.domain.height / f.resolution.dx).round();
@@ -672,28 +701,11 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
         ] {
             let b = &o.summary.metrics.cells[0];
-            let rel = |x: f64, y: f64| (y / x - 1.0).abs();
-            let changes = [
-                ("L/B", rel(a.aspect_ratio, b.aspect_ratio)),
-                ("θ", rel(a.inclination_deg, b.inclination_deg)),
-                (
-                    "ω/k",
-                    rel(a.tank_treading_omega_over_k, b.tank_treading_omega_over_k),
-                ),
-                (
-                    "1 + ΔP/P0",
-                    rel(1.0 + a.perimeter_change, 1.0 + b.perimeter_change),
-                ),
-            ];
-            let worst = changes.iter().map(|c| c.1).fold(0.0, f64::max);
-            let text: Vec<String> = changes
-                .iter()
-                .map(|(n, v)| format!("{n} {}", pct(*v)))
-                .collect();
+            let (worst, text) = metric_changes(a, b, &["L/B", "θ", "ω/k", "1 + ΔP/P0"]);
             emit(
                 check(
                     &format!("shear metrics hold, {label}"),
-                    text.join(", "),
+                    text,
                     &format!("each ≤ {:.0} %", 100.0 * bound),
                     worst <= bound,
                     secs,
@@ -716,40 +728,19 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             let (g, _, s2) =
                 run_cell_case_in(stem, &format!("{stem}-gpu"), &[until], BackendChoice::Gpu)?;
             let (a, b) = (&c.summary.metrics.cells[0], &g.summary.metrics.cells[0]);
-            let rel = |x: f64, y: f64| (y / x - 1.0).abs();
-            let mut changes = vec![
-                ("L/B", rel(a.aspect_ratio, b.aspect_ratio)),
-                (
-                    "1 + ΔP/P0",
-                    rel(1.0 + a.perimeter_change, 1.0 + b.perimeter_change),
-                ),
-                ("1 + ΔA/A0", rel(1.0 + a.area_change, 1.0 + b.area_change)),
-            ];
-            if stem.starts_with("shear") {
-                changes.push(("θ", rel(a.inclination_deg, b.inclination_deg)));
-                changes.push((
-                    "ω/k",
-                    rel(a.tank_treading_omega_over_k, b.tank_treading_omega_over_k),
-                ));
+            let names: &[&str] = if stem.starts_with("shear") {
+                &["L/B", "1 + ΔP/P0", "1 + ΔA/A0", "θ", "ω/k"]
             } else {
-                changes.push(("parachute depth", rel(a.parachute_depth, b.parachute_depth)));
-            }
-            let worst = changes.iter().map(|c| c.1).fold(0.0, f64::max);
-            let text: Vec<String> = changes
-                .iter()
-                .map(|(n, v)| format!("{n} {}", pct(*v)))
-                .collect();
+                &["L/B", "1 + ΔP/P0", "1 + ΔA/A0", "parachute depth"]
+            };
+            let (worst, text) = metric_changes(a, b, names);
             let same_motion = a.motion == b.motion && a.max_leakage == b.max_leakage;
             emit(
                 check(
                     &format!("{stem} ({until}): gpu against cpu, cell metrics"),
                     format!(
                         "{}; motion {} / {}, leakage {} / {}",
-                        text.join(", "),
-                        a.motion,
-                        b.motion,
-                        a.max_leakage,
-                        b.max_leakage
+                        text, a.motion, b.motion, a.max_leakage, b.max_leakage
                     ),
                     "each ≤ 0.5 %, same motion and leakage",
                     worst <= 5e-3 && same_motion,

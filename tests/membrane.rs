@@ -60,10 +60,7 @@ fn params() -> Params {
     let s = Scene::from_str(
         include_str!("../cases/shear.toml"),
         "shear.toml",
-        &[
-            "resolution.dx=0.05128205128205128".into(),
-            "cell.0.nodes=96".into(),
-        ],
+        &rbc_sph::validate::SHEAR_PAPER_RESOLUTION.map(String::from),
     )
     .unwrap();
     Params::new(&s)

@@ -32,6 +32,7 @@ pub fn pressure(
     acc: &mut [[f64; 2]],
 ) {
     let mem = Kind::Membrane as u32;
+    let corrected = prm.epsilon > 0.0 || prm.epsilon_positive > 0.0;
     acc.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -42,7 +43,6 @@ pub fn pressure(
             }
             let pi = p[i] / (rho[i] * rho[i]);
             let ri = artificial_r(p[i], rho[i], prm);
-            let corrected = prm.epsilon > 0.0 || prm.epsilon_positive > 0.0;
             let mut s = [0.0, 0.0];
             let bonded = if kind[i] == mem {
                 bonds.get(id[i] as usize)
