@@ -1,0 +1,174 @@
+//! Torque budget of each cell over the later half of a run (40 samples): the
+//! angular acceleration each stage gives the body (membrane and cytoplasm) about its centroid, with
+//! the viscous term split by pair type. A freely turning body in steady motion
+//! has a budget that sums to zero; a stage with a persistent one-signed share
+//! is a source or a sink of angular momentum.
+//! `cargo run --release --example torque -- cases/ring-circle.toml [key=value...]`
+//! (the README's circular-ring section gives what it measured).
+
+use rbc_sph::backend::Backend;
+use rbc_sph::cpu::CpuBackend;
+use rbc_sph::cpu::{bending, grid, pressure, skalak, viscosity, wall};
+use rbc_sph::params::Params;
+use rbc_sph::physics::ETA2_OVER_H2;
+use rbc_sph::scene::seed;
+use rbc_sph::state::Kind;
+use rbc_sph::Scene;
+
+/// Per cell: `[Ω, viscosity, skalak, bending, pressure, body-body viscous,
+/// body-outside viscous]`, torques divided by the body's moment of inertia.
+fn budget(
+    geo: &rbc_sph::state::Geometry,
+    rings: &[rbc_sph::state::Ring],
+    prm: &Params,
+    state: &rbc_sph::state::State,
+) -> Vec<[f64; 7]> {
+    let g = grid::Grid::new(geo, 2.0 * prm.h);
+    let mut s = state.clone();
+    let (keys, order) = grid::sort(&g, &s.pos);
+    s.pos = grid::gather(&order, &s.pos);
+    s.vel = grid::gather(&order, &s.vel);
+    s.rho = grid::gather(&order, &s.rho);
+    s.p = grid::gather(&order, &s.p);
+    s.kind = grid::gather(&order, &s.kind);
+    s.id = grid::gather(&order, &s.id);
+    let ranges = grid::cell_ranges(&g, &keys);
+    let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
+    let slots = s.slots();
+    let n = s.len();
+    let mut ghost = vec![[0.0; 2]; n];
+    wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
+    let mut a_visc = vec![[0.0; 2]; n];
+    viscosity::viscosity(&nb, &s.pos, &ghost, &s.rho, &s.kind, prm, &mut a_visc);
+    let mut a_sk = vec![[0.0; 2]; n];
+    skalak::skalak(geo, rings, &slots, &s.pos, prm, &mut a_sk);
+    let mut a_b = vec![[0.0; 2]; n];
+    bending::bending(geo, rings, &slots, &s.pos, prm.mass_membrane, &mut a_b);
+    let mut a_p = vec![[0.0; 2]; n];
+    let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
+    pressure::pressure(
+        &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, &mut a_p,
+    );
+    let mut out = Vec::new();
+    for ring in rings {
+        let nodes: Vec<usize> = (0..ring.len())
+            .map(|k| slots[ring.first_id as usize + k] as usize)
+            .collect();
+        let poly = rbc_sph::analysis::ring_polygon(geo, ring, &slots, &s);
+        let mut c = [0.0, 0.0];
+        for p in &poly {
+            c[0] += p[0] / poly.len() as f64;
+            c[1] += p[1] / poly.len() as f64;
+        }
+        let inside = |i: usize| {
+            let d = geo.delta(s.pos[i], c);
+            s.kind[i] == Kind::Membrane as u32 && nodes.contains(&i)
+                || s.kind[i] == Kind::Cytoplasm as u32
+                    && seed::inside(&poly, [c[0] + d[0], c[1] + d[1]])
+        };
+        let body: Vec<bool> = (0..n).map(inside).collect();
+        let cross = |d: [f64; 2], a: [f64; 2]| d[0] * a[1] - d[1] * a[0];
+        let (mut i_mom, mut l_mom) = (0.0, 0.0);
+        let mut t = [0.0; 4];
+        for i in 0..n {
+            if !body[i] {
+                continue;
+            }
+            let m = prm.mass_of(s.kind[i]);
+            let d = geo.delta(s.pos[i], c);
+            i_mom += m * (d[0] * d[0] + d[1] * d[1]);
+            l_mom += m * cross(d, s.vel[i]);
+            for (k, a) in [&a_visc, &a_sk, &a_b, &a_p].iter().enumerate() {
+                t[k] += m * cross(d, a[i]);
+            }
+        }
+        // Viscous torque by pair class: (body, body) pairs and (body, outside)
+        // pairs, with the Morris pair acceleration of the stage.
+        let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+        let mut tv = [0.0; 2];
+        for i in 0..n {
+            if !body[i] {
+                continue;
+            }
+            let mi = prm.mass_of(s.kind[i]);
+            let d = geo.delta(s.pos[i], c);
+            nb.for_each(i, &s.pos, |q| {
+                let r2 = q.r2();
+                if r2 == 0.0 {
+                    return;
+                }
+                let j = q.j as usize;
+                let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
+                let base = prm.mass_of(s.kind[j]) * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
+                    / (s.rho[i] * s.rho[j] * (r2 + eta2));
+                let a = if prm.viscosity_central {
+                    let coef =
+                        4.0 * base * (vij[0] * q.r[0] + vij[1] * q.r[1]) * q.dwdr / r2.sqrt();
+                    [coef * q.r[0], coef * q.r[1]]
+                } else {
+                    let coef = base * r2.sqrt() * q.dwdr;
+                    [coef * vij[0], coef * vij[1]]
+                };
+                tv[usize::from(!body[j])] += mi * cross(d, a);
+            });
+        }
+        out.push([
+            l_mom / i_mom,
+            t[0] / i_mom,
+            t[1] / i_mom,
+            t[2] / i_mom,
+            t[3] / i_mom,
+            tv[0] / i_mom,
+            tv[1] / i_mom,
+        ]);
+    }
+    out
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let scene = Scene::load(std::path::Path::new(&args[0]), &args[1..])?;
+    let geo = seed::geometry(&scene);
+    let (initial, rings) = seed::seed(&scene);
+    let plan = rbc_sph::Plan::new(&scene, &rings, &initial, &geo);
+    let prm = Params::new(&scene);
+    let dt = plan.dt;
+    let mut b = CpuBackend::new(geo, prm, plan, rings.clone(), initial);
+    let until = scene.file.run.until;
+    // Sample the later half, 40 times.
+    b.advance((0.5 * until / dt) as u64)?;
+    let every = ((0.5 * until / dt) / 40.0).max(1.0) as u64;
+    let mut sum: Vec<[f64; 7]> = Vec::new();
+    for _ in 0..40 {
+        b.advance(every)?;
+        let x = budget(&geo, &rings, &prm, &b.state());
+        if sum.is_empty() {
+            sum = vec![[0.0; 7]; x.len()];
+        }
+        for (acc, v) in sum.iter_mut().zip(&x) {
+            for k in 0..7 {
+                acc[k] += v[k] / 40.0;
+            }
+        }
+    }
+    for (ci, v) in sum.iter().enumerate() {
+        println!("cell {ci}: mean over the later half of 40 samples");
+        println!(
+            "  Ω = L/I = {:+.4} (k = 1: a freely turning circle -0.5)",
+            v[0]
+        );
+        println!("  torque / I by stage:");
+        for (k, name) in ["viscosity", "skalak", "bending", "pressure"]
+            .iter()
+            .enumerate()
+        {
+            println!("    {name:<10} {:+.4e}", v[1 + k]);
+        }
+        println!(
+            "    viscosity: body-body pairs {:+.4e}, body-outside pairs {:+.4e}",
+            v[5], v[6]
+        );
+        println!("    sum        {:+.4e}", v[1] + v[2] + v[3] + v[4]);
+    }
+    Ok(())
+}
