@@ -406,24 +406,31 @@ impl CellTracker {
     }
 
     /// Full Jeffery period of a tumbling cell: twice the mean time the axis takes
-    /// to turn through π, measured between the first and last times the unwrapped
-    /// inclination crosses a multiple of π (linear interpolation between
-    /// observations). `None` until it has crossed twice.
+    /// to turn through π, measured between the first and last multiples of π the
+    /// unwrapped inclination crosses (linear interpolation between
+    /// observations). Each level counts once, at its last crossing: a cell
+    /// started along the flow (θ = 0) jitters about that level before it turns,
+    /// and every jitter would otherwise count as half a turn. `None` until two
+    /// levels have been crossed.
     pub fn tumbling_period(&self) -> Option<f64> {
-        let mut crossings = Vec::new();
+        let mut crossings: Vec<(f64, f64)> = Vec::new();
         for w in self.history.windows(2) {
             let (a, b) = ((w[0].1 / PI).floor(), (w[1].1 / PI).floor());
             if a != b {
-                let level = a.max(b) * PI;
-                let f = (level - w[0].1) / (w[1].1 - w[0].1);
-                crossings.push(w[0].0 + f * (w[1].0 - w[0].0));
+                let level = a.max(b);
+                let f = (level * PI - w[0].1) / (w[1].1 - w[0].1);
+                let at = w[0].0 + f * (w[1].0 - w[0].0);
+                match crossings.iter_mut().find(|c| c.0 == level) {
+                    Some(c) => c.1 = at,
+                    None => crossings.push((level, at)),
+                }
             }
         }
         if crossings.len() < 2 {
             return None;
         }
         let turns = (crossings.len() - 1) as f64;
-        Some(2.0 * (crossings[crossings.len() - 1] - crossings[0]) / turns)
+        Some(2.0 * (crossings[crossings.len() - 1].1 - crossings[0].1) / turns)
     }
 
     /// Angular velocity of the marker node about the centroid (rad per time,

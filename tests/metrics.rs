@@ -78,6 +78,36 @@ fn tank_treading_rate_of_an_elongated_ellipse() {
 }
 
 #[test]
+fn tumbling_period_counts_jitter_about_the_start_once() {
+    // A cell started along the flow crosses θ = 0 back and forth before it
+    // turns; those crossings are one level, not half-turns. The axis jitters
+    // by ±0.2° for the first 0.5 time units, then turns at a steady 0.2 rad
+    // per time unit: half a turn takes π/0.2, so the period is 2π/0.2.
+    let r = ring();
+    let mut tr = CellTracker::default();
+    for k in 0..=400 {
+        let t = 0.05 * k as f64;
+        let theta = if t < 0.5 {
+            0.2f64.to_radians() * if k % 2 == 0 { 1.0 } else { -1.0 }
+        } else {
+            -0.2 * (t - 0.5)
+        };
+        let poly = ellipse(1.0, 0.5, 0.3, theta);
+        tr.observe(t, &cell_shape(&r, &poly), &geo());
+    }
+    let period = 2.0 * PI / 0.2;
+    let measured = tr
+        .tumbling_period()
+        .expect("two levels crossed in 20 time units");
+    // The last crossing of θ = 0 is where the turn starts; the 1 % is the
+    // interpolation between observations, as for Jeffery's orbit below.
+    assert!(
+        (measured / period - 1.0).abs() < 0.01,
+        "tumbling period {measured} for {period}"
+    );
+}
+
+#[test]
 fn jeffery_period_of_a_tumbling_rigid_ellipse() {
     // Jeffery: tan θ = (b/a) tan(-a b k t / (a² + b²)), period 2π (a² + b²)/(a b k).
     let (a, b) = (1.0, 0.5);
