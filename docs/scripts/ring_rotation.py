@@ -1,0 +1,43 @@
+"""Membrane rotation of a single-cell run, averaged over every node, from its
+ParaView files.
+
+Usage: python docs/scripts/ring_rotation.py RUN_DIR   (a run made with --vtk N)
+Needs numpy. For each interval between ParaView frames: the mean over all
+membrane nodes of the change of their polar angle about the ring's centroid
+(unwrapped, counter-clockwise positive), divided by the interval, and over the
+later half of the run the same from its first to its last frame. In shear at
+k = 1 a freely turning circle gives -0.5. `summary.json`'s `rotation_over_k`
+follows one marker node's elliptic phase instead, which for a near-circle
+carries the noise of one node.
+"""
+import re, sys, glob, numpy as np
+
+def load(f):
+    t = open(f).read()
+    arrs = {}
+    for m in re.finditer(r'<DataArray type="(\w+)" Name="(\w+)" NumberOfComponents="(\d+)" format="ascii">\s*(.*?)\s*</DataArray>', t, re.S):
+        ty, name, c, body = m.groups(); v = np.array(body.split(), dtype=float); c = int(c)
+        arrs[name] = v.reshape(-1, c) if c > 1 else v
+    n = int(re.search(r'NumberOfVerts="(\d+)"', t).group(1))
+    return {k: v[:n] for k, v in arrs.items()}
+
+pvd = open(sys.argv[1] + '/particles.pvd').read()
+frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)]
+times, angles = [], []
+for t, f in frames:
+    d = load(sys.argv[1] + '/' + f)
+    mem = np.where(d['kind'] == 2)[0]
+    mem = mem[np.argsort(d['id'][mem])]
+    xy = d['Points'][mem, :2]
+    c = xy.mean(0)
+    a = np.arctan2(xy[:, 1] - c[1], xy[:, 0] - c[0])
+    if angles:
+        prev = angles[-1]
+        a = prev + (a - prev + np.pi) % (2 * np.pi) - np.pi
+    times.append(t); angles.append(a)
+for k in range(1, len(times)):
+    rate = (angles[k] - angles[k - 1]).mean() / (times[k] - times[k - 1])
+    print(f"t {times[k-1]:.3f}-{times[k]:.3f}: node-mean rotation {rate:+.4f}")
+half = [k for k in range(len(times)) if times[k] >= 0.5 * times[-1] - 1e-9][0]
+rate = (angles[-1] - angles[half]).mean() / (times[-1] - times[half])
+print(f"later half, t {times[half]:.3f}-{times[-1]:.3f}: node-mean rotation {rate:+.4f}")
