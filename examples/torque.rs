@@ -26,12 +26,7 @@ fn budget(
     let g = grid::Grid::new(geo, 2.0 * prm.h);
     let mut s = state.clone();
     let (keys, order) = grid::sort(&g, &s.pos);
-    s.pos = grid::gather(&order, &s.pos);
-    s.vel = grid::gather(&order, &s.vel);
-    s.rho = grid::gather(&order, &s.rho);
-    s.p = grid::gather(&order, &s.p);
-    s.kind = grid::gather(&order, &s.kind);
-    s.id = grid::gather(&order, &s.id);
+    grid::gather_state(&order, &mut s);
     let ranges = grid::cell_ranges(&g, &keys);
     let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
     let slots = s.slots();

@@ -2,7 +2,7 @@
 //! side ≥ 2h by a stable sort on the cell key (the GPU runs a stable radix
 //! sort of the same (key, index) pairs, so both give the same order).
 
-use crate::state::Geometry;
+use crate::state::{Geometry, State};
 
 /// The uniform neighbour grid.
 #[derive(Debug, Clone)]
@@ -172,6 +172,16 @@ pub fn cell_ranges(grid: &Grid, sorted_keys: &[u32]) -> CellRanges {
 /// Gather an array into sorted order.
 pub fn gather<T: Copy>(order: &[u32], v: &[T]) -> Vec<T> {
     order.iter().map(|&i| v[i as usize]).collect()
+}
+
+/// Gather every per-particle array of a state into sorted order.
+pub fn gather_state(order: &[u32], s: &mut State) {
+    s.pos = gather(order, &s.pos);
+    s.vel = gather(order, &s.vel);
+    s.rho = gather(order, &s.rho);
+    s.p = gather(order, &s.p);
+    s.kind = gather(order, &s.kind);
+    s.id = gather(order, &s.id);
 }
 
 /// One neighbour pair `i → j` within the kernel support, with the kernel

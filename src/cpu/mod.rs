@@ -106,18 +106,12 @@ impl CpuBackend {
     fn sort_and_ranges(&mut self, carry_old: bool) {
         let order = self.timed(Stage::Sort, |b| {
             let (keys, order) = grid::sort(&b.grid, &b.s.pos);
-            let s = &mut b.s;
-            s.pos = grid::gather(&order, &s.pos);
-            s.vel = grid::gather(&order, &s.vel);
-            s.rho = grid::gather(&order, &s.rho);
-            s.p = grid::gather(&order, &s.p);
-            s.kind = grid::gather(&order, &s.kind);
-            s.id = grid::gather(&order, &s.id);
+            grid::gather_state(&order, &mut b.s);
             if carry_old {
                 b.pos0 = grid::gather(&order, &b.pos0);
                 b.vel0 = grid::gather(&order, &b.vel0);
             }
-            for (slot, &id) in s.id.iter().enumerate() {
+            for (slot, &id) in b.s.id.iter().enumerate() {
                 b.slots[id as usize] = slot as u32;
             }
             keys
