@@ -8,14 +8,7 @@ its pressure and density, the mean pressure of each kind among its neighbours
 within 2h (0.12), and its velocity relative to the nearby nodes.
 """
 import re, sys, glob, numpy as np
-def load(f):
-    t=open(f).read()
-    arrs={}
-    for m in re.finditer(r'<DataArray type="(\w+)" Name="(\w+)" NumberOfComponents="(\d+)" format="ascii">\s*(.*?)\s*</DataArray>', t, re.S):
-        ty,name,c,body=m.groups(); v=np.array(body.split(),dtype=float); c=int(c)
-        arrs[name]=v.reshape(-1,c) if c>1 else v
-    n=int(re.search(r'NumberOfVerts="(\d+)"',t).group(1))
-    return {k:v[:n] for k,v in arrs.items()}, {k:v[n:] for k,v in arrs.items()}
+from vtp import load
 files=sorted(glob.glob(sys.argv[1]+'/vtk/particles_*.vtp'))
 from matplotlib.path import Path
 def frame(f):

@@ -10,22 +10,15 @@ k = 1 a freely turning circle gives -0.5. `summary.json`'s `rotation_over_k`
 follows one marker node's elliptic phase instead, which for a near-circle
 carries the noise of one node.
 """
-import re, sys, glob, numpy as np
+import re, sys, numpy as np
 
-def load(f):
-    t = open(f).read()
-    arrs = {}
-    for m in re.finditer(r'<DataArray type="(\w+)" Name="(\w+)" NumberOfComponents="(\d+)" format="ascii">\s*(.*?)\s*</DataArray>', t, re.S):
-        ty, name, c, body = m.groups(); v = np.array(body.split(), dtype=float); c = int(c)
-        arrs[name] = v.reshape(-1, c) if c > 1 else v
-    n = int(re.search(r'NumberOfVerts="(\d+)"', t).group(1))
-    return {k: v[:n] for k, v in arrs.items()}
+from vtp import load
 
 pvd = open(sys.argv[1] + '/particles.pvd').read()
 frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)]
 times, angles = [], []
 for t, f in frames:
-    d = load(sys.argv[1] + '/' + f)
+    d, _ = load(sys.argv[1] + '/' + f)
     mem = np.where(d['kind'] == 2)[0]
     mem = mem[np.argsort(d['id'][mem])]
     xy = d['Points'][mem, :2]
