@@ -180,8 +180,8 @@ pub struct CellShape {
     pub taylor_deformation: f64,
     /// Angle of the marker node about the centroid, radians.
     pub marker_angle: f64,
-    /// Offset of the marker node from the centroid.
-    pub marker_offset: [f64; 2],
+    /// Offsets of the nodes from the centroid, in ring order (node 0 is the marker).
+    pub node_offsets: Vec<[f64; 2]>,
     /// Longest segment over its rest length.
     pub max_stretch: f64,
     /// Node index (in the ring) where that segment starts.
@@ -276,7 +276,7 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
         aspect_ratio: l / b,
         taylor_deformation: (l - b) / (l + b),
         marker_angle: (m[1] - cy).atan2(m[0] - cx),
-        marker_offset: [m[0] - cx, m[1] - cy],
+        node_offsets: poly.iter().map(|q| [q[0] - cx, q[1] - cy]).collect(),
         max_stretch,
         max_stretch_node,
         parachute_depth: if rear_axis < f64::MAX {
@@ -326,8 +326,8 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
     count
 }
 
-/// Follows a cell through time: unwrapped inclination and marker phase, for the
-/// tank-treading frequency and the tumbling verdict.
+/// Follows a cell through time: unwrapped inclination and membrane phase, for
+/// the tank-treading frequency and the tumbling verdict.
 ///
 /// The marker phase is the *elliptic* phase `φ = atan2(w L/B, u)` of the marker
 /// in the body frame `(u, w)` of the principal axes: a material point of a
@@ -336,12 +336,39 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
 /// along the flat sides and crawls round the tips, which biases any rate fitted
 /// over less than a whole turn (an `L/B = 6` cell turns a quarter of the way
 /// round by `kt = 10`).
+///
+/// A real membrane is not Keller and Skalak's: its nodes nearly keep their
+/// spacing, so they move at nearly one tangential speed and their phase rates
+/// differ from node to node (by 7 % round the circular ring, README). One
+/// marker over a partial turn then reads the rate of where it happens to be.
+/// Every node is therefore followed as a marker and the rates are those of the
+/// mean of their unwrapped phases. In steady treading the same number of nodes
+/// per unit time passes every point of the contour (node density times speed
+/// is constant), so the sum of the nodes' phase rates is that flux times the
+/// `2π` the phase gains round the contour: the mean advances at exactly `2π`
+/// per revolution, whatever the shape and the spacing. The marker (node 0)
+/// alone is kept as well.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct CellTracker {
     theta: Option<f64>,
-    phase: Option<f64>,
-    /// `(t, unwrapped θ in rad, unwrapped marker phase relative to the axis, centroid)`.
-    pub history: Vec<(f64, f64, f64, [f64; 2])>,
+    phases: Vec<f64>,
+    /// One entry per observation.
+    pub history: Vec<Observation>,
+}
+
+/// One observation of a [`CellTracker`]: angles in rad, unwrapped.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct Observation {
+    /// Time.
+    pub t: f64,
+    /// Inclination of the major axis.
+    pub theta: f64,
+    /// The marker's (node 0) elliptic phase relative to the axis.
+    pub marker: f64,
+    /// Mean over all nodes of their elliptic phases relative to the axis.
+    pub phase: f64,
+    /// Centroid, unwrapped across the periodic seam.
+    pub centroid: [f64; 2],
 }
 
 impl CellTracker {
@@ -353,39 +380,49 @@ impl CellTracker {
             Some(prev) => prev + wrap_to(th - prev, PI),
         };
         let (st, ct) = theta.sin_cos();
-        let [dx, dy] = shape.marker_offset;
-        let (u, w) = (dx * ct + dy * st, -dx * st + dy * ct);
-        let rel = (w * shape.aspect_ratio).atan2(u);
-        let phase = match self.phase {
-            None => rel,
-            Some(prev) => prev + wrap_to(rel - prev, 2.0 * PI),
-        };
+        let rel = shape.node_offsets.iter().map(|&[dx, dy]| {
+            let (u, w) = (dx * ct + dy * st, -dx * st + dy * ct);
+            (w * shape.aspect_ratio).atan2(u)
+        });
+        if self.phases.len() == shape.node_offsets.len() {
+            for (ph, r) in self.phases.iter_mut().zip(rel) {
+                *ph += wrap_to(r - *ph, 2.0 * PI);
+            }
+        } else {
+            self.phases = rel.collect();
+        }
         self.theta = Some(theta);
-        self.phase = Some(phase);
-        let c = match self.history.last() {
+        let centroid = match self.history.last() {
             None => shape.centroid,
-            Some(&(_, _, _, prev)) => {
-                let d = geo.delta(shape.centroid, prev);
-                [prev[0] + d[0], prev[1] + d[1]]
+            Some(prev) => {
+                let d = geo.delta(shape.centroid, prev.centroid);
+                [prev.centroid[0] + d[0], prev.centroid[1] + d[1]]
             }
         };
-        self.history.push((t, theta, phase, c));
+        let n = self.phases.len().max(1) as f64;
+        self.history.push(Observation {
+            t,
+            theta,
+            marker: self.phases.first().copied().unwrap_or(0.0),
+            phase: self.phases.iter().sum::<f64>() / n,
+            centroid,
+        });
     }
 
     /// Slope of a column over the later half of the history (least squares).
-    fn late_slope(&self, col: impl Fn(&(f64, f64, f64, [f64; 2])) -> f64) -> f64 {
+    fn late_slope(&self, col: impl Fn(&Observation) -> f64) -> f64 {
         let n = self.history.len();
         if n < 3 {
             return 0.0;
         }
         let h = &self.history[n / 2..];
         let m = h.len() as f64;
-        let tm = h.iter().map(|r| r.0).sum::<f64>() / m;
+        let tm = h.iter().map(|r| r.t).sum::<f64>() / m;
         let ym = h.iter().map(&col).sum::<f64>() / m;
         let (mut sxy, mut sxx) = (0.0, 0.0);
         for r in h {
-            sxy += (r.0 - tm) * (col(r) - ym);
-            sxx += (r.0 - tm) * (r.0 - tm);
+            sxy += (r.t - tm) * (col(r) - ym);
+            sxx += (r.t - tm) * (r.t - tm);
         }
         if sxx > 0.0 {
             sxy / sxx
@@ -394,10 +431,15 @@ impl CellTracker {
         }
     }
 
-    /// Tank-treading angular rate `|dφ/dt|` of the marker's elliptic phase relative
-    /// to the major axis (rad per time), over the later half.
+    /// Tank-treading angular rate `|dφ/dt|` of the membrane's mean elliptic
+    /// phase relative to the major axis (rad per time), over the later half.
     pub fn tank_treading_rate(&self) -> f64 {
-        self.late_slope(|r| r.2).abs()
+        self.late_slope(|r| r.phase).abs()
+    }
+
+    /// The same from the marker node alone (PHYSICS.md §6's literal definition).
+    pub fn marker_tank_treading_rate(&self) -> f64 {
+        self.late_slope(|r| r.marker).abs()
     }
 
     /// Tank-treading frequency, the inverse of the period: `|dφ/dt| / 2π`.
@@ -415,11 +457,11 @@ impl CellTracker {
     pub fn tumbling_period(&self) -> Option<f64> {
         let mut crossings: Vec<(f64, f64)> = Vec::new();
         for w in self.history.windows(2) {
-            let (a, b) = ((w[0].1 / PI).floor(), (w[1].1 / PI).floor());
+            let (a, b) = ((w[0].theta / PI).floor(), (w[1].theta / PI).floor());
             if a != b {
                 let level = a.max(b);
-                let f = (level * PI - w[0].1) / (w[1].1 - w[0].1);
-                let at = w[0].0 + f * (w[1].0 - w[0].0);
+                let f = (level * PI - w[0].theta) / (w[1].theta - w[0].theta);
+                let at = w[0].t + f * (w[1].t - w[0].t);
                 match crossings.iter_mut().find(|c| c.0 == level) {
                     Some(c) => c.1 = at,
                     None => crossings.push((level, at)),
@@ -433,21 +475,29 @@ impl CellTracker {
         Some(2.0 * (crossings[crossings.len() - 1].1 - crossings[0].1) / turns)
     }
 
-    /// Angular velocity of the marker node about the centroid (rad per time,
-    /// counter-clockwise positive) over the later half: a rigid ring in shear
-    /// turns at -k/2.
+    /// Angular velocity of the membrane about the centroid (rad per time,
+    /// counter-clockwise positive; the axis's rate plus the mean phase's) over
+    /// the later half: a rigid ring in shear turns at -k/2.
+    pub fn rotation_rate(&self) -> f64 {
+        self.late_slope(|r| r.theta + r.phase)
+    }
+
+    /// The same from the marker node alone.
     pub fn marker_rotation_rate(&self) -> f64 {
-        self.late_slope(|r| r.1 + r.2)
+        self.late_slope(|r| r.theta + r.marker)
     }
 
     /// Rate of change of the inclination (rad per time) over the later half.
     pub fn tumbling_rate(&self) -> f64 {
-        self.late_slope(|r| r.1)
+        self.late_slope(|r| r.theta)
     }
 
     /// Centroid velocity over the later half.
     pub fn velocity(&self) -> [f64; 2] {
-        [self.late_slope(|r| r.3[0]), self.late_slope(|r| r.3[1])]
+        [
+            self.late_slope(|r| r.centroid[0]),
+            self.late_slope(|r| r.centroid[1]),
+        ]
     }
 
     /// `"tumbling"` when the axis turned through 180°, `"tank-treading"` when the
@@ -459,9 +509,9 @@ impl CellTracker {
         let (Some(first), Some(last)) = (self.history.first(), self.history.last()) else {
             return "steady";
         };
-        if (last.1 - first.1).abs() >= PI {
+        if (last.theta - first.theta).abs() >= PI {
             "tumbling"
-        } else if (last.2 - first.2).abs() >= 0.25 * PI {
+        } else if (last.phase - first.phase).abs() >= 0.25 * PI {
             "tank-treading"
         } else {
             "steady"

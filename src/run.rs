@@ -106,17 +106,22 @@ pub struct CellSummary {
     /// Tank-treading frequency (inverse period, turns per time) over the shear
     /// rate (shear scenes), else the frequency itself.
     pub tank_treading_f_over_k: f64,
-    /// Tank-treading angular rate of the marker's elliptic phase over the shear
-    /// rate, `|φ̇|/k` = `2π f/k`: the quantity the paper calls `f/k` (README).
+    /// Tank-treading angular rate of the membrane's elliptic phase (the mean
+    /// over its nodes) over the shear rate, `|φ̇|/k` = `2π f/k`: the quantity
+    /// the paper calls `f/k` (README).
     pub tank_treading_omega_over_k: f64,
+    /// The same from the marker node alone (PHYSICS.md §6's literal definition).
+    pub marker_omega_over_k: f64,
     /// Full tumbling period times the shear rate, `kT`, once the axis has
     /// turned through π twice (Jeffery: `2π (a² + b²)/(a b)`).
     pub tumbling_period_k: Option<f64>,
     /// Inclination rate (rad per time) over the later half of the run.
     pub tumbling_rate: f64,
-    /// Marker angular velocity about the centroid over the shear rate, `|ω|/k`
-    /// (later half; a rigid circular ring gives 0.5).
+    /// Membrane angular velocity about the centroid (the mean over its nodes)
+    /// over the shear rate, `|ω|/k` (later half; a rigid circular ring gives 0.5).
     pub rotation_over_k: f64,
+    /// The same from the marker node alone.
+    pub marker_rotation_over_k: f64,
     /// Wrong-side fluid particles at the end.
     pub leakage: usize,
     /// Largest leakage seen.
@@ -645,9 +650,11 @@ fn summarize(
                 motion: tr.motion().into(),
                 tank_treading_f_over_k: tr.frequency() / shear_rate,
                 tank_treading_omega_over_k: tr.tank_treading_rate() / shear_rate,
+                marker_omega_over_k: tr.marker_tank_treading_rate() / shear_rate,
                 tumbling_period_k: tr.tumbling_period().map(|t| t * shear_rate),
                 tumbling_rate: tr.tumbling_rate(),
-                rotation_over_k: tr.marker_rotation_rate().abs() / shear_rate,
+                rotation_over_k: tr.rotation_rate().abs() / shear_rate,
+                marker_rotation_over_k: tr.marker_rotation_rate().abs() / shear_rate,
                 leakage: end.leakage,
                 max_leakage: max_leak,
                 parachute_depth: c.parachute_depth,

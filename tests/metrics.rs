@@ -77,6 +77,87 @@ fn tank_treading_rate_of_an_elongated_ellipse() {
     );
 }
 
+/// `N` nodes at equal arc length round an ellipse with semi-axes (a, b) at
+/// angle `theta`, node 0 at arc length `s0` from the tip (centred at 50, 50):
+/// an inextensible membrane treading round a fixed shape, every node at one
+/// tangential speed. Returns the nodes and the perimeter.
+fn ellipse_by_arc(a: f64, b: f64, s0: f64, theta: f64) -> (Vec<[f64; 2]>, f64) {
+    // Arc length against the parametric angle ψ, tabulated (trapezoids).
+    const M: usize = 20_000;
+    let speed = |psi: f64| (a * a * psi.sin().powi(2) + b * b * psi.cos().powi(2)).sqrt();
+    let mut arc = vec![0.0; M + 1];
+    for i in 1..=M {
+        let (p0, p1) = (
+            2.0 * PI * (i - 1) as f64 / M as f64,
+            2.0 * PI * i as f64 / M as f64,
+        );
+        arc[i] = arc[i - 1] + 0.5 * (speed(p0) + speed(p1)) * (p1 - p0);
+    }
+    let perimeter = arc[M];
+    let psi_at = |s: f64| {
+        let s = s.rem_euclid(perimeter);
+        let i = arc.partition_point(|&x| x <= s).clamp(1, M);
+        let f = (s - arc[i - 1]) / (arc[i] - arc[i - 1]);
+        2.0 * PI * ((i - 1) as f64 + f) / M as f64
+    };
+    let (st, ct) = theta.sin_cos();
+    let nodes = (0..N)
+        .map(|k| {
+            let psi = psi_at(s0 + perimeter * k as f64 / N as f64);
+            let (u, w) = (a * psi.cos(), b * psi.sin());
+            [50.0 + u * ct - w * st, 50.0 + u * st + w * ct]
+        })
+        .collect();
+    (nodes, perimeter)
+}
+
+#[test]
+fn tank_treading_rate_of_an_inextensible_membrane() {
+    // Nodes at one tangential speed round a fixed ellipse: their phases advance
+    // at different rates (fast at the tips' flanks, slow along the flat
+    // sides), so one marker over a partial turn reads where it happens to be;
+    // the mean over all nodes reads the revolution rate 2π u / P.
+    for (a, b, theta, rate, t_end) in [
+        (1.2, 0.2, 13f64.to_radians(), 0.16, 10.0), // the paper's cell: a quarter turn
+        (1.04, 0.96, 45f64.to_radians(), 0.5, 2.0), // the near-circular ring: kt = 2
+    ] {
+        let perimeter = ellipse_by_arc(a, b, 0.0, theta).1;
+        let u = rate * perimeter / (2.0 * PI);
+        let r = ring();
+        let mut tr = CellTracker::default();
+        for k in 0..=200 {
+            let t = t_end * k as f64 / 200.0;
+            // Clockwise, as in shear with u = k y.
+            let (poly, _) = ellipse_by_arc(a, b, -u * t, theta);
+            tr.observe(t, &cell_shape(&r, &poly), &geo());
+        }
+        let all = tr.tank_treading_rate();
+        let marker = tr.marker_tank_treading_rate();
+        // 96 nodes sample the phase map finely: the mean to 0.5 %.
+        assert!(
+            (all / rate - 1.0).abs() < 0.005,
+            "L/B {}: all-node rate {all} for {rate}",
+            a / b
+        );
+        // The axis stands still, so the membrane's rotation is its treading.
+        let rot = tr.rotation_rate().abs();
+        assert!(
+            (rot / rate - 1.0).abs() < 0.005,
+            "L/B {}: rotation {rot} for {rate}",
+            a / b
+        );
+        // Why the mean: on the elongated cell the marker alone is off by more
+        // than the 25 % the paper comparison allows.
+        if a / b > 2.0 {
+            assert!(
+                (marker / rate - 1.0).abs() > 0.25,
+                "L/B {}: the marker happened to agree ({marker} for {rate})",
+                a / b
+            );
+        }
+    }
+}
+
 #[test]
 fn tumbling_period_counts_jitter_about_the_start_once() {
     // A cell started along the flow crosses θ = 0 back and forth before it
