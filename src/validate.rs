@@ -734,6 +734,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 &["L/B", "1 + ΔP/P0", "1 + ΔA/A0", "parachute depth"]
             };
             let (worst, text) = metric_changes(a, b, names);
+            let gpu_worst = worst;
             let same_motion = a.motion == b.motion && a.max_leakage == b.max_leakage;
             emit(
                 check(
@@ -770,6 +771,32 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 ),
                 &mut out,
             );
+            // Where the backends part by more than the tolerance, the control:
+            // the CPU path against itself with the cell moved by 1e-7 a (about
+            // the f32 rounding of its coordinates). If that parts the metrics
+            // by more than 0.5 % too, the scene itself amplifies round-off past
+            // the tolerance, and no f32 backend can meet it.
+            if gpu_worst > 5e-3 {
+                let [x, y] = sc.file.cell[0].center;
+                let moved = format!("cell.0.center=[{x},{}]", y + 1e-7);
+                let (m, _, s3) = run_cell_case_in(
+                    stem,
+                    &format!("{stem}-cpu-moved"),
+                    &[until, &moved],
+                    BackendChoice::Cpu,
+                )?;
+                let (worst, text) = metric_changes(a, &m.summary.metrics.cells[0], names);
+                emit(
+                    check(
+                        &format!("{stem}: cpu against cpu with the cell moved 1e-7 a (control)"),
+                        text,
+                        "> 0.5 % (the scene amplifies round-off past the tolerance)",
+                        worst > 5e-3,
+                        s3,
+                    ),
+                    &mut out,
+                );
+            }
         }
     }
     if want("tumbling") {
