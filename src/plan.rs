@@ -82,6 +82,8 @@ pub struct Plan {
     pub dt: f64,
     /// Which limit set it (or "fixed" when the scene gives `run.dt`).
     pub dt_from: String,
+    /// The sound speed `c` of the EOS (the scene's, or the rule's).
+    pub sound_speed: f64,
     /// Walls present.
     pub walls: bool,
     /// Monaghan's artificial stress on.
@@ -146,6 +148,7 @@ impl Plan {
             limits,
             dt,
             dt_from,
+            sound_speed: scene.sound_speed,
             walls,
             artificial_stress,
             membrane,
@@ -231,6 +234,7 @@ impl fmt::Display for Plan {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let names: Vec<&str> = self.stages.iter().map(|s| s.name()).collect();
         writeln!(f, "plan: {}", names.join(" → "))?;
+        writeln!(f, "  sound speed c = {:.4}", self.sound_speed)?;
         for l in &self.limits {
             let mark = if l.name == self.dt_from {
                 "  ← smallest"
