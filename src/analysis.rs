@@ -329,8 +329,8 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
 /// Follows a cell through time: unwrapped inclination and membrane phase, for
 /// the tank-treading frequency and the tumbling verdict.
 ///
-/// The marker phase is the *elliptic* phase `φ = atan2(w L/B, u)` of the marker
-/// in the body frame `(u, w)` of the principal axes: a material point of a
+/// A node's phase is its *elliptic* phase `φ = atan2(w L/B, u)` in the body
+/// frame `(u, w)` of the principal axes: a material point of a
 /// tank-treading ellipse moves as `(L/2 cos φ, B/2 sin φ)` with `φ̇` constant
 /// (Keller & Skalak 1982), whereas its polar angle about the centroid races
 /// along the flat sides and crawls round the tips, which biases any rate fitted

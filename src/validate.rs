@@ -733,8 +733,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             } else {
                 &["L/B", "1 + ΔP/P0", "1 + ΔA/A0", "parachute depth"]
             };
-            let (worst, text) = metric_changes(a, b, names);
-            let gpu_worst = worst;
+            let (gpu_worst, text) = metric_changes(a, b, names);
             let same_motion = a.motion == b.motion && a.max_leakage == b.max_leakage;
             emit(
                 check(
@@ -744,7 +743,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                         text, a.motion, b.motion, a.max_leakage, b.max_leakage
                     ),
                     "each ≤ 0.5 %, same motion and leakage",
-                    worst <= 5e-3 && same_motion,
+                    gpu_worst <= 5e-3 && same_motion,
                     s1 + s2,
                 ),
                 &mut out,

@@ -7,8 +7,9 @@ membrane nodes of the change of their polar angle about the ring's centroid
 (unwrapped, counter-clockwise positive), divided by the interval, and over the
 later half of the run the same from its first to its last frame. In shear at
 k = 1 a freely turning circle gives -0.5. `summary.json`'s `rotation_over_k`
-follows one marker node's elliptic phase instead, which for a near-circle
-carries the noise of one node.
+is the same mean taken over the nodes' elliptic phases (relative to the
+major axis, plus the axis's turn), and `marker_rotation_over_k` follows one
+marker node alone.
 """
 import re, sys, numpy as np
 
