@@ -369,6 +369,25 @@ pub struct Observation {
     pub phase: f64,
     /// Centroid, unwrapped across the periodic seam.
     pub centroid: [f64; 2],
+    /// `L/B`.
+    #[serde(default)]
+    pub aspect: f64,
+}
+
+/// Time means of a cell's shape over the membrane's last half-turn
+/// ([`CellTracker::half_turn_mean`]).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct HalfTurnMean {
+    /// Start and end of the window (simulated time).
+    pub window: [f64; 2],
+    /// Time mean of `θ`, degrees.
+    pub inclination_deg: f64,
+    /// Smallest and largest `θ` seen in the window, degrees.
+    pub inclination_range_deg: [f64; 2],
+    /// Time mean of `L/B`.
+    pub aspect_ratio: f64,
+    /// Smallest and largest `L/B` seen in the window.
+    pub aspect_ratio_range: [f64; 2],
 }
 
 impl CellTracker {
@@ -406,7 +425,67 @@ impl CellTracker {
             marker: self.phases.first().copied().unwrap_or(0.0),
             phase: self.phases.iter().sum::<f64>() / n,
             centroid,
+            aspect: shape.aspect_ratio,
         });
+    }
+
+    /// Time means of `θ` and `L/B` over the last stretch of the run in which
+    /// the membrane's mean elliptic phase advanced by π: half a revolution of
+    /// the membrane round the cell. The Evans-Fung rest shape is symmetric
+    /// under a half-turn, so the membrane's rest curvature returns to where
+    /// it was after half a revolution. Where bending makes the treading
+    /// periodic (paper §3.1: "the high curvature at the edge of the undeformed
+    /// RBC convects around the membrane") that window is one whole period of
+    /// the swing, and one instant's `θ` may lie anywhere in it; for steady
+    /// treading the mean is the steady value. Trapezoid rule between
+    /// observations, the window's start interpolated. `None` until the phase
+    /// has advanced by π (a tumbling cell's barely does).
+    pub fn half_turn_mean(&self) -> Option<HalfTurnMean> {
+        let h = &self.history;
+        let last = *h.last()?;
+        let gone = |o: &Observation| (last.phase - o.phase).abs();
+        // The latest observation at least π of phase back.
+        let s = h.iter().rposition(|o| gone(o) >= PI)?;
+        let (a, b) = (h[s], h[s + 1]);
+        let f = (gone(&a) - PI) / (gone(&a) - gone(&b));
+        let lerp = |x: f64, y: f64| x + f * (y - x);
+        let start = Observation {
+            t: lerp(a.t, b.t),
+            theta: lerp(a.theta, b.theta),
+            aspect: lerp(a.aspect, b.aspect),
+            ..b
+        };
+        let window: Vec<Observation> = std::iter::once(start)
+            .chain(h[s + 1..].iter().copied())
+            .collect();
+        let span = last.t - start.t;
+        if span <= 0.0 {
+            return None;
+        }
+        let mean = |col: fn(&Observation) -> f64| {
+            window
+                .windows(2)
+                .map(|w| 0.5 * (col(&w[0]) + col(&w[1])) * (w[1].t - w[0].t))
+                .sum::<f64>()
+                / span
+        };
+        let range = |col: fn(&Observation) -> f64| {
+            window
+                .iter()
+                .map(col)
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, v| {
+                    [r[0].min(v), r[1].max(v)]
+                })
+        };
+        let deg = |o: &Observation| o.theta.to_degrees();
+        let asp = |o: &Observation| o.aspect;
+        Some(HalfTurnMean {
+            window: [start.t, last.t],
+            inclination_deg: mean(deg),
+            inclination_range_deg: range(deg),
+            aspect_ratio: mean(asp),
+            aspect_ratio_range: range(asp),
+        })
     }
 
     /// Slope of a column over the later half of the history (least squares).

@@ -355,6 +355,19 @@ fn print_result(m: &rbc_sph::run::Metrics) {
             c.tank_treading_f_over_k,
             c.leakage
         );
+        if let Some(m) = &c.half_turn_mean {
+            println!(
+                "cell {i}: over the membrane's last half-turn (t = {:.2} to {:.2}): θ mean {:.2}° ({:.2} to {:.2}), L/B mean {:.3} ({:.3} to {:.3})",
+                m.window[0],
+                m.window[1],
+                m.inclination_deg,
+                m.inclination_range_deg[0],
+                m.inclination_range_deg[1],
+                m.aspect_ratio,
+                m.aspect_ratio_range[0],
+                m.aspect_ratio_range[1]
+            );
+        }
         if let Some(kt) = c.tumbling_period_k {
             println!("cell {i}: tumbling period kT = {kt:.3}");
         }

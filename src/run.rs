@@ -117,6 +117,9 @@ pub struct CellSummary {
     pub tumbling_period_k: Option<f64>,
     /// Inclination rate (rad per time) over the later half of the run.
     pub tumbling_rate: f64,
+    /// Means of `θ` and `L/B` over the membrane's last half-turn (one period
+    /// of a periodic treading; `null` until the membrane has gone that far).
+    pub half_turn_mean: Option<analysis::HalfTurnMean>,
     /// Membrane angular velocity about the centroid (the mean over its nodes)
     /// over the shear rate, `|ω|/k` (later half; a rigid circular ring gives 0.5).
     pub rotation_over_k: f64,
@@ -653,6 +656,7 @@ fn summarize(
                 marker_omega_over_k: tr.marker_tank_treading_rate() / shear_rate,
                 tumbling_period_k: tr.tumbling_period().map(|t| t * shear_rate),
                 tumbling_rate: tr.tumbling_rate(),
+                half_turn_mean: tr.half_turn_mean(),
                 rotation_over_k: tr.rotation_rate().abs() / shear_rate,
                 marker_rotation_over_k: tr.marker_rotation_rate().abs() / shear_rate,
                 leakage: end.leakage,

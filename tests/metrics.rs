@@ -217,3 +217,69 @@ fn jeffery_period_of_a_tumbling_rigid_ellipse() {
         "a rigid body does not tread"
     );
 }
+
+#[test]
+fn half_turn_mean_is_the_mean_of_a_periodic_swing() {
+    // Periodic treading (paper §3.1, Fig. 4): the membrane treads at φ̇ = 0.17
+    // while the axis swings ±4° about 12° and L/B ±5 % about 5 with the
+    // period of half a revolution, π/φ̇ (the rest shape repeats every half
+    // turn). The final instant lies near the top of the swing; the mean over
+    // the last half-turn is the centre line.
+    let (omega, theta0, swing) = (0.17, 12f64, 4f64);
+    let r = ring();
+    let mut tr = CellTracker::default();
+    let mut last_theta = 0.0;
+    for k in 0..=800 {
+        let t = 0.05 * k as f64;
+        let s = (2.0 * omega * t + 0.7).sin();
+        let theta = theta0 + swing * s;
+        let a = 1.2 * (1.0 + 0.05 * s);
+        let poly = ellipse(a, 0.24, -omega * t, theta.to_radians());
+        tr.observe(t, &cell_shape(&r, &poly), &geo());
+        last_theta = theta;
+    }
+    let m = tr
+        .half_turn_mean()
+        .expect("6.8 rad of phase in 40 time units");
+    let span = m.window[1] - m.window[0];
+    // The phase is exact to round-off, the window's start interpolated
+    // between observations 0.05 apart: its length to 0.1 %.
+    assert!(
+        (span / (PI / omega) - 1.0).abs() < 1e-3,
+        "window {span} for {}",
+        PI / omega
+    );
+    // Trapezoids at 0.05 over a period of 18.5: the mean to 0.01°.
+    assert!(
+        (m.inclination_deg - theta0).abs() < 0.01,
+        "θ mean {} for {theta0}",
+        m.inclination_deg
+    );
+    assert!(
+        (m.inclination_range_deg[0] - (theta0 - swing)).abs() < 0.01
+            && (m.inclination_range_deg[1] - (theta0 + swing)).abs() < 0.01,
+        "θ range {:?}",
+        m.inclination_range_deg
+    );
+    // Node extents of a 96-gon: within 0.1 % of the axes.
+    assert!(
+        (m.aspect_ratio / 5.0 - 1.0).abs() < 1e-3,
+        "L/B mean {}",
+        m.aspect_ratio
+    );
+    // Why the mean: the last instant is more than 3° off the centre line.
+    assert!((last_theta - theta0).abs() > 3.0, "θ(end) {last_theta}");
+}
+
+#[test]
+fn half_turn_mean_waits_for_half_a_turn() {
+    // At φ̇ = 0.17 half a turn takes 18.5 time units: none in 15.
+    let r = ring();
+    let mut tr = CellTracker::default();
+    for k in 0..=300 {
+        let t = 0.05 * k as f64;
+        let poly = ellipse(1.2, 0.24, -0.17 * t, 12f64.to_radians());
+        tr.observe(t, &cell_shape(&r, &poly), &geo());
+    }
+    assert!(tr.half_turn_mean().is_none());
+}
