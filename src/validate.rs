@@ -468,11 +468,12 @@ pub const CELL_CASES: [(&str, &str); 11] = [
 ];
 
 /// The groups of `validate --cells`, each a set of cell scenes and its checks.
-pub const CELL_GROUPS: [&str; 8] = [
+pub const CELL_GROUPS: [&str; 9] = [
     "shear",
     "knobs",
     "backends",
     "tumbling",
+    "tumbling-paper",
     "g-sweep",
     "channel",
     "contraction",
@@ -800,9 +801,9 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
     }
     if want("tumbling") {
         // A cell of L/B ≈ 3 flips half a turn in about T/2 = π (r + 1/r)/k ≈ 10.6/k
-        // (Jeffery), so the run goes to kt = 14. At Ê_B = 0.262 the bending limit
-        // holds Δt to 2e-5 at the paper's resolution (45 minutes here), so this
-        // check runs the coarse twin's resolution (48 nodes).
+        // (Jeffery), so the run goes to kt = 14. This check runs the coarse
+        // twin's resolution (48 nodes, minutes here); `tumbling-paper` runs the
+        // paper's.
         let (o, _, s) = run_cell_case_with(
             "shear-tumbling",
             &[
@@ -816,6 +817,33 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         emit(
             check(
                 "shear, Ê_B = 0.262 (48 nodes, kt = 14): motion",
+                c.motion.clone(),
+                "tumbling",
+                c.motion == "tumbling",
+                s,
+            ),
+            &mut out,
+        );
+    }
+    if want("tumbling-paper") {
+        // The same at the paper's resolution (96 nodes, 4a / 78). At Ê_B = 0.262
+        // the bending limit holds Δt to 9.9e-6 there: 1.4 million steps to
+        // kt = 14, hours here (README "The cell").
+        let overrides = [
+            SHEAR_PAPER_RESOLUTION[0],
+            SHEAR_PAPER_RESOLUTION[1],
+            "run.until=14",
+        ];
+        let (o, _, s) = run_cell_case_in(
+            "shear-tumbling",
+            "shear-tumbling-paper",
+            &overrides,
+            backend,
+        )?;
+        let c = &o.summary.metrics.cells[0];
+        emit(
+            check(
+                "shear, Ê_B = 0.262 (paper resolution, 96 nodes, kt = 14): motion",
                 c.motion.clone(),
                 "tumbling",
                 c.motion == "tumbling",
