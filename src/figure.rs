@@ -1,5 +1,5 @@
 //! `rbc-sph figure`: paper-style figures from a run's outputs: a strip of
-//! the frames nearest the paper's snapshot times (Fig. 3, 6, 9), plots of the
+//! the frames nearest the paper's snapshot times (Fig. 3, 4, 6, 9), plots of the
 //! metrics against time, velocity profiles against the exact solution for
 //! the validation flows, and an overlay of the final membrane shapes of
 //! several runs (a parameter study, Fig. 5 and 8).
@@ -22,6 +22,9 @@ pub fn paper_times(scene: &str) -> Option<&'static [f64]> {
         Some(&[0.0, 0.641, 1.60, 1.92, 2.24, 2.88])
     } else if scene.starts_with("channel") {
         Some(&[0.0, 1.28, 3.85, 6.40, 8.95])
+    } else if scene.starts_with("shear-bending") {
+        // Fig. 4: kt = 3, 5 and 7.
+        Some(&[0.0, 3.0, 5.0, 7.0])
     } else if scene.starts_with("shear") {
         Some(&[0.0, 2.0, 3.0, 4.0, 10.0])
     } else {
