@@ -66,6 +66,9 @@ enum Cmd {
     Resume {
         /// The run's output directory.
         dir: PathBuf,
+        /// A new end time, later than the checkpoint's: extends (or shortens) the run
+        #[arg(long)]
+        until: Option<f64>,
     },
     /// Particle-steps per second of each backend at ~12k, 50k, 200k, 1M particles.
     Bench {
@@ -177,8 +180,8 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Cmd::Resume { dir } => {
-            let o = run::resume(&dir, true)?;
+        Cmd::Resume { dir, until } => {
+            let o = run::resume(&dir, until, true)?;
             print_result(&o.summary.metrics);
             println!("wrote {}", dir.display());
             Ok(ExitCode::SUCCESS)

@@ -328,8 +328,11 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Outcome> {
     run_from(scene, opts, None)
 }
 
-/// Continue the run checkpointed in `dir`.
-pub fn resume(dir: &std::path::Path, verbose: bool) -> Result<Outcome> {
+/// Continue the run checkpointed in `dir`, to its own end or to `until`.
+/// A new end changes nothing before the checkpoint and, where the scene fixes
+/// `run.observe_every`, gives the rows and summary of an uninterrupted run
+/// to that end (frames are spaced over the new length).
+pub fn resume(dir: &std::path::Path, until: Option<f64>, verbose: bool) -> Result<Outcome> {
     let path = dir.join("checkpoint.json");
     let text = std::fs::read_to_string(&path).map_err(|e| crate::error::Error::Io {
         path: path.display().to_string(),
@@ -340,8 +343,19 @@ pub fn resume(dir: &std::path::Path, verbose: bool) -> Result<Outcome> {
         reason: format!("not a checkpoint: {e}"),
     })?;
     let scene = Scene::from_str(&ck.text, &ck.source, &ck.overrides)?;
+    if let Some(t) = until {
+        if !(t.is_finite() && t > ck.state.time) {
+            return Err(crate::error::Error::Io {
+                path: path.display().to_string(),
+                reason: format!(
+                    "--until {t} must be later than the checkpoint's t = {}",
+                    ck.state.time
+                ),
+            });
+        }
+    }
     let opts = RunOptions {
-        until: Some(ck.until),
+        until: Some(until.unwrap_or(ck.until)),
         backend: ck.backend,
         out: Some(dir.to_path_buf()),
         force: true,

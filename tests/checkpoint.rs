@@ -104,3 +104,49 @@ fn killed_cpu_run_resumes_identically() {
 fn killed_gpu_run_resumes_identically() {
     kill_and_resume("gpu", "0.4");
 }
+
+#[test]
+fn resume_until_extends_a_finished_run() {
+    // A run to 0.25 with checkpoints every 0.1, extended from its last
+    // checkpoint (t = 0.2) to 0.4, must give the rows and final metrics of a
+    // run made to 0.4 at once (shear-coarse fixes observe_every, so both have
+    // one schedule).
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    for (until, dir) in [("0.4", &a), ("0.25", &b)] {
+        let r = bin().args(run_args("cpu", until, dir)).output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let at = checkpoint_time(&b).expect("a checkpoint before the end");
+    assert!((0.15..0.25).contains(&at), "last checkpoint at t = {at}");
+    // An end before the checkpoint is refused, with exit code 2, naming the file.
+    let bad = bin()
+        .args(["resume", &b.display().to_string(), "--until", "0.1"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        msg.contains("checkpoint.json") && msg.contains("--until"),
+        "{msg}"
+    );
+    let r = bin()
+        .args(["resume", &b.display().to_string(), "--until", "0.4"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (ma, mb) = (
+        std::fs::read(a.join("metrics.csv")).unwrap(),
+        std::fs::read(b.join("metrics.csv")).unwrap(),
+    );
+    assert!(
+        ma == mb,
+        "metrics.csv differs after extending from t = {at}"
+    );
+    let sa: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
+    let sb: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sa["metrics"], sb["metrics"], "final metrics differ");
+    assert_eq!(sa["steps"], sb["steps"]);
+}
