@@ -799,51 +799,35 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             }
         }
     }
-    if want("tumbling") {
-        // A cell of L/B ≈ 3 flips half a turn in about T/2 = π (r + 1/r)/k ≈ 10.6/k
-        // (Jeffery), so the run goes to kt = 14. This check runs the coarse
-        // twin's resolution (48 nodes, minutes here); `tumbling-paper` runs the
-        // paper's.
-        let (o, _, s) = run_cell_case_with(
+    // A cell of L/B ≈ 3 flips half a turn in about T/2 = π (r + 1/r)/k ≈ 10.6/k
+    // (Jeffery), so both runs go to kt = 14. `tumbling` runs the coarse twin's
+    // resolution (48 nodes, minutes here); `tumbling-paper` the paper's (96
+    // nodes, 4a / 78), where the bending limit holds Δt to 9.9e-6 at Ê_B =
+    // 0.262: 1.4 million steps, hours here (README "The cell").
+    let tumbling_runs = [
+        (
+            "tumbling",
             "shear-tumbling",
-            &[
-                "resolution.dx=0.10256410256410256",
-                "cell.0.nodes=48",
-                "run.until=14",
-            ],
-            backend,
-        )?;
-        let c = &o.summary.metrics.cells[0];
-        emit(
-            check(
-                "shear, Ê_B = 0.262 (48 nodes, kt = 14): motion",
-                c.motion.clone(),
-                "tumbling",
-                c.motion == "tumbling",
-                s,
-            ),
-            &mut out,
-        );
-    }
-    if want("tumbling-paper") {
-        // The same at the paper's resolution (96 nodes, 4a / 78). At Ê_B = 0.262
-        // the bending limit holds Δt to 9.9e-6 there: 1.4 million steps to
-        // kt = 14, hours here (README "The cell").
-        let overrides = [
-            SHEAR_PAPER_RESOLUTION[0],
-            SHEAR_PAPER_RESOLUTION[1],
-            "run.until=14",
-        ];
-        let (o, _, s) = run_cell_case_in(
-            "shear-tumbling",
+            ["resolution.dx=0.10256410256410256", "cell.0.nodes=48"],
+            "48 nodes",
+        ),
+        (
+            "tumbling-paper",
             "shear-tumbling-paper",
-            &overrides,
-            backend,
-        )?;
+            SHEAR_PAPER_RESOLUTION,
+            "paper resolution, 96 nodes",
+        ),
+    ];
+    for (group, dir, [dx, nodes], label) in tumbling_runs {
+        if !want(group) {
+            continue;
+        }
+        let (o, _, s) =
+            run_cell_case_in("shear-tumbling", dir, &[dx, nodes, "run.until=14"], backend)?;
         let c = &o.summary.metrics.cells[0];
         emit(
             check(
-                "shear, Ê_B = 0.262 (paper resolution, 96 nodes, kt = 14): motion",
+                &format!("shear, Ê_B = 0.262 ({label}, kt = 14): motion"),
                 c.motion.clone(),
                 "tumbling",
                 c.motion == "tumbling",

@@ -82,6 +82,11 @@ fn kill_and_resume(backend: &str, until: &str) {
         String::from_utf8_lossy(&r.stderr).contains("resuming at step"),
         "resumed from t = {at}"
     );
+    assert_same_outputs(&a, &b, at);
+}
+
+/// The rows, final metrics and step count of two runs are identical.
+fn assert_same_outputs(a: &Path, b: &Path, at: f64) {
     let (ma, mb) = (
         std::fs::read(a.join("metrics.csv")).unwrap(),
         std::fs::read(b.join("metrics.csv")).unwrap(),
@@ -135,18 +140,5 @@ fn resume_until_extends_a_finished_run() {
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let (ma, mb) = (
-        std::fs::read(a.join("metrics.csv")).unwrap(),
-        std::fs::read(b.join("metrics.csv")).unwrap(),
-    );
-    assert!(
-        ma == mb,
-        "metrics.csv differs after extending from t = {at}"
-    );
-    let sa: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
-    let sb: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(b.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(sa["metrics"], sb["metrics"], "final metrics differ");
-    assert_eq!(sa["steps"], sb["steps"]);
+    assert_same_outputs(&a, &b, at);
 }
