@@ -370,7 +370,6 @@ pub struct Observation {
     /// Centroid, unwrapped across the periodic seam.
     pub centroid: [f64; 2],
     /// `L/B`.
-    #[serde(default)]
     pub aspect: f64,
 }
 
@@ -458,10 +457,8 @@ impl CellTracker {
         let window: Vec<Observation> = std::iter::once(start)
             .chain(h[s + 1..].iter().copied())
             .collect();
+        // `gone(b) < π <= gone(a)`, so the start lies before `b` and the span is positive.
         let span = last.t - start.t;
-        if span <= 0.0 {
-            return None;
-        }
         let mean = |col: fn(&Observation) -> f64| {
             window
                 .windows(2)
