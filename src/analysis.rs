@@ -371,6 +371,8 @@ pub struct Observation {
     pub centroid: [f64; 2],
     /// `L/B`.
     pub aspect: f64,
+    /// `ΔP / P0`.
+    pub perimeter_change: f64,
 }
 
 /// Time means of a cell's shape over the membrane's last half-turn
@@ -387,6 +389,10 @@ pub struct HalfTurnMean {
     pub aspect_ratio: f64,
     /// Smallest and largest `L/B` seen in the window.
     pub aspect_ratio_range: [f64; 2],
+    /// Time mean of `ΔP / P0` (a fraction).
+    pub perimeter_change: f64,
+    /// Smallest and largest `ΔP / P0` seen in the window.
+    pub perimeter_change_range: [f64; 2],
 }
 
 impl CellTracker {
@@ -425,10 +431,11 @@ impl CellTracker {
             phase: self.phases.iter().sum::<f64>() / n,
             centroid,
             aspect: shape.aspect_ratio,
+            perimeter_change: shape.perimeter_change,
         });
     }
 
-    /// Time means of `θ` and `L/B` over the last stretch of the run in which
+    /// Time means of `θ`, `L/B` and `ΔP/P0` over the last stretch of the run in which
     /// the membrane's mean elliptic phase advanced by π: half a revolution of
     /// the membrane round the cell. The Evans-Fung rest shape is symmetric
     /// under a half-turn, so the membrane's rest curvature returns to where
@@ -452,6 +459,7 @@ impl CellTracker {
             t: lerp(a.t, b.t),
             theta: lerp(a.theta, b.theta),
             aspect: lerp(a.aspect, b.aspect),
+            perimeter_change: lerp(a.perimeter_change, b.perimeter_change),
             ..b
         };
         let window: Vec<Observation> = std::iter::once(start)
@@ -476,12 +484,15 @@ impl CellTracker {
         };
         let deg = |o: &Observation| o.theta.to_degrees();
         let asp = |o: &Observation| o.aspect;
+        let per = |o: &Observation| o.perimeter_change;
         Some(HalfTurnMean {
             window: [start.t, last.t],
             inclination_deg: mean(deg),
             inclination_range_deg: range(deg),
             aspect_ratio: mean(asp),
             aspect_ratio_range: range(asp),
+            perimeter_change: mean(per),
+            perimeter_change_range: range(per),
         })
     }
 

@@ -267,6 +267,24 @@ fn half_turn_mean_is_the_mean_of_a_periodic_swing() {
         "L/B mean {}",
         m.aspect_ratio
     );
+    // ΔP/P0 swings with L/B. Its mean over one period of the swing, taken
+    // here from 2,000 evenly spaced shapes (midpoint rule), against the
+    // tracker's trapezoids over the window: to 1 % of the swing's size.
+    let dense = (0..2000)
+        .map(|j| {
+            let s = (2.0 * PI * (j as f64 + 0.5) / 2000.0).sin();
+            let poly = ellipse(1.2 * (1.0 + 0.05 * s), 0.24, 0.0, 0.0);
+            cell_shape(&r, &poly).perimeter_change
+        })
+        .collect::<Vec<f64>>();
+    let want = dense.iter().sum::<f64>() / 2000.0;
+    let size = m.perimeter_change_range[1] - m.perimeter_change_range[0];
+    assert!(size > 0.01, "ΔP/P0 swings by {size}");
+    assert!(
+        (m.perimeter_change - want).abs() < 0.01 * size,
+        "ΔP/P0 mean {} for {want}",
+        m.perimeter_change
+    );
     // Why the mean: the last instant is more than 3° off the centre line.
     assert!((last_theta - theta0).abs() > 3.0, "θ(end) {last_theta}");
 }
