@@ -127,9 +127,8 @@ enum Cmd {
         /// and the exact ring answers (long: tens of minutes per group on 2 cores).
         #[arg(long)]
         cells: bool,
-        /// With --cells: only these groups (shear, knobs, backends, tumbling,
-        /// g-sweep, channel, contraction, rings); repeatable.
-        #[arg(long = "group")]
+        /// With --cells: only these groups; repeatable.
+        #[arg(long = "group", value_parser = clap::builder::PossibleValuesParser::new(rbc_sph::validate::CELL_GROUPS))]
         groups: Vec<String>,
         /// Backend.
         #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
@@ -307,15 +306,6 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             backend,
             ..
         } => {
-            if let Some(g) = groups
-                .iter()
-                .find(|g| !validate::CELL_GROUPS.contains(&g.as_str()))
-            {
-                return Err(anyhow::anyhow!(
-                    "--group {g}: not one of {}",
-                    validate::CELL_GROUPS.join(", ")
-                ));
-            }
             println!("| check | measured | expected | pass | s |");
             println!("|---|---|---|---|---|");
             let checks = validate::cells(&groups, backend).context("cell validation run failed")?;

@@ -263,3 +263,19 @@ fn cli_rejects_unwritable_output_dir_and_writes_nothing() {
         "something was written"
     );
 }
+
+#[test]
+fn cli_rejects_an_unknown_validation_group() {
+    // Refused before any run starts, naming the flag, the value and the groups.
+    let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+        .args(["validate", "--cells", "--group", "tumbling-papr"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "exit code; stderr: {err}");
+    assert!(
+        err.contains("--group") && err.contains("tumbling-papr") && err.contains("tumbling-paper"),
+        "{err}"
+    );
+    assert!(r.stdout.is_empty(), "a run began: {:?}", r.stdout);
+}
