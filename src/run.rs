@@ -179,11 +179,14 @@ pub struct Summary {
     pub membrane_nodes: usize,
     /// Steps taken.
     pub steps: u64,
+    /// Steps taken by this process, the ones `wall_seconds` timed (fewer
+    /// than `steps` in a resumed run).
+    pub steps_timed: u64,
     /// Simulated time.
     pub simulated_time: f64,
-    /// Wall seconds of the stepping loop (observers included).
+    /// Wall seconds of this process's stepping loop (observers included).
     pub wall_seconds: f64,
-    /// `particles × steps / wall_seconds`.
+    /// `particles × steps_timed / wall_seconds`.
     pub particle_steps_per_second: f64,
     /// The Plan.
     pub plan: Plan,
@@ -485,6 +488,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         .checkpoint_every
         .map(|e| (start.time / e).floor() * e + e);
     let t0 = Instant::now();
+    let start_step = start.step;
     let mut last = start;
     let observe = |s: &State, dt: f64| -> Row {
         let flow = analysis::flow_metrics(scene, &geo, s);
@@ -576,6 +580,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
             backend: backend.name().into(),
             adapter: backend.adapter(),
             membrane_nodes,
+            steps_timed: last.step - start_step,
             wall_seconds,
             plan,
             stage_seconds: {
@@ -604,6 +609,7 @@ struct SummaryParts {
     backend: String,
     adapter: String,
     membrane_nodes: usize,
+    steps_timed: u64,
     wall_seconds: f64,
     plan: Plan,
     stage_seconds: Vec<(String, f64)>,
@@ -710,7 +716,9 @@ fn summarize(
         steps: last.step,
         simulated_time: last.time,
         wall_seconds: p.wall_seconds,
-        particle_steps_per_second: last.len() as f64 * last.step as f64 / p.wall_seconds.max(1e-12),
+        steps_timed: p.steps_timed,
+        particle_steps_per_second: last.len() as f64 * p.steps_timed as f64
+            / p.wall_seconds.max(1e-12),
         plan: p.plan,
         stage_seconds: p.stage_seconds,
         metrics,

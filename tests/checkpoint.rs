@@ -98,6 +98,24 @@ fn assert_same_outputs(a: &Path, b: &Path, at: f64) {
         serde_json::from_slice(&std::fs::read(b.join("summary.json")).unwrap()).unwrap();
     assert_eq!(sa["metrics"], sb["metrics"], "final metrics differ");
     assert_eq!(sa["steps"], sb["steps"]);
+    // The throughput counts only the steps that the process's clock timed:
+    // all of them in the one-go run, those after the checkpoint in the resumed one.
+    let n = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap();
+    assert_eq!(n(&sa, "steps_timed"), n(&sa, "steps"));
+    assert!(
+        n(&sb, "steps_timed") > 0.0 && n(&sb, "steps_timed") < n(&sb, "steps"),
+        "resumed run timed {} of {} steps",
+        n(&sb, "steps_timed"),
+        n(&sb, "steps")
+    );
+    for s in [&sa, &sb] {
+        let want = n(s, "particles") * n(s, "steps_timed") / n(s, "wall_seconds");
+        assert!(
+            (n(s, "particle_steps_per_second") / want - 1.0).abs() < 1e-9,
+            "throughput {} for {want}",
+            n(s, "particle_steps_per_second")
+        );
+    }
 }
 
 #[test]

@@ -291,7 +291,7 @@ pub fn print_stage_table(s: &Summary) {
     let total: f64 = s.stage_seconds.iter().map(|(_, t)| t).sum();
     eprintln!(
         "{} particles × {} steps in {:.2} s = {:.3e} particle-steps/s ({})",
-        s.particles, s.steps, s.wall_seconds, s.particle_steps_per_second, s.adapter
+        s.particles, s.steps_timed, s.wall_seconds, s.particle_steps_per_second, s.adapter
     );
     for (name, t) in &s.stage_seconds {
         eprintln!(
