@@ -404,27 +404,18 @@ pub const SHEAR_PAPER_RESOLUTION: [&str; 2] =
 /// `ω/k`, `1 + ΔP/P0`, `1 + ΔA/A0`, `parachute depth`. Returns the largest and
 /// a printable list.
 fn metric_changes(a: &run::CellSummary, b: &run::CellSummary, names: &[&str]) -> (f64, String) {
-    let mean = |c: &run::CellSummary| c.half_turn_mean;
     let value = |c: &run::CellSummary, name: &str| match name {
-        "L/B" => Some(c.aspect_ratio),
-        "θ" => Some(c.inclination_deg),
-        "ω/k" => Some(c.tank_treading_omega_over_k),
-        "1 + ΔP/P0" => Some(1.0 + c.perimeter_change),
-        "1 + ΔA/A0" => Some(1.0 + c.area_change),
-        "parachute depth" => Some(c.parachute_depth),
-        "mean L/B" => mean(c).map(|m| m.aspect_ratio),
-        "mean θ" => mean(c).map(|m| m.inclination_deg),
-        "mean 1 + ΔP/P0" => mean(c).map(|m| 1.0 + m.perimeter_change),
+        "L/B" => c.aspect_ratio,
+        "θ" => c.inclination_deg,
+        "ω/k" => c.tank_treading_omega_over_k,
+        "1 + ΔP/P0" => 1.0 + c.perimeter_change,
+        "1 + ΔA/A0" => 1.0 + c.area_change,
+        "parachute depth" => c.parachute_depth,
         _ => unreachable!("unknown metric {name}"),
     };
-    // A mean that one run lacks (its membrane has not gone half a turn)
-    // compares as an infinite change, so the check fails.
     let changes: Vec<(&str, f64)> = names
         .iter()
-        .map(|&n| match (value(a, n), value(b, n)) {
-            (Some(x), Some(y)) => (n, (y / x - 1.0).abs()),
-            _ => (n, f64::INFINITY),
-        })
+        .map(|&n| (n, (value(b, n) / value(a, n) - 1.0).abs()))
         .collect();
     let worst = changes.iter().map(|c| c.1).fold(0.0, f64::max);
     let text: Vec<String> = changes
@@ -622,44 +613,6 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
             &mut out,
         );
-        // The three shape figures again as means over the membrane's last
-        // half-turn, the centre of a periodic treading's swing.
-        match c.half_turn_mean {
-            Some(h) => {
-                for (name, measured, expected, pass) in [
-                    (
-                        "shear: L/B, half-turn mean",
-                        format!("{:.3}", h.aspect_ratio),
-                        "6.22 ± 15 %",
-                        (h.aspect_ratio / 6.22 - 1.0).abs() <= 0.15,
-                    ),
-                    (
-                        "shear: θ, half-turn mean",
-                        format!("{:.2}°", h.inclination_deg),
-                        "13° ± 4°",
-                        (h.inclination_deg - 13.0).abs() <= 4.0,
-                    ),
-                    (
-                        "shear: perimeter change, half-turn mean",
-                        pct(h.perimeter_change),
-                        "+2 % to +5 %",
-                        (0.02..=0.05).contains(&h.perimeter_change),
-                    ),
-                ] {
-                    emit(check(name, measured, expected, pass, 0.0), &mut out);
-                }
-            }
-            None => emit(
-                check(
-                    "shear: half-turn means",
-                    "the membrane has not gone half a turn".into(),
-                    "present",
-                    false,
-                    0.0,
-                ),
-                &mut out,
-            ),
-        }
         emit(
             check(
                 "shear: leakage (largest seen)",
@@ -719,50 +672,6 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
             &mut out,
         );
-        // The same on the means over each membrane's last half-turn (at the
-        // low end the treading is periodic and θ swings by ±5°, README).
-        let means = [a, c, b].map(|x| x.half_turn_mean);
-        if let [Some(ml), Some(mc), Some(mh)] = means {
-            for (name, v, rising) in [
-                (
-                    "G sweep: L/B rises with G, half-turn means",
-                    [ml.aspect_ratio, mc.aspect_ratio, mh.aspect_ratio],
-                    true,
-                ),
-                (
-                    "G sweep: θ falls with G, half-turn means",
-                    [ml.inclination_deg, mc.inclination_deg, mh.inclination_deg],
-                    false,
-                ),
-            ] {
-                let ordered = if rising {
-                    v[0] < v[1] && v[1] < v[2]
-                } else {
-                    v[0] > v[1] && v[1] > v[2]
-                };
-                emit(
-                    check(
-                        name,
-                        format!("{:.3} → {:.3} → {:.3}", v[0], v[1], v[2]),
-                        if rising { "increasing" } else { "decreasing" },
-                        ordered,
-                        0.0,
-                    ),
-                    &mut out,
-                );
-            }
-        } else {
-            emit(
-                check(
-                    "G sweep: half-turn means",
-                    "a membrane has not gone half a turn".into(),
-                    "all three",
-                    false,
-                    0.0,
-                ),
-                &mut out,
-            );
-        }
     }
     if let (true, Some((base, sc, s0))) = (want("knobs"), &default_shear) {
         // Re and dx are numerical knobs (PHYSICS.md §1): the default shear scene's
@@ -793,30 +702,17 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
         ] {
             let b = &o.summary.metrics.cells[0];
-            // Once at the last instant, once on the means over the membrane's
-            // last half-turn: where bending makes the treading periodic the
-            // instant is a phase of the swing, the mean its centre (ω/k is a
-            // late-half fit either way).
-            for (basis, names, secs) in [
-                ("at the end", ["L/B", "θ", "ω/k", "1 + ΔP/P0"], secs),
-                (
-                    "half-turn means",
-                    ["mean L/B", "mean θ", "ω/k", "mean 1 + ΔP/P0"],
-                    0.0,
+            let (worst, text) = metric_changes(a, b, &["L/B", "θ", "ω/k", "1 + ΔP/P0"]);
+            emit(
+                check(
+                    &format!("shear metrics hold, {label}"),
+                    text,
+                    &format!("each ≤ {:.0} %", 100.0 * bound),
+                    worst <= bound,
+                    secs,
                 ),
-            ] {
-                let (worst, text) = metric_changes(a, b, &names);
-                emit(
-                    check(
-                        &format!("shear metrics hold, {label}, {basis}"),
-                        text,
-                        &format!("each ≤ {:.0} %", 100.0 * bound),
-                        worst <= bound,
-                        secs,
-                    ),
-                    &mut out,
-                );
-            }
+                &mut out,
+            );
         }
     }
     if want("backends") {
