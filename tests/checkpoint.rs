@@ -85,7 +85,8 @@ fn kill_and_resume(backend: &str, until: &str) {
     assert_same_outputs(&a, &b, at);
 }
 
-/// The rows, final metrics and step count of two runs are identical.
+/// The rows, final metrics and step count of two runs are identical, and
+/// each run's throughput divides the steps it timed by its own seconds.
 fn assert_same_outputs(a: &Path, b: &Path, at: f64) {
     let (ma, mb) = (
         std::fs::read(a.join("metrics.csv")).unwrap(),
