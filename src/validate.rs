@@ -835,6 +835,18 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
             &mut out,
         );
+        // The extensional quadrant stretches the membrane by ~10 %; at every
+        // observation no fluid particle may be on the wrong side of it.
+        emit(
+            check(
+                &format!("shear, Ê_B = 0.262 ({label}): largest leakage"),
+                c.max_leakage.to_string(),
+                "0",
+                c.max_leakage == 0,
+                0.0,
+            ),
+            &mut out,
+        );
     }
     if want("channel") {
         let (o, sc, s) = run_cell_case("channel", backend)?;
