@@ -400,6 +400,24 @@ pub fn hard(backend: BackendChoice, until: Option<f64>, only: &[String]) -> Resu
 pub const SHEAR_PAPER_RESOLUTION: [&str; 2] =
     ["resolution.dx=0.05128205128205128", "cell.0.nodes=96"];
 
+/// The overrides that shrink a scene's dx by about √2: rows rounded so the box
+/// stays a whole number of rows, nodes scaled alike so that `l0 ≈ dx`. Returns
+/// the rows before and after, the node count and the two `--set`s.
+fn finer_by_sqrt2(f: &crate::scene::SceneFile) -> (f64, f64, u32, [String; 2]) {
+    let rows = (f.domain.height / f.resolution.dx).round();
+    let rows2 = (rows * std::f64::consts::SQRT_2).round();
+    let nodes2 = (f64::from(f.cell[0].nodes) * rows2 / rows).round() as u32;
+    (
+        rows,
+        rows2,
+        nodes2,
+        [
+            format!("resolution.dx={}", f.domain.height / rows2),
+            format!("cell.0.nodes={nodes2}"),
+        ],
+    )
+}
+
 /// Relative changes between two runs' cell metrics, by name: `L/B`, `θ`,
 /// `ω/k`, `1 + ΔP/P0`, `1 + ΔA/A0`, `parachute depth`. Returns the largest and
 /// a printable list.
@@ -467,10 +485,15 @@ pub const CELL_CASES: [(&str, &str); 11] = [
     ),
 ];
 
+/// End time of the `steady` group's runs (kt): long enough for the membrane
+/// of the default shear cell to go more than half a turn.
+pub const STEADY_UNTIL: f64 = 40.0;
+
 /// The groups of `validate --cells`, each a set of cell scenes and its checks.
-pub const CELL_GROUPS: [&str; 9] = [
+pub const CELL_GROUPS: [&str; 10] = [
     "shear",
     "knobs",
+    "steady",
     "backends",
     "tumbling",
     "tumbling-paper",
@@ -680,12 +703,8 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         // scaled alike so that l0 ≈ dx).
         let f = &sc.file;
         let re = f.fluid.reynolds.unwrap_or(0.5);
-        let rows = (f.domain.height / f.resolution.dx).round();
-        let rows2 = (rows * std::f64::consts::SQRT_2).round();
-        let nodes2 = (f64::from(f.cell[0].nodes) * rows2 / rows).round() as u32;
+        let (rows, rows2, nodes2, [dx_set, nodes_set]) = finer_by_sqrt2(f);
         let re_set = format!("fluid.reynolds={}", re / 2.0);
-        let dx_set = format!("resolution.dx={}", f.domain.height / rows2);
-        let nodes_set = format!("cell.0.nodes={nodes2}");
         let (half_re, _, s1) = run_cell_case_with("shear", &[&re_set], backend)?;
         let (fine, _, s2) = run_cell_case_with("shear", &[&dx_set, &nodes_set], backend)?;
         let a = &base.summary.metrics.cells[0];
@@ -713,6 +732,102 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 ),
                 &mut out,
             );
+        }
+    }
+    if want("steady") {
+        // The dx knob and the G sweep once more on steady figures: where the
+        // membrane treads periodically (θ swings by up to ±5°), a kt = 10 instant
+        // is one phase of the swing. Half a membrane revolution takes about 18
+        // time units at ω/k ≈ 0.18, so each run goes to kt = STEADY_UNTIL and is
+        // read by its means over the last half-turn (θ, L/B, 1 + ΔP/P0) and its
+        // all-node treading rate (a late-half fit).
+        let until = format!("run.until={STEADY_UNTIL}");
+        let run = |stem: &str, out: &str, extra: &[&str]| {
+            let mut ov = vec![until.as_str()];
+            ov.extend_from_slice(extra);
+            run_cell_case_in(stem, out, &ov, backend)
+        };
+        let (mid, sc, s0) = run("shear", "steady-shear", &[])?;
+        let f = &sc.file;
+        let (rows, rows2, _, [dx_set, nodes_set]) = finer_by_sqrt2(f);
+        let (fine, _, s1) = run("shear", "steady-shear-dx", &[&dx_set, &nodes_set])?;
+        let (lo, _, s2) = run("shear-g-low", "steady-shear-g-low", &[])?;
+        let (hi, _, s3) = run("shear-g-high", "steady-shear-g-high", &[])?;
+        let [c, cf, a, b] = [&mid, &fine, &lo, &hi].map(|o| &o.summary.metrics.cells[0]);
+        match [c, cf, a, b].map(|x| x.half_turn_mean) {
+            [Some(mc), Some(mf), Some(ml), Some(mh)] => {
+                let changes = [
+                    ("θ", mf.inclination_deg / mc.inclination_deg),
+                    ("L/B", mf.aspect_ratio / mc.aspect_ratio),
+                    (
+                        "ω/k",
+                        cf.tank_treading_omega_over_k / c.tank_treading_omega_over_k,
+                    ),
+                    (
+                        "1 + ΔP/P0",
+                        (1.0 + mf.perimeter_change) / (1.0 + mc.perimeter_change),
+                    ),
+                ]
+                .map(|(n, r)| (n, (r - 1.0).abs()));
+                let worst = changes.iter().map(|x| x.1).fold(0.0, f64::max);
+                let text: Vec<String> = changes
+                    .iter()
+                    .map(|(n, v)| format!("{n} {}", pct(*v)))
+                    .collect();
+                emit(
+                    check(
+                        &format!(
+                            "shear metrics hold, dx ÷ {:.3} ({rows} → {rows2} rows), half-turn means at kt = {STEADY_UNTIL}",
+                            rows2 / rows
+                        ),
+                        text.join(", "),
+                        "each ≤ 5 %",
+                        worst <= 0.05,
+                        s0 + s1,
+                    ),
+                    &mut out,
+                );
+                for (name, v, rising, secs) in [
+                    (
+                        "G sweep: L/B rises with G, half-turn means",
+                        [ml.aspect_ratio, mc.aspect_ratio, mh.aspect_ratio],
+                        true,
+                        s2 + s3,
+                    ),
+                    (
+                        "G sweep: θ falls with G, half-turn means",
+                        [ml.inclination_deg, mc.inclination_deg, mh.inclination_deg],
+                        false,
+                        0.0,
+                    ),
+                ] {
+                    let ordered = if rising {
+                        v[0] < v[1] && v[1] < v[2]
+                    } else {
+                        v[0] > v[1] && v[1] > v[2]
+                    };
+                    emit(
+                        check(
+                            name,
+                            format!("{:.3} → {:.3} → {:.3}", v[0], v[1], v[2]),
+                            if rising { "increasing" } else { "decreasing" },
+                            ordered,
+                            secs,
+                        ),
+                        &mut out,
+                    );
+                }
+            }
+            _ => emit(
+                check(
+                    "steady: half-turn means",
+                    "a membrane has not gone half a turn".into(),
+                    "all four runs",
+                    false,
+                    s0 + s1 + s2 + s3,
+                ),
+                &mut out,
+            ),
         }
     }
     if want("backends") {
