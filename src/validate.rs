@@ -735,7 +735,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         }
     }
     if want("steady") {
-        // The dx knob and the G sweep once more on steady figures: where the
+        // The knobs and the G sweep once more on steady figures: where the
         // membrane treads periodically (θ swings by up to ±5°), a kt = 10 instant
         // is one phase of the swing. Half a membrane revolution takes about 18
         // time units at ω/k ≈ 0.18, so each run goes to kt = STEADY_UNTIL and is
@@ -749,50 +749,71 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         };
         let (mid, sc, s0) = run("shear", "steady-shear", &[])?;
         let f = &sc.file;
+        let re = f.fluid.reynolds.unwrap_or(0.5);
+        let re_set = format!("fluid.reynolds={}", re / 2.0);
         let (rows, rows2, _, [dx_set, nodes_set]) = finer_by_sqrt2(f);
-        let (fine, _, s1) = run("shear", "steady-shear-dx", &[&dx_set, &nodes_set])?;
-        let (lo, _, s2) = run("shear-g-low", "steady-shear-g-low", &[])?;
-        let (hi, _, s3) = run("shear-g-high", "steady-shear-g-high", &[])?;
-        let [c, cf, a, b] = [&mid, &fine, &lo, &hi].map(|o| &o.summary.metrics.cells[0]);
-        match [c, cf, a, b].map(|x| x.half_turn_mean) {
-            [Some(mc), Some(mf), Some(ml), Some(mh)] => {
-                let changes = [
-                    ("θ", mf.inclination_deg / mc.inclination_deg),
-                    ("L/B", mf.aspect_ratio / mc.aspect_ratio),
+        let (half_re, _, s1) = run("shear", "steady-shear-re", &[&re_set])?;
+        let (fine, _, s2) = run("shear", "steady-shear-dx", &[&dx_set, &nodes_set])?;
+        let (lo, _, s3) = run("shear-g-low", "steady-shear-g-low", &[])?;
+        let (hi, _, s4) = run("shear-g-high", "steady-shear-g-high", &[])?;
+        let cells = [&mid, &half_re, &fine, &lo, &hi].map(|o| &o.summary.metrics.cells[0]);
+        match cells
+            .iter()
+            .map(|c| c.half_turn_mean)
+            .collect::<Option<Vec<_>>>()
+        {
+            Some(means) => {
+                let knobs = [
+                    (format!("Re {re} → {}", re / 2.0), 1, 0.03, s0 + s1),
                     (
-                        "ω/k",
-                        cf.tank_treading_omega_over_k / c.tank_treading_omega_over_k,
+                        format!("dx ÷ {:.3} ({rows} → {rows2} rows)", rows2 / rows),
+                        2,
+                        0.05,
+                        s2,
                     ),
-                    (
-                        "1 + ΔP/P0",
-                        (1.0 + mf.perimeter_change) / (1.0 + mc.perimeter_change),
-                    ),
-                ]
-                .map(|(n, r)| (n, (r - 1.0).abs()));
-                let worst = changes.iter().map(|x| x.1).fold(0.0, f64::max);
-                let text: Vec<String> = changes
-                    .iter()
-                    .map(|(n, v)| format!("{n} {}", pct(*v)))
-                    .collect();
-                emit(
-                    check(
-                        &format!(
-                            "shear metrics hold, dx ÷ {:.3} ({rows} → {rows2} rows), half-turn means at kt = {STEADY_UNTIL}",
-                            rows2 / rows
+                ];
+                for (label, i, bound, secs) in knobs {
+                    let (a, b) = (&means[0], &means[i]);
+                    let changes = [
+                        ("θ", b.inclination_deg / a.inclination_deg),
+                        ("L/B", b.aspect_ratio / a.aspect_ratio),
+                        (
+                            "ω/k",
+                            cells[i].tank_treading_omega_over_k
+                                / cells[0].tank_treading_omega_over_k,
                         ),
-                        text.join(", "),
-                        "each ≤ 5 %",
-                        worst <= 0.05,
-                        s0 + s1,
-                    ),
-                    &mut out,
-                );
+                        (
+                            "1 + ΔP/P0",
+                            (1.0 + b.perimeter_change) / (1.0 + a.perimeter_change),
+                        ),
+                    ]
+                    .map(|(n, r)| (n, (r - 1.0).abs()));
+                    let worst = changes.iter().map(|x| x.1).fold(0.0, f64::max);
+                    let text: Vec<String> = changes
+                        .iter()
+                        .map(|(n, v)| format!("{n} {}", pct(*v)))
+                        .collect();
+                    emit(
+                        check(
+                            &format!(
+                                "shear metrics hold, {label}, half-turn means at kt = {STEADY_UNTIL}"
+                            ),
+                            text.join(", "),
+                            &format!("each ≤ {:.0} %", 100.0 * bound),
+                            worst <= bound,
+                            secs,
+                        ),
+                        &mut out,
+                    );
+                }
+                // The sweep's ends and its middle (the default run above).
+                let (ml, mc, mh) = (&means[3], &means[0], &means[4]);
                 for (name, v, rising, secs) in [
                     (
                         "G sweep: L/B rises with G, half-turn means",
                         [ml.aspect_ratio, mc.aspect_ratio, mh.aspect_ratio],
                         true,
-                        s2 + s3,
+                        s3 + s4,
                     ),
                     (
                         "G sweep: θ falls with G, half-turn means",
@@ -818,13 +839,13 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                     );
                 }
             }
-            _ => emit(
+            None => emit(
                 check(
                     "steady: half-turn means",
                     "a membrane has not gone half a turn".into(),
-                    "all four runs",
+                    "all five runs",
                     false,
-                    s0 + s1 + s2 + s3,
+                    s0 + s1 + s2 + s3 + s4,
                 ),
                 &mut out,
             ),
