@@ -400,6 +400,12 @@ pub fn hard(backend: BackendChoice, until: Option<f64>, only: &[String]) -> Resu
 pub const SHEAR_PAPER_RESOLUTION: [&str; 2] =
     ["resolution.dx=0.05128205128205128", "cell.0.nodes=96"];
 
+/// A shear scene's Re and the override that halves it.
+fn halved_re(f: &crate::scene::SceneFile) -> (f64, String) {
+    let re = f.fluid.reynolds.unwrap_or(0.5);
+    (re, format!("fluid.reynolds={}", re / 2.0))
+}
+
 /// The overrides that shrink a scene's dx by about √2: rows rounded so the box
 /// stays a whole number of rows, nodes scaled alike so that `l0 ≈ dx`. Returns
 /// the rows before and after, the node count and the two `--set`s.
@@ -431,9 +437,19 @@ fn metric_changes(a: &run::CellSummary, b: &run::CellSummary, names: &[&str]) ->
         "parachute depth" => c.parachute_depth,
         _ => unreachable!("unknown metric {name}"),
     };
-    let changes: Vec<(&str, f64)> = names
+    let pairs: Vec<(&str, f64, f64)> = names
         .iter()
-        .map(|&n| (n, (value(b, n) / value(a, n) - 1.0).abs()))
+        .map(|&n| (n, value(a, n), value(b, n)))
+        .collect();
+    relative_changes(&pairs)
+}
+
+/// `|b/a - 1|` for each named pair `(name, a, b)`: the largest, and a
+/// printable list.
+fn relative_changes(pairs: &[(&str, f64, f64)]) -> (f64, String) {
+    let changes: Vec<(&str, f64)> = pairs
+        .iter()
+        .map(|&(n, a, b)| (n, (b / a - 1.0).abs()))
         .collect();
     let worst = changes.iter().map(|c| c.1).fold(0.0, f64::max);
     let text: Vec<String> = changes
@@ -441,6 +457,33 @@ fn metric_changes(a: &run::CellSummary, b: &run::CellSummary, names: &[&str]) ->
         .map(|(n, v)| format!("{n} {}", pct(*v)))
         .collect();
     (worst, text.join(", "))
+}
+
+/// A check that three values, the G sweep's low end, middle and high end,
+/// strictly rise (`rising`) or strictly fall; printed to `digits` places with
+/// `unit` after each.
+fn ordered_check(
+    name: &str,
+    v: [f64; 3],
+    rising: bool,
+    (digits, unit): (usize, &str),
+    seconds: f64,
+) -> Check {
+    let ordered = if rising {
+        v[0] < v[1] && v[1] < v[2]
+    } else {
+        v[0] > v[1] && v[1] > v[2]
+    };
+    check(
+        name,
+        format!(
+            "{:.digits$}{unit} → {:.digits$}{unit} → {:.digits$}{unit}",
+            v[0], v[1], v[2]
+        ),
+        if rising { "increasing" } else { "decreasing" },
+        ordered,
+        seconds,
+    )
 }
 
 /// The paper-resolution cell scenes behind `validate --cells`, embedded.
@@ -670,27 +713,21 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         let (hi, _, s2) = run_cell_case("shear-g-high", backend)?;
         let (a, b) = (&lo.summary.metrics.cells[0], &hi.summary.metrics.cells[0]);
         emit(
-            check(
+            ordered_check(
                 "G sweep (Fig. 5, ×25): L/B rises with G",
-                format!(
-                    "{:.3} → {:.3} → {:.3}",
-                    a.aspect_ratio, c.aspect_ratio, b.aspect_ratio
-                ),
-                "increasing",
-                a.aspect_ratio < c.aspect_ratio && c.aspect_ratio < b.aspect_ratio,
+                [a.aspect_ratio, c.aspect_ratio, b.aspect_ratio],
+                true,
+                (3, ""),
                 s0 + s1 + s2,
             ),
             &mut out,
         );
         emit(
-            check(
+            ordered_check(
                 "G sweep: θ falls with G",
-                format!(
-                    "{:.2}° → {:.2}° → {:.2}°",
-                    a.inclination_deg, c.inclination_deg, b.inclination_deg
-                ),
-                "decreasing",
-                a.inclination_deg > c.inclination_deg && c.inclination_deg > b.inclination_deg,
+                [a.inclination_deg, c.inclination_deg, b.inclination_deg],
+                false,
+                (2, "°"),
                 0.0,
             ),
             &mut out,
@@ -702,9 +739,8 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         // (≤ 5 %; rows rounded so the box stays a whole number of rows, nodes
         // scaled alike so that l0 ≈ dx).
         let f = &sc.file;
-        let re = f.fluid.reynolds.unwrap_or(0.5);
+        let (re, re_set) = halved_re(f);
         let (rows, rows2, nodes2, [dx_set, nodes_set]) = finer_by_sqrt2(f);
-        let re_set = format!("fluid.reynolds={}", re / 2.0);
         let (half_re, _, s1) = run_cell_case_with("shear", &[&re_set], backend)?;
         let (fine, _, s2) = run_cell_case_with("shear", &[&dx_set, &nodes_set], backend)?;
         let a = &base.summary.metrics.cells[0];
@@ -749,8 +785,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         };
         let (mid, sc, s0) = run("shear", "steady-shear", &[])?;
         let f = &sc.file;
-        let re = f.fluid.reynolds.unwrap_or(0.5);
-        let re_set = format!("fluid.reynolds={}", re / 2.0);
+        let (re, re_set) = halved_re(f);
         let (rows, rows2, _, [dx_set, nodes_set]) = finer_by_sqrt2(f);
         let (half_re, _, s1) = run("shear", "steady-shear-re", &[&re_set])?;
         let (fine, _, s2) = run("shear", "steady-shear-dx", &[&dx_set, &nodes_set])?;
@@ -774,31 +809,26 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 ];
                 for (label, i, bound, secs) in knobs {
                     let (a, b) = (&means[0], &means[i]);
-                    let changes = [
-                        ("θ", b.inclination_deg / a.inclination_deg),
-                        ("L/B", b.aspect_ratio / a.aspect_ratio),
+                    let (worst, text) = relative_changes(&[
+                        ("θ", a.inclination_deg, b.inclination_deg),
+                        ("L/B", a.aspect_ratio, b.aspect_ratio),
                         (
                             "ω/k",
-                            cells[i].tank_treading_omega_over_k
-                                / cells[0].tank_treading_omega_over_k,
+                            cells[0].tank_treading_omega_over_k,
+                            cells[i].tank_treading_omega_over_k,
                         ),
                         (
                             "1 + ΔP/P0",
-                            (1.0 + b.perimeter_change) / (1.0 + a.perimeter_change),
+                            1.0 + a.perimeter_change,
+                            1.0 + b.perimeter_change,
                         ),
-                    ]
-                    .map(|(n, r)| (n, (r - 1.0).abs()));
-                    let worst = changes.iter().map(|x| x.1).fold(0.0, f64::max);
-                    let text: Vec<String> = changes
-                        .iter()
-                        .map(|(n, v)| format!("{n} {}", pct(*v)))
-                        .collect();
+                    ]);
                     emit(
                         check(
                             &format!(
                                 "shear metrics hold, {label}, half-turn means at kt = {STEADY_UNTIL}"
                             ),
-                            text.join(", "),
+                            text,
                             &format!("each ≤ {:.0} %", 100.0 * bound),
                             worst <= bound,
                             secs,
@@ -808,36 +838,26 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 }
                 // The sweep's ends and its middle (the default run above).
                 let (ml, mc, mh) = (&means[3], &means[0], &means[4]);
-                for (name, v, rising, secs) in [
-                    (
+                emit(
+                    ordered_check(
                         "G sweep: L/B rises with G, half-turn means",
                         [ml.aspect_ratio, mc.aspect_ratio, mh.aspect_ratio],
                         true,
+                        (3, ""),
                         s3 + s4,
                     ),
-                    (
+                    &mut out,
+                );
+                emit(
+                    ordered_check(
                         "G sweep: θ falls with G, half-turn means",
                         [ml.inclination_deg, mc.inclination_deg, mh.inclination_deg],
                         false,
+                        (2, "°"),
                         0.0,
                     ),
-                ] {
-                    let ordered = if rising {
-                        v[0] < v[1] && v[1] < v[2]
-                    } else {
-                        v[0] > v[1] && v[1] > v[2]
-                    };
-                    emit(
-                        check(
-                            name,
-                            format!("{:.3} → {:.3} → {:.3}", v[0], v[1], v[2]),
-                            if rising { "increasing" } else { "decreasing" },
-                            ordered,
-                            secs,
-                        ),
-                        &mut out,
-                    );
-                }
+                    &mut out,
+                );
             }
             None => emit(
                 check(
@@ -1100,4 +1120,30 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         );
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The G sweep's order checks: strict in both directions, printed as the
+    /// groups print them.
+    #[test]
+    fn ordered_check_is_strict_and_prints_each_value() {
+        let up = ordered_check("up", [4.62, 5.80, 8.09], true, (3, ""), 0.0);
+        assert!(up.pass);
+        assert_eq!(up.measured, "4.620 → 5.800 → 8.090");
+        let down = ordered_check("down", [11.92, 11.63, 11.63], false, (2, "°"), 0.0);
+        assert!(!down.pass, "a tie is not a fall");
+        assert_eq!(down.measured, "11.92° → 11.63° → 11.63°");
+        assert!(!ordered_check("x", [8.49, 11.03, 8.33], false, (2, "°"), 0.0).pass);
+    }
+
+    /// Relative changes: `|b/a - 1|` per pair, the largest returned.
+    #[test]
+    fn relative_changes_reports_the_largest() {
+        let (worst, text) = relative_changes(&[("θ", 11.63, 11.54), ("ω/k", 0.1846, 0.1787)]);
+        assert!((worst - (1.0 - 0.1787 / 0.1846)).abs() < 1e-12);
+        assert!(text.starts_with("θ ") && text.contains(", ω/k "), "{text}");
+    }
 }
