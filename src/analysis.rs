@@ -447,7 +447,24 @@ impl CellTracker {
     /// observations, the window's start interpolated. `None` until the phase
     /// has advanced by π (a tumbling cell's barely does).
     pub fn half_turn_mean(&self) -> Option<HalfTurnMean> {
-        let h = &self.history;
+        self.half_turn_mean_to(self.history.len().checked_sub(1)?)
+    }
+
+    /// The same over the half-turn before the last one: the window that ends
+    /// at the last observation at or before the start of
+    /// [`CellTracker::half_turn_mean`]'s window (at most one observation
+    /// interval earlier). How far the two means differ is how far the
+    /// half-turn mean is from settled. `None` until the membrane has gone a
+    /// whole turn.
+    pub fn previous_half_turn_mean(&self) -> Option<HalfTurnMean> {
+        let start = self.half_turn_mean()?.window[0];
+        let end = self.history.iter().rposition(|o| o.t <= start)?;
+        self.half_turn_mean_to(end)
+    }
+
+    /// Means over the half-turn that ends at observation `end`.
+    fn half_turn_mean_to(&self, end: usize) -> Option<HalfTurnMean> {
+        let h = &self.history[..=end];
         let last = *h.last()?;
         let gone = |o: &Observation| (last.phase - o.phase).abs();
         // The latest observation at least π of phase back.

@@ -364,6 +364,16 @@ fn print_result(m: &rbc_sph::run::Metrics) {
                 100.0 * m.perimeter_change_range[1]
             );
         }
+        if let Some(m) = &c.previous_half_turn_mean {
+            println!(
+                "cell {i}: over the half-turn before (t = {:.2} to {:.2}): θ mean {:.2}°, L/B mean {:.3}, ΔP/P0 mean {:+.3} %",
+                m.window[0],
+                m.window[1],
+                m.inclination_deg,
+                m.aspect_ratio,
+                100.0 * m.perimeter_change
+            );
+        }
         if let Some(kt) = c.tumbling_period_k {
             println!("cell {i}: tumbling period kT = {kt:.3}");
         }

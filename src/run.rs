@@ -120,6 +120,9 @@ pub struct CellSummary {
     /// Means of `θ` and `L/B` over the membrane's last half-turn (one period
     /// of a periodic treading; `null` until the membrane has gone that far).
     pub half_turn_mean: Option<analysis::HalfTurnMean>,
+    /// The same over the half-turn before it: the two differ by how far the
+    /// means are from settled (`null` until the membrane has gone a turn).
+    pub previous_half_turn_mean: Option<analysis::HalfTurnMean>,
     /// Membrane angular velocity about the centroid (the mean over its nodes)
     /// over the shear rate, `|ω|/k` (later half; a rigid circular ring gives 0.5).
     pub rotation_over_k: f64,
@@ -616,6 +619,27 @@ struct SummaryParts {
     mass0: f64,
 }
 
+/// One tracker per cell fed with `rows`: what a summary's cell figures
+/// derive from, so `rows[..=k]` give the figures of a run that ended at row `k`.
+pub fn track_cells(geo: &Geometry, cells: usize, rows: &[Row]) -> Vec<CellTracker> {
+    let mut trackers = vec![CellTracker::default(); cells];
+    for row in rows {
+        for (tr, c) in trackers.iter_mut().zip(&row.cells) {
+            tr.observe(row.time, c, geo);
+        }
+    }
+    trackers
+}
+
+/// The rate the cell figures are made dimensionless by: the shear rate `k`
+/// in shear scenes, else 1.
+pub fn shear_rate(scene: &Scene) -> f64 {
+    match scene.file.flow {
+        Flow::Shear { shear_rate } => shear_rate,
+        _ => 1.0,
+    }
+}
+
 /// The summary: every figure derives from the rows (so a resumed run gives the same).
 fn summarize(
     scene: &Scene,
@@ -625,7 +649,7 @@ fn summarize(
     last: &State,
     p: SummaryParts,
 ) -> Summary {
-    let mut trackers = vec![CellTracker::default(); rings.len()];
+    let trackers = track_cells(geo, rings.len(), rows);
     let mut max_leak = 0usize;
     let mut max_pdrift = vec![0f64; rings.len()];
     let mut max_adrift = vec![0f64; rings.len()];
@@ -642,7 +666,6 @@ fn summarize(
         wall_crossings = wall_crossings.max(row.flow.wall_crossings);
         max_leak = max_leak.max(row.leakage);
         for (i, c) in row.cells.iter().enumerate() {
-            trackers[i].observe(row.time, c, geo);
             max_pdrift[i] = max_pdrift[i].max(c.perimeter_change.abs());
             max_adrift[i] = max_adrift[i].max(c.area_change.abs());
         }
@@ -655,10 +678,7 @@ fn summarize(
         }
     }
     let end = rows.last().expect("schedule always ends with `until`");
-    let shear_rate = match scene.file.flow {
-        Flow::Shear { shear_rate } => shear_rate,
-        _ => 1.0,
-    };
+    let shear_rate = shear_rate(scene);
     let cells = trackers
         .iter()
         .enumerate()
@@ -677,6 +697,7 @@ fn summarize(
                 tumbling_period_k: tr.tumbling_period().map(|t| t * shear_rate),
                 tumbling_rate: tr.tumbling_rate(),
                 half_turn_mean: tr.half_turn_mean(),
+                previous_half_turn_mean: tr.previous_half_turn_mean(),
                 rotation_over_k: tr.rotation_rate().abs() / shear_rate,
                 marker_rotation_over_k: tr.marker_rotation_rate().abs() / shear_rate,
                 leakage: end.leakage,

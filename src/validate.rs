@@ -486,6 +486,32 @@ fn ordered_check(
     )
 }
 
+/// A check that each step between neighbours of the G sweep (low end to
+/// middle, middle to high end) is larger than how far the half-turn mean
+/// still moves at either of its two ends (`drift`: the last half-turn's mean
+/// less the one before it). A step smaller than that is not settled: a
+/// longer run could shrink it or turn it round.
+fn settled_steps_check(
+    name: &str,
+    v: [f64; 3],
+    drift: [f64; 3],
+    (digits, unit): (usize, &str),
+    seconds: f64,
+) -> Check {
+    let steps = [v[1] - v[0], v[2] - v[1]];
+    let settled = (0..2).all(|k| steps[k].abs() > drift[k].abs().max(drift[k + 1].abs()));
+    check(
+        name,
+        format!(
+            "steps {:+.digits$}{unit}, {:+.digits$}{unit}; drifts {:+.digits$}{unit}, {:+.digits$}{unit}, {:+.digits$}{unit}",
+            steps[0], steps[1], drift[0], drift[1], drift[2]
+        ),
+        "each step larger than the drift at its ends",
+        settled,
+        seconds,
+    )
+}
+
 /// The paper-resolution cell scenes behind `validate --cells`, embedded.
 pub const CELL_CASES: [(&str, &str); 11] = [
     ("cases/shear.toml", include_str!("../cases/shear.toml")),
@@ -528,9 +554,14 @@ pub const CELL_CASES: [(&str, &str); 11] = [
     ),
 ];
 
-/// End time of the `steady` group's runs (kt): long enough for the membrane
-/// of the default shear cell to go more than half a turn.
+/// End time of the `steady` group's knob runs (kt): long enough for the
+/// membrane of the default shear cell to go more than half a turn.
 pub const STEADY_UNTIL: f64 = 40.0;
+
+/// End time of the `steady` group's G sweep (kt): long enough for every
+/// cell of the sweep to go two half-turns after its start-up, so that the
+/// last two half-turn means say how far the means still move.
+pub const SWEEP_UNTIL: f64 = 80.0;
 
 /// The groups of `validate --cells`, each a set of cell scenes and its checks.
 pub const CELL_GROUPS: [&str; 10] = [
@@ -774,98 +805,151 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         // The knobs and the G sweep once more on steady figures: where the
         // membrane treads periodically (θ swings by up to ±5°), a kt = 10 instant
         // is one phase of the swing. Half a membrane revolution takes about 18
-        // time units at ω/k ≈ 0.18, so each run goes to kt = STEADY_UNTIL and is
-        // read by its means over the last half-turn (θ, L/B, 1 + ΔP/P0) and its
-        // all-node treading rate (a late-half fit).
-        let until = format!("run.until={STEADY_UNTIL}");
-        let run = |stem: &str, out: &str, extra: &[&str]| {
+        // time units at ω/k ≈ 0.18. The knobs are read at kt = STEADY_UNTIL by
+        // the means over the last half-turn (θ, L/B, 1 + ΔP/P0) and the
+        // all-node treading rate (a late-half fit); the sweep goes on to
+        // kt = SWEEP_UNTIL, so that each G gives two half-turn means and how
+        // far they still move.
+        let run = |stem: &str, out: &str, until: f64, extra: &[&str]| {
+            let until = format!("run.until={until}");
             let mut ov = vec![until.as_str()];
             ov.extend_from_slice(extra);
             run_cell_case_in(stem, out, &ov, backend)
         };
-        let (mid, sc, s0) = run("shear", "steady-shear", &[])?;
+        let (mid, sc, s0) = run("shear", "steady-shear", SWEEP_UNTIL, &[])?;
         let f = &sc.file;
         let (re, re_set) = halved_re(f);
         let (rows, rows2, _, [dx_set, nodes_set]) = finer_by_sqrt2(f);
-        let (half_re, _, s1) = run("shear", "steady-shear-re", &[&re_set])?;
-        let (fine, _, s2) = run("shear", "steady-shear-dx", &[&dx_set, &nodes_set])?;
-        let (lo, _, s3) = run("shear-g-low", "steady-shear-g-low", &[])?;
-        let (hi, _, s4) = run("shear-g-high", "steady-shear-g-high", &[])?;
-        let cells = [&mid, &half_re, &fine, &lo, &hi].map(|o| &o.summary.metrics.cells[0]);
-        match cells
-            .iter()
-            .map(|c| c.half_turn_mean)
-            .collect::<Option<Vec<_>>>()
-        {
-            Some(means) => {
-                let knobs = [
-                    (format!("Re {re} → {}", re / 2.0), 1, 0.03, s0 + s1),
-                    (
-                        format!("dx ÷ {:.3} ({rows} → {rows2} rows)", rows2 / rows),
-                        2,
-                        0.05,
-                        s2,
-                    ),
-                ];
-                for (label, i, bound, secs) in knobs {
-                    let (a, b) = (&means[0], &means[i]);
+        let (half_re, _, s1) = run("shear", "steady-shear-re", STEADY_UNTIL, &[&re_set])?;
+        let (fine, _, s2) = run(
+            "shear",
+            "steady-shear-dx",
+            STEADY_UNTIL,
+            &[&dx_set, &nodes_set],
+        )?;
+        let (lo, _, s3) = run("shear-g-low", "steady-shear-g-low", SWEEP_UNTIL, &[])?;
+        let (hi, _, s4) = run("shear-g-high", "steady-shear-g-high", SWEEP_UNTIL, &[])?;
+        // The default cell as it read at kt = STEADY_UNTIL: its observations
+        // to then, replayed (the figures of a run that ended there).
+        let k = run::shear_rate(&sc);
+        let at_knobs = |o: &Outcome| {
+            let upto = o
+                .rows
+                .iter()
+                .take_while(|r| r.time <= STEADY_UNTIL + r.dt)
+                .count();
+            let geo = crate::scene::seed::geometry(&sc);
+            let tr = &run::track_cells(&geo, 1, &o.rows[..upto])[0];
+            (tr.half_turn_mean(), tr.tank_treading_rate() / k)
+        };
+        let knob_cells = [
+            at_knobs(&mid),
+            (
+                half_re.summary.metrics.cells[0].half_turn_mean,
+                half_re.summary.metrics.cells[0].tank_treading_omega_over_k,
+            ),
+            (
+                fine.summary.metrics.cells[0].half_turn_mean,
+                fine.summary.metrics.cells[0].tank_treading_omega_over_k,
+            ),
+        ];
+        let knobs = [
+            (format!("Re {re} → {}", re / 2.0), 1, 0.03, s0 + s1),
+            (
+                format!("dx ÷ {:.3} ({rows} → {rows2} rows)", rows2 / rows),
+                2,
+                0.05,
+                s2,
+            ),
+        ];
+        for (label, i, bound, secs) in knobs {
+            let name =
+                format!("shear metrics hold, {label}, half-turn means at kt = {STEADY_UNTIL}");
+            let c = match (knob_cells[0], knob_cells[i]) {
+                ((Some(a), wa), (Some(b), wb)) => {
                     let (worst, text) = relative_changes(&[
                         ("θ", a.inclination_deg, b.inclination_deg),
                         ("L/B", a.aspect_ratio, b.aspect_ratio),
-                        (
-                            "ω/k",
-                            cells[0].tank_treading_omega_over_k,
-                            cells[i].tank_treading_omega_over_k,
-                        ),
+                        ("ω/k", wa, wb),
                         (
                             "1 + ΔP/P0",
                             1.0 + a.perimeter_change,
                             1.0 + b.perimeter_change,
                         ),
                     ]);
-                    emit(
-                        check(
-                            &format!(
-                                "shear metrics hold, {label}, half-turn means at kt = {STEADY_UNTIL}"
-                            ),
-                            text,
-                            &format!("each ≤ {:.0} %", 100.0 * bound),
-                            worst <= bound,
-                            secs,
-                        ),
-                        &mut out,
-                    );
+                    check(
+                        &name,
+                        text,
+                        &format!("each ≤ {:.0} %", 100.0 * bound),
+                        worst <= bound,
+                        secs,
+                    )
                 }
-                // The sweep's ends and its middle (the default run above).
-                let (ml, mc, mh) = (&means[3], &means[0], &means[4]);
+                _ => check(
+                    &name,
+                    "a membrane has not gone half a turn".into(),
+                    "both runs",
+                    false,
+                    secs,
+                ),
+            };
+            emit(c, &mut out);
+        }
+        // The sweep's ends and its middle, at kt = SWEEP_UNTIL: the orders of
+        // the last half-turn means, and whether each step is larger than how
+        // far the means at its ends still move (the last half-turn's mean
+        // less the one before it).
+        let sweep = [&lo, &mid, &hi].map(|o| &o.summary.metrics.cells[0]);
+        match sweep
+            .iter()
+            .map(|c| Some((c.half_turn_mean?, c.previous_half_turn_mean?)))
+            .collect::<Option<Vec<_>>>()
+        {
+            Some(pairs) => {
+                let col = |f: fn(&analysis::HalfTurnMean) -> f64| {
+                    let v = [0, 1, 2].map(|k| f(&pairs[k].0));
+                    let d = [0, 1, 2].map(|k| f(&pairs[k].0) - f(&pairs[k].1));
+                    (v, d)
+                };
+                let at = format!("half-turn means at kt = {SWEEP_UNTIL}");
+                let (v, d) = col(|m| m.aspect_ratio);
                 emit(
                     ordered_check(
-                        "G sweep: L/B rises with G, half-turn means",
-                        [ml.aspect_ratio, mc.aspect_ratio, mh.aspect_ratio],
+                        &format!("G sweep: L/B rises with G, {at}"),
+                        v,
                         true,
                         (3, ""),
-                        s3 + s4,
+                        s0 + s3 + s4,
                     ),
                     &mut out,
                 );
                 emit(
+                    settled_steps_check("G sweep: L/B steps settled", v, d, (3, ""), 0.0),
+                    &mut out,
+                );
+                let (v, d) = col(|m| m.inclination_deg);
+                emit(
                     ordered_check(
-                        "G sweep: θ falls with G, half-turn means",
-                        [ml.inclination_deg, mc.inclination_deg, mh.inclination_deg],
+                        &format!("G sweep: θ falls with G, {at}"),
+                        v,
                         false,
                         (2, "°"),
                         0.0,
                     ),
                     &mut out,
                 );
+                emit(
+                    settled_steps_check("G sweep: θ steps settled", v, d, (2, "°"), 0.0),
+                    &mut out,
+                );
             }
             None => emit(
                 check(
-                    "steady: half-turn means",
-                    "a membrane has not gone half a turn".into(),
-                    "all five runs",
+                    "G sweep: half-turn means",
+                    "a membrane has not gone a whole turn".into(),
+                    "two half-turn means at each G",
                     false,
-                    s0 + s1 + s2 + s3 + s4,
+                    s0 + s3 + s4,
                 ),
                 &mut out,
             ),
@@ -1137,6 +1221,22 @@ mod tests {
         assert!(!down.pass, "a tie is not a fall");
         assert_eq!(down.measured, "11.92° → 11.63° → 11.63°");
         assert!(!ordered_check("x", [8.49, 11.03, 8.33], false, (2, "°"), 0.0).pass);
+    }
+
+    /// Settled steps: each larger than the drift at both its ends; the
+    /// kt = 40 θ means of the sweep (11.92°, 11.63°, 8.48°) with the low
+    /// end's mean still moving 0.51° are not.
+    #[test]
+    fn settled_steps_need_steps_larger_than_the_drift() {
+        let v = [11.92, 11.63, 8.48];
+        let unsettled = settled_steps_check("θ", v, [0.51, 0.25, -0.24], (2, "°"), 0.0);
+        assert!(!unsettled.pass, "0.29° step under a 0.51° drift");
+        assert_eq!(
+            unsettled.measured,
+            "steps -0.29°, -3.15°; drifts +0.51°, +0.25°, -0.24°"
+        );
+        assert!(settled_steps_check("θ", v, [0.1, -0.2, 0.24], (2, "°"), 0.0).pass);
+        assert!(!settled_steps_check("θ", v, [0.1, 0.1, 3.2], (2, "°"), 0.0).pass);
     }
 
     /// Relative changes: `|b/a - 1|` per pair, the largest returned.

@@ -301,3 +301,53 @@ fn half_turn_mean_waits_for_half_a_turn() {
     }
     assert!(tr.half_turn_mean().is_none());
 }
+
+#[test]
+fn previous_half_turn_mean_shows_a_drifting_centre_line() {
+    // The swing of the test above with its centre line still rising at
+    // 0.05°/time: a half-turn mean is then the centre line at the window's
+    // middle, and the mean over the half-turn before it lies one window
+    // length lower, by 0.05 π/φ̇ = 0.924°. That difference is what says a
+    // half-turn mean has not settled.
+    let (omega, theta0, swing, drift) = (0.17, 12f64, 4f64, 0.05);
+    let r = ring();
+    let mut tr = CellTracker::default();
+    for k in 0..=800 {
+        let t = 0.05 * k as f64;
+        let s = (2.0 * omega * t + 0.7).sin();
+        let theta = theta0 + drift * t + swing * s;
+        let poly = ellipse(1.2, 0.24, -omega * t, theta.to_radians());
+        tr.observe(t, &cell_shape(&r, &poly), &geo());
+    }
+    let last = tr.half_turn_mean().expect("6.8 rad of phase in 40");
+    let prev = tr
+        .previous_half_turn_mean()
+        .expect("two half-turns in 40 time units");
+    // The earlier window ends where the later starts, to one observation (0.05).
+    assert!(
+        (prev.window[1] - last.window[0]).abs() <= 0.05,
+        "windows {:?} and {:?}",
+        prev.window,
+        last.window
+    );
+    let period = PI / omega;
+    for m in [&last, &prev] {
+        let mid = 0.5 * (m.window[0] + m.window[1]);
+        // The mean of a linear centre line is its middle value; the swing
+        // averages out over the period to the trapezoids' 0.01°.
+        let want = theta0 + drift * mid;
+        assert!(
+            (m.inclination_deg - want).abs() < 0.01,
+            "θ mean {} over {:?} for {want}",
+            m.inclination_deg,
+            m.window
+        );
+    }
+    let step = last.inclination_deg - prev.inclination_deg;
+    // One window apart, less the one-observation gap between them.
+    assert!(
+        (step - drift * period).abs() < 0.01,
+        "drift between half-turns {step} for {}",
+        drift * period
+    );
+}
