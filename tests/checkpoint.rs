@@ -161,3 +161,44 @@ fn resume_until_extends_a_finished_run() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_same_outputs(&a, &b, at);
 }
+
+/// A summary's cell figures derive from its rows alone: the rows of a longer
+/// run, replayed up to an earlier time, give the figures of a run that ended
+/// there (what `validate --group steady` reads the default cell at kt = 40
+/// by). Exact equality: the same observations through the same arithmetic.
+#[test]
+fn replayed_rows_give_a_shorter_runs_cell_figures() {
+    use rbc_sph::run::{run, shear_rate, track_cells, BackendChoice, RunOptions};
+    let scene = rbc_sph::Scene::load(Path::new("cases/shear-coarse.toml"), &[]).unwrap();
+    let go = |until: f64| {
+        run(
+            &scene,
+            &RunOptions {
+                until: Some(until),
+                backend: BackendChoice::Cpu,
+                ..RunOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let (short, long) = (go(0.3), go(0.6));
+    let upto = long
+        .rows
+        .iter()
+        .take_while(|r| r.time <= 0.3 + r.dt)
+        .count();
+    assert_eq!(upto, short.rows.len(), "the rows to t = 0.3");
+    let geo = rbc_sph::scene::seed::geometry(&scene);
+    let tr = &track_cells(&geo, 1, &long.rows[..upto])[0];
+    let c = &short.summary.metrics.cells[0];
+    let k = shear_rate(&scene);
+    assert_eq!(tr.tank_treading_rate() / k, c.tank_treading_omega_over_k);
+    assert_eq!(tr.rotation_rate().abs() / k, c.rotation_over_k);
+    assert_eq!(tr.tumbling_rate(), c.tumbling_rate);
+    assert_eq!(tr.motion(), c.motion);
+    // And the longer run's own figures differ: the replay is not its summary.
+    assert_ne!(
+        long.summary.metrics.cells[0].tank_treading_omega_over_k,
+        c.tank_treading_omega_over_k
+    );
+}
