@@ -487,10 +487,11 @@ fn ordered_check(
 }
 
 /// A check that each step between neighbours of the G sweep (low end to
-/// middle, middle to high end) is larger than how far the half-turn mean
-/// still moves at either of its two ends (`drift`: the last half-turn's mean
-/// less the one before it). A step smaller than that is not settled: a
-/// longer run could shrink it or turn it round.
+/// middle, middle to high end) is larger than how far the half-turn means at
+/// its two ends still move together (`drift`: the last half-turn's mean less
+/// the one before it; the step must exceed the sum of the two drifts' sizes,
+/// so that it has the same sign in the half-turn before too). A step smaller
+/// than that is not settled: a longer run could shrink it or turn it round.
 fn settled_steps_check(
     name: &str,
     v: [f64; 3],
@@ -499,14 +500,14 @@ fn settled_steps_check(
     seconds: f64,
 ) -> Check {
     let steps = [v[1] - v[0], v[2] - v[1]];
-    let settled = (0..2).all(|k| steps[k].abs() > drift[k].abs().max(drift[k + 1].abs()));
+    let settled = (0..2).all(|k| steps[k].abs() > drift[k].abs() + drift[k + 1].abs());
     check(
         name,
         format!(
             "steps {:+.digits$}{unit}, {:+.digits$}{unit}; drifts {:+.digits$}{unit}, {:+.digits$}{unit}, {:+.digits$}{unit}",
             steps[0], steps[1], drift[0], drift[1], drift[2]
         ),
-        "each step larger than the drift at its ends",
+        "each step larger than the drifts at its ends together",
         settled,
         seconds,
     )
@@ -897,8 +898,8 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         }
         // The sweep's ends and its middle, at kt = SWEEP_UNTIL: the orders of
         // the last half-turn means, and whether each step is larger than how
-        // far the means at its ends still move (the last half-turn's mean
-        // less the one before it).
+        // far the means at its ends still move together (the sizes of the
+        // last half-turn's mean less the one before it, summed).
         let sweep = [&lo, &mid, &hi].map(|o| &o.summary.metrics.cells[0]);
         match sweep
             .iter()
@@ -1223,9 +1224,11 @@ mod tests {
         assert!(!ordered_check("x", [8.49, 11.03, 8.33], false, (2, "°"), 0.0).pass);
     }
 
-    /// Settled steps: each larger than the drift at both its ends; the
-    /// kt = 40 θ means of the sweep (11.92°, 11.63°, 8.48°) with the low
-    /// end's mean still moving 0.51° are not.
+    /// Settled steps: each larger than the drifts at its two ends together.
+    /// The kt = 40 θ means of the sweep (11.92°, 11.63°, 8.48°) with the low
+    /// end's mean still moving 0.51° are not; nor is a step that exceeds
+    /// each drift alone but not their sum (the order then reverses in the
+    /// half-turn before: 11.76° < 11.96° there for 12.06° > 11.56° here).
     #[test]
     fn settled_steps_need_steps_larger_than_the_drift() {
         let v = [11.92, 11.63, 8.48];
@@ -1235,8 +1238,10 @@ mod tests {
             unsettled.measured,
             "steps -0.29°, -3.15°; drifts +0.51°, +0.25°, -0.24°"
         );
-        assert!(settled_steps_check("θ", v, [0.1, -0.2, 0.24], (2, "°"), 0.0).pass);
+        assert!(settled_steps_check("θ", v, [0.1, -0.1, 0.24], (2, "°"), 0.0).pass);
         assert!(!settled_steps_check("θ", v, [0.1, 0.1, 3.2], (2, "°"), 0.0).pass);
+        let opposed = [12.06, 11.56, 8.0];
+        assert!(!settled_steps_check("θ", opposed, [0.30, -0.40, 0.0], (2, "°"), 0.0).pass);
     }
 
     /// Relative changes: `|b/a - 1|` per pair, the largest returned.
