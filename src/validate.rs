@@ -843,17 +843,11 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             let tr = &run::track_cells(&geo, 1, &o.rows[..upto])[0];
             (tr.half_turn_mean(), tr.tank_treading_rate() / k)
         };
-        let knob_cells = [
-            at_knobs(&mid),
-            (
-                half_re.summary.metrics.cells[0].half_turn_mean,
-                half_re.summary.metrics.cells[0].tank_treading_omega_over_k,
-            ),
-            (
-                fine.summary.metrics.cells[0].half_turn_mean,
-                fine.summary.metrics.cells[0].tank_treading_omega_over_k,
-            ),
-        ];
+        let at_end = |o: &Outcome| {
+            let c = &o.summary.metrics.cells[0];
+            (c.half_turn_mean, c.tank_treading_omega_over_k)
+        };
+        let knob_cells = [at_knobs(&mid), at_end(&half_re), at_end(&fine)];
         let knobs = [
             (format!("Re {re} → {}", re / 2.0), 1, 0.03, s0 + s1),
             (
