@@ -81,7 +81,9 @@ const ETA2_OVER_H2: f32 = 0.01;
 @group(0) @binding(14) var<storage, read_write> cell_end: array<u32>;
 @group(0) @binding(15) var<storage, read_write> slots: array<u32>;
 @group(0) @binding(16) var<storage, read_write> mem: array<MemNode>;
-// Gather targets: the particle arrays in sorted order, copied back after `gather`.
+// Gather targets: the particle arrays in sorted order. The next stages see
+// them at bindings 1-8 (and 25, 27): the host binds each pair the other way
+// round after every sort (src/gpu/mod.rs, `GATHERED`), so nothing is copied.
 @group(0) @binding(17) var<storage, read_write> pos_s: array<vec2<f32>>;
 @group(0) @binding(18) var<storage, read_write> vel_s: array<vec2<f32>>;
 @group(0) @binding(19) var<storage, read_write> rho_s: array<f32>;

@@ -1,11 +1,14 @@
 """Membrane rotation of a single-cell run, averaged over every node, from its
 ParaView files.
 
-Usage: python docs/scripts/ring_rotation.py RUN_DIR   (a run made with --vtk N)
+Usage: python docs/scripts/ring_rotation.py RUN_DIR [T0 T1]   (a run made with --vtk N)
 Needs numpy. For each interval between ParaView frames: the mean over all
 membrane nodes of the change of their polar angle about the ring's centroid
 (unwrapped, counter-clockwise positive), divided by the interval, and over the
-later half of the run the same from its first to its last frame. In shear at
+later half of the run the same from its first to its last frame; with T0 T1,
+also over the frames from the first at or after T0 to the last at or before
+T1, so that runs of different lengths are compared over one window. The
+.pvd index grows with each frame, so a run still going is read to its last. In shear at
 k = 1 a freely turning circle gives -0.5. `summary.json`'s `rotation_over_k`
 is the same mean taken over the nodes' elliptic phases (relative to the
 major axis, plus the axis's turn), and `marker_rotation_over_k` follows one
@@ -35,3 +38,10 @@ for k in range(1, len(times)):
 half = [k for k in range(len(times)) if times[k] >= 0.5 * times[-1] - 1e-9][0]
 rate = (angles[-1] - angles[half]).mean() / (times[-1] - times[half])
 print(f"later half, t {times[half]:.3f}-{times[-1]:.3f}: node-mean rotation {rate:+.4f}")
+if len(sys.argv) == 4:
+    t0, t1 = float(sys.argv[2]), float(sys.argv[3])
+    tol = 0.25 * (times[1] - times[0])  # frames land within a step of their time
+    ks = [k for k in range(len(times)) if t0 - tol <= times[k] <= t1 + tol]
+    a, b = ks[0], ks[-1]
+    rate = (angles[b] - angles[a]).mean() / (times[b] - times[a])
+    print(f"window, t {times[a]:.3f}-{times[b]:.3f}: node-mean rotation {rate:+.4f}")

@@ -12,7 +12,7 @@ use crate::params::Params;
 use crate::plan::{Plan, Stage};
 use crate::state::{Geometry, Ring, State};
 use layout::{GpuParams, MemNode, SortParams};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 use std::time::Instant;
 use wgpu::util::DeviceExt;
@@ -151,6 +151,29 @@ const B_HOME: usize = 24;
 const B_HOME_SORTED: usize = 25;
 const B_POS_LO: usize = 26;
 const B_POS_LO_SORTED: usize = 27;
+/// The arrays `gather` reorders, each with its gather target. The stages see
+/// them through one of two bind groups, the second with each pair swapped, and
+/// each sort switches to the other, so the sorted arrays are never copied back.
+const GATHERED: [(usize, usize); 10] = [
+    (0, B_SORTED),
+    (1, B_SORTED + 1),
+    (2, B_SORTED + 2),
+    (3, B_SORTED + 3),
+    (4, B_SORTED + 4),
+    (5, B_SORTED + 5),
+    (6, B_SORTED + 6),
+    (7, B_SORTED + 7),
+    (B_HOME, B_HOME_SORTED),
+    (B_POS_LO, B_POS_LO_SORTED),
+];
+
+/// The buffer bound at binding `k + 1` when the gathered pairs are swapped.
+fn swapped(k: usize) -> usize {
+    GATHERED
+        .iter()
+        .find_map(|&(a, b)| (k == a).then_some(b).or((k == b).then_some(a)))
+        .unwrap_or(k)
+}
 
 /// Timestamp queries around each stage's pass. One step per observer
 /// interval is encoded with a pass per stage and timed; the others run as
@@ -180,7 +203,11 @@ pub struct GpuBackend {
     prm: GpuParams,
     n: u32,
     bufs: Buffers,
-    stage_bg: wgpu::BindGroup,
+    /// The stage bind groups: as laid out, and with the gathered pairs swapped.
+    stage_bgs: [wgpu::BindGroup; 2],
+    /// Which of `stage_bgs` holds the current particle arrays (the last
+    /// sort's output); two sorts a step bring every step back to the first.
+    swapped: Cell<bool>,
     pipelines: HashMap<&'static str, wgpu::ComputePipeline>,
     sort_pipelines: [wgpu::ComputePipeline; 3],
     sort_bgs: Vec<wgpu::BindGroup>,
@@ -352,21 +379,24 @@ impl GpuBackend {
             label: Some("rbc.stages"),
             entries: &entries,
         });
-        let mut bg_entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: bufs.params.as_entire_binding(),
-        }];
-        for (k, b) in bufs.storage.iter().enumerate() {
-            bg_entries.push(wgpu::BindGroupEntry {
-                binding: k as u32 + 1,
-                resource: b.as_entire_binding(),
-            });
-        }
-        let stage_bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("rbc.stages"),
-            layout: &bgl,
-            entries: &bg_entries,
-        });
+        let stage_bg = |map: fn(usize) -> usize| {
+            let mut entries = vec![wgpu::BindGroupEntry {
+                binding: 0,
+                resource: bufs.params.as_entire_binding(),
+            }];
+            for k in 0..bufs.storage.len() {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: k as u32 + 1,
+                    resource: bufs.storage[map(k)].as_entire_binding(),
+                });
+            }
+            dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("rbc.stages"),
+                layout: &bgl,
+                entries: &entries,
+            })
+        };
+        let stage_bgs = [stage_bg(|k| k), stage_bg(swapped)];
         let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("rbc.stages"),
             bind_group_layouts: &[Some(&bgl)],
@@ -480,7 +510,8 @@ impl GpuBackend {
             prm: gp,
             n,
             bufs,
-            stage_bg,
+            stage_bgs,
+            swapped: Cell::new(false),
             pipelines,
             sort_pipelines,
             sort_bgs,
@@ -522,6 +553,12 @@ impl GpuBackend {
         Ok(backend)
     }
 
+    /// The buffer bound at binding `k + 1` now.
+    fn buffer(&self, k: usize) -> &wgpu::Buffer {
+        let k = if self.swapped.get() { swapped(k) } else { k };
+        &self.bufs.storage[k]
+    }
+
     fn groups(&self, count: u32, per: u32) -> u32 {
         count.div_ceil(per).max(1)
     }
@@ -529,7 +566,7 @@ impl GpuBackend {
     fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, stage: &str, count: u32) {
         if let Some(p) = self.pipelines.get(stage) {
             pass.set_pipeline(p);
-            pass.set_bind_group(0, &self.stage_bg, &[]);
+            pass.set_bind_group(0, &self.stage_bgs[self.swapped.get() as usize], &[]);
             pass.dispatch_workgroups(self.groups(count, WG), 1, 1);
         }
     }
@@ -594,7 +631,6 @@ impl GpuBackend {
     }
 
     fn encode_sort_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
-        let s = &self.bufs.storage;
         {
             let mut pass = self.pass(enc, "sort", timed);
             self.dispatch(&mut pass, "sort_keys", self.n);
@@ -609,19 +645,16 @@ impl GpuBackend {
                 pass.dispatch_workgroups(blocks, 1, 1);
             }
         }
-        enc.clear_buffer(&s[B_CELL_START], 0, None);
-        enc.clear_buffer(&s[B_CELL_END], 0, None);
+        enc.clear_buffer(self.buffer(B_CELL_START), 0, None);
+        enc.clear_buffer(self.buffer(B_CELL_END), 0, None);
         self.group(
             enc,
             "rbc.ranges",
             &[("cell_ranges", self.n), ("gather", self.n)],
             timed,
         );
-        for k in 0..8 {
-            enc.copy_buffer_to_buffer(&s[B_SORTED + k], 0, &s[k], 0, None);
-        }
-        enc.copy_buffer_to_buffer(&s[B_HOME_SORTED], 0, &s[B_HOME], 0, None);
-        enc.copy_buffer_to_buffer(&s[B_POS_LO_SORTED], 0, &s[B_POS_LO], 0, None);
+        // The gather targets now hold the particles: bind them as the arrays.
+        self.swapped.set(!self.swapped.get());
         self.group(enc, "rbc.slots", &[("slots", self.n)], timed);
     }
 
@@ -631,12 +664,11 @@ impl GpuBackend {
     }
 
     fn encode_step_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
-        let s = &self.bufs.storage;
         let (n, nm) = (self.n, self.prm.n_membrane);
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
         self.encode_sort_with(enc, timed);
         if !self.plan.walls {
-            enc.copy_buffer_to_buffer(&s[B_VEL], 0, &s[B_GHOST], 0, None);
+            enc.copy_buffer_to_buffer(self.buffer(B_VEL), 0, self.buffer(B_GHOST), 0, None);
         }
         self.group(
             enc,
@@ -750,7 +782,7 @@ impl GpuBackend {
         let staging: Vec<wgpu::Buffer> = idx
             .iter()
             .map(|&k| {
-                let src = &self.bufs.storage[k];
+                let src = self.buffer(k);
                 let b = dev.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("rbc.staging"),
                     size: src.size(),
