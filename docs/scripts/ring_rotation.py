@@ -42,6 +42,8 @@ if len(sys.argv) == 4:
     t0, t1 = float(sys.argv[2]), float(sys.argv[3])
     tol = 0.25 * (times[1] - times[0])  # frames land within a step of their time
     ks = [k for k in range(len(times)) if t0 - tol <= times[k] <= t1 + tol]
+    if len(ks) < 2:
+        sys.exit(f"fewer than two frames in t {t0}-{t1} (the last is at {times[-1]:.3f})")
     a, b = ks[0], ks[-1]
     rate = (angles[b] - angles[a]).mean() / (times[b] - times[a])
     print(f"window, t {times[a]:.3f}-{times[b]:.3f}: node-mean rotation {rate:+.4f}")
