@@ -1,6 +1,8 @@
 //! Torque budget of each cell over the later half of a run (40 samples): the
 //! angular acceleration each stage gives the body (membrane and cytoplasm) about its centroid, with
-//! the viscous term split by pair type. A freely turning body in steady motion
+//! the viscous term split by pair type and the pressure term by where it acts
+//! (membrane nodes or cytoplasm) and by the mean level's share and the
+//! departures' (`results/ring-torque.md`). A freely turning body in steady motion
 //! has a budget that sums to zero; a stage with a persistent one-signed share
 //! is a source or a sink of angular momentum.
 //! `cargo run --release --example torque -- cases/ring-circle.toml [key=value...]`
@@ -16,13 +18,16 @@ use rbc_sph::state::Kind;
 use rbc_sph::Scene;
 
 /// Per cell: `[Ω, viscosity, skalak, bending, pressure, body-body viscous,
-/// body-outside viscous]`, torques divided by the body's moment of inertia.
+/// body-outside viscous, pressure on membrane nodes from outside, pressure on
+/// cytoplasm from outside (across the membrane), pressure from the mean
+/// pressure level, pressure from the departures from it]`, torques divided
+/// by the body's moment of inertia.
 fn budget(
     geo: &rbc_sph::state::Geometry,
     rings: &[rbc_sph::state::Ring],
     prm: &Params,
     state: &rbc_sph::state::State,
-) -> Vec<[f64; 7]> {
+) -> Vec<[f64; 11]> {
     let g = grid::Grid::new(geo, 2.0 * prm.h);
     let mut s = state.clone();
     let (keys, order) = grid::sort(&g, &s.pos);
@@ -44,6 +49,10 @@ fn budget(
     pressure::pressure(
         &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, &mut a_p,
     );
+    // The mean pressure of the moving particles: the level whose pair sums
+    // vanish only on a symmetric arrangement.
+    let moving: Vec<usize> = (0..n).filter(|&i| s.kind[i] != Kind::Wall as u32).collect();
+    let p_mean = moving.iter().map(|&i| s.p[i]).sum::<f64>() / moving.len() as f64;
     let mut out = Vec::new();
     for ring in rings {
         let nodes: Vec<usize> = (0..ring.len())
@@ -107,6 +116,51 @@ fn budget(
                 tv[usize::from(!body[j])] += mi * cross(d, a);
             });
         }
+        // Pressure torque by pair class (body-body pairs are central and
+        // cancel): body-outside pairs on membrane nodes and on cytoplasm, and
+        // the same pairs split into the mean level's share (p_mean in place of
+        // both pressures, no artificial stress) and the rest.
+        let mem = Kind::Membrane as u32;
+        let mut tp = [0.0; 4];
+        for i in 0..n {
+            if !body[i] || s.kind[i] == Kind::Wall as u32 {
+                continue;
+            }
+            let mi = prm.mass_of(s.kind[i]);
+            let d = geo.delta(s.pos[i], c);
+            let bonded = (s.kind[i] == mem)
+                .then(|| bonds.get(s.id[i] as usize))
+                .flatten();
+            let pi = s.p[i] / (s.rho[i] * s.rho[i]);
+            nb.for_each(i, &s.pos, |q| {
+                let r2 = q.r2();
+                let j = q.j as usize;
+                if r2 == 0.0 || body[j] {
+                    return;
+                }
+                if let Some(b) = bonded {
+                    if s.kind[j] == mem && b.contains(&s.id[j]) {
+                        return;
+                    }
+                }
+                let ar = |p: f64, rho: f64| {
+                    if p < 0.0 {
+                        prm.epsilon * (-p) / (rho * rho)
+                    } else {
+                        prm.epsilon_positive * p / (rho * rho)
+                    }
+                };
+                let f = q.w / prm.w_dx;
+                let stress = (ar(s.p[i], s.rho[i]) + ar(s.p[j], s.rho[j])) * f.powi(4);
+                let full = pi + s.p[j] / (s.rho[j] * s.rho[j]) + stress;
+                let level = p_mean / (s.rho[i] * s.rho[i]) + p_mean / (s.rho[j] * s.rho[j]);
+                let g = -prm.mass_of(s.kind[j]) * q.dwdr / r2.sqrt();
+                let torque = |term: f64| mi * cross(d, [g * term * q.r[0], g * term * q.r[1]]);
+                tp[usize::from(s.kind[i] != mem)] += torque(full);
+                tp[2] += torque(level);
+                tp[3] += torque(full - level);
+            });
+        }
         out.push([
             l_mom / i_mom,
             t[0] / i_mom,
@@ -115,6 +169,10 @@ fn budget(
             t[3] / i_mom,
             tv[0] / i_mom,
             tv[1] / i_mom,
+            tp[0] / i_mom,
+            tp[1] / i_mom,
+            tp[2] / i_mom,
+            tp[3] / i_mom,
         ]);
     }
     out
@@ -133,15 +191,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Sample the later half, 40 times.
     b.advance((0.5 * until / dt) as u64)?;
     let every = ((0.5 * until / dt) / 40.0).max(1.0) as u64;
-    let mut sum: Vec<[f64; 7]> = Vec::new();
+    let mut sum: Vec<[f64; 11]> = Vec::new();
     for _ in 0..40 {
         b.advance(every)?;
         let x = budget(&geo, &rings, &prm, &b.state());
         if sum.is_empty() {
-            sum = vec![[0.0; 7]; x.len()];
+            sum = vec![[0.0; 11]; x.len()];
         }
         for (acc, v) in sum.iter_mut().zip(&x) {
-            for k in 0..7 {
+            for k in 0..11 {
                 acc[k] += v[k] / 40.0;
             }
         }
@@ -162,6 +220,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!(
             "    viscosity: body-body pairs {:+.4e}, body-outside pairs {:+.4e}",
             v[5], v[6]
+        );
+        println!(
+            "    pressure: on membrane nodes {:+.4e}, on cytoplasm {:+.4e} (from outside the body)",
+            v[7], v[8]
+        );
+        println!(
+            "    pressure: mean level's share {:+.4e}, the departures' {:+.4e}",
+            v[9], v[10]
         );
         println!("    sum        {:+.4e}", v[1] + v[2] + v[3] + v[4]);
     }
