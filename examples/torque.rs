@@ -143,15 +143,9 @@ fn budget(
                         return;
                     }
                 }
-                let ar = |p: f64, rho: f64| {
-                    if p < 0.0 {
-                        prm.epsilon * (-p) / (rho * rho)
-                    } else {
-                        prm.epsilon_positive * p / (rho * rho)
-                    }
-                };
+                let ar = |k: usize| pressure::artificial_r(s.p[k], s.rho[k], prm);
                 let f = q.w / prm.w_dx;
-                let stress = (ar(s.p[i], s.rho[i]) + ar(s.p[j], s.rho[j])) * f.powi(4);
+                let stress = (ar(i) + ar(j)) * f.powi(4);
                 let full = pi + s.p[j] / (s.rho[j] * s.rho[j]) + stress;
                 let level = p_mean / (s.rho[i] * s.rho[i]) + p_mean / (s.rho[j] * s.rho[j]);
                 let g = -prm.mass_of(s.kind[j]) * q.dwdr / r2.sqrt();

@@ -9,8 +9,9 @@ use crate::params::Params;
 use crate::state::Kind;
 use rayon::prelude::*;
 
+/// `R_i` of the artificial stress (eq. 2.17 and the positive-pressure term).
 #[inline]
-fn artificial_r(p: f64, rho: f64, prm: &Params) -> f64 {
+pub fn artificial_r(p: f64, rho: f64, prm: &Params) -> f64 {
     if p < 0.0 {
         prm.epsilon * (-p) / (rho * rho)
     } else {
