@@ -51,8 +51,10 @@ fn budget(
     );
     // The mean pressure of the moving particles: the level whose pair sums
     // vanish only on a symmetric arrangement.
-    let moving: Vec<usize> = (0..n).filter(|&i| s.kind[i] != Kind::Wall as u32).collect();
-    let p_mean = moving.iter().map(|&i| s.p[i]).sum::<f64>() / moving.len() as f64;
+    let (p_sum, moving) = (0..n)
+        .filter(|&i| s.kind[i] != Kind::Wall as u32)
+        .fold((0.0, 0usize), |(sum, m), i| (sum + s.p[i], m + 1));
+    let p_mean = p_sum / moving as f64;
     let mut out = Vec::new();
     for ring in rings {
         let nodes: Vec<usize> = (0..ring.len())
@@ -132,6 +134,7 @@ fn budget(
                 .then(|| bonds.get(s.id[i] as usize))
                 .flatten();
             let pi = s.p[i] / (s.rho[i] * s.rho[i]);
+            let ri = pressure::artificial_r(s.p[i], s.rho[i], prm);
             nb.for_each(i, &s.pos, |q| {
                 let r2 = q.r2();
                 let j = q.j as usize;
@@ -143,10 +146,7 @@ fn budget(
                         return;
                     }
                 }
-                let ar = |k: usize| pressure::artificial_r(s.p[k], s.rho[k], prm);
-                let f = q.w / prm.w_dx;
-                let stress = (ar(i) + ar(j)) * f.powi(4);
-                let full = pi + s.p[j] / (s.rho[j] * s.rho[j]) + stress;
+                let full = pressure::pair_term(pi, ri, s.p[j], s.rho[j], q.w, prm);
                 let level = p_mean / (s.rho[i] * s.rho[i]) + p_mean / (s.rho[j] * s.rho[j]);
                 let g = -prm.mass_of(s.kind[j]) * q.dwdr / r2.sqrt();
                 let torque = |term: f64| mi * cross(d, [g * term * q.r[0], g * term * q.r[1]]);

@@ -19,6 +19,20 @@ pub fn artificial_r(p: f64, rho: f64, prm: &Params) -> f64 {
     }
 }
 
+/// The pair term `p_i/ρ_i² + p_j/ρ_j² + R_ij f_ij⁴` (eqs. 2.14, 2.17) from
+/// particle i's `pi = p_i/ρ_i²` and `ri = R_i`, neighbour j's pressure and
+/// density, and `W_ij`.
+#[inline]
+pub fn pair_term(pi: f64, ri: f64, pj: f64, rhoj: f64, w: f64, prm: &Params) -> f64 {
+    let mut term = pi + pj / (rhoj * rhoj);
+    if prm.epsilon > 0.0 || prm.epsilon_positive > 0.0 {
+        let f = w / prm.w_dx;
+        let f2 = f * f;
+        term += (ri + artificial_r(pj, rhoj, prm)) * f2 * f2;
+    }
+    term
+}
+
 /// Pressure acceleration of every moving particle (walls get zero).
 #[allow(clippy::too_many_arguments)]
 pub fn pressure(
@@ -33,7 +47,6 @@ pub fn pressure(
     acc: &mut [[f64; 2]],
 ) {
     let mem = Kind::Membrane as u32;
-    let corrected = prm.epsilon > 0.0 || prm.epsilon_positive > 0.0;
     acc.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -61,12 +74,7 @@ pub fn pressure(
                         return;
                     }
                 }
-                let mut term = pi + p[j] / (rho[j] * rho[j]);
-                if corrected {
-                    let f = q.w / prm.w_dx;
-                    let f2 = f * f;
-                    term += (ri + artificial_r(p[j], rho[j], prm)) * f2 * f2;
-                }
+                let term = pair_term(pi, ri, p[j], rho[j], q.w, prm);
                 let g = prm.mass_of(kind[j]) * term * q.dwdr / r2.sqrt();
                 s[0] -= g * q.r[0];
                 s[1] -= g * q.r[1];
