@@ -35,6 +35,10 @@ struct Params {
     mass_membrane: f32,
     epsilon_positive: f32,  // artificial stress for p > 0 (0 in the paper)
     viscosity_central: u32, // 1: central viscous pair force (fluid.viscosity_form)
+    shift_rate: f32,        // particle shifting's A h U (0: off; stage `shift`)
+    _pad_a: u32,
+    _pad_b: u32,
+    _pad_c: u32,
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

@@ -1,5 +1,6 @@
 // correct.wgsl: stage `correct`: v = ṽ + Δt a^p (eq. 2.17 with its Δt) and
-// r = r(t) + Δt/2 (v(t) + v) (eq. 2.18), in two words as in `predict`. Twin of
+// r = r(t) + Δt/2 (v(t) + v) (eq. 2.18), in two words as in `predict`, plus
+// the particle shift `shift` left in `ghost` when the scene has one. Twin of
 // cpu::integrate::correct.
 @compute @workgroup_size(64)
 fn correct(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -12,7 +13,9 @@ fn correct(@builtin(global_invocation_id) gid: vec3<u32>) {
     let v = vel[i] + prm.dt * acc[i];
     vel[i] = v;
     let r0 = pos0[i];
-    let q = add_ds(r0.xy, r0.zw, 0.5 * prm.dt * (vel0[i] + v));
+    var d = 0.5 * prm.dt * (vel0[i] + v);
+    if (prm.shift_rate > 0.0) { d += ghost[i]; }
+    let q = add_ds(r0.xy, r0.zw, d);
     pos[i] = wrap(q.xy);
     pos_lo[i] = q.zw;
 }

@@ -37,6 +37,8 @@ pub enum Stage {
     WallPressure,
     /// Pressure acceleration (eq. 2.14), with Monaghan's artificial stress when on.
     Pressure,
+    /// Particle shifting down the concentration gradient (not in the paper; `fluid.shifting`).
+    Shift,
     /// Corrector `v = ṽ + Δt a^p` (eq. 2.17 with its Δt) and positions (eq. 2.18).
     Correct,
 }
@@ -57,6 +59,7 @@ impl Stage {
             Stage::Eos => "eos",
             Stage::WallPressure => "wall_pressure",
             Stage::Pressure => "pressure",
+            Stage::Shift => "shift",
             Stage::Correct => "correct",
         }
     }
@@ -94,6 +97,8 @@ pub struct Plan {
     pub bending: bool,
     /// Viscosity contrast on (cytoplasm differs from plasma).
     pub viscosity_contrast: bool,
+    /// Particle shifting on (`fluid.shifting > 0` in a flow that moves).
+    pub shifting: bool,
 }
 
 impl Plan {
@@ -131,7 +136,12 @@ impl Plan {
         if walls {
             stages.push(Stage::WallPressure);
         }
-        stages.extend([Stage::Pressure, Stage::Correct]);
+        stages.push(Stage::Pressure);
+        let shifting = scene.file.fluid.shifting > 0.0 && scene.velocity_max > 0.0;
+        if shifting {
+            stages.push(Stage::Shift);
+        }
+        stages.push(Stage::Correct);
 
         let limits = limits(scene, rings, state, geo);
         let (mut dt, mut dt_from) = limits.iter().map(|l| (l.dt, l.name.to_string())).fold(
@@ -154,6 +164,7 @@ impl Plan {
             membrane,
             bending,
             viscosity_contrast,
+            shifting,
         }
     }
 

@@ -46,6 +46,7 @@ fn wrong_type() {
 fn impossible_values() {
     assert_names("resolution.dx=0", "resolution.dx", "positive");
     assert_names("resolution.dx=-0.1", "resolution.dx", "positive");
+    assert_names("fluid.shifting=-1", "fluid.shifting", "must be >= 0");
     assert_names(
         "domain.length=0.2505",
         "domain.length",

@@ -8,7 +8,7 @@
 use rbc_sph::backend::Backend;
 use rbc_sph::cpu::grid::Neighbors;
 use rbc_sph::cpu::{
-    bending, body_force, density, eos, grid, integrate, pressure, skalak, viscosity, wall,
+    bending, body_force, density, eos, grid, integrate, pressure, shift, skalak, viscosity, wall,
 };
 use rbc_sph::gpu::{GpuBackend, GpuContext};
 use rbc_sph::params::Params;
@@ -287,6 +287,98 @@ fn central_viscosity_matches_its_cpu_twin() {
 }
 
 #[test]
+fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
+    // fluid.shifting: the same hostile input; the shift is read at r̃'s
+    // densities (walls' from wall_pressure), as the step does.
+    let (scene, s0, rings) = hostile_scene_with(&["fluid.shifting=5"]);
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+    assert!(prm.shift_rate > 0.0);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    assert!(plan.stages.iter().any(|s| s.name() == "shift"));
+    let g = grid::Grid::new(&geo, 2.0 * prm.h);
+    let (keys, order) = grid::sort(&g, &s0.pos);
+    let ranges = grid::cell_ranges(&g, &keys);
+    let mut s = s0.clone();
+    grid::gather_state(&order, &mut s);
+    let nb = Neighbors::build(&g, &ranges, &s.pos, prm.h);
+    density::density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
+    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
+    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    let mut d = vec![[0.0; 2]; s.len()];
+    shift::shift(&nb, &s.pos, &s.rho, &s.kind, &prm, plan.dt, &mut d);
+    gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "shift"]);
+    let (_, gd, _, _) = gpu.read_fields();
+    let e = rel_err(&flat2(&gd), &flat2d(&d));
+    // ∇C sums ~20 terms of either sign to a small remainder (the hole's rim
+    // and the seeded ring give it its largest values): the pressure sum's
+    // cancellation, so its tolerance.
+    assert!(e < 10.0 * TOL, "shift: {e:e}");
+    let moved = |k: Kind| (0..s.len()).any(|i| s.kind[i] == k as u32 && d[i] != [0.0, 0.0]);
+    assert!(moved(Kind::Plasma), "plasma round the hole must shift");
+    assert!(
+        !moved(Kind::Membrane) && !moved(Kind::Wall),
+        "membrane nodes and walls are material and must not shift"
+    );
+}
+
+#[test]
+fn shifting_run_matches_cpu() {
+    // 200 whole steps of the coarse shear scene with shifting: the shift
+    // reaches the positions through `correct` on both backends alike.
+    let scene = Scene::from_str(
+        include_str!("../cases/shear-coarse.toml"),
+        "shear-coarse.toml",
+        &["fluid.shifting=5".into()],
+    )
+    .unwrap();
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let prm = Params::new(&scene);
+    let steps = 200;
+    let mut cpu = rbc_sph::cpu::CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
+    cpu.advance(steps).unwrap();
+    let c = cpu.state().by_id();
+    let mut plain = rbc_sph::cpu::CpuBackend::new(
+        geo,
+        prm,
+        Plan::new(
+            &Scene::from_str(include_str!("../cases/shear-coarse.toml"), "s.toml", &[]).unwrap(),
+            &rings,
+            &s0,
+            &geo,
+        ),
+        rings.clone(),
+        s0.clone(),
+    );
+    plain.advance(steps).unwrap();
+    let p = plain.state().by_id();
+    let mut g = GpuBackend::new(GpuContext::new().unwrap(), geo, prm, plan, &rings, &s0).unwrap();
+    g.advance(steps).unwrap();
+    let g = g.state().by_id();
+    let dx = scene.dx();
+    let largest = |a: &State, b: &State| {
+        (0..a.len()).fold(0.0f64, |m, i| {
+            let d = geo.delta(a.pos[i], b.pos[i]);
+            m.max((d[0] * d[0] + d[1] * d[1]).sqrt())
+        })
+    };
+    let gap = largest(&g, &c);
+    let shifted = largest(&p, &c);
+    // The shift must have moved particles measurably, and the GPU must
+    // follow it: the whole-run bound, 1e-3 dx, and far below the shift.
+    assert!(
+        shifted > 1e-3 * dx,
+        "shifting moved particles by only {shifted:e}"
+    );
+    assert!(
+        gap < 1e-3 * dx,
+        "gpu vs cpu with shifting: {:.2e} dx",
+        gap / dx
+    );
+}
+
+#[test]
 fn whole_run_matches_cpu_and_is_deterministic() {
     // The coarse shear scene for 2,000 steps on GPU and CPU.
     let scene = Scene::from_str(
@@ -452,7 +544,9 @@ fn body_force_predict_and_correct_match() {
     let e = rel_err(&flat2d(&st.vel), &flat2d(&vel));
     assert!(e < TOL, "predict velocities: {e:e}");
     // Corrector, fed the acceleration both sides hold (viscosity + body force).
-    integrate::correct(&geo, &kind, &acc, &pos0, &vel0, dt, &mut pos, &mut vel);
+    integrate::correct(
+        &geo, &kind, &acc, &pos0, &vel0, dt, None, &mut pos, &mut vel,
+    );
     gpu_b.run_stages(&["correct"]);
     let st = gpu_b.state();
     assert!(

@@ -48,6 +48,14 @@ fn stages_follow_the_effects() {
     assert!(
         !shear.stages.contains(&Stage::BodyForce) && shear.stages.contains(&Stage::WallVelocity)
     );
+    // Particle shifting only when a scene asks for it, right before the corrector.
+    assert!(!shear.stages.contains(&Stage::Shift) && !shear.shifting);
+    let shifted = plan_of(
+        include_str!("../cases/shear-coarse.toml"),
+        &["fluid.shifting=5"],
+    );
+    let n = shifted.stages.len();
+    assert_eq!(shifted.stages[n - 2..], [Stage::Shift, Stage::Correct]);
 }
 
 #[test]

@@ -26,7 +26,8 @@ pub fn predict(
 }
 
 /// Corrector `v = ṽ + Δt a^p` (eq. 2.17, with the Δt its print lacks) and
-/// positions `r = r(t) + Δt/2 (v(t) + v)` (eq. 2.18), in place.
+/// positions `r = r(t) + Δt/2 (v(t) + v)` (eq. 2.18), plus the particle
+/// shift `δr` when the scene has one (stage `shift`), in place.
 #[allow(clippy::too_many_arguments)]
 pub fn correct(
     geo: &Geometry,
@@ -35,6 +36,7 @@ pub fn correct(
     pos0: &[[f64; 2]],
     vel0: &[[f64; 2]],
     dt: f64,
+    shift: Option<&[[f64; 2]]>,
     pos: &mut [[f64; 2]],
     vel: &mut [[f64; 2]],
 ) {
@@ -47,6 +49,14 @@ pub fn correct(
                 v[1] += dt * acc[i][1];
             }
             let r0 = pos0[i];
+            if let Some(s) = shift {
+                let d = [
+                    0.5 * dt * (vel0[i][0] + v[0]) + s[i][0],
+                    0.5 * dt * (vel0[i][1] + v[1]) + s[i][1],
+                ];
+                *r = geo.wrap([r0[0] + d[0], r0[1] + d[1]]);
+                return;
+            }
             *r = geo.wrap([
                 r0[0] + 0.5 * dt * (vel0[i][0] + v[0]),
                 r0[1] + 0.5 * dt * (vel0[i][1] + v[1]),

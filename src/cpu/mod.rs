@@ -8,6 +8,7 @@ pub mod eos;
 pub mod grid;
 pub mod integrate;
 pub mod pressure;
+pub mod shift;
 pub mod skalak;
 pub mod viscosity;
 pub mod wall;
@@ -38,6 +39,8 @@ pub struct CpuBackend {
     ghost: Vec<[f64; 2]>,
     pos0: Vec<[f64; 2]>,
     vel0: Vec<[f64; 2]>,
+    /// Particle shifts of the step (stage `shift`, when on).
+    shift: Vec<[f64; 2]>,
     seconds: Vec<f64>,
     /// Wall seconds building the neighbour table (the CPU's grid walk).
     nb_seconds: f64,
@@ -45,7 +48,7 @@ pub struct CpuBackend {
     bonds: Vec<[u32; 4]>,
 }
 
-const ALL_STAGES: [Stage; 13] = [
+const ALL_STAGES: [Stage; 14] = [
     Stage::Sort,
     Stage::CellRanges,
     Stage::Density,
@@ -58,6 +61,7 @@ const ALL_STAGES: [Stage; 13] = [
     Stage::Eos,
     Stage::WallPressure,
     Stage::Pressure,
+    Stage::Shift,
     Stage::Correct,
 ];
 
@@ -88,6 +92,7 @@ impl CpuBackend {
             ghost: vec![[0.0; 2]; n],
             pos0: vec![[0.0; 2]; n],
             vel0: vec![[0.0; 2]; n],
+            shift: vec![[0.0; 2]; n],
             seconds: vec![0.0; ALL_STAGES.len()],
             nb_seconds: 0.0,
             bonds: bonds_of(&rings_for_bonds, prm.bond_exclusion),
@@ -192,6 +197,19 @@ impl CpuBackend {
                 &b.nb, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.s.id, &b.bonds, &b.prm, &mut b.acc,
             )
         });
+        if self.plan.shifting {
+            self.timed(Stage::Shift, |b| {
+                shift::shift(
+                    &b.nb,
+                    &b.s.pos,
+                    &b.s.rho,
+                    &b.s.kind,
+                    &b.prm,
+                    dt,
+                    &mut b.shift,
+                )
+            });
+        }
         self.timed(Stage::Correct, |b| {
             integrate::correct(
                 &b.geo,
@@ -200,6 +218,7 @@ impl CpuBackend {
                 &b.pos0,
                 &b.vel0,
                 dt,
+                b.plan.shifting.then_some(&b.shift[..]),
                 &mut b.s.pos,
                 &mut b.s.vel,
             )

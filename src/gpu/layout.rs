@@ -42,6 +42,10 @@ pub struct GpuParams {
     pub mass_membrane: f32,
     pub epsilon_positive: f32,
     pub viscosity_central: u32,
+    pub shift_rate: f32,
+    pub _pad_a: u32,
+    pub _pad_b: u32,
+    pub _pad_c: u32,
 }
 
 /// `MemNode` in `shaders/common.wgsl`: one membrane node, its ring neighbours by id and rest geometry.
@@ -86,7 +90,7 @@ pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 /// Stage shaders: `(file stem, entry point, source)`. One file per stage; the
 /// entry point is named after the stage (`slots` → `slots_table`, as `slots`
 /// names the buffer).
-pub const STAGES: [(&str, &str, &str); 16] = [
+pub const STAGES: [(&str, &str, &str); 17] = [
     (
         "sort_keys",
         "sort_keys",
@@ -153,6 +157,7 @@ pub const STAGES: [(&str, &str, &str); 16] = [
         "pressure",
         include_str!("../../shaders/pressure.wgsl"),
     ),
+    ("shift", "shift", include_str!("../../shaders/shift.wgsl")),
     (
         "correct",
         "correct",

@@ -261,6 +261,11 @@ impl GpuBackend {
             epsilon: prm.epsilon as f32,
             epsilon_positive: prm.epsilon_positive as f32,
             viscosity_central: u32::from(prm.viscosity_central),
+            shift_rate: if plan.shifting {
+                prm.shift_rate as f32
+            } else {
+                0.0
+            },
             w_dx: prm.w_dx as f32,
             g_x: prm.g[0] as f32,
             g_y: prm.g[1] as f32,
@@ -268,6 +273,9 @@ impl GpuBackend {
             c_skalak: prm.c_skalak as f32,
             dt: plan.dt as f32,
             mass_membrane: prm.mass_membrane as f32,
+            _pad_a: 0,
+            _pad_b: 0,
+            _pad_c: 0,
         };
         let usage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_SRC
@@ -694,6 +702,7 @@ impl GpuBackend {
                 ("eos", n),
                 ("wall_pressure", n),
                 ("pressure", n),
+                ("shift", n),
                 ("correct", n),
             ],
             timed,
@@ -766,10 +775,17 @@ impl GpuBackend {
         .iter()
         .filter(|s| self.pipelines.contains_key(*s))
         .count()
-            + ["density", "eos", "wall_pressure", "pressure", "correct"]
-                .iter()
-                .filter(|s| self.pipelines.contains_key(*s))
-                .count();
+            + [
+                "density",
+                "eos",
+                "wall_pressure",
+                "pressure",
+                "shift",
+                "correct",
+            ]
+            .iter()
+            .filter(|s| self.pipelines.contains_key(*s))
+            .count();
         2 * sort + physics
     }
 

@@ -100,6 +100,10 @@ pub struct Fluid {
     /// Background pressure added to the EOS (0: the paper's scheme).
     #[serde(default)]
     pub background_pressure: f64,
+    /// Particle shifting's coefficient `A`, `δr = -A h U Δt ∇C` (stage
+    /// `shift`; Sun et al.'s δ+SPH uses 4). 0, the paper's scheme, is off.
+    #[serde(default)]
+    pub shifting: f64,
     /// Ring neighbours on each side of a membrane node that exert no SPH
     /// pressure on it (0, 1 or 2): a spring already sets their spacing, and
     /// their pairwise pressure would pre-stretch the membrane (README).
@@ -486,6 +490,12 @@ impl Scene {
             return Err(bad(
                 "fluid.artificial_stress_positive",
                 format!("{} is outside [0, 1)", f.artificial_stress_positive),
+            ));
+        }
+        if !(f.shifting.is_finite() && f.shifting >= 0.0) {
+            return Err(bad(
+                "fluid.shifting",
+                format!("{} must be >= 0", f.shifting),
             ));
         }
         if !(f.background_pressure.is_finite() && f.background_pressure >= 0.0) {
