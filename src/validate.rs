@@ -1182,6 +1182,25 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
             &mut out,
         );
+        // The same ring with particle shifting (not the paper's scheme): what
+        // the shear-built particle disorder costs the rate (README, "The cell").
+        let (o, _, s) = run_cell_case_in(
+            "ring-circle",
+            "ring-circle-shifted",
+            &["fluid.shifting=5"],
+            backend,
+        )?;
+        let c = &o.summary.metrics.cells[0];
+        emit(
+            check(
+                "circular ring, particle shifting A = 5 (not the paper's scheme): |ω|/k",
+                format!("{:.4}", c.rotation_over_k),
+                "0.5 ± 5 %",
+                (c.rotation_over_k / 0.5 - 1.0).abs() <= 0.05,
+                s,
+            ),
+            &mut out,
+        );
         let (o, sc, s) = run_cell_case("ellipse-stiff", backend)?;
         let c = &o.summary.metrics.cells[0];
         let b = sc.file.cell[0].aspect;
