@@ -1170,37 +1170,30 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         );
     }
     if want("rings") {
-        let (o, _, s) = run_cell_case("ring-circle", backend)?;
-        let c = &o.summary.metrics.cells[0];
-        emit(
-            check(
-                "circular ring: |ω|/k",
-                format!("{:.4}", c.rotation_over_k),
-                "0.5 ± 5 %",
-                (c.rotation_over_k / 0.5 - 1.0).abs() <= 0.05,
-                s,
-            ),
-            &mut out,
-        );
-        // The same ring with particle shifting (not the paper's scheme): what
-        // the shear-built particle disorder costs the rate (README, "The cell").
-        let (o, _, s) = run_cell_case_in(
-            "ring-circle",
-            "ring-circle-shifted",
-            &["fluid.shifting=5"],
-            backend,
-        )?;
-        let c = &o.summary.metrics.cells[0];
-        emit(
-            check(
+        // The ring as the scene has it, then with particle shifting (not the
+        // paper's scheme): what the shear-built particle disorder costs the
+        // rate (README, "The cell").
+        for (out_dir, overrides, name) in [
+            ("ring-circle", &[][..], "circular ring: |ω|/k"),
+            (
+                "ring-circle-shifted",
+                &["fluid.shifting=5"][..],
                 "circular ring, particle shifting A = 5 (not the paper's scheme): |ω|/k",
-                format!("{:.4}", c.rotation_over_k),
-                "0.5 ± 5 %",
-                (c.rotation_over_k / 0.5 - 1.0).abs() <= 0.05,
-                s,
             ),
-            &mut out,
-        );
+        ] {
+            let (o, _, s) = run_cell_case_in("ring-circle", out_dir, overrides, backend)?;
+            let w = o.summary.metrics.cells[0].rotation_over_k;
+            emit(
+                check(
+                    name,
+                    format!("{w:.4}"),
+                    "0.5 ± 5 %",
+                    (w / 0.5 - 1.0).abs() <= 0.05,
+                    s,
+                ),
+                &mut out,
+            );
+        }
         let (o, sc, s) = run_cell_case("ellipse-stiff", backend)?;
         let c = &o.summary.metrics.cells[0];
         let b = sc.file.cell[0].aspect;

@@ -321,38 +321,37 @@ fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
     );
 }
 
-#[test]
-fn shifting_run_matches_cpu() {
-    // 200 whole steps of the coarse shear scene with shifting: the shift
-    // reaches the positions through `correct` on both backends alike.
+/// The coarse shear scene with `overrides`, its start, and its state by id
+/// after `steps` on the CPU path.
+#[allow(clippy::type_complexity)]
+fn coarse_shear_on_cpu(
+    overrides: &[&str],
+    steps: u64,
+) -> (Scene, Geometry, State, Vec<Ring>, Plan, Params, State) {
+    let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let scene = Scene::from_str(
         include_str!("../cases/shear-coarse.toml"),
         "shear-coarse.toml",
-        &["fluid.shifting=5".into()],
+        &ov,
     )
     .unwrap();
     let geo = seed::geometry(&scene);
     let (s0, rings) = seed::seed(&scene);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     let prm = Params::new(&scene);
-    let steps = 200;
     let mut cpu = rbc_sph::cpu::CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
     cpu.advance(steps).unwrap();
     let c = cpu.state().by_id();
-    let mut plain = rbc_sph::cpu::CpuBackend::new(
-        geo,
-        prm,
-        Plan::new(
-            &Scene::from_str(include_str!("../cases/shear-coarse.toml"), "s.toml", &[]).unwrap(),
-            &rings,
-            &s0,
-            &geo,
-        ),
-        rings.clone(),
-        s0.clone(),
-    );
-    plain.advance(steps).unwrap();
-    let p = plain.state().by_id();
+    (scene, geo, s0, rings, plan, prm, c)
+}
+
+#[test]
+fn shifting_run_matches_cpu() {
+    // 200 whole steps of the coarse shear scene with shifting: the shift
+    // reaches the positions through `correct` on both backends alike.
+    let steps = 200;
+    let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&["fluid.shifting=5"], steps);
+    let (.., p) = coarse_shear_on_cpu(&[], steps);
     let mut g = GpuBackend::new(GpuContext::new().unwrap(), geo, prm, plan, &rings, &s0).unwrap();
     g.advance(steps).unwrap();
     let g = g.state().by_id();
@@ -365,8 +364,9 @@ fn shifting_run_matches_cpu() {
     };
     let gap = largest(&g, &c);
     let shifted = largest(&p, &c);
-    // The shift must have moved particles measurably, and the GPU must
-    // follow it: the whole-run bound, 1e-3 dx, and far below the shift.
+    // The shift must have moved particles by more than the whole-run bound,
+    // 1e-3 dx, and the GPU must follow it to within that bound.
+    eprintln!("shifted {:.2e} dx, gpu vs cpu {:.2e} dx", shifted / dx, gap / dx);
     assert!(
         shifted > 1e-3 * dx,
         "shifting moved particles by only {shifted:e}"
@@ -381,20 +381,8 @@ fn shifting_run_matches_cpu() {
 #[test]
 fn whole_run_matches_cpu_and_is_deterministic() {
     // The coarse shear scene for 2,000 steps on GPU and CPU.
-    let scene = Scene::from_str(
-        include_str!("../cases/shear-coarse.toml"),
-        "shear-coarse.toml",
-        &[],
-    )
-    .unwrap();
-    let geo = seed::geometry(&scene);
-    let (s0, rings) = seed::seed(&scene);
-    let plan = Plan::new(&scene, &rings, &s0, &geo);
-    let prm = Params::new(&scene);
     let steps = 2000;
-    let mut cpu = rbc_sph::cpu::CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
-    cpu.advance(steps).unwrap();
-    let c = cpu.state().by_id();
+    let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&[], steps);
     let run_gpu = || {
         let mut g = GpuBackend::new(
             GpuContext::new().unwrap(),
