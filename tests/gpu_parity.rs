@@ -263,19 +263,26 @@ fn every_stage_matches_its_cpu_twin() {
     assert!(e < 10.0 * TOL, "pressure: {e:e}");
 }
 
+/// The CPU side of a stage check: `s0` sorted into the grid, its neighbour
+/// table, and its densities.
+fn sorted_with_density(geo: &Geometry, prm: &Params, s0: &State) -> (State, Neighbors) {
+    let g = grid::Grid::new(geo, 2.0 * prm.h);
+    let (keys, order) = grid::sort(&g, &s0.pos);
+    let ranges = grid::cell_ranges(&g, &keys);
+    let mut s = s0.clone();
+    grid::gather_state(&order, &mut s);
+    let nb = Neighbors::build(&g, &ranges, &s.pos, prm.h);
+    density::density(&nb, &s.pos, &s.kind, prm, &mut s.rho);
+    (s, nb)
+}
+
 #[test]
 fn central_viscosity_matches_its_cpu_twin() {
     // fluid.viscosity_form = "central": the same hostile input, viscosity stage.
     let (scene, s0, rings) = hostile_scene_with(&["fluid.viscosity_form=\"central\""]);
     let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
     assert!(prm.viscosity_central);
-    let g = grid::Grid::new(&geo, 2.0 * prm.h);
-    let (keys, order) = grid::sort(&g, &s0.pos);
-    let ranges = grid::cell_ranges(&g, &keys);
-    let mut s = s0.clone();
-    grid::gather_state(&order, &mut s);
-    let nb = Neighbors::build(&g, &ranges, &s.pos, prm.h);
-    density::density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
+    let (s, nb) = sorted_with_density(&geo, &prm, &s0);
     let mut ghost = vec![[0.0; 2]; s.len()];
     wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
     let mut acc = vec![[0.0; 2]; s.len()];
@@ -295,13 +302,7 @@ fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
     assert!(prm.shift_rate > 0.0);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     assert!(plan.stages.iter().any(|s| s.name() == "shift"));
-    let g = grid::Grid::new(&geo, 2.0 * prm.h);
-    let (keys, order) = grid::sort(&g, &s0.pos);
-    let ranges = grid::cell_ranges(&g, &keys);
-    let mut s = s0.clone();
-    grid::gather_state(&order, &mut s);
-    let nb = Neighbors::build(&g, &ranges, &s.pos, prm.h);
-    density::density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
+    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
     eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
     wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
     let mut d = vec![[0.0; 2]; s.len()];
@@ -366,7 +367,11 @@ fn shifting_run_matches_cpu() {
     let shifted = largest(&p, &c);
     // The shift must have moved particles by more than the whole-run bound,
     // 1e-3 dx, and the GPU must follow it to within that bound.
-    eprintln!("shifted {:.2e} dx, gpu vs cpu {:.2e} dx", shifted / dx, gap / dx);
+    eprintln!(
+        "shifted {:.2e} dx, gpu vs cpu {:.2e} dx",
+        shifted / dx,
+        gap / dx
+    );
     assert!(
         shifted > 1e-3 * dx,
         "shifting moved particles by only {shifted:e}"
