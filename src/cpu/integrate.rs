@@ -49,17 +49,13 @@ pub fn correct(
                 v[1] += dt * acc[i][1];
             }
             let r0 = pos0[i];
+            let mut d = [
+                0.5 * dt * (vel0[i][0] + v[0]),
+                0.5 * dt * (vel0[i][1] + v[1]),
+            ];
             if let Some(s) = shift {
-                let d = [
-                    0.5 * dt * (vel0[i][0] + v[0]) + s[i][0],
-                    0.5 * dt * (vel0[i][1] + v[1]) + s[i][1],
-                ];
-                *r = geo.wrap([r0[0] + d[0], r0[1] + d[1]]);
-                return;
+                d = [d[0] + s[i][0], d[1] + s[i][1]];
             }
-            *r = geo.wrap([
-                r0[0] + 0.5 * dt * (vel0[i][0] + v[0]),
-                r0[1] + 0.5 * dt * (vel0[i][1] + v[1]),
-            ]);
+            *r = geo.wrap([r0[0] + d[0], r0[1] + d[1]]);
         });
 }

@@ -151,6 +151,27 @@ const B_HOME: usize = 24;
 const B_HOME_SORTED: usize = 25;
 const B_POS_LO: usize = 26;
 const B_POS_LO_SORTED: usize = 27;
+
+/// The stages of each half of the step (PHYSICS.md §3), in order: at r(t)
+/// up to the predictor, at r̃ up to the corrector, each after a sort. Only
+/// those the Plan has get a pipeline and a dispatch.
+const PREDICTOR: [&str; 7] = [
+    "density",
+    "wall_velocity",
+    "viscosity",
+    "body_force",
+    "skalak",
+    "bending",
+    "predict",
+];
+const CORRECTOR: [&str; 6] = [
+    "density",
+    "eos",
+    "wall_pressure",
+    "pressure",
+    "shift",
+    "correct",
+];
 /// The arrays `gather` reorders, each with its gather target. The stages see
 /// them through one of two bind groups, the second with each pair swapped, and
 /// each sort switches to the other, so the sorted arrays are never copied back.
@@ -261,11 +282,8 @@ impl GpuBackend {
             epsilon: prm.epsilon as f32,
             epsilon_positive: prm.epsilon_positive as f32,
             viscosity_central: u32::from(prm.viscosity_central),
-            shift_rate: if plan.shifting {
-                prm.shift_rate as f32
-            } else {
-                0.0
-            },
+            // 0 unless the Plan has `shift` (A = 0, or a flow at rest).
+            shift_rate: prm.shift_rate as f32,
             w_dx: prm.w_dx as f32,
             g_x: prm.g[0] as f32,
             g_y: prm.g[1] as f32,
@@ -567,6 +585,16 @@ impl GpuBackend {
         &self.bufs.storage[k]
     }
 
+    /// Items a stage's dispatch covers: membrane nodes for the ring stages,
+    /// else every particle.
+    fn items(&self, stage: &str) -> u32 {
+        if matches!(stage, "skalak" | "bending") {
+            self.prm.n_membrane
+        } else {
+            self.n
+        }
+    }
+
     fn groups(&self, count: u32, per: u32) -> u32 {
         count.div_ceil(per).max(1)
     }
@@ -672,7 +700,6 @@ impl GpuBackend {
     }
 
     fn encode_step_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
-        let (n, nm) = (self.n, self.prm.n_membrane);
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
         self.encode_sort_with(enc, timed);
         if !self.plan.walls {
@@ -681,15 +708,7 @@ impl GpuBackend {
         self.group(
             enc,
             "rbc.predictor",
-            &[
-                ("density", n),
-                ("wall_velocity", n),
-                ("viscosity", n),
-                ("body_force", n),
-                ("skalak", nm),
-                ("bending", nm),
-                ("predict", n),
-            ],
+            &PREDICTOR.map(|s| (s, self.items(s))),
             timed,
         );
         // Evaluation at r̃: density, pressure → corrector.
@@ -697,14 +716,7 @@ impl GpuBackend {
         self.group(
             enc,
             "rbc.corrector",
-            &[
-                ("density", n),
-                ("eos", n),
-                ("wall_pressure", n),
-                ("pressure", n),
-                ("shift", n),
-                ("correct", n),
-            ],
+            &CORRECTOR.map(|s| (s, self.items(s))),
             timed,
         );
     }
@@ -763,27 +775,9 @@ impl GpuBackend {
     /// Dispatches per step (for `bench --plan`).
     pub fn dispatches_per_step(&self) -> usize {
         let sort = 1 + 3 * self.sort_bgs.len() + 3;
-        let physics = [
-            "density",
-            "wall_velocity",
-            "viscosity",
-            "body_force",
-            "skalak",
-            "bending",
-            "predict",
-        ]
-        .iter()
-        .filter(|s| self.pipelines.contains_key(*s))
-        .count()
-            + [
-                "density",
-                "eos",
-                "wall_pressure",
-                "pressure",
-                "shift",
-                "correct",
-            ]
+        let physics = PREDICTOR
             .iter()
+            .chain(&CORRECTOR)
             .filter(|s| self.pipelines.contains_key(*s))
             .count();
         2 * sort + physics
@@ -865,11 +859,7 @@ impl GpuBackend {
             if *st == "sort" {
                 self.encode_sort(&mut enc);
             } else {
-                let count = if matches!(*st, "skalak" | "bending") {
-                    self.prm.n_membrane
-                } else {
-                    self.n
-                };
+                let count = self.items(st);
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some(st),
                     timestamp_writes: None,
