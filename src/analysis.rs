@@ -556,10 +556,24 @@ impl CellTracker {
     /// unwrapped inclination crosses (linear interpolation between
     /// observations). Each level counts once, at its last crossing: a cell
     /// started along the flow (θ = 0) jitters about that level before it turns,
-    /// and every jitter would otherwise count as half a turn. `None` until two
-    /// levels have been crossed.
+    /// and every jitter would otherwise count as half a turn. The first
+    /// observation comes one interval after the start, so a cell seeded along
+    /// the flow may already lie past θ = 0 and only fall from there; then it
+    /// never crosses 0, and its first half-turn would go uncounted. So a level
+    /// the first two observations move away from, and which the line through
+    /// them reaches at most one and a half intervals before the first, counts
+    /// as crossed where that line reaches it (not before t = 0).
+    /// `None` until two levels have been crossed.
     pub fn tumbling_period(&self) -> Option<f64> {
         let mut crossings: Vec<(f64, f64)> = Vec::new();
+        if let [a, b, ..] = self.history.as_slice() {
+            let level = (a.theta / PI).round();
+            let (off, step) = (a.theta - level * PI, b.theta - a.theta);
+            if off * step >= 0.0 && off.abs() <= 1.5 * step.abs() && step != 0.0 {
+                let at = a.t - off / step * (b.t - a.t);
+                crossings.push((level, at.max(0.0)));
+            }
+        }
         for w in self.history.windows(2) {
             let (a, b) = ((w[0].theta / PI).floor(), (w[1].theta / PI).floor());
             if a != b {
