@@ -514,7 +514,11 @@ fn settled_steps_check(
 }
 
 /// The paper-resolution cell scenes behind `validate --cells`, embedded.
-pub const CELL_CASES: [(&str, &str); 11] = [
+pub const CELL_CASES: [(&str, &str); 12] = [
+    (
+        "cases/cell-rest.toml",
+        include_str!("../cases/cell-rest.toml"),
+    ),
     ("cases/shear.toml", include_str!("../cases/shear.toml")),
     (
         "cases/shear-tumbling.toml",
@@ -565,7 +569,8 @@ pub const STEADY_UNTIL: f64 = 40.0;
 pub const SWEEP_UNTIL: f64 = 80.0;
 
 /// The groups of `validate --cells`, each a set of cell scenes and its checks.
-pub const CELL_GROUPS: [&str; 10] = [
+pub const CELL_GROUPS: [&str; 11] = [
+    "rest",
     "shear",
     "knobs",
     "steady",
@@ -653,6 +658,62 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         );
         out.push(c);
     };
+    if want("rest") {
+        // A cell at rest in still fluid at the paper's resolution keeps its
+        // shape for 1e5 steps: the largest drift over every observation, not
+        // the last one, since the seeded lattice relaxes first.
+        let (o, _, s) = run_cell_case("cell-rest", backend)?;
+        let largest = |f: &dyn Fn(&analysis::CellShape) -> f64| {
+            o.rows
+                .iter()
+                .map(|r| f(&r.cells[0]).abs())
+                .fold(0.0, f64::max)
+        };
+        let steps = o.summary.steps;
+        emit(
+            check(
+                "cell at rest: steps",
+                steps.to_string(),
+                "≥ 100000",
+                steps >= 100_000,
+                s,
+            ),
+            &mut out,
+        );
+        let dp = largest(&|c| c.perimeter_change);
+        emit(
+            check(
+                "cell at rest: largest perimeter change, either sign",
+                pct(dp),
+                "≤ 0.1 %",
+                dp <= 1e-3,
+                0.0,
+            ),
+            &mut out,
+        );
+        let da = largest(&|c| c.area_change);
+        emit(
+            check(
+                "cell at rest: largest area change, either sign",
+                pct(da),
+                "≤ 0.5 %",
+                da <= 5e-3,
+                0.0,
+            ),
+            &mut out,
+        );
+        let leak = o.rows.iter().map(|r| r.leakage).max().unwrap_or(0);
+        emit(
+            check(
+                "cell at rest: leakage (largest seen)",
+                leak.to_string(),
+                "0",
+                leak == 0,
+                0.0,
+            ),
+            &mut out,
+        );
+    }
     if want("shear") {
         // The paper's resolution (Fig. 3: 96 nodes, 4a / 78), at the default Re.
         let (o, _, s) = run_cell_case_in("shear", "shear-paper", &SHEAR_PAPER_RESOLUTION, backend)?;
