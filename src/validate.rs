@@ -702,7 +702,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
             &mut out,
         );
-        let leak = o.rows.iter().map(|r| r.leakage).max().unwrap_or(0);
+        let leak = o.summary.metrics.cells[0].max_leakage;
         emit(
             check(
                 "cell at rest: leakage (largest seen)",
