@@ -5,7 +5,7 @@
 use crate::analysis;
 use crate::error::Result;
 use crate::run::{self, BackendChoice, Outcome, RunOptions};
-use crate::scene::Scene;
+use crate::scene::{Scene, Shape};
 use std::time::Instant;
 
 /// The validation scenes, embedded.
@@ -641,6 +641,25 @@ fn check(name: &str, measured: String, expected: &str, pass: bool, seconds: f64)
     }
 }
 
+/// What creeping flow gives in the exact-answer scenes' own box, 8a × 8a,
+/// periodic in x between moving walls, with the body at its centre: a rigid
+/// circle of radius a turns at 0.4856 k, a rigid b/a = 0.5 ellipse tumbles
+/// with kT = 16.26 (`python3 docs/scripts/stokes_box.py circle`,
+/// `... ellipse --angles 12`; README "The box's own answer"). The bounds stay
+/// against k/2 and Jeffery's period; this is printed beside them, and only
+/// for the geometry it was computed for.
+fn box_answer(scene: &Scene) -> Option<f64> {
+    let (d, c) = (&scene.file.domain, scene.file.cell.first()?);
+    if d.length != 8.0 || d.height != 8.0 || c.center != [4.0, 4.0] || c.radius != 1.0 {
+        return None;
+    }
+    match c.shape {
+        Shape::Circle => Some(0.4856),
+        Shape::Ellipse if c.aspect == 0.5 => Some(16.26),
+        _ => None,
+    }
+}
+
 /// The paper-resolution cell checks of issue-level targets (PHYSICS.md §7,
 /// README "The cell"), one group at a time: `groups` picks from
 /// [`CELL_GROUPS`] (empty: all). Each check prints as soon as its runs end.
@@ -1242,12 +1261,19 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 "circular ring, particle shifting A = 5 (not the paper's scheme): |ω|/k",
             ),
         ] {
-            let (o, _, s) = run_cell_case_in("ring-circle", out_dir, overrides, backend)?;
+            let (o, sc, s) = run_cell_case_in("ring-circle", out_dir, overrides, backend)?;
             let w = o.summary.metrics.cells[0].rotation_over_k;
+            let beside = match box_answer(&sc) {
+                Some(circle) => format!(
+                    " (creeping flow in this box: {circle}, {:+.1} %)",
+                    100.0 * (w / circle - 1.0)
+                ),
+                None => String::new(),
+            };
             emit(
                 check(
                     name,
-                    format!("{w:.4}"),
+                    format!("{w:.4}{beside}"),
                     "0.5 ± 5 %",
                     (w / 0.5 - 1.0).abs() <= 0.05,
                     s,
@@ -1260,10 +1286,17 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         let b = sc.file.cell[0].aspect;
         let jeffery = 2.0 * std::f64::consts::PI * (1.0 + b * b) / b;
         let measured = c.tumbling_period_k.unwrap_or(f64::NAN);
+        let beside = match box_answer(&sc) {
+            Some(period) => format!(
+                "; creeping flow in this box {period}, {:+.1} %",
+                100.0 * (measured / period - 1.0)
+            ),
+            None => String::new(),
+        };
         emit(
             check(
                 "stiff ellipse: tumbling period kT",
-                format!("{measured:.3} (Jeffery {jeffery:.3})"),
+                format!("{measured:.3} (Jeffery {jeffery:.3}{beside})"),
                 "Jeffery ± 10 %",
                 (measured / jeffery - 1.0).abs() <= 0.10,
                 s,
@@ -1309,6 +1342,34 @@ mod tests {
         assert!(!settled_steps_check("θ", v, [0.1, 0.1, 3.2], (2, "°"), 0.0).pass);
         let opposed = [12.06, 11.56, 8.0];
         assert!(!settled_steps_check("θ", opposed, [0.30, -0.40, 0.0], (2, "°"), 0.0).pass);
+    }
+
+    /// The box's creeping-flow answers are printed only for the geometry
+    /// they were computed for: the two scenes as they are, not a larger box,
+    /// a moved cell or another aspect.
+    #[test]
+    fn box_answer_only_for_its_own_geometry() {
+        let scene = |stem: &str, ov: &[&str]| {
+            let (path, text) = CELL_CASES
+                .iter()
+                .find(|(p, _)| *p == format!("cases/{stem}.toml"))
+                .copied()
+                .unwrap();
+            let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+            Scene::from_str(text, path, &ov).unwrap()
+        };
+        assert_eq!(box_answer(&scene("ring-circle", &[])), Some(0.4856));
+        assert_eq!(box_answer(&scene("ellipse-stiff", &[])), Some(16.26));
+        for ov in [
+            "domain.length=16",
+            "domain.height=16",
+            "cell.0.center=[4,3]",
+            "cell.0.radius=0.8",
+        ] {
+            assert_eq!(box_answer(&scene("ring-circle", &[ov])), None, "{ov}");
+        }
+        let other_aspect = scene("ellipse-stiff", &["cell.0.aspect=0.4"]);
+        assert_eq!(box_answer(&other_aspect), None);
     }
 
     /// Relative changes: `|b/a - 1|` per pair, the largest returned.
