@@ -188,6 +188,26 @@ fn tumbling_period_counts_jitter_about_the_start_once() {
     );
 }
 
+/// A rigid b/a = 0.5 ellipse on Jeffery's orbit, tan θ = (b/a) tan(-a b k t
+/// / (a² + b²)), observed every 0.05 time units at the steps `ks`; with the
+/// orbit's period 2π (a² + b²)/(a b k).
+fn jeffery_tracker(ks: std::ops::RangeInclusive<u32>) -> (CellTracker, f64) {
+    let (a, b) = (1.0, 0.5);
+    let period = 2.0 * PI * (a * a + b * b) / (a * b);
+    let r = ring();
+    let mut tr = CellTracker::default();
+    for k in ks {
+        let t = 0.05 * k as f64;
+        let psi = -a * b * t / (a * a + b * b);
+        // Unwrapped orientation: atan2 keeps the quadrant of ψ.
+        let theta = (b * psi.sin()).atan2(a * psi.cos());
+        // The membrane moves with the body: the material phase is fixed.
+        let poly = ellipse(a, b, 0.3, theta);
+        tr.observe(t, &cell_shape(&r, &poly), &geo());
+    }
+    (tr, period)
+}
+
 #[test]
 fn tumbling_period_counts_the_first_half_turn_of_a_cell_first_seen_past_0() {
     // A cell seeded along the flow is first observed one interval later,
@@ -195,17 +215,7 @@ fn tumbling_period_counts_the_first_half_turn_of_a_cell_first_seen_past_0() {
     // and a run that ends after one half-turn crosses only -π. The start is
     // the first level. Jeffery's orbit from θ = 0 at t = 0, observed from t =
     // 0.05 to just past T/2.
-    let (a, b) = (1.0, 0.5);
-    let period = 2.0 * PI * (a * a + b * b) / (a * b);
-    let r = ring();
-    let mut tr = CellTracker::default();
-    for k in 1..=180 {
-        let t = 0.05 * k as f64;
-        let psi = -a * b * t / (a * a + b * b);
-        let theta = (b * psi.sin()).atan2(a * psi.cos());
-        let poly = ellipse(a, b, 0.3, theta);
-        tr.observe(t, &cell_shape(&r, &poly), &geo());
-    }
+    let (tr, period) = jeffery_tracker(1..=180);
     let measured = tr
         .tumbling_period()
         .expect("the start and -π are two levels");
@@ -218,20 +228,7 @@ fn tumbling_period_counts_the_first_half_turn_of_a_cell_first_seen_past_0() {
 
 #[test]
 fn jeffery_period_of_a_tumbling_rigid_ellipse() {
-    // Jeffery: tan θ = (b/a) tan(-a b k t / (a² + b²)), period 2π (a² + b²)/(a b k).
-    let (a, b) = (1.0, 0.5);
-    let period = 2.0 * PI * (a * a + b * b) / (a * b);
-    let r = ring();
-    let mut tr = CellTracker::default();
-    for k in 0..=400 {
-        let t = 0.05 * k as f64;
-        let psi = -a * b * t / (a * a + b * b);
-        // Unwrapped orientation: atan2 keeps the quadrant of ψ.
-        let theta = (b * psi.sin()).atan2(a * psi.cos());
-        // The membrane moves with the body: the material phase is fixed.
-        let poly = ellipse(a, b, 0.3, theta);
-        tr.observe(t, &cell_shape(&r, &poly), &geo());
-    }
+    let (tr, period) = jeffery_tracker(0..=400);
     let measured = tr
         .tumbling_period()
         .expect("two crossings in 20 time units");
