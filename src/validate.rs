@@ -641,20 +641,21 @@ fn check(name: &str, measured: String, expected: &str, pass: bool, seconds: f64)
     }
 }
 
-/// What creeping flow gives in the exact-answer scenes' own box, 8a × 8a,
-/// periodic in x between moving walls, with the body at its centre: a rigid
-/// circle of radius a turns at 0.4856 k, a rigid b/a = 0.5 ellipse tumbles
-/// with kT = 16.26 (`python3 docs/scripts/stokes_box.py circle`,
-/// `... ellipse --angles 12`; README "The box's own answer"). The bounds stay
-/// against k/2 and Jeffery's period; this is printed beside them, and only
-/// for the geometry it was computed for.
+/// What a rigid body does in the exact-answer scenes' own box, 8a × 8a,
+/// periodic in x between moving walls, with the body at its centre: a
+/// circle of radius a turns at 0.4853 k in steady flow at the scene's Re =
+/// 0.1 (`python3 docs/scripts/stokes_box.py circle --reynolds 0.1`); a b/a =
+/// 0.5 ellipse tumbles with kT = 16.26 in creeping flow (`... ellipse
+/// --angles 12`; README "The box's own answer"). The bounds stay against k/2
+/// and Jeffery's period; this is printed beside them, and only for the
+/// geometry it was computed for.
 fn box_answer(scene: &Scene) -> Option<f64> {
     let (d, c) = (&scene.file.domain, scene.file.cell.first()?);
     if d.length != 8.0 || d.height != 8.0 || c.center != [4.0, 4.0] || c.radius != 1.0 {
         return None;
     }
     match c.shape {
-        Shape::Circle => Some(0.4856),
+        Shape::Circle if scene.file.fluid.reynolds == Some(0.1) => Some(0.4853),
         Shape::Ellipse if c.aspect == 0.5 => Some(16.26),
         _ => None,
     }
@@ -1265,7 +1266,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             let w = o.summary.metrics.cells[0].rotation_over_k;
             let beside = match box_answer(&sc) {
                 Some(circle) => format!(
-                    " (creeping flow in this box: {circle}, {:+.1} %)",
+                    " (a rigid circle in this box at Re = 0.1: {circle}, {:+.1} %)",
                     100.0 * (w / circle - 1.0)
                 ),
                 None => String::new(),
@@ -1358,13 +1359,14 @@ mod tests {
             let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
             Scene::from_str(text, path, &ov).unwrap()
         };
-        assert_eq!(box_answer(&scene("ring-circle", &[])), Some(0.4856));
+        assert_eq!(box_answer(&scene("ring-circle", &[])), Some(0.4853));
         assert_eq!(box_answer(&scene("ellipse-stiff", &[])), Some(16.26));
         for ov in [
             "domain.length=16",
             "domain.height=16",
             "cell.0.center=[4,3]",
             "cell.0.radius=0.8",
+            "fluid.reynolds=0.05",
         ] {
             assert_eq!(box_answer(&scene("ring-circle", &[ov])), None, "{ov}");
         }

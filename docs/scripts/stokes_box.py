@@ -45,7 +45,7 @@ from skfem import (
     asm,
     bmat,
 )
-from skfem.helpers import ddot, div, sym_grad
+from skfem.helpers import ddot, div, dot, grad, mul, sym_grad
 
 
 def mesh_box(length, height, a, b, theta, h_body, h_far):
@@ -114,8 +114,12 @@ def periodic_map(locs, length, tol):
     return target
 
 
-def rotation_rate(length, height, a, b, theta, h_body, h_far):
-    """Torque-free rotation rate of the rigid body at orientation theta, for k = 1."""
+def rotation_rate(length, height, a, b, theta, h_body, h_far, reynolds=0.0):
+    """Torque-free rotation rate of the rigid body at orientation theta, for k = 1.
+
+    With reynolds > 0 (k a^2 / nu; the circle only, whose flow is steady) the
+    steady Navier-Stokes flow is solved instead, by Picard iteration on the
+    convection term, and the torque-free rate by the secant method."""
     m = mesh_box(length, height, a, b, theta, h_body, h_far)
     ub = Basis(m, ElementVector(ElementTriP2()))
     pb = ub.with_element(ElementTriP1())
@@ -130,6 +134,11 @@ def rotation_rate(length, height, a, b, theta, h_body, h_far):
     @BilinearForm
     def divergence(p, v, w):
         return div(v) * p
+
+    # Convection (w . grad) u . v, with w the previous iterate (Picard).
+    @BilinearForm
+    def convection(u, v, w):
+        return dot(mul(grad(u), w["w"]), v)
 
     A = asm(visc, ub)
     B = asm(divergence, pb, ub)
@@ -163,7 +172,8 @@ def rotation_rate(length, height, a, b, theta, h_body, h_far):
     comp[:nu] = np.arange(nu) % 2
     dirichlet = is_u & (on_wall | on_body)
 
-    def solve(wall_speed, spin):
+    def torque(wall_speed, spin, rho):
+        """Torque on the body (the reaction at its dofs) in the flow it drives."""
         g = np.zeros(nu + npr)
         wall_u = np.where(y > yc, wall_speed * height / 2, -wall_speed * height / 2)
         g[is_u & on_wall & (comp == 0)] = wall_u[is_u & on_wall & (comp == 0)]
@@ -176,23 +186,50 @@ def rotation_rate(length, height, a, b, theta, h_body, h_far):
         pin = np.zeros(nu + npr, dtype=bool)
         pin[nu] = True
         fixed_full = dirichlet | pin
-        Kr = P.T @ K @ P
         fixed = (P.T @ fixed_full.astype(float)) > 0
         gr = np.zeros(len(keep))
         gr[inverse[fixed_full]] = g[fixed_full]
         free = ~fixed
-        rhs = -(Kr[free][:, fixed] @ gr[fixed])
-        sol = gr.copy()
-        sol[free] = spla.spsolve(Kr[free][:, free].tocsc(), rhs)
-        full = P @ sol
-        reaction = K @ full
+
+        def solve_with(Kfull):
+            Kr = P.T @ Kfull @ P
+            rhs = -(Kr[free][:, fixed] @ gr[fixed])
+            sol = gr.copy()
+            sol[free] = spla.spsolve(Kr[free][:, free].tocsc(), rhs)
+            return P @ sol
+
+        Kfull = K
+        full = solve_with(Kfull)
+        if rho > 0.0:
+            for _ in range(100):
+                C = asm(convection, ub, w=ub.interpolate(full[:nu]))
+                Kfull = K + bmat([[rho * C, None], [None, sp.csr_matrix((npr, npr))]], "csr")
+                new = solve_with(Kfull)
+                change = np.max(np.abs(new[:nu] - full[:nu]))
+                full = new
+                if change < 1e-11 * max(height, 1.0):
+                    break
+            else:
+                raise RuntimeError("Picard iteration did not converge")
+        reaction = Kfull @ full
         sel_x = sel & (comp == 0)
         sel_y = sel & (comp == 1)
         return np.sum((x[sel_y] - xc) * reaction[sel_y]) - np.sum((y[sel_x] - yc) * reaction[sel_x])
 
-    t_shear = solve(1.0, 0.0)
-    t_spin = solve(0.0, 1.0)
-    return -t_shear / t_spin
+    # Creeping flow is linear: the torque-free rate from two solves.
+    stokes = -torque(1.0, 0.0, 0.0) / torque(0.0, 1.0, 0.0)
+    if reynolds <= 0.0:
+        return stokes
+    # With inertia (density rho = Re for mu = k = a = 1) the torque is not
+    # linear in the rate: secant iterations from the creeping-flow rate.
+    w0, w1 = stokes, 1.01 * stokes
+    t0 = torque(1.0, w0, reynolds)
+    for _ in range(30):
+        t1 = torque(1.0, w1, reynolds)
+        w0, w1, t0 = w1, w1 - t1 * (w1 - w0) / (t1 - t0), t1
+        if abs(w1 - w0) < 1e-8:
+            return w1
+    raise RuntimeError("secant iteration did not converge")
 
 
 def main():
@@ -205,13 +242,22 @@ def main():
     ap.add_argument("--h-body", type=float, default=0.025, help="mesh size at the body, in a")
     ap.add_argument("--h-far", type=float, default=0.25, help="mesh size far away, in a")
     ap.add_argument("--angles", type=int, default=24, help="orientations over a half-turn")
+    ap.add_argument(
+        "--reynolds",
+        type=float,
+        default=0.0,
+        help="k a^2 / nu for steady Navier-Stokes flow round the circle (0: creeping flow)",
+    )
     args = ap.parse_args()
     a = args.radius
     hb, hf = args.h_body * a, args.h_far * a
     if args.shape == "circle":
-        w = rotation_rate(args.length, args.height, a, a, 0.0, hb, hf)
-        print(f"circle in {args.length:g} x {args.height:g}: omega/k = {-w:.5f} (unbounded: 0.5)")
+        w = rotation_rate(args.length, args.height, a, a, 0.0, hb, hf, args.reynolds)
+        flow = f"Re = {args.reynolds:g}" if args.reynolds > 0 else "creeping flow"
+        print(f"circle in {args.length:g} x {args.height:g}, {flow}: omega/k = {-w:.5f} (unbounded Stokes: 0.5)")
         return
+    if args.reynolds > 0:
+        ap.error("--reynolds is for the circle: a turning ellipse's flow is not steady")
     b = args.aspect * a
     # Period of a full turn: T = integral of dtheta / |omega(theta)| over 2 pi,
     # twice the half-turn; omega is smooth and pi-periodic, so the trapezoid
