@@ -635,7 +635,7 @@ pub fn track_cells(geo: &Geometry, cells: usize, rows: &[Row]) -> Vec<CellTracke
 /// in shear scenes, else 1.
 pub fn shear_rate(scene: &Scene) -> f64 {
     match scene.file.flow {
-        Flow::Shear { shear_rate } => shear_rate,
+        Flow::Shear { shear_rate, .. } => shear_rate,
         _ => 1.0,
     }
 }

@@ -46,3 +46,25 @@ fn every_case_loads_and_steps() {
         }
     }
 }
+
+#[test]
+fn shear_drift_adds_one_velocity_to_every_particle() {
+    // `flow.drift` is a Galilean shift: every particle, walls included,
+    // starts with the undrifted velocity plus the drift, at the same place.
+    let path = std::path::Path::new("cases/shear-coarse.toml");
+    let plain = Scene::load(path, &[]).unwrap();
+    let drifted = Scene::load(path, &["flow.drift=8".to_string()]).unwrap();
+    let (a, _) = rbc_sph::scene::seed::seed(&plain);
+    let (b, _) = rbc_sph::scene::seed::seed(&drifted);
+    assert_eq!(a.pos, b.pos, "the drift moves no particle at the start");
+    let wall = rbc_sph::state::Kind::Wall as u32;
+    let walls = a.kind.iter().filter(|&&k| k == wall).count();
+    assert!(walls > 0, "the shear twin has walls");
+    for (i, (va, vb)) in a.vel.iter().zip(&b.vel).enumerate() {
+        assert!(
+            (vb[0] - va[0] - 8.0).abs() < 1e-12 && vb[1] == va[1],
+            "particle {i} (kind {}): {va:?} became {vb:?}",
+            a.kind[i]
+        );
+    }
+}

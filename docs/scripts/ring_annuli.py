@@ -28,7 +28,10 @@ for t, f in frames:
     d, _ = load(run + '/' + f)
     kind, xy, v = d['kind'], d['Points'][:, :2], d['velocity'][:, :2]
     ring = kind == 2
-    c, vc = xy[ring].mean(0), v[ring].mean(0)
+    # The ring's nodes unwrapped about its first node (it may cross the seam).
+    nodes = xy[ring].copy()
+    nodes[:, 0] = nodes[0, 0] + (nodes[:, 0] - nodes[0, 0] + length / 2) % length - length / 2
+    c, vc = nodes.mean(0), v[ring].mean(0)
     r = xy - c
     r[:, 0] = (r[:, 0] + length / 2) % length - length / 2
     dv = v - vc

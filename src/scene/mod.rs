@@ -132,11 +132,16 @@ pub enum ViscosityForm {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Flow {
-    /// Walls at `±k H / 2`; starts from the linear profile. `U = k a`.
+    /// Walls at `drift ± k H / 2`; starts from the linear profile. `U = k a`.
     Shear {
         /// Shear rate `k`.
         #[serde(default = "one")]
         shear_rate: f64,
+        /// A uniform velocity added to the whole flow, walls included: a
+        /// Galilean shift, so the physics is unchanged and any change in the
+        /// results is the discretisation's (its absolute velocities grow).
+        #[serde(default)]
+        drift: f64,
     },
     /// Pressure-driven channel: body force for mean velocity `U_m` in plane
     /// Poiseuille flow, starting from the parabolic profile. `U = U_m`.
@@ -524,8 +529,11 @@ impl Scene {
         // Velocity scale U and the flow's drive.
         let rho0 = f.density;
         let (velocity_scale, needs_walls) = match &file.flow {
-            Flow::Shear { shear_rate } => {
+            Flow::Shear { shear_rate, drift } => {
                 finite_positive(*shear_rate).map_err(|m| bad("flow.shear_rate", m))?;
+                if !drift.is_finite() {
+                    return Err(bad("flow.drift", format!("must be finite, got {drift}")));
+                }
                 (*shear_rate, true)
             }
             Flow::Channel { mean_velocity } => {
@@ -598,9 +606,9 @@ impl Scene {
         let nu = mu_plasma / rho0;
         let hgap = d.height;
         let (body_force, wall_velocity, velocity_max) = match &file.flow {
-            Flow::Shear { shear_rate } => {
+            Flow::Shear { shear_rate, drift } => {
                 let uw = shear_rate * hgap / 2.0;
-                ([0.0, 0.0], [-uw, uw], uw)
+                ([0.0, 0.0], [drift - uw, drift + uw], uw + drift.abs())
             }
             Flow::Channel { mean_velocity } => {
                 // Lubrication estimate of the body force for mean velocity U_m in the
