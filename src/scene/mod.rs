@@ -607,8 +607,11 @@ impl Scene {
         let hgap = d.height;
         let (body_force, wall_velocity, velocity_max) = match &file.flow {
             Flow::Shear { shear_rate, drift } => {
+                // U is the walls' speed relative to the flow's mean: the
+                // scheme sees relative velocities only, so a drift changes
+                // neither c, nor Δt, nor the shifting rate.
                 let uw = shear_rate * hgap / 2.0;
-                ([0.0, 0.0], [drift - uw, drift + uw], uw + drift.abs())
+                ([0.0, 0.0], [drift - uw, drift + uw], uw)
             }
             Flow::Channel { mean_velocity } => {
                 // Lubrication estimate of the body force for mean velocity U_m in the
