@@ -661,6 +661,14 @@ fn box_answer(scene: &Scene) -> Option<f64> {
     }
 }
 
+/// `"; WHAT: ANSWER, ±x %"`, the measured figure against the box's answer,
+/// or nothing where [`box_answer`] has none.
+fn against_box(scene: &Scene, measured: f64, what: &str) -> String {
+    box_answer(scene).map_or(String::new(), |x| {
+        format!("; {what}: {x}, {:+.1} %", 100.0 * (measured / x - 1.0))
+    })
+}
+
 /// The paper-resolution cell checks of issue-level targets (PHYSICS.md §7,
 /// README "The cell"), one group at a time: `groups` picks from
 /// [`CELL_GROUPS`] (empty: all). Each check prints as soon as its runs end.
@@ -1264,13 +1272,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         ] {
             let (o, sc, s) = run_cell_case_in("ring-circle", out_dir, overrides, backend)?;
             let w = o.summary.metrics.cells[0].rotation_over_k;
-            let beside = match box_answer(&sc) {
-                Some(circle) => format!(
-                    " (a rigid circle in this box at Re = 0.1: {circle}, {:+.1} %)",
-                    100.0 * (w / circle - 1.0)
-                ),
-                None => String::new(),
-            };
+            let beside = against_box(&sc, w, "a rigid circle in this box at Re = 0.1");
             emit(
                 check(
                     name,
@@ -1287,13 +1289,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         let b = sc.file.cell[0].aspect;
         let jeffery = 2.0 * std::f64::consts::PI * (1.0 + b * b) / b;
         let measured = c.tumbling_period_k.unwrap_or(f64::NAN);
-        let beside = match box_answer(&sc) {
-            Some(period) => format!(
-                "; creeping flow in this box {period}, {:+.1} %",
-                100.0 * (measured / period - 1.0)
-            ),
-            None => String::new(),
-        };
+        let beside = against_box(&sc, measured, "creeping flow in this box");
         emit(
             check(
                 "stiff ellipse: tumbling period kT",
@@ -1372,6 +1368,13 @@ mod tests {
         }
         let other_aspect = scene("ellipse-stiff", &["cell.0.aspect=0.4"]);
         assert_eq!(box_answer(&other_aspect), None);
+        // Printed as the measured figure against that answer, signed.
+        let ring = scene("ring-circle", &[]);
+        assert_eq!(
+            against_box(&ring, 0.9 * 0.4853, "x"),
+            "; x: 0.4853, -10.0 %"
+        );
+        assert_eq!(against_box(&other_aspect, 17.0, "x"), "");
     }
 
     /// Relative changes: `|b/a - 1|` per pair, the largest returned.

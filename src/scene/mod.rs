@@ -609,7 +609,9 @@ impl Scene {
             Flow::Shear { shear_rate, drift } => {
                 // U is the walls' speed relative to the flow's mean: the
                 // scheme sees relative velocities only, so a drift changes
-                // neither c, nor Δt, nor the shifting rate.
+                // neither c nor the shifting rate. (The acoustic Δt limit
+                // reads the particles' largest absolute speed, so it does
+                // tighten.)
                 let uw = shear_rate * hgap / 2.0;
                 ([0.0, 0.0], [drift - uw, drift + uw], uw)
             }
