@@ -69,7 +69,7 @@ pub fn viscous_time(scene: &Scene) -> f64 {
 pub const WALL_PENETRATION_DX: f64 = 0.5;
 
 /// Fluid-wide measures of one observation.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct FlowMetrics {
     /// `max |ρ/ρ0 - 1|` over fluid and membrane particles.
     pub max_density_error: f64,
@@ -160,7 +160,7 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
 }
 
 /// Shape and motion of one cell at one observation (PHYSICS.md §6).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct CellShape {
     /// Polygon area.
     pub area: f64,

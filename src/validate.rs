@@ -444,6 +444,35 @@ fn metric_changes(a: &run::CellSummary, b: &run::CellSummary, names: &[&str]) ->
     relative_changes(&pairs)
 }
 
+/// The channel metrics of cell 0 averaged over the later half of a run's
+/// observations (time ≥ half the last row's): on a steady cell the particle
+/// noise swings the instants by about 1 % (L/B on the channel's coarse twin),
+/// so two runs that part by round-off can still be compared on their means.
+fn later_half_means(rows: &[run::Row]) -> [(&'static str, f64); 4] {
+    let end = rows.last().map_or(0.0, |r| r.time);
+    let late: Vec<&analysis::CellShape> = rows
+        .iter()
+        .filter(|r| r.time >= 0.5 * end)
+        .filter_map(|r| r.cells.first())
+        .collect();
+    let mean = |f: fn(&analysis::CellShape) -> f64| {
+        late.iter().map(|c| f(c)).sum::<f64>() / late.len().max(1) as f64
+    };
+    [
+        ("L/B", mean(|c| c.aspect_ratio)),
+        ("1 + ΔP/P0", mean(|c| 1.0 + c.perimeter_change)),
+        ("1 + ΔA/A0", mean(|c| 1.0 + c.area_change)),
+        ("parachute depth", mean(|c| c.parachute_depth)),
+    ]
+}
+
+/// [`relative_changes`] between two runs' [`later_half_means`].
+fn later_half_changes(a: &[run::Row], b: &[run::Row]) -> (f64, String) {
+    let (ma, mb) = (later_half_means(a), later_half_means(b));
+    let pairs: Vec<(&str, f64, f64)> = ma.iter().zip(&mb).map(|(x, y)| (x.0, x.1, y.1)).collect();
+    relative_changes(&pairs)
+}
+
 /// `|b/a - 1|` for each named pair `(name, a, b)`: the largest, and a
 /// printable list.
 fn relative_changes(pairs: &[(&str, f64, f64)]) -> (f64, String) {
@@ -1073,6 +1102,26 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 ),
                 &mut out,
             );
+            // The same on the means over the later half: where the instants
+            // part by the particle noise, whether the two cells are the same
+            // cell on average (reported beside the instants, which stay the
+            // check the issue asks for).
+            let late_gap = if stem.starts_with("shear") {
+                None
+            } else {
+                let (worst, text) = later_half_changes(&c.rows, &g.rows);
+                emit(
+                    check(
+                        &format!("{stem}: gpu against cpu, means over the later half"),
+                        text,
+                        "each ≤ 0.5 %",
+                        worst <= 5e-3,
+                        0.0,
+                    ),
+                    &mut out,
+                );
+                Some(worst)
+            };
             // Final positions by particle id (informative over a long run: f32
             // against f64 drifts apart like any two roundings of a flow).
             let (pc, pg) = (c.state.by_id(), g.state.by_id());
@@ -1120,6 +1169,22 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                     ),
                     &mut out,
                 );
+                // The control's means: how far round-off alone parts them. The
+                // backends are the same cell if their means part by no more
+                // than that (or than the tolerance).
+                if let Some(gap) = late_gap {
+                    let (worst, text) = later_half_changes(&c.rows, &m.rows);
+                    emit(
+                        check(
+                            &format!("{stem}: the control's means over the later half"),
+                            format!("{text}; the backends' largest {}", pct(gap)),
+                            "backends' ≤ the control's largest or 0.5 %",
+                            gap <= worst.max(5e-3),
+                            0.0,
+                        ),
+                        &mut out,
+                    );
+                }
             }
         }
     }
@@ -1375,6 +1440,30 @@ mod tests {
             "; x: 0.4853, -10.0 %"
         );
         assert_eq!(against_box(&other_aspect, 17.0, "x"), "");
+    }
+
+    /// The later-half means average the rows from half the last time on:
+    /// rows at t = 1, 2, 3, 4 with L/B = 9, 9, 1, 3 give (9 + 1 + 3) / 3.
+    #[test]
+    fn later_half_means_average_the_rows_from_half_the_end() {
+        let row = |t: f64, lb: f64| run::Row {
+            time: t,
+            step: 0,
+            dt: 0.0,
+            flow: Default::default(),
+            cells: vec![analysis::CellShape {
+                aspect_ratio: lb,
+                ..Default::default()
+            }],
+            leakage: 0,
+        };
+        let rows = [row(1.0, 9.0), row(2.0, 9.0), row(3.0, 1.0), row(4.0, 3.0)];
+        let m = later_half_means(&rows);
+        assert_eq!(m[0], ("L/B", 13.0 / 3.0), "t = 2, 3, 4 are the later half");
+        assert_eq!(m[1], ("1 + ΔP/P0", 1.0));
+        let other = [row(1.0, 9.0), row(2.0, 9.0), row(3.0, 1.0), row(4.0, 3.0 + 0.13)];
+        let (worst, _) = later_half_changes(&rows, &other);
+        assert!((worst - 0.01).abs() < 1e-12, "{worst}");
     }
 
     /// Relative changes: `|b/a - 1|` per pair, the largest returned.
