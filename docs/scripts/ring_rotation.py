@@ -1,8 +1,10 @@
 """Membrane rotation of a single-cell run, averaged over every node, from its
 ParaView files.
 
-Usage: python docs/scripts/ring_rotation.py RUN_DIR [T0 T1]   (a run made with --vtk N)
-Needs numpy. For each interval between ParaView frames: the mean over all
+Usage: python docs/scripts/ring_rotation.py RUN_DIR [T0 T1] [--length L]   (a run made with --vtk N)
+Needs numpy. With --length L (the box's periodic length) the ring's nodes are
+unwrapped across the periodic seam first; without it a ring that crosses the
+seam is refused, since its centroid would be wrong. For each interval between ParaView frames: the mean over all
 membrane nodes of the change of their polar angle about the ring's centroid
 (unwrapped, counter-clockwise positive), divided by the interval, and over the
 later half of the run the same from its first to its last frame; with T0 T1,
@@ -18,14 +20,26 @@ import re, sys, numpy as np
 
 from vtp import load
 
-pvd = open(sys.argv[1] + '/particles.pvd').read()
+args = sys.argv[1:]
+length = None
+if '--length' in args:
+    k = args.index('--length')
+    length = float(args[k + 1])
+    del args[k:k + 2]
+run = args[0]
+pvd = open(run + '/particles.pvd').read()
 frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)]
 times, angles = [], []
 for t, f in frames:
-    d, _ = load(sys.argv[1] + '/' + f)
+    d, _ = load(run + '/' + f)
     mem = np.where(d['kind'] == 2)[0]
     mem = mem[np.argsort(d['id'][mem])]
-    xy = d['Points'][mem, :2]
+    xy = d['Points'][mem, :2].copy()
+    if length is not None:
+        # Each node's x taken to within half a box of the first node's.
+        xy[:, 0] = xy[0, 0] + (xy[:, 0] - xy[0, 0] + length / 2) % length - length / 2
+    elif np.abs(np.diff(xy[:, 0])).max() > 0.25 * np.ptp(d['Points'][:, 0]):
+        sys.exit(f"the ring crosses the periodic seam at t = {t}: pass --length L")
     c = xy.mean(0)
     a = np.arctan2(xy[:, 1] - c[1], xy[:, 0] - c[0])
     if angles:
@@ -38,8 +52,8 @@ for k in range(1, len(times)):
 half = [k for k in range(len(times)) if times[k] >= 0.5 * times[-1] - 1e-9][0]
 rate = (angles[-1] - angles[half]).mean() / (times[-1] - times[half])
 print(f"later half, t {times[half]:.3f}-{times[-1]:.3f}: node-mean rotation {rate:+.4f}")
-if len(sys.argv) == 4:
-    t0, t1 = float(sys.argv[2]), float(sys.argv[3])
+if len(args) == 3:
+    t0, t1 = float(args[1]), float(args[2])
     tol = 0.25 * (times[1] - times[0])  # frames land within a step of their time
     ks = [k for k in range(len(times)) if t0 - tol <= times[k] <= t1 + tol]
     if len(ks) < 2:
