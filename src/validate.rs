@@ -1461,7 +1461,8 @@ mod tests {
         let m = later_half_means(&rows);
         assert_eq!(m[0], ("L/B", 13.0 / 3.0), "t = 2, 3, 4 are the later half");
         assert_eq!(m[1], ("1 + ΔP/P0", 1.0));
-        let other = [row(1.0, 9.0), row(2.0, 9.0), row(3.0, 1.0), row(4.0, 3.0 + 0.13)];
+        let mut other = rows.clone();
+        other[3] = row(4.0, 3.13);
         let (worst, _) = later_half_changes(&rows, &other);
         assert!((worst - 0.01).abs() < 1e-12, "{worst}");
     }
