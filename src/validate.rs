@@ -1105,7 +1105,8 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             // The same on the means over the later half: where the instants
             // part by the particle noise, whether the two cells are the same
             // cell on average (reported beside the instants, which stay the
-            // check the issue asks for).
+            // check the issue asks for). Not for the shear cell: it meets the
+            // tolerance at the instant, and it has no parachute depth to average.
             let late_gap = if stem.starts_with("shear") {
                 None
             } else {
