@@ -210,6 +210,26 @@ fn neighbor_cell(axis: u32, c: i32, d: i32) -> vec2<f32> {
     return vec2<f32>(f32(t), shift);
 }
 
+// One of the 3 × 3 cells round cell c, b = 3 (dy + 1) + (dx + 1): rows in
+// turn, as cpu::grid walks them, so every pair is summed in the CPU's order.
+// Its run of sorted slots and the shift that brings its particles next to us
+// across a periodic seam; an empty run beyond a wall-bounded edge.
+struct NeighborBlock {
+    start: u32,
+    end: u32,
+    shift: vec2<f32>,
+}
+
+fn neighbor_block(c: vec2<i32>, b: u32) -> NeighborBlock {
+    let ny = neighbor_cell(1u, c.y, i32(b / 3u) - 1);
+    let nx = neighbor_cell(0u, c.x, i32(b % 3u) - 1);
+    if (ny.x < 0.0 || nx.x < 0.0) {
+        return NeighborBlock(0u, 0u, vec2<f32>(0.0, 0.0));
+    }
+    let k = u32(ny.x) * prm.cells_x + u32(nx.x);
+    return NeighborBlock(cell_start[k], cell_end[k], vec2<f32>(nx.y, ny.y));
+}
+
 // Minimum-image difference a - b; twin of state::Geometry::delta.
 fn min_image(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
     var d = a - b;

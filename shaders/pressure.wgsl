@@ -29,30 +29,24 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let ri = artificial_r(prs[i], rho[i]);
     var s = vec2<f32>(0.0, 0.0);
-    for (var dy = -1; dy <= 1; dy++) {
-        let ny = neighbor_cell(1u, c.y, dy);
-        if (ny.x < 0.0) { continue; }
-        for (var dx = -1; dx <= 1; dx++) {
-            let nx = neighbor_cell(0u, c.x, dx);
-            if (nx.x < 0.0) { continue; }
-            let k = u32(ny.x) * prm.cells_x + u32(nx.x);
-            for (var j = cell_start[k]; j < cell_end[k]; j++) {
-                let r = pair_r(p, pl, j, vec2<f32>(nx.y, ny.y));
-                let r2 = dot(r, r);
-                var bonded = false;
-                if (me && kind[j] == KIND_MEMBRANE) {
-                    bonded = any(nbr == vec4<u32>(pid[j]));
+    for (var b = 0u; b < 9u; b++) {
+        let nc = neighbor_block(c, b);
+        for (var j = nc.start; j < nc.end; j++) {
+            let r = pair_r(p, pl, j, nc.shift);
+            let r2 = dot(r, r);
+            var bonded = false;
+            if (me && kind[j] == KIND_MEMBRANE) {
+                bonded = any(nbr == vec4<u32>(pid[j]));
+            }
+            if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
+                let rr = sqrt(r2);
+                var term = pi + prs[j] / (rho[j] * rho[j]);
+                if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
+                    let f = kernel_w(rr, prm.h) / prm.w_dx;
+                    let f2 = f * f;
+                    term += (ri + artificial_r(prs[j], rho[j])) * f2 * f2;
                 }
-                if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
-                    let rr = sqrt(r2);
-                    var term = pi + prs[j] / (rho[j] * rho[j]);
-                    if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
-                        let f = kernel_w(rr, prm.h) / prm.w_dx;
-                        let f2 = f * f;
-                        term += (ri + artificial_r(prs[j], rho[j])) * f2 * f2;
-                    }
-                    s -= mass_of(kind[j]) * term * kernel_dwdr(rr, prm.h) / rr * r;
-                }
+                s -= mass_of(kind[j]) * term * kernel_dwdr(rr, prm.h) / rr * r;
             }
         }
     }

@@ -18,26 +18,20 @@ fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
     let vi = ghost[i];
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
     var s = vec2<f32>(0.0, 0.0);
-    for (var dy = -1; dy <= 1; dy++) {
-        let ny = neighbor_cell(1u, c.y, dy);
-        if (ny.x < 0.0) { continue; }
-        for (var dx = -1; dx <= 1; dx++) {
-            let nx = neighbor_cell(0u, c.x, dx);
-            if (nx.x < 0.0) { continue; }
-            let k = u32(ny.x) * prm.cells_x + u32(nx.x);
-            for (var j = cell_start[k]; j < cell_end[k]; j++) {
-                let r = pair_r(p, pl, j, vec2<f32>(nx.y, ny.y));
-                let r2 = dot(r, r);
-                if (r2 < prm.support2 && r2 > 0.0) {
-                    let rr = sqrt(r2);
-                    let vij = vi - ghost[j];
-                    let base = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) / (rho[i] * rho[j] * (r2 + eta2));
-                    if (prm.viscosity_central != 0u) {
-                        // Central form: along r_ij, no torque (fluid.viscosity_form).
-                        s += 4.0 * base * dot(vij, r) * kernel_dwdr(rr, prm.h) / rr * r;
-                    } else {
-                        s += base * rr * kernel_dwdr(rr, prm.h) * vij;
-                    }
+    for (var b = 0u; b < 9u; b++) {
+        let nc = neighbor_block(c, b);
+        for (var j = nc.start; j < nc.end; j++) {
+            let r = pair_r(p, pl, j, nc.shift);
+            let r2 = dot(r, r);
+            if (r2 < prm.support2 && r2 > 0.0) {
+                let rr = sqrt(r2);
+                let vij = vi - ghost[j];
+                let base = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) / (rho[i] * rho[j] * (r2 + eta2));
+                if (prm.viscosity_central != 0u) {
+                    // Central form: along r_ij, no torque (fluid.viscosity_form).
+                    s += 4.0 * base * dot(vij, r) * kernel_dwdr(rr, prm.h) / rr * r;
+                } else {
+                    s += base * rr * kernel_dwdr(rr, prm.h) * vij;
                 }
             }
         }

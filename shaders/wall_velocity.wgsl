@@ -14,21 +14,15 @@ fn wall_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = cell_coords(p);
     var sw = 0.0;
     var sv = vec2<f32>(0.0, 0.0);
-    for (var dy = -1; dy <= 1; dy++) {
-        let ny = neighbor_cell(1u, c.y, dy);
-        if (ny.x < 0.0) { continue; }
-        for (var dx = -1; dx <= 1; dx++) {
-            let nx = neighbor_cell(0u, c.x, dx);
-            if (nx.x < 0.0) { continue; }
-            let k = u32(ny.x) * prm.cells_x + u32(nx.x);
-            for (var j = cell_start[k]; j < cell_end[k]; j++) {
-                let r = pair_r(p, pl, j, vec2<f32>(nx.y, ny.y));
-                let r2 = dot(r, r);
-                if (r2 < prm.support2 && kind[j] != KIND_WALL) {
-                    let w = kernel_w(sqrt(r2), prm.h);
-                    sw += w;
-                    sv += vel[j] * w;
-                }
+    for (var b = 0u; b < 9u; b++) {
+        let nc = neighbor_block(c, b);
+        for (var j = nc.start; j < nc.end; j++) {
+            let r = pair_r(p, pl, j, nc.shift);
+            let r2 = dot(r, r);
+            if (r2 < prm.support2 && kind[j] != KIND_WALL) {
+                let w = kernel_w(sqrt(r2), prm.h);
+                sw += w;
+                sv += vel[j] * w;
             }
         }
     }
