@@ -3,9 +3,12 @@
 // runs on every backend (llvmpipe included). Per pass: `sort_histogram`
 // counts digits per block of 128, `sort_scan` turns the digit-major counts
 // into global offsets, `sort_scatter` ranks each element within its block
-// (a workgroup scan of packed 8-bit counters keeps equal digits in input
-// order, hence stability) and writes it out. Twin of cpu::grid::sort, which
-// gives the same order with a stable counting sort.
+// and writes it out: one invocation per digit walks the block in input
+// order and numbers the elements of its digit, which keeps equal digits in
+// input order (stability) with two barriers, where a workgroup scan needs
+// two per doubling step (on llvmpipe the barriers were most of the sort's
+// time). Twin of cpu::grid::sort, which gives the same order with a stable
+// counting sort.
 
 struct SortParams {
     n: u32,
@@ -26,7 +29,8 @@ const RADIX: u32 = 16u;
 
 var<workgroup> counts: array<atomic<u32>, 16>;
 var<workgroup> partial: array<u32, 256>;
-var<workgroup> ranks: array<vec4<u32>, 128>;
+var<workgroup> digits: array<u32, 128>;
+var<workgroup> block_rank: array<u32, 128>;
 
 @compute @workgroup_size(128)
 fn sort_histogram(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
@@ -79,21 +83,21 @@ fn sort_scatter(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup
         val = vals_in[i];
         d = (key >> sp.shift) & 15u;
     }
-    // One-hot 8-bit counter for digit d in a vec4 of packed counters.
-    var mine = vec4<u32>(0u, 0u, 0u, 0u);
-    if (d < RADIX) { mine[d / 4u] = 1u << (8u * (d % 4u)); }
-    ranks[lid.x] = mine;
+    digits[lid.x] = d;
     workgroupBarrier();
-    for (var off = 1u; off < BLOCK; off = off << 1u) {
-        var v = vec4<u32>(0u, 0u, 0u, 0u);
-        if (lid.x >= off) { v = ranks[lid.x - off]; }
-        workgroupBarrier();
-        ranks[lid.x] += v;
-        workgroupBarrier();
+    // One invocation per digit walks the block in order: stable ranks.
+    if (lid.x < RADIX) {
+        var c = 0u;
+        for (var j = 0u; j < BLOCK; j++) {
+            if (digits[j] == lid.x) {
+                block_rank[j] = c;
+                c += 1u;
+            }
+        }
     }
-    if (d < RADIX) {
-        let incl = ranks[lid.x][d / 4u];
-        let rank = ((incl >> (8u * (d % 4u))) & 255u) - 1u;
+    workgroupBarrier();
+    if (i < sp.n) {
+        let rank = block_rank[lid.x];
         let dest = hist[d * sp.num_blocks + wid.x] + rank;
         keys_out[dest] = key;
         vals_out[dest] = val;

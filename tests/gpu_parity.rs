@@ -630,3 +630,32 @@ fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
         }
     }
 }
+
+/// The radix sort at every pass count the scenes use, against the CPU's
+/// stable counting sort on the scaled shear scenes: 2,275 cells take 3
+/// passes (the result copied back from the ping-pong buffers), 8,710 take 4
+/// and 172,575 take 5. The seeding order is not the cells' order (lattice
+/// rows cross many cells), so the sort moves most particles. The sorted keys
+/// and the order (which, for equal keys, must keep input order) equal
+/// exactly.
+#[test]
+fn radix_sort_matches_the_cpu_at_odd_and_even_pass_counts() {
+    for (scale, passes) in [(1u32, 3u32), (2, 4), (9, 5)] {
+        let scene = rbc_sph::bench::shear_scaled(scale).unwrap();
+        let (s0, rings) = seed::seed(&scene);
+        let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+        let g = grid::Grid::new(&geo, 2.0 * prm.h);
+        assert_eq!(
+            rbc_sph::gpu::sort_passes(g.cells() as u32),
+            passes,
+            "{} cells",
+            g.cells()
+        );
+        let (keys, order) = grid::sort(&g, &s0.pos);
+        let moved = order.iter().enumerate().filter(|&(s, &o)| s as u32 != o).count();
+        assert!(2 * moved > order.len(), "{moved} of {} moved", order.len());
+        gpu.run_stages(&["sort"]);
+        assert_eq!(gpu.read_u32("keys"), keys, "sorted keys, {passes} passes");
+        assert_eq!(gpu.read_u32("order"), order, "sorted order, {passes} passes");
+    }
+}

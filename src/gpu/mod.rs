@@ -681,6 +681,11 @@ impl GpuBackend {
                 pass.dispatch_workgroups(blocks, 1, 1);
             }
         }
+        if self.sort_bgs.len() % 2 == 1 {
+            let bytes = Some(4 * self.n as u64);
+            enc.copy_buffer_to_buffer(&self.bufs.keys_tmp, 0, &self.bufs.storage[B_KEYS], 0, bytes);
+            enc.copy_buffer_to_buffer(&self.bufs.order_tmp, 0, &self.bufs.storage[B_ORDER], 0, bytes);
+        }
         enc.clear_buffer(self.buffer(B_CELL_START), 0, None);
         enc.clear_buffer(self.buffer(B_CELL_END), 0, None);
         self.group(
@@ -872,12 +877,12 @@ impl GpuBackend {
     }
 }
 
-/// Radix passes for keys below `cells`: 4 bits each, an even count so the
-/// result lands back in the `keys`/`order` buffers.
+/// Radix passes for keys below `cells`: 4 bits each. After an odd count the
+/// result is in the ping-pong buffers and is copied back to `keys`/`order`
+/// (two copies cost less than a pass).
 pub fn sort_passes(cells: u32) -> u32 {
     let bits = 32 - cells.saturating_sub(1).leading_zeros();
-    let p = bits.div_ceil(4).max(1);
-    p + p % 2
+    bits.div_ceil(4).max(1)
 }
 
 /// The membrane table the ring kernels read, one entry per node.
