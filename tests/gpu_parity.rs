@@ -652,10 +652,18 @@ fn radix_sort_matches_the_cpu_at_odd_and_even_pass_counts() {
             g.cells()
         );
         let (keys, order) = grid::sort(&g, &s0.pos);
-        let moved = order.iter().enumerate().filter(|&(s, &o)| s as u32 != o).count();
+        let moved = order
+            .iter()
+            .enumerate()
+            .filter(|&(s, &o)| s as u32 != o)
+            .count();
         assert!(2 * moved > order.len(), "{moved} of {} moved", order.len());
         gpu.run_stages(&["sort"]);
         assert_eq!(gpu.read_u32("keys"), keys, "sorted keys, {passes} passes");
-        assert_eq!(gpu.read_u32("order"), order, "sorted order, {passes} passes");
+        assert_eq!(
+            gpu.read_u32("order"),
+            order,
+            "sorted order, {passes} passes"
+        );
     }
 }

@@ -684,7 +684,13 @@ impl GpuBackend {
         if self.sort_bgs.len() % 2 == 1 {
             let bytes = Some(4 * self.n as u64);
             enc.copy_buffer_to_buffer(&self.bufs.keys_tmp, 0, &self.bufs.storage[B_KEYS], 0, bytes);
-            enc.copy_buffer_to_buffer(&self.bufs.order_tmp, 0, &self.bufs.storage[B_ORDER], 0, bytes);
+            enc.copy_buffer_to_buffer(
+                &self.bufs.order_tmp,
+                0,
+                &self.bufs.storage[B_ORDER],
+                0,
+                bytes,
+            );
         }
         enc.clear_buffer(self.buffer(B_CELL_START), 0, None);
         enc.clear_buffer(self.buffer(B_CELL_END), 0, None);
