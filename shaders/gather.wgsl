@@ -1,5 +1,7 @@
 // gather.wgsl: stage `sort`, last step: the particle arrays into sorted
-// order (order[s] is the old index of sorted slot s); twin of cpu::grid::gather.
+// order (order[s] is the old index of sorted slot s), and the id → slot
+// table that membrane kernels use to find ring neighbours (one dispatch for
+// both); twin of cpu::grid::gather and of the table CpuBackend's sort keeps.
 @compute @workgroup_size(64)
 fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = gid.x;
@@ -15,4 +17,5 @@ fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     vel0_s[s] = vel0[o];
     home_s[s] = home[o];
     pos_lo_s[s] = pos_lo[o];
+    slots[pid[o]] = s;
 }

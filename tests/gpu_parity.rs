@@ -209,11 +209,17 @@ fn every_stage_matches_its_cpu_twin() {
             &s,
         )
         .unwrap();
-        b.run_stages(&["slots", "skalak"]);
+        // The sort builds the id → slot table; it may reorder a node the
+        // deformation moved across a cell edge, so read back by id.
+        b.run_stages(&["sort", "skalak"]);
         let (a1, _, _, _) = b.read_fields();
         b.run_stages(&["bending"]);
         let (a2, _, _, _) = b.read_fields();
-        (a1, a2)
+        let slot = b.read_u32("slots");
+        let in_cpu_order = |a: &[[f32; 2]]| -> Vec<[f32; 2]> {
+            id.iter().map(|&i| a[slot[i as usize] as usize]).collect()
+        };
+        (in_cpu_order(&a1), in_cpu_order(&a2))
     };
     let mut fs = vec![[0.0; 2]; pos.len()];
     skalak::skalak(&geo, &rings, &slots, &pos_d, &prm, &mut fs);

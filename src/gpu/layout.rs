@@ -88,9 +88,8 @@ pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 
 /// Stage shaders: `(file stem, entry point, source)`. One file per stage; the
-/// entry point is named after the stage (`slots` → `slots_table`, as `slots`
-/// names the buffer).
-pub const STAGES: [(&str, &str, &str); 17] = [
+/// entry point is named after the stage.
+pub const STAGES: [(&str, &str, &str); 16] = [
     (
         "sort_keys",
         "sort_keys",
@@ -105,11 +104,6 @@ pub const STAGES: [(&str, &str, &str); 17] = [
         "gather",
         "gather",
         include_str!("../../shaders/gather.wgsl"),
-    ),
-    (
-        "slots",
-        "slots_table",
-        include_str!("../../shaders/slots.wgsl"),
     ),
     (
         "density",

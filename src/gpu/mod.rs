@@ -429,7 +429,7 @@ impl GpuBackend {
             immediate_size: 0,
         });
         let mut wanted: Vec<&str> =
-            vec!["sort_keys", "cell_ranges", "gather", "slots", "wall_clock"];
+            vec!["sort_keys", "cell_ranges", "gather", "wall_clock"];
         for s in &plan.stages {
             let name = s.name();
             if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
@@ -702,7 +702,6 @@ impl GpuBackend {
         );
         // The gather targets now hold the particles: bind them as the arrays.
         self.swapped.set(!self.swapped.get());
-        self.group(enc, "rbc.slots", &[("slots", self.n)], timed);
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3), as the CPU's `step`.
@@ -785,7 +784,7 @@ impl GpuBackend {
 
     /// Dispatches per step (for `bench --plan`).
     pub fn dispatches_per_step(&self) -> usize {
-        let sort = 1 + 3 * self.sort_bgs.len() + 3;
+        let sort = 1 + 3 * self.sort_bgs.len() + 2;
         let physics = PREDICTOR
             .iter()
             .chain(&CORRECTOR)
