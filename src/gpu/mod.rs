@@ -428,8 +428,7 @@ impl GpuBackend {
             bind_group_layouts: &[Some(&bgl)],
             immediate_size: 0,
         });
-        let mut wanted: Vec<&str> =
-            vec!["sort_keys", "cell_ranges", "gather", "wall_clock"];
+        let mut wanted: Vec<&str> = vec!["sort_keys", "cell_ranges", "gather", "wall_clock"];
         for s in &plan.stages {
             let name = s.name();
             if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
