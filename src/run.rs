@@ -249,30 +249,17 @@ pub fn make_backend(
             state,
         )))
     };
+    let gpu = |ctx, geo, plan, rings: Vec<Ring>, state: State| -> Result<Box<dyn Backend>> {
+        let prm = Params::new(scene);
+        Ok(Box::new(GpuBackend::new(ctx, geo, prm, plan, &rings, &state)?))
+    };
     match choice {
         BackendChoice::Cpu => cpu(geo, plan, rings, state),
-        BackendChoice::Gpu => {
-            let ctx = GpuContext::new()?;
-            Ok(Box::new(GpuBackend::new(
-                ctx,
-                geo,
-                Params::new(scene),
-                plan,
-                &rings,
-                &state,
-            )?))
-        }
+        BackendChoice::Gpu => gpu(GpuContext::new()?, geo, plan, rings, state),
         BackendChoice::Auto => match GpuContext::new() {
             // A hardware GPU is always faster; on the software adapter the CPU
             // path measured faster at every size here (README, "auto").
-            Ok(ctx) if !ctx.software => Ok(Box::new(GpuBackend::new(
-                ctx,
-                geo,
-                Params::new(scene),
-                plan,
-                &rings,
-                &state,
-            )?)),
+            Ok(ctx) if !ctx.software => gpu(ctx, geo, plan, rings, state),
             _ => cpu(geo, plan, rings, state),
         },
     }
