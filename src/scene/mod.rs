@@ -399,16 +399,18 @@ impl Scene {
                 reason,
             })?;
         }
+        let flow = value.get("flow").cloned();
         let file: SceneFile = serde_path_to_error::deserialize(value).map_err(|e| {
-            let key = e.path().to_string();
+            let reason = e.inner().message().to_string();
+            let key = match e.path().to_string() {
+                k if k == "." => "(top level)".into(),
+                k if k == "flow" => flow_key(flow.as_ref(), &reason).unwrap_or(k),
+                k => k,
+            };
             Error::Scene {
                 file: source.to_string(),
-                key: if key == "." {
-                    "(top level)".into()
-                } else {
-                    key
-                },
-                reason: one_line(e.inner().message()),
+                key,
+                reason: one_line(&reason),
             }
         })?;
         let mut scene = Scene::resolve(file, source)?;
@@ -861,6 +863,24 @@ fn finite_positive(v: f64) -> std::result::Result<(), String> {
     } else {
         Err(format!("{v} must be a positive number"))
     }
+}
+
+/// The key inside `[flow]` that an error there is about. serde reads a
+/// `type`-tagged table whole before it picks the variant, so its path stops
+/// at `flow`; read each field alone beside the tag, and the one that gives
+/// the same error is it.
+fn flow_key(flow: Option<&toml::Value>, reason: &str) -> Option<String> {
+    let table = flow?.as_table()?;
+    let tag = table.get("type")?;
+    table.iter().filter(|(k, _)| *k != "type").find_map(|(k, v)| {
+        let mut one = toml::value::Table::new();
+        one.insert("type".into(), tag.clone());
+        one.insert(k.clone(), v.clone());
+        match toml::Value::Table(one).try_into::<Flow>() {
+            Err(e) if e.message() == reason => Some(format!("flow.{k}")),
+            _ => None,
+        }
+    })
 }
 
 fn one_line(s: &str) -> String {
