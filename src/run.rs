@@ -251,7 +251,9 @@ pub fn make_backend(
     };
     let gpu = |ctx, geo, plan, rings: Vec<Ring>, state: State| -> Result<Box<dyn Backend>> {
         let prm = Params::new(scene);
-        Ok(Box::new(GpuBackend::new(ctx, geo, prm, plan, &rings, &state)?))
+        Ok(Box::new(GpuBackend::new(
+            ctx, geo, prm, plan, &rings, &state,
+        )?))
     };
     match choice {
         BackendChoice::Cpu => cpu(geo, plan, rings, state),

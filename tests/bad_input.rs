@@ -41,7 +41,11 @@ fn wrong_type() {
     assert_names("resolution.dx=\"small\"", "resolution.dx", "invalid type");
     assert_names("domain.periodic_x=3", "domain.periodic_x", "invalid type");
     // Inside the `type`-tagged flow table too (serde's path stops at the tag).
-    assert_names("flow.body_force=\"strong\"", "flow.body_force", "invalid type");
+    assert_names(
+        "flow.body_force=\"strong\"",
+        "flow.body_force",
+        "invalid type",
+    );
 }
 
 #[test]

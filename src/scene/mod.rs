@@ -872,15 +872,18 @@ fn finite_positive(v: f64) -> std::result::Result<(), String> {
 fn flow_key(flow: Option<&toml::Value>, reason: &str) -> Option<String> {
     let table = flow?.as_table()?;
     let tag = table.get("type")?;
-    table.iter().filter(|(k, _)| *k != "type").find_map(|(k, v)| {
-        let mut one = toml::value::Table::new();
-        one.insert("type".into(), tag.clone());
-        one.insert(k.clone(), v.clone());
-        match toml::Value::Table(one).try_into::<Flow>() {
-            Err(e) if e.message() == reason => Some(format!("flow.{k}")),
-            _ => None,
-        }
-    })
+    table
+        .iter()
+        .filter(|(k, _)| *k != "type")
+        .find_map(|(k, v)| {
+            let mut one = toml::value::Table::new();
+            one.insert("type".into(), tag.clone());
+            one.insert(k.clone(), v.clone());
+            match toml::Value::Table(one).try_into::<Flow>() {
+                Err(e) if e.message() == reason => Some(format!("flow.{k}")),
+                _ => None,
+            }
+        })
 }
 
 fn one_line(s: &str) -> String {
