@@ -637,17 +637,32 @@ fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
     }
 }
 
-/// The radix sort at every pass count the scenes use, against the CPU's
-/// stable counting sort on the scaled shear scenes: 2,275 cells take 3
-/// passes (the result copied back from the ping-pong buffers), 8,710 take 4
-/// and 172,575 take 5. The seeding order is not the cells' order (lattice
-/// rows cross many cells), so the sort moves most particles. The sorted keys
-/// and the order (which, for equal keys, must keep input order) equal
-/// exactly.
+/// The radix sort at 1 to 5 passes, against the CPU's stable counting sort:
+/// the Poiseuille case (its channel narrowed to 16 cells or fewer, then as shipped) and
+/// the scaled shear scenes (2,275 cells take 3 passes, the result copied
+/// back from the ping-pong buffers; 8,710 take 4 and 172,575 take 5). The
+/// seeding order is not the cells' order (lattice rows cross many cells), so
+/// the sort moves most particles. The sorted keys and the order (which, for
+/// equal keys, must keep input order) equal exactly.
 #[test]
-fn radix_sort_matches_the_cpu_at_odd_and_even_pass_counts() {
-    for (scale, passes) in [(1u32, 3u32), (2, 4), (9, 5)] {
-        let scene = rbc_sph::bench::shear_scaled(scale).unwrap();
+fn radix_sort_matches_the_cpu_at_every_pass_count() {
+    let poiseuille = |ov: &[&str]| {
+        let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        Scene::from_str(
+            include_str!("../cases/poiseuille.toml"),
+            "poiseuille.toml",
+            &ov,
+        )
+        .unwrap()
+    };
+    let scenes = [
+        (poiseuille(&["domain.height=0.1"]), 1u32),
+        (poiseuille(&[]), 2),
+        (rbc_sph::bench::shear_scaled(1).unwrap(), 3),
+        (rbc_sph::bench::shear_scaled(2).unwrap(), 4),
+        (rbc_sph::bench::shear_scaled(9).unwrap(), 5),
+    ];
+    for (scene, passes) in scenes {
         let (s0, rings) = seed::seed(&scene);
         let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
         let g = grid::Grid::new(&geo, 2.0 * prm.h);
