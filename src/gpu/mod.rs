@@ -21,7 +21,8 @@ const WG: u32 = 64;
 const SORT_BLOCK: u32 = 128;
 /// Steps encoded into one command submission.
 const STEPS_PER_SUBMIT: u64 = 64;
-/// Timestamped passes one profiled step may hold (it uses 20).
+/// Timestamped passes one profiled step may hold (it uses at most 19: three
+/// a sort, one a physics stage).
 const MAX_TIMED_PASSES: u32 = 32;
 
 /// A device and queue on the best adapter there is.
