@@ -5,10 +5,9 @@
 // into global offsets, `sort_scatter` ranks each element within its block
 // and writes it out: one invocation per digit walks the block in input
 // order and numbers the elements of its digit, which keeps equal digits in
-// input order (stability) with two barriers, where a workgroup scan needs
-// two per doubling step (on llvmpipe the barriers were most of the sort's
-// time). Twin of cpu::grid::sort, which gives the same order with a stable
-// counting sort.
+// input order (stability); on llvmpipe this measured cheaper than a
+// workgroup scan of packed counters (README, "The sort"). Twin of
+// cpu::grid::sort, which gives the same order with a stable counting sort.
 
 struct SortParams {
     n: u32,
