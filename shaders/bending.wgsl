@@ -15,7 +15,11 @@ fn three_point_curvature(p0: vec2<f32>, p1: vec2<f32>, p2: vec2<f32>) -> f32 {
 
 @compute @workgroup_size(64)
 fn bending(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let m = gid.x;
+    bending_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn bending_at(m: u32) {
     if (m >= prm.n_membrane) { return; }
     let node = mem[m];
     if (node.eb == 0.0) { return; }

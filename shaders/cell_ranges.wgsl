@@ -3,7 +3,11 @@
 // 0..0); twin of cpu::grid::cell_ranges.
 @compute @workgroup_size(64)
 fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let s = gid.x;
+    cell_ranges_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn cell_ranges_at(s: u32) {
     if (s >= prm.n) { return; }
     let k = keys[s];
     if (s == 0u || keys[s - 1u] != k) { cell_start[k] = s; }

@@ -3,7 +3,11 @@
 // cpu::density::density.
 @compute @workgroup_size(64)
 fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    density_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn density_at(i: u32) {
     if (i >= prm.n || kind[i] == KIND_WALL) { return; }
     let p = pos[i];
     let pl = pos_lo[i];

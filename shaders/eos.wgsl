@@ -2,7 +2,11 @@
 // (eq. 2.9); twin of cpu::eos::eos.
 @compute @workgroup_size(64)
 fn eos(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    eos_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn eos_at(i: u32) {
     if (i >= prm.n || kind[i] == KIND_WALL) { return; }
     prs[i] = eos_pressure(rho[i]);
 }

@@ -4,7 +4,11 @@
 // both); twin of cpu::grid::gather and of the table CpuBackend's sort keeps.
 @compute @workgroup_size(64)
 fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let s = gid.x;
+    gather_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn gather_at(s: u32) {
     if (s >= prm.n) { return; }
     let o = order[s];
     pos_s[s] = pos[o];

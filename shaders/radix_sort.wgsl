@@ -1,19 +1,24 @@
 // radix_sort.wgsl: stage `sort`, the middle: a stable LSD radix sort of
 // (key, index) pairs, 4 bits per pass, with no subgroup operations so it
-// runs on every backend (llvmpipe included). Per pass: `sort_histogram`
-// counts digits per block of 128, `sort_scan` turns the digit-major counts
-// into global offsets, `sort_scatter` ranks each element within its block
-// and writes it out: one invocation per digit walks the block in input
-// order and numbers the elements of its digit, which keeps equal digits in
-// input order (stability); on llvmpipe this measured cheaper than a
-// workgroup scan of packed counters (README, "The sort"). Twin of
+// runs on every backend (llvmpipe included). `sort_histogram` counts the
+// first pass's digits per block of 128; then per pass `sort_scan` turns the
+// digit-major counts into global offsets (and clears the other count
+// buffer), and `sort_scatter` ranks each element within its block and writes
+// it out: one invocation per digit walks the block in input order and
+// numbers the elements of its digit, which keeps equal digits in input
+// order (stability); on llvmpipe this measured cheaper than a workgroup scan
+// of packed counters (README, "The sort"). Where a pass follows, the scatter
+// also counts the next pass's digit of each element into the block it lands
+// in (integer atomics: the counts are exact in any order, so the sort stays
+// deterministic), which saves that pass its histogram dispatch. Twin of
 // cpu::grid::sort, which gives the same order with a stable counting sort.
 
 struct SortParams {
     n: u32,
     shift: u32,
     num_blocks: u32,
-    _pad: u32,
+    // 1 where another pass follows: the scatter counts its digits.
+    count_next: u32,
 }
 
 @group(0) @binding(0) var<uniform> sp: SortParams;
@@ -22,6 +27,8 @@ struct SortParams {
 @group(0) @binding(3) var<storage, read_write> keys_out: array<u32>;
 @group(0) @binding(4) var<storage, read_write> vals_out: array<u32>;
 @group(0) @binding(5) var<storage, read_write> hist: array<u32>;
+// The next pass's counts (the two count buffers swap each pass).
+@group(0) @binding(6) var<storage, read_write> hist_next: array<atomic<u32>>;
 
 const BLOCK: u32 = 128u;
 const RADIX: u32 = 16u;
@@ -68,6 +75,8 @@ fn sort_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
         let h = hist[i];
         hist[i] = run;
         run += h;
+        // This pass's scatter fills the next pass's counts from zero.
+        if (sp.count_next != 0u) { atomicStore(&hist_next[i], 0u); }
     }
 }
 
@@ -100,5 +109,9 @@ fn sort_scatter(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup
         let dest = hist[d * sp.num_blocks + wid.x] + rank;
         keys_out[dest] = key;
         vals_out[dest] = val;
+        if (sp.count_next != 0u) {
+            let dn = (key >> (sp.shift + 4u)) & 15u;
+            atomicAdd(&hist_next[dn * sp.num_blocks + dest / BLOCK], 1u);
+        }
     }
 }

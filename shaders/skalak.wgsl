@@ -12,7 +12,11 @@ fn skalak_tension(lambda: f32) -> f32 {
 
 @compute @workgroup_size(64)
 fn skalak(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let m = gid.x;
+    skalak_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn skalak_at(m: u32) {
     if (m >= prm.n_membrane) { return; }
     let node = mem[m];
     let i = slots[node.id];

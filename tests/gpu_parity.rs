@@ -637,6 +637,66 @@ fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
     }
 }
 
+#[test]
+fn fused_dispatches_match_their_parts_bitwise() {
+    // A fused dispatch (`layout::FUSED`) runs its stages' per-item work in
+    // turn within one invocation; where the data flow allows that, the state
+    // after many steps must equal, to the bit, that of the stages dispatched
+    // one by one, and the step must save one dispatch per pair. The shear
+    // twin has all three pairs (4 a step: ranges and gather in both sorts);
+    // the channel twin adds a body force between viscosity and the membrane.
+    for (file, text, saved) in [
+        (
+            "shear-coarse.toml",
+            include_str!("../cases/shear-coarse.toml"),
+            4,
+        ),
+        (
+            "channel-coarse.toml",
+            include_str!("../cases/channel-coarse.toml"),
+            4,
+        ),
+        (
+            "taylor-green.toml",
+            include_str!("../cases/taylor-green.toml"),
+            3,
+        ),
+    ] {
+        let scene = Scene::from_str(text, file, &[]).unwrap();
+        let geo = seed::geometry(&scene);
+        let (s0, rings) = seed::seed(&scene);
+        let plan = Plan::new(&scene, &rings, &s0, &geo);
+        let prm = Params::new(&scene);
+        let new = || {
+            let mut b = GpuBackend::new(
+                GpuContext::new().unwrap(),
+                geo,
+                prm,
+                plan.clone(),
+                &rings,
+                &s0,
+            )
+            .unwrap();
+            b.disable_profiling();
+            b
+        };
+        let (mut fused, mut apart) = (new(), new());
+        apart.disable_fusion();
+        assert_eq!(
+            apart.dispatches_per_step() - fused.dispatches_per_step(),
+            saved,
+            "{file}: dispatches saved by fusion"
+        );
+        fused.advance(60).unwrap();
+        apart.advance(60).unwrap();
+        let (a, b) = (fused.state(), apart.state());
+        assert!(
+            a.pos == b.pos && a.vel == b.vel && a.rho == b.rho && a.p == b.p,
+            "{file}: the fused dispatches changed the result"
+        );
+    }
+}
+
 /// The radix sort at 1 to 5 passes, against the CPU's stable counting sort:
 /// the Poiseuille case (its channel narrowed to 16 cells or fewer, then as shipped) and
 /// the scaled shear scenes (2,275 cells take 3 passes, the result copied

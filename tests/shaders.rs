@@ -45,6 +45,19 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
         );
         assert!(std::path::Path::new(&format!("shaders/{stem}.wgsl")).exists());
     }
+    for (name, parts) in layout::FUSED {
+        let m = module(&layout::fused_source(name).unwrap(), name);
+        assert!(
+            m.entry_points.iter().any(|e| e.name == name),
+            "{name}: no entry point"
+        );
+        for part in parts {
+            assert!(
+                layout::STAGES.iter().any(|s| s.0 == part),
+                "{name}: {part} is no stage"
+            );
+        }
+    }
     let m = module(layout::RADIX_SORT, "radix_sort");
     for e in ["sort_histogram", "sort_scan", "sort_scatter"] {
         assert!(
@@ -79,7 +92,7 @@ fn shared_structs_match_rust() {
         ),
         (
             wgsl_layout(&sort, "SortParams"),
-            rust_offsets!(SortParams; n, shift, num_blocks, _pad),
+            rust_offsets!(SortParams; n, shift, num_blocks, count_next),
             size_of::<SortParams>() as u32,
         ),
     ];

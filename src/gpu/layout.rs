@@ -79,7 +79,7 @@ pub struct SortParams {
     pub n: u32,
     pub shift: u32,
     pub num_blocks: u32,
-    pub _pad: u32,
+    pub count_next: u32,
 }
 
 /// The shared header every stage shader is prefixed with.
@@ -170,6 +170,39 @@ pub fn stage_source(stem: &str) -> Option<String> {
         .iter()
         .find(|s| s.0 == stem)
         .map(|s| format!("{COMMON}\n{}", s.2))
+}
+
+/// Stages run as one dispatch where the data flow allows: each part reads
+/// only what earlier dispatches wrote, or what its own item wrote in an
+/// earlier part (`eos` reads the `ρ_i` that `density` just wrote; `bending`
+/// adds to the `a_i` that `skalak` just added to, in the same order as two
+/// dispatches; `cell_ranges` and `gather` are independent). So a fused
+/// dispatch gives bitwise the results of its parts run one after the other.
+/// `(name, parts)`; the parts keep their own entry points for the parity
+/// tests and the per-stage timing.
+pub const FUSED: [(&str, [&str; 2]); 3] = [
+    ("ranges_gather", ["cell_ranges", "gather"]),
+    ("density_eos", ["density", "eos"]),
+    ("membrane_forces", ["skalak", "bending"]),
+];
+
+/// The full source of a fused dispatch: the common header, its parts, and
+/// an entry point named after it that runs each part's `<stage>_at` in turn.
+pub fn fused_source(name: &str) -> Option<String> {
+    let (_, parts) = FUSED.iter().find(|f| f.0 == name)?;
+    let mut src = COMMON.to_string();
+    for part in parts {
+        src.push('\n');
+        src.push_str(STAGES.iter().find(|s| s.0 == *part)?.2);
+    }
+    let calls: String = parts
+        .iter()
+        .map(|p| format!("    {p}_at(gid.x);\n"))
+        .collect();
+    src.push_str(&format!(
+        "\n@compute @workgroup_size(64)\nfn {name}(@builtin(global_invocation_id) gid: vec3<u32>) {{\n{calls}}}\n"
+    ));
+    Some(src)
 }
 
 /// Number of storage buffers the stage bind group holds (bindings 1..=28 of common.wgsl).

@@ -130,7 +130,8 @@ struct Buffers {
     storage: Vec<wgpu::Buffer>,
     keys_tmp: wgpu::Buffer,
     order_tmp: wgpu::Buffer,
-    hist: wgpu::Buffer,
+    /// Digit counts: one pass's and the next's, swapped each pass.
+    hist: [wgpu::Buffer; 2],
 }
 
 // Indices into `Buffers::storage` (binding - 1).
@@ -239,6 +240,8 @@ pub struct GpuBackend {
     /// Steps advanced by this backend (the profile is scaled to them).
     steps_run: u64,
     timer: Option<Timer>,
+    /// Run the pairs of `layout::FUSED` as one dispatch each (on by default).
+    fusion: bool,
 }
 
 impl GpuBackend {
@@ -376,7 +379,7 @@ impl GpuBackend {
             storage,
             keys_tmp: zeros("rbc.keys_tmp", nn * 4),
             order_tmp: zeros("rbc.order_tmp", nn * 4),
-            hist: zeros("rbc.hist", 16 * num_blocks as u64 * 4),
+            hist: [0, 1].map(|_| zeros("rbc.hist", 16 * num_blocks as u64 * 4)),
         };
 
         // Stage pipelines: one layout for all (bindings of common.wgsl).
@@ -437,11 +440,16 @@ impl GpuBackend {
             }
         }
         let mut pipelines = HashMap::new();
-        for (stem, entry, _) in layout::STAGES.iter() {
-            if !wanted.contains(stem) {
-                continue;
-            }
-            let src = layout::stage_source(stem).unwrap_or_default();
+        let fused = layout::FUSED
+            .iter()
+            .filter(|(_, parts)| parts.iter().all(|p| wanted.contains(p)))
+            .map(|&(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
+        let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
+        let sources: Vec<(&str, &str, String)> = stages
+            .map(|&(stem, entry, _)| (stem, entry, layout::stage_source(stem).unwrap_or_default()))
+            .chain(fused)
+            .collect();
+        for (stem, entry, src) in sources {
             let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(stem),
                 source: wgpu::ShaderSource::Wgsl(src.into()),
@@ -454,12 +462,12 @@ impl GpuBackend {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            pipelines.insert(*stem, p);
+            pipelines.insert(stem, p);
         }
 
         // Radix sort: its own layout, one bind group per pass (shift, direction).
         let sort_entries: Vec<wgpu::BindGroupLayoutEntry> = std::iter::once(uniform_entry)
-            .chain((1..=5).map(storage_entry))
+            .chain((1..=6).map(storage_entry))
             .collect();
         let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("rbc.sort"),
@@ -492,7 +500,7 @@ impl GpuBackend {
                 n,
                 shift: 4 * pass,
                 num_blocks,
-                _pad: 0,
+                count_next: (pass + 1 < passes) as u32,
             };
             let ub = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("rbc.sort_params"),
@@ -514,7 +522,8 @@ impl GpuBackend {
                     &bufs.storage[B_ORDER],
                 )
             };
-            let res = [&ub, ki, vi, ko, vo, &bufs.hist];
+            let (h, h_next) = (pass as usize % 2, (pass as usize + 1) % 2);
+            let res = [&ub, ki, vi, ko, vo, &bufs.hist[h], &bufs.hist[h_next]];
             let e: Vec<wgpu::BindGroupEntry> = res
                 .iter()
                 .enumerate()
@@ -546,6 +555,7 @@ impl GpuBackend {
             seconds: 0.0,
             steps_run: 0,
             timer: None,
+            fusion: true,
         };
         let mut backend = backend;
         if backend.ctx.timestamps {
@@ -588,7 +598,7 @@ impl GpuBackend {
     /// Items a stage's dispatch covers: membrane nodes for the ring stages,
     /// else every particle.
     fn items(&self, stage: &str) -> u32 {
-        if matches!(stage, "skalak" | "bending") {
+        if matches!(stage, "skalak" | "bending" | "membrane_forces") {
             self.prm.n_membrane
         } else {
             self.n
@@ -644,20 +654,44 @@ impl GpuBackend {
         stages: &[(&'static str, u32)],
         timed: bool,
     ) {
-        let stages = stages.iter().filter(|s| s.1 > 0);
         if timed && self.timer.is_some() {
-            for &(st, count) in stages {
-                if self.pipelines.contains_key(st) {
-                    let mut pass = self.pass(enc, st, true);
-                    self.dispatch(&mut pass, st, count);
-                }
+            for &(st, count) in self.present(stages).iter() {
+                let mut pass = self.pass(enc, st, true);
+                self.dispatch(&mut pass, st, count);
             }
         } else {
             let mut pass = self.pass(enc, label, false);
-            for &(st, count) in stages {
+            for &(st, count) in &self.fuse(stages) {
                 self.dispatch(&mut pass, st, count);
             }
         }
+    }
+
+    /// The stages of a group that run: built, and with items.
+    fn present(&self, stages: &[(&'static str, u32)]) -> Vec<(&'static str, u32)> {
+        let run = |s: &&(&str, u32)| s.1 > 0 && self.pipelines.contains_key(s.0);
+        stages.iter().filter(run).copied().collect()
+    }
+
+    /// The dispatches of a group: its stages, with each pair of
+    /// [`layout::FUSED`] that runs back to back replaced by its fused dispatch
+    /// (bitwise the same results; the timed profile runs the parts apart).
+    fn fuse(&self, stages: &[(&'static str, u32)]) -> Vec<(&'static str, u32)> {
+        if !self.fusion {
+            return self.present(stages);
+        }
+        let mut out: Vec<(&'static str, u32)> = Vec::new();
+        for (st, count) in self.present(stages) {
+            let last = out.last().map(|l| l.0);
+            let fused = layout::FUSED.iter().find(|(name, parts)| {
+                Some(parts[0]) == last && parts[1] == st && self.pipelines.contains_key(name)
+            });
+            match fused {
+                Some(&(name, _)) => *out.last_mut().expect("a first part") = (name, count),
+                None => out.push((st, count)),
+            }
+        }
+        out
     }
 
     /// Stages `sort` and `cell_ranges`: keys, radix sort, ranges, gather into
@@ -671,10 +705,13 @@ impl GpuBackend {
             let mut pass = self.pass(enc, "sort", timed);
             self.dispatch(&mut pass, "sort_keys", self.n);
             let blocks = self.groups(self.n, SORT_BLOCK);
-            for bg in &self.sort_bgs {
+            for (k, bg) in self.sort_bgs.iter().enumerate() {
                 pass.set_bind_group(0, bg, &[]);
-                pass.set_pipeline(&self.sort_pipelines[0]);
-                pass.dispatch_workgroups(blocks, 1, 1);
+                // Later passes' counts come from the scatter before them.
+                if k == 0 {
+                    pass.set_pipeline(&self.sort_pipelines[0]);
+                    pass.dispatch_workgroups(blocks, 1, 1);
+                }
                 pass.set_pipeline(&self.sort_pipelines[1]);
                 pass.dispatch_workgroups(1, 1, 1);
                 pass.set_pipeline(&self.sort_pipelines[2]);
@@ -767,6 +804,11 @@ impl GpuBackend {
         t.sampled += 1;
     }
 
+    /// Dispatch every stage on its own (the parity test of the fused dispatches).
+    pub fn disable_fusion(&mut self) {
+        self.fusion = false;
+    }
+
     /// Stop timing stages (the profiled step then runs like the others).
     pub fn disable_profiling(&mut self) {
         self.timer = None;
@@ -784,13 +826,11 @@ impl GpuBackend {
 
     /// Dispatches per step (for `bench --plan`).
     pub fn dispatches_per_step(&self) -> usize {
-        let sort = 1 + 3 * self.sort_bgs.len() + 2;
-        let physics = PREDICTOR
-            .iter()
-            .chain(&CORRECTOR)
-            .filter(|s| self.pipelines.contains_key(*s))
-            .count();
-        2 * sort + physics
+        let ranges = self.fuse(&[("cell_ranges", self.n), ("gather", self.n)]);
+        let sort = 1 + 1 + 2 * self.sort_bgs.len() + ranges.len();
+        let predictor = self.fuse(&PREDICTOR.map(|s| (s, self.items(s))));
+        let corrector = self.fuse(&CORRECTOR.map(|s| (s, self.items(s))));
+        2 * sort + predictor.len() + corrector.len()
     }
 
     /// Read buffers back (blocking).
