@@ -556,6 +556,27 @@ fn body_force_predict_and_correct_match() {
     assert!(e < TOL, "correct velocities: {e:e}");
 }
 
+/// Two GPU backends on the same scene's initial state, with its Plan and rings.
+fn two_backends(file: &str, text: &str) -> ([GpuBackend; 2], Plan, Vec<Ring>) {
+    let scene = Scene::from_str(text, file, &[]).unwrap();
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let prm = Params::new(&scene);
+    let new = || {
+        GpuBackend::new(
+            GpuContext::new().unwrap(),
+            geo,
+            prm,
+            plan.clone(),
+            &rings,
+            &s0,
+        )
+        .unwrap()
+    };
+    ([new(), new()], plan, rings)
+}
+
 #[test]
 fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
     // Stage timing splits one step per `advance` into a timed pass per stage.
@@ -571,23 +592,7 @@ fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
             include_str!("../cases/taylor-green.toml"),
         ),
     ] {
-        let scene = Scene::from_str(text, file, &[]).unwrap();
-        let geo = seed::geometry(&scene);
-        let (s0, rings) = seed::seed(&scene);
-        let plan = Plan::new(&scene, &rings, &s0, &geo);
-        let prm = Params::new(&scene);
-        let new = || {
-            GpuBackend::new(
-                GpuContext::new().unwrap(),
-                geo,
-                prm,
-                plan.clone(),
-                &rings,
-                &s0,
-            )
-            .unwrap()
-        };
-        let (mut timed, mut plain) = (new(), new());
+        let ([mut timed, mut plain], plan, rings) = two_backends(file, text);
         plain.disable_profiling();
         for _ in 0..20 {
             timed.advance(3).unwrap(); // the first of each 3 is timed
@@ -662,25 +667,9 @@ fn fused_dispatches_match_their_parts_bitwise() {
             3,
         ),
     ] {
-        let scene = Scene::from_str(text, file, &[]).unwrap();
-        let geo = seed::geometry(&scene);
-        let (s0, rings) = seed::seed(&scene);
-        let plan = Plan::new(&scene, &rings, &s0, &geo);
-        let prm = Params::new(&scene);
-        let new = || {
-            let mut b = GpuBackend::new(
-                GpuContext::new().unwrap(),
-                geo,
-                prm,
-                plan.clone(),
-                &rings,
-                &s0,
-            )
-            .unwrap();
-            b.disable_profiling();
-            b
-        };
-        let (mut fused, mut apart) = (new(), new());
+        let ([mut fused, mut apart], _, _) = two_backends(file, text);
+        fused.disable_profiling();
+        apart.disable_profiling();
         apart.disable_fusion();
         assert_eq!(
             apart.dispatches_per_step() - fused.dispatches_per_step(),
