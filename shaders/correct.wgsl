@@ -4,7 +4,11 @@
 // cpu::integrate::correct.
 @compute @workgroup_size(64)
 fn correct(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    correct_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn correct_at(i: u32) {
     if (i >= prm.n) { return; }
     if (kind[i] == KIND_WALL) {
         // r0 + Δt/2 (v_w + v_w) is where `predict` already put the wall.

@@ -3,7 +3,11 @@
 // cpu::integrate::predict. r is kept in two words, pos + pos_lo (common.wgsl).
 @compute @workgroup_size(64)
 fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    predict_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn predict_at(i: u32) {
     if (i >= prm.n) { return; }
     pos0[i] = vec4<f32>(pos[i], pos_lo[i]);
     vel0[i] = vel[i];

@@ -1,8 +1,14 @@
 // sort_keys.wgsl: stage `sort`, step 1: the grid-cell key of every particle
-// and the identity order; twin of cpu::grid::sort (keys).
+// and the identity order; twin of cpu::grid::sort (keys). In a step it runs
+// fused into `predict` and `correct`, the dispatches that move the particles
+// (`gpu::layout::FUSED`), so the sorts after them start at the radix passes.
 @compute @workgroup_size(64)
 fn sort_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    sort_keys_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn sort_keys_at(i: u32) {
     if (i >= prm.n) { return; }
     let c = cell_coords(pos[i]);
     keys[i] = u32(c.y) * prm.cells_x + u32(c.x);

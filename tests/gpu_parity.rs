@@ -648,23 +648,24 @@ fn fused_dispatches_match_their_parts_bitwise() {
     // turn within one invocation; where the data flow allows that, the state
     // after many steps must equal, to the bit, that of the stages dispatched
     // one by one, and the step must save one dispatch per pair. The shear
-    // twin has all three pairs (4 a step: ranges and gather in both sorts);
-    // the channel twin adds a body force between viscosity and the membrane.
+    // twin has all five pairs (6 a step: ranges and gather in both sorts,
+    // and the keys with both moves); the channel twin adds a body force
+    // between viscosity and the membrane; Taylor-Green has no cell.
     for (file, text, saved) in [
         (
             "shear-coarse.toml",
             include_str!("../cases/shear-coarse.toml"),
-            4,
+            6,
         ),
         (
             "channel-coarse.toml",
             include_str!("../cases/channel-coarse.toml"),
-            4,
+            6,
         ),
         (
             "taylor-green.toml",
             include_str!("../cases/taylor-green.toml"),
-            3,
+            5,
         ),
     ] {
         let ([mut fused, mut apart], _, _) = two_backends(file, text);

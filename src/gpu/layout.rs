@@ -176,14 +176,18 @@ pub fn stage_source(stem: &str) -> Option<String> {
 /// only what earlier dispatches wrote, or what its own item wrote in an
 /// earlier part (`eos` reads the `ρ_i` that `density` just wrote; `bending`
 /// adds to the `a_i` that `skalak` just added to, in the same order as two
-/// dispatches; `cell_ranges` and `gather` are independent). So a fused
+/// dispatches; `cell_ranges` and `gather` are independent; the next sort's
+/// `sort_keys` reads the position its item's `predict` or `correct` just
+/// wrote). So a fused
 /// dispatch gives bitwise the results of its parts run one after the other.
 /// `(name, parts)`; the parts keep their own entry points for the parity
 /// tests and the per-stage timing.
-pub const FUSED: [(&str, [&str; 2]); 3] = [
+pub const FUSED: [(&str, [&str; 2]); 5] = [
     ("ranges_gather", ["cell_ranges", "gather"]),
     ("density_eos", ["density", "eos"]),
     ("membrane_forces", ["skalak", "bending"]),
+    ("predict_keys", ["predict", "sort_keys"]),
+    ("correct_keys", ["correct", "sort_keys"]),
 ];
 
 /// The full source of a fused dispatch: the common header, its parts, and

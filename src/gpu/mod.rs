@@ -242,6 +242,9 @@ pub struct GpuBackend {
     timer: Option<Timer>,
     /// Run the pairs of `layout::FUSED` as one dispatch each (on by default).
     fusion: bool,
+    /// Whether `keys`/`order` already hold the current positions' cell keys
+    /// and the identity (written with the positions by the last step).
+    keys_fresh: Cell<bool>,
 }
 
 impl GpuBackend {
@@ -556,6 +559,7 @@ impl GpuBackend {
             steps_run: 0,
             timer: None,
             fusion: true,
+            keys_fresh: Cell::new(false),
         };
         let mut backend = backend;
         if backend.ctx.timestamps {
@@ -656,7 +660,8 @@ impl GpuBackend {
     ) {
         if timed && self.timer.is_some() {
             for &(st, count) in self.present(stages).iter() {
-                let mut pass = self.pass(enc, st, true);
+                let label = if st == "sort_keys" { "sort" } else { st };
+                let mut pass = self.pass(enc, label, true);
                 self.dispatch(&mut pass, st, count);
             }
         } else {
@@ -703,7 +708,11 @@ impl GpuBackend {
     fn encode_sort_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
         {
             let mut pass = self.pass(enc, "sort", timed);
-            self.dispatch(&mut pass, "sort_keys", self.n);
+            // In a step the keys come with the positions (`predict_keys`,
+            // `correct_keys`); only a first sort computes them here.
+            if !self.keys_fresh.replace(false) {
+                self.dispatch(&mut pass, "sort_keys", self.n);
+            }
             let blocks = self.groups(self.n, SORT_BLOCK);
             for (k, bg) in self.sort_bgs.iter().enumerate() {
                 pass.set_bind_group(0, bg, &[]);
@@ -752,20 +761,21 @@ impl GpuBackend {
         if !self.plan.walls {
             enc.copy_buffer_to_buffer(self.buffer(B_VEL), 0, self.buffer(B_GHOST), 0, None);
         }
-        self.group(
-            enc,
-            "rbc.predictor",
-            &PREDICTOR.map(|s| (s, self.items(s))),
-            timed,
-        );
+        self.group(enc, "rbc.predictor", &self.with_keys(&PREDICTOR), timed);
+        self.keys_fresh.set(true);
         // Evaluation at r̃: density, pressure → corrector.
         self.encode_sort_with(enc, timed);
-        self.group(
-            enc,
-            "rbc.corrector",
-            &CORRECTOR.map(|s| (s, self.items(s))),
-            timed,
-        );
+        self.group(enc, "rbc.corrector", &self.with_keys(&CORRECTOR), timed);
+        self.keys_fresh.set(true);
+    }
+
+    /// A group's stages with their item counts, then the next sort's keys
+    /// (which `fuse` runs in the same dispatch as the group's last stage).
+    fn with_keys(&self, stages: &[&'static str]) -> Vec<(&'static str, u32)> {
+        let mut out: Vec<(&'static str, u32)> =
+            stages.iter().map(|&s| (s, self.items(s))).collect();
+        out.push(("sort_keys", self.n));
+        out
     }
 
     /// One step with a timed pass per stage; adds its device times to the profile.
@@ -827,9 +837,9 @@ impl GpuBackend {
     /// Dispatches per step (for `bench --plan`).
     pub fn dispatches_per_step(&self) -> usize {
         let ranges = self.fuse(&[("cell_ranges", self.n), ("gather", self.n)]);
-        let sort = 1 + 1 + 2 * self.sort_bgs.len() + ranges.len();
-        let predictor = self.fuse(&PREDICTOR.map(|s| (s, self.items(s))));
-        let corrector = self.fuse(&CORRECTOR.map(|s| (s, self.items(s))));
+        let sort = 1 + 2 * self.sort_bgs.len() + ranges.len();
+        let predictor = self.fuse(&self.with_keys(&PREDICTOR));
+        let corrector = self.fuse(&self.with_keys(&CORRECTOR));
         2 * sort + predictor.len() + corrector.len()
     }
 
@@ -909,6 +919,8 @@ impl GpuBackend {
             if *st == "sort" {
                 self.encode_sort(&mut enc);
             } else {
+                // A stage run alone may move particles: the next sort keys them.
+                self.keys_fresh.set(false);
                 let count = self.items(st);
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some(st),
