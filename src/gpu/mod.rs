@@ -692,7 +692,10 @@ impl GpuBackend {
                 Some(parts[0]) == last && parts[1] == st && self.pipelines.contains_key(name)
             });
             match fused {
-                Some(&(name, _)) => *out.last_mut().expect("a first part") = (name, count),
+                Some(&(name, _)) => {
+                    let first = out.last_mut().expect("a first part");
+                    *first = (name, first.1.max(count));
+                }
                 None => out.push((st, count)),
             }
         }
