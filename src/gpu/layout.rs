@@ -178,8 +178,8 @@ pub fn stage_source(stem: &str) -> Option<String> {
 /// adds to the `a_i` that `skalak` just added to, in the same order as two
 /// dispatches; `cell_ranges` and `gather` are independent; the next sort's
 /// `sort_keys` reads the position its item's `predict` or `correct` just
-/// wrote). So a fused
-/// dispatch gives bitwise the results of its parts run one after the other.
+/// wrote). So a fused dispatch gives bitwise the results of its parts run
+/// one after the other.
 /// `(name, parts)`; the parts keep their own entry points for the parity
 /// tests and the per-stage timing.
 pub const FUSED: [(&str, [&str; 2]); 5] = [

@@ -157,6 +157,22 @@ const B_POS_LO_SORTED: usize = 27;
 /// The stages of each half of the step (PHYSICS.md §3), in order: at r(t)
 /// up to the predictor, at r̃ up to the corrector, each after a sort. Only
 /// those the Plan has get a pipeline and a dispatch.
+/// The stage groups of a step: after each sort, and the two evaluations.
+#[derive(Clone, Copy)]
+enum Group {
+    Ranges = 0,
+    Predictor = 1,
+    Corrector = 2,
+}
+
+/// Each [`Group`]'s dispatches as `(stage, items)`: `apart`, one per stage
+/// that runs; `fused`, the same with the pairs of `layout::FUSED` merged.
+#[derive(Default)]
+struct Schedule {
+    apart: [Vec<(&'static str, u32)>; 3],
+    fused: [Vec<(&'static str, u32)>; 3],
+}
+
 const PREDICTOR: [&str; 7] = [
     "density",
     "wall_velocity",
@@ -242,6 +258,8 @@ pub struct GpuBackend {
     timer: Option<Timer>,
     /// Run the pairs of `layout::FUSED` as one dispatch each (on by default).
     fusion: bool,
+    /// Each stage group's dispatches, worked out once.
+    schedule: Schedule,
     /// Whether `keys`/`order` already hold the current positions' cell keys
     /// and the identity (written with the positions by the last step).
     keys_fresh: Cell<bool>,
@@ -559,9 +577,11 @@ impl GpuBackend {
             steps_run: 0,
             timer: None,
             fusion: true,
+            schedule: Schedule::default(),
             keys_fresh: Cell::new(false),
         };
         let mut backend = backend;
+        backend.schedule = backend.make_schedule();
         if backend.ctx.timestamps {
             let dev = &backend.ctx.device;
             let bytes = 2 * MAX_TIMED_PASSES as u64 * 8;
@@ -650,43 +670,53 @@ impl GpuBackend {
     }
 
     /// Dispatch a group of stages: one pass for the group, or one timed pass
-    /// per stage when profiling. Stages with no items (no membrane) are skipped.
-    fn group(
-        &self,
-        enc: &mut wgpu::CommandEncoder,
-        label: &'static str,
-        stages: &[(&'static str, u32)],
-        timed: bool,
-    ) {
+    /// per stage when profiling.
+    fn group(&self, enc: &mut wgpu::CommandEncoder, label: &'static str, g: Group, timed: bool) {
         if timed && self.timer.is_some() {
-            for &(st, count) in self.present(stages).iter() {
+            for &(st, count) in &self.schedule.apart[g as usize] {
                 let label = if st == "sort_keys" { "sort" } else { st };
                 let mut pass = self.pass(enc, label, true);
                 self.dispatch(&mut pass, st, count);
             }
         } else {
             let mut pass = self.pass(enc, label, false);
-            for &(st, count) in &self.fuse(stages) {
+            for &(st, count) in self.dispatches(g) {
                 self.dispatch(&mut pass, st, count);
             }
         }
     }
 
-    /// The stages of a group that run: built, and with items.
-    fn present(&self, stages: &[(&'static str, u32)]) -> Vec<(&'static str, u32)> {
-        let run = |s: &&(&str, u32)| s.1 > 0 && self.pipelines.contains_key(s.0);
-        stages.iter().filter(run).copied().collect()
+    /// The dispatches a group runs: fused unless fusion is off.
+    fn dispatches(&self, g: Group) -> &[(&'static str, u32)] {
+        let s = &self.schedule;
+        if self.fusion {
+            &s.fused[g as usize]
+        } else {
+            &s.apart[g as usize]
+        }
     }
 
-    /// The dispatches of a group: its stages, with each pair of
-    /// [`layout::FUSED`] that runs back to back replaced by its fused dispatch
-    /// (bitwise the same results; the timed profile runs the parts apart).
+    /// Each group's stages that run (built, and with items: no membrane
+    /// stage without cells), then the same with the fused pairs merged.
+    fn make_schedule(&self) -> Schedule {
+        let ranges = vec![("cell_ranges", self.n), ("gather", self.n)];
+        let groups = [
+            ranges,
+            self.with_keys(&PREDICTOR),
+            self.with_keys(&CORRECTOR),
+        ];
+        let run = |s: &&(&str, u32)| s.1 > 0 && self.pipelines.contains_key(s.0);
+        let apart = groups.map(|g| g.iter().filter(run).copied().collect::<Vec<_>>());
+        let fused = apart.clone().map(|g| self.fuse(&g));
+        Schedule { apart, fused }
+    }
+
+    /// A group's dispatches with each pair of [`layout::FUSED`] that runs
+    /// back to back replaced by its fused dispatch (bitwise the same results;
+    /// the timed profile runs the parts apart).
     fn fuse(&self, stages: &[(&'static str, u32)]) -> Vec<(&'static str, u32)> {
-        if !self.fusion {
-            return self.present(stages);
-        }
         let mut out: Vec<(&'static str, u32)> = Vec::new();
-        for (st, count) in self.present(stages) {
+        for &(st, count) in stages {
             let last = out.last().map(|l| l.0);
             let fused = layout::FUSED.iter().find(|(name, parts)| {
                 Some(parts[0]) == last && parts[1] == st && self.pipelines.contains_key(name)
@@ -743,12 +773,7 @@ impl GpuBackend {
         }
         enc.clear_buffer(self.buffer(B_CELL_START), 0, None);
         enc.clear_buffer(self.buffer(B_CELL_END), 0, None);
-        self.group(
-            enc,
-            "rbc.ranges",
-            &[("cell_ranges", self.n), ("gather", self.n)],
-            timed,
-        );
+        self.group(enc, "rbc.ranges", Group::Ranges, timed);
         // The gather targets now hold the particles: bind them as the arrays.
         self.swapped.set(!self.swapped.get());
     }
@@ -764,11 +789,11 @@ impl GpuBackend {
         if !self.plan.walls {
             enc.copy_buffer_to_buffer(self.buffer(B_VEL), 0, self.buffer(B_GHOST), 0, None);
         }
-        self.group(enc, "rbc.predictor", &self.with_keys(&PREDICTOR), timed);
+        self.group(enc, "rbc.predictor", Group::Predictor, timed);
         self.keys_fresh.set(true);
         // Evaluation at r̃: density, pressure → corrector.
         self.encode_sort_with(enc, timed);
-        self.group(enc, "rbc.corrector", &self.with_keys(&CORRECTOR), timed);
+        self.group(enc, "rbc.corrector", Group::Corrector, timed);
         self.keys_fresh.set(true);
     }
 
@@ -839,11 +864,10 @@ impl GpuBackend {
 
     /// Dispatches per step (for `bench --plan`).
     pub fn dispatches_per_step(&self) -> usize {
-        let ranges = self.fuse(&[("cell_ranges", self.n), ("gather", self.n)]);
-        let sort = 1 + 2 * self.sort_bgs.len() + ranges.len();
-        let predictor = self.fuse(&self.with_keys(&PREDICTOR));
-        let corrector = self.fuse(&self.with_keys(&CORRECTOR));
-        2 * sort + predictor.len() + corrector.len()
+        let sort = 1 + 2 * self.sort_bgs.len() + self.dispatches(Group::Ranges).len();
+        let physics =
+            self.dispatches(Group::Predictor).len() + self.dispatches(Group::Corrector).len();
+        2 * sort + physics
     }
 
     /// Read buffers back (blocking).
