@@ -67,6 +67,7 @@ const KIND_MEMBRANE: u32 = 2u;
 const KIND_WALL: u32 = 3u;
 const SIGMA_2D: f32 = 0.45472840883398667; // 10 / (7π), eq. 2.13
 const ETA2_OVER_H2: f32 = 0.01;
+const SORT_BLOCK: u32 = 128u; // keys per radix-sort block (radix_sort.wgsl BLOCK)
 
 @group(0) @binding(0) var<uniform> prm: Params;
 @group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
@@ -113,6 +114,10 @@ const ETA2_OVER_H2: f32 = 0.01;
 // against its CPU twin"). Pair and ring geometry add the lo difference.
 @group(0) @binding(27) var<storage, read_write> pos_lo: array<vec2<f32>>;
 @group(0) @binding(28) var<storage, read_write> pos_lo_s: array<vec2<f32>>;
+// The first radix pass's digit counts, digit-major per block of 128 keys as
+// radix_sort.wgsl lays them out: `sort_keys` adds each key as it writes it,
+// so the sort needs no histogram dispatch of its own.
+@group(0) @binding(29) var<storage, read_write> first_counts: array<atomic<u32>>;
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on

@@ -1,7 +1,8 @@
 // radix_sort.wgsl: stage `sort`, the middle: a stable LSD radix sort of
 // (key, index) pairs, 4 bits per pass, with no subgroup operations so it
-// runs on every backend (llvmpipe included). `sort_histogram` counts the
-// first pass's digits per block of 128; then per pass `sort_scan` turns the
+// runs on every backend (llvmpipe included). The first pass's digit counts
+// per block of 128 come from `sort_keys` (sort_keys.wgsl), which adds each
+// key as it writes it; then per pass `sort_scan` turns the
 // digit-major counts into global offsets (and clears the other count
 // buffer), and `sort_scatter` ranks each element within its block and writes
 // it out: one invocation per digit walks the block in input order and
@@ -10,7 +11,7 @@
 // of packed counters (README, "The sort"). Where a pass follows, the scatter
 // also counts the next pass's digit of each element into the block it lands
 // in (integer atomics: the counts are exact in any order, so the sort stays
-// deterministic), which saves that pass its histogram dispatch. Twin of
+// deterministic), so no pass has a histogram dispatch. Twin of
 // cpu::grid::sort, which gives the same order with a stable counting sort.
 
 struct SortParams {
@@ -33,24 +34,9 @@ struct SortParams {
 const BLOCK: u32 = 128u;
 const RADIX: u32 = 16u;
 
-var<workgroup> counts: array<atomic<u32>, 16>;
 var<workgroup> partial: array<u32, 256>;
 var<workgroup> digits: array<u32, 128>;
 var<workgroup> block_rank: array<u32, 128>;
-
-@compute @workgroup_size(128)
-fn sort_histogram(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    if (lid.x < RADIX) { atomicStore(&counts[lid.x], 0u); }
-    workgroupBarrier();
-    let i = wid.x * BLOCK + lid.x;
-    if (i < sp.n) {
-        atomicAdd(&counts[(keys_in[i] >> sp.shift) & 15u], 1u);
-    }
-    workgroupBarrier();
-    if (lid.x < RADIX) {
-        hist[lid.x * sp.num_blocks + wid.x] = atomicLoad(&counts[lid.x]);
-    }
-}
 
 // One workgroup: exclusive scan of the 16 × num_blocks counts, in place.
 @compute @workgroup_size(256)

@@ -1,7 +1,10 @@
 // sort_keys.wgsl: stage `sort`, step 1: the grid-cell key of every particle
-// and the identity order; twin of cpu::grid::sort (keys). In a step it runs
-// fused into `predict` and `correct`, the dispatches that move the particles
-// (`gpu::layout::FUSED`), so the sorts after them start at the radix passes.
+// and the identity order; twin of cpu::grid::sort (keys). It also counts the
+// first radix pass's digit of each key into its block (integer atomics, exact
+// in any order, so the sort stays deterministic), the histogram the sort
+// would otherwise dispatch. In a step it runs fused into `predict` and
+// `correct`, the dispatches that move the particles (`gpu::layout::FUSED`),
+// so the sorts after them start at the radix passes.
 @compute @workgroup_size(64)
 fn sort_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     sort_keys_at(gid.x);
@@ -11,6 +14,9 @@ fn sort_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn sort_keys_at(i: u32) {
     if (i >= prm.n) { return; }
     let c = cell_coords(pos[i]);
-    keys[i] = u32(c.y) * prm.cells_x + u32(c.x);
+    let key = u32(c.y) * prm.cells_x + u32(c.x);
+    keys[i] = key;
     order[i] = i;
+    let blocks = (prm.n + SORT_BLOCK - 1u) / SORT_BLOCK;
+    atomicAdd(&first_counts[(key & 15u) * blocks + i / SORT_BLOCK], 1u);
 }

@@ -59,11 +59,33 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
         }
     }
     let m = module(layout::RADIX_SORT, "radix_sort");
-    for e in ["sort_histogram", "sort_scan", "sort_scatter"] {
+    for e in ["sort_scan", "sort_scatter"] {
         assert!(
             m.entry_points.iter().any(|p| p.name == e),
             "radix_sort: no `{e}`"
         );
+    }
+    // `sort_keys` counts the first pass's digits per block of the sort: the
+    // two shaders must agree on the block (a mismatch would scatter keys to
+    // wrong offsets).
+    let keys = module(&layout::stage_source("sort_keys").unwrap(), "sort_keys");
+    assert_eq!(
+        u32_constant(&keys, "SORT_BLOCK"),
+        u32_constant(&m, "BLOCK"),
+        "sort_keys and radix_sort block sizes"
+    );
+}
+
+/// A `const NAME: u32` of a module.
+fn u32_constant(m: &naga::Module, name: &str) -> u32 {
+    let (_, c) = m
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no constant {name}"));
+    match m.global_expressions[c.init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => v,
+        ref e => panic!("{name} is {e:?}"),
     }
 }
 

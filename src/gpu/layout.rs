@@ -209,5 +209,5 @@ pub fn fused_source(name: &str) -> Option<String> {
     Some(src)
 }
 
-/// Number of storage buffers the stage bind group holds (bindings 1..=28 of common.wgsl).
-pub const STAGE_STORAGE_BUFFERS: u32 = 28;
+/// Number of storage buffers the stage bind group holds (bindings 1..=29 of common.wgsl).
+pub const STAGE_STORAGE_BUFFERS: u32 = 29;

@@ -47,7 +47,7 @@ impl GpuContext {
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
             std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
         }
-        // GL offers 16 storage buffers per stage and the stages bind 26, so only
+        // GL offers 16 storage buffers per stage and the stages bind 29, so only
         // the primary backends (Vulkan, Metal, DX12) are asked.
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends &= wgpu::Backends::PRIMARY;
@@ -67,7 +67,7 @@ impl GpuContext {
             } else {
                 0
             };
-            // The stages bind 28 storage buffers at once (GL offers 16).
+            // The stages bind 29 storage buffers at once (GL offers 16).
             let l = a.limits();
             let ok = l.max_storage_buffers_per_shader_stage >= layout::STAGE_STORAGE_BUFFERS
                 && l.max_buffers_and_acceleration_structures_per_shader_stage
@@ -123,15 +123,16 @@ impl GpuContext {
     }
 }
 
-/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-28.
+/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-29.
 struct Buffers {
     params: wgpu::Buffer,
-    /// Bindings 1..=28, in order.
+    /// Bindings 1..=29, in order.
     storage: Vec<wgpu::Buffer>,
     keys_tmp: wgpu::Buffer,
     order_tmp: wgpu::Buffer,
-    /// Digit counts: one pass's and the next's, swapped each pass.
-    hist: [wgpu::Buffer; 2],
+    /// The odd radix passes' digit counts; the even passes' are
+    /// `storage[B_COUNTS]`, which the cell keys fill for the first pass.
+    hist_odd: wgpu::Buffer,
 }
 
 // Indices into `Buffers::storage` (binding - 1).
@@ -153,6 +154,9 @@ const B_HOME: usize = 24;
 const B_HOME_SORTED: usize = 25;
 const B_POS_LO: usize = 26;
 const B_POS_LO_SORTED: usize = 27;
+/// The first radix pass's digit counts (and every even pass's), which
+/// `sort_keys` fills as it writes the keys.
+const B_COUNTS: usize = 28;
 
 /// The stages of each half of the step (PHYSICS.md §3), in order: at r(t)
 /// up to the predictor, at r̃ up to the corrector, each after a sort. Only
@@ -248,7 +252,7 @@ pub struct GpuBackend {
     /// sort's output); two sorts a step bring every step back to the first.
     swapped: Cell<bool>,
     pipelines: HashMap<&'static str, wgpu::ComputePipeline>,
-    sort_pipelines: [wgpu::ComputePipeline; 3],
+    sort_pipelines: [wgpu::ComputePipeline; 2],
     sort_bgs: Vec<wgpu::BindGroup>,
     time: f64,
     step: u64,
@@ -388,6 +392,7 @@ impl GpuBackend {
             zeros("rbc.home_s", nn * 16),
             init("rbc.pos_lo", bytemuck::cast_slice(&lo2(&state.pos))),
             zeros("rbc.pos_lo_s", nn * 8),
+            zeros("rbc.counts", 16 * n.div_ceil(SORT_BLOCK) as u64 * 4),
         ];
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),
@@ -400,7 +405,7 @@ impl GpuBackend {
             storage,
             keys_tmp: zeros("rbc.keys_tmp", nn * 4),
             order_tmp: zeros("rbc.order_tmp", nn * 4),
-            hist: [0, 1].map(|_| zeros("rbc.hist", 16 * num_blocks as u64 * 4)),
+            hist_odd: zeros("rbc.hist_odd", 16 * num_blocks as u64 * 4),
         };
 
         // Stage pipelines: one layout for all (bindings of common.wgsl).
@@ -513,7 +518,7 @@ impl GpuBackend {
                 cache: None,
             })
         };
-        let sort_pipelines = [sp("sort_histogram"), sp("sort_scan"), sp("sort_scatter")];
+        let sort_pipelines = [sp("sort_scan"), sp("sort_scatter")];
         let passes = sort_passes(n_cells);
         let mut sort_bgs = Vec::new();
         for pass in 0..passes {
@@ -543,8 +548,13 @@ impl GpuBackend {
                     &bufs.storage[B_ORDER],
                 )
             };
-            let (h, h_next) = (pass as usize % 2, (pass as usize + 1) % 2);
-            let res = [&ub, ki, vi, ko, vo, &bufs.hist[h], &bufs.hist[h_next]];
+            let (even, odd) = (&bufs.storage[B_COUNTS], &bufs.hist_odd);
+            let (h, h_next) = if pass % 2 == 0 {
+                (even, odd)
+            } else {
+                (odd, even)
+            };
+            let res = [&ub, ki, vi, ko, vo, h, h_next];
             let e: Vec<wgpu::BindGroupEntry> = res
                 .iter()
                 .enumerate()
@@ -739,24 +749,25 @@ impl GpuBackend {
     }
 
     fn encode_sort_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
+        // In a step the keys, and the first radix pass's digit counts, come
+        // with the positions (`predict_keys`, `correct_keys`); only a first
+        // sort computes them here, into counts cleared first.
+        let fresh = self.keys_fresh.replace(false);
+        if !fresh {
+            enc.clear_buffer(self.buffer(B_COUNTS), 0, None);
+        }
         {
             let mut pass = self.pass(enc, "sort", timed);
-            // In a step the keys come with the positions (`predict_keys`,
-            // `correct_keys`); only a first sort computes them here.
-            if !self.keys_fresh.replace(false) {
+            if !fresh {
                 self.dispatch(&mut pass, "sort_keys", self.n);
             }
             let blocks = self.groups(self.n, SORT_BLOCK);
-            for (k, bg) in self.sort_bgs.iter().enumerate() {
+            // Each pass's counts come from the keys or the scatter before it.
+            for bg in &self.sort_bgs {
                 pass.set_bind_group(0, bg, &[]);
-                // Later passes' counts come from the scatter before them.
-                if k == 0 {
-                    pass.set_pipeline(&self.sort_pipelines[0]);
-                    pass.dispatch_workgroups(blocks, 1, 1);
-                }
-                pass.set_pipeline(&self.sort_pipelines[1]);
+                pass.set_pipeline(&self.sort_pipelines[0]);
                 pass.dispatch_workgroups(1, 1, 1);
-                pass.set_pipeline(&self.sort_pipelines[2]);
+                pass.set_pipeline(&self.sort_pipelines[1]);
                 pass.dispatch_workgroups(blocks, 1, 1);
             }
         }
@@ -773,6 +784,8 @@ impl GpuBackend {
         }
         enc.clear_buffer(self.buffer(B_CELL_START), 0, None);
         enc.clear_buffer(self.buffer(B_CELL_END), 0, None);
+        // The next keys count the next sort's first pass from zero.
+        enc.clear_buffer(self.buffer(B_COUNTS), 0, None);
         self.group(enc, "rbc.ranges", Group::Ranges, timed);
         // The gather targets now hold the particles: bind them as the arrays.
         self.swapped.set(!self.swapped.get());
@@ -864,7 +877,7 @@ impl GpuBackend {
 
     /// Dispatches per step (for `bench --plan`).
     pub fn dispatches_per_step(&self) -> usize {
-        let sort = 1 + 2 * self.sort_bgs.len() + self.dispatches(Group::Ranges).len();
+        let sort = 2 * self.sort_bgs.len() + self.dispatches(Group::Ranges).len();
         let physics =
             self.dispatches(Group::Predictor).len() + self.dispatches(Group::Corrector).len();
         2 * sort + physics
