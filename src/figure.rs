@@ -68,13 +68,7 @@ pub fn figures(dir: &Path) -> Result<Vec<PathBuf>> {
     let col = |name: &str| head.iter().position(|h| h == name);
     let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     let mut panels: Vec<(&str, Vec<f64>)> = Vec::new();
-    for (name, label) in [
-        ("cell0_aspect_ratio", "L/B"),
-        ("cell0_inclination_deg", "theta"),
-        ("cell0_perimeter_change", "dP/P0"),
-        ("max_density_error", "density error"),
-        ("linf_error", "Linf error"),
-    ] {
+    for (name, label) in PANELS {
         if let Some(c) = col(name) {
             let v: Vec<f64> = rows.iter().map(|r| r[c]).collect();
             if v.iter().any(|x| x.is_finite()) {
@@ -165,6 +159,15 @@ fn strip(dir: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<Option<PathBuf>> 
     Ok(Some(p))
 }
 
+/// The `metrics.csv` columns `metrics.png` plots, with their panel titles.
+const PANELS: [(&str, &str); 5] = [
+    ("cell0_aspect_ratio", "CELL 0 L/B"),
+    ("cell0_inclination_deg", "CELL 0 THETA (DEG)"),
+    ("cell0_perimeter_change", "CELL 0 DP/P0"),
+    ("max_density_error", "MAX DENSITY ERROR"),
+    ("linf_error", "LINF ERROR"),
+];
+
 const COLORS: [[u8; 3]; 6] = [
     [30, 60, 160],
     [200, 60, 60],
@@ -187,7 +190,8 @@ fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
     }
 }
 
-/// Stacked panels of series against time; each panel labelled with its range.
+/// Stacked panels of series against time; each panel titled and labelled
+/// with its range.
 fn plot_panels(t: &[f64], panels: &[(&str, Vec<f64>)]) -> RgbImage {
     let (w, ph, m) = (720u32, 160u32, 40.0);
     let mut img = RgbImage::from_pixel(w, ph * panels.len() as u32, Rgb([255, 255, 255]));
@@ -195,7 +199,7 @@ fn plot_panels(t: &[f64], panels: &[(&str, Vec<f64>)]) -> RgbImage {
         t.first().copied().unwrap_or(0.0),
         t.last().copied().unwrap_or(1.0).max(1e-12),
     );
-    for (k, (_, v)) in panels.iter().enumerate() {
+    for (k, (name, v)) in panels.iter().enumerate() {
         let top = k as f64 * ph as f64;
         let fin: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
         let (lo, hi) = fin
@@ -224,7 +228,14 @@ fn plot_panels(t: &[f64], panels: &[(&str, Vec<f64>)]) -> RgbImage {
                 );
             }
         }
-        // Range labels: min and max of the series, and the end time.
+        // The title, the range (min and max of the series), and the end time.
+        text(
+            &mut img,
+            name,
+            w / 2 - 4 * name.len() as u32,
+            top as u32 + 6,
+            2,
+        );
         text(&mut img, &format!("{hi:.4}"), 2, top as u32 + 6, 2);
         text(&mut img, &format!("{lo:.4}"), 2, top as u32 + ph - 30, 2);
         text(
@@ -289,6 +300,8 @@ fn plot_profiles(path: &Path) -> Result<RgbImage> {
     }
     line(&mut img, px(0.0, 0.0), px(vmax, 0.0), [150, 150, 150]);
     line(&mut img, px(0.0, 0.0), px(0.0, ymax), [150, 150, 150]);
+    text(&mut img, "VELOCITY", w / 2 - 32, h - 24, 2);
+    text(&mut img, "Y", 8, 10, 2);
     Ok(img)
 }
 
@@ -318,4 +331,21 @@ pub fn overlay(dirs: &[PathBuf], out: &Path) -> Result<()> {
         text(&mut img, &format!("{}", k + 1), 10 + 20 * k as u32, 10, 3);
     }
     img.save(out).map_err(|e| io(out, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PANELS;
+    use crate::output::frames::drawable;
+
+    #[test]
+    fn panel_titles_use_only_drawn_glyphs() {
+        // The 3×5 font draws a blank for a character it lacks; a title with
+        // one would print with a gap.
+        for (_, title) in PANELS {
+            for c in title.chars() {
+                assert!(c == ' ' || drawable(c), "{title:?}: no glyph for {c:?}");
+            }
+        }
+    }
 }

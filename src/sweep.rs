@@ -210,8 +210,20 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
         .unwrap_or_default();
     let mut csv = keys.join(",");
     csv.push_str(",backend,particles,steps,wall_seconds,error,aspect_ratio,inclination_deg,omega_over_k,perimeter_change,pareto\n");
-    let mut md = format!("| {} | backend | particles | steps | wall s | error | L/B | θ | ω/k | ΔP/P0 | cheapest |\n", keys.join(" | "));
-    md.push_str(&format!("|{}\n", "---|".repeat(keys.len() + 10)));
+    // The table's cell columns only where a variant has a cell (the CSV keeps
+    // them, NaN, so its columns are the same for every scene).
+    let cells = rows.iter().any(|r| r.cell.is_some());
+    let cell_head = if cells {
+        " L/B | θ | ω/k | ΔP/P0 |"
+    } else {
+        ""
+    };
+    let mut md = format!(
+        "| {} | backend | particles | steps | wall s | error |{cell_head} cheapest |\n",
+        keys.join(" | ")
+    );
+    let columns = keys.len() + if cells { 10 } else { 6 };
+    md.push_str(&format!("|{}\n", "---|".repeat(columns)));
     for r in rows {
         let vals: Vec<&str> = r.variant.iter().map(|(_, v)| v.as_str()).collect();
         let c = r.cell.unwrap_or([f64::NAN; 4]);
@@ -230,19 +242,26 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
             c[3],
             r.pareto
         );
+        let cell_cols = if cells {
+            format!(
+                " {:.3} | {:.2} | {:.3} | {:+.2} % |",
+                c[0],
+                c[1],
+                c[2],
+                100.0 * c[3]
+            )
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.1} | {:.3} % | {:.3} | {:.2} | {:.3} | {:+.2} % | {} |",
+            "| {} | {} | {} | {} | {:.1} | {:.3} % |{cell_cols} {} |",
             vals.join(" | "),
             r.backend,
             r.particles,
             r.steps,
             r.wall_seconds,
             100.0 * r.error,
-            c[0],
-            c[1],
-            c[2],
-            100.0 * c[3],
             if r.pareto { "◀" } else { "" }
         );
     }
@@ -336,7 +355,7 @@ fn plot_error_vs_time(rows: &[SweepRow]) -> RgbImage {
         let (gx, _) = px(d as f64, y0);
         crate::output::frames::text(
             &mut img,
-            &format!("1e{d}"),
+            &format!("1E{d}"),
             (gx as u32).saturating_sub(8),
             h - m as u32 + 8,
             2,
@@ -346,11 +365,13 @@ fn plot_error_vs_time(rows: &[SweepRow]) -> RgbImage {
         let (_, gy) = px(x0, d as f64);
         crate::output::frames::text(
             &mut img,
-            &format!("1e{d}"),
+            &format!("1E{d}"),
             4,
             (gy as u32).saturating_sub(5),
             2,
         );
     }
+    crate::output::frames::text(&mut img, "WALL TIME (S)", w / 2 - 52, h - 18, 2);
+    crate::output::frames::text(&mut img, "ERROR", 4, 8, 2);
     img
 }

@@ -66,3 +66,54 @@ fn run_writes_metrics_and_summary() {
         "{stages:?}"
     );
 }
+
+#[test]
+fn sweep_runs_every_variant_and_marks_the_cheapest() {
+    // Two resolutions of Poiseuille start-up: one row each, the coarse one
+    // faster, the fine one more accurate (the start-up error at t = 0.05 is
+    // the discretisation's: 0.215 % and 0.177 % when this was written), so
+    // neither is beaten on both counts and both are marked.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sw");
+    let rows = rbc_sph::sweep::sweep(
+        std::path::Path::new("cases/poiseuille.toml"),
+        &["resolution.dx=0.025,0.0125".to_string()],
+        &["run.until=0.05".to_string()],
+        rbc_sph::run::BackendChoice::Cpu,
+        &out,
+    )
+    .unwrap();
+    assert_eq!(rows.len(), 2, "one row per variant");
+    let (coarse, fine) = (&rows[0], &rows[1]);
+    assert!(
+        fine.particles > 3 * coarse.particles,
+        "dx halved: {} and {} particles",
+        coarse.particles,
+        fine.particles
+    );
+    for r in &rows {
+        assert!(
+            r.error.is_finite() && r.error > 0.0 && r.wall_seconds > 0.0,
+            "measured error and time: {r:?}"
+        );
+    }
+    assert!(
+        fine.error < coarse.error,
+        "finer is more accurate: {} against {}",
+        fine.error,
+        coarse.error
+    );
+    assert!(
+        coarse.pareto && fine.pareto,
+        "neither run is beaten on both"
+    );
+    let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
+    assert_eq!(md.lines().count(), 2 + 2, "{md}");
+    assert!(
+        !md.contains("L/B") && !md.contains("NaN"),
+        "no cell columns without a cell: {md}"
+    );
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2, "{csv}");
+    assert!(out.join("sweep.png").exists());
+}

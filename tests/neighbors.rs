@@ -1,6 +1,7 @@
-//! The CPU path's two ways to visit neighbour pairs, a stored table (small
-//! scenes) and a grid walk in every stage (large ones), give bitwise the same
-//! densities, ghost velocities, viscous and pressure accelerations.
+//! The CPU path's ways to visit neighbour pairs, a stored table (small
+//! scenes, with or without the wall-wall pairs) and a grid walk in every
+//! stage (large ones), give bitwise the same densities, ghost velocities,
+//! viscous and pressure accelerations.
 
 use rbc_sph::cpu::grid::{self, Neighbors};
 use rbc_sph::cpu::{density, eos, pressure, viscosity, wall};
@@ -30,6 +31,15 @@ fn table_and_walk_give_the_same_sums() {
     let table = Neighbors::build(&g, &ranges, &pos, prm.h);
     let walk = Neighbors::walking(&g, &ranges, &pos, prm.h);
     assert!(table.stored() && !walk.stored());
+    // The table the CPU backend builds: no pairs between two wall particles.
+    let mut no_walls = Neighbors::default();
+    no_walls.rebuild(&g, &ranges, &pos, Some(&kind), prm.h);
+    let (all, kept) = (table.stored_pairs(), no_walls.stored_pairs());
+    eprintln!("pairs stored: {all} with the wall-wall pairs, {kept} without");
+    assert!(
+        kept < all * 95 / 100,
+        "the wall-wall pairs are dropped: {kept} of {all} kept"
+    );
     let run = |nb: &Neighbors| {
         let n = pos.len();
         let mut rho = vec![prm.rho0; n];
@@ -46,6 +56,8 @@ fn table_and_walk_give_the_same_sums() {
         (rho, ghost, visc, p, acc)
     };
     let (a, b) = (run(&table), run(&walk));
+    let c = run(&no_walls);
+    assert!(a == c, "the table without wall-wall pairs gives other sums");
     assert!(a.0 == b.0, "densities differ");
     assert!(a.1 == b.1, "ghost velocities differ");
     assert!(a.2 == b.2, "viscous accelerations differ");

@@ -2,7 +2,7 @@
 //! side ≥ 2h by a stable sort on the cell key (the GPU runs a stable radix
 //! sort of the same (key, index) pairs, so both give the same order).
 
-use crate::state::{Geometry, State};
+use crate::state::{Geometry, Kind, State};
 
 /// The uniform neighbour grid.
 #[derive(Debug, Clone)]
@@ -240,7 +240,9 @@ pub struct Neighbors {
 
 /// Visit the pairs of a particle at `p`: the same cells, in the same order,
 /// as [`Grid::for_each_neighbor`], with the three cells of a row (contiguous
-/// in sorted order) as one run of slots where no periodic seam cuts the row.
+/// in sorted order) as one run of slots where no periodic seam cuts the row;
+/// neighbours `j` with `keep(j)` false are passed over before their kernel
+/// values are computed.
 #[inline]
 fn walk(
     grid: &Grid,
@@ -248,6 +250,7 @@ fn walk(
     pos: &[[f64; 2]],
     p: [f64; 2],
     h: f64,
+    keep: impl Fn(usize) -> bool,
     f: &mut impl FnMut(Pair),
 ) {
     let support2 = 4.0 * h * h;
@@ -259,7 +262,7 @@ fn walk(
         for (o, q) in pos[a..z].iter().enumerate() {
             let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
             let r2 = r[0] * r[0] + r[1] * r[1];
-            if r2 >= support2 {
+            if r2 >= support2 || !keep(a + o) {
                 continue;
             }
             // The cubic spline and its derivative at s = r/h in one branch:
@@ -317,21 +320,31 @@ impl Neighbors {
     /// table fits in [`TABLE_BYTES`].
     pub fn build(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
         let mut nb = Neighbors::default();
-        nb.rebuild(grid, ranges, pos, h);
+        nb.rebuild_with(grid, ranges, pos, None, h, TABLE_BYTES);
         nb
     }
 
     /// [`Neighbors::build`] into the existing table, reusing its memory (the
     /// table is rebuilt twice a step; fresh allocations of this size would
-    /// each be mapped and faulted in anew).
-    pub fn rebuild(&mut self, grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) {
-        self.rebuild_with(grid, ranges, pos, h, TABLE_BYTES)
+    /// each be mapped and faulted in anew), without the wall-wall pairs when
+    /// `kind` is given: the only stages that read a wall particle's pairs,
+    /// `wall_velocity` and `wall_pressure`, sum over its fluid and membrane
+    /// neighbours alone, so what they read, and in what order, is unchanged.
+    pub fn rebuild(
+        &mut self,
+        grid: &Grid,
+        ranges: &CellRanges,
+        pos: &[[f64; 2]],
+        kind: Option<&[u32]>,
+        h: f64,
+    ) {
+        self.rebuild_with(grid, ranges, pos, kind, h, TABLE_BYTES)
     }
 
     /// Pairs to be walked by each stage, never stored (the path large scenes take).
     pub fn walking(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
         let mut nb = Neighbors::default();
-        nb.rebuild_with(grid, ranges, pos, h, 0);
+        nb.rebuild_with(grid, ranges, pos, None, h, 0);
         nb
     }
 
@@ -340,6 +353,7 @@ impl Neighbors {
         grid: &Grid,
         ranges: &CellRanges,
         pos: &[[f64; 2]],
+        kind: Option<&[u32]>,
         h: f64,
         limit: usize,
     ) {
@@ -372,8 +386,12 @@ impl Neighbors {
                 start.clear();
                 pairs.clear();
                 start.push(0);
-                for &p in &pos[lo..hi] {
-                    walk(grid, first, pos, p, h, &mut |q| pairs.push(q));
+                let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
+                for (i, &p) in pos.iter().enumerate().take(hi).skip(lo) {
+                    let wall_i = wall(i);
+                    walk(grid, first, pos, p, h, |j| !(wall_i && wall(j)), &mut |q| {
+                        pairs.push(q)
+                    });
                     start.push(pairs.len() as u32);
                 }
             });
@@ -382,6 +400,11 @@ impl Neighbors {
     /// Whether the pairs are stored (else each stage walks the grid).
     pub fn stored(&self) -> bool {
         self.table
+    }
+
+    /// Pairs stored (0 when walking).
+    pub fn stored_pairs(&self) -> usize {
+        self.blocks.iter().map(|(_, p)| p.len()).sum()
     }
 
     /// Visit the pairs of particle `i` at positions `pos` (the positions the
@@ -395,7 +418,9 @@ impl Neighbors {
                 f(q);
             }
         } else if let Some(g) = &self.grid {
-            walk(g, &self.first, pos, pos[i], self.h, &mut |q| f(&q));
+            walk(g, &self.first, pos, pos[i], self.h, |_| true, &mut |q| {
+                f(&q)
+            });
         }
     }
 }

@@ -127,8 +127,13 @@ impl CpuBackend {
         // The CPU's neighbour table for the stages at these positions: the
         // grid walk each GPU kernel does for itself, done once here.
         let t0 = Instant::now();
-        self.nb
-            .rebuild(&self.grid, &self.ranges, &self.s.pos, self.prm.h);
+        self.nb.rebuild(
+            &self.grid,
+            &self.ranges,
+            &self.s.pos,
+            Some(&self.s.kind),
+            self.prm.h,
+        );
         self.nb_seconds += t0.elapsed().as_secs_f64();
     }
 

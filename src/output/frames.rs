@@ -66,9 +66,41 @@ impl View {
     }
 }
 
-/// 3×5 digits and a few signs, for the time label.
+/// 3×5 digits, capitals and a few signs, for time labels and plot titles;
+/// rows top to bottom, bit 4 the left column.
 fn glyph(c: char) -> [u8; 5] {
     match c {
+        'A' => [2, 5, 7, 5, 5],
+        'B' => [6, 5, 6, 5, 6],
+        'C' => [3, 4, 4, 4, 3],
+        'D' => [6, 5, 5, 5, 6],
+        'E' => [7, 4, 6, 4, 7],
+        'F' => [7, 4, 6, 4, 4],
+        'G' => [3, 4, 5, 5, 3],
+        'H' => [5, 5, 7, 5, 5],
+        'I' => [7, 2, 2, 2, 7],
+        'J' => [1, 1, 1, 5, 2],
+        'K' => [5, 5, 6, 5, 5],
+        'L' => [4, 4, 4, 4, 7],
+        'M' => [5, 7, 7, 5, 5],
+        'N' => [6, 5, 5, 5, 5],
+        'O' => [2, 5, 5, 5, 2],
+        'P' => [6, 5, 6, 4, 4],
+        'Q' => [2, 5, 5, 6, 3],
+        'R' => [6, 5, 6, 5, 5],
+        'S' => [3, 4, 2, 1, 6],
+        'T' => [7, 2, 2, 2, 2],
+        'U' => [5, 5, 5, 5, 7],
+        'V' => [5, 5, 5, 5, 2],
+        'W' => [5, 5, 7, 7, 5],
+        'X' => [5, 5, 2, 5, 5],
+        'Y' => [5, 5, 2, 2, 2],
+        'Z' => [7, 1, 2, 4, 7],
+        '/' => [1, 1, 2, 4, 4],
+        '(' => [1, 2, 2, 2, 1],
+        ')' => [4, 2, 2, 2, 4],
+        '%' => [5, 1, 2, 4, 5],
+        '+' => [0, 2, 7, 2, 0],
         '0' => [7, 5, 5, 5, 7],
         '1' => [2, 6, 2, 2, 7],
         '2' => [7, 1, 7, 4, 7],
@@ -88,7 +120,14 @@ fn glyph(c: char) -> [u8; 5] {
     }
 }
 
-/// Write `s` (digits, `.`, `=`, `t`, `e`, `-`) at pixel `(x0, y0)`, `px` pixels per font pixel.
+/// Whether the label font draws `c` (a space and unknown characters are blank).
+#[cfg(test)]
+pub(crate) fn drawable(c: char) -> bool {
+    glyph(c) != [0; 5]
+}
+
+/// Write `s` (digits, capitals, `t`, `e` and the signs of [`glyph`]; others
+/// blank) at pixel `(x0, y0)`, `px` pixels per font pixel.
 pub fn text(img: &mut RgbImage, s: &str, x0: u32, y0: u32, px: u32) {
     // A white box behind the label keeps it readable over particles.
     let (bw, bh) = ((s.chars().count() as u32 * 4 + 1) * px, 7 * px);
