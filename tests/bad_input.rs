@@ -168,7 +168,19 @@ fn cell_message(text: &str, ov: &[&str]) -> String {
 
 #[test]
 fn impossible_cells() {
-    let cases: [(&str, &[&str], &str, &str); 8] = [
+    let cases: [(&str, &[&str], &str, &str); 10] = [
+        (
+            CELL,
+            &["cell.0.center=[100.0, 2.0]"],
+            "cell[0].center",
+            "outside the domain",
+        ),
+        (
+            CELL,
+            &["cell.0.center=[4.0, -2.0]"],
+            "cell[0].center",
+            "outside the domain",
+        ),
         (
             CELL,
             &["cell.0.center=[4.0, 0.2]"],

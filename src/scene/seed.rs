@@ -168,6 +168,21 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
         if !(spec.stiffness_scale.is_finite() && spec.stiffness_scale >= 0.0) {
             return Err(scene.error(&key("stiffness_scale"), "must be >= 0".into()));
         }
+        // The centre inside the box, periodic axes included: seeding decides
+        // inside from the ring as placed, so a centre one period over would
+        // not seed the same cell (and is most likely a slip).
+        let [x, y] = spec.center;
+        if !(x.is_finite() && y.is_finite() && (0.0..=geo.length).contains(&x))
+            || !(0.0..=geo.height).contains(&y)
+        {
+            return Err(scene.error(
+                &key("center"),
+                format!(
+                    "({x}, {y}) is outside the domain [0, {}] x [0, {}]",
+                    geo.length, geo.height
+                ),
+            ));
+        }
         let (per, _) = perimeter_area(nodes);
         let l0 = per / spec.nodes as f64;
         if l0 > 2.0 * scene.h {
