@@ -93,9 +93,14 @@ fn gpu_of(scene: &Scene, s0: &State, rings: &[Ring]) -> (Geometry, Params, GpuBa
     let geo = seed::geometry(scene);
     let prm = Params::new(scene);
     let plan = Plan::new(scene, rings, s0, &geo);
-    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
-    let gpu = GpuBackend::new(ctx, geo, prm, plan, rings, s0).unwrap();
+    let gpu = gpu_backend(geo, prm, plan, rings, s0);
     (geo, prm, gpu)
+}
+
+/// A GPU backend on the adapter CI must have (the software one at least).
+fn gpu_backend(geo: Geometry, prm: Params, plan: Plan, rings: &[Ring], s0: &State) -> GpuBackend {
+    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
+    GpuBackend::new(ctx, geo, prm, plan, rings, s0).unwrap()
 }
 
 /// Largest difference over the largest magnitude.
@@ -199,16 +204,7 @@ fn every_stage_matches_its_cpu_twin() {
             *p = [p[0] as f32 as f64, p[1] as f32 as f64];
         }
         pos_d = s.pos.clone();
-        let ctx = GpuContext::new().unwrap();
-        let b = GpuBackend::new(
-            ctx,
-            geo,
-            prm,
-            Plan::new(&scene, &rings, &s, &geo),
-            &rings,
-            &s,
-        )
-        .unwrap();
+        let b = gpu_backend(geo, prm, Plan::new(&scene, &rings, &s, &geo), &rings, &s);
         // The sort builds the id → slot table; it may reorder a node the
         // deformation moved across a cell edge, so read back by id.
         b.run_stages(&["sort", "skalak"]);
@@ -359,7 +355,7 @@ fn shifting_run_matches_cpu() {
     let steps = 200;
     let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&["fluid.shifting=5"], steps);
     let (.., p) = coarse_shear_on_cpu(&[], steps);
-    let mut g = GpuBackend::new(GpuContext::new().unwrap(), geo, prm, plan, &rings, &s0).unwrap();
+    let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
     g.advance(steps).unwrap();
     let g = g.state().by_id();
     let dx = scene.dx();
@@ -395,15 +391,7 @@ fn whole_run_matches_cpu_and_is_deterministic() {
     let steps = 2000;
     let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&[], steps);
     let run_gpu = || {
-        let mut g = GpuBackend::new(
-            GpuContext::new().unwrap(),
-            geo,
-            prm,
-            plan.clone(),
-            &rings,
-            &s0,
-        )
-        .unwrap();
+        let mut g = gpu_backend(geo, prm, plan.clone(), &rings, &s0);
         g.advance(steps).unwrap();
         g.state().by_id()
     };
@@ -484,7 +472,7 @@ fn body_force_predict_and_correct_match() {
     let prm = Params::new(&scene);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     let dt = plan.dt;
-    let gpu = GpuBackend::new(GpuContext::new().unwrap(), geo, prm, plan, &rings, &s0).unwrap();
+    let gpu = gpu_backend(geo, prm, plan, &rings, &s0);
     let g = grid::Grid::new(&geo, 2.0 * prm.h);
     let (keys, order) = grid::sort(&g, &s0.pos);
     let ranges = grid::cell_ranges(&g, &keys);
@@ -563,17 +551,7 @@ fn two_backends(file: &str, text: &str) -> ([GpuBackend; 2], Plan, Vec<Ring>) {
     let (s0, rings) = seed::seed(&scene);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     let prm = Params::new(&scene);
-    let new = || {
-        GpuBackend::new(
-            GpuContext::new().unwrap(),
-            geo,
-            prm,
-            plan.clone(),
-            &rings,
-            &s0,
-        )
-        .unwrap()
-    };
+    let new = || gpu_backend(geo, prm, plan.clone(), &rings, &s0);
     ([new(), new()], plan, rings)
 }
 
