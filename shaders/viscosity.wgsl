@@ -5,7 +5,11 @@
 // cpu::viscosity::viscosity.
 @compute @workgroup_size(64)
 fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    viscosity_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn viscosity_at(i: u32) {
     if (i >= prm.n) { return; }
     if (kind[i] == KIND_WALL) {
         acc[i] = vec2<f32>(0.0, 0.0);

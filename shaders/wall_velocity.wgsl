@@ -3,7 +3,11 @@
 // their own. Twin of cpu::wall::wall_velocity.
 @compute @workgroup_size(64)
 fn wall_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    wall_velocity_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn wall_velocity_at(i: u32) {
     if (i >= prm.n) { return; }
     if (kind[i] != KIND_WALL) {
         ghost[i] = vel[i];

@@ -175,16 +175,20 @@ pub fn stage_source(stem: &str) -> Option<String> {
 /// Stages run as one dispatch where the data flow allows: each part reads
 /// only what earlier dispatches wrote, or what its own item wrote in an
 /// earlier part (`eos` reads the `ρ_i` that `density` just wrote; `bending`
-/// adds to the `a_i` that `skalak` just added to, in the same order as two
-/// dispatches; `cell_ranges` and `gather` are independent; the next sort's
-/// `sort_keys` reads the position its item's `predict` or `correct` just
-/// wrote). So a fused dispatch gives bitwise the results of its parts run
-/// one after the other.
+/// adds to the `a_i` that `skalak` just added to, and `body_force` to the
+/// `a_i` that `viscosity` just wrote, in the same order as two dispatches;
+/// `cell_ranges` and `gather` are independent, and so are `density` and
+/// `wall_velocity`, which reads velocities and positions, not densities;
+/// the next sort's `sort_keys` reads the position its item's `predict` or
+/// `correct` just wrote). So a fused dispatch gives bitwise the results of
+/// its parts run one after the other.
 /// `(name, parts)`; the parts keep their own entry points for the parity
 /// tests and the per-stage timing.
-pub const FUSED: [(&str, [&str; 2]); 5] = [
+pub const FUSED: [(&str, [&str; 2]); 7] = [
     ("ranges_gather", ["cell_ranges", "gather"]),
     ("density_eos", ["density", "eos"]),
+    ("density_wall_velocity", ["density", "wall_velocity"]),
+    ("viscosity_body_force", ["viscosity", "body_force"]),
     ("membrane_forces", ["skalak", "bending"]),
     ("predict_keys", ["predict", "sort_keys"]),
     ("correct_keys", ["correct", "sort_keys"]),
