@@ -172,9 +172,7 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
         // inside from the ring as placed, so a centre one period over would
         // not seed the same cell (and is most likely a slip).
         let [x, y] = spec.center;
-        if !(x.is_finite() && y.is_finite() && (0.0..=geo.length).contains(&x))
-            || !(0.0..=geo.height).contains(&y)
-        {
+        if !((0.0..=geo.length).contains(&x) && (0.0..=geo.height).contains(&y)) {
             return Err(scene.error(
                 &key("center"),
                 format!(
