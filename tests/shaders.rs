@@ -66,13 +66,18 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
         );
     }
     // `sort_keys` counts the first pass's digits per block of the sort: the
-    // two shaders must agree on the block (a mismatch would scatter keys to
-    // wrong offsets).
+    // two shaders and the host must agree on the block (a mismatch would
+    // scatter keys to wrong offsets).
     let keys = module(&layout::stage_source("sort_keys").unwrap(), "sort_keys");
     assert_eq!(
         u32_constant(&keys, "SORT_BLOCK"),
         u32_constant(&m, "BLOCK"),
         "sort_keys and radix_sort block sizes"
+    );
+    assert_eq!(
+        u32_constant(&m, "BLOCK"),
+        rbc_sph::gpu::SORT_BLOCK,
+        "radix_sort's block and the host's (count buffer sizes, dispatches)"
     );
 }
 

@@ -18,7 +18,8 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 const WG: u32 = 64;
-const SORT_BLOCK: u32 = 128;
+/// Keys per radix-sort block (`BLOCK` in radix_sort.wgsl, `SORT_BLOCK` in common.wgsl).
+pub const SORT_BLOCK: u32 = 128;
 /// Steps encoded into one command submission.
 const STEPS_PER_SUBMIT: u64 = 64;
 /// Timestamped passes one profiled step may hold (it uses at most 19: three
