@@ -424,6 +424,9 @@ fn finer_by_sqrt2(f: &crate::scene::SceneFile) -> (f64, f64, u32, [String; 2]) {
     )
 }
 
+/// The shear metrics the knobs are read on.
+const KNOB_METRICS: [&str; 4] = ["L/B", "θ", "ω/k", "1 + ΔP/P0"];
+
 /// Relative changes between two runs' cell metrics, by name: `L/B`, `θ`,
 /// `ω/k`, `1 + ΔP/P0`, `1 + ΔA/A0`, `parachute depth`. Returns the largest and
 /// a printable list.
@@ -613,15 +616,7 @@ pub const CELL_GROUPS: [&str; 11] = [
 ];
 
 fn run_cell_case(stem: &str, backend: BackendChoice) -> Result<(Outcome, Scene, f64)> {
-    run_cell_case_with(stem, &[], backend)
-}
-
-fn run_cell_case_with(
-    stem: &str,
-    overrides: &[&str],
-    backend: BackendChoice,
-) -> Result<(Outcome, Scene, f64)> {
-    run_cell_case_in(stem, stem, overrides, backend)
+    run_cell_case_in(stem, stem, &[], backend)
 }
 
 /// Run an embedded cell case into `runs/validate-cells/<out>`.
@@ -891,8 +886,10 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         let f = &sc.file;
         let (re, re_set) = halved_re(f);
         let (rows, rows2, nodes2, [dx_set, nodes_set]) = finer_by_sqrt2(f);
-        let (half_re, _, s1) = run_cell_case_with("shear", &[&re_set], backend)?;
-        let (fine, _, s2) = run_cell_case_with("shear", &[&dx_set, &nodes_set], backend)?;
+        // Each into its own folder, beside the default's.
+        let (half_re, _, s1) = run_cell_case_in("shear", "shear-re-half", &[&re_set], backend)?;
+        let (fine, _, s2) =
+            run_cell_case_in("shear", "shear-dx-fine", &[&dx_set, &nodes_set], backend)?;
         let a = &base.summary.metrics.cells[0];
         for (label, o, bound, secs) in [
             (format!("Re {re} → {}", re / 2.0), &half_re, 0.03, s0 + s1),
@@ -907,7 +904,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
         ] {
             let b = &o.summary.metrics.cells[0];
-            let (worst, text) = metric_changes(a, b, &["L/B", "θ", "ω/k", "1 + ΔP/P0"]);
+            let (worst, text) = metric_changes(a, b, &KNOB_METRICS);
             emit(
                 check(
                     &format!("shear metrics hold, {label}"),
@@ -919,6 +916,25 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 &mut out,
             );
         }
+        // How far the seeding alone moves these instants: the cell moved by
+        // 1e-7 a changes which lattice points at the seeding's thresholds are
+        // kept (the default centre is a lattice point; README, "How far the
+        // seeding alone moves the kt = 10 instants"). The instants can show
+        // the knobs to their bounds only where this scatter stays below them.
+        let [x, y] = f.cell[0].center;
+        let moved = format!("cell.0.center=[{x},{}]", y + 1e-7);
+        let (m, _, s3) = run_cell_case_in("shear", "shear-seeding", &[&moved], backend)?;
+        let (worst, text) = metric_changes(a, &m.summary.metrics.cells[0], &KNOB_METRICS);
+        emit(
+            check(
+                "shear metrics, the cell moved 1e-7 a (seeding control)",
+                text,
+                "each ≤ 3 %, the smaller knob bound, so that the instants resolve the knobs",
+                worst <= 0.03,
+                s3,
+            ),
+            &mut out,
+        );
     }
     if want("steady") {
         // The knobs and the G sweep once more on steady figures: where the
