@@ -359,6 +359,9 @@ impl GpuBackend {
             })
         };
         let nn = n as u64;
+        // Digit counts per radix pass: 16 per block of keys.
+        let num_blocks = n.div_ceil(SORT_BLOCK);
+        let counts_bytes = 16 * num_blocks as u64 * 4;
         let mem_bytes: Vec<u8> = if mem.is_empty() {
             vec![0u8; std::mem::size_of::<MemNode>()]
         } else {
@@ -393,20 +396,19 @@ impl GpuBackend {
             zeros("rbc.home_s", nn * 16),
             init("rbc.pos_lo", bytemuck::cast_slice(&lo2(&state.pos))),
             zeros("rbc.pos_lo_s", nn * 8),
-            zeros("rbc.counts", 16 * n.div_ceil(SORT_BLOCK) as u64 * 4),
+            zeros("rbc.counts", counts_bytes),
         ];
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),
             contents: bytemuck::bytes_of(&gp),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
-        let num_blocks = n.div_ceil(SORT_BLOCK);
         let bufs = Buffers {
             params,
             storage,
             keys_tmp: zeros("rbc.keys_tmp", nn * 4),
             order_tmp: zeros("rbc.order_tmp", nn * 4),
-            hist_odd: zeros("rbc.hist_odd", 16 * num_blocks as u64 * 4),
+            hist_odd: zeros("rbc.hist_odd", counts_bytes),
         };
 
         // Stage pipelines: one layout for all (bindings of common.wgsl).
