@@ -36,7 +36,7 @@ struct Params {
     epsilon_positive: f32,  // artificial stress for p > 0 (0 in the paper)
     viscosity_central: u32, // 1: central viscous pair force (fluid.viscosity_form)
     shift_rate: f32,        // particle shifting's A h U (0: off; stage `shift`)
-    _pad_a: u32,
+    shift_velocity: u32,    // 1: correct shifted velocities, δv = (∇v) δr (fluid.shift_velocity)
     _pad_b: u32,
     _pad_c: u32,
 }

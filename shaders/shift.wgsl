@@ -2,7 +2,10 @@
 // fluid.shifting): δr_i = -A h U Δt ∇C_i, ∇C_i = Σ_j (m_j/ρ_j) ∇_i W_ij, for
 // plasma and cytoplasm; membrane nodes and walls get 0. Written into `ghost`,
 // which holds wall ghost velocities only between `wall_velocity` and
-// `viscosity` at r(t), and read by `correct`. Twin of cpu::shift::shift.
+// `viscosity` at r(t), and read by `correct`. With fluid.shift_velocity the
+// velocity is carried to the new place, δv_i = G_i M_i⁻¹ δr_i over the fluid
+// and membrane neighbours (G = Σ V_j (v_j - v_i) ⊗ ∇W, M = Σ V_j (r_j - r_i)
+// ⊗ ∇W), added to a_i as δv_i/Δt. Twin of cpu::shift::shift.
 @compute @workgroup_size(64)
 fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -13,8 +16,11 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let p = pos[i];
     let pl = pos_lo[i];
+    let vi = vel[i];
     let c = cell_coords(p);
     var g = vec2<f32>(0.0, 0.0);
+    var gv = vec4<f32>(0.0); // G_xx, G_xy, G_yx, G_yy
+    var m = vec3<f32>(0.0);  // M_xx, M_xy, M_yy
     for (var b = 0u; b < 9u; b++) {
         let nc = neighbor_block(c, b);
         for (var j = nc.start; j < nc.end; j++) {
@@ -22,9 +28,31 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
             let r2 = dot(r, r);
             if (r2 < prm.support2 && r2 > 0.0) {
                 let d = sqrt(r2);
-                g += mass_of(kind[j]) / rho[j] * kernel_dwdr(d, prm.h) / d * r;
+                let w = mass_of(kind[j]) / rho[j] * kernel_dwdr(d, prm.h) / d * r;
+                g += w;
+                if (prm.shift_velocity != 0u && kind[j] != KIND_WALL) {
+                    let dv = vel[j] - vi;
+                    gv += vec4<f32>(dv.x * w.x, dv.x * w.y, dv.y * w.x, dv.y * w.y);
+                    m -= vec3<f32>(r.x * w.x, r.x * w.y, r.y * w.y);
+                }
             }
         }
     }
-    ghost[i] = -prm.shift_rate * prm.dt * g;
+    let dr = -prm.shift_rate * prm.dt * g;
+    ghost[i] = dr;
+    if (prm.shift_velocity != 0u) {
+        acc[i] += velocity_correction(gv, m, dr) / prm.dt;
+    }
+}
+
+// δv = G M⁻¹ δr; zero where M is singular. Twin of cpu::shift::velocity_correction.
+fn velocity_correction(gv: vec4<f32>, m: vec3<f32>, dr: vec2<f32>) -> vec2<f32> {
+    let det = m.x * m.z - m.y * m.y;
+    if (!(det > 1e-6 * (m.x * m.x + m.z * m.z))) { return vec2<f32>(0.0, 0.0); }
+    let inv = vec3<f32>(m.z, -m.y, m.x) / det;
+    let jxx = gv.x * inv.x + gv.y * inv.y;
+    let jxy = gv.x * inv.y + gv.y * inv.z;
+    let jyx = gv.z * inv.x + gv.w * inv.y;
+    let jyy = gv.z * inv.y + gv.w * inv.z;
+    return vec2<f32>(jxx * dr.x + jxy * dr.y, jyx * dr.x + jyy * dr.y);
 }

@@ -33,6 +33,8 @@ pub struct Params {
     pub epsilon_positive: f64,
     /// Particle shifting's `A h U` (0 = off): `δr = -A h U Δt ∇C` (stage `shift`).
     pub shift_rate: f64,
+    /// Correct shifted particles' velocities, `δv = (δr·∇)v` (`fluid.shift_velocity`).
+    pub shift_velocity: bool,
     /// Background pressure `p_b` added to the EOS (0 in the paper's scheme).
     pub background_pressure: f64,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
@@ -66,6 +68,7 @@ impl Params {
                 == crate::scene::ViscosityForm::Central,
             background_pressure: scene.file.fluid.background_pressure,
             shift_rate: scene.file.fluid.shifting * h * scene.velocity_max,
+            shift_velocity: scene.file.fluid.shift_velocity,
             w_dx: kernel_w(scene.dx(), h),
             g: scene.body_force,
             es: m.map(|m| m.es).unwrap_or(0.0),

@@ -308,7 +308,10 @@ fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
     eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
     wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
     let mut d = vec![[0.0; 2]; s.len()];
-    shift::shift(&nb, &s.pos, &s.rho, &s.kind, &prm, plan.dt, &mut d);
+    let mut a = vec![[0.0; 2]; s.len()];
+    shift::shift(
+        &nb, &s.pos, &s.vel, &s.rho, &s.kind, &prm, plan.dt, &mut d, &mut a,
+    );
     gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "shift"]);
     let (_, gd, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gd), &flat2d(&d));
@@ -322,6 +325,70 @@ fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
         !moved(Kind::Membrane) && !moved(Kind::Wall),
         "membrane nodes and walls are material and must not shift"
     );
+}
+
+#[test]
+fn shift_velocity_is_exact_for_a_linear_field_and_matches_its_gpu_twin() {
+    // fluid.shift_velocity: on the hostile input with its fluid jittered by up
+    // to 0.15 dx (a disordered, one-sided neighbourhood at the hole, the ring
+    // and the walls) and every particle but the walls moving in the linear
+    // field v = J r, J = [[0, 0.7], [0, -0.4]] (y alone, so periodic in x),
+    // the correction must be J δr to round-off: M⁻¹ makes the gradient exact
+    // for linear fields, whatever the arrangement. Then the shader must give
+    // the CPU's δv/Δt within the shift's own tolerance.
+    let (scene, mut s0, rings) =
+        hostile_scene_with(&["fluid.shifting=5", "fluid.shift_velocity=true"]);
+    let dx = scene.dx();
+    let field = |p: [f64; 2]| [0.7 * p[1] + 0.1, -0.4 * p[1] + 0.05];
+    for i in 0..s0.len() {
+        let k = s0.kind[i];
+        if k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32 {
+            let u = |salt: u64| {
+                let x = (i as u64 ^ salt).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
+                x as f64 / (1u64 << 24) as f64 - 0.5
+            };
+            let y = (s0.pos[i][1] + 0.3 * dx * u(7)).clamp(0.0, 4.0);
+            s0.pos[i] = [
+                (s0.pos[i][0] + 0.3 * dx * u(3)) as f32 as f64,
+                y as f32 as f64,
+            ];
+        }
+        if k != Kind::Wall as u32 {
+            s0.vel[i] = field(s0.pos[i]);
+        }
+    }
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+    assert!(prm.shift_velocity);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
+    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
+    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    let mut d = vec![[0.0; 2]; s.len()];
+    let mut a = vec![[0.0; 2]; s.len()];
+    shift::shift(
+        &nb, &s.pos, &s.vel, &s.rho, &s.kind, &prm, plan.dt, &mut d, &mut a,
+    );
+    // The exact correction J δr (f64 velocities: round-off alone departs).
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for i in 0..s.len() {
+        let exact = [0.7 * d[i][1], -0.4 * d[i][1]];
+        let got = [a[i][0] * plan.dt, a[i][1] * plan.dt];
+        worst = worst.max((got[0] - exact[0]).abs().max((got[1] - exact[1]).abs()));
+        scale = scale.max(exact[0].abs().max(exact[1].abs()));
+    }
+    assert!(scale > 0.0, "the shift must move the jittered fluid");
+    eprintln!("shift velocity: {worst:e} of {scale:e}");
+    assert!(
+        worst < 1e-9 * scale,
+        "δv against J δr: {worst:e} of {scale:e}"
+    );
+    gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "shift"]);
+    let (ga, _, _, _) = gpu.read_fields();
+    let e = rel_err(&flat2(&ga), &flat2d(&a));
+    // δv is G M⁻¹ δr: the product of two cancelling sums (G's and ∇C's), so
+    // the shift's tolerance.
+    eprintln!("shift velocity gpu: {e:e}");
+    assert!(e < 10.0 * TOL, "shift velocity: {e:e}");
 }
 
 /// The coarse shear scene with `overrides`, its start, and its state by id
@@ -359,14 +426,8 @@ fn shifting_run_matches_cpu() {
     g.advance(steps).unwrap();
     let g = g.state().by_id();
     let dx = scene.dx();
-    let largest = |a: &State, b: &State| {
-        (0..a.len()).fold(0.0f64, |m, i| {
-            let d = geo.delta(a.pos[i], b.pos[i]);
-            m.max((d[0] * d[0] + d[1] * d[1]).sqrt())
-        })
-    };
-    let gap = largest(&g, &c);
-    let shifted = largest(&p, &c);
+    let gap = largest_pos_gap(&geo, &g, &c);
+    let shifted = largest_pos_gap(&geo, &p, &c);
     // The shift must have moved particles by more than the whole-run bound,
     // 1e-3 dx, and the GPU must follow it to within that bound.
     eprintln!(
@@ -383,6 +444,50 @@ fn shifting_run_matches_cpu() {
         "gpu vs cpu with shifting: {:.2e} dx",
         gap / dx
     );
+}
+
+#[test]
+fn shift_velocity_run_matches_cpu() {
+    // The same 200 steps with the velocity correction too. It acts on the
+    // velocities (it moves positions by under 1e-3 dx here, so they cannot
+    // tell), so the check is there: the GPU's velocities must part from the
+    // CPU's by under a tenth of what the correction changed, and within the
+    // whole-run position bound.
+    let steps = 200;
+    let (.., shifted_only) = coarse_shear_on_cpu(&["fluid.shifting=5"], steps);
+    let (scene, geo, s0, rings, plan, prm, c) =
+        coarse_shear_on_cpu(&["fluid.shifting=5", "fluid.shift_velocity=true"], steps);
+    let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
+    g.advance(steps).unwrap();
+    let g = g.state().by_id();
+    let gap_v = largest_vel_gap(&g, &c);
+    let corrected_v = largest_vel_gap(&shifted_only, &c);
+    let gap = largest_pos_gap(&geo, &g, &c) / scene.dx();
+    eprintln!(
+        "velocity: corrected by {corrected_v:.2e}, gpu vs cpu {gap_v:.2e}; positions {gap:.2e} dx"
+    );
+    assert!(corrected_v > 0.0, "the correction changed no velocity");
+    assert!(
+        gap_v < 0.1 * corrected_v,
+        "gpu vs cpu velocities {gap_v:e} against the correction's {corrected_v:e}"
+    );
+    assert!(gap < 1e-3, "gpu vs cpu with the correction: {gap:.2e} dx");
+}
+
+/// The largest distance between two states' positions (minimum image).
+fn largest_pos_gap(geo: &Geometry, a: &State, b: &State) -> f64 {
+    (0..a.len()).fold(0.0f64, |m, i| {
+        let d = geo.delta(a.pos[i], b.pos[i]);
+        m.max((d[0] * d[0] + d[1] * d[1]).sqrt())
+    })
+}
+
+/// The largest difference between two states' velocities.
+fn largest_vel_gap(a: &State, b: &State) -> f64 {
+    (0..a.len()).fold(0.0f64, |m, i| {
+        let d = [a.vel[i][0] - b.vel[i][0], a.vel[i][1] - b.vel[i][1]];
+        m.max((d[0] * d[0] + d[1] * d[1]).sqrt())
+    })
 }
 
 #[test]

@@ -207,11 +207,13 @@ impl CpuBackend {
                 shift::shift(
                     &b.nb,
                     &b.s.pos,
+                    &b.s.vel,
                     &b.s.rho,
                     &b.s.kind,
                     &b.prm,
                     dt,
                     &mut b.shift,
+                    &mut b.acc,
                 )
             });
         }

@@ -43,7 +43,7 @@ pub struct GpuParams {
     pub epsilon_positive: f32,
     pub viscosity_central: u32,
     pub shift_rate: f32,
-    pub _pad_a: u32,
+    pub shift_velocity: u32,
     pub _pad_b: u32,
     pub _pad_c: u32,
 }

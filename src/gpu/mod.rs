@@ -314,6 +314,7 @@ impl GpuBackend {
             viscosity_central: u32::from(prm.viscosity_central),
             // 0 unless the Plan has `shift` (A = 0, or a flow at rest).
             shift_rate: prm.shift_rate as f32,
+            shift_velocity: prm.shift_velocity as u32,
             w_dx: prm.w_dx as f32,
             g_x: prm.g[0] as f32,
             g_y: prm.g[1] as f32,
@@ -321,7 +322,6 @@ impl GpuBackend {
             c_skalak: prm.c_skalak as f32,
             dt: plan.dt as f32,
             mass_membrane: prm.mass_membrane as f32,
-            _pad_a: 0,
             _pad_b: 0,
             _pad_c: 0,
         };

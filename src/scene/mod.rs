@@ -104,6 +104,12 @@ pub struct Fluid {
     /// `shift`; Sun et al.'s δ+SPH uses 4). 0, the paper's scheme, is off.
     #[serde(default)]
     pub shifting: f64,
+    /// With shifting, also correct each shifted particle's velocity to its
+    /// new place, `δv = (δr·∇)v` (the Taylor expansion of Xu et al. 2009 and
+    /// Lind et al. 2012), with a gradient exact for linear fields. Off by
+    /// default: particles then carry their velocity unchanged.
+    #[serde(default)]
+    pub shift_velocity: bool,
     /// Ring neighbours on each side of a membrane node that exert no SPH
     /// pressure on it (0, 1 or 2): a spring already sets their spacing, and
     /// their pairwise pressure would pre-stretch the membrane (README).
@@ -503,6 +509,12 @@ impl Scene {
             return Err(bad(
                 "fluid.shifting",
                 format!("{} must be >= 0", f.shifting),
+            ));
+        }
+        if f.shift_velocity && f.shifting == 0.0 {
+            return Err(bad(
+                "fluid.shift_velocity",
+                "corrects shifted velocities, so it needs fluid.shifting > 0".to_string(),
             ));
         }
         if !(f.background_pressure.is_finite() && f.background_pressure >= 0.0) {
