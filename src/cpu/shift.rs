@@ -29,7 +29,8 @@ use rayon::prelude::*;
 #[inline]
 pub fn velocity_correction(g: [f64; 4], m: [f64; 3], dr: [f64; 2]) -> [f64; 2] {
     let det = m[0] * m[2] - m[1] * m[1];
-    if !(det > 1e-6 * (m[0] * m[0] + m[2] * m[2])) {
+    let invertible = det > 1e-6 * (m[0] * m[0] + m[2] * m[2]);
+    if !invertible {
         return [0.0, 0.0];
     }
     // J = G M⁻¹, M⁻¹ = [m_yy, -m_xy; -m_xy, m_xx] / det.
