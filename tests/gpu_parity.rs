@@ -295,6 +295,27 @@ fn central_viscosity_matches_its_cpu_twin() {
     assert!(e < TOL, "central viscosity: {e:e}");
 }
 
+/// The CPU's stage `shift` on `s0` as the step reads it, at r̃'s densities
+/// (walls' from `wall_pressure`): the sorted state, `δr`, and what it added
+/// to a zero `a` (`δv/Δt` with `fluid.shift_velocity`).
+#[allow(clippy::type_complexity)]
+fn cpu_shift(
+    geo: &Geometry,
+    prm: &Params,
+    plan: &Plan,
+    s0: &State,
+) -> (State, Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let (mut s, nb) = sorted_with_density(geo, prm, s0);
+    eos::eos(&s.rho, &s.kind, prm, &mut s.p);
+    wall::wall_pressure(&nb, &s.pos, &s.kind, prm, &mut s.rho, &mut s.p);
+    let mut d = vec![[0.0; 2]; s.len()];
+    let mut a = vec![[0.0; 2]; s.len()];
+    shift::shift(
+        &nb, &s.pos, &s.vel, &s.rho, &s.kind, prm, plan.dt, &mut d, &mut a,
+    );
+    (s, d, a)
+}
+
 #[test]
 fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
     // fluid.shifting: the same hostile input; the shift is read at r̃'s
@@ -304,14 +325,7 @@ fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
     assert!(prm.shift_rate > 0.0);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     assert!(plan.stages.iter().any(|s| s.name() == "shift"));
-    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
-    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
-    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
-    let mut d = vec![[0.0; 2]; s.len()];
-    let mut a = vec![[0.0; 2]; s.len()];
-    shift::shift(
-        &nb, &s.pos, &s.vel, &s.rho, &s.kind, &prm, plan.dt, &mut d, &mut a,
-    );
+    let (s, d, _) = cpu_shift(&geo, &prm, &plan, &s0);
     gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "shift"]);
     let (_, gd, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gd), &flat2d(&d));
@@ -360,14 +374,7 @@ fn shift_velocity_is_exact_for_a_linear_field_and_matches_its_gpu_twin() {
     let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
     assert!(prm.shift_velocity);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
-    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
-    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
-    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
-    let mut d = vec![[0.0; 2]; s.len()];
-    let mut a = vec![[0.0; 2]; s.len()];
-    shift::shift(
-        &nb, &s.pos, &s.vel, &s.rho, &s.kind, &prm, plan.dt, &mut d, &mut a,
-    );
+    let (s, d, a) = cpu_shift(&geo, &prm, &plan, &s0);
     // The exact correction J δr (f64 velocities: round-off alone departs).
     let (mut worst, mut scale) = (0.0f64, 0.0f64);
     for i in 0..s.len() {
