@@ -20,15 +20,14 @@ pub fn artificial_r(p: f64, rho: f64, prm: &Params) -> f64 {
 }
 
 /// The pair term `p_i/ρ_i² + p_j/ρ_j² + R_ij f_ij⁴` (eqs. 2.14, 2.17) from
-/// particle i's `pi = p_i/ρ_i²` and `ri = R_i`, neighbour j's pressure and
-/// density, and `W_ij`.
+/// each side's `p/ρ²` and `R` (`pi`, `ri`; `pj`, `rj`) and `W_ij`.
 #[inline]
-pub fn pair_term(pi: f64, ri: f64, pj: f64, rhoj: f64, w: f64, prm: &Params) -> f64 {
-    let mut term = pi + pj / (rhoj * rhoj);
+pub fn pair_term(pi: f64, ri: f64, pj: f64, rj: f64, w: f64, prm: &Params) -> f64 {
+    let mut term = pi + pj;
     if prm.epsilon > 0.0 || prm.epsilon_positive > 0.0 {
         let f = w / prm.w_dx;
         let f2 = f * f;
-        term += (ri + artificial_r(pj, rhoj, prm)) * f2 * f2;
+        term += (ri + rj) * f2 * f2;
     }
     term
 }
@@ -47,6 +46,13 @@ pub fn pressure(
     acc: &mut [[f64; 2]],
 ) {
     let mem = Kind::Membrane as u32;
+    // Each neighbour's `p_j/ρ_j²` and `R_j`, once per particle instead of once
+    // per pair: the same expressions on the same numbers, so the same bits.
+    let (pr, ar): (Vec<f64>, Vec<f64>) = p
+        .par_iter()
+        .zip(rho)
+        .map(|(&pj, &rhoj)| (pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)))
+        .unzip();
     acc.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -55,8 +61,7 @@ pub fn pressure(
             if kind[i] == Kind::Wall as u32 {
                 return;
             }
-            let pi = p[i] / (rho[i] * rho[i]);
-            let ri = artificial_r(p[i], rho[i], prm);
+            let (pi, ri) = (pr[i], ar[i]);
             let mut s = [0.0, 0.0];
             let bonded = if kind[i] == mem {
                 bonds.get(id[i] as usize)
@@ -74,7 +79,7 @@ pub fn pressure(
                         return;
                     }
                 }
-                let term = pair_term(pi, ri, p[j], rho[j], q.w, prm);
+                let term = pair_term(pi, ri, pr[j], ar[j], q.w, prm);
                 let g = prm.mass_of(kind[j]) * term * q.dwdr / r2.sqrt();
                 s[0] -= g * q.r[0];
                 s[1] -= g * q.r[1];
