@@ -1,6 +1,7 @@
 //! What the program reports (PHYSICS.md §6-7): exact solutions of the
 //! validation flows, flow errors against them, and the cell metrics.
 
+use crate::physics::three_point_curvature;
 use crate::scene::seed::{inside, perimeter_area};
 use crate::scene::{Flow, Scene};
 use crate::state::{Geometry, Kind, Ring, State};
@@ -189,6 +190,13 @@ pub struct CellShape {
     /// Parachute depth: the membrane on the cell's axis (rear surface) ahead of the
     /// rearmost node, in `a` (positive: the axis leads the rim).
     pub parachute_depth: f64,
+    /// The cell's length along the flow on the horizontal line through its
+    /// centroid (front crossing minus rear crossing), in `a`: the centre's
+    /// thickness of a parachute (paper Fig. 8b).
+    pub axial_thickness: f64,
+    /// The largest `|κ|` over the nodes (three-point circles, as the bending
+    /// stage computes them), in `1/a`: how pointed the rim is (Fig. 8b).
+    pub rim_curvature: f64,
 }
 
 /// The nodes of a ring, unwrapped into one continuous polygon starting at node 0.
@@ -253,14 +261,18 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
     }
     // Parachute: crossings of the horizontal line through the centroid.
     let xmin = poly.iter().map(|p| p[0]).fold(f64::MAX, f64::min);
-    let mut rear_axis = f64::MAX;
+    let (mut rear_axis, mut front_axis) = (f64::MAX, f64::MIN);
     for k in 0..n {
         let (a, c) = (poly[k], poly[(k + 1) % n]);
         if (a[1] - cy) * (c[1] - cy) <= 0.0 && a[1] != c[1] {
             let x = a[0] + (cy - a[1]) * (c[0] - a[0]) / (c[1] - a[1]);
             rear_axis = rear_axis.min(x);
+            front_axis = front_axis.max(x);
         }
     }
+    let rim_curvature = (0..n)
+        .map(|k| three_point_curvature(poly[(k + n - 1) % n], poly[k], poly[(k + 1) % n]).abs())
+        .fold(0.0, f64::max);
     let m = poly[0];
     let mut theta_deg = theta.to_degrees();
     if theta_deg <= -90.0 {
@@ -284,6 +296,12 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
         } else {
             0.0
         },
+        axial_thickness: if rear_axis < f64::MAX {
+            front_axis - rear_axis
+        } else {
+            0.0
+        },
+        rim_curvature,
     }
 }
 

@@ -134,6 +134,10 @@ pub struct CellSummary {
     pub max_leakage: usize,
     /// Parachute depth, `a`.
     pub parachute_depth: f64,
+    /// Length along the flow through the centroid, `a` (the centre's thickness).
+    pub axial_thickness: f64,
+    /// Largest node curvature `|κ|`, `1/a` (how pointed the rim is).
+    pub rim_curvature: f64,
     /// Centroid at the end.
     pub centroid: [f64; 2],
     /// Centroid velocity over the later half.
@@ -692,6 +696,8 @@ fn summarize(
                 leakage: end.leakage,
                 max_leakage: max_leak,
                 parachute_depth: c.parachute_depth,
+                axial_thickness: c.axial_thickness,
+                rim_curvature: c.rim_curvature,
                 centroid: c.centroid,
                 velocity: tr.velocity(),
                 max_perimeter_drift: max_pdrift[i],

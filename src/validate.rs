@@ -447,26 +447,47 @@ fn metric_changes(a: &run::CellSummary, b: &run::CellSummary, names: &[&str]) ->
     relative_changes(&pairs)
 }
 
-/// The channel metrics of cell 0 averaged over the later half of a run's
-/// observations (time ≥ half the last row's): on a steady cell the particle
-/// noise swings the instants by about 1 % (L/B on the channel's coarse twin),
-/// so two runs that part by round-off can still be compared on their means.
-fn later_half_means(rows: &[run::Row]) -> [(&'static str, f64); 4] {
+/// The mean of a metric of cell 0 over the later half of a run's
+/// observations (time ≥ half the last row's).
+fn later_half(rows: &[run::Row]) -> impl Fn(fn(&analysis::CellShape) -> f64) -> f64 + '_ {
     let end = rows.last().map_or(0.0, |r| r.time);
     let late: Vec<&analysis::CellShape> = rows
         .iter()
         .filter(|r| r.time >= 0.5 * end)
         .filter_map(|r| r.cells.first())
         .collect();
-    let mean = |f: fn(&analysis::CellShape) -> f64| {
-        late.iter().map(|c| f(c)).sum::<f64>() / late.len().max(1) as f64
-    };
+    move |f| late.iter().map(|c| f(c)).sum::<f64>() / late.len().max(1) as f64
+}
+
+/// The channel metrics of cell 0 averaged over the later half of a run's
+/// observations (time ≥ half the last row's): on a steady cell the particle
+/// noise swings the instants by about 1 % (L/B on the channel's coarse twin),
+/// so two runs that part by round-off can still be compared on their means.
+fn later_half_means(rows: &[run::Row]) -> [(&'static str, f64); 4] {
+    let mean = later_half(rows);
     [
         ("L/B", mean(|c| c.aspect_ratio)),
         ("1 + ΔP/P0", mean(|c| 1.0 + c.perimeter_change)),
         ("1 + ΔA/A0", mean(|c| 1.0 + c.area_change)),
         ("parachute depth", mean(|c| c.parachute_depth)),
     ]
+}
+
+/// Cell 0's parachute depth, centre thickness and rim curvature averaged
+/// over the later half of a run's observations, as [`later_half_means`].
+struct HalfShape {
+    depth: f64,
+    thickness: f64,
+    rim: f64,
+}
+
+fn later_half_shape(rows: &[run::Row]) -> HalfShape {
+    let mean = later_half(rows);
+    HalfShape {
+        depth: mean(|c| c.parachute_depth),
+        thickness: mean(|c| c.axial_thickness),
+        rim: mean(|c| c.rim_curvature),
+    }
 }
 
 /// [`relative_changes`] between two runs' [`later_half_means`].
@@ -546,7 +567,7 @@ fn settled_steps_check(
 }
 
 /// The paper-resolution cell scenes behind `validate --cells`, embedded.
-pub const CELL_CASES: [(&str, &str); 12] = [
+pub const CELL_CASES: [(&str, &str); 14] = [
     (
         "cases/cell-rest.toml",
         include_str!("../cases/cell-rest.toml"),
@@ -565,6 +586,14 @@ pub const CELL_CASES: [(&str, &str); 12] = [
         include_str!("../cases/shear-g-high.toml"),
     ),
     ("cases/channel.toml", include_str!("../cases/channel.toml")),
+    (
+        "cases/channel-g-high.toml",
+        include_str!("../cases/channel-g-high.toml"),
+    ),
+    (
+        "cases/channel-bending-low.toml",
+        include_str!("../cases/channel-bending-low.toml"),
+    ),
     (
         "cases/contraction.toml",
         include_str!("../cases/contraction.toml"),
@@ -601,7 +630,7 @@ pub const STEADY_UNTIL: f64 = 40.0;
 pub const SWEEP_UNTIL: f64 = 80.0;
 
 /// The groups of `validate --cells`, each a set of cell scenes and its checks.
-pub const CELL_GROUPS: [&str; 11] = [
+pub const CELL_GROUPS: [&str; 12] = [
     "rest",
     "shear",
     "knobs",
@@ -611,6 +640,7 @@ pub const CELL_GROUPS: [&str; 11] = [
     "tumbling-paper",
     "g-sweep",
     "channel",
+    "channel-variants",
     "contraction",
     "rings",
 ];
@@ -1321,6 +1351,66 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
                 format!("{}, {}", pct(d_ar), pct(d_depth)),
                 "each ≤ 2 %",
                 d_ar <= 0.02 && d_depth <= 0.02,
+                0.0,
+            ),
+            &mut out,
+        );
+    }
+    if want("channel-variants") {
+        // Fig. 8: the channel with G × 4 (a deeper parachute) and with Ê_B / 4
+        // (a more pointed rim and a thicker centre), each against the default,
+        // on the means over the later half (the instants swing with the
+        // particle noise; a 1e-7 a start moves the coarse channel's depth mean
+        // by 0.075 %, "The GPU against its CPU twin"). Its own folder for the
+        // default, so that the `channel` group's files stay that group's.
+        let (base, _, s0) = run_cell_case_in("channel", "channel-variants-base", &[], backend)?;
+        let (g4, _, s1) = run_cell_case("channel-g-high", backend)?;
+        let (eb, _, s2) = run_cell_case("channel-bending-low", backend)?;
+        let means = |o: &Outcome| later_half_shape(&o.rows);
+        let (mb, mg, me) = (means(&base), means(&g4), means(&eb));
+        let rise = |a: f64, b: f64| b / a - 1.0;
+        let d_g = rise(mb.depth, mg.depth);
+        emit(
+            check(
+                "channel, G × 4 (Fig. 8a): parachute depth, later-half mean",
+                format!(
+                    "{:.4} a against {:.4} a ({:+.1} %)",
+                    mg.depth,
+                    mb.depth,
+                    100.0 * d_g
+                ),
+                "deeper by > 1 %",
+                d_g > 0.01,
+                s0 + s1,
+            ),
+            &mut out,
+        );
+        let (d_k, d_t) = (rise(mb.rim, me.rim), rise(mb.thickness, me.thickness));
+        emit(
+            check(
+                "channel, Ê_B / 4 (Fig. 8b): rim curvature, centre thickness, later-half means",
+                format!(
+                    "{:.2} /a against {:.2} ({:+.1} %), {:.4} a against {:.4} ({:+.1} %)",
+                    me.rim,
+                    mb.rim,
+                    100.0 * d_k,
+                    me.thickness,
+                    mb.thickness,
+                    100.0 * d_t
+                ),
+                "each larger by > 1 %",
+                d_k > 0.01 && d_t > 0.01,
+                s2,
+            ),
+            &mut out,
+        );
+        let leaks = [&base, &g4, &eb].map(|o| o.summary.metrics.cells[0].max_leakage);
+        emit(
+            check(
+                "channel variants: leakage (largest seen: default, G × 4, Ê_B / 4)",
+                format!("{}, {}, {}", leaks[0], leaks[1], leaks[2]),
+                "0",
+                leaks == [0, 0, 0],
                 0.0,
             ),
             &mut out,

@@ -376,3 +376,26 @@ fn previous_half_turn_mean_shows_a_drifting_centre_line() {
         drift * period
     );
 }
+
+#[test]
+fn axial_thickness_and_rim_curvature_of_an_ellipse() {
+    // Semi-axes 1 and 0.4: through the centroid along x the ellipse is 2 long
+    // with its long axis along the flow and 0.8 across it; its largest
+    // curvature, at the long axis' ends, is a/b² = 6.25 either way. The three-
+    // point circles through 96 nodes read it to within 1 % (they sample the
+    // curvature over ±2π/96 of the parameter).
+    let r = ring();
+    for (theta, thickness) in [(0.0, 2.0), (PI / 2.0, 0.8)] {
+        let s = cell_shape(&r, &ellipse(1.0, 0.4, 0.0, theta));
+        assert!(
+            (s.axial_thickness - thickness).abs() < 1e-9,
+            "axial thickness {} against {thickness}",
+            s.axial_thickness
+        );
+        assert!(
+            (s.rim_curvature / 6.25 - 1.0).abs() < 0.01,
+            "rim curvature {} against 6.25",
+            s.rim_curvature
+        );
+    }
+}

@@ -139,6 +139,8 @@ impl RunWriter {
                 c.centroid[1],
                 c.parachute_depth,
                 c.max_stretch,
+                c.axial_thickness,
+                c.rim_curvature,
             ] {
                 line.push_str(&format!(",{v:.6e}"));
             }
@@ -225,7 +227,7 @@ pub fn write_profile(
 }
 
 /// Per-cell columns of `metrics.csv`, in order.
-pub const CELL_COLUMNS: [&str; 9] = [
+pub const CELL_COLUMNS: [&str; 11] = [
     "area_change",
     "perimeter_change",
     "aspect_ratio",
@@ -235,6 +237,8 @@ pub const CELL_COLUMNS: [&str; 9] = [
     "centroid_y",
     "parachute_depth",
     "max_stretch",
+    "axial_thickness",
+    "rim_curvature",
 ];
 
 /// A progress bar with ETA on a terminal, plain lines at every tenth otherwise.
