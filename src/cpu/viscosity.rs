@@ -26,6 +26,8 @@ pub fn viscosity(
     acc: &mut [[f64; 2]],
 ) {
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+    // Each neighbour's mass and viscosity by kind, once per particle.
+    let mm: Vec<[f64; 2]> = kind.iter().map(|&k| [prm.mass_of(k), prm.mu(k)]).collect();
     acc.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -44,7 +46,8 @@ pub fn viscosity(
                 }
                 let j = q.j as usize;
                 let vij = [vi[0] - ghost_vel[j][0], vi[1] - ghost_vel[j][1]];
-                let base = prm.mass_of(kind[j]) * (mu_i + prm.mu(kind[j]))
+                let [m_j, mu_j] = mm[j];
+                let base = m_j * (mu_i + mu_j)
                     / (rho[i] * rho[j] * (r2 + eta2));
                 if prm.viscosity_central {
                     // ∇_i W_ij = (dW/dr / r) r_ij
