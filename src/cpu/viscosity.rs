@@ -47,8 +47,7 @@ pub fn viscosity(
                 let j = q.j as usize;
                 let vij = [vi[0] - ghost_vel[j][0], vi[1] - ghost_vel[j][1]];
                 let [m_j, mu_j] = mm[j];
-                let base = m_j * (mu_i + mu_j)
-                    / (rho[i] * rho[j] * (r2 + eta2));
+                let base = m_j * (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
                 if prm.viscosity_central {
                     // ∇_i W_ij = (dW/dr / r) r_ij
                     let coef =
