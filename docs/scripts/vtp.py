@@ -1,5 +1,5 @@
 """Read one of rbc-sph's ParaView files (`vtk/particles_NNNNNN.vtp`), for the
-scripts beside this one."""
+scripts beside this one. Needs numpy."""
 import re, numpy as np
 
 def load(f):
