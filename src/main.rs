@@ -181,7 +181,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Cmd::Resume { dir, until } => {
             let o = run::resume(&dir, until, true)?;
-            print_result(&o.summary.metrics);
+            print_result(&o.summary);
             println!("wrote {}", dir.display());
             Ok(ExitCode::SUCCESS)
         }
@@ -237,7 +237,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                 vtk,
             };
             let o = run::run(&scene, &opts)?;
-            print_result(&o.summary.metrics);
+            print_result(&o.summary);
             println!("wrote {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
@@ -331,7 +331,13 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn print_result(m: &rbc_sph::run::Metrics) {
+fn print_result(summary: &rbc_sph::run::Summary) {
+    let m = &summary.metrics;
+    // A flow driven along a channel (the body force): the parachute's figures too.
+    let driven = summary
+        .plan
+        .stages
+        .contains(&rbc_sph::plan::Stage::BodyForce);
     if let Some(e) = m.linf_error {
         println!("linf_error = {:.4} %", 100.0 * e);
     }
@@ -372,6 +378,16 @@ fn print_result(m: &rbc_sph::run::Metrics) {
                 m.inclination_deg,
                 m.aspect_ratio,
                 100.0 * m.perimeter_change
+            );
+        }
+        if driven {
+            println!(
+                "cell {i}: parachute depth {:+.3} a, centre thickness {:.3} a, rim |κ| {:.2} /a, velocity ({:.3}, {:.3})",
+                c.parachute_depth,
+                c.axial_thickness,
+                c.rim_curvature,
+                c.velocity[0],
+                c.velocity[1]
             );
         }
         if let Some(kt) = c.tumbling_period_k {

@@ -117,3 +117,40 @@ fn sweep_runs_every_variant_and_marks_the_cheapest() {
     assert_eq!(csv.lines().count(), 1 + 2, "{csv}");
     assert!(out.join("sweep.png").exists());
 }
+
+#[test]
+fn a_channel_run_prints_its_parachute_and_a_shear_run_does_not() {
+    // The end-of-run summary gives a channel cell's parachute figures (the
+    // scene is driven by a body force), and keeps them out of shear runs,
+    // where they mean nothing.
+    let printed = |case: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+            .args([
+                "run",
+                case,
+                "--backend",
+                "cpu",
+                "--until",
+                "0.02",
+                "--frames",
+                "0",
+                "--out",
+            ])
+            .arg(dir.path().join("o"))
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        String::from_utf8_lossy(&r.stdout).to_string()
+    };
+    let channel = printed("cases/channel-coarse.toml");
+    assert!(
+        channel.contains("cell 0: parachute depth +") && channel.contains("centre thickness"),
+        "{channel}"
+    );
+    let shear = printed("cases/shear-coarse.toml");
+    assert!(
+        shear.contains("cell 0: L/B") && !shear.contains("parachute"),
+        "{shear}"
+    );
+}
