@@ -26,8 +26,9 @@ pub fn viscosity(
     acc: &mut [[f64; 2]],
 ) {
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
-    // Each neighbour's mass and viscosity by kind, once per particle.
-    let mm: Vec<[f64; 2]> = kind.iter().map(|&k| [prm.mass_of(k), prm.mu(k)]).collect();
+    // Mass and viscosity of each kind (indexed by the `Kind` value), looked
+    // up per pair without a branch: the same numbers, so the same bits.
+    let by_kind = [0u32, 1, 2, 3].map(|k| [prm.mass_of(k), prm.mu(k)]);
     acc.par_iter_mut()
         .with_min_len(256)
         .enumerate()
@@ -46,7 +47,7 @@ pub fn viscosity(
                 }
                 let j = q.j as usize;
                 let vij = [vi[0] - ghost_vel[j][0], vi[1] - ghost_vel[j][1]];
-                let [m_j, mu_j] = mm[j];
+                let [m_j, mu_j] = by_kind[kind[j] as usize];
                 let base = m_j * (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
                 if prm.viscosity_central {
                     // ∇_i W_ij = (dW/dr / r) r_ij
