@@ -1284,9 +1284,15 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             &mut out,
         );
     }
-    if want("channel") {
-        let (o, sc, s) = run_cell_case("channel", backend)?;
-        let c = &o.summary.metrics.cells[0];
+    // The channel at the paper's resolution, run once for both groups that
+    // read it (`channel`, and `channel-variants` as its default).
+    let channel = if want("channel") || want("channel-variants") {
+        Some(run_cell_case("channel", backend)?)
+    } else {
+        None
+    };
+    if let (true, Some((o, sc, s))) = (want("channel"), &channel) {
+        let (s, c) = (*s, &o.summary.metrics.cells[0]);
         let axis = 0.5 * sc.file.domain.height;
         let off = c.centroid[1] - axis;
         emit(
@@ -1356,18 +1362,18 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             &mut out,
         );
     }
-    if want("channel-variants") {
+    if let (true, Some((base, _, s0))) = (want("channel-variants"), &channel) {
         // Fig. 8: the channel with G × 4 (a deeper parachute) and with Ê_B / 4
         // (a more pointed rim and a thicker centre), each against the default,
         // on the means over the later half (the instants swing with the
         // particle noise; a 1e-7 a start moves the coarse channel's depth mean
-        // by 0.075 %, "The GPU against its CPU twin"). Its own folder for the
-        // default, so that the `channel` group's files stay that group's.
-        let (base, _, s0) = run_cell_case_in("channel", "channel-variants-base", &[], backend)?;
+        // by 0.075 %, "The GPU against its CPU twin"). The default is the
+        // `channel` group's run.
+        let s0 = *s0;
         let (g4, _, s1) = run_cell_case("channel-g-high", backend)?;
         let (eb, _, s2) = run_cell_case("channel-bending-low", backend)?;
         let means = |o: &Outcome| later_half_shape(&o.rows);
-        let (mb, mg, me) = (means(&base), means(&g4), means(&eb));
+        let (mb, mg, me) = (means(base), means(&g4), means(&eb));
         let rise = |a: f64, b: f64| b / a - 1.0;
         let d_g = rise(mb.depth, mg.depth);
         emit(
@@ -1404,7 +1410,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             ),
             &mut out,
         );
-        let leaks = [&base, &g4, &eb].map(|o| o.summary.metrics.cells[0].max_leakage);
+        let leaks = [base, &g4, &eb].map(|o| o.summary.metrics.cells[0].max_leakage);
         emit(
             check(
                 "channel variants: leakage (largest seen: default, G × 4, Ê_B / 4)",
