@@ -305,6 +305,77 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
     }
 }
 
+/// The largest density error `|ρ/ρ0 - 1|` by where it sits, in a scene with
+/// cells: on the membrane nodes, in the plasma and cytoplasm within the
+/// kernel support `2h` of a node (whose sums see the membrane), and in the
+/// fluid farther away. It says whether a run's `max_density_error` is the
+/// membrane's (a tip narrower than the kernel, a pressure jump across the
+/// membrane) or the bulk fluid's (particle disorder, compressibility).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct DensityErrorRegions {
+    /// Over membrane nodes.
+    pub membrane: f64,
+    /// Over fluid particles closer than `2h` to a membrane node.
+    pub near_membrane: f64,
+    /// Over fluid particles at least `2h` from every membrane node.
+    pub away: f64,
+}
+
+impl DensityErrorRegions {
+    /// Region by region, the larger of two.
+    pub fn max(self, o: DensityErrorRegions) -> DensityErrorRegions {
+        DensityErrorRegions {
+            membrane: self.membrane.max(o.membrane),
+            near_membrane: self.near_membrane.max(o.near_membrane),
+            away: self.away.max(o.away),
+        }
+    }
+}
+
+/// [`DensityErrorRegions`] of one state; `None` without membrane nodes.
+/// The nodes are binned in the neighbour grid (cells of side `2h`), so a
+/// particle looks at the nodes of its 3×3 cells only.
+pub fn density_error_regions(scene: &Scene, geo: &Geometry, s: &State) -> Option<DensityErrorRegions> {
+    use crate::cpu::grid::{cell_ranges, gather, sort, Grid};
+    let nodes: Vec<[f64; 2]> = (0..s.len())
+        .filter(|&i| s.kind[i] == Kind::Membrane as u32)
+        .map(|i| s.pos[i])
+        .collect();
+    if nodes.is_empty() {
+        return None;
+    }
+    let support = 2.0 * scene.h;
+    let grid = Grid::new(geo, support);
+    let (keys, order) = sort(&grid, &nodes);
+    let sorted = gather(&order, &nodes);
+    let ranges = cell_ranges(&grid, &keys);
+    let rho0 = scene.file.fluid.density;
+    let mut out = DensityErrorRegions::default();
+    for i in 0..s.len() {
+        let e = (s.rho[i] / rho0 - 1.0).abs();
+        if !e.is_finite() {
+            continue;
+        }
+        let slot = match Kind::from_u32(s.kind[i]) {
+            Kind::Membrane => &mut out.membrane,
+            Kind::Plasma | Kind::Cytoplasm => {
+                let mut near = false;
+                grid.for_each_neighbor(s.pos[i], &sorted, &ranges, support * support, |_, _, _| {
+                    near = true
+                });
+                if near {
+                    &mut out.near_membrane
+                } else {
+                    &mut out.away
+                }
+            }
+            _ => continue,
+        };
+        *slot = slot.max(e);
+    }
+    Some(out)
+}
+
 /// Fluid particles on the wrong side of a membrane: cytoplasm outside every
 /// cell plus plasma inside one.
 pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {

@@ -342,6 +342,14 @@ fn print_result(summary: &rbc_sph::run::Summary) {
         println!("linf_error = {:.4} %", 100.0 * e);
     }
     println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
+    if let Some(d) = m.max_density_error_by_region {
+        println!(
+            "  on the membrane {:.4} %, in the fluid within 2h of it {:.4} %, farther away {:.4} %",
+            100.0 * d.membrane,
+            100.0 * d.near_membrane,
+            100.0 * d.away
+        );
+    }
     for (i, c) in m.cells.iter().enumerate() {
         println!(
             "cell {i}: L/B = {:.3}, θ = {:.2}°, ΔP/P0 = {:+.3} %, ΔA/A0 = {:+.3} %, {} (ω/k = {:.3}, f/k = {:.4}), leakage {}",

@@ -84,6 +84,10 @@ pub struct Row {
     pub cells: Vec<analysis::CellShape>,
     /// Leakage over all cells.
     pub leakage: usize,
+    /// The largest density error on the membrane, next to it and away from
+    /// it (scenes with cells).
+    #[serde(default)]
+    pub density_regions: Option<analysis::DensityErrorRegions>,
 }
 
 /// Per-cell results in `summary.json` (`metrics.cells[i]`).
@@ -159,6 +163,10 @@ pub struct Metrics {
     pub decay_error: Option<f64>,
     /// Largest density error seen in the run.
     pub max_density_error: f64,
+    /// The same on the membrane nodes, in the fluid within `2h` of a node and
+    /// in the fluid farther away, each the largest of the run (scenes with
+    /// cells).
+    pub max_density_error_by_region: Option<analysis::DensityErrorRegions>,
     /// Largest speed at the end over the sound speed.
     pub max_speed_over_c: f64,
     /// Moving particles outside the fluid region at any observation.
@@ -510,6 +518,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
             flow,
             cells,
             leakage,
+            density_regions: analysis::density_error_regions(scene, &geo, s),
         }
     };
     for &target in &times {
@@ -648,6 +657,7 @@ fn summarize(
     let mut max_adrift = vec![0f64; rings.len()];
     let mut profile_errors = Vec::new();
     let mut max_density_error: f64 = 0.0;
+    let mut by_region: Option<analysis::DensityErrorRegions> = None;
     let mut wall_crossings = 0;
     let tv = analysis::viscous_time(scene);
     let channel = matches!(
@@ -656,6 +666,9 @@ fn summarize(
     );
     for row in rows {
         max_density_error = max_density_error.max(row.flow.max_density_error);
+        if let Some(r) = row.density_regions {
+            by_region = Some(by_region.map_or(r, |b| b.max(r)));
+        }
         wall_crossings = wall_crossings.max(row.flow.wall_crossings);
         max_leak = max_leak.max(row.leakage);
         for (i, c) in row.cells.iter().enumerate() {
@@ -717,6 +730,7 @@ fn summarize(
         profile_errors,
         decay_error: end.flow.decay_error,
         max_density_error,
+        max_density_error_by_region: by_region,
         max_speed_over_c: end.flow.max_speed / scene.sound_speed,
         wall_crossings,
         mass: [p.mass0, scene.total_mass(last)],

@@ -1569,6 +1569,7 @@ mod tests {
                 ..Default::default()
             }],
             leakage: 0,
+            density_regions: None,
         };
         let rows = [row(1.0, 9.0), row(2.0, 9.0), row(3.0, 1.0), row(4.0, 3.0)];
         let m = later_half_means(&rows);

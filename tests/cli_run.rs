@@ -153,4 +153,42 @@ fn a_channel_run_prints_its_parachute_and_a_shear_run_does_not() {
         shear.contains("cell 0: L/B") && !shear.contains("parachute"),
         "{shear}"
     );
+    assert!(
+        shear.contains("on the membrane") && shear.contains("farther away"),
+        "a run with a cell prints where its density error sits: {shear}"
+    );
+}
+
+#[test]
+fn a_cell_run_splits_its_density_error_by_region() {
+    // The three regions partition the fluid and membrane particles, so the
+    // largest of their maxima is the run's max_density_error, bit for bit,
+    // and metrics.csv carries the three columns.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+        .args(["run", "cases/shear-coarse.toml", "--backend", "cpu", "--until", "0.1"])
+        .args(["--frames", "0", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let m = &s["metrics"];
+    let d = &m["max_density_error_by_region"];
+    let parts: Vec<f64> = ["membrane", "near_membrane", "away"]
+        .iter()
+        .map(|k| d[k].as_f64().unwrap_or_else(|| panic!("no {k} in {d}")))
+        .collect();
+    assert!(parts.iter().all(|&x| x > 0.0), "every region has an error: {parts:?}");
+    let largest = parts.iter().cloned().fold(0.0, f64::max);
+    assert_eq!(largest, m["max_density_error"].as_f64().unwrap(), "{parts:?}");
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(
+        csv.lines().next().unwrap().ends_with(
+            "density_error_membrane,density_error_near_membrane,density_error_away"
+        ),
+        "{csv}"
+    );
 }

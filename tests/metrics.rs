@@ -399,3 +399,53 @@ fn axial_thickness_and_rim_curvature_of_an_ellipse() {
         );
     }
 }
+
+/// Each particle's density error goes to its region: membrane nodes; fluid
+/// closer than `2h` to a node (across the periodic seam too); fluid farther
+/// away. Walls go nowhere. Every particle is given an error of its own, so a
+/// particle counted in the wrong region changes that region's maximum.
+#[test]
+fn density_error_by_region_sorts_particles_by_their_distance_to_the_membrane() {
+    use rbc_sph::analysis::density_error_regions;
+    use rbc_sph::scene::{seed, Scene};
+    use rbc_sph::state::{Kind, State};
+    let scene = Scene::load(std::path::Path::new("cases/shear-coarse.toml"), &[]).unwrap();
+    let geo = seed::geometry(&scene);
+    let (h, rho0) = (scene.h, scene.file.fluid.density);
+    let len = geo.length;
+    // (position, kind, density error): the two nodes sit beside the seam at x = 0.
+    let parts: [([f64; 2], Kind, f64); 8] = [
+        ([0.05, 2.0], Kind::Membrane, 0.010),
+        ([0.05, 2.0 + 0.5 * h], Kind::Membrane, -0.002),
+        ([len - 1.5 * h + 0.05, 2.0], Kind::Plasma, 0.030), // 1.5h across the seam
+        ([0.05 + 1.9 * h, 2.0], Kind::Cytoplasm, -0.020),
+        ([0.05 + 2.1 * h, 2.0 - 0.1 * h], Kind::Plasma, -0.050), // just past 2h
+        ([len - 2.2 * h + 0.05, 2.0], Kind::Plasma, 0.004),      // past 2h across the seam
+        ([4.0, 2.0], Kind::Cytoplasm, 0.040),
+        ([4.0, 0.0], Kind::Wall, 0.500),
+    ];
+    let n = parts.len();
+    let s = State {
+        pos: parts.iter().map(|p| p.0).collect(),
+        vel: vec![[0.0; 2]; n],
+        rho: parts.iter().map(|p| rho0 * (1.0 + p.2)).collect(),
+        p: vec![0.0; n],
+        kind: parts.iter().map(|p| p.1 as u32).collect(),
+        id: (0..n as u32).collect(),
+        time: 0.0,
+        step: 0,
+    };
+    let e = |k: usize| (s.rho[k] / rho0 - 1.0).abs();
+    let d = density_error_regions(&scene, &geo, &s).expect("the state has membrane nodes");
+    assert_eq!(d.membrane, e(0), "the larger node error, 1 %");
+    assert_eq!(d.near_membrane, e(2), "3 % at 1.5h across the seam beats 2 % at 1.9h");
+    assert_eq!(d.away, e(4), "5 % just past 2h; the wall's 50 % is not counted");
+    let fluid_only = State {
+        kind: vec![Kind::Plasma as u32; n],
+        ..s.clone()
+    };
+    assert!(
+        density_error_regions(&scene, &geo, &fluid_only).is_none(),
+        "no membrane, no regions"
+    );
+}

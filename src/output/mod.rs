@@ -110,6 +110,9 @@ impl RunWriter {
                     h.push_str(&format!(",cell{i}_{k}"));
                 }
             }
+            if r.density_regions.is_some() {
+                h.push_str(",density_error_membrane,density_error_near_membrane,density_error_away");
+            }
             writeln!(self.csv, "{h}").map_err(|e| io_err(&path, e))?;
             self.header = true;
         }
@@ -142,6 +145,11 @@ impl RunWriter {
                 c.axial_thickness,
                 c.rim_curvature,
             ] {
+                line.push_str(&format!(",{v:.6e}"));
+            }
+        }
+        if let Some(d) = r.density_regions {
+            for v in [d.membrane, d.near_membrane, d.away] {
                 line.push_str(&format!(",{v:.6e}"));
             }
         }
