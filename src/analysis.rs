@@ -335,7 +335,11 @@ impl DensityErrorRegions {
 /// [`DensityErrorRegions`] of one state; `None` without membrane nodes.
 /// The nodes are binned in the neighbour grid (cells of side `2h`), so a
 /// particle looks at the nodes of its 3×3 cells only.
-pub fn density_error_regions(scene: &Scene, geo: &Geometry, s: &State) -> Option<DensityErrorRegions> {
+pub fn density_error_regions(
+    scene: &Scene,
+    geo: &Geometry,
+    s: &State,
+) -> Option<DensityErrorRegions> {
     use crate::cpu::grid::{cell_ranges, gather, sort, Grid};
     let nodes: Vec<[f64; 2]> = (0..s.len())
         .filter(|&i| s.kind[i] == Kind::Membrane as u32)

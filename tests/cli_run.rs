@@ -167,7 +167,14 @@ fn a_cell_run_splits_its_density_error_by_region() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
-        .args(["run", "cases/shear-coarse.toml", "--backend", "cpu", "--until", "0.1"])
+        .args([
+            "run",
+            "cases/shear-coarse.toml",
+            "--backend",
+            "cpu",
+            "--until",
+            "0.1",
+        ])
         .args(["--frames", "0", "--out"])
         .arg(&out)
         .output()
@@ -181,14 +188,22 @@ fn a_cell_run_splits_its_density_error_by_region() {
         .iter()
         .map(|k| d[k].as_f64().unwrap_or_else(|| panic!("no {k} in {d}")))
         .collect();
-    assert!(parts.iter().all(|&x| x > 0.0), "every region has an error: {parts:?}");
+    assert!(
+        parts.iter().all(|&x| x > 0.0),
+        "every region has an error: {parts:?}"
+    );
     let largest = parts.iter().cloned().fold(0.0, f64::max);
-    assert_eq!(largest, m["max_density_error"].as_f64().unwrap(), "{parts:?}");
+    assert_eq!(
+        largest,
+        m["max_density_error"].as_f64().unwrap(),
+        "{parts:?}"
+    );
     let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     assert!(
-        csv.lines().next().unwrap().ends_with(
-            "density_error_membrane,density_error_near_membrane,density_error_away"
-        ),
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with("density_error_membrane,density_error_near_membrane,density_error_away"),
         "{csv}"
     );
 }

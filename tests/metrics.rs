@@ -438,8 +438,16 @@ fn density_error_by_region_sorts_particles_by_their_distance_to_the_membrane() {
     let e = |k: usize| (s.rho[k] / rho0 - 1.0).abs();
     let d = density_error_regions(&scene, &geo, &s).expect("the state has membrane nodes");
     assert_eq!(d.membrane, e(0), "the larger node error, 1 %");
-    assert_eq!(d.near_membrane, e(2), "3 % at 1.5h across the seam beats 2 % at 1.9h");
-    assert_eq!(d.away, e(4), "5 % just past 2h; the wall's 50 % is not counted");
+    assert_eq!(
+        d.near_membrane,
+        e(2),
+        "3 % at 1.5h across the seam beats 2 % at 1.9h"
+    );
+    assert_eq!(
+        d.away,
+        e(4),
+        "5 % just past 2h; the wall's 50 % is not counted"
+    );
     let fluid_only = State {
         kind: vec![Kind::Plasma as u32; n],
         ..s.clone()

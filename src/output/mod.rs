@@ -111,7 +111,9 @@ impl RunWriter {
                 }
             }
             if r.density_regions.is_some() {
-                h.push_str(",density_error_membrane,density_error_near_membrane,density_error_away");
+                h.push_str(
+                    ",density_error_membrane,density_error_near_membrane,density_error_away",
+                );
             }
             writeln!(self.csv, "{h}").map_err(|e| io_err(&path, e))?;
             self.header = true;
