@@ -160,11 +160,13 @@ fn strip(dir: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<Option<PathBuf>> 
 }
 
 /// The `metrics.csv` columns `metrics.png` plots, with their panel titles.
-const PANELS: [(&str, &str); 5] = [
+/// (The density error away from the membrane only in scenes with cells.)
+const PANELS: [(&str, &str); 6] = [
     ("cell0_aspect_ratio", "CELL 0 L/B"),
     ("cell0_inclination_deg", "CELL 0 THETA (DEG)"),
     ("cell0_perimeter_change", "CELL 0 DP/P0"),
     ("max_density_error", "MAX DENSITY ERROR"),
+    ("density_error_away", "DENSITY ERROR 2H AND MORE FROM A MEMBRANE"),
     ("linf_error", "LINF ERROR"),
 ];
 
