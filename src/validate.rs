@@ -867,7 +867,16 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         emit(
             check(
                 "shear: max density error",
-                pct(m.max_density_error),
+                match m.max_density_error_by_region {
+                    Some(d) => format!(
+                        "{} (membrane {}, fluid within 2h of it {}, farther {})",
+                        pct(m.max_density_error),
+                        pct(d.membrane),
+                        pct(d.near_membrane),
+                        pct(d.away)
+                    ),
+                    None => pct(m.max_density_error),
+                },
                 "< 1 %",
                 m.max_density_error < 0.01,
                 0.0,
