@@ -166,7 +166,10 @@ const PANELS: [(&str, &str); 6] = [
     ("cell0_inclination_deg", "CELL 0 THETA (DEG)"),
     ("cell0_perimeter_change", "CELL 0 DP/P0"),
     ("max_density_error", "MAX DENSITY ERROR"),
-    ("density_error_away", "DENSITY ERROR 2H AND MORE FROM A MEMBRANE"),
+    (
+        "density_error_away",
+        "DENSITY ERROR 2H AND MORE FROM A MEMBRANE",
+    ),
     ("linf_error", "LINF ERROR"),
 ];
 

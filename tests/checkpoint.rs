@@ -202,3 +202,43 @@ fn replayed_rows_give_a_shorter_runs_cell_figures() {
         c.tank_treading_omega_over_k
     );
 }
+
+/// A checkpoint written before the density-error regions existed (its rows
+/// lack them) resumes into a `metrics.csv` whose rows all have the header's
+/// columns: the header stays as it was, and the new rows leave the regions out.
+#[test]
+fn a_checkpoint_without_density_regions_resumes_into_a_consistent_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    let b = tmp.path().join("b");
+    let r = bin().args(run_args("cpu", "0.25", &b)).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let path = b.join("checkpoint.json");
+    let mut ck: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let rows = ck["rows"].as_array_mut().unwrap();
+    assert!(!rows.is_empty());
+    for row in rows.iter_mut() {
+        assert!(row
+            .as_object_mut()
+            .unwrap()
+            .remove("density_regions")
+            .is_some());
+    }
+    std::fs::write(&path, serde_json::to_vec(&ck).unwrap()).unwrap();
+    let r = bin()
+        .args(["resume", &b.display().to_string(), "--until", "0.4"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let csv = std::fs::read_to_string(b.join("metrics.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(!header.contains("density_error_away"), "{header}");
+    let width = header.split(',').count();
+    let mut n = 0;
+    for l in lines {
+        assert_eq!(l.split(',').count(), width, "{l}");
+        n += 1;
+    }
+    assert!(n >= 7, "rows to t = 0.4 at observe_every 0.05: {n}");
+}

@@ -55,6 +55,10 @@ pub struct RunWriter {
     dir: PathBuf,
     csv: BufWriter<File>,
     header: bool,
+    /// Whether the header has the density-error regions' columns (set by the
+    /// first row; a run resumed from a checkpoint made before they existed
+    /// keeps its header, and its later rows leave them out).
+    regions: bool,
 }
 
 impl RunWriter {
@@ -68,6 +72,7 @@ impl RunWriter {
             dir: dir.to_path_buf(),
             csv: BufWriter::new(f),
             header: false,
+            regions: false,
         })
     }
 
@@ -81,6 +86,7 @@ impl RunWriter {
             dir: dir.to_path_buf(),
             csv: BufWriter::new(f),
             header: false,
+            regions: false,
         };
         for r in rows {
             w.row(r)?;
@@ -95,6 +101,7 @@ impl RunWriter {
             dir: dir.to_path_buf(),
             csv: BufWriter::new(f),
             header: true,
+            regions: w.regions,
         })
     }
 
@@ -110,7 +117,8 @@ impl RunWriter {
                     h.push_str(&format!(",cell{i}_{k}"));
                 }
             }
-            if r.density_regions.is_some() {
+            self.regions = r.density_regions.is_some();
+            if self.regions {
                 h.push_str(
                     ",density_error_membrane,density_error_near_membrane,density_error_away",
                 );
@@ -150,9 +158,14 @@ impl RunWriter {
                 line.push_str(&format!(",{v:.6e}"));
             }
         }
-        if let Some(d) = r.density_regions {
-            for v in [d.membrane, d.near_membrane, d.away] {
-                line.push_str(&format!(",{v:.6e}"));
+        if self.regions {
+            match r.density_regions {
+                Some(d) => {
+                    for v in [d.membrane, d.near_membrane, d.away] {
+                        line.push_str(&format!(",{v:.6e}"));
+                    }
+                }
+                None => line.push_str(",,,"),
             }
         }
         writeln!(self.csv, "{line}").map_err(|e| io_err(&path, e))?;
