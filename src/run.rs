@@ -167,6 +167,11 @@ pub struct Metrics {
     /// in the fluid farther away, each the largest of the run (scenes with
     /// cells).
     pub max_density_error_by_region: Option<analysis::DensityErrorRegions>,
+    /// The largest density error of the seeded state, before any step
+    /// (no observation sees it), and the same by region (scenes with cells).
+    pub seeded_density_error: f64,
+    /// See `seeded_density_error`.
+    pub seeded_density_error_by_region: Option<analysis::DensityErrorRegions>,
     /// Largest speed at the end over the sound speed.
     pub max_speed_over_c: f64,
     /// Moving particles outside the fluid region at any observation.
@@ -384,6 +389,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
     let geo = seed::geometry(scene);
     let (initial, rings) = seed::seed(scene);
     let mass0 = scene.total_mass(&initial);
+    let seeded = seeded_density_error(scene, &geo, &initial);
     let plan = Plan::new(scene, &rings, &initial, &geo);
     let membrane_nodes: usize = rings.iter().map(|r| r.len()).sum();
     let (start, mut rows, mut dt) = match from {
@@ -413,6 +419,21 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
             start.len()
         );
         eprintln!("{plan}");
+        if start.step == 0 {
+            let mut line = format!(
+                "seeded state: largest density error {:.2} %",
+                100.0 * seeded.0
+            );
+            if let Some(d) = seeded.1 {
+                line.push_str(&format!(
+                    " (membrane {:.2} %, fluid within 2h of it {:.2} %, farther {:.2} %)",
+                    100.0 * d.membrane,
+                    100.0 * d.near_membrane,
+                    100.0 * d.away
+                ));
+            }
+            eprintln!("{line}, before the lattice relaxes");
+        }
         for l in plan.violated() {
             eprintln!(
                 "warning: Δt = {:.4e} exceeds the {} limit {:.4e}",
@@ -594,6 +615,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
                 st
             },
             mass0,
+            seeded,
         },
     );
     if let Some(w) = writer.as_mut() {
@@ -609,6 +631,28 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
     })
 }
 
+/// The seeded state's densities by summation (stage `density` on the CPU
+/// twin, before any step): how far from `ρ0` the lattice seeded round the
+/// contours starts, which no observation sees (the first is at
+/// `run.observe_every`, after the lattice has begun to relax).
+fn seeded_density_error(
+    scene: &Scene,
+    geo: &Geometry,
+    initial: &State,
+) -> (f64, Option<analysis::DensityErrorRegions>) {
+    use crate::cpu::{density::density, grid};
+    let prm = Params::new(scene);
+    let g = grid::Grid::new(geo, 2.0 * prm.h);
+    let mut s = initial.clone();
+    let (keys, order) = grid::sort(&g, &s.pos);
+    grid::gather_state(&order, &mut s);
+    let ranges = grid::cell_ranges(&g, &keys);
+    let nb = grid::Neighbors::walking(&g, &ranges, &s.pos, prm.h);
+    density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
+    let all = analysis::flow_metrics(scene, geo, &s).max_density_error;
+    (all, analysis::density_error_regions(scene, geo, &s))
+}
+
 /// What the summary takes besides the rows.
 struct SummaryParts {
     backend: String,
@@ -619,6 +663,7 @@ struct SummaryParts {
     plan: Plan,
     stage_seconds: Vec<(String, f64)>,
     mass0: f64,
+    seeded: (f64, Option<analysis::DensityErrorRegions>),
 }
 
 /// One tracker per cell fed with `rows`: what a summary's cell figures
@@ -731,6 +776,8 @@ fn summarize(
         decay_error: end.flow.decay_error,
         max_density_error,
         max_density_error_by_region: by_region,
+        seeded_density_error: p.seeded.0,
+        seeded_density_error_by_region: p.seeded.1,
         max_speed_over_c: end.flow.max_speed / scene.sound_speed,
         wall_crossings,
         mass: [p.mass0, scene.total_mass(last)],

@@ -55,6 +55,11 @@ fn run_writes_metrics_and_summary() {
         e > 0.0 && e < 0.05,
         "start-up error at t=0.05 is small but measured: {e}"
     );
+    // The seeded lattice with its walls sums to ρ0 but for the kernel's
+    // lattice-sum error (measured 2e-4); no cell, so no regions.
+    let seeded = s["metrics"]["seeded_density_error"].as_f64().unwrap();
+    assert!(seeded > 0.0 && seeded < 1e-3, "seeded lattice: {seeded}");
+    assert!(s["metrics"]["seeded_density_error_by_region"].is_null());
     let stages: Vec<&str> = s["plan"]["stages"]
         .as_array()
         .unwrap()
@@ -197,6 +202,21 @@ fn a_cell_run_splits_its_density_error_by_region() {
         largest,
         m["max_density_error"].as_f64().unwrap(),
         "{parts:?}"
+    );
+    // The seeded state (before any step) is split the same way.
+    let sd = &m["seeded_density_error_by_region"];
+    let seeded_largest = ["membrane", "near_membrane", "away"]
+        .iter()
+        .map(|k| {
+            sd[k]
+                .as_f64()
+                .unwrap_or_else(|| panic!("no seeded {k} in {sd}"))
+        })
+        .fold(0.0, f64::max);
+    assert_eq!(
+        seeded_largest,
+        m["seeded_density_error"].as_f64().unwrap(),
+        "{sd}"
     );
     let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     assert!(
