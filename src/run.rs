@@ -167,8 +167,9 @@ pub struct Metrics {
     /// in the fluid farther away, each the largest of the run (scenes with
     /// cells).
     pub max_density_error_by_region: Option<analysis::DensityErrorRegions>,
-    /// The largest density error of the seeded state, before any step
-    /// (no observation sees it), and the same by region (scenes with cells).
+    /// The largest density error of the initial state, before any step (no
+    /// observation sees it; after `resolution.relax_steps`, if any), and the
+    /// same by region (scenes with cells).
     pub seeded_density_error: f64,
     /// See `seeded_density_error`.
     pub seeded_density_error_by_region: Option<analysis::DensityErrorRegions>,
@@ -396,6 +397,13 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         Some(ck) => (ck.state, ck.rows, ck.dt),
         None => (initial, Vec::new(), plan.dt),
     };
+    // Refused before anything is written: no step would be taken.
+    if rows.is_empty() && until <= start.time + 0.5 * dt {
+        return Err(scene.error(
+            "run.until",
+            format!("{until} is shorter than half a time step (Δt = {dt:.4e}): nothing to run"),
+        ));
+    }
     let mut backend = make_backend(
         opts.backend,
         scene,
@@ -421,7 +429,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
         eprintln!("{plan}");
         if start.step == 0 {
             let mut line = format!(
-                "seeded state: largest density error {:.2} %",
+                "initial state (t = 0): largest density error {:.2} %",
                 100.0 * seeded.0
             );
             if let Some(d) = seeded.1 {
@@ -432,7 +440,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
                     100.0 * d.away
                 ));
             }
-            eprintln!("{line}, before the lattice relaxes");
+            eprintln!("{line}");
         }
         for l in plan.violated() {
             eprintln!(
@@ -631,10 +639,11 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
     })
 }
 
-/// The seeded state's densities by summation (stage `density` on the CPU
+/// The initial state's densities by summation (stage `density` on the CPU
 /// twin, before any step): how far from `ρ0` the lattice seeded round the
-/// contours starts, which no observation sees (the first is at
-/// `run.observe_every`, after the lattice has begun to relax).
+/// contours starts (after `resolution.relax_steps`, if any), which no
+/// observation sees (the first is at `run.observe_every`, after the scheme
+/// has begun to relax it).
 fn seeded_density_error(
     scene: &Scene,
     geo: &Geometry,

@@ -84,6 +84,12 @@ fn impossible_values() {
     assert_names("flow.type=\"vortex\"", "flow", "unknown variant");
     assert_names("run.until=-1", "run.until", "positive");
     assert_names("fluid.delta=0.5", "fluid.delta", "outside");
+    assert_names(
+        "resolution.relax_steps=200000",
+        "resolution.relax_steps",
+        "more than 100000",
+    );
+    assert_names("resolution.relax_steps=-1", "resolution.relax_steps", "");
 }
 
 #[test]
@@ -116,6 +122,28 @@ fn cli_rejects_bad_scene_and_writes_nothing() {
     assert_eq!(r.status.code(), Some(2), "exit code; stderr: {err}");
     assert!(
         err.contains("h_over_dxx") && err.contains("typo.toml"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(!out.exists(), "output directory was created");
+}
+
+#[test]
+fn cli_rejects_a_run_shorter_than_half_a_step_and_writes_nothing() {
+    // No step would be taken, so there would be no observation to report.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let r = Command::new(env!("CARGO_BIN_EXE_rbc-sph"))
+        .args(["run", "cases/poiseuille.toml", "--backend", "cpu"])
+        .args(["--until", "1e-9", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "exit code; stderr: {err}");
+    assert!(
+        err.contains("poiseuille.toml")
+            && err.contains("run.until")
+            && err.contains("half a time step"),
         "{err}"
     );
     assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
