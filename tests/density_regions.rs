@@ -84,3 +84,66 @@ fn the_cell_not_the_sheared_fluid_makes_the_bulk_density_error() {
         "away {away:.3e} against alone {alone:.3e}"
     );
 }
+
+/// `resolution.relax_steps` spreads the seeded fluid toward uniform density
+/// and touches nothing else: the membrane nodes and walls stay where they
+/// were seeded, to the bit, every fluid particle stays on its side of the
+/// membrane, and the fluid's largest density error at t = 0 falls from the
+/// seeding's 36 % (sites kept as close as 0.3 dx to the contour) to under
+/// 1 % (measured 0.82 % after 400 iterations).
+#[test]
+fn relaxing_the_seeded_lattice_moves_only_the_fluid() {
+    use rbc_sph::analysis::{leakage, ring_polygon};
+    use rbc_sph::scene::seed;
+    use rbc_sph::state::Kind;
+    let load = |ov: &[&str]| {
+        let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        Scene::from_str(&twin(true), "shear-coarse.toml", &ov).unwrap()
+    };
+    let (plain, relaxed) = (load(&[]), load(&["resolution.relax_steps=400"]));
+    let geo = seed::geometry(&plain);
+    let (a, rings) = seed::seed(&plain);
+    let (b, _) = seed::seed(&relaxed);
+    assert_eq!(a.kind, b.kind, "the same particles");
+    let mut moved = 0;
+    for i in 0..a.len() {
+        let fixed = a.kind[i] == Kind::Membrane as u32 || a.kind[i] == Kind::Wall as u32;
+        if fixed {
+            assert_eq!(
+                a.pos[i], b.pos[i],
+                "particle {i} of kind {} moved",
+                a.kind[i]
+            );
+        } else if a.pos[i] != b.pos[i] {
+            moved += 1;
+        }
+    }
+    assert!(moved > a.len() / 2, "only {moved} fluid particles moved");
+    let slots = b.slots();
+    let polys: Vec<_> = rings
+        .iter()
+        .map(|r| ring_polygon(&geo, r, &slots, &b))
+        .collect();
+    assert_eq!(
+        leakage(&geo, &polys, &b),
+        0,
+        "a fluid particle crossed the membrane"
+    );
+    // The t = 0 densities of both (the summary's `seeded_density_error`,
+    // one density pass over the initial state).
+    let seeded_error = |scene: &Scene| {
+        let o = run(
+            scene,
+            &RunOptions {
+                until: Some(0.01),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        o.summary.metrics.seeded_density_error
+    };
+    let (ea, eb) = (seeded_error(&plain), seeded_error(&relaxed));
+    eprintln!("t = 0 density error: seeded {ea:.4}, relaxed {eb:.4}");
+    assert!(ea > 0.2, "the seeding's own error: {ea}");
+    assert!(eb < 0.01, "after relaxing: {eb}");
+}

@@ -68,6 +68,10 @@ pub struct Resolution {
     /// Smoothing length over spacing, `h/dx`.
     #[serde(default = "default_h_over_dx")]
     pub h_over_dx: f64,
+    /// Iterations of relaxing the seeded fluid toward uniform density before
+    /// t = 0, membrane nodes and walls held (0: the paper's lattice as seeded).
+    #[serde(default)]
+    pub relax_steps: u32,
 }
 
 /// Fluid properties.
@@ -439,6 +443,12 @@ impl Scene {
             return Err(bad(
                 "resolution.h_over_dx",
                 format!("{} is outside the sane range 0.8-2.0", r.h_over_dx),
+            ));
+        }
+        if r.relax_steps > 100_000 {
+            return Err(bad(
+                "resolution.relax_steps",
+                format!("{} is more than 100000 iterations", r.relax_steps),
             ));
         }
         finite_positive(d.length).map_err(|m| bad("domain.length", m))?;

@@ -376,6 +376,16 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
         }
     }
 
+    if scene.file.resolution.relax_steps > 0 {
+        relax(
+            scene,
+            &geo,
+            &rings,
+            &mut pos,
+            &kind,
+            scene.file.resolution.relax_steps,
+        );
+    }
     let n = pos.len();
     let mut vel = vec![[0.0; 2]; n];
     let [ub, ut] = scene.wall_velocity;
@@ -416,4 +426,63 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
         step: 0,
     };
     (state, rings)
+}
+
+/// `resolution.relax_steps`: the seeded plasma and cytoplasm moved toward
+/// uniform density before t = 0, with the membrane nodes and walls held
+/// where they were seeded. Each iteration evaluates the scheme's own
+/// density, EOS, wall pressure and pressure stages (CPU twin) and moves each
+/// fluid particle from rest along its pressure acceleration `a` by
+/// `0.5 (h/c)² a` (a damped pseudo-time step: nothing carries over), so
+/// the lattice sites kept next to a contour, seeded as close as 0.3 dx to
+/// it, spread out. Not the paper's scheme.
+fn relax(
+    scene: &Scene,
+    geo: &Geometry,
+    rings: &[Ring],
+    pos: &mut [[f64; 2]],
+    kind: &[u32],
+    steps: u32,
+) {
+    use crate::cpu::{bonds_of, density, eos, grid, pressure, wall};
+    let prm = crate::params::Params::new(scene);
+    let g = grid::Grid::new(geo, 2.0 * prm.h);
+    let bonds = bonds_of(rings, prm.bond_exclusion);
+    let walls = kind.iter().any(|&k| k == Kind::Wall as u32);
+    let n = pos.len();
+    let step = 0.5 * (prm.h / prm.c).powi(2);
+    let mut nb = grid::Neighbors::default();
+    for _ in 0..steps {
+        let mut s = State {
+            pos: pos.to_vec(),
+            vel: vec![[0.0; 2]; n],
+            rho: vec![prm.rho0; n],
+            p: vec![0.0; n],
+            kind: kind.to_vec(),
+            id: (0..n as u32).collect(),
+            time: 0.0,
+            step: 0,
+        };
+        let (keys, order) = grid::sort(&g, &s.pos);
+        grid::gather_state(&order, &mut s);
+        let ranges = grid::cell_ranges(&g, &keys);
+        nb.rebuild(&g, &ranges, &s.pos, Some(&s.kind), prm.h);
+        density::density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
+        eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
+        if walls {
+            wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+        }
+        let mut acc = vec![[0.0; 2]; n];
+        pressure::pressure(
+            &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, &mut acc,
+        );
+        for (slot, &id) in s.id.iter().enumerate() {
+            let k = kind[id as usize];
+            if k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32 {
+                let q = s.pos[slot];
+                let a = acc[slot];
+                pos[id as usize] = geo.wrap([q[0] + step * a[0], q[1] + step * a[1]]);
+            }
+        }
+    }
 }
