@@ -448,7 +448,7 @@ fn relax(
     let prm = crate::params::Params::new(scene);
     let g = grid::Grid::new(geo, 2.0 * prm.h);
     let bonds = bonds_of(rings, prm.bond_exclusion);
-    let walls = kind.iter().any(|&k| k == Kind::Wall as u32);
+    let walls = kind.contains(&(Kind::Wall as u32));
     let n = pos.len();
     let step = 0.5 * (prm.h / prm.c).powi(2);
     let mut nb = grid::Neighbors::default();
