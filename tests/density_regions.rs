@@ -147,3 +147,38 @@ fn relaxing_the_seeded_lattice_moves_only_the_fluid() {
     assert!(ea > 0.2, "the seeding's own error: {ea}");
     assert!(eb < 0.01, "after relaxing: {eb}");
 }
+
+/// The coarse contraction with the paper's scheme (no positive-pressure
+/// artificial stress) loses cytoplasm through the membrane by U_m t/a = 0.65
+/// from the lattice as seeded, and keeps it from the relaxed lattice.
+/// Measured to U_m t/a = 1 from three starts (on the axis, 1e-7 a along it,
+/// 1e-5 a and -1e-4 a off it): 2 particles out each time as seeded, none
+/// after 400 relaxation iterations; the area change -4.2 % against -1.5 %.
+#[test]
+fn a_relaxed_start_keeps_the_coarse_contractions_cytoplasm_in() {
+    let go = |relax: &str| {
+        let ov = vec![
+            "fluid.artificial_stress_positive=0".to_string(),
+            format!("resolution.relax_steps={relax}"),
+        ];
+        let scene = Scene::from_str(
+            include_str!("../cases/contraction-coarse.toml"),
+            "contraction-coarse.toml",
+            &ov,
+        )
+        .unwrap();
+        let o = run(&scene, &RunOptions::default()).unwrap();
+        let c = &o.summary.metrics.cells[0];
+        (c.max_leakage, c.area_change)
+    };
+    let (seeded, relaxed) = (go("0"), go("400"));
+    eprintln!("as seeded: {seeded:?}; relaxed: {relaxed:?}");
+    assert_eq!(relaxed.0, 0, "the relaxed start leaked: {relaxed:?}");
+    // The control: without the relaxation this scene does leak, so the
+    // check above is the relaxation's doing.
+    assert!(seeded.0 > 0, "the seeded start no longer leaks: {seeded:?}");
+    assert!(
+        relaxed.1.abs() < seeded.1.abs(),
+        "{relaxed:?} against {seeded:?}"
+    );
+}
