@@ -30,9 +30,7 @@ fn budget(
 ) -> Vec<[f64; 11]> {
     let g = grid::Grid::new(geo, 2.0 * prm.h);
     let mut s = state.clone();
-    let (keys, order) = grid::sort(&g, &s.pos);
-    grid::gather_state(&order, &mut s);
-    let ranges = grid::cell_ranges(&g, &keys);
+    let ranges = grid::sort_state(&g, &mut s);
     let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
     let slots = s.slots();
     let n = s.len();

@@ -653,9 +653,7 @@ fn seeded_density_error(
     let prm = Params::new(scene);
     let g = grid::Grid::new(geo, 2.0 * prm.h);
     let mut s = initial.clone();
-    let (keys, order) = grid::sort(&g, &s.pos);
-    grid::gather_state(&order, &mut s);
-    let ranges = grid::cell_ranges(&g, &keys);
+    let ranges = grid::sort_state(&g, &mut s);
     let nb = grid::Neighbors::walking(&g, &ranges, &s.pos, prm.h);
     density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
     let all = analysis::flow_metrics(scene, geo, &s).max_density_error;

@@ -184,6 +184,15 @@ pub fn gather_state(order: &[u32], s: &mut State) {
     s.id = gather(order, &s.id);
 }
 
+/// Stages `sort` and `cell_ranges` on a whole state, outside a backend's
+/// step (seeding, diagnostics): every per-particle array gathered into
+/// sorted order, and the ranges of the cells.
+pub fn sort_state(grid: &Grid, s: &mut State) -> CellRanges {
+    let (keys, order) = sort(grid, &s.pos);
+    gather_state(&order, s);
+    cell_ranges(grid, &keys)
+}
+
 /// One neighbour pair `i → j` within the kernel support, with the kernel
 /// values every stage needs, computed once per sort.
 ///

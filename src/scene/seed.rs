@@ -451,38 +451,39 @@ fn relax(
     let walls = kind.contains(&(Kind::Wall as u32));
     let n = pos.len();
     let step = 0.5 * (prm.h / prm.c).powi(2);
+    let mut s = State {
+        pos: pos.to_vec(),
+        vel: vec![[0.0; 2]; n],
+        rho: vec![prm.rho0; n],
+        p: vec![0.0; n],
+        kind: kind.to_vec(),
+        id: (0..n as u32).collect(),
+        time: 0.0,
+        step: 0,
+    };
     let mut nb = grid::Neighbors::default();
+    let mut acc = vec![[0.0; 2]; n];
     for _ in 0..steps {
-        let mut s = State {
-            pos: pos.to_vec(),
-            vel: vec![[0.0; 2]; n],
-            rho: vec![prm.rho0; n],
-            p: vec![0.0; n],
-            kind: kind.to_vec(),
-            id: (0..n as u32).collect(),
-            time: 0.0,
-            step: 0,
-        };
-        let (keys, order) = grid::sort(&g, &s.pos);
-        grid::gather_state(&order, &mut s);
-        let ranges = grid::cell_ranges(&g, &keys);
+        // Sorted from id order each time, so that each cell's particles are
+        // summed in id order (the order the seeding gives them).
+        s = s.by_id();
+        let ranges = grid::sort_state(&g, &mut s);
         nb.rebuild(&g, &ranges, &s.pos, Some(&s.kind), prm.h);
         density::density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
         eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
         if walls {
             wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
         }
-        let mut acc = vec![[0.0; 2]; n];
         pressure::pressure(
             &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, &mut acc,
         );
-        for (slot, &id) in s.id.iter().enumerate() {
-            let k = kind[id as usize];
+        for ((q, a), &k) in s.pos.iter_mut().zip(&acc).zip(&s.kind) {
             if k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32 {
-                let q = s.pos[slot];
-                let a = acc[slot];
-                pos[id as usize] = geo.wrap([q[0] + step * a[0], q[1] + step * a[1]]);
+                *q = geo.wrap([q[0] + step * a[0], q[1] + step * a[1]]);
             }
         }
+    }
+    for (q, &id) in s.pos.iter().zip(&s.id) {
+        pos[id as usize] = *q;
     }
 }
