@@ -322,6 +322,17 @@ pub struct DensityErrorRegions {
 }
 
 impl DensityErrorRegions {
+    /// The three figures in words, in percent with `decimals` decimals.
+    pub fn describe(&self, decimals: usize) -> String {
+        let pct = |x: f64| format!("{:.*} %", decimals, 100.0 * x);
+        format!(
+            "on the membrane {}, in the fluid within 2h of it {}, farther away {}",
+            pct(self.membrane),
+            pct(self.near_membrane),
+            pct(self.away)
+        )
+    }
+
     /// Region by region, the larger of two.
     pub fn max(self, o: DensityErrorRegions) -> DensityErrorRegions {
         DensityErrorRegions {

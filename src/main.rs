@@ -343,12 +343,7 @@ fn print_result(summary: &rbc_sph::run::Summary) {
     }
     println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
     if let Some(d) = m.max_density_error_by_region {
-        println!(
-            "  on the membrane {:.4} %, in the fluid within 2h of it {:.4} %, farther away {:.4} %",
-            100.0 * d.membrane,
-            100.0 * d.near_membrane,
-            100.0 * d.away
-        );
+        println!("  {}", d.describe(4));
     }
     for (i, c) in m.cells.iter().enumerate() {
         println!(

@@ -433,12 +433,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
                 100.0 * seeded.0
             );
             if let Some(d) = seeded.1 {
-                line.push_str(&format!(
-                    " (membrane {:.2} %, fluid within 2h of it {:.2} %, farther {:.2} %)",
-                    100.0 * d.membrane,
-                    100.0 * d.near_membrane,
-                    100.0 * d.away
-                ));
+                line.push_str(&format!(" ({})", d.describe(2)));
             }
             eprintln!("{line}");
         }

@@ -868,13 +868,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             check(
                 "shear: max density error",
                 match m.max_density_error_by_region {
-                    Some(d) => format!(
-                        "{} (membrane {}, fluid within 2h of it {}, farther {})",
-                        pct(m.max_density_error),
-                        pct(d.membrane),
-                        pct(d.near_membrane),
-                        pct(d.away)
-                    ),
+                    Some(d) => format!("{} ({})", pct(m.max_density_error), d.describe(3)),
                     None => pct(m.max_density_error),
                 },
                 "< 1 %",
