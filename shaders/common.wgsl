@@ -37,7 +37,7 @@ struct Params {
     viscosity_central: u32, // 1: central viscous pair force (fluid.viscosity_form)
     shift_rate: f32,        // particle shifting's A h U (0: off; stage `shift`)
     shift_velocity: u32,    // 1: correct shifted velocities, δv = (∇v) δr (fluid.shift_velocity)
-    _pad_b: u32,
+    sort_every: u32,        // evaluations per sort of the grid (resolution.sort_every)
     _pad_c: u32,
 }
 
@@ -118,6 +118,13 @@ const SORT_BLOCK: u32 = 128u; // keys per radix-sort block (radix_sort.wgsl BLOC
 // radix_sort.wgsl lays them out: `sort_keys` adds each key as it writes it,
 // so the sort needs no histogram dispatch of its own.
 @group(0) @binding(29) var<storage, read_write> first_counts: array<atomic<u32>>;
+// Sorting less than every evaluation (prm.sort_every > 1): each slot's
+// position at the last sort, which `gather` writes, and the largest squared
+// displacement since then (f32 bits, whose order is the values' for
+// positive floats), which `predict` and `correct` raise and the host reads
+// after each call to check the grid's skin.
+@group(0) @binding(30) var<storage, read_write> pos_sorted: array<vec2<f32>>;
+@group(0) @binding(31) var<storage, read_write> skin_guard: array<atomic<u32>>;
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -186,6 +193,33 @@ fn cell_coords(p: vec2<f32>) -> vec2<i32> {
     let cx = clamp(i32(floor((p.x - prm.lo_x) * prm.inv_side_x)), 0, i32(prm.cells_x) - 1);
     let cy = clamp(i32(floor((p.y - prm.lo_y) * prm.inv_side_y)), 0, i32(prm.cells_y) - 1);
     return vec2<i32>(cx, cy);
+}
+
+// The cell slot i was sorted into (its sorted key): between sorts the pair
+// stages walk the 3 × 3 cells round it, not round where i is now; at a sort
+// it is cell_coords(pos[i]). Twin of cpu::grid::Grid::cell_of_key.
+fn sorted_cell(i: u32) -> vec2<i32> {
+    let k = keys[i];
+    return vec2<i32>(i32(k % prm.cells_x), i32(k / prm.cells_x));
+}
+
+// Raise the skin guard to i's squared displacement since the last sort.
+fn guard_skin(i: u32) {
+    let d = pos[i] - pos_sorted[i];
+    atomicMax(&skin_guard[0], bitcast<u32>(dot(d, d)));
+}
+
+// p moved by whole periods to the image nearest q (a wall's position next to
+// where it was at the last sort, across a seam it crossed since).
+fn nearest_image(p: vec2<f32>, q: vec2<f32>) -> vec2<f32> {
+    var r = p;
+    if (prm.periodic_x == 1u) {
+        r.x = r.x + prm.period_x * round((q.x - r.x) / prm.period_x);
+    }
+    if (prm.periodic_y == 1u) {
+        r.y = r.y + prm.period_y * round((q.y - r.y) / prm.period_y);
+    }
+    return r;
 }
 
 // Neighbouring cell along x (axis 0) or y (axis 1) and the shift that brings

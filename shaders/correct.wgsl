@@ -20,6 +20,8 @@ fn correct_at(i: u32) {
     var d = 0.5 * prm.dt * (vel0[i] + v);
     if (prm.shift_rate > 0.0) { d += ghost[i]; }
     let q = add_ds(r0.xy, r0.zw, d);
-    pos[i] = wrap(q.xy);
+    // Wrapped by the next sort, as in `predict`.
+    pos[i] = q.xy;
     pos_lo[i] = q.zw;
+    if (prm.sort_every > 1u) { guard_skin(i); }
 }

@@ -11,7 +11,7 @@ fn density_at(i: u32) {
     if (i >= prm.n || kind[i] == KIND_WALL) { return; }
     let p = pos[i];
     let pl = pos_lo[i];
-    let c = cell_coords(p);
+    let c = sorted_cell(i);
     var sum = 0.0;
     for (var b = 0u; b < 9u; b++) {
         let nc = neighbor_block(c, b);

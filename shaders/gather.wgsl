@@ -22,4 +22,5 @@ fn gather_at(s: u32) {
     home_s[s] = home[o];
     pos_lo_s[s] = pos_lo[o];
     slots[pid[o]] = s;
+    if (prm.sort_every > 1u) { pos_sorted[s] = pos[o]; }
 }

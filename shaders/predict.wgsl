@@ -1,6 +1,7 @@
 // predict.wgsl: stage `predict` (§2.4 step 1): keep r(t), v(t); then
 // ṽ = v + Δt a and r̃ = r + Δt ṽ (walls move rigidly, r̃ = r + Δt v_w). Twin of
 // cpu::integrate::predict. r is kept in two words, pos + pos_lo (common.wgsl).
+// Between sorts (prm.sort_every > 1) it raises the skin guard.
 @compute @workgroup_size(64)
 fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     predict_at(gid.x);
@@ -16,16 +17,20 @@ fn predict_at(i: u32) {
         v = v + prm.dt * acc[i];
         vel[i] = v;
         let q = add_ds(pos[i], pos_lo[i], prm.dt * v);
-        // Wrapping shifts hi alone by a period: one rounding (≤ 5e-7 a) per
-        // crossing of the seam, not one per step.
-        pos[i] = wrap(q.xy);
+        // Not wrapped here but by the next sort (`sort_keys`): between sorts
+        // a particle stays next to the cell it was sorted into.
+        pos[i] = q.xy;
         pos_lo[i] = q.zw;
+        if (prm.sort_every > 1u) { guard_skin(i); }
         return;
     }
     // Walls move rigidly: home + (steps since the rebase) Δt v_w, see `home`.
     var hm = home[i];
     hm.z = hm.z + 1.0;
     home[i] = hm;
-    pos[i] = wrap(hm.xy + (hm.z * prm.dt) * v);
+    var w = wrap(hm.xy + (hm.z * prm.dt) * v);
+    if (prm.sort_every > 1u) { w = nearest_image(w, pos_sorted[i]); }
+    pos[i] = w;
     pos_lo[i] = vec2<f32>(0.0, 0.0);
+    if (prm.sort_every > 1u) { guard_skin(i); }
 }

@@ -17,7 +17,7 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let p = pos[i];
     let pl = pos_lo[i];
-    let c = cell_coords(p);
+    let c = sorted_cell(i);
     let pi = prs[i] / (rho[i] * rho[i]);
     // Bonded ring neighbours exert no pressure on a node (fluid.bond_exclusion).
     let me = kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u;

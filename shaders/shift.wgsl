@@ -17,7 +17,7 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = pos[i];
     let pl = pos_lo[i];
     let vi = vel[i];
-    let c = cell_coords(p);
+    let c = sorted_cell(i);
     var g = vec2<f32>(0.0, 0.0);
     var gv = vec4<f32>(0.0); // G_xx, G_xy, G_yx, G_yy
     var m = vec3<f32>(0.0);  // M_xx, M_xy, M_yy

@@ -1,10 +1,11 @@
-// sort_keys.wgsl: stage `sort`, step 1: the grid-cell key of every particle
-// and the identity order; twin of cpu::grid::sort (keys). It also counts the
-// first radix pass's digit of each key into its block (integer atomics, exact
-// in any order, so the sort stays deterministic), the histogram the sort
-// would otherwise dispatch. In a step it runs fused into `predict` and
-// `correct`, the dispatches that move the particles (`gpu::layout::FUSED`),
-// so the sorts after them start at the radix passes.
+// sort_keys.wgsl: stage `sort`, step 1: every position wrapped into the
+// periodic box, its grid-cell key, and the identity order; twin of
+// cpu::grid::wrap_all and cpu::grid::sort (keys). It also counts the first
+// radix pass's digit of each key into its block (integer atomics, exact in
+// any order, so the sort stays deterministic), the histogram the sort would
+// otherwise dispatch. In a step it runs fused into `predict` and `correct`,
+// the dispatches that move the particles (`gpu::layout::FUSED`), so the
+// sorts after them start at the radix passes.
 @compute @workgroup_size(64)
 fn sort_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     sort_keys_at(gid.x);
@@ -13,7 +14,12 @@ fn sort_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
 // One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
 fn sort_keys_at(i: u32) {
     if (i >= prm.n) { return; }
-    let c = cell_coords(pos[i]);
+    // The stages since the last sort left the positions unwrapped. Wrapping
+    // shifts hi alone by a period: one rounding (≤ 5e-7 a) per crossing of
+    // the seam, not one per step.
+    let p = wrap(pos[i]);
+    pos[i] = p;
+    let c = cell_coords(p);
     let key = u32(c.y) * prm.cells_x + u32(c.x);
     keys[i] = key;
     order[i] = i;

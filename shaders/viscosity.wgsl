@@ -17,7 +17,7 @@ fn viscosity_at(i: u32) {
     }
     let p = pos[i];
     let pl = pos_lo[i];
-    let c = cell_coords(p);
+    let c = sorted_cell(i);
     let mu_i = mu_of(kind[i]);
     let vi = ghost[i];
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;

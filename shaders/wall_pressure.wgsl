@@ -8,7 +8,7 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= prm.n || kind[i] != KIND_WALL) { return; }
     let p = pos[i];
     let pl = pos_lo[i];
-    let c = cell_coords(p);
+    let c = sorted_cell(i);
     var sw = 0.0;
     var sp = 0.0;
     var srr = vec2<f32>(0.0, 0.0);

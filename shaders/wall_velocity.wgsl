@@ -15,7 +15,7 @@ fn wall_velocity_at(i: u32) {
     }
     let p = pos[i];
     let pl = pos_lo[i];
-    let c = cell_coords(p);
+    let c = sorted_cell(i);
     var sw = 0.0;
     var sv = vec2<f32>(0.0, 0.0);
     for (var b = 0u; b < 9u; b++) {

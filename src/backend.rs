@@ -17,4 +17,10 @@ pub trait Backend {
     fn state(&mut self) -> State;
     /// Wall seconds spent in each stage so far, by stage name.
     fn stage_seconds(&self) -> Vec<(String, f64)>;
+    /// Calls of `advance` done again with a sort before every evaluation
+    /// because a particle outran the neighbour grid's skin
+    /// (`resolution.sort_every > 1`).
+    fn redone(&self) -> u64 {
+        0
+    }
 }

@@ -32,11 +32,16 @@ pub struct BenchRow {
     pub particle_steps_per_second: f64,
     /// Microseconds per step.
     pub us_per_step: f64,
+    /// `resolution.sort_every`: evaluations per sort of the neighbour grid.
+    pub sort_every: u32,
+    /// Calls of `advance` done again sorting before every evaluation (the
+    /// grid's skin outrun), included in `seconds`.
+    pub redone: u64,
 }
 
 /// The shear scene at the paper's resolution (4a / 78, 96 nodes: 13,104
 /// particles) scaled `s` times in each direction (one cell in the middle).
-pub fn shear_scaled(s: u32) -> Result<Scene> {
+pub fn shear_scaled(s: u32, sort_every: u32) -> Result<Scene> {
     let (l, h) = (8.0 * s as f64, 4.0 * s as f64);
     Scene::from_str(
         SHEAR,
@@ -47,6 +52,7 @@ pub fn shear_scaled(s: u32) -> Result<Scene> {
             format!("domain.length={l}"),
             format!("domain.height={h}"),
             format!("cell.0.center=[{}, {}]", l / 2.0, h / 2.0),
+            format!("resolution.sort_every={sort_every}"),
         ],
     )
 }
@@ -87,6 +93,8 @@ pub fn time_backend(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
         seconds: secs,
         particle_steps_per_second: n as f64 * steps as f64 / secs,
         us_per_step: 1e6 * secs / steps as f64,
+        sort_every: scene.file.resolution.sort_every,
+        redone: b.redone(),
     })
 }
 
@@ -95,28 +103,43 @@ pub fn steps_for(n: usize) -> u64 {
     (4e6 / n as f64).clamp(3.0, 200.0) as u64
 }
 
-/// The throughput table.
-pub fn throughput(scales: &[u32], cpu: bool, gpu: bool) -> Result<Vec<BenchRow>> {
+/// The throughput table: each scale at each `resolution.sort_every`.
+pub fn throughput(
+    scales: &[u32],
+    sort_every: &[u32],
+    cpu: bool,
+    gpu: bool,
+) -> Result<Vec<BenchRow>> {
     let mut rows = Vec::new();
     for &s in scales {
-        let scene = shear_scaled(s)?;
-        let n = seed::seed(&scene).0.len();
-        let steps = steps_for(n);
-        if cpu {
-            rows.push(time_backend(&scene, false, steps)?);
-            print_row(rows.last().unwrap_or_else(|| unreachable!()));
-        }
-        if gpu {
-            rows.push(time_backend(&scene, true, steps)?);
-            print_row(rows.last().unwrap_or_else(|| unreachable!()));
+        for &k in sort_every {
+            let scene = shear_scaled(s, k)?;
+            let n = seed::seed(&scene).0.len();
+            let steps = steps_for(n);
+            if cpu {
+                rows.push(time_backend(&scene, false, steps)?);
+                print_row(rows.last().unwrap_or_else(|| unreachable!()));
+            }
+            if gpu {
+                rows.push(time_backend(&scene, true, steps)?);
+                print_row(rows.last().unwrap_or_else(|| unreachable!()));
+            }
         }
     }
     Ok(rows)
 }
 
 fn print_row(r: &BenchRow) {
+    let sorting = if r.sort_every > 1 {
+        format!(
+            "  (sorted every {} evaluations, {} redone)",
+            r.sort_every, r.redone
+        )
+    } else {
+        String::new()
+    };
     println!(
-        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step {:>10.3e} particle-steps/s  {}",
+        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step {:>10.3e} particle-steps/s  {}{sorting}",
         r.backend, r.particles, r.steps, r.us_per_step, r.particle_steps_per_second, r.adapter
     );
 }
@@ -130,8 +153,8 @@ pub struct PlanCost {
     pub particles: usize,
     /// Stages in the Plan.
     pub stages: Vec<String>,
-    /// GPU dispatches per step.
-    pub gpu_dispatches_per_step: usize,
+    /// GPU dispatches per step (on average over the steps a sort serves).
+    pub gpu_dispatches_per_step: f64,
     /// CPU particle-steps per second.
     pub cpu_particle_steps_per_second: f64,
     /// Share of CPU time per stage.
@@ -143,15 +166,15 @@ pub struct PlanCost {
 }
 
 /// The cost of each effect, per paper scene (CPU timing per stage).
-pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> {
+pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Result<Vec<PlanCost>> {
     let mut out = Vec::new();
     for (name, text) in scenes {
-        let scene = Scene::from_str(text, name, &[])?;
+        let scene = Scene::from_str(text, name, &[format!("resolution.sort_every={sort_every}")])?;
         let geo = seed::geometry(&scene);
         let (st, rings) = seed::seed(&scene);
         let plan = Plan::new(&scene, &rings, &st, &geo);
         let n = st.len();
-        let (mut dispatches, mut gpu_adapter, mut gpu_stage_share) = (0, None, Vec::new());
+        let (mut dispatches, mut gpu_adapter, mut gpu_stage_share) = (0.0, None, Vec::new());
         if let Ok(ctx) = GpuContext::new() {
             let mut gpu =
                 GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &st)?;
@@ -191,7 +214,7 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64) -> Result<Vec<PlanCost>> 
         });
         let p = out.last().unwrap_or_else(|| unreachable!());
         println!(
-            "{}: {} particles, {} GPU dispatches/step, CPU {:.3e} particle-steps/s",
+            "{}: {} particles, {:.2} GPU dispatches/step, CPU {:.3e} particle-steps/s",
             p.scene, p.particles, p.gpu_dispatches_per_step, p.cpu_particle_steps_per_second
         );
         for (s, f) in &p.cpu_stage_share {

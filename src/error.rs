@@ -37,6 +37,21 @@ pub enum Error {
         /// The Δt limit that was likely violated.
         limit: String,
     },
+    /// Between two sorts of the neighbour grid a particle moved farther than
+    /// the grid's skin allows (`resolution.sort_every`).
+    #[error("step {step}, t = {time:.6}: a particle moved {moved:.4e} since the last sort of the neighbour grid, more than the {allowed:.4e} its cells allow: lower resolution.sort_every ({sort_every})")]
+    Skin {
+        /// `resolution.sort_every`.
+        sort_every: u32,
+        /// The largest displacement since the sort.
+        moved: f64,
+        /// What the grid allows.
+        allowed: f64,
+        /// Step number.
+        step: u64,
+        /// Simulated time.
+        time: f64,
+    },
     /// The requested backend cannot run here.
     #[error("backend: {0}")]
     Backend(String),

@@ -78,6 +78,11 @@ enum Cmd {
         /// Scale factors of the 8a × 4a shear scene (1 → 13k particles).
         #[arg(long, value_delimiter = ',', default_values_t = rbc_sph::bench::SCALES)]
         scales: Vec<u32>,
+        /// `resolution.sort_every` values to time each scale at (1: a sort
+        /// before every evaluation; an even K: one every K/2 steps); with
+        /// `--plan`, the first.
+        #[arg(long, value_delimiter = ',', default_values_t = [1u32])]
+        sort_every: Vec<u32>,
         /// Write the results as JSON here too.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -244,6 +249,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
         Cmd::Bench {
             backend,
             scales,
+            sort_every,
             json,
             plan,
         } => {
@@ -251,6 +257,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                 serde_json::to_value(rbc_sph::bench::plan_costs(
                     &rbc_sph::bench::PLAN_SCENES,
                     50,
+                    sort_every.first().copied().unwrap_or(1),
                 )?)?
             } else {
                 let (cpu, gpu) = match backend.as_str() {
@@ -259,7 +266,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                     "both" => (true, true),
                     other => anyhow::bail!("--backend {other}: use cpu, gpu or both"),
                 };
-                serde_json::to_value(rbc_sph::bench::throughput(&scales, cpu, gpu)?)?
+                serde_json::to_value(rbc_sph::bench::throughput(&scales, &sort_every, cpu, gpu)?)?
             };
             if let Some(path) = json {
                 rbc_sph::output::write_atomic(
@@ -344,6 +351,12 @@ fn print_result(summary: &rbc_sph::run::Summary) {
     println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
     if let Some(d) = m.max_density_error_by_region {
         println!("  {}", d.describe(4));
+    }
+    if summary.plan.sort_every > 1 {
+        println!(
+            "neighbour grid sorted every {} evaluations; {} observation intervals done again with a sort before every evaluation (a particle outran the skin)",
+            summary.plan.sort_every, summary.skin_redone
+        );
     }
     for (i, c) in m.cells.iter().enumerate() {
         println!(

@@ -99,6 +99,13 @@ pub struct Plan {
     pub viscosity_contrast: bool,
     /// Particle shifting on (`fluid.shifting > 0` in a flow that moves).
     pub shifting: bool,
+    /// Evaluations (two a step) between neighbour-grid sorts
+    /// (`resolution.sort_every`; 1: a sort before each).
+    pub sort_every: u32,
+    /// How much wider than `2h` the grid's cells are made so that, between
+    /// sorts, every pair within `2h` is still in the 3 × 3 cells round each
+    /// particle's cell at its sort (0 when `sort_every` is 1). See [`skin`].
+    pub skin: f64,
 }
 
 impl Plan {
@@ -153,6 +160,8 @@ impl Plan {
             dt = fixed;
             dt_from = "fixed".into();
         }
+        let sort_every = scene.file.resolution.sort_every;
+        let skin = skin(sort_every, dt, speed_bound(scene, state), scene.h);
         Plan {
             stages,
             limits,
@@ -165,6 +174,8 @@ impl Plan {
             bending,
             viscosity_contrast,
             shifting,
+            sort_every,
+            skin,
         }
     }
 
@@ -177,16 +188,38 @@ impl Plan {
     }
 }
 
-/// The time-step limits of the active effects (PHYSICS.md §3).
-pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> Vec<Limit> {
-    let rho0 = scene.file.fluid.density;
-    let h = scene.h;
+/// The larger of the flow's speed scale and the fastest moving particle.
+fn speed_bound(scene: &Scene, state: &State) -> f64 {
     let mut v_max = scene.velocity_max;
     for (v, &k) in state.vel.iter().zip(&state.kind) {
         if Kind::from_u32(k).is_moving() {
             v_max = v_max.max((v[0] * v[0] + v[1] * v[1]).sqrt());
         }
     }
+    v_max
+}
+
+/// The grid's skin for `sort_every = K` evaluations per sort. Between two
+/// sorts a particle moves at most `⌈K/2⌉` steps' worth (the predictor's
+/// evaluation is a whole step ahead of the one before it), and a pair within
+/// `2h` now was within `2h + d_i + d_j` at the sort, so cells of side
+/// `2h + skin` find it while each `d ≤ skin/2`. The skin allows twice the
+/// displacement at `v_bound` (particles outrun the flow's scale a little)
+/// and at least `0.02 h` (scenes at rest); the backends check the real
+/// displacement at every evaluation and stop the run if it is exceeded.
+pub fn skin(sort_every: u32, dt: f64, v_bound: f64, h: f64) -> f64 {
+    if sort_every <= 1 {
+        return 0.0;
+    }
+    let steps = sort_every.div_ceil(2) as f64;
+    (2.0 * 2.0 * steps * dt * v_bound).max(0.02 * h)
+}
+
+/// The time-step limits of the active effects (PHYSICS.md §3).
+pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> Vec<Limit> {
+    let rho0 = scene.file.fluid.density;
+    let h = scene.h;
+    let v_max = speed_bound(scene, state);
     let mu_max = if rings.is_empty() {
         scene.mu_plasma
     } else {
@@ -253,6 +286,13 @@ impl fmt::Display for Plan {
                 ""
             };
             writeln!(f, "  Δt limit {:<11} {:.4e}{mark}", l.name, l.dt)?;
+        }
+        if self.sort_every > 1 {
+            writeln!(
+                f,
+                "  neighbour grid sorted every {} evaluations, skin {:.4e}",
+                self.sort_every, self.skin
+            )?;
         }
         write!(f, "  Δt = {:.4e} ({})", self.dt, self.dt_from)
     }

@@ -213,6 +213,10 @@ pub struct Summary {
     pub plan: Plan,
     /// Seconds per stage.
     pub stage_seconds: Vec<(String, f64)>,
+    /// Observation intervals done again with a sort before every evaluation
+    /// because a particle outran the neighbour grid's skin
+    /// (`resolution.sort_every > 1`; 0 otherwise).
+    pub skin_redone: u64,
     /// Final metrics.
     pub metrics: Metrics,
     /// Resolved scene quantities.
@@ -617,6 +621,7 @@ fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Resul
                 st.push(("frames_and_vtk".into(), frame_seconds));
                 st
             },
+            skin_redone: backend.redone(),
             mass0,
             seeded,
         },
@@ -664,6 +669,7 @@ struct SummaryParts {
     wall_seconds: f64,
     plan: Plan,
     stage_seconds: Vec<(String, f64)>,
+    skin_redone: u64,
     mass0: f64,
     seeded: (f64, Option<analysis::DensityErrorRegions>),
 }
@@ -800,6 +806,7 @@ fn summarize(
             / p.wall_seconds.max(1e-12),
         plan: p.plan,
         stage_seconds: p.stage_seconds,
+        skin_redone: p.skin_redone,
         metrics,
         resolved: Resolved {
             h: scene.h,

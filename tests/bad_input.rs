@@ -90,6 +90,12 @@ fn impossible_values() {
         "more than 100000",
     );
     assert_names("resolution.relax_steps=-1", "resolution.relax_steps", "");
+    assert_names(
+        "resolution.sort_every=0",
+        "resolution.sort_every",
+        "outside 1-1000",
+    );
+    assert_names("resolution.sort_every=3", "resolution.sort_every", "odd");
 }
 
 #[test]

@@ -69,11 +69,13 @@ fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
             moved += 1;
         }
     }
-    // Round everything to f32 so both paths see the same numbers; a little
-    // velocity noise so viscosity is not all cancellation.
+    // Into the periodic box, as every sort leaves them (the seeded ring
+    // across the seam has nodes at x < 0); round everything to f32 so both
+    // paths see the same numbers; a little velocity noise so viscosity is not
+    // all cancellation.
     for i in 0..s.len() {
         let t = i as f64;
-        s.pos[i] = [s.pos[i][0] as f32 as f64, s.pos[i][1] as f32 as f64];
+        s.pos[i] = in_box_f32(&geo, s.pos[i]);
         let v = [
             s.vel[i][0] + 0.01 * (1.7 * t).sin(),
             s.vel[i][1] + 0.01 * (2.3 * t).cos(),
@@ -86,6 +88,13 @@ fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
         "the count must not be a multiple of the workgroup size"
     );
     (scene, s, rings)
+}
+
+/// `p` wrapped into the periodic box and rounded to f32, as both paths see it
+/// (a node just below 0 wraps to just below L, which f32 rounds to L).
+fn in_box_f32(geo: &Geometry, p: [f64; 2]) -> [f64; 2] {
+    let q = geo.wrap(p);
+    geo.wrap([q[0] as f32 as f64, q[1] as f32 as f64])
 }
 
 /// The scene's geometry, parameters and a GPU backend holding `s0`.
@@ -362,10 +371,7 @@ fn shift_velocity_is_exact_for_a_linear_field_and_matches_its_gpu_twin() {
                 x as f64 / (1u64 << 24) as f64 - 0.5
             };
             let y = (s0.pos[i][1] + 0.3 * dx * u(7)).clamp(0.0, 4.0);
-            s0.pos[i] = [
-                (s0.pos[i][0] + 0.3 * dx * u(3)) as f32 as f64,
-                y as f32 as f64,
-            ];
+            s0.pos[i] = in_box_f32(&seed::geometry(&scene), [s0.pos[i][0] + 0.3 * dx * u(3), y]);
         }
         if k != Kind::Wall as u32 {
             s0.vel[i] = field(s0.pos[i]);
@@ -619,7 +625,7 @@ fn body_force_predict_and_correct_match() {
     assert!(e < TOL, "viscosity + body force: {e:e}");
     let pos0 = pos.clone();
     let vel0 = vel.clone();
-    integrate::predict(&geo, &kind, &acc, dt, &mut pos, &mut vel);
+    integrate::predict(&kind, &acc, dt, &mut pos, &mut vel);
     gpu.run_stages(&["predict"]);
     let mut gpu_b = gpu;
     let st = gpu_b.state();
@@ -643,9 +649,7 @@ fn body_force_predict_and_correct_match() {
     let e = rel_err(&flat2d(&st.vel), &flat2d(&vel));
     assert!(e < TOL, "predict velocities: {e:e}");
     // Corrector, fed the acceleration both sides hold (viscosity + body force).
-    integrate::correct(
-        &geo, &kind, &acc, &pos0, &vel0, dt, None, &mut pos, &mut vel,
-    );
+    integrate::correct(&kind, &acc, &pos0, &vel0, dt, None, &mut pos, &mut vel);
     gpu_b.run_stages(&["correct"]);
     let st = gpu_b.state();
     assert!(
@@ -765,7 +769,7 @@ fn fused_dispatches_match_their_parts_bitwise() {
         apart.disable_fusion();
         assert_eq!(
             apart.dispatches_per_step() - fused.dispatches_per_step(),
-            saved,
+            saved as f64,
             "{file}: dispatches saved by fusion"
         );
         fused.advance(60).unwrap();
@@ -799,9 +803,9 @@ fn radix_sort_matches_the_cpu_at_every_pass_count() {
     let scenes = [
         (poiseuille(&["domain.height=0.1"]), 1u32),
         (poiseuille(&[]), 2),
-        (rbc_sph::bench::shear_scaled(1).unwrap(), 3),
-        (rbc_sph::bench::shear_scaled(2).unwrap(), 4),
-        (rbc_sph::bench::shear_scaled(9).unwrap(), 5),
+        (rbc_sph::bench::shear_scaled(1, 1).unwrap(), 3),
+        (rbc_sph::bench::shear_scaled(2, 1).unwrap(), 4),
+        (rbc_sph::bench::shear_scaled(9, 1).unwrap(), 5),
     ];
     for (scene, passes) in scenes {
         let (s0, rings) = seed::seed(&scene);

@@ -108,7 +108,7 @@ fn shared_structs_match_rust() {
             rust_offsets!(GpuParams; n, n_membrane, cells_x, cells_y, periodic_x, periodic_y, bond_exclusion, zero, lo_x, lo_y,
                 inv_side_x, inv_side_y, period_x, period_y, h, support2, mass, rho0, c, background_pressure, mu_plasma,
                 mu_cytoplasm, epsilon, w_dx, g_x, g_y, es, c_skalak, dt, mass_membrane, epsilon_positive, viscosity_central,
-                shift_rate, shift_velocity, _pad_b, _pad_c),
+                shift_rate, shift_velocity, sort_every, _pad_c),
             size_of::<GpuParams>() as u32,
         ),
         (

@@ -63,6 +63,12 @@ impl Grid {
         c[1] * self.n[0] + c[0]
     }
 
+    /// Cell coordinates of a key.
+    #[inline]
+    pub fn cell_of_key(&self, k: u32) -> [u32; 2] {
+        [k % self.n[0], k / self.n[0]]
+    }
+
     /// Visit every particle in the 3×3 block of cells around `p` with
     /// `r_ij = p - pos_j` (periodic images by whole-period shifts) and
     /// `r² < support²`; `j` is the sorted index.
@@ -126,6 +132,15 @@ pub struct CellRanges {
     pub start: Vec<u32>,
     /// One past the last.
     pub end: Vec<u32>,
+}
+
+/// Stage `sort`, first: every position into the periodic box (the stages
+/// between sorts leave them unwrapped, `integrate`); twin of the wrap in
+/// `sort_keys.wgsl`.
+pub fn wrap_all(geo: &Geometry, pos: &mut [[f64; 2]]) {
+    for p in pos.iter_mut() {
+        *p = geo.wrap(*p);
+    }
 }
 
 /// Stage `sort`: keys of all particles and the stable order by key.
@@ -245,6 +260,8 @@ pub struct Neighbors {
     /// Stored pairs, by blocks of [`BLOCK`] particles; empty in walk mode.
     blocks: Vec<(Vec<u32>, Vec<Pair>)>,
     table: bool,
+    /// The cell key of each slot at the sort (walk mode only).
+    cells: Vec<u32>,
 }
 
 /// Visit the pairs of a particle at `p`: the same cells, in the same order,
@@ -253,11 +270,13 @@ pub struct Neighbors {
 /// neighbours `j` with `keep(j)` false are passed over before their kernel
 /// values are computed.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn walk(
     grid: &Grid,
     first: &[u32],
     pos: &[[f64; 2]],
     p: [f64; 2],
+    c: [u32; 2],
     h: f64,
     keep: impl Fn(usize) -> bool,
     f: &mut impl FnMut(Pair),
@@ -298,7 +317,6 @@ fn walk(
         }
     };
     let nx = grid.n[0] as i32;
-    let c = grid.coords(p);
     for dy in -1i32..=1 {
         let Some((cy, sy)) = grid.neighbor_cell(1, c[1], dy) else {
             continue;
@@ -329,7 +347,7 @@ impl Neighbors {
     /// table fits in [`TABLE_BYTES`].
     pub fn build(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
         let mut nb = Neighbors::default();
-        nb.rebuild_with(grid, ranges, pos, None, h, TABLE_BYTES);
+        nb.rebuild_with(grid, ranges, None, pos, None, h, TABLE_BYTES);
         nb
     }
 
@@ -347,20 +365,40 @@ impl Neighbors {
         kind: Option<&[u32]>,
         h: f64,
     ) {
-        self.rebuild_with(grid, ranges, pos, kind, h, TABLE_BYTES)
+        self.rebuild_with(grid, ranges, None, pos, kind, h, TABLE_BYTES)
+    }
+
+    /// [`Neighbors::rebuild`] with each slot's cell given (its sorted key),
+    /// not taken from `pos`: between sorts (`resolution.sort_every > 1`) the
+    /// particles have moved off the cells they were sorted into, and each
+    /// walks the 3 × 3 cells round its own cell at the sort, which hold every
+    /// particle within `2h` while the skin holds. At a sort the keys are
+    /// those of `pos`, so the pairs are the same as [`Neighbors::rebuild`]'s.
+    pub fn rebuild_at_cells(
+        &mut self,
+        grid: &Grid,
+        ranges: &CellRanges,
+        cells: &[u32],
+        pos: &[[f64; 2]],
+        kind: Option<&[u32]>,
+        h: f64,
+    ) {
+        self.rebuild_with(grid, ranges, Some(cells), pos, kind, h, TABLE_BYTES)
     }
 
     /// Pairs to be walked by each stage, never stored (the path large scenes take).
     pub fn walking(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
         let mut nb = Neighbors::default();
-        nb.rebuild_with(grid, ranges, pos, None, h, 0);
+        nb.rebuild_with(grid, ranges, None, pos, None, h, 0);
         nb
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn rebuild_with(
         &mut self,
         grid: &Grid,
         ranges: &CellRanges,
+        cells: Option<&[u32]>,
         pos: &[[f64; 2]],
         kind: Option<&[u32]>,
         h: f64,
@@ -376,6 +414,11 @@ impl Neighbors {
         }
         self.grid = Some(grid.clone());
         self.h = h;
+        self.cells.clear();
+        match cells {
+            Some(c) => self.cells.extend_from_slice(c),
+            None => self.cells.extend(pos.iter().map(|&p| grid.key(p))),
+        }
         // Pairs per particle on the lattice: the disk of radius 2h in dx² cells.
         let area = grid.side[0] * grid.side[1] * grid.cells() as f64;
         let per = std::f64::consts::PI * 4.0 * h * h * pos.len() as f64 / area.max(1e-300) + 1.0;
@@ -384,7 +427,7 @@ impl Neighbors {
             self.blocks.clear();
             return;
         }
-        let first = &self.first;
+        let (first, cells) = (&self.first, &self.cells);
         self.blocks
             .resize_with(pos.len().div_ceil(BLOCK), Default::default);
         self.blocks
@@ -398,9 +441,17 @@ impl Neighbors {
                 let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
                 for (i, &p) in pos.iter().enumerate().take(hi).skip(lo) {
                     let wall_i = wall(i);
-                    walk(grid, first, pos, p, h, |j| !(wall_i && wall(j)), &mut |q| {
-                        pairs.push(q)
-                    });
+                    let c = grid.cell_of_key(cells[i]);
+                    walk(
+                        grid,
+                        first,
+                        pos,
+                        p,
+                        c,
+                        h,
+                        |j| !(wall_i && wall(j)),
+                        &mut |q| pairs.push(q),
+                    );
                     start.push(pairs.len() as u32);
                 }
             });
@@ -427,7 +478,8 @@ impl Neighbors {
                 f(q);
             }
         } else if let Some(g) = &self.grid {
-            walk(g, &self.first, pos, pos[i], self.h, |_| true, &mut |q| {
+            let c = g.cell_of_key(self.cells[i]);
+            walk(g, &self.first, pos, pos[i], c, self.h, |_| true, &mut |q| {
                 f(&q)
             });
         }

@@ -1,12 +1,14 @@
 //! Stages `predict` and `correct`: the paper's two-step explicit scheme (§2.4
 //! as corrected in PHYSICS.md §3). Walls move rigidly with their velocity.
+//! Positions are not wrapped into the periodic box here but by the next sort
+//! (`grid::wrap_all`): between sorts a particle must stay next to the cell it
+//! was sorted into, also across a seam.
 
-use crate::state::{Geometry, Kind};
+use crate::state::Kind;
 use rayon::prelude::*;
 
 /// Predictor: `ṽ = v + Δt a`, `r̃ = r + Δt ṽ` (walls: `r̃ = r + Δt v_w`), in place.
 pub fn predict(
-    geo: &Geometry,
     kind: &[u32],
     acc: &[[f64; 2]],
     dt: f64,
@@ -21,7 +23,7 @@ pub fn predict(
                 v[0] += dt * acc[i][0];
                 v[1] += dt * acc[i][1];
             }
-            *r = geo.wrap([r[0] + dt * v[0], r[1] + dt * v[1]]);
+            *r = [r[0] + dt * v[0], r[1] + dt * v[1]];
         });
 }
 
@@ -30,7 +32,6 @@ pub fn predict(
 /// shift `δr` when the scene has one (stage `shift`), in place.
 #[allow(clippy::too_many_arguments)]
 pub fn correct(
-    geo: &Geometry,
     kind: &[u32],
     acc: &[[f64; 2]],
     pos0: &[[f64; 2]],
@@ -56,6 +57,6 @@ pub fn correct(
             if let Some(s) = shift {
                 d = [d[0] + s[i][0], d[1] + s[i][1]];
             }
-            *r = geo.wrap([r0[0] + d[0], r0[1] + d[1]]);
+            *r = [r0[0] + d[0], r0[1] + d[1]];
         });
 }

@@ -14,7 +14,7 @@ pub mod viscosity;
 pub mod wall;
 
 use crate::backend::Backend;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plan::{Plan, Stage};
 use crate::state::{Geometry, Ring, State};
@@ -46,6 +46,29 @@ pub struct CpuBackend {
     nb_seconds: f64,
     /// Per membrane id, the ids of its ring neighbours whose pressure pair is excluded.
     bonds: Vec<[u32; 4]>,
+    /// Each slot's cell at the last sort (the sorted keys).
+    keys: Vec<u32>,
+    /// Evaluations per sort in this `advance`: the Plan's, or 1 when it is
+    /// done again after the grid outran its skin.
+    sort_every: u32,
+    /// Steps left on the last sort; 0: sort next.
+    steps_left: u32,
+    /// Calls of `advance` done again with a sort before every evaluation.
+    redone: u64,
+    /// Positions at the last sort (only when sorting less than every evaluation).
+    pos_sorted: Vec<[f64; 2]>,
+}
+
+/// The neighbour grid outran its skin: a particle moved farther since the
+/// last sort than the grid's cells leave room for.
+fn skin_error(sort_every: u32, moved: f64, allowed: f64, step: u64, time: f64) -> Error {
+    Error::Skin {
+        sort_every,
+        moved,
+        allowed,
+        step,
+        time,
+    }
 }
 
 const ALL_STAGES: [Stage; 14] = [
@@ -75,7 +98,7 @@ impl CpuBackend {
         state: State,
     ) -> CpuBackend {
         let n = state.len();
-        let grid = Grid::new(&geo, 2.0 * prm.h);
+        let grid = Grid::new(&geo, 2.0 * prm.h + plan.skin);
         let rings_for_bonds = rings.clone();
         CpuBackend {
             geo,
@@ -96,7 +119,58 @@ impl CpuBackend {
             seconds: vec![0.0; ALL_STAGES.len()],
             nb_seconds: 0.0,
             bonds: bonds_of(&rings_for_bonds, prm.bond_exclusion),
+            keys: Vec::new(),
+            sort_every: 1,
+            steps_left: 0,
+            redone: 0,
+            pos_sorted: Vec::new(),
         }
+    }
+
+    /// Steps one sort serves: 1 when sorting before every evaluation (the
+    /// second sort of the step is then `sort_and_ranges(true)`).
+    fn steps_per_sort(&self) -> u32 {
+        (self.sort_every / 2).max(1)
+    }
+
+    /// How far a particle may move between sorts: half the room the cells
+    /// leave beyond `2h` (a pair's two displacements add).
+    fn allowed_move(&self) -> f64 {
+        0.5 * (self.grid.side[0].min(self.grid.side[1]) - 2.0 * self.prm.h)
+    }
+
+    /// Between sorts: check that no particle has moved farther than the grid
+    /// allows since the sort, then the pairs at the new positions from the
+    /// cells of the sort.
+    fn pairs_since_sort(&mut self) -> Result<()> {
+        let moved2 = self
+            .s
+            .pos
+            .iter()
+            .zip(&self.pos_sorted)
+            .map(|(p, q)| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2))
+            .fold(0.0, f64::max);
+        let allowed = self.allowed_move();
+        if moved2 > allowed * allowed {
+            return Err(skin_error(
+                self.sort_every,
+                moved2.sqrt(),
+                allowed,
+                self.s.step,
+                self.s.time,
+            ));
+        }
+        let t0 = Instant::now();
+        self.nb.rebuild_at_cells(
+            &self.grid,
+            &self.ranges,
+            &self.keys,
+            &self.s.pos,
+            Some(&self.s.kind),
+            self.prm.h,
+        );
+        self.nb_seconds += t0.elapsed().as_secs_f64();
+        Ok(())
     }
 
     fn timed<T>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> T) -> T {
@@ -109,7 +183,8 @@ impl CpuBackend {
 
     /// Stages `sort` and `cell_ranges`: reorder every per-particle array.
     fn sort_and_ranges(&mut self, carry_old: bool) {
-        let order = self.timed(Stage::Sort, |b| {
+        let sorted_keys = self.timed(Stage::Sort, |b| {
+            grid::wrap_all(&b.geo, &mut b.s.pos);
             let (keys, order) = grid::sort(&b.grid, &b.s.pos);
             grid::gather_state(&order, &mut b.s);
             if carry_old {
@@ -122,14 +197,19 @@ impl CpuBackend {
             keys
         });
         self.timed(Stage::CellRanges, |b| {
-            b.ranges = grid::cell_ranges(&b.grid, &order);
+            b.ranges = grid::cell_ranges(&b.grid, &sorted_keys);
         });
+        self.keys = sorted_keys;
+        if self.sort_every > 1 {
+            self.pos_sorted.clone_from(&self.s.pos);
+        }
         // The CPU's neighbour table for the stages at these positions: the
         // grid walk each GPU kernel does for itself, done once here.
         let t0 = Instant::now();
-        self.nb.rebuild(
+        self.nb.rebuild_at_cells(
             &self.grid,
             &self.ranges,
+            &self.keys,
             &self.s.pos,
             Some(&self.s.kind),
             self.prm.h,
@@ -138,10 +218,16 @@ impl CpuBackend {
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3).
-    pub fn step(&mut self) {
+    fn step(&mut self) -> Result<()> {
         let dt = self.dt;
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
-        self.sort_and_ranges(false);
+        if self.steps_left == 0 {
+            self.sort_and_ranges(false);
+            self.steps_left = self.steps_per_sort();
+        } else {
+            self.pairs_since_sort()?;
+        }
+        self.steps_left -= 1;
         self.timed(Stage::Density, |b| {
             density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
         });
@@ -182,10 +268,14 @@ impl CpuBackend {
         self.timed(Stage::Predict, |b| {
             b.pos0.copy_from_slice(&b.s.pos);
             b.vel0.copy_from_slice(&b.s.vel);
-            integrate::predict(&b.geo, &b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
+            integrate::predict(&b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
         });
         // Evaluation at r̃: density, pressure → corrector.
-        self.sort_and_ranges(true);
+        if self.sort_every <= 1 {
+            self.sort_and_ranges(true);
+        } else {
+            self.pairs_since_sort()?;
+        }
         self.timed(Stage::Density, |b| {
             density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
         });
@@ -219,7 +309,6 @@ impl CpuBackend {
         }
         self.timed(Stage::Correct, |b| {
             integrate::correct(
-                &b.geo,
                 &b.s.kind,
                 &b.acc,
                 &b.pos0,
@@ -232,6 +321,21 @@ impl CpuBackend {
         });
         self.s.time += dt;
         self.s.step += 1;
+        Ok(())
+    }
+}
+
+impl CpuBackend {
+    /// `steps` steps sorting every `sort_every` evaluations. Each call starts
+    /// from a sort and leaves the positions wrapped, so a run read back (or
+    /// checkpointed and resumed) between calls goes on exactly as one that
+    /// was not.
+    fn advance_sorting(&mut self, steps: u64, sort_every: u32) -> Result<()> {
+        self.sort_every = sort_every;
+        self.steps_left = 0;
+        let out = (0..steps).try_for_each(|_| self.step());
+        grid::wrap_all(&self.geo, &mut self.s.pos);
+        out
     }
 }
 
@@ -272,13 +376,26 @@ impl Backend for CpuBackend {
         self.dt = dt;
     }
     fn advance(&mut self, steps: u64) -> Result<()> {
-        for _ in 0..steps {
-            self.step();
+        // Sorting less often, the call is done again from its start with a
+        // sort before every evaluation if a particle outran the skin (the
+        // start-up of a seeded scene moves fluid faster than its flow does).
+        if self.plan.sort_every > 1 {
+            let start = self.s.clone();
+            match self.advance_sorting(steps, self.plan.sort_every) {
+                Err(Error::Skin { .. }) => {
+                    self.s = start;
+                    self.redone += 1;
+                }
+                out => return out,
+            }
         }
-        Ok(())
+        self.advance_sorting(steps, 1)
     }
     fn state(&mut self) -> State {
         self.s.clone()
+    }
+    fn redone(&self) -> u64 {
+        self.redone
     }
     fn stage_seconds(&self) -> Vec<(String, f64)> {
         let mut out: Vec<(String, f64)> = ALL_STAGES

@@ -44,7 +44,7 @@ pub struct GpuParams {
     pub viscosity_central: u32,
     pub shift_rate: f32,
     pub shift_velocity: u32,
-    pub _pad_b: u32,
+    pub sort_every: u32,
     pub _pad_c: u32,
 }
 
@@ -213,5 +213,5 @@ pub fn fused_source(name: &str) -> Option<String> {
     Some(src)
 }
 
-/// Number of storage buffers the stage bind group holds (bindings 1..=29 of common.wgsl).
-pub const STAGE_STORAGE_BUFFERS: u32 = 29;
+/// Number of storage buffers the stage bind group holds (bindings 1..=31 of common.wgsl).
+pub const STAGE_STORAGE_BUFFERS: u32 = 31;

@@ -134,7 +134,13 @@ struct Buffers {
     /// The odd radix passes' digit counts; the even passes' are
     /// `storage[B_COUNTS]`, which the cell keys fill for the first pass.
     hist_odd: wgpu::Buffer,
+    /// Copies of the [`CARRIED`] arrays, for an `advance` done again
+    /// (only when sorting less than every evaluation).
+    saved: Vec<wgpu::Buffer>,
 }
+
+/// The arrays one step hands the next: what an `advance` done again starts from.
+const CARRIED: [usize; 8] = [B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_HOME, B_POS_LO];
 
 // Indices into `Buffers::storage` (binding - 1).
 const B_POS: usize = 0;
@@ -158,24 +164,31 @@ const B_POS_LO_SORTED: usize = 27;
 /// The first radix pass's digit counts (and every even pass's), which
 /// `sort_keys` fills as it writes the keys.
 const B_COUNTS: usize = 28;
+/// The skin guard (`resolution.sort_every > 1`); binding 30 before it holds
+/// the positions at the last sort.
+const B_SKIN_GUARD: usize = 30;
 
 /// The stages of each half of the step (PHYSICS.md §3), in order: at r(t)
 /// up to the predictor, at r̃ up to the corrector, each after a sort. Only
 /// those the Plan has get a pipeline and a dispatch.
 /// The stage groups of a step: after each sort, and the two evaluations.
+/// The evaluations end with the next sort's cell keys (`…Keys`) when a sort
+/// follows them, else without (`resolution.sort_every > 1`).
 #[derive(Clone, Copy)]
 enum Group {
     Ranges = 0,
-    Predictor = 1,
-    Corrector = 2,
+    PredictorKeys = 1,
+    CorrectorKeys = 2,
+    Predictor = 3,
+    Corrector = 4,
 }
 
 /// Each [`Group`]'s dispatches as `(stage, items)`: `apart`, one per stage
 /// that runs; `fused`, the same with the pairs of `layout::FUSED` merged.
 #[derive(Default)]
 struct Schedule {
-    apart: [Vec<(&'static str, u32)>; 3],
-    fused: [Vec<(&'static str, u32)>; 3],
+    apart: [Vec<(&'static str, u32)>; 5],
+    fused: [Vec<(&'static str, u32)>; 5],
 }
 
 const PREDICTOR: [&str; 7] = [
@@ -268,6 +281,17 @@ pub struct GpuBackend {
     /// Whether `keys`/`order` already hold the current positions' cell keys
     /// and the identity (written with the positions by the last step).
     keys_fresh: Cell<bool>,
+    /// Evaluations per sort in this `advance`: the Plan's, or 1 when it is
+    /// done again after the grid outran its skin.
+    sort_every: Cell<u32>,
+    /// Steps left on the last sort; 0: sort next.
+    steps_left: Cell<u32>,
+    /// Calls of `advance` done again with a sort before every evaluation.
+    redone: u64,
+    /// `swapped` when the carried arrays were saved.
+    saved_swapped: Cell<bool>,
+    /// How far a particle may move between sorts (half the cells' room beyond 2h).
+    allowed_move: f64,
 }
 
 impl GpuBackend {
@@ -282,7 +306,7 @@ impl GpuBackend {
     ) -> Result<GpuBackend> {
         let dev = &ctx.device;
         let n = state.len() as u32;
-        let grid = Grid::new(&geo, 2.0 * prm.h);
+        let grid = Grid::new(&geo, 2.0 * prm.h + plan.skin);
         let n_cells = grid.n[0] * grid.n[1];
         let mem = mem_nodes(rings);
         let gp = GpuParams {
@@ -322,7 +346,7 @@ impl GpuBackend {
             c_skalak: prm.c_skalak as f32,
             dt: plan.dt as f32,
             mass_membrane: prm.mass_membrane as f32,
-            _pad_b: 0,
+            sort_every: plan.sort_every,
             _pad_c: 0,
         };
         let usage = wgpu::BufferUsages::STORAGE
@@ -397,18 +421,33 @@ impl GpuBackend {
             init("rbc.pos_lo", bytemuck::cast_slice(&lo2(&state.pos))),
             zeros("rbc.pos_lo_s", nn * 8),
             zeros("rbc.counts", counts_bytes),
+            // Only read when sorting less than every evaluation.
+            zeros(
+                "rbc.pos_sorted",
+                if plan.sort_every > 1 { nn * 8 } else { 8 },
+            ),
+            zeros("rbc.skin_guard", 4),
         ];
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),
             contents: bytemuck::bytes_of(&gp),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
+        let saved = if plan.sort_every > 1 {
+            CARRIED
+                .iter()
+                .map(|&k| zeros("rbc.saved", storage[k].size()))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let bufs = Buffers {
             params,
             storage,
             keys_tmp: zeros("rbc.keys_tmp", nn * 4),
             order_tmp: zeros("rbc.order_tmp", nn * 4),
             hist_odd: zeros("rbc.hist_odd", counts_bytes),
+            saved,
         };
 
         // Stage pipelines: one layout for all (bindings of common.wgsl).
@@ -592,6 +631,11 @@ impl GpuBackend {
             fusion: true,
             schedule: Schedule::default(),
             keys_fresh: Cell::new(false),
+            sort_every: Cell::new(1),
+            steps_left: Cell::new(0),
+            redone: 0,
+            saved_swapped: Cell::new(false),
+            allowed_move: 0.5 * (grid.side[0].min(grid.side[1]) - 2.0 * prm.h),
         };
         let mut backend = backend;
         backend.schedule = backend.make_schedule();
@@ -713,10 +757,15 @@ impl GpuBackend {
     /// stage without cells), then the same with the fused pairs merged.
     fn make_schedule(&self) -> Schedule {
         let ranges = vec![("cell_ranges", self.n), ("gather", self.n)];
+        let plain = |stages: &[&'static str]| -> Vec<(&'static str, u32)> {
+            stages.iter().map(|&s| (s, self.items(s))).collect()
+        };
         let groups = [
             ranges,
             self.with_keys(&PREDICTOR),
             self.with_keys(&CORRECTOR),
+            plain(&PREDICTOR),
+            plain(&CORRECTOR),
         ];
         let run = |s: &&(&str, u32)| s.1 > 0 && self.pipelines.contains_key(s.0);
         let apart = groups.map(|g| g.iter().filter(run).copied().collect::<Vec<_>>());
@@ -795,22 +844,39 @@ impl GpuBackend {
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3), as the CPU's `step`.
-    pub fn encode_step(&self, enc: &mut wgpu::CommandEncoder) {
-        self.encode_step_with(enc, false)
+    /// `last`: the last step of an `advance`, whose positions are read back.
+    pub fn encode_step(&self, enc: &mut wgpu::CommandEncoder, last: bool) {
+        self.encode_step_with(enc, false, last)
     }
 
-    fn encode_step_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool) {
+    fn encode_step_with(&self, enc: &mut wgpu::CommandEncoder, timed: bool, last: bool) {
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
-        self.encode_sort_with(enc, timed);
+        if self.steps_left.get() == 0 {
+            self.encode_sort_with(enc, timed);
+            self.steps_left.set(self.steps_per_sort());
+        }
+        self.steps_left.set(self.steps_left.get() - 1);
         if !self.plan.walls {
             enc.copy_buffer_to_buffer(self.buffer(B_VEL), 0, self.buffer(B_GHOST), 0, None);
         }
-        self.group(enc, "rbc.predictor", Group::Predictor, timed);
-        self.keys_fresh.set(true);
-        // Evaluation at r̃: density, pressure → corrector.
-        self.encode_sort_with(enc, timed);
-        self.group(enc, "rbc.corrector", Group::Corrector, timed);
-        self.keys_fresh.set(true);
+        // Evaluation at r̃: density, pressure → corrector. With one sort per
+        // evaluation, one sorts here too; else the next step's first may, and
+        // the last step's keys wrap the positions that are read back.
+        if self.sort_every.get() <= 1 {
+            self.group(enc, "rbc.predictor", Group::PredictorKeys, timed);
+            self.keys_fresh.set(true);
+            self.encode_sort_with(enc, timed);
+            self.group(enc, "rbc.corrector", Group::CorrectorKeys, timed);
+            self.keys_fresh.set(true);
+        } else {
+            self.group(enc, "rbc.predictor", Group::Predictor, timed);
+            if self.steps_left.get() == 0 || last {
+                self.group(enc, "rbc.corrector", Group::CorrectorKeys, timed);
+                self.keys_fresh.set(true);
+            } else {
+                self.group(enc, "rbc.corrector", Group::Corrector, timed);
+            }
+        }
     }
 
     /// A group's stages with their item counts, then the next sort's keys
@@ -822,15 +888,107 @@ impl GpuBackend {
         out
     }
 
+    /// Steps one sort serves: 1 when sorting before every evaluation.
+    fn steps_per_sort(&self) -> u32 {
+        (self.sort_every.get() / 2).max(1)
+    }
+
+    /// `steps` steps sorting every `sort_every` evaluations. Each call starts
+    /// from a sort and ends with wrapped positions (the last step's keys), as
+    /// on the CPU, so a run read back between calls goes on as one that was
+    /// not. Sorting less than every evaluation, the skin guard is read at the
+    /// end: a particle that outran the skin is an `Error::Skin`.
+    fn advance_sorting(&mut self, steps: u64, sort_every: u32) -> Result<()> {
+        let t0 = Instant::now();
+        self.sort_every.set(sort_every);
+        self.steps_left.set(0);
+        let guarded = sort_every > 1;
+        if guarded {
+            self.ctx
+                .queue
+                .write_buffer(&self.bufs.storage[B_SKIN_GUARD], 0, &[0u8; 4]);
+        }
+        let mut left = steps;
+        if left > 0 && self.timer.is_some() {
+            self.profiled_step(left == 1);
+            left -= 1;
+        }
+        while left > 0 {
+            let k = left.min(STEPS_PER_SUBMIT);
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("rbc.steps"),
+                });
+            for j in 0..k {
+                self.encode_step(&mut enc, j + 1 == left);
+            }
+            self.ctx.queue.submit(Some(enc.finish()));
+            left -= k;
+        }
+        let _ = self.ctx.device.poll(wgpu::PollType::wait_indefinitely());
+        self.seconds += t0.elapsed().as_secs_f64();
+        if guarded {
+            let bits = bytemuck::cast_slice::<u8, u32>(&self.read(&[B_SKIN_GUARD])[0])[0];
+            let moved = (f32::from_bits(bits) as f64).sqrt();
+            if moved > self.allowed_move {
+                return Err(crate::error::Error::Skin {
+                    sort_every,
+                    moved,
+                    allowed: self.allowed_move,
+                    step: self.step + steps,
+                    time: self.time + steps as f64 * self.prm.dt as f64,
+                });
+            }
+        }
+        self.time += steps as f64 * self.prm.dt as f64;
+        self.step += steps;
+        self.steps_run += steps;
+        Ok(())
+    }
+
+    /// Copy the arrays a step carries to the next (the current set of the
+    /// gathered pairs) aside, before a call that may be done again.
+    fn save_state(&self) {
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("rbc.save"),
+            });
+        for (&k, b) in CARRIED.iter().zip(&self.bufs.saved) {
+            enc.copy_buffer_to_buffer(self.buffer(k), 0, b, 0, None);
+        }
+        self.ctx.queue.submit(Some(enc.finish()));
+        self.saved_swapped.set(self.swapped.get());
+    }
+
+    /// Put back what [`GpuBackend::save_state`] copied aside.
+    fn restore_state(&self) {
+        self.swapped.set(self.saved_swapped.get());
+        self.keys_fresh.set(false);
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("rbc.restore"),
+            });
+        for (&k, b) in CARRIED.iter().zip(&self.bufs.saved) {
+            enc.copy_buffer_to_buffer(b, 0, self.buffer(k), 0, None);
+        }
+        self.ctx.queue.submit(Some(enc.finish()));
+    }
+
     /// One step with a timed pass per stage; adds its device times to the profile.
-    fn profiled_step(&mut self) {
+    fn profiled_step(&mut self, last: bool) {
         let Some(t) = &self.timer else { return };
         t.labels.borrow_mut().clear();
         let dev = &self.ctx.device;
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("rbc.profiled_step"),
         });
-        self.encode_step_with(&mut enc, true);
+        self.encode_step_with(&mut enc, true, last);
         let t = self.timer.as_ref().expect("timer");
         let passes = t.labels.borrow().len() as u32;
         enc.resolve_query_set(&t.set, 0..2 * passes, &t.resolve, 0);
@@ -878,12 +1036,16 @@ impl GpuBackend {
         })
     }
 
-    /// Dispatches per step (for `bench --plan`).
-    pub fn dispatches_per_step(&self) -> usize {
-        let sort = 2 * self.sort_bgs.len() + self.dispatches(Group::Ranges).len();
-        let physics =
-            self.dispatches(Group::Predictor).len() + self.dispatches(Group::Corrector).len();
-        2 * sort + physics
+    /// Dispatches per step (for `bench --plan`), on average over the steps a
+    /// sort serves.
+    pub fn dispatches_per_step(&self) -> f64 {
+        let sort = (2 * self.sort_bgs.len() + self.dispatches(Group::Ranges).len()) as f64;
+        let len = |g: Group| self.dispatches(g).len() as f64;
+        if self.plan.sort_every <= 1 {
+            return 2.0 * sort + len(Group::PredictorKeys) + len(Group::CorrectorKeys);
+        }
+        let k = (self.plan.sort_every / 2).max(1) as f64;
+        sort / k + len(Group::Predictor) + len(Group::Corrector)
     }
 
     /// Read buffers back (blocking).
@@ -1027,32 +1189,20 @@ impl Backend for GpuBackend {
             .write_buffer(&self.bufs.params, 0, bytemuck::bytes_of(&self.prm));
     }
     fn advance(&mut self, steps: u64) -> Result<()> {
-        let t0 = Instant::now();
-        let mut left = steps;
-        if left > 0 && self.timer.is_some() {
-            self.profiled_step();
-            left -= 1;
-        }
-        while left > 0 {
-            let k = left.min(STEPS_PER_SUBMIT);
-            let mut enc = self
-                .ctx
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("rbc.steps"),
-                });
-            for _ in 0..k {
-                self.encode_step(&mut enc);
+        // Sorting less often, the call is done again from its start with a
+        // sort before every evaluation if a particle outran the skin, as on
+        // the CPU.
+        if self.plan.sort_every > 1 {
+            self.save_state();
+            match self.advance_sorting(steps, self.plan.sort_every) {
+                Err(crate::error::Error::Skin { .. }) => {
+                    self.restore_state();
+                    self.redone += 1;
+                }
+                out => return out,
             }
-            self.ctx.queue.submit(Some(enc.finish()));
-            left -= k;
         }
-        let _ = self.ctx.device.poll(wgpu::PollType::wait_indefinitely());
-        self.time += steps as f64 * self.prm.dt as f64;
-        self.step += steps;
-        self.seconds += t0.elapsed().as_secs_f64();
-        self.steps_run += steps;
-        Ok(())
+        self.advance_sorting(steps, 1)
     }
     fn state(&mut self) -> State {
         let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_POS_LO]);
@@ -1089,6 +1239,9 @@ impl Backend for GpuBackend {
     /// interval and scaled to the steps run), and the rest of the wall time
     /// (encoding, submission, waiting) as `host`; without timestamps, the wall
     /// time of all stages together.
+    fn redone(&self) -> u64 {
+        self.redone
+    }
     fn stage_seconds(&self) -> Vec<(String, f64)> {
         match self.stage_profile() {
             Some(p) => {

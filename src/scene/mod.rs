@@ -72,6 +72,12 @@ pub struct Resolution {
     /// t = 0, membrane nodes and walls held (0: the paper's lattice as seeded).
     #[serde(default)]
     pub relax_steps: u32,
+    /// Evaluations (two a step) between neighbour-grid sorts: 1, the default,
+    /// sorts before each; an even `K` sorts before the first evaluation of
+    /// every `K/2`-th step, on cells widened by a skin the particles do not
+    /// cross in between (checked at every evaluation).
+    #[serde(default = "one_u32")]
+    pub sort_every: u32,
 }
 
 /// Fluid properties.
@@ -308,6 +314,9 @@ fn yes() -> bool {
 fn one() -> f64 {
     1.0
 }
+fn one_u32() -> u32 {
+    1
+}
 fn default_h_over_dx() -> f64 {
     1.2
 }
@@ -443,6 +452,21 @@ impl Scene {
             return Err(bad(
                 "resolution.h_over_dx",
                 format!("{} is outside the sane range 0.8-2.0", r.h_over_dx),
+            ));
+        }
+        if !(1..=1000).contains(&r.sort_every) {
+            return Err(bad(
+                "resolution.sort_every",
+                format!("{} is outside 1-1000 evaluations", r.sort_every),
+            ));
+        }
+        if r.sort_every > 1 && r.sort_every % 2 == 1 {
+            return Err(bad(
+                "resolution.sort_every",
+                format!(
+                    "{} is odd: the grid is sorted before a step's first evaluation, so it is 1 or even",
+                    r.sort_every
+                ),
             ));
         }
         if r.relax_steps > 100_000 {

@@ -1,0 +1,256 @@
+//! `resolution.sort_every > 1`: the neighbour grid sorted once every few
+//! steps on cells widened by a skin. Between sorts every pair within `2h`
+//! must still be found, the run must match one that sorts before every
+//! evaluation to round-off on both backends, a particle that outruns the skin
+//! must make the call be done again (not a wrong answer), and a resumed run
+//! must go on exactly as one that was not stopped.
+
+use rbc_sph::backend::Backend;
+use rbc_sph::cpu::grid::{self, Neighbors};
+use rbc_sph::cpu::CpuBackend;
+use rbc_sph::gpu::{GpuBackend, GpuContext};
+use rbc_sph::params::Params;
+use rbc_sph::plan::Plan;
+use rbc_sph::scene::{seed, Scene};
+use rbc_sph::state::{Geometry, State};
+use std::collections::BTreeSet;
+use std::process::Command;
+
+fn coarse_shear(extra: &[&str]) -> Scene {
+    let ov: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    Scene::from_str(
+        include_str!("../cases/shear-coarse.toml"),
+        "shear-coarse.toml",
+        &ov,
+    )
+    .unwrap()
+}
+
+/// Every `j` within `2h` of each particle, by brute force over all pairs.
+fn brute_pairs(geo: &Geometry, pos: &[[f64; 2]], h: f64) -> Vec<BTreeSet<u32>> {
+    pos.iter()
+        .map(|&p| {
+            (0..pos.len() as u32)
+                .filter(|&j| {
+                    let d = geo.delta(p, pos[j as usize]);
+                    d[0] * d[0] + d[1] * d[1] < 4.0 * h * h
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A deterministic displacement of length `len` in a direction that varies
+/// from particle to particle.
+fn nudge(i: usize, len: f64) -> [f64; 2] {
+    let a = (i as f64 * 2.399_963).rem_euclid(std::f64::consts::TAU);
+    [len * a.cos(), len * a.sin()]
+}
+
+#[test]
+fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
+    // A ring across the periodic seam, so particles leave the box between
+    // sorts (positions are wrapped only by the next sort).
+    let scene = coarse_shear(&["cell.0.center=[0.3, 2.0]"]);
+    let (st, _) = seed::seed(&scene);
+    let geo = seed::geometry(&scene);
+    let prm = Params::new(&scene);
+    let h = prm.h;
+    let g = grid::Grid::new(&geo, 2.0 * h + 0.2 * h);
+    let mut pos = st.pos.clone();
+    grid::wrap_all(&geo, &mut pos);
+    // A few plasma particles right at the seam, on either side.
+    let seam: Vec<usize> = (0..pos.len())
+        .filter(|&i| st.kind[i] == rbc_sph::state::Kind::Plasma as u32 && pos[i][1] > 3.0)
+        .take(8)
+        .collect();
+    for (k, &i) in seam.iter().enumerate() {
+        pos[i][0] = if k % 2 == 0 { 1e-4 } else { geo.length - 1e-4 };
+    }
+    let (keys, order) = grid::sort(&g, &pos);
+    let pos = grid::gather(&order, &pos);
+    let ranges = grid::cell_ranges(&g, &keys);
+    let allowed = 0.5 * (g.side[0].min(g.side[1]) - 2.0 * h);
+    assert!(allowed >= 0.1 * h, "the skin is {allowed:e}");
+    let found = |moved: &[[f64; 2]]| -> Vec<BTreeSet<u32>> {
+        let mut nb = Neighbors::default();
+        nb.rebuild_at_cells(&g, &ranges, &keys, moved, None, h);
+        (0..moved.len())
+            .map(|i| {
+                let mut set = BTreeSet::new();
+                nb.for_each(i, moved, |q| {
+                    set.insert(q.j);
+                });
+                set
+            })
+            .collect()
+    };
+    let moved_by = |len: f64| -> Vec<[f64; 2]> {
+        pos.iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let d = nudge(i, len);
+                [p[0] + d[0], p[1] + d[1]]
+            })
+            .collect()
+    };
+    // Every particle moved by just under what the skin allows, in directions
+    // that vary: the pairs found from the cells of the sort are exactly the
+    // pairs within 2h now.
+    let moved = moved_by(0.999 * allowed);
+    let crossed = moved
+        .iter()
+        .filter(|p| p[0] < 0.0 || p[0] >= geo.length)
+        .count();
+    assert!(crossed > 0, "some particle must have left the box");
+    assert!(
+        found(&moved) == brute_pairs(&geo, &moved, h),
+        "pairs lost within the skin"
+    );
+    // Moved by three times as much, pairs go missing: what the skin guard
+    // (and the call done again) is there for.
+    let far = moved_by(3.0 * allowed);
+    let (got, want) = (found(&far), brute_pairs(&geo, &far, h));
+    let missing: usize = got
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| b.difference(a).count())
+        .sum();
+    assert!(missing > 0, "beyond the skin some pair must be missed");
+}
+
+/// The coarse shear scene stepped `chunks` calls of `per` steps, by id.
+fn run(backend: &str, sort_every: u32, chunks: u32, per: u64) -> (State, u64) {
+    let k = format!("resolution.sort_every={sort_every}");
+    let scene = coarse_shear(&[&k]);
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let prm = Params::new(&scene);
+    let mut b: Box<dyn Backend> = if backend == "gpu" {
+        let ctx =
+            GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
+        let mut g = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
+        g.disable_profiling();
+        Box::new(g)
+    } else {
+        Box::new(CpuBackend::new(geo, prm, plan, rings, s0))
+    };
+    for _ in 0..chunks {
+        b.advance(per).unwrap();
+    }
+    let mut s = b.state();
+    let order: Vec<u32> = {
+        let mut o: Vec<u32> = (0..s.len() as u32).collect();
+        o.sort_by_key(|&i| s.id[i as usize]);
+        o
+    };
+    s = State {
+        pos: grid::gather(&order, &s.pos),
+        vel: grid::gather(&order, &s.vel),
+        rho: grid::gather(&order, &s.rho),
+        p: grid::gather(&order, &s.p),
+        kind: grid::gather(&order, &s.kind),
+        id: grid::gather(&order, &s.id),
+        ..s
+    };
+    (s, b.redone())
+}
+
+fn largest_gap(geo: &Geometry, a: &State, b: &State) -> f64 {
+    a.pos
+        .iter()
+        .zip(&b.pos)
+        .map(|(p, q)| {
+            let d = geo.delta(*p, *q);
+            d[0].abs().max(d[1].abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn sorting_every_eight_evaluations_matches_sorting_before_each() {
+    // 20 calls of 100 steps (the run loop calls once per observation): the
+    // seeded start moves fluid faster than the shear, so the first call
+    // outruns the skin sized for the walls' speed and is done again.
+    let scene = coarse_shear(&[]);
+    let geo = seed::geometry(&scene);
+    let dx = scene.dx();
+    let (every, _) = run("cpu", 1, 20, 100);
+    let (cpu8, cpu_redone) = run("cpu", 8, 20, 100);
+    let (gpu8, gpu_redone) = run("gpu", 8, 20, 100);
+    let (gpu8b, _) = run("gpu", 8, 20, 100);
+    eprintln!("redone: cpu {cpu_redone}, gpu {gpu_redone}");
+    assert!(
+        cpu_redone >= 1 && gpu_redone >= 1 && cpu_redone < 20 && gpu_redone < 20,
+        "the start must be done again, the rest not (cpu {cpu_redone}, gpu {gpu_redone} of 20)"
+    );
+    // f64 on both sides: the same pairs summed in another slot order.
+    let e = largest_gap(&geo, &cpu8, &every);
+    eprintln!("cpu, sort every 8 against every 1: {:e} dx", e / dx);
+    assert!(e < 1e-9 * dx, "cpu positions part by {:e} dx", e / dx);
+    // The whole-run bound of the GPU against its CPU twin (tests/gpu_parity.rs).
+    let e = largest_gap(&geo, &gpu8, &cpu8);
+    eprintln!("gpu against cpu, sort every 8: {:e} dx", e / dx);
+    assert!(
+        e < 1e-3 * dx,
+        "gpu positions part from the cpu's by {:e} dx",
+        e / dx
+    );
+    assert!(
+        gpu8.pos == gpu8b.pos && gpu8.vel == gpu8b.vel && gpu8.rho == gpu8b.rho,
+        "two gpu runs sorting every 8 evaluations differ"
+    );
+}
+
+#[test]
+fn a_resumed_run_sorting_less_often_goes_on_identically() {
+    // A run to 0.25 with checkpoints every 0.1, resumed from t = 0.2 to 0.4,
+    // gives the rows of a run made to 0.4 at once: each call starts from a
+    // sort and ends wrapped, so where a process stopped does not show.
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let args = |until: &str, dir: &std::path::Path| -> Vec<String> {
+        [
+            "run",
+            "cases/shear-coarse.toml",
+            "--backend",
+            "cpu",
+            "--until",
+            until,
+            "--checkpoint-every",
+            "0.1",
+            "--frames",
+            "0",
+            "--set",
+            "resolution.sort_every=8",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([dir.display().to_string()])
+        .collect()
+    };
+    let bin = || Command::new(env!("CARGO_BIN_EXE_rbc-sph"));
+    for (until, dir) in [("0.4", &a), ("0.25", &b)] {
+        let r = bin().args(args(until, dir)).output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let r = bin()
+        .args(["resume", &b.display().to_string(), "--until", "0.4"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (ma, mb) = (
+        std::fs::read(a.join("metrics.csv")).unwrap(),
+        std::fs::read(b.join("metrics.csv")).unwrap(),
+    );
+    assert!(ma == mb, "metrics.csv differs after resuming");
+    let plan = |d: &std::path::Path| -> serde_json::Value {
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d.join("summary.json")).unwrap()).unwrap();
+        s["plan"]["sort_every"].clone()
+    };
+    assert_eq!(plan(&a), 8);
+    assert_eq!(plan(&b), 8, "the resumed run keeps the setting");
+}
