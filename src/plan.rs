@@ -203,16 +203,17 @@ fn speed_bound(scene: &Scene, state: &State) -> f64 {
 /// sorts a particle moves at most `⌈K/2⌉` steps' worth (the predictor's
 /// evaluation is a whole step ahead of the one before it), and a pair within
 /// `2h` now was within `2h + d_i + d_j` at the sort, so cells of side
-/// `2h + skin` find it while each `d ≤ skin/2`. The skin allows twice the
-/// displacement at `v_bound` (particles outrun the flow's scale a little)
-/// and at least `0.02 h` (scenes at rest); the backends check the real
-/// displacement at every evaluation and stop the run if it is exceeded.
+/// `2h + skin` find it while each `d ≤ skin/2`. The skin allows three times
+/// the displacement at `v_bound` (the seeded start moves fluid at twice the
+/// shear scene's wall speed) and at least `0.02 h` (scenes at rest); the
+/// backends check the real displacement at every evaluation, and a call of
+/// `advance` where it was exceeded is done again sorting before each.
 pub fn skin(sort_every: u32, dt: f64, v_bound: f64, h: f64) -> f64 {
     if sort_every <= 1 {
         return 0.0;
     }
     let steps = sort_every.div_ceil(2) as f64;
-    (2.0 * 2.0 * steps * dt * v_bound).max(0.02 * h)
+    (2.0 * 3.0 * steps * dt * v_bound).max(0.02 * h)
 }
 
 /// The time-step limits of the active effects (PHYSICS.md §3).

@@ -119,10 +119,16 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
     assert!(missing > 0, "beyond the skin some pair must be missed");
 }
 
-/// The coarse shear scene stepped `chunks` calls of `per` steps, by id.
+/// The seeded lattice's density error (35 % at the membrane) relaxes by
+/// pushing fluid about; at 2.4 times the scene's sound speed (41.3) it moves faster
+/// than three times the walls' speed, which the skin is sized for.
+const FAST_START: &str = "fluid.sound_speed=100";
+
+/// The coarse shear scene, [`FAST_START`], stepped `chunks` calls of `per`
+/// steps, by id.
 fn run(backend: &str, sort_every: u32, chunks: u32, per: u64) -> (State, u64) {
     let k = format!("resolution.sort_every={sort_every}");
-    let scene = coarse_shear(&[&k]);
+    let scene = coarse_shear(&[&k, FAST_START]);
     let geo = seed::geometry(&scene);
     let (s0, rings) = seed::seed(&scene);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
@@ -171,9 +177,9 @@ fn largest_gap(geo: &Geometry, a: &State, b: &State) -> f64 {
 #[test]
 fn sorting_every_eight_evaluations_matches_sorting_before_each() {
     // 20 calls of 100 steps (the run loop calls once per observation): the
-    // seeded start moves fluid faster than the shear, so the first call
-    // outruns the skin sized for the walls' speed and is done again.
-    let scene = coarse_shear(&[]);
+    // seeded start moves fluid faster than the skin allows, so an early call
+    // is done again, the later ones not.
+    let scene = coarse_shear(&[FAST_START]);
     let geo = seed::geometry(&scene);
     let dx = scene.dx();
     let (every, _) = run("cpu", 1, 20, 100);

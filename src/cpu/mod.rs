@@ -139,10 +139,15 @@ impl CpuBackend {
         0.5 * (self.grid.side[0].min(self.grid.side[1]) - 2.0 * self.prm.h)
     }
 
-    /// Between sorts: check that no particle has moved farther than the grid
-    /// allows since the sort, then the pairs at the new positions from the
-    /// cells of the sort.
-    fn pairs_since_sort(&mut self) -> Result<()> {
+    /// Sorting less than every evaluation: that no particle has moved
+    /// farther than the grid allows since the sort, checked after each
+    /// `predict` and `correct` as the GPU's `guard_skin` does (the last
+    /// `correct` before a sort too, which is one evaluation more than the
+    /// pairs need).
+    fn check_skin(&self) -> Result<()> {
+        if self.sort_every <= 1 {
+            return Ok(());
+        }
         let moved2 = self
             .s
             .pos
@@ -160,6 +165,11 @@ impl CpuBackend {
                 self.s.time,
             ));
         }
+        Ok(())
+    }
+
+    /// Between sorts: the pairs at the new positions from the cells of the sort.
+    fn pairs_since_sort(&mut self) {
         let t0 = Instant::now();
         self.nb.rebuild_at_cells(
             &self.grid,
@@ -170,7 +180,6 @@ impl CpuBackend {
             self.prm.h,
         );
         self.nb_seconds += t0.elapsed().as_secs_f64();
-        Ok(())
     }
 
     fn timed<T>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> T) -> T {
@@ -225,7 +234,7 @@ impl CpuBackend {
             self.sort_and_ranges(false);
             self.steps_left = self.steps_per_sort();
         } else {
-            self.pairs_since_sort()?;
+            self.pairs_since_sort();
         }
         self.steps_left -= 1;
         self.timed(Stage::Density, |b| {
@@ -271,10 +280,11 @@ impl CpuBackend {
             integrate::predict(&b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
         });
         // Evaluation at r̃: density, pressure → corrector.
+        self.check_skin()?;
         if self.sort_every <= 1 {
             self.sort_and_ranges(true);
         } else {
-            self.pairs_since_sort()?;
+            self.pairs_since_sort();
         }
         self.timed(Stage::Density, |b| {
             density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
@@ -321,7 +331,7 @@ impl CpuBackend {
         });
         self.s.time += dt;
         self.s.step += 1;
-        Ok(())
+        self.check_skin()
     }
 }
 
