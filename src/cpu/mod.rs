@@ -59,18 +59,6 @@ pub struct CpuBackend {
     pos_sorted: Vec<[f64; 2]>,
 }
 
-/// The neighbour grid outran its skin: a particle moved farther since the
-/// last sort than the grid's cells leave room for.
-fn skin_error(sort_every: u32, moved: f64, allowed: f64, step: u64, time: f64) -> Error {
-    Error::Skin {
-        sort_every,
-        moved,
-        allowed,
-        step,
-        time,
-    }
-}
-
 const ALL_STAGES: [Stage; 14] = [
     Stage::Sort,
     Stage::CellRanges,
@@ -157,19 +145,21 @@ impl CpuBackend {
             .fold(0.0, f64::max);
         let allowed = self.allowed_move();
         if moved2 > allowed * allowed {
-            return Err(skin_error(
-                self.sort_every,
-                moved2.sqrt(),
+            return Err(Error::Skin {
+                sort_every: self.sort_every,
+                moved: moved2.sqrt(),
                 allowed,
-                self.s.step,
-                self.s.time,
-            ));
+                step: self.s.step,
+                time: self.s.time,
+            });
         }
         Ok(())
     }
 
-    /// Between sorts: the pairs at the new positions from the cells of the sort.
-    fn pairs_since_sort(&mut self) {
+    /// The CPU's neighbour table at the current positions, from the cells of
+    /// the last sort (at a sort, the positions' own): the grid walk each GPU
+    /// kernel does for itself, done once for the stages of an evaluation.
+    fn rebuild_pairs(&mut self) {
         let t0 = Instant::now();
         self.nb.rebuild_at_cells(
             &self.grid,
@@ -212,18 +202,7 @@ impl CpuBackend {
         if self.sort_every > 1 {
             self.pos_sorted.clone_from(&self.s.pos);
         }
-        // The CPU's neighbour table for the stages at these positions: the
-        // grid walk each GPU kernel does for itself, done once here.
-        let t0 = Instant::now();
-        self.nb.rebuild_at_cells(
-            &self.grid,
-            &self.ranges,
-            &self.keys,
-            &self.s.pos,
-            Some(&self.s.kind),
-            self.prm.h,
-        );
-        self.nb_seconds += t0.elapsed().as_secs_f64();
+        self.rebuild_pairs();
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3).
@@ -234,7 +213,7 @@ impl CpuBackend {
             self.sort_and_ranges(false);
             self.steps_left = self.steps_per_sort();
         } else {
-            self.pairs_since_sort();
+            self.rebuild_pairs();
         }
         self.steps_left -= 1;
         self.timed(Stage::Density, |b| {
@@ -284,7 +263,7 @@ impl CpuBackend {
         if self.sort_every <= 1 {
             self.sort_and_ranges(true);
         } else {
-            self.pairs_since_sort();
+            self.rebuild_pairs();
         }
         self.timed(Stage::Density, |b| {
             density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)

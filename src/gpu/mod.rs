@@ -951,16 +951,7 @@ impl GpuBackend {
     /// Copy the arrays a step carries to the next (the current set of the
     /// gathered pairs) aside, before a call that may be done again.
     fn save_state(&self) {
-        let mut enc = self
-            .ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("rbc.save"),
-            });
-        for (&k, b) in CARRIED.iter().zip(&self.bufs.saved) {
-            enc.copy_buffer_to_buffer(self.buffer(k), 0, b, 0, None);
-        }
-        self.ctx.queue.submit(Some(enc.finish()));
+        self.copy_carried(true);
         self.saved_swapped.set(self.swapped.get());
     }
 
@@ -968,14 +959,24 @@ impl GpuBackend {
     fn restore_state(&self) {
         self.swapped.set(self.saved_swapped.get());
         self.keys_fresh.set(false);
+        self.copy_carried(false);
+    }
+
+    /// The [`CARRIED`] arrays into their copies (`saving`), or back.
+    fn copy_carried(&self, saving: bool) {
         let mut enc = self
             .ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("rbc.restore"),
+                label: Some("rbc.carried"),
             });
         for (&k, b) in CARRIED.iter().zip(&self.bufs.saved) {
-            enc.copy_buffer_to_buffer(b, 0, self.buffer(k), 0, None);
+            let (from, to) = if saving {
+                (self.buffer(k), b)
+            } else {
+                (b, self.buffer(k))
+            };
+            enc.copy_buffer_to_buffer(from, 0, to, 0, None);
         }
         self.ctx.queue.submit(Some(enc.finish()));
     }
