@@ -203,6 +203,15 @@ fn sorted_cell(i: u32) -> vec2<i32> {
     return vec2<i32>(i32(k % prm.cells_x), i32(k / prm.cells_x));
 }
 
+// The membrane node slot i holds, else n_membrane (which the node stages
+// pass over): membrane nodes have ids 0..n_membrane, rings first, and node
+// m of the table has id m (checked on the host), so a dispatch over
+// particles can run the node stages in the invocation of the node's slot.
+fn node_at_slot(i: u32) -> u32 {
+    if (i < prm.n && pid[i] < prm.n_membrane) { return pid[i]; }
+    return prm.n_membrane;
+}
+
 // Raise the skin guard to i's squared displacement since the last sort.
 fn guard_skin(i: u32) {
     let d = pos[i] - pos_sorted[i];

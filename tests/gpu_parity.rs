@@ -742,20 +742,21 @@ fn fused_dispatches_match_their_parts_bitwise() {
     // turn within one invocation; where the data flow allows that, the state
     // after many steps must equal, to the bit, that of the stages dispatched
     // one by one, and the step must save one dispatch per pair. The shear
-    // twin saves 7 a step (ranges and gather in both sorts, the keys with
+    // twin saves 8 a step (ranges and gather in both sorts, the keys with
     // both moves, density with eos and with the wall velocities, the two
-    // membrane forces); the channel twin 8 (its body force joins the
-    // viscosity); Taylor-Green, with no cell, wall or body force, 5.
+    // membrane forces, and those with the viscosity); the channel twin 9
+    // (its body force joins the viscosity); Taylor-Green, with no cell, wall
+    // or body force, 5.
     for (file, text, saved) in [
         (
             "shear-coarse.toml",
             include_str!("../cases/shear-coarse.toml"),
-            7,
+            8,
         ),
         (
             "channel-coarse.toml",
             include_str!("../cases/channel-coarse.toml"),
-            8,
+            9,
         ),
         (
             "taylor-green.toml",

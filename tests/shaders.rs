@@ -53,8 +53,9 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
         );
         for part in parts {
             assert!(
-                layout::STAGES.iter().any(|s| s.0 == part),
-                "{name}: {part} is no stage"
+                layout::STAGES.iter().any(|s| s.0 == part)
+                    || layout::FUSED.iter().any(|f| f.0 == part),
+                "{name}: {part} is no stage and no fused dispatch"
             );
         }
     }

@@ -180,11 +180,15 @@ pub fn stage_source(stem: &str) -> Option<String> {
 /// `cell_ranges` and `gather` are independent, and so are `density` and
 /// `wall_velocity`, which reads velocities and positions, not densities;
 /// the next sort's `sort_keys` reads the position its item's `predict` or
-/// `correct` just wrote). So a fused dispatch gives bitwise the results of
-/// its parts run one after the other.
-/// `(name, parts)`; the parts keep their own entry points for the parity
-/// tests and the per-stage timing.
-pub const FUSED: [(&str, [&str; 2]); 7] = [
+/// `correct` just wrote). A membrane node's forces join the viscous
+/// dispatch over particles in the invocation of the slot that holds the
+/// node (`node_at_slot`), after that slot's viscous (and body) acceleration,
+/// as the separate dispatches add them; they read ring neighbours'
+/// positions, which no part writes. So a fused dispatch gives bitwise the
+/// results of its parts run one after the other.
+/// `(name, parts)`, a part a stage or an earlier fused dispatch; the stages
+/// keep their own entry points for the parity tests and the per-stage timing.
+pub const FUSED: [(&str, [&str; 2]); 9] = [
     ("ranges_gather", ["cell_ranges", "gather"]),
     ("density_eos", ["density", "eos"]),
     ("density_wall_velocity", ["density", "wall_velocity"]),
@@ -192,20 +196,55 @@ pub const FUSED: [(&str, [&str; 2]); 7] = [
     ("membrane_forces", ["skalak", "bending"]),
     ("predict_keys", ["predict", "sort_keys"]),
     ("correct_keys", ["correct", "sort_keys"]),
+    ("viscosity_membrane", ["viscosity", "membrane_forces"]),
+    (
+        "viscosity_body_force_membrane",
+        ["viscosity_body_force", "membrane_forces"],
+    ),
 ];
 
-/// The full source of a fused dispatch: the common header, its parts, and
-/// an entry point named after it that runs each part's `<stage>_at` in turn.
-pub fn fused_source(name: &str) -> Option<String> {
-    let (_, parts) = FUSED.iter().find(|f| f.0 == name)?;
-    let mut src = COMMON.to_string();
-    for part in parts {
-        src.push('\n');
-        src.push_str(STAGES.iter().find(|s| s.0 == *part)?.2);
+/// The stages a dispatch runs, in order: the stage itself, or a fused
+/// dispatch's parts' stages.
+pub fn fused_stages(name: &str) -> Vec<&'static str> {
+    match FUSED.iter().find(|f| f.0 == name) {
+        Some((_, parts)) => parts.iter().flat_map(|p| fused_stages(p)).collect(),
+        None => STAGES.iter().filter(|s| s.0 == name).map(|s| s.0).collect(),
     }
-    let calls: String = parts
+}
+
+/// Stages whose items are membrane nodes, not particles.
+pub fn per_node(stage: &str) -> bool {
+    matches!(stage, "skalak" | "bending")
+}
+
+/// Whether a fused dispatch runs over particles with node stages among its
+/// parts (valid only where node `m` of the membrane table has id `m`).
+pub fn fuses_nodes_into_slots(name: &str) -> bool {
+    let st = fused_stages(name);
+    st.iter().any(|s| per_node(s)) && st.iter().any(|s| !per_node(s))
+}
+
+/// The full source of a fused dispatch: the common header, its stages, and
+/// an entry point named after it that runs each stage's `<stage>_at` in
+/// turn (a node stage among particle stages on the node its slot holds).
+pub fn fused_source(name: &str) -> Option<String> {
+    FUSED.iter().find(|f| f.0 == name)?;
+    let stages = fused_stages(name);
+    let mut src = COMMON.to_string();
+    for stage in &stages {
+        src.push('\n');
+        src.push_str(STAGES.iter().find(|s| s.0 == *stage)?.2);
+    }
+    let by_slot = fuses_nodes_into_slots(name);
+    let calls: String = stages
         .iter()
-        .map(|p| format!("    {p}_at(gid.x);\n"))
+        .map(|p| {
+            if by_slot && per_node(p) {
+                format!("    {p}_at(node_at_slot(gid.x));\n")
+            } else {
+                format!("    {p}_at(gid.x);\n")
+            }
+        })
         .collect();
     src.push_str(&format!(
         "\n@compute @workgroup_size(64)\nfn {name}(@builtin(global_invocation_id) gid: vec3<u32>) {{\n{calls}}}\n"

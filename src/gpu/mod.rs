@@ -508,9 +508,17 @@ impl GpuBackend {
             }
         }
         let mut pipelines = HashMap::new();
+        // Node stages run on the slot holding the node only where node m of
+        // the table has id m (as every seeded scene has it).
+        let nodes_by_id = mem.iter().enumerate().all(|(m, node)| node.id == m as u32);
         let fused = layout::FUSED
             .iter()
-            .filter(|(_, parts)| parts.iter().all(|p| wanted.contains(p)))
+            .filter(|(name, _)| {
+                layout::fused_stages(name)
+                    .iter()
+                    .all(|p| wanted.contains(p))
+                    && (nodes_by_id || !layout::fuses_nodes_into_slots(name))
+            })
             .map(|&(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
         let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
         let sources: Vec<(&str, &str, String)> = stages
@@ -769,7 +777,8 @@ impl GpuBackend {
         ];
         let run = |s: &&(&str, u32)| s.1 > 0 && self.pipelines.contains_key(s.0);
         let apart = groups.map(|g| g.iter().filter(run).copied().collect::<Vec<_>>());
-        let fused = apart.clone().map(|g| self.fuse(&g));
+        // Twice: a fused dispatch may have another among its parts.
+        let fused = apart.clone().map(|g| self.fuse(&self.fuse(&g)));
         Schedule { apart, fused }
     }
 
