@@ -77,7 +77,8 @@ pub struct Limit {
 /// What a scene needs.
 #[derive(Debug, Clone, Serialize)]
 pub struct Plan {
-    /// Stages per step, in order (the sort/density pair runs once at `r` and once at `r̃`).
+    /// Stages per step, in order (the sort/density pair runs once at `r` and once at `r̃`;
+    /// with `sort_every > 1` the sorts run once every `sort_every / 2` steps).
     pub stages: Vec<Stage>,
     /// The limits of the active effects.
     pub limits: Vec<Limit>,

@@ -32,7 +32,7 @@ pub struct CpuBackend {
     /// State in sorted order.
     s: State,
     ranges: CellRanges,
-    /// Neighbour pairs at the current positions, rebuilt with every sort.
+    /// Neighbour pairs at the current positions, rebuilt at every evaluation.
     nb: Neighbors,
     slots: Vec<u32>,
     acc: Vec<[f64; 2]>,

@@ -263,7 +263,7 @@ pub struct GpuBackend {
     /// The stage bind groups: as laid out, and with the gathered pairs swapped.
     stage_bgs: [wgpu::BindGroup; 2],
     /// Which of `stage_bgs` holds the current particle arrays (the last
-    /// sort's output); two sorts a step bring every step back to the first.
+    /// sort's output).
     swapped: Cell<bool>,
     pipelines: HashMap<&'static str, wgpu::ComputePipeline>,
     sort_pipelines: [wgpu::ComputePipeline; 2],
