@@ -107,6 +107,27 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
         found(&moved) == brute_pairs(&geo, &moved, h),
         "pairs lost within the skin"
     );
+    // The candidates kept at the sort (what the CPU backend reads between
+    // sorts instead of walking the cells) give the same table to the bit.
+    let table = |nb: &Neighbors| -> Vec<(u32, [u64; 2], u64, u64)> {
+        let mut out = Vec::new();
+        for i in 0..moved.len() {
+            nb.for_each(i, &moved, |q| {
+                out.push((q.j, q.r.map(f64::to_bits), q.w.to_bits(), q.dwdr.to_bits()))
+            });
+        }
+        out
+    };
+    let mut walked = Neighbors::default();
+    walked.rebuild_at_cells(&g, &ranges, &keys, &moved, None, h);
+    let mut kept = Neighbors::default();
+    kept.rebuild_at_cells(&g, &ranges, &keys, &pos, None, h);
+    kept.keep_candidates(&pos, None, 2.0 * h + 2.0 * allowed);
+    assert!(kept.rebuild_from_candidates(&moved), "candidates must be kept");
+    assert!(
+        table(&kept) == table(&walked),
+        "the candidates' table differs from the walk's"
+    );
     // Moved by three times as much, pairs go missing: what the skin guard
     // (and the call done again) is there for.
     let far = moved_by(3.0 * allowed);

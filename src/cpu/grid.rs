@@ -260,60 +260,73 @@ pub struct Neighbors {
     /// Stored pairs, by blocks of [`BLOCK`] particles; empty in walk mode.
     blocks: Vec<(Vec<u32>, Vec<Pair>)>,
     table: bool,
-    /// The cell key of each slot at the sort (walk mode only).
+    /// The cell key of each slot at the sort.
     cells: Vec<u32>,
+    /// Between sorts (`resolution.sort_every > 1`, stored tables only): each
+    /// particle's candidates at the sort, the particles within the cells'
+    /// reach in walk order, as `j | shift code << 28`, by blocks of
+    /// [`BLOCK`]; empty when none are kept.
+    candidates: Vec<(Vec<u32>, Vec<u32>)>,
 }
 
-/// Visit the pairs of a particle at `p`: the same cells, in the same order,
-/// as [`Grid::for_each_neighbor`], with the three cells of a row (contiguous
-/// in sorted order) as one run of slots where no periodic seam cuts the row;
-/// neighbours `j` with `keep(j)` false are passed over before their kernel
-/// values are computed.
+/// Slots a candidate's packed index can hold (the shift code takes the top 4 bits).
+const CANDIDATE_SLOTS: usize = 1 << 28;
+
+/// The shift code of a visited run: `3 (y + 1) + (x + 1)` for shifts of
+/// `-1, 0, +1` periods along each axis (what a stored candidate keeps).
+#[inline]
+fn shift_code(sx: f64, sy: f64) -> u32 {
+    let side = |s: f64| {
+        if s == 0.0 {
+            1
+        } else if s < 0.0 {
+            0
+        } else {
+            2
+        }
+    };
+    3 * side(sy) + side(sx)
+}
+
+/// The shifts of a shift code: exactly the `±period` or `0.0` that
+/// [`Grid::neighbor_cell`] gave the run.
+#[inline]
+fn shift_of(grid: &Grid, code: u32) -> (f64, f64) {
+    let s = |k: u32, a: usize| match k {
+        0 => -grid.period[a],
+        2 => grid.period[a],
+        _ => 0.0,
+    };
+    (s(code % 3, 0), s(code / 3, 1))
+}
+
+/// Visit the particles within `sqrt(cut2)` of a particle at `p` whose cell at
+/// the sort is `c`: the same cells, in the same order, as
+/// [`Grid::for_each_neighbor`], with the three cells of a row (contiguous in
+/// sorted order) as one run of slots where no periodic seam cuts the row;
+/// neighbours `j` with `keep(j)` false are passed over. `f` gets `j`, `r_ij`,
+/// `|r_ij|²` and the run's [`shift_code`].
 #[inline]
 #[allow(clippy::too_many_arguments)]
-fn walk(
+fn walk_cells(
     grid: &Grid,
     first: &[u32],
     pos: &[[f64; 2]],
     p: [f64; 2],
     c: [u32; 2],
-    h: f64,
+    cut2: f64,
     keep: impl Fn(usize) -> bool,
-    f: &mut impl FnMut(Pair),
+    f: &mut impl FnMut(usize, [f64; 2], f64, u32),
 ) {
-    let support2 = 4.0 * h * h;
-    let (cw, cg) = (
-        crate::physics::SIGMA_2D / (h * h),
-        crate::physics::SIGMA_2D / (h * h * h),
-    );
     let mut visit = |a: usize, z: usize, sx: f64, sy: f64| {
+        let code = shift_code(sx, sy);
         for (o, q) in pos[a..z].iter().enumerate() {
             let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
             let r2 = r[0] * r[0] + r[1] * r[1];
-            if r2 >= support2 || !keep(a + o) {
+            if r2 >= cut2 || !keep(a + o) {
                 continue;
             }
-            // The cubic spline and its derivative at s = r/h in one branch:
-            // the same expressions as `kernel_w` and `kernel_dwdr`, so the
-            // values are bitwise theirs.
-            let s = r2.sqrt() / h;
-            let (fw, fg) = if s < 1.0 {
-                (
-                    1.0 - 1.5 * s * s + 0.75 * s * s * s,
-                    -3.0 * s + 2.25 * s * s,
-                )
-            } else if s < 2.0 {
-                let t = 2.0 - s;
-                (0.25 * t * t * t, -0.75 * t * t)
-            } else {
-                (0.0, 0.0)
-            };
-            f(Pair {
-                r,
-                w: cw * fw,
-                dwdr: cg * fg,
-                j: (a + o) as u32,
-            });
+            f(a + o, r, r2, code);
         }
     };
     let nx = grid.n[0] as i32;
@@ -340,6 +353,60 @@ fn walk(
             }
         }
     }
+}
+
+/// The pair `i → j` at `r_ij` with the cubic spline and its derivative at
+/// `s = r/h` in one branch: the same expressions as `kernel_w` and
+/// `kernel_dwdr`, so the values are bitwise theirs. `cw`, `cg`: `σ/h²`, `σ/h³`.
+#[inline]
+fn kernel_pair(r: [f64; 2], r2: f64, h: f64, cw: f64, cg: f64, j: usize) -> Pair {
+    let s = r2.sqrt() / h;
+    let (fw, fg) = if s < 1.0 {
+        (
+            1.0 - 1.5 * s * s + 0.75 * s * s * s,
+            -3.0 * s + 2.25 * s * s,
+        )
+    } else if s < 2.0 {
+        let t = 2.0 - s;
+        (0.25 * t * t * t, -0.75 * t * t)
+    } else {
+        (0.0, 0.0)
+    };
+    Pair {
+        r,
+        w: cw * fw,
+        dwdr: cg * fg,
+        j: j as u32,
+    }
+}
+
+/// `σ/h²` and `σ/h³`, the spline's and its derivative's prefactors.
+#[inline]
+fn kernel_factors(h: f64) -> (f64, f64) {
+    (
+        crate::physics::SIGMA_2D / (h * h),
+        crate::physics::SIGMA_2D / (h * h * h),
+    )
+}
+
+/// Visit the pairs within `2h` of a particle at `p` whose cell at the sort
+/// is `c` ([`walk_cells`]), with their kernel values.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn walk(
+    grid: &Grid,
+    first: &[u32],
+    pos: &[[f64; 2]],
+    p: [f64; 2],
+    c: [u32; 2],
+    h: f64,
+    keep: impl Fn(usize) -> bool,
+    f: &mut impl FnMut(Pair),
+) {
+    let (cw, cg) = kernel_factors(h);
+    walk_cells(grid, first, pos, p, c, 4.0 * h * h, keep, &mut |j, r, r2, _| {
+        f(kernel_pair(r, r2, h, cw, cg, j))
+    });
 }
 
 impl Neighbors {
@@ -414,6 +481,7 @@ impl Neighbors {
         }
         self.grid = Some(grid.clone());
         self.h = h;
+        self.candidates.clear();
         self.cells.clear();
         match cells {
             Some(c) => self.cells.extend_from_slice(c),
@@ -455,6 +523,88 @@ impl Neighbors {
                     start.push(pairs.len() as u32);
                 }
             });
+    }
+
+    /// After a rebuild at a sort: keep each particle's candidates, the
+    /// particles within `reach` of it now (`reach` = the cells' smallest
+    /// side, `2h` plus twice the allowed displacement), in the order the walk
+    /// visits them, so that between sorts
+    /// [`Neighbors::rebuild_from_candidates`] finds the pairs within `2h`
+    /// without walking the cells. Only for stored tables.
+    pub fn keep_candidates(&mut self, pos: &[[f64; 2]], kind: Option<&[u32]>, reach: f64) {
+        use rayon::prelude::*;
+        self.candidates.clear();
+        let Some(grid) = &self.grid else { return };
+        if !self.table || pos.len() >= CANDIDATE_SLOTS {
+            return;
+        }
+        let (first, cells) = (&self.first, &self.cells);
+        self.candidates
+            .resize_with(pos.len().div_ceil(BLOCK), Default::default);
+        self.candidates
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, (start, cand))| {
+                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(pos.len()));
+                start.push(0);
+                let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
+                for (i, &p) in pos.iter().enumerate().take(hi).skip(lo) {
+                    let wall_i = wall(i);
+                    let c = grid.cell_of_key(cells[i]);
+                    walk_cells(
+                        grid,
+                        first,
+                        pos,
+                        p,
+                        c,
+                        reach * reach,
+                        |j| !(wall_i && wall(j)),
+                        &mut |j, _, _, code| cand.push(j as u32 | code << 28),
+                    );
+                    start.push(cand.len() as u32);
+                }
+            });
+    }
+
+    /// The pairs within `2h` at `pos` from the candidates kept at the last
+    /// sort: the same pairs, in the same order and with the same arithmetic,
+    /// as [`Neighbors::rebuild_at_cells`] at `pos` (while the skin holds), so
+    /// bitwise its table. `false` (and nothing done) when none are kept.
+    pub fn rebuild_from_candidates(&mut self, pos: &[[f64; 2]]) -> bool {
+        use rayon::prelude::*;
+        let Some(grid) = &self.grid else { return false };
+        if self.candidates.is_empty() {
+            return false;
+        }
+        let h = self.h;
+        let (cw, cg) = kernel_factors(h);
+        let support2 = 4.0 * h * h;
+        let candidates = &self.candidates;
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, (start, pairs))| {
+                let (cstart, cand) = &candidates[b];
+                start.clear();
+                pairs.clear();
+                start.push(0);
+                let lo = b * BLOCK;
+                for k in 0..cstart.len() - 1 {
+                    let p = pos[lo + k];
+                    for &packed in &cand[cstart[k] as usize..cstart[k + 1] as usize] {
+                        let j = (packed & (CANDIDATE_SLOTS as u32 - 1)) as usize;
+                        let (sx, sy) = shift_of(grid, packed >> 28);
+                        let q = pos[j];
+                        let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
+                        let r2 = r[0] * r[0] + r[1] * r[1];
+                        if r2 < support2 {
+                            pairs.push(kernel_pair(r, r2, h, cw, cg, j));
+                        }
+                    }
+                    start.push(pairs.len() as u32);
+                }
+            });
+        true
     }
 
     /// Whether the pairs are stored (else each stage walks the grid).

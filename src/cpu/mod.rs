@@ -159,16 +159,27 @@ impl CpuBackend {
     /// The CPU's neighbour table at the current positions, from the cells of
     /// the last sort (at a sort, the positions' own): the grid walk each GPU
     /// kernel does for itself, done once for the stages of an evaluation.
-    fn rebuild_pairs(&mut self) {
+    /// Sorting less than every evaluation, the sort also keeps each
+    /// particle's candidates within the cells' reach, and the evaluations
+    /// between sorts take the pairs from them (the same table, bitwise,
+    /// without walking the cells).
+    fn rebuild_pairs(&mut self, at_sort: bool) {
         let t0 = Instant::now();
-        self.nb.rebuild_at_cells(
-            &self.grid,
-            &self.ranges,
-            &self.keys,
-            &self.s.pos,
-            Some(&self.s.kind),
-            self.prm.h,
-        );
+        if at_sort || !self.nb.rebuild_from_candidates(&self.s.pos) {
+            self.nb.rebuild_at_cells(
+                &self.grid,
+                &self.ranges,
+                &self.keys,
+                &self.s.pos,
+                Some(&self.s.kind),
+                self.prm.h,
+            );
+        }
+        if at_sort && self.sort_every > 1 {
+            let reach = 2.0 * self.prm.h + 2.0 * self.allowed_move();
+            self.nb
+                .keep_candidates(&self.s.pos, Some(&self.s.kind), reach);
+        }
         self.nb_seconds += t0.elapsed().as_secs_f64();
     }
 
@@ -202,7 +213,7 @@ impl CpuBackend {
         if self.sort_every > 1 {
             self.pos_sorted.clone_from(&self.s.pos);
         }
-        self.rebuild_pairs();
+        self.rebuild_pairs(true);
     }
 
     /// One step of the two-step scheme (PHYSICS.md §3).
@@ -213,7 +224,7 @@ impl CpuBackend {
             self.sort_and_ranges(false);
             self.steps_left = self.steps_per_sort();
         } else {
-            self.rebuild_pairs();
+            self.rebuild_pairs(false);
         }
         self.steps_left -= 1;
         self.timed(Stage::Density, |b| {
@@ -263,7 +274,7 @@ impl CpuBackend {
         if self.sort_every <= 1 {
             self.sort_and_ranges(true);
         } else {
-            self.rebuild_pairs();
+            self.rebuild_pairs(false);
         }
         self.timed(Stage::Density, |b| {
             density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
