@@ -123,7 +123,10 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
     let mut kept = Neighbors::default();
     kept.rebuild_at_cells(&g, &ranges, &keys, &pos, None, h);
     kept.keep_candidates(&pos, None, 2.0 * h + 2.0 * allowed);
-    assert!(kept.rebuild_from_candidates(&moved), "candidates must be kept");
+    assert!(
+        kept.rebuild_from_candidates(&moved),
+        "candidates must be kept"
+    );
     assert!(
         table(&kept) == table(&walked),
         "the candidates' table differs from the walk's"

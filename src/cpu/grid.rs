@@ -404,9 +404,16 @@ fn walk(
     f: &mut impl FnMut(Pair),
 ) {
     let (cw, cg) = kernel_factors(h);
-    walk_cells(grid, first, pos, p, c, 4.0 * h * h, keep, &mut |j, r, r2, _| {
-        f(kernel_pair(r, r2, h, cw, cg, j))
-    });
+    walk_cells(
+        grid,
+        first,
+        pos,
+        p,
+        c,
+        4.0 * h * h,
+        keep,
+        &mut |j, r, r2, _| f(kernel_pair(r, r2, h, cw, cg, j)),
+    );
 }
 
 impl Neighbors {
