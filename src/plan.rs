@@ -217,6 +217,12 @@ pub fn skin(sort_every: u32, dt: f64, v_bound: f64, h: f64) -> f64 {
     (2.0 * 3.0 * steps * dt * v_bound).max(0.02 * h)
 }
 
+/// Steps one sort of the grid serves at `sort_every` evaluations per sort
+/// (1 when sorting before every evaluation).
+pub fn steps_per_sort(sort_every: u32) -> u32 {
+    (sort_every / 2).max(1)
+}
+
 /// The time-step limits of the active effects (PHYSICS.md §3).
 pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> Vec<Limit> {
     let rho0 = scene.file.fluid.density;

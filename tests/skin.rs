@@ -70,7 +70,7 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
     let (keys, order) = grid::sort(&g, &pos);
     let pos = grid::gather(&order, &pos);
     let ranges = grid::cell_ranges(&g, &keys);
-    let allowed = 0.5 * (g.side[0].min(g.side[1]) - 2.0 * h);
+    let allowed = g.allowed_move(h);
     assert!(allowed >= 0.1 * h, "the skin is {allowed:e}");
     let found = |moved: &[[f64; 2]]| -> Vec<BTreeSet<u32>> {
         let mut nb = Neighbors::default();

@@ -63,6 +63,13 @@ impl Grid {
         c[1] * self.n[0] + c[0]
     }
 
+    /// How far a particle may move between sorts while every pair within
+    /// `2h` stays in the 3 × 3 cells round its cell at the sort: half the
+    /// room the cells leave beyond `2h` (a pair's two displacements add).
+    pub fn allowed_move(&self, h: f64) -> f64 {
+        0.5 * (self.side[0].min(self.side[1]) - 2.0 * h)
+    }
+
     /// Cell coordinates of a key.
     #[inline]
     pub fn cell_of_key(&self, k: u32) -> [u32; 2] {
@@ -265,8 +272,10 @@ pub struct Neighbors {
     /// Between sorts (`resolution.sort_every > 1`, stored tables only): each
     /// particle's candidates at the sort, the particles within the cells'
     /// reach in walk order, as `j | shift code << 28`, by blocks of
-    /// [`BLOCK`]; empty when none are kept.
+    /// [`BLOCK`].
     candidates: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Whether `candidates` are those of the last rebuild.
+    has_candidates: bool,
 }
 
 /// Slots a candidate's packed index can hold (the shift code takes the top 4 bits).
@@ -488,7 +497,7 @@ impl Neighbors {
         }
         self.grid = Some(grid.clone());
         self.h = h;
-        self.candidates.clear();
+        self.has_candidates = false;
         self.cells.clear();
         match cells {
             Some(c) => self.cells.extend_from_slice(c),
@@ -540,12 +549,13 @@ impl Neighbors {
     /// without walking the cells. Only for stored tables.
     pub fn keep_candidates(&mut self, pos: &[[f64; 2]], kind: Option<&[u32]>, reach: f64) {
         use rayon::prelude::*;
-        self.candidates.clear();
+        self.has_candidates = false;
         let Some(grid) = &self.grid else { return };
         if !self.table || pos.len() >= CANDIDATE_SLOTS {
             return;
         }
         let (first, cells) = (&self.first, &self.cells);
+        // Memory reused from sort to sort, as the table's.
         self.candidates
             .resize_with(pos.len().div_ceil(BLOCK), Default::default);
         self.candidates
@@ -553,6 +563,8 @@ impl Neighbors {
             .enumerate()
             .for_each(|(b, (start, cand))| {
                 let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(pos.len()));
+                start.clear();
+                cand.clear();
                 start.push(0);
                 let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
                 for (i, &p) in pos.iter().enumerate().take(hi).skip(lo) {
@@ -571,6 +583,7 @@ impl Neighbors {
                     start.push(cand.len() as u32);
                 }
             });
+        self.has_candidates = true;
     }
 
     /// The pairs within `2h` at `pos` from the candidates kept at the last
@@ -580,7 +593,7 @@ impl Neighbors {
     pub fn rebuild_from_candidates(&mut self, pos: &[[f64; 2]]) -> bool {
         use rayon::prelude::*;
         let Some(grid) = &self.grid else { return false };
-        if self.candidates.is_empty() {
+        if !self.has_candidates {
             return false;
         }
         let h = self.h;

@@ -115,18 +115,6 @@ impl CpuBackend {
         }
     }
 
-    /// Steps one sort serves: 1 when sorting before every evaluation (the
-    /// second sort of the step is then `sort_and_ranges(true)`).
-    fn steps_per_sort(&self) -> u32 {
-        (self.sort_every / 2).max(1)
-    }
-
-    /// How far a particle may move between sorts: half the room the cells
-    /// leave beyond `2h` (a pair's two displacements add).
-    fn allowed_move(&self) -> f64 {
-        0.5 * (self.grid.side[0].min(self.grid.side[1]) - 2.0 * self.prm.h)
-    }
-
     /// Sorting less than every evaluation: that no particle has moved
     /// farther than the grid allows since the sort, checked after each
     /// `predict` and `correct` as the GPU's `guard_skin` does (the last
@@ -143,7 +131,7 @@ impl CpuBackend {
             .zip(&self.pos_sorted)
             .map(|(p, q)| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2))
             .fold(0.0, f64::max);
-        let allowed = self.allowed_move();
+        let allowed = self.grid.allowed_move(self.prm.h);
         if moved2 > allowed * allowed {
             return Err(Error::Skin {
                 sort_every: self.sort_every,
@@ -176,7 +164,7 @@ impl CpuBackend {
             );
         }
         if at_sort && self.sort_every > 1 {
-            let reach = 2.0 * self.prm.h + 2.0 * self.allowed_move();
+            let reach = 2.0 * self.prm.h + 2.0 * self.grid.allowed_move(self.prm.h);
             self.nb
                 .keep_candidates(&self.s.pos, Some(&self.s.kind), reach);
         }
@@ -222,7 +210,8 @@ impl CpuBackend {
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
         if self.steps_left == 0 {
             self.sort_and_ranges(false);
-            self.steps_left = self.steps_per_sort();
+            // With one sort per evaluation the step's second is `sort_and_ranges(true)`.
+            self.steps_left = crate::plan::steps_per_sort(self.sort_every);
         } else {
             self.rebuild_pairs(false);
         }

@@ -643,7 +643,7 @@ impl GpuBackend {
             steps_left: Cell::new(0),
             redone: 0,
             saved_swapped: Cell::new(false),
-            allowed_move: 0.5 * (grid.side[0].min(grid.side[1]) - 2.0 * prm.h),
+            allowed_move: grid.allowed_move(prm.h),
         };
         let mut backend = backend;
         backend.schedule = backend.make_schedule();
@@ -862,7 +862,8 @@ impl GpuBackend {
         // Evaluation at r(t): viscosity, body force, membrane → predictor.
         if self.steps_left.get() == 0 {
             self.encode_sort_with(enc, timed);
-            self.steps_left.set(self.steps_per_sort());
+            self.steps_left
+                .set(crate::plan::steps_per_sort(self.sort_every.get()));
         }
         self.steps_left.set(self.steps_left.get() - 1);
         if !self.plan.walls {
@@ -895,11 +896,6 @@ impl GpuBackend {
             stages.iter().map(|&s| (s, self.items(s))).collect();
         out.push(("sort_keys", self.n));
         out
-    }
-
-    /// Steps one sort serves: 1 when sorting before every evaluation.
-    fn steps_per_sort(&self) -> u32 {
-        (self.sort_every.get() / 2).max(1)
     }
 
     /// `steps` steps sorting every `sort_every` evaluations. Each call starts
@@ -1054,7 +1050,7 @@ impl GpuBackend {
         if self.plan.sort_every <= 1 {
             return 2.0 * sort + len(Group::PredictorKeys) + len(Group::CorrectorKeys);
         }
-        let k = (self.plan.sort_every / 2).max(1) as f64;
+        let k = crate::plan::steps_per_sort(self.plan.sort_every) as f64;
         sort / k + len(Group::Predictor) + len(Group::Corrector)
     }
 
@@ -1214,6 +1210,9 @@ impl Backend for GpuBackend {
         }
         self.advance_sorting(steps, 1)
     }
+    fn redone(&self) -> u64 {
+        self.redone
+    }
     fn state(&mut self) -> State {
         let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_POS_LO]);
         let v2 = |b: &[u8]| -> Vec<[f64; 2]> {
@@ -1249,9 +1248,6 @@ impl Backend for GpuBackend {
     /// interval and scaled to the steps run), and the rest of the wall time
     /// (encoding, submission, waiting) as `host`; without timestamps, the wall
     /// time of all stages together.
-    fn redone(&self) -> u64 {
-        self.redone
-    }
     fn stage_seconds(&self) -> Vec<(String, f64)> {
         match self.stage_profile() {
             Some(p) => {
