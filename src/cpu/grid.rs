@@ -364,6 +364,32 @@ fn walk_cells(
     }
 }
 
+/// Fill `blocks` of [`BLOCK`] particles each, in parallel, for particles
+/// `0..n`: `each(i, items)` pushes particle `i`'s items, and each block's
+/// `start` marks where every particle's begin (the layout of the table and
+/// of the candidate lists). The blocks' memory is reused from call to call.
+#[inline]
+fn fill_blocks<T: Send>(
+    blocks: &mut Vec<(Vec<u32>, Vec<T>)>,
+    n: usize,
+    each: impl Fn(usize, &mut Vec<T>) + Sync,
+) {
+    use rayon::prelude::*;
+    blocks.resize_with(n.div_ceil(BLOCK), Default::default);
+    blocks
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(b, (start, items))| {
+            start.clear();
+            items.clear();
+            start.push(0);
+            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                each(i, items);
+                start.push(items.len() as u32);
+            }
+        });
+}
+
 /// The pair `i → j` at `r_ij` with the cubic spline and its derivative at
 /// `s = r/h` in one branch: the same expressions as `kernel_w` and
 /// `kernel_dwdr`, so the values are bitwise theirs. `cw`, `cg`: `σ/h²`, `σ/h³`.
@@ -487,7 +513,6 @@ impl Neighbors {
         h: f64,
         limit: usize,
     ) {
-        use rayon::prelude::*;
         self.first.clear();
         self.first.push(0u32);
         for k in 0..grid.cells() {
@@ -512,33 +537,20 @@ impl Neighbors {
             return;
         }
         let (first, cells) = (&self.first, &self.cells);
-        self.blocks
-            .resize_with(pos.len().div_ceil(BLOCK), Default::default);
-        self.blocks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, (start, pairs))| {
-                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(pos.len()));
-                start.clear();
-                pairs.clear();
-                start.push(0);
-                let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
-                for (i, &p) in pos.iter().enumerate().take(hi).skip(lo) {
-                    let wall_i = wall(i);
-                    let c = grid.cell_of_key(cells[i]);
-                    walk(
-                        grid,
-                        first,
-                        pos,
-                        p,
-                        c,
-                        h,
-                        |j| !(wall_i && wall(j)),
-                        &mut |q| pairs.push(q),
-                    );
-                    start.push(pairs.len() as u32);
-                }
-            });
+        let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
+        fill_blocks(&mut self.blocks, pos.len(), |i, pairs| {
+            let wall_i = wall(i);
+            walk(
+                grid,
+                first,
+                pos,
+                pos[i],
+                grid.cell_of_key(cells[i]),
+                h,
+                |j| !(wall_i && wall(j)),
+                &mut |q| pairs.push(q),
+            );
+        });
     }
 
     /// After a rebuild at a sort: keep each particle's candidates, the
@@ -548,41 +560,27 @@ impl Neighbors {
     /// [`Neighbors::rebuild_from_candidates`] finds the pairs within `2h`
     /// without walking the cells. Only for stored tables.
     pub fn keep_candidates(&mut self, pos: &[[f64; 2]], kind: Option<&[u32]>, reach: f64) {
-        use rayon::prelude::*;
         self.has_candidates = false;
         let Some(grid) = &self.grid else { return };
         if !self.table || pos.len() >= CANDIDATE_SLOTS {
             return;
         }
         let (first, cells) = (&self.first, &self.cells);
+        let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
         // Memory reused from sort to sort, as the table's.
-        self.candidates
-            .resize_with(pos.len().div_ceil(BLOCK), Default::default);
-        self.candidates
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, (start, cand))| {
-                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(pos.len()));
-                start.clear();
-                cand.clear();
-                start.push(0);
-                let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
-                for (i, &p) in pos.iter().enumerate().take(hi).skip(lo) {
-                    let wall_i = wall(i);
-                    let c = grid.cell_of_key(cells[i]);
-                    walk_cells(
-                        grid,
-                        first,
-                        pos,
-                        p,
-                        c,
-                        reach * reach,
-                        |j| !(wall_i && wall(j)),
-                        &mut |j, _, _, code| cand.push(j as u32 | code << 28),
-                    );
-                    start.push(cand.len() as u32);
-                }
-            });
+        fill_blocks(&mut self.candidates, pos.len(), |i, cand| {
+            let wall_i = wall(i);
+            walk_cells(
+                grid,
+                first,
+                pos,
+                pos[i],
+                grid.cell_of_key(cells[i]),
+                reach * reach,
+                |j| !(wall_i && wall(j)),
+                &mut |j, _, _, code| cand.push(j as u32 | code << 28),
+            );
+        });
         self.has_candidates = true;
     }
 
@@ -591,7 +589,6 @@ impl Neighbors {
     /// as [`Neighbors::rebuild_at_cells`] at `pos` (while the skin holds), so
     /// bitwise its table. `false` (and nothing done) when none are kept.
     pub fn rebuild_from_candidates(&mut self, pos: &[[f64; 2]]) -> bool {
-        use rayon::prelude::*;
         let Some(grid) = &self.grid else { return false };
         if !self.has_candidates {
             return false;
@@ -600,30 +597,21 @@ impl Neighbors {
         let (cw, cg) = kernel_factors(h);
         let support2 = 4.0 * h * h;
         let candidates = &self.candidates;
-        self.blocks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(b, (start, pairs))| {
-                let (cstart, cand) = &candidates[b];
-                start.clear();
-                pairs.clear();
-                start.push(0);
-                let lo = b * BLOCK;
-                for k in 0..cstart.len() - 1 {
-                    let p = pos[lo + k];
-                    for &packed in &cand[cstart[k] as usize..cstart[k + 1] as usize] {
-                        let j = (packed & (CANDIDATE_SLOTS as u32 - 1)) as usize;
-                        let (sx, sy) = shift_of(grid, packed >> 28);
-                        let q = pos[j];
-                        let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
-                        let r2 = r[0] * r[0] + r[1] * r[1];
-                        if r2 < support2 {
-                            pairs.push(kernel_pair(r, r2, h, cw, cg, j));
-                        }
-                    }
-                    start.push(pairs.len() as u32);
+        fill_blocks(&mut self.blocks, pos.len(), |i, pairs| {
+            let (cstart, cand) = &candidates[i / BLOCK];
+            let k = i % BLOCK;
+            let p = pos[i];
+            for &packed in &cand[cstart[k] as usize..cstart[k + 1] as usize] {
+                let j = (packed & (CANDIDATE_SLOTS as u32 - 1)) as usize;
+                let (sx, sy) = shift_of(grid, packed >> 28);
+                let q = pos[j];
+                let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
+                let r2 = r[0] * r[0] + r[1] * r[1];
+                if r2 < support2 {
+                    pairs.push(kernel_pair(r, r2, h, cw, cg, j));
                 }
-            });
+            }
+        });
         true
     }
 
