@@ -1,0 +1,217 @@
+//! What stretches the membrane: the virial budget of each cell's nodes over the
+//! later half of a run (40 samples).
+//!
+//! For the springs of a closed ring, `Σ_i d_i · F_spring,i = -Σ_k T_k l_k`
+//! (`d_i` the node's offset from the centroid, `T_k` and `l_k` a segment's
+//! tension and length), whatever the shape. In quasi-steady motion the other
+//! forces on the nodes balance the springs, so their virials, divided by the
+//! perimeter `P`, say how much of the mean tension `T̄ = Σ T l / P` each one
+//! holds up: a positive share stretches the membrane, a negative one shortens
+//! it. The fluid forces are split by stage (viscosity, pressure with the
+//! artificial stress), by what the node's partner is (plasma, cytoplasm,
+//! another node, wall), and the pressure pair term `p_i/ρ_i² + p_j/ρ_j² + R f⁴`
+//! (eqs. 2.14, 2.17) into its three parts. Density and pressure are
+//! recomputed at each sample's positions with the stages' own functions.
+//! `cargo run --release --example tension -- cases/shear-coarse.toml [key=value...]`
+//! (the README's "What stretches the membrane" gives what it measured).
+
+use rbc_sph::backend::Backend;
+use rbc_sph::cpu::CpuBackend;
+use rbc_sph::cpu::{bending, density, eos, grid, skalak, wall};
+use rbc_sph::params::Params;
+use rbc_sph::physics::{skalak_tension, ETA2_OVER_H2};
+use rbc_sph::scene::seed;
+use rbc_sph::state::{Geometry, Kind, Ring, State};
+use rbc_sph::Scene;
+
+/// Names of the budget's entries, in order.
+const NAMES: [&str; 19] = [
+    "mean tension T̄ = Σ T l / P (springs)",
+    "springs' virial / P (must be -T̄)",
+    "bending",
+    "viscosity from plasma",
+    "viscosity from cytoplasm",
+    "viscosity from other nodes",
+    "viscosity from walls",
+    "pressure from plasma",
+    "pressure from cytoplasm",
+    "pressure from other nodes (bonds excluded)",
+    "pressure from walls",
+    "pressure: the node's own p_i/ρ_i² part",
+    "pressure: the partners' p_j/ρ_j² part",
+    "pressure: the artificial stress R f⁴ part",
+    "all but the springs (should be +T̄)",
+    "node inertia m a (from the velocity change over one step)",
+    "perimeter change ΔP/P0",
+    "pressure: the mean level's share (p̄ for every p, no R)",
+    "mean pressure p̄ of the moving particles",
+];
+
+/// One sample's budget per ring, each entry a virial over the perimeter.
+fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f64; 19]> {
+    let g = grid::Grid::new(geo, 2.0 * prm.h);
+    let mut s = state.clone();
+    let ranges = grid::sort_state(&g, &mut s);
+    let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
+    let slots = s.slots();
+    let n = s.len();
+    density::density(&nb, &s.pos, &s.kind, prm, &mut s.rho);
+    eos::eos(&s.rho, &s.kind, prm, &mut s.p);
+    wall::wall_pressure(&nb, &s.pos, &s.kind, prm, &mut s.rho, &mut s.p);
+    let mut ghost = vec![[0.0; 2]; n];
+    wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
+    let mut a_sk = vec![[0.0; 2]; n];
+    skalak::skalak(geo, rings, &slots, &s.pos, prm, &mut a_sk);
+    let mut a_b = vec![[0.0; 2]; n];
+    bending::bending(geo, rings, &slots, &s.pos, prm.mass_membrane, &mut a_b);
+    let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
+    let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+    let mem = Kind::Membrane as u32;
+    // The mean pressure of the moving particles: a level whose pair sums
+    // vanish only on a symmetric arrangement.
+    let (p_sum, moving) = (0..n)
+        .filter(|&i| s.kind[i] != Kind::Wall as u32)
+        .fold((0.0, 0usize), |(sum, m), i| (sum + s.p[i], m + 1));
+    let p_mean = p_sum / moving as f64;
+    let mut out = Vec::new();
+    for ring in rings {
+        let poly = rbc_sph::analysis::ring_polygon(geo, ring, &slots, &s);
+        let m = poly.len();
+        let mut c = [0.0, 0.0];
+        for p in &poly {
+            c[0] += p[0] / m as f64;
+            c[1] += p[1] / m as f64;
+        }
+        let mut v = [0.0; 19];
+        let (mut tl, mut per) = (0.0, 0.0);
+        for k in 0..m {
+            let (a, b) = (poly[k], poly[(k + 1) % m]);
+            let l = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            tl += skalak_tension(l / ring.l0[k], prm.es, prm.c_skalak) * l;
+            per += l;
+        }
+        v[0] = tl / per;
+        let mi = prm.mass_membrane;
+        for (k, d) in poly.iter().enumerate() {
+            let i = slots[ring.first_id as usize + k] as usize;
+            let d = [d[0] - c[0], d[1] - c[1]];
+            let dot = |f: [f64; 2]| (d[0] * f[0] + d[1] * f[1]) * mi / per;
+            v[1] += dot(a_sk[i]);
+            v[2] += dot(a_b[i]);
+            let pi = s.p[i] / (s.rho[i] * s.rho[i]);
+            let ri = rbc_sph::cpu::pressure::artificial_r(s.p[i], s.rho[i], prm);
+            let bonded = bonds.get(s.id[i] as usize);
+            nb.for_each(i, &s.pos, |q| {
+                let r2 = q.r2();
+                if r2 == 0.0 {
+                    return;
+                }
+                let j = q.j as usize;
+                let class = s.kind[j] as usize; // plasma, cytoplasm, membrane, wall
+                let mj = prm.mass_of(s.kind[j]);
+                // Morris' viscous pair (eq. 2.15), as the stage sums it.
+                let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
+                let base = mj * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
+                    / (s.rho[i] * s.rho[j] * (r2 + eta2));
+                let av = if prm.viscosity_central {
+                    let coef =
+                        4.0 * base * (vij[0] * q.r[0] + vij[1] * q.r[1]) * q.dwdr / r2.sqrt();
+                    [coef * q.r[0], coef * q.r[1]]
+                } else {
+                    let coef = base * r2.sqrt() * q.dwdr;
+                    [coef * vij[0], coef * vij[1]]
+                };
+                v[3 + class] += dot(av);
+                if s.kind[j] == mem && bonded.is_some_and(|b| b.contains(&s.id[j])) {
+                    return;
+                }
+                // The pressure pair (eqs. 2.14, 2.17), split into its parts.
+                let pj = s.p[j] / (s.rho[j] * s.rho[j]);
+                let rj = rbc_sph::cpu::pressure::artificial_r(s.p[j], s.rho[j], prm);
+                let f = q.w / prm.w_dx;
+                let art = if prm.epsilon > 0.0 || prm.epsilon_positive > 0.0 {
+                    (ri + rj) * f * f * f * f
+                } else {
+                    0.0
+                };
+                let g = -mj * q.dwdr / r2.sqrt();
+                let ap = |t: f64| dot([g * t * q.r[0], g * t * q.r[1]]);
+                v[7 + class] += ap(pi + pj + art);
+                v[11] += ap(pi);
+                v[12] += ap(pj);
+                v[13] += ap(art);
+                v[17] += ap(p_mean / (s.rho[i] * s.rho[i]) + p_mean / (s.rho[j] * s.rho[j]));
+            });
+        }
+        v[14] = v[2..11].iter().sum();
+        v[16] = per / ring.perimeter0 - 1.0;
+        v[18] = p_mean;
+        out.push(v);
+    }
+    out
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let scene = Scene::load(std::path::Path::new(&args[0]), &args[1..])?;
+    let geo = seed::geometry(&scene);
+    let (initial, rings) = seed::seed(&scene);
+    let plan = rbc_sph::Plan::new(&scene, &rings, &initial, &geo);
+    let prm = Params::new(&scene);
+    let dt = plan.dt;
+    let mut b = CpuBackend::new(geo, prm, plan, rings.clone(), initial);
+    let until = scene.file.run.until;
+    b.advance((0.5 * until / dt) as u64)?;
+    let every = ((0.5 * until / dt) / 40.0).max(2.0) as u64;
+    let mut sum: Vec<[f64; 19]> = Vec::new();
+    for _ in 0..40 {
+        b.advance(every - 1)?;
+        let before = b.state();
+        b.advance(1)?;
+        let after = b.state();
+        let mut x = budget(&geo, &rings, &prm, &after);
+        // Node inertia: m (v(t) - v(t - Δt)) / Δt, its virial over P.
+        let slots = after.slots();
+        let slots0 = before.slots();
+        for (r, ring) in rings.iter().enumerate() {
+            let poly = rbc_sph::analysis::ring_polygon(&geo, ring, &slots, &after);
+            let m = poly.len() as f64;
+            let c = poly
+                .iter()
+                .fold([0.0, 0.0], |a, p| [a[0] + p[0] / m, a[1] + p[1] / m]);
+            let per: f64 = (0..poly.len())
+                .map(|k| {
+                    let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+                    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+                })
+                .sum();
+            let mut inertia = 0.0;
+            for (k, p) in poly.iter().enumerate() {
+                let id = ring.first_id as usize + k;
+                let (i, i0) = (slots[id] as usize, slots0[id] as usize);
+                let acc = [
+                    (after.vel[i][0] - before.vel[i0][0]) / dt,
+                    (after.vel[i][1] - before.vel[i0][1]) / dt,
+                ];
+                inertia += ((p[0] - c[0]) * acc[0] + (p[1] - c[1]) * acc[1]) * prm.mass_membrane;
+            }
+            x[r][15] = inertia / per;
+        }
+        if sum.is_empty() {
+            sum = vec![[0.0; 19]; x.len()];
+        }
+        for (acc, v) in sum.iter_mut().zip(&x) {
+            for k in 0..19 {
+                acc[k] += v[k] / 40.0;
+            }
+        }
+    }
+    for (ci, v) in sum.iter().enumerate() {
+        println!("cell {ci}: means over the later half, 40 samples; virials over P, in E_S");
+        for (k, name) in NAMES.iter().enumerate() {
+            let scale = if k == 16 || k == 18 { 1.0 } else { prm.es };
+            println!("  {name:<58} {:+.5}", v[k] / scale);
+        }
+    }
+    Ok(())
+}
