@@ -292,3 +292,65 @@ fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
         "two neighbours excluded: a node still felt {max2}"
     );
 }
+
+#[test]
+fn in_fluid_the_bonded_pairs_balance_a_uniform_pressure_that_their_exclusion_leaves() {
+    // The same question for the seeded shear cell, with plasma and cytoplasm
+    // on both sides of the ring: a uniform pressure (a 1 % excess, ρ = ρ0
+    // everywhere) should exert no force on the membrane. Its virial over the
+    // perimeter, Σ d·F / P, is the mean tension it would add (README, "What
+    // stretches the membrane"). With every pair kept the fluid's pushes
+    // nearly cancel the ring neighbours'; excluding the bonded pair leaves
+    // the fluid's inward push, a line tension that shortens the membrane.
+    // Measured at the seeded state: -0.020 E_S with every pair, -0.121 with
+    // the bonded pair excluded (and -0.079, +0.019 at kt = 1 of the run).
+    use rbc_sph::cpu::grid::{sort_state, Grid, Neighbors};
+    use rbc_sph::cpu::{bonds_of, pressure::pressure};
+    use rbc_sph::state::Kind;
+    let scene = Scene::load(std::path::Path::new("cases/shear-coarse.toml"), &[]).unwrap();
+    let geo = rbc_sph::scene::seed::geometry(&scene);
+    let (mut s, rings) = rbc_sph::scene::seed::seed(&scene);
+    let mut prm = Params::new(&scene);
+    prm.epsilon = 0.0; // the artificial stress is not a uniform pressure's
+    let g = Grid::new(&geo, 2.0 * prm.h);
+    let ranges = sort_state(&g, &mut s);
+    let nb = Neighbors::build(&g, &ranges, &s.pos, prm.h);
+    let slots = s.slots();
+    let n = s.len();
+    let rho = vec![prm.rho0; n];
+    let p = vec![0.01 * prm.rho0 * prm.c * prm.c; n];
+    let ring = &rings[0];
+    let poly = rbc_sph::analysis::ring_polygon(&geo, ring, &slots, &s);
+    let (per, _) = perimeter_area(&poly);
+    let m = poly.len() as f64;
+    let c = poly
+        .iter()
+        .fold([0.0, 0.0], |a, q| [a[0] + q[0] / m, a[1] + q[1] / m]);
+    let level_tension = |k: u32| {
+        let mut acc = vec![[0.0; 2]; n];
+        let bonds = bonds_of(&rings, k);
+        pressure(
+            &nb, &s.pos, &rho, &p, &s.kind, &s.id, &bonds, &prm, &mut acc,
+        );
+        let virial: f64 = poly
+            .iter()
+            .enumerate()
+            .map(|(k, q)| {
+                let i = slots[ring.first_id as usize + k] as usize;
+                assert_eq!(s.kind[i], Kind::Membrane as u32);
+                ((q[0] - c[0]) * acc[i][0] + (q[1] - c[1]) * acc[i][1]) * prm.mass_membrane
+            })
+            .sum();
+        virial / per / prm.es
+    };
+    let (kept, excluded) = (level_tension(0), level_tension(1));
+    eprintln!("uniform pressure's tension share: {kept:+.4} E_S (all pairs), {excluded:+.4} E_S (bonded pair excluded)");
+    assert!(
+        excluded < -0.05,
+        "excluding the bonded pair should leave an inward pull of several % of E_S, got {excluded}"
+    );
+    assert!(
+        kept.abs() < 0.5 * excluded.abs(),
+        "with every pair kept a uniform pressure should pull far less: {kept} against {excluded}"
+    );
+}
