@@ -15,14 +15,13 @@
 //! `cargo run --release --example tension -- cases/shear-coarse.toml [key=value...]`
 //! (the README's "What stretches the membrane" gives what it measured).
 
-use rbc_sph::backend::Backend;
-use rbc_sph::cpu::CpuBackend;
-use rbc_sph::cpu::{bending, density, eos, grid, skalak, wall};
+mod common;
+
+use rbc_sph::cpu::{bending, density, eos, grid, skalak, viscosity, wall};
 use rbc_sph::params::Params;
 use rbc_sph::physics::{skalak_tension, ETA2_OVER_H2};
 use rbc_sph::scene::seed;
 use rbc_sph::state::{Geometry, Kind, Ring, State};
-use rbc_sph::Scene;
 
 /// Names of the budget's entries, in order.
 const NAMES: [&str; 19] = [
@@ -113,14 +112,8 @@ fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f
                 let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
                 let base = mj * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
                     / (s.rho[i] * s.rho[j] * (r2 + eta2));
-                let av = if prm.viscosity_central {
-                    let coef =
-                        4.0 * base * (vij[0] * q.r[0] + vij[1] * q.r[1]) * q.dwdr / r2.sqrt();
-                    [coef * q.r[0], coef * q.r[1]]
-                } else {
-                    let coef = base * r2.sqrt() * q.dwdr;
-                    [coef * vij[0], coef * vij[1]]
-                };
+                let av =
+                    viscosity::pair_acceleration(base, q.r, r2, q.dwdr, vij, prm.viscosity_central);
                 v[3 + class] += dot(av);
                 if s.kind[j] == mem && bonded.is_some_and(|b| b.contains(&s.id[j])) {
                     return;
@@ -152,60 +145,31 @@ fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let scene = Scene::load(std::path::Path::new(&args[0]), &args[1..])?;
-    let geo = seed::geometry(&scene);
-    let (initial, rings) = seed::seed(&scene);
-    let plan = rbc_sph::Plan::new(&scene, &rings, &initial, &geo);
-    let prm = Params::new(&scene);
-    let dt = plan.dt;
-    let mut b = CpuBackend::new(geo, prm, plan, rings.clone(), initial);
-    let until = scene.file.run.until;
-    b.advance((0.5 * until / dt) as u64)?;
-    let every = ((0.5 * until / dt) / 40.0).max(2.0) as u64;
-    let mut sum: Vec<[f64; 19]> = Vec::new();
-    for _ in 0..40 {
-        b.advance(every - 1)?;
-        let before = b.state();
-        b.advance(1)?;
-        let after = b.state();
-        let mut x = budget(&geo, &rings, &prm, &after);
+    let (prm, sum) = common::later_half_mean(40, |x| {
+        let mut v = budget(x.geo, x.rings, x.prm, x.state);
         // Node inertia: m (v(t) - v(t - Δt)) / Δt, its virial over P.
-        let slots = after.slots();
-        let slots0 = before.slots();
-        for (r, ring) in rings.iter().enumerate() {
-            let poly = rbc_sph::analysis::ring_polygon(&geo, ring, &slots, &after);
+        let (slots, slots0) = (x.state.slots(), x.before.slots());
+        for (r, ring) in x.rings.iter().enumerate() {
+            let poly = rbc_sph::analysis::ring_polygon(x.geo, ring, &slots, x.state);
             let m = poly.len() as f64;
             let c = poly
                 .iter()
                 .fold([0.0, 0.0], |a, p| [a[0] + p[0] / m, a[1] + p[1] / m]);
-            let per: f64 = (0..poly.len())
-                .map(|k| {
-                    let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-                    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
-                })
-                .sum();
+            let (per, _) = seed::perimeter_area(&poly);
             let mut inertia = 0.0;
             for (k, p) in poly.iter().enumerate() {
                 let id = ring.first_id as usize + k;
                 let (i, i0) = (slots[id] as usize, slots0[id] as usize);
                 let acc = [
-                    (after.vel[i][0] - before.vel[i0][0]) / dt,
-                    (after.vel[i][1] - before.vel[i0][1]) / dt,
+                    (x.state.vel[i][0] - x.before.vel[i0][0]) / x.dt,
+                    (x.state.vel[i][1] - x.before.vel[i0][1]) / x.dt,
                 ];
-                inertia += ((p[0] - c[0]) * acc[0] + (p[1] - c[1]) * acc[1]) * prm.mass_membrane;
+                inertia += ((p[0] - c[0]) * acc[0] + (p[1] - c[1]) * acc[1]) * x.prm.mass_membrane;
             }
-            x[r][15] = inertia / per;
+            v[r][15] = inertia / per;
         }
-        if sum.is_empty() {
-            sum = vec![[0.0; 19]; x.len()];
-        }
-        for (acc, v) in sum.iter_mut().zip(&x) {
-            for k in 0..19 {
-                acc[k] += v[k] / 40.0;
-            }
-        }
-    }
+        v
+    })?;
     for (ci, v) in sum.iter().enumerate() {
         println!("cell {ci}: means over the later half, 40 samples; virials over P, in E_S");
         for (k, name) in NAMES.iter().enumerate() {

@@ -8,14 +8,13 @@
 //! `cargo run --release --example torque -- cases/ring-circle.toml [key=value...]`
 //! (the README's circular-ring section gives what it measured).
 
-use rbc_sph::backend::Backend;
-use rbc_sph::cpu::CpuBackend;
+mod common;
+
 use rbc_sph::cpu::{bending, grid, pressure, skalak, viscosity, wall};
 use rbc_sph::params::Params;
 use rbc_sph::physics::ETA2_OVER_H2;
 use rbc_sph::scene::seed;
 use rbc_sph::state::Kind;
-use rbc_sph::Scene;
 
 /// Per cell: `[Ω, viscosity, skalak, bending, pressure, body-body viscous,
 /// body-outside viscous, pressure on membrane nodes from outside, pressure on
@@ -105,14 +104,8 @@ fn budget(
                 let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
                 let base = prm.mass_of(s.kind[j]) * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
                     / (s.rho[i] * s.rho[j] * (r2 + eta2));
-                let a = if prm.viscosity_central {
-                    let coef =
-                        4.0 * base * (vij[0] * q.r[0] + vij[1] * q.r[1]) * q.dwdr / r2.sqrt();
-                    [coef * q.r[0], coef * q.r[1]]
-                } else {
-                    let coef = base * r2.sqrt() * q.dwdr;
-                    [coef * vij[0], coef * vij[1]]
-                };
+                let a =
+                    viscosity::pair_acceleration(base, q.r, r2, q.dwdr, vij, prm.viscosity_central);
                 tv[usize::from(!body[j])] += mi * cross(d, a);
             });
         }
@@ -171,31 +164,7 @@ fn budget(
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let scene = Scene::load(std::path::Path::new(&args[0]), &args[1..])?;
-    let geo = seed::geometry(&scene);
-    let (initial, rings) = seed::seed(&scene);
-    let plan = rbc_sph::Plan::new(&scene, &rings, &initial, &geo);
-    let prm = Params::new(&scene);
-    let dt = plan.dt;
-    let mut b = CpuBackend::new(geo, prm, plan, rings.clone(), initial);
-    let until = scene.file.run.until;
-    // Sample the later half, 40 times.
-    b.advance((0.5 * until / dt) as u64)?;
-    let every = ((0.5 * until / dt) / 40.0).max(1.0) as u64;
-    let mut sum: Vec<[f64; 11]> = Vec::new();
-    for _ in 0..40 {
-        b.advance(every)?;
-        let x = budget(&geo, &rings, &prm, &b.state());
-        if sum.is_empty() {
-            sum = vec![[0.0; 11]; x.len()];
-        }
-        for (acc, v) in sum.iter_mut().zip(&x) {
-            for k in 0..11 {
-                acc[k] += v[k] / 40.0;
-            }
-        }
-    }
+    let (_, sum) = common::later_half_mean(40, |x| budget(x.geo, x.rings, x.prm, x.state))?;
     for (ci, v) in sum.iter().enumerate() {
         println!("cell {ci}: mean over the later half of 40 samples");
         println!(

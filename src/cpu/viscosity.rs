@@ -15,6 +15,30 @@ use crate::physics::ETA2_OVER_H2;
 use crate::state::Kind;
 use rayon::prelude::*;
 
+/// One pair's viscous acceleration on `i` from `j`, given
+/// `base = m_j (μ_i + μ_j) / (ρ_i ρ_j (r_ij² + 0.01h²))`, `r_ij`, its square,
+/// `dW/dr` and `v_ij` (ghost velocities for walls): Morris' form (eq. 2.15)
+/// along `v_ij`, or the central form along `r_ij`.
+#[inline]
+pub fn pair_acceleration(
+    base: f64,
+    r: [f64; 2],
+    r2: f64,
+    dwdr: f64,
+    vij: [f64; 2],
+    central: bool,
+) -> [f64; 2] {
+    if central {
+        // ∇_i W_ij = (dW/dr / r) r_ij
+        let coef = 4.0 * base * (vij[0] * r[0] + vij[1] * r[1]) * dwdr / r2.sqrt();
+        [coef * r[0], coef * r[1]]
+    } else {
+        // r_ij · ∇_i W_ij = r dW/dr
+        let coef = base * r2.sqrt() * dwdr;
+        [coef * vij[0], coef * vij[1]]
+    }
+}
+
 /// Viscous acceleration of every moving particle (walls get zero).
 pub fn viscosity(
     nb: &Neighbors,
@@ -49,18 +73,9 @@ pub fn viscosity(
                 let vij = [vi[0] - ghost_vel[j][0], vi[1] - ghost_vel[j][1]];
                 let [m_j, mu_j] = by_kind[kind[j] as usize];
                 let base = m_j * (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
-                if prm.viscosity_central {
-                    // ∇_i W_ij = (dW/dr / r) r_ij
-                    let coef =
-                        4.0 * base * (vij[0] * q.r[0] + vij[1] * q.r[1]) * q.dwdr / r2.sqrt();
-                    s[0] += coef * q.r[0];
-                    s[1] += coef * q.r[1];
-                } else {
-                    // r_ij · ∇_i W_ij = r dW/dr
-                    let coef = base * r2.sqrt() * q.dwdr;
-                    s[0] += coef * vij[0];
-                    s[1] += coef * vij[1];
-                }
+                let a = pair_acceleration(base, q.r, r2, q.dwdr, vij, prm.viscosity_central);
+                s[0] += a[0];
+                s[1] += a[1];
             });
             *a = s;
         });
