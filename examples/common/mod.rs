@@ -23,13 +23,16 @@ pub struct Sample<'a> {
     pub state: &'a State,
 }
 
+/// The scene's parameters and the mean budget of each cell.
+pub type Means<const N: usize> = (Params, Vec<[f64; N]>);
+
 /// Run the scene named on the command line to half its `run.until`, then
 /// take `samples` evenly spaced samples of `budget` (one array per cell) to
 /// its end, and return their mean per cell.
 pub fn later_half_mean<const N: usize>(
     samples: usize,
     mut budget: impl FnMut(&Sample) -> Vec<[f64; N]>,
-) -> Result<(Params, Vec<[f64; N]>), Box<dyn std::error::Error>> {
+) -> Result<Means<N>, Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let case = args.first().ok_or("usage: CASE [key=value...]")?;
     let scene = Scene::load(std::path::Path::new(case), &args[1..])?;
