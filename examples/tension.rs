@@ -17,7 +17,7 @@
 
 mod common;
 
-use rbc_sph::cpu::{bending, density, eos, grid, skalak, viscosity, wall};
+use rbc_sph::cpu::{bending, density, eos, skalak, viscosity, wall};
 use rbc_sph::params::Params;
 use rbc_sph::physics::{skalak_tension, ETA2_OVER_H2};
 use rbc_sph::scene::seed;
@@ -48,17 +48,16 @@ const NAMES: [&str; 19] = [
 
 /// One sample's budget per ring, each entry a virial over the perimeter.
 fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f64; 19]> {
-    let g = grid::Grid::new(geo, 2.0 * prm.h);
-    let mut s = state.clone();
-    let ranges = grid::sort_state(&g, &mut s);
-    let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
-    let slots = s.slots();
+    let common::Sorted {
+        mut s,
+        nb,
+        slots,
+        ghost,
+    } = common::sorted(geo, prm, state);
     let n = s.len();
     density::density(&nb, &s.pos, &s.kind, prm, &mut s.rho);
     eos::eos(&s.rho, &s.kind, prm, &mut s.p);
     wall::wall_pressure(&nb, &s.pos, &s.kind, prm, &mut s.rho, &mut s.p);
-    let mut ghost = vec![[0.0; 2]; n];
-    wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
     let mut a_sk = vec![[0.0; 2]; n];
     skalak::skalak(geo, rings, &slots, &s.pos, prm, &mut a_sk);
     let mut a_b = vec![[0.0; 2]; n];
@@ -66,12 +65,7 @@ fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f
     let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
     let mem = Kind::Membrane as u32;
-    // The mean pressure of the moving particles: a level whose pair sums
-    // vanish only on a symmetric arrangement.
-    let (p_sum, moving) = (0..n)
-        .filter(|&i| s.kind[i] != Kind::Wall as u32)
-        .fold((0.0, 0usize), |(sum, m), i| (sum + s.p[i], m + 1));
-    let p_mean = p_sum / moving as f64;
+    let p_mean = common::mean_pressure(&s);
     let mut out = Vec::new();
     for ring in rings {
         let poly = rbc_sph::analysis::ring_polygon(geo, ring, &slots, &s);

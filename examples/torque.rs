@@ -10,7 +10,7 @@
 
 mod common;
 
-use rbc_sph::cpu::{bending, grid, pressure, skalak, viscosity, wall};
+use rbc_sph::cpu::{bending, pressure, skalak, viscosity};
 use rbc_sph::params::Params;
 use rbc_sph::physics::ETA2_OVER_H2;
 use rbc_sph::scene::seed;
@@ -27,14 +27,13 @@ fn budget(
     prm: &Params,
     state: &rbc_sph::state::State,
 ) -> Vec<[f64; 11]> {
-    let g = grid::Grid::new(geo, 2.0 * prm.h);
-    let mut s = state.clone();
-    let ranges = grid::sort_state(&g, &mut s);
-    let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
-    let slots = s.slots();
+    let common::Sorted {
+        s,
+        nb,
+        slots,
+        ghost,
+    } = common::sorted(geo, prm, state);
     let n = s.len();
-    let mut ghost = vec![[0.0; 2]; n];
-    wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
     let mut a_visc = vec![[0.0; 2]; n];
     viscosity::viscosity(&nb, &s.pos, &ghost, &s.rho, &s.kind, prm, &mut a_visc);
     let mut a_sk = vec![[0.0; 2]; n];
@@ -46,12 +45,7 @@ fn budget(
     pressure::pressure(
         &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, &mut a_p,
     );
-    // The mean pressure of the moving particles: the level whose pair sums
-    // vanish only on a symmetric arrangement.
-    let (p_sum, moving) = (0..n)
-        .filter(|&i| s.kind[i] != Kind::Wall as u32)
-        .fold((0.0, 0usize), |(sum, m), i| (sum + s.p[i], m + 1));
-    let p_mean = p_sum / moving as f64;
+    let p_mean = common::mean_pressure(&s);
     let mut out = Vec::new();
     for ring in rings {
         let nodes: Vec<usize> = (0..ring.len())

@@ -303,7 +303,7 @@ fn in_fluid_the_bonded_pairs_balance_a_uniform_pressure_that_their_exclusion_lea
     // nearly cancel the ring neighbours'; excluding the bonded pair leaves
     // the fluid's inward push, a line tension that shortens the membrane.
     // Measured at the seeded state: -0.020 E_S with every pair, -0.121 with
-    // the bonded pair excluded (and -0.079, +0.019 at kt = 1 of the run).
+    // the bonded pair excluded (+0.019 and -0.079 at kt = 1 of the run).
     use rbc_sph::cpu::grid::{sort_state, Grid, Neighbors};
     use rbc_sph::cpu::{bonds_of, pressure::pressure};
     use rbc_sph::state::Kind;

@@ -70,3 +70,40 @@ pub fn later_half_mean<const N: usize>(
     }
     Ok((prm, sum))
 }
+
+/// A sample's state sorted into the grid, with its neighbour table, the
+/// id → slot table and the walls' ghost velocities (Adami et al. 2012).
+pub struct Sorted {
+    pub s: State,
+    pub nb: rbc_sph::cpu::grid::Neighbors,
+    pub slots: Vec<u32>,
+    pub ghost: Vec<[f64; 2]>,
+}
+
+/// Sort `state` as the stages see it.
+pub fn sorted(geo: &Geometry, prm: &Params, state: &State) -> Sorted {
+    use rbc_sph::cpu::{grid, wall};
+    let g = grid::Grid::new(geo, 2.0 * prm.h);
+    let mut s = state.clone();
+    let ranges = grid::sort_state(&g, &mut s);
+    let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
+    let slots = s.slots();
+    let mut ghost = vec![[0.0; 2]; s.len()];
+    wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
+    Sorted {
+        s,
+        nb,
+        slots,
+        ghost,
+    }
+}
+
+/// The mean pressure of the moving particles: a level whose pair sums vanish
+/// only on a symmetric arrangement.
+pub fn mean_pressure(s: &State) -> f64 {
+    let wall = rbc_sph::state::Kind::Wall as u32;
+    let (sum, moving) = (0..s.len())
+        .filter(|&i| s.kind[i] != wall)
+        .fold((0.0, 0usize), |(sum, m), i| (sum + s.p[i], m + 1));
+    sum / moving as f64
+}
