@@ -131,7 +131,9 @@ fn budget(
                         return;
                     }
                 }
-                let full = pressure::pair_term(pi, ri, s.p[j], s.rho[j], q.w, prm);
+                let pj = s.p[j] / (s.rho[j] * s.rho[j]);
+                let rj = pressure::artificial_r(s.p[j], s.rho[j], prm);
+                let full = pressure::pair_term(pi, ri, pj, rj, q.w, prm);
                 let level = p_mean / (s.rho[i] * s.rho[i]) + p_mean / (s.rho[j] * s.rho[j]);
                 let g = -prm.mass_of(s.kind[j]) * q.dwdr / r2.sqrt();
                 let torque = |term: f64| mi * cross(d, [g * term * q.r[0], g * term * q.r[1]]);

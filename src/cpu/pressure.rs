@@ -19,17 +19,30 @@ pub fn artificial_r(p: f64, rho: f64, prm: &Params) -> f64 {
     }
 }
 
+/// The artificial stress's part of a pair term, `R_ij f_ij⁴` (eq. 2.17), from
+/// each side's `R` and `W_ij`; zero where the scheme has none.
+#[inline]
+pub fn artificial_term(ri: f64, rj: f64, w: f64, prm: &Params) -> f64 {
+    let f = w / prm.w_dx;
+    let f2 = f * f;
+    (ri + rj) * f2 * f2
+}
+
 /// The pair term `p_i/ρ_i² + p_j/ρ_j² + R_ij f_ij⁴` (eqs. 2.14, 2.17) from
 /// each side's `p/ρ²` and `R` (`pi`, `ri`; `pj`, `rj`) and `W_ij`.
 #[inline]
 pub fn pair_term(pi: f64, ri: f64, pj: f64, rj: f64, w: f64, prm: &Params) -> f64 {
     let mut term = pi + pj;
-    if prm.epsilon > 0.0 || prm.epsilon_positive > 0.0 {
-        let f = w / prm.w_dx;
-        let f2 = f * f;
-        term += (ri + rj) * f2 * f2;
+    if has_artificial_stress(prm) {
+        term += artificial_term(ri, rj, w, prm);
     }
     term
+}
+
+/// Whether the scheme has an artificial stress term (ε or ε₊ non-zero).
+#[inline]
+pub fn has_artificial_stress(prm: &Params) -> bool {
+    prm.epsilon > 0.0 || prm.epsilon_positive > 0.0
 }
 
 /// Pressure acceleration of every moving particle (walls get zero).
