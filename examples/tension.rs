@@ -17,11 +17,9 @@
 
 mod common;
 
-use rbc_sph::cpu::{bending, density, eos, skalak, viscosity, wall};
-use rbc_sph::params::Params;
+use rbc_sph::cpu::{bending, density, eos, pressure, skalak, viscosity, wall};
 use rbc_sph::physics::{skalak_tension, ETA2_OVER_H2};
-use rbc_sph::scene::seed;
-use rbc_sph::state::{Geometry, Kind, Ring, State};
+use rbc_sph::state::Kind;
 
 /// Names of the budget's entries, in order.
 const NAMES: [&str; 19] = [
@@ -47,13 +45,15 @@ const NAMES: [&str; 19] = [
 ];
 
 /// One sample's budget per ring, each entry a virial over the perimeter.
-fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f64; 19]> {
+fn budget(x: &common::Sample) -> Vec<[f64; 19]> {
+    let (geo, rings, prm) = (x.geo, x.rings, x.prm);
     let common::Sorted {
         mut s,
         nb,
         slots,
         ghost,
-    } = common::sorted(geo, prm, state);
+    } = common::sorted(geo, prm, x.state);
+    let slots0 = x.before.slots();
     let n = s.len();
     density::density(&nb, &s.pos, &s.kind, prm, &mut s.rho);
     eos::eos(&s.rho, &s.kind, prm, &mut s.p);
@@ -91,8 +91,14 @@ fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f
             let dot = |f: [f64; 2]| (d[0] * f[0] + d[1] * f[1]) * mi / per;
             v[1] += dot(a_sk[i]);
             v[2] += dot(a_b[i]);
+            // Node inertia: m (v(t) - v(t - Δt)) / Δt.
+            let i0 = slots0[ring.first_id as usize + k] as usize;
+            v[15] += dot([
+                (s.vel[i][0] - x.before.vel[i0][0]) / x.dt,
+                (s.vel[i][1] - x.before.vel[i0][1]) / x.dt,
+            ]);
             let pi = s.p[i] / (s.rho[i] * s.rho[i]);
-            let ri = rbc_sph::cpu::pressure::artificial_r(s.p[i], s.rho[i], prm);
+            let ri = pressure::artificial_r(s.p[i], s.rho[i], prm);
             let bonded = bonds.get(s.id[i] as usize);
             nb.for_each(i, &s.pos, |q| {
                 let r2 = q.r2();
@@ -114,16 +120,15 @@ fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f
                 }
                 // The pressure pair (eqs. 2.14, 2.17), split into its parts.
                 let pj = s.p[j] / (s.rho[j] * s.rho[j]);
-                let rj = rbc_sph::cpu::pressure::artificial_r(s.p[j], s.rho[j], prm);
-                let f = q.w / prm.w_dx;
-                let art = if prm.epsilon > 0.0 || prm.epsilon_positive > 0.0 {
-                    (ri + rj) * f * f * f * f
+                let rj = pressure::artificial_r(s.p[j], s.rho[j], prm);
+                let art = if pressure::has_artificial_stress(prm) {
+                    pressure::artificial_term(ri, rj, q.w, prm)
                 } else {
                     0.0
                 };
                 let g = -mj * q.dwdr / r2.sqrt();
                 let ap = |t: f64| dot([g * t * q.r[0], g * t * q.r[1]]);
-                v[7 + class] += ap(pi + pj + art);
+                v[7 + class] += ap(pressure::pair_term(pi, ri, pj, rj, q.w, prm));
                 v[11] += ap(pi);
                 v[12] += ap(pj);
                 v[13] += ap(art);
@@ -139,31 +144,7 @@ fn budget(geo: &Geometry, rings: &[Ring], prm: &Params, state: &State) -> Vec<[f
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let (prm, sum) = common::later_half_mean(40, |x| {
-        let mut v = budget(x.geo, x.rings, x.prm, x.state);
-        // Node inertia: m (v(t) - v(t - Δt)) / Δt, its virial over P.
-        let (slots, slots0) = (x.state.slots(), x.before.slots());
-        for (r, ring) in x.rings.iter().enumerate() {
-            let poly = rbc_sph::analysis::ring_polygon(x.geo, ring, &slots, x.state);
-            let m = poly.len() as f64;
-            let c = poly
-                .iter()
-                .fold([0.0, 0.0], |a, p| [a[0] + p[0] / m, a[1] + p[1] / m]);
-            let (per, _) = seed::perimeter_area(&poly);
-            let mut inertia = 0.0;
-            for (k, p) in poly.iter().enumerate() {
-                let id = ring.first_id as usize + k;
-                let (i, i0) = (slots[id] as usize, slots0[id] as usize);
-                let acc = [
-                    (x.state.vel[i][0] - x.before.vel[i0][0]) / x.dt,
-                    (x.state.vel[i][1] - x.before.vel[i0][1]) / x.dt,
-                ];
-                inertia += ((p[0] - c[0]) * acc[0] + (p[1] - c[1]) * acc[1]) * x.prm.mass_membrane;
-            }
-            v[r][15] = inertia / per;
-        }
-        v
-    })?;
+    let (prm, sum) = common::later_half_mean(40, budget)?;
     for (ci, v) in sum.iter().enumerate() {
         println!("cell {ci}: means over the later half, 40 samples; virials over P, in E_S");
         for (k, name) in NAMES.iter().enumerate() {
