@@ -24,11 +24,16 @@ def stretch(t, c):
     return lo
 
 
-args = sys.argv[1:]
-c = 2e4
-if "--C" in args:
-    k = args.index("--C")
-    c = float(args[k + 1])
-    del args[k:k + 2]
-for t in map(float, args):
-    print(f"T = {t:.4f} E_S: perimeter change {100 * (stretch(t, c) - 1):+.2f} %")
+def main():
+    args = sys.argv[1:]
+    c = 2e4
+    if "--C" in args:
+        k = args.index("--C")
+        c = float(args[k + 1])
+        del args[k:k + 2]
+    for t in map(float, args):
+        print(f"T = {t:.4f} E_S: perimeter change {100 * (stretch(t, c) - 1):+.2f} %")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,405 @@
+#!/usr/bin/env python3
+"""The tension that creeping flow asks of a shear cell's membrane, for the
+shape and treading the SPH run gives it.
+
+The tension budget (`examples/tension.rs`) says what holds the SPH membrane
+at its length. This script asks the continuum the same question: take the
+membrane polygon of one of a run's ParaView frames, hold that shape still in
+the scene's sheared box (periodic in x, walls at y = 0 and H moving at
+-+kH/2), let its material tread round it, and solve Stokes flow inside and
+outside with Taylor-Hood (P2-P1) finite elements on a mesh whose interface
+vertices include the membrane nodes. The fluid's force on each node (the
+finite-element reactions of both sides, handed to the segment's two nodes
+by the hat functions, which keeps the force and the virial exact) must be
+balanced by the springs and bending:
+
+    T_k t_k - T_(k-1) t_(k-1) + F_bend,i + F_fluid,i + dp (l n)_i = 0,
+
+with `T_k` the tension of segment k (unknown), `t_k` its unit vector,
+`F_bend` the element bending groups' force of the model (the same formula as
+`cpu::bending`, about the rest curvature of the frame at t = 0) and `dp` the
+pressure inside over outside (unknown: creeping flow with the boundary's
+velocity prescribed fixes each side's pressure only up to a constant). The
+2N equations in N + 1 unknowns are solved by least squares; how well they
+close says how near the SPH shape is to one the continuum could hold still.
+
+The treading: in steady tank-treading the shape is still and the nodes pass
+every point at one rate, so a node moves along the contour at `Q l`, with
+`l` the local spacing and `Q` nodes per unit time (the flux of the
+tangential field is corrected to zero by a uniform normal part). `Q` is
+taken two ways: the rate at which the flow round the held shape leaves it
+torque-free (the continuum's own), and the SPH nodes' mean in the frame.
+
+Units: k = a = 1 and the plasma viscosity mu; stresses scale with mu k, so
+the tension in E_S is G (= mu k a / E_S) times the tension in mu k a.
+
+Needs numpy, scipy, scikit-fem and gmsh (`pip install numpy scipy
+scikit-fem gmsh`). Usage:
+
+    python3 docs/scripts/membrane_stokes.py RUN_DIR FRAME... [--G 0.234]
+        [--EB-hat 2.63e-3] [--C 2e4] [--viscosity-ratio 1]
+        [--length 8] [--height 4] [--h-body 0.5] [--h-far 0.2]
+
+FRAME is the number in `vtk/particles_NNNNNN.vtp`; `vtk/particles_000000.vtp`
+gives the rest lengths and curvatures. `--h-body` is the mesh size at the
+membrane as a fraction of the mean segment (README, "What the continuum asks
+of the membrane").
+"""
+
+import argparse
+import math
+import os
+import re
+import sys
+
+import gmsh
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, MeshTri, asm, bmat
+from skfem.helpers import ddot, div, sym_grad
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from stokes_box import periodic_map  # noqa: E402
+from uniform_stretch import stretch, tension as skalak_over_es  # noqa: E402
+from vtp import load  # noqa: E402
+
+
+def ring(run, frame):
+    """Membrane nodes (counter-clockwise, node order) and their velocities."""
+    _, mem = load(f"{run}/vtk/particles_{frame:06d}.vtp")
+    return mem["Points"][:, :2].copy(), mem["velocity"][:, :2].copy()
+
+
+def frame_times(run):
+    """Simulated time of each ParaView frame, by frame number."""
+    pvd = open(f"{run}/particles.pvd").read()
+    return {int(f): float(t) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="vtk/particles_(\d+).vtp"', pvd)}
+
+
+def axis_angle(x):
+    """Angle of the polygon's major axis (second moments of its nodes about their mean)."""
+    d = x - x.mean(0)
+    sxx, syy, sxy = np.mean(d[:, 0] ** 2), np.mean(d[:, 1] ** 2), np.mean(d[:, 0] * d[:, 1])
+    return 0.5 * math.atan2(2 * sxy, sxx - syy)
+
+
+def shape_rotation(run, frame, times):
+    """The shape's rate of turn at a frame, from the major axis at the frames either side."""
+    keys = sorted(times)
+    i = keys.index(frame)
+    if i == 0 or i == len(keys) - 1:
+        return 0.0
+    a, b = keys[i - 1], keys[i + 1]
+    turn = axis_angle(ring(run, b)[0]) - axis_angle(ring(run, a)[0])
+    turn = (turn + math.pi / 2) % math.pi - math.pi / 2
+    return turn / (times[b] - times[a])
+
+
+def three_point_curvature(p0, p1, p2):
+    """As `physics::three_point_curvature` (positive where concave)."""
+    a, b, c = p1 - p0, p2 - p1, p2 - p0
+    cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return -2.0 * cross / (np.linalg.norm(a, axis=-1) * np.linalg.norm(b, axis=-1) * np.linalg.norm(c, axis=-1))
+
+
+def curvatures(x):
+    return three_point_curvature(np.roll(x, 1, 0), x, np.roll(x, -1, 0))
+
+
+def bending_forces(x, kappa0, eb):
+    """As `cpu::bending`: F_i = (M_(i+1) - M_i) n_i / l_i + (M_(i-1) - M_i) n_(i-1) / l_(i-1)."""
+    m = eb * (curvatures(x) - kappa0)
+    d = np.roll(x, -1, 0) - x
+    l2 = np.sum(d * d, 1)
+    n_over_l = np.stack([-d[:, 1] / l2, d[:, 0] / l2], 1)  # left normal over l, segment k -> k+1
+    mp, mm = np.roll(m, -1), np.roll(m, 1)
+    return (mp - m)[:, None] * n_over_l + (mm - m)[:, None] * np.roll(n_over_l, 1, 0)
+
+
+def mesh(x, length, height, h_body, h_far):
+    """Conforming meshes of the fluid outside (periodic in x) and inside the polygon."""
+    gmsh.initialize()
+    gmsh.option.setNumber("General.Terminal", 0)
+    geo = gmsh.model.geo
+    n = len(x)
+    pts = [geo.addPoint(px, py, 0.0) for px, py in x]
+    seg = [geo.addLine(pts[i], pts[(i + 1) % n]) for i in range(n)]
+    corner = [geo.addPoint(*c, 0.0) for c in [(0, 0), (length, 0), (length, height), (0, height)]]
+    bottom, right = geo.addLine(corner[0], corner[1]), geo.addLine(corner[1], corner[2])
+    top, left = geo.addLine(corner[2], corner[3]), geo.addLine(corner[3], corner[0])
+    hole = geo.addCurveLoop(seg)
+    outer = geo.addPlaneSurface([geo.addCurveLoop([bottom, right, top, left]), hole])
+    inner = geo.addPlaneSurface([hole])
+    geo.synchronize()
+    translate = [1, 0, 0, length, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
+    gmsh.model.mesh.setPeriodic(1, [right], [left], translate)
+    dist = gmsh.model.mesh.field.add("Distance")
+    gmsh.model.mesh.field.setNumbers(dist, "CurvesList", seg)
+    gmsh.model.mesh.field.setNumber(dist, "Sampling", 50)
+    thr = gmsh.model.mesh.field.add("Threshold")
+    gmsh.model.mesh.field.setNumber(thr, "InField", dist)
+    gmsh.model.mesh.field.setNumber(thr, "SizeMin", h_body)
+    gmsh.model.mesh.field.setNumber(thr, "SizeMax", h_far)
+    gmsh.model.mesh.field.setNumber(thr, "DistMin", 0.05)
+    gmsh.model.mesh.field.setNumber(thr, "DistMax", 1.5)
+    gmsh.model.mesh.field.setAsBackgroundMesh(thr)
+    for opt in ["Mesh.MeshSizeExtendFromBoundary", "Mesh.MeshSizeFromPoints", "Mesh.MeshSizeFromCurvature"]:
+        gmsh.option.setNumber(opt, 0)
+    gmsh.model.mesh.generate(2)
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    xy = coords.reshape(-1, 3)[:, :2]
+    index = {t: i for i, t in enumerate(tags)}
+    out = []
+    for surf in (outer, inner):
+        etypes, _, enodes = gmsh.model.mesh.getElements(2, surf)
+        tri = np.array([index[t] for t in enodes[list(etypes).index(2)]]).reshape(-1, 3)
+        used = np.unique(tri)
+        remap = -np.ones(len(xy), dtype=int)
+        remap[used] = np.arange(len(used))
+        out.append(MeshTri(np.ascontiguousarray(xy[used].T), np.ascontiguousarray(remap[tri].T)))
+    gmsh.finalize()
+    return out
+
+
+def on_polygon(p, x):
+    """Segment index k and parameter s in [0, 1) of points p lying on the polygon (k = -1 if not)."""
+    a, b = x, np.roll(x, -1, 0)
+    d = b - a
+    l2 = np.sum(d * d, 1)
+    rel = p[:, None, :] - a[None, :, :]
+    s = np.clip(np.sum(rel * d[None], 2) / l2[None], 0.0, 1.0)
+    gap = np.linalg.norm(rel - s[..., None] * d[None], axis=2)
+    k = np.argmin(gap, 1)
+    ok = gap[np.arange(len(p)), k] < 1e-9
+    return np.where(ok, k, -1), s[np.arange(len(p)), k]
+
+
+class Side:
+    """One fluid region: its Stokes system, and the interface's dofs in it."""
+
+    def __init__(self, m, x, mu, periodic_length=None, height=None):
+        self.ub = Basis(m, ElementVector(ElementTriP2()))
+        self.pb = self.ub.with_element(ElementTriP1())
+
+        @BilinearForm
+        def visc(u, v, w):
+            return 2.0 * mu * ddot(sym_grad(u), sym_grad(v))
+
+        @BilinearForm
+        def divergence(p, v, w):
+            return div(v) * p
+
+        A = asm(visc, self.ub)
+        B = asm(divergence, self.pb, self.ub)
+        self.K = bmat([[A, -B], [-B.T, None]], "csr")
+        nu, npr = self.ub.N, self.pb.N
+        self.nu = nu
+        ntot = nu + npr
+        target = np.arange(ntot)
+        if periodic_length is not None:
+            tol = 1e-7 * periodic_length
+            for comp in range(2):
+                idx = np.arange(comp, nu, 2)
+                target[idx] = idx[periodic_map(self.ub.doflocs[:, idx], periodic_length, tol)]
+            target[nu:] = nu + periodic_map(self.pb.doflocs, periodic_length, tol)
+        keep, self.inverse = np.unique(target, return_inverse=True)
+        self.P = sp.csr_matrix((np.ones(ntot), (np.arange(ntot), self.inverse)), shape=(ntot, len(keep)))
+        locs = self.ub.doflocs
+        bnd = np.zeros(nu, dtype=bool)
+        bnd[self.ub.get_dofs().flatten()] = True
+        self.comp = np.arange(nu) % 2
+        k, s = on_polygon(locs.T, x)
+        self.iface = bnd & (k >= 0)
+        self.seg, self.s = k, s
+        self.wall = np.zeros(nu, dtype=bool)
+        if height is not None:
+            tol = 1e-7 * height
+            self.wall = bnd & ((np.abs(locs[1]) < tol) | (np.abs(locs[1] - height) < tol))
+        self.height = height
+        fixed_full = np.zeros(ntot, dtype=bool)
+        fixed_full[:nu] = self.iface | self.wall
+        fixed_full[nu] = True  # the pressure's constant
+        self.fixed_full = fixed_full
+        self.fixed = (self.P.T @ fixed_full.astype(float)) > 0
+        Kr = self.P.T @ self.K @ self.P
+        self.Kfc = Kr[~self.fixed][:, self.fixed]
+        self.lu = spla.splu(Kr[~self.fixed][:, ~self.fixed].tocsc())
+
+    def solve(self, iface_velocity, wall_speed=0.0):
+        """Reactions at the interface dofs (force of the boundary on the fluid), for
+        interface velocities given as a function of (segment, s) and walls at -+wall_speed."""
+        g = np.zeros(self.K.shape[0])
+        u = np.zeros(self.nu)
+        vel = iface_velocity(self.seg[self.iface], self.s[self.iface])
+        u[self.iface] = np.where(self.comp[self.iface] == 0, vel[:, 0], vel[:, 1])
+        if self.height is not None:
+            y = self.ub.doflocs[1]
+            uw = np.where(y > self.height / 2, wall_speed, -wall_speed)
+            sel = self.wall & (self.comp == 0)
+            u[sel] = uw[sel]
+        g[: self.nu] = u
+        gr = np.zeros(self.P.shape[1])
+        gr[self.inverse[self.fixed_full]] = g[self.fixed_full]
+        sol = gr.copy()
+        sol[~self.fixed] = self.lu.solve(-(self.Kfc @ gr[self.fixed]))
+        r = self.K @ (self.P @ sol)
+        return r[: self.nu]
+
+    def to_nodes(self, r, n):
+        """The reactions handed to the nodes of their segment by the hat functions."""
+        f = np.zeros((n, 2))
+        idx = np.where(self.iface)[0]
+        for j in idx:
+            k, s, c = self.seg[j], self.s[j], self.comp[j]
+            f[k, c] += (1.0 - s) * r[j]
+            f[(k + 1) % n, c] += s * r[j]
+        return f
+
+
+def analyse(x, v, x0, args, spin=0.0):
+    n = len(x)
+    mu = 1.0
+    d = np.roll(x, -1, 0) - x
+    l = np.linalg.norm(d, axis=1)
+    t = d / l[:, None]
+    out_n = np.stack([t[:, 1], -t[:, 0]], 1)  # counter-clockwise ring: the right normal points out
+    l0 = np.linalg.norm(np.roll(x0, -1, 0) - x0, axis=1)
+    kappa0 = curvatures(x0)
+    perimeter, perimeter0 = l.sum(), l0.sum()
+    area = 0.5 * np.sum(x[:, 0] * np.roll(x[:, 1], -1) - np.roll(x[:, 0], -1) * x[:, 1])
+    centre = x.mean(0)
+    # Tangent at a node and the local spacing; treading at unit Q.
+    tn = np.roll(x, -1, 0) - np.roll(x, 1, 0)
+    tn /= np.linalg.norm(tn, axis=1)[:, None]
+    ln = 0.5 * (l + np.roll(l, 1))
+    nn = np.stack([tn[:, 1], -tn[:, 0]], 1)
+    w = tn * ln[:, None]
+    # Zero flux through the polygon with the field linear along each segment.
+    flux = np.sum(l * np.sum(0.5 * (w + np.roll(w, -1, 0)) * out_n, 1))
+    nflux = np.sum(l * np.sum(0.5 * (nn + np.roll(nn, -1, 0)) * out_n, 1))
+    w = w - (flux / nflux) * nn
+    rel = x - x.mean(0)
+    turning = spin * np.stack([-rel[:, 1], rel[:, 0]], 1)  # the shape's own turn about its centre
+    q_sph = np.mean(np.sum((v - turning) * tn, 1) / ln)
+
+    def field(nodal):
+        return lambda k, s: (1.0 - s)[:, None] * nodal[k] + s[:, None] * nodal[(k + 1) % n]
+
+    zero = np.zeros((n, 2))
+    m_out, m_in = mesh(x, args.length, args.height, args.h_body * perimeter / n, args.h_far)
+    outside = Side(m_out, x, mu, periodic_length=args.length, height=args.height)
+    inside = Side(m_in, x, mu * args.viscosity_ratio)
+    wall = 0.5 * args.height  # k H / 2
+    # Fluid forces on the nodes: minus the reactions of both sides.
+    f_shear = -outside.to_nodes(outside.solve(field(zero), wall), n)
+    f_tread = -(outside.to_nodes(outside.solve(field(w)), n) + inside.to_nodes(inside.solve(field(w)), n))
+    # A rigid turn strains neither side's fluid inside; outside it drives a flow.
+    f_shear += -outside.to_nodes(outside.solve(field(turning)), n)
+    rel = x - centre
+
+    def torque(f):
+        return np.sum(rel[:, 0] * f[:, 1] - rel[:, 1] * f[:, 0])
+
+    q_free = -torque(f_shear) / torque(f_tread)
+    eb = args.EB_hat * mu / args.G  # E_B = Ê_B E_S a², E_S = mu k a / G
+    es = mu / args.G
+    f_bend = bending_forces(x, kappa0, eb)
+    t_sph = es * np.array([skalak_over_es(lam, args.C) for lam in l / l0])
+    # Least squares for T_k and dp.
+    M = np.zeros((2 * n, n + 1))
+    for k in range(n):
+        M[2 * k : 2 * k + 2, k] += t[k]
+        M[2 * ((k + 1) % n) : 2 * ((k + 1) % n) + 2, k] -= t[k]
+    pn = 0.5 * (l[:, None] * out_n + np.roll(l[:, None] * out_n, 1, 0))
+    M[:, n] = pn.reshape(-1)
+    rows = []
+    for name, q in [("torque-free", q_free), ("SPH's", q_sph)]:
+        f_fluid = f_shear + q * f_tread
+        rhs = -(f_bend + f_fluid).reshape(-1)
+        sol, *_ = np.linalg.lstsq(M, rhs, rcond=None)
+        T, dp = sol[:n], sol[n]
+        resid = M @ sol - rhs
+        mean_t = np.sum(T * l) / perimeter
+        virial = (np.sum(rel * f_fluid) + 2 * area * dp) / perimeter
+        rows.append((name, q, mean_t / es, virial / es, dp / es, T / es,
+                     np.linalg.norm(resid) / np.linalg.norm(f_fluid.reshape(-1))))
+    mean_sph = np.sum(t_sph * l) / perimeter / es
+    return dict(n=n, dP=perimeter / perimeter0 - 1, area=area, rows=rows, mean_sph=mean_sph,
+                t_sph=t_sph / es, torque_rate=(q_free, q_sph), l_mean=perimeter / n,
+                f_scale=np.linalg.norm(f_shear.reshape(-1)))
+
+
+def check(args):
+    """A torque-free circle treading as a rigid body: omega/k = 0.4856 in the 8 x 8 box
+    (stokes_box.py), zero mean tension, and no pressure jump."""
+    n = 63
+    phi = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+    x = np.stack([4 + np.cos(phi), 4 + np.sin(phi)], 1)
+    args.length, args.height, args.EB_hat = 8.0, 8.0, 0.0
+    r = analyse(x, np.zeros_like(x), x, args)
+    omega = -r["torque_rate"][0] * 2 * math.sin(math.pi / n)
+    _, _, mean_t, virial, dp, T, _ = r["rows"][0]
+    print(f"circle, 63 nodes, 8 x 8 box: omega/k {omega:.5f} (stokes_box.py: 0.48557), "
+          f"mean tension {mean_t:+.1e} E_S (virial {virial:+.1e}), dp {dp:+.1e} E_S/a, "
+          f"T from {T.min():+.4f} to {T.max():+.4f} (the shear's strain, mean zero)")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", nargs="?")
+    ap.add_argument("frames", type=int, nargs="*")
+    ap.add_argument("--G", type=float, default=0.234)
+    ap.add_argument("--EB-hat", dest="EB_hat", type=float, default=2.63e-3)
+    ap.add_argument("--C", type=float, default=2e4)
+    ap.add_argument("--viscosity-ratio", type=float, default=1.0)
+    ap.add_argument("--length", type=float, default=8.0)
+    ap.add_argument("--height", type=float, default=4.0)
+    ap.add_argument("--h-body", type=float, default=0.5, help="mesh size at the membrane, in segments")
+    ap.add_argument("--h-far", type=float, default=0.2, help="mesh size far from it, in a")
+    ap.add_argument("--profile", action="store_true", help="print the tension along the membrane")
+    ap.add_argument("--still", action="store_true", help="hold the shape still (not turning as between its frames)")
+    ap.add_argument("--check", action="store_true",
+                    help="a circle of 63 nodes in an 8 x 8 box instead: it must turn at stokes_box.py's rate")
+    args = ap.parse_args()
+    if args.check:
+        check(args)
+        return
+    if args.run is None or not args.frames:
+        ap.error("give RUN_DIR and FRAME..., or --check")
+    x0, _ = ring(args.run, 0)
+    times = frame_times(args.run)
+    table, pairs = [], []
+    for frame in args.frames:
+        x, v = ring(args.run, frame)
+        spin = 0.0 if args.still else shape_rotation(args.run, frame, times)
+        r = analyse(x, v, x0, args, spin)
+        print(f"frame {frame} (kt = {times[frame]:.2f}): {r['n']} nodes, perimeter change {100 * r['dP']:+.2f} %, "
+              f"shape turning at {spin:+.4f} k, SPH springs' mean tension {r['mean_sph']:.4f} E_S")
+        line = [100 * r["dP"], r["mean_sph"]]
+        for name, q, mean_t, virial, dp, T, res in r["rows"]:
+            print(f"  {name:12s} Q = {q:8.4f} nodes/(1/k): continuum T̄ {mean_t:.4f} E_S "
+                  f"(virial {virial:.4f}), dp {dp:+.3f} E_S/a, T from {T.min():+.3f} to {T.max():+.3f}, "
+                  f"uniform stretch {100 * (stretch(mean_t, args.C) - 1):+.2f} %, "
+                  f"balance residual {100 * res:.1f} % of the fluid force")
+            line += [q, mean_t, virial]
+            if args.profile:
+                for k in range(r["n"]):
+                    print(f"    segment {k:3d}: continuum {T[k]:+.4f}, SPH {r['t_sph'][k]:+.4f}")
+        table.append(line)
+        pairs.append(np.stack([r["rows"][1][5], r["t_sph"]], 1))
+    if len(table) > 1:
+        m = np.mean(table, 0)
+        print(f"mean of {len(table)} frames: perimeter change {m[0]:+.2f} %, SPH springs {m[1]:.4f} E_S; "
+              f"torque-free Q {m[2]:.4f}: continuum T̄ {m[3]:.4f} E_S (virial {m[4]:.4f}, uniform stretch "
+              f"{100 * (stretch(m[3], args.C) - 1):+.2f} %); SPH's Q {m[5]:.4f}: continuum T̄ {m[6]:.4f} E_S "
+              f"(virial {m[7]:.4f}, uniform stretch {100 * (stretch(m[6], args.C) - 1):+.2f} %)")
+        # The SPH springs' tension segment by segment against the continuum's (SPH's Q).
+        both = np.concatenate(pairs)
+        slope, offset = np.polyfit(both[:, 0], both[:, 1], 1)
+        corr = np.corrcoef(both[:, 0], both[:, 1])[0, 1]
+        print(f"segment by segment over the frames: SPH T = {slope:.3f} x continuum T {offset:+.4f} E_S "
+              f"(correlation {corr:.3f}; continuum T from {both[:, 0].min():+.3f} to {both[:, 0].max():+.3f} E_S)")
+
+if __name__ == "__main__":
+    main()
