@@ -23,12 +23,15 @@ velocity prescribed fixes each side's pressure only up to a constant). The
 2N equations in N + 1 unknowns are solved by least squares; how well they
 close says how near the SPH shape is to one the continuum could hold still.
 
-The treading: in steady tank-treading the shape is still and the nodes pass
-every point at one rate, so a node moves along the contour at `Q l`, with
-`l` the local spacing and `Q` nodes per unit time (the flux of the
-tangential field is corrected to zero by a uniform normal part). `Q` is
-taken two ways: the rate at which the flow round the held shape leaves it
-torque-free (the continuum's own), and the SPH nodes' mean in the frame.
+The membrane's velocity, three ways. In steady tank-treading the shape
+turns at most slowly and the nodes pass every point at one rate, so a node
+moves along the contour at `Q l`, with `l` the local spacing and `Q` nodes
+per unit time, on top of the shape's own turn (its major axis's rate between
+the frames either side; `--still` leaves it out). `Q` is taken as the rate
+that leaves the cell torque-free in the flow round it (the continuum's own),
+and as the SPH nodes' mean. The third way takes the SPH nodes' velocities as
+they are, normal motion and jitter included. Each field is made free of flux
+through the polygon by a uniform normal part, as the fluid inside requires.
 
 Units: k = a = 1 and the plasma viscosity mu; stresses scale with mu k, so
 the tension in E_S is G (= mu k a / E_S) times the tension in mu k a.
@@ -38,12 +41,16 @@ scikit-fem gmsh`). Usage:
 
     python3 docs/scripts/membrane_stokes.py RUN_DIR FRAME... [--G 0.234]
         [--EB-hat 2.63e-3] [--C 2e4] [--viscosity-ratio 1]
-        [--length 8] [--height 4] [--h-body 0.5] [--h-far 0.2]
+        [--length 8] [--height 4] [--h-body 0.5] [--h-far 0.2] [--still] [--profile]
+    python3 docs/scripts/membrane_stokes.py --check
 
 FRAME is the number in `vtk/particles_NNNNNN.vtp`; `vtk/particles_000000.vtp`
 gives the rest lengths and curvatures. `--h-body` is the mesh size at the
-membrane as a fraction of the mean segment (README, "What the continuum asks
-of the membrane").
+membrane as a fraction of the mean segment. With several frames it prints
+their means, and the SPH springs' tension segment by segment against the
+continuum's as a straight-line fit. `--check` solves a circle treading as a
+rigid body in an 8 x 8 box, whose torque-free rate `stokes_box.py` gives
+(README, "What the continuum asks of the membrane").
 """
 
 import argparse
@@ -85,12 +92,11 @@ def axis_angle(x):
 
 
 def shape_rotation(run, frame, times):
-    """The shape's rate of turn at a frame, from the major axis at the frames either side."""
+    """The shape's rate of turn at a frame, from the major axis at the frames either side
+    (the frame itself and its neighbour at the first and last)."""
     keys = sorted(times)
     i = keys.index(frame)
-    if i == 0 or i == len(keys) - 1:
-        return 0.0
-    a, b = keys[i - 1], keys[i + 1]
+    a, b = keys[max(i - 1, 0)], keys[min(i + 1, len(keys) - 1)]
     turn = axis_angle(ring(run, b)[0]) - axis_angle(ring(run, a)[0])
     turn = (turn + math.pi / 2) % math.pi - math.pi / 2
     return turn / (times[b] - times[a])
@@ -274,11 +280,15 @@ def analyse(x, v, x0, args, spin=0.0):
     tn /= np.linalg.norm(tn, axis=1)[:, None]
     ln = 0.5 * (l + np.roll(l, 1))
     nn = np.stack([tn[:, 1], -tn[:, 0]], 1)
-    w = tn * ln[:, None]
-    # Zero flux through the polygon with the field linear along each segment.
-    flux = np.sum(l * np.sum(0.5 * (w + np.roll(w, -1, 0)) * out_n, 1))
-    nflux = np.sum(l * np.sum(0.5 * (nn + np.roll(nn, -1, 0)) * out_n, 1))
-    w = w - (flux / nflux) * nn
+
+    def flux_free(u):
+        """u less the uniform normal part that makes its flux through the polygon zero
+        (u linear along each segment, as the elements carry it)."""
+        flux = np.sum(l * np.sum(0.5 * (u + np.roll(u, -1, 0)) * out_n, 1))
+        nflux = np.sum(l * np.sum(0.5 * (nn + np.roll(nn, -1, 0)) * out_n, 1))
+        return u - (flux / nflux) * nn
+
+    w = flux_free(tn * ln[:, None])
     rel = x - x.mean(0)
     turning = spin * np.stack([-rel[:, 1], rel[:, 0]], 1)  # the shape's own turn about its centre
     q_sph = np.mean(np.sum((v - turning) * tn, 1) / ln)
@@ -296,6 +306,9 @@ def analyse(x, v, x0, args, spin=0.0):
     f_tread = -(outside.to_nodes(outside.solve(field(w)), n) + inside.to_nodes(inside.solve(field(w)), n))
     # A rigid turn strains neither side's fluid inside; outside it drives a flow.
     f_shear += -outside.to_nodes(outside.solve(field(turning)), n)
+    # The third way: the SPH nodes' own velocities, normal motion and jitter included.
+    u_nodes = field(flux_free(v))
+    f_nodes = -(outside.to_nodes(outside.solve(u_nodes, wall), n) + inside.to_nodes(inside.solve(u_nodes), n))
     rel = x - centre
 
     def torque(f):
@@ -314,8 +327,9 @@ def analyse(x, v, x0, args, spin=0.0):
     pn = 0.5 * (l[:, None] * out_n + np.roll(l[:, None] * out_n, 1, 0))
     M[:, n] = pn.reshape(-1)
     rows = []
-    for name, q in [("torque-free", q_free), ("SPH's", q_sph)]:
-        f_fluid = f_shear + q * f_tread
+    for name, q, f_fluid in [("torque-free", q_free, f_shear + q_free * f_tread),
+                             ("SPH's", q_sph, f_shear + q_sph * f_tread),
+                             ("SPH nodes'", q_sph, f_nodes)]:
         rhs = -(f_bend + f_fluid).reshape(-1)
         sol, *_ = np.linalg.lstsq(M, rhs, rcond=None)
         T, dp = sol[:n], sol[n]
@@ -326,8 +340,7 @@ def analyse(x, v, x0, args, spin=0.0):
                      np.linalg.norm(resid) / np.linalg.norm(f_fluid.reshape(-1))))
     mean_sph = np.sum(t_sph * l) / perimeter / es
     return dict(n=n, dP=perimeter / perimeter0 - 1, area=area, rows=rows, mean_sph=mean_sph,
-                t_sph=t_sph / es, torque_rate=(q_free, q_sph), l_mean=perimeter / n,
-                f_scale=np.linalg.norm(f_shear.reshape(-1)))
+                t_sph=t_sph / es, torque_rate=(q_free, q_sph))
 
 
 def check(args):
@@ -378,7 +391,7 @@ def main():
               f"shape turning at {spin:+.4f} k, SPH springs' mean tension {r['mean_sph']:.4f} E_S")
         line = [100 * r["dP"], r["mean_sph"]]
         for name, q, mean_t, virial, dp, T, res in r["rows"]:
-            print(f"  {name:12s} Q = {q:8.4f} nodes/(1/k): continuum T̄ {mean_t:.4f} E_S "
+            print(f"  {name:11s} Q = {q:8.4f} nodes/(1/k): continuum T̄ {mean_t:.4f} E_S "
                   f"(virial {virial:.4f}), dp {dp:+.3f} E_S/a, T from {T.min():+.3f} to {T.max():+.3f}, "
                   f"uniform stretch {100 * (stretch(mean_t, args.C) - 1):+.2f} %, "
                   f"balance residual {100 * res:.1f} % of the fluid force")
@@ -393,7 +406,8 @@ def main():
         print(f"mean of {len(table)} frames: perimeter change {m[0]:+.2f} %, SPH springs {m[1]:.4f} E_S; "
               f"torque-free Q {m[2]:.4f}: continuum T̄ {m[3]:.4f} E_S (virial {m[4]:.4f}, uniform stretch "
               f"{100 * (stretch(m[3], args.C) - 1):+.2f} %); SPH's Q {m[5]:.4f}: continuum T̄ {m[6]:.4f} E_S "
-              f"(virial {m[7]:.4f}, uniform stretch {100 * (stretch(m[6], args.C) - 1):+.2f} %)")
+              f"(virial {m[7]:.4f}, uniform stretch {100 * (stretch(m[6], args.C) - 1):+.2f} %); the SPH nodes' "
+              f"velocities: continuum T̄ {m[9]:.4f} E_S (virial {m[10]:.4f})")
         # The SPH springs' tension segment by segment against the continuum's (SPH's Q).
         both = np.concatenate(pairs)
         slope, offset = np.polyfit(both[:, 0], both[:, 1], 1)
