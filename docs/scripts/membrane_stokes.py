@@ -334,13 +334,75 @@ def analyse(x, v, x0, args, spin=0.0):
         sol, *_ = np.linalg.lstsq(M, rhs, rcond=None)
         T, dp = sol[:n], sol[n]
         resid = M @ sol - rhs
+        # How much of the misfit is node-scale: the normal residual's power at wavelengths under 4 segments.
+        power = np.abs(np.fft.rfft(np.sum(resid.reshape(-1, 2) * nn, 1))) ** 2
+        short = power[len(power) // 2:].sum() / power.sum()
         mean_t = np.sum(T * l) / perimeter
         virial = (np.sum(rel * f_fluid) + 2 * area * dp) / perimeter
+        # The perimeter the continuum's tensions give, segment by segment through eq. 2.4.
+        stretched = np.sum(l0 * np.array([stretch(tk / es, args.C) for tk in T])) / perimeter0 - 1
         rows.append((name, q, mean_t / es, virial / es, dp / es, T / es,
-                     np.linalg.norm(resid) / np.linalg.norm(f_fluid.reshape(-1))))
+                     (np.linalg.norm(resid) / np.linalg.norm(f_fluid.reshape(-1)), short), stretched))
     mean_sph = np.sum(t_sph * l) / perimeter / es
     return dict(n=n, dP=perimeter / perimeter0 - 1, area=area, rows=rows, mean_sph=mean_sph,
                 t_sph=t_sph / es, torque_rate=(q_free, q_sph))
+
+
+def shape_nodes(kind, aspect, angle_deg, perimeter, n, centre):
+    """n nodes at equal arc length, counter-clockwise from the end of the major axis, on an
+    ellipse or a stadium (a rectangle with round ends) of the given L/B and perimeter."""
+    if kind == "stadium":
+        r = perimeter / (4 * (aspect - 1) + 2 * math.pi)
+        half = (aspect - 1) * r  # half the straight side
+        s = np.arange(n) * perimeter / n
+        # Arc length from the right end's middle: quarter arc, top side, left arc, bottom side, quarter arc.
+        pieces = [math.pi * r / 2, 2 * half, math.pi * r, 2 * half, math.pi * r / 2]
+        ends = np.cumsum(pieces)
+        pts = []
+        for si in s:
+            if si < ends[0]:
+                a = si / r
+                pts.append((half + r * math.cos(a), r * math.sin(a)))
+            elif si < ends[1]:
+                pts.append((half - (si - ends[0]), r))
+            elif si < ends[2]:
+                a = math.pi / 2 + (si - ends[1]) / r
+                pts.append((-half + r * math.cos(a), r * math.sin(a)))
+            elif si < ends[3]:
+                pts.append((-half + (si - ends[2]), -r))
+            else:
+                a = -math.pi / 2 + (si - ends[3]) / r
+                pts.append((half + r * math.cos(a), r * math.sin(a)))
+        p = np.array(pts)
+    else:
+        # Ellipse: semi-axes (aspect b, b); equal arc length by inverting a fine table.
+        phi = np.linspace(0.0, 2 * math.pi, 200001)
+        e = np.stack([aspect * np.cos(phi), np.sin(phi)], 1)
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(e, axis=0), axis=1))])
+        p = e * (perimeter / arc[-1])
+        arc *= perimeter / arc[-1]
+        at = np.interp(np.arange(n) * perimeter / n, arc, phi)
+        p = np.stack([np.interp(at, phi, p[:, 0]), np.interp(at, phi, p[:, 1])], 1)
+    a = math.radians(angle_deg)
+    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    return p @ rot.T + np.asarray(centre)
+
+
+def ideal(args):
+    """A shape of the user's L/B, inclination and perimeter, treading torque-free; no bending
+    (no rest shape to bend about), so the tension balances the fluid alone."""
+    p0 = 4.9285  # Evans-Fung perimeter (PHYSICS.md §5), a = 1
+    x = shape_nodes(args.shape, args.aspect, args.angle, p0 * (1 + args.perimeter_change), args.nodes,
+                    (args.length / 2, args.height / 2))
+    args.EB_hat = 0.0
+    x0 = x / (1 + args.perimeter_change)  # rest lengths l/(1 + change); bending is off
+    r = analyse(x, np.zeros_like(x), x0, args)
+    name, q, mean_t, virial, dp, T, res, stretched = r["rows"][0]
+    print(f"{args.shape}, L/B {args.aspect:g}, inclination {args.angle:g} deg, perimeter {100 * args.perimeter_change:+.2f} %,"
+          f" area {r['area']:.4f} a² ({100 * (r['area'] / 0.8910 - 1):+.1f} % against the cell's 0.8910),"
+          f" {args.nodes} nodes: torque-free Q {q:.4f}, continuum T̄ {mean_t:.4f} E_S (virial {virial:.4f}),"
+          f" perimeter change at its tensions {100 * stretched:+.2f} %"
+          f" (uniform stretch {100 * (stretch(mean_t, args.C) - 1):+.2f} %)")
 
 
 def check(args):
@@ -352,7 +414,7 @@ def check(args):
     args.length, args.height, args.EB_hat = 8.0, 8.0, 0.0
     r = analyse(x, np.zeros_like(x), x, args)
     omega = -r["torque_rate"][0] * 2 * math.sin(math.pi / n)
-    _, _, mean_t, virial, dp, T, _ = r["rows"][0]
+    _, _, mean_t, virial, dp, T, _, _ = r["rows"][0]
     print(f"circle, 63 nodes, 8 x 8 box: omega/k {omega:.5f} (stokes_box.py: 0.48557), "
           f"mean tension {mean_t:+.1e} E_S (virial {virial:+.1e}), dp {dp:+.1e} E_S/a, "
           f"T from {T.min():+.4f} to {T.max():+.4f} (the shear's strain, mean zero)")
@@ -374,7 +436,17 @@ def main():
     ap.add_argument("--still", action="store_true", help="hold the shape still (not turning as between its frames)")
     ap.add_argument("--check", action="store_true",
                     help="a circle of 63 nodes in an 8 x 8 box instead: it must turn at stokes_box.py's rate")
+    ap.add_argument("--shape", choices=["ellipse", "stadium"],
+                    help="an ideal shape instead of a run's frame (with --aspect, --angle, --perimeter-change)")
+    ap.add_argument("--aspect", type=float, default=6.22, help="L/B of --shape")
+    ap.add_argument("--angle", type=float, default=13.0, help="inclination of --shape, degrees")
+    ap.add_argument("--perimeter-change", dest="perimeter_change", type=float, default=0.036,
+                    help="perimeter of --shape over the Evans-Fung 4.9285 a, less one")
+    ap.add_argument("--nodes", type=int, default=96, help="nodes of --shape")
     args = ap.parse_args()
+    if args.shape:
+        ideal(args)
+        return
     if args.check:
         check(args)
         return
@@ -390,12 +462,13 @@ def main():
         print(f"frame {frame} (kt = {times[frame]:.2f}): {r['n']} nodes, perimeter change {100 * r['dP']:+.2f} %, "
               f"shape turning at {spin:+.4f} k, SPH springs' mean tension {r['mean_sph']:.4f} E_S")
         line = [100 * r["dP"], r["mean_sph"]]
-        for name, q, mean_t, virial, dp, T, res in r["rows"]:
+        for name, q, mean_t, virial, dp, T, res, stretched in r["rows"]:
             print(f"  {name:11s} Q = {q:8.4f} nodes/(1/k): continuum T̄ {mean_t:.4f} E_S "
                   f"(virial {virial:.4f}), dp {dp:+.3f} E_S/a, T from {T.min():+.3f} to {T.max():+.3f}, "
-                  f"uniform stretch {100 * (stretch(mean_t, args.C) - 1):+.2f} %, "
-                  f"balance residual {100 * res:.1f} % of the fluid force")
-            line += [q, mean_t, virial]
+                  f"perimeter change at these tensions {100 * stretched:+.2f} % (uniform stretch "
+                  f"{100 * (stretch(mean_t, args.C) - 1):+.2f} %), balance residual {100 * res[0]:.1f} % of the fluid force "
+                  f"({100 * res[1]:.0f} % of its normal part's power at wavelengths under 4 segments)")
+            line += [q, mean_t, virial, 100 * stretched]
             if args.profile:
                 for k in range(r["n"]):
                     print(f"    segment {k:3d}: continuum {T[k]:+.4f}, SPH {r['t_sph'][k]:+.4f}")
@@ -403,11 +476,11 @@ def main():
         pairs.append(np.stack([r["rows"][1][5], r["t_sph"]], 1))
     if len(table) > 1:
         m = np.mean(table, 0)
-        print(f"mean of {len(table)} frames: perimeter change {m[0]:+.2f} %, SPH springs {m[1]:.4f} E_S; "
-              f"torque-free Q {m[2]:.4f}: continuum T̄ {m[3]:.4f} E_S (virial {m[4]:.4f}, uniform stretch "
-              f"{100 * (stretch(m[3], args.C) - 1):+.2f} %); SPH's Q {m[5]:.4f}: continuum T̄ {m[6]:.4f} E_S "
-              f"(virial {m[7]:.4f}, uniform stretch {100 * (stretch(m[6], args.C) - 1):+.2f} %); the SPH nodes' "
-              f"velocities: continuum T̄ {m[9]:.4f} E_S (virial {m[10]:.4f})")
+        print(f"mean of {len(table)} frames: perimeter change {m[0]:+.2f} %, SPH springs {m[1]:.4f} E_S")
+        for name, k in [("torque-free Q", 2), ("SPH's Q", 6), ("SPH nodes' velocities", 10)]:
+            print(f"  {name:22s} Q {m[k]:8.4f}: continuum T̄ {m[k + 1]:.4f} E_S (virial {m[k + 2]:.4f}), "
+                  f"perimeter change at its tensions {m[k + 3]:+.2f} % (uniform stretch "
+                  f"{100 * (stretch(m[k + 1], args.C) - 1):+.2f} %)")
         # The SPH springs' tension segment by segment against the continuum's (SPH's Q).
         both = np.concatenate(pairs)
         slope, offset = np.polyfit(both[:, 0], both[:, 1], 1)

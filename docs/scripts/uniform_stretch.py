@@ -17,7 +17,8 @@ def tension(lam, c):
 
 
 def stretch(t, c):
-    lo, hi = 1.0, 1.5
+    """lambda with tension(lambda) = t, for t in (T(0.5), T(1.5)); the law rises monotonically there."""
+    lo, hi = 0.5, 1.5
     for _ in range(60):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if tension(mid, c) < t else (lo, mid)
