@@ -7,7 +7,7 @@ frame: its distance to the membrane in dx (dx = 0.05 here, the contraction's),
 its pressure and density, the mean pressure of each kind among its neighbours
 within 2h (0.12), and its velocity relative to the nearby nodes.
 """
-import re, sys, glob, numpy as np
+import sys, glob, numpy as np
 from vtp import load
 files=sorted(glob.glob(sys.argv[1]+'/vtk/particles_*.vtp'))
 from matplotlib.path import Path

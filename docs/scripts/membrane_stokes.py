@@ -67,7 +67,7 @@ from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector
 from skfem.helpers import ddot, div, sym_grad
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from stokes_box import periodic_map  # noqa: E402
+from stokes_box import periodic_map, size_field  # noqa: E402
 from uniform_stretch import stretch, tension as skalak_over_es  # noqa: E402
 from vtp import load  # noqa: E402
 
@@ -140,18 +140,7 @@ def mesh(x, length, height, h_body, h_far):
     geo.synchronize()
     translate = [1, 0, 0, length, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
     gmsh.model.mesh.setPeriodic(1, [right], [left], translate)
-    dist = gmsh.model.mesh.field.add("Distance")
-    gmsh.model.mesh.field.setNumbers(dist, "CurvesList", seg)
-    gmsh.model.mesh.field.setNumber(dist, "Sampling", 50)
-    thr = gmsh.model.mesh.field.add("Threshold")
-    gmsh.model.mesh.field.setNumber(thr, "InField", dist)
-    gmsh.model.mesh.field.setNumber(thr, "SizeMin", h_body)
-    gmsh.model.mesh.field.setNumber(thr, "SizeMax", h_far)
-    gmsh.model.mesh.field.setNumber(thr, "DistMin", 0.05)
-    gmsh.model.mesh.field.setNumber(thr, "DistMax", 1.5)
-    gmsh.model.mesh.field.setAsBackgroundMesh(thr)
-    for opt in ["Mesh.MeshSizeExtendFromBoundary", "Mesh.MeshSizeFromPoints", "Mesh.MeshSizeFromCurvature"]:
-        gmsh.option.setNumber(opt, 0)
+    size_field(seg, h_body, h_far, 0.05, 1.5, 50)
     gmsh.model.mesh.generate(2)
     tags, coords, _ = gmsh.model.mesh.getNodes()
     xy = coords.reshape(-1, 3)[:, :2]

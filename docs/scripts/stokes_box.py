@@ -48,6 +48,24 @@ from skfem import (
 from skfem.helpers import ddot, div, dot, grad, mul, sym_grad
 
 
+def size_field(curves, h_near, h_far, dist_min, dist_max, sampling):
+    """Mesh size h_near within dist_min of the curves, growing to h_far at dist_max, and
+    nothing else setting it."""
+    field = gmsh.model.mesh.field
+    dist = field.add("Distance")
+    field.setNumbers(dist, "CurvesList", curves)
+    field.setNumber(dist, "Sampling", sampling)
+    thr = field.add("Threshold")
+    field.setNumber(thr, "InField", dist)
+    field.setNumber(thr, "SizeMin", h_near)
+    field.setNumber(thr, "SizeMax", h_far)
+    field.setNumber(thr, "DistMin", dist_min)
+    field.setNumber(thr, "DistMax", dist_max)
+    field.setAsBackgroundMesh(thr)
+    for opt in ["Mesh.MeshSizeExtendFromBoundary", "Mesh.MeshSizeFromPoints", "Mesh.MeshSizeFromCurvature"]:
+        gmsh.option.setNumber(opt, 0)
+
+
 def mesh_box(length, height, a, b, theta, h_body, h_far):
     """Triangles filling the box minus the body; nodes on x = 0 and x = length match."""
     gmsh.initialize()
@@ -71,19 +89,7 @@ def mesh_box(length, height, a, b, theta, h_body, h_far):
     translate = [1, 0, 0, length, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
     gmsh.model.mesh.setPeriodic(1, right, left, translate)
     # Fine at the body, where the torque is decided; coarse far away.
-    dist = gmsh.model.mesh.field.add("Distance")
-    gmsh.model.mesh.field.setNumbers(dist, "CurvesList", body_curves)
-    gmsh.model.mesh.field.setNumber(dist, "Sampling", 400)
-    thr = gmsh.model.mesh.field.add("Threshold")
-    gmsh.model.mesh.field.setNumber(thr, "InField", dist)
-    gmsh.model.mesh.field.setNumber(thr, "SizeMin", h_body)
-    gmsh.model.mesh.field.setNumber(thr, "SizeMax", h_far)
-    gmsh.model.mesh.field.setNumber(thr, "DistMin", 0.1 * a)
-    gmsh.model.mesh.field.setNumber(thr, "DistMax", 2.0 * a)
-    gmsh.model.mesh.field.setAsBackgroundMesh(thr)
-    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    size_field(body_curves, h_body, h_far, 0.1 * a, 2.0 * a, 400)
     gmsh.model.mesh.generate(2)
     tags, coords, _ = gmsh.model.mesh.getNodes()
     xy = coords.reshape(-1, 3)[:, :2]
@@ -95,7 +101,7 @@ def mesh_box(length, height, a, b, theta, h_body, h_far):
     used = np.unique(tri)
     remap = -np.ones(len(xy), dtype=int)
     remap[used] = np.arange(len(used))
-    return MeshTri(xy[used].T, remap[tri].T)
+    return MeshTri(np.ascontiguousarray(xy[used].T), np.ascontiguousarray(remap[tri].T))
 
 
 def periodic_map(locs, length, tol):
