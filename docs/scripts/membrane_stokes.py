@@ -304,6 +304,10 @@ def analyse(x, v, x0, args, spin=0.0):
         return np.sum(rel[:, 0] * f[:, 1] - rel[:, 1] * f[:, 0])
 
     q_free = -torque(f_shear) / torque(f_tread)
+    # How far the SPH nodes' own motion is from torque-free in this flow: the net torque,
+    # as the rigid turn of the shape that would cancel it.
+    unit_turn = np.stack([-rel[:, 1], rel[:, 0]], 1)
+    spin_error = -torque(f_nodes) / torque(-outside.to_nodes(outside.solve(field(unit_turn)), n))
     eb = args.EB_hat * mu / args.G  # E_B = Ê_B E_S a², E_S = mu k a / G
     es = mu / args.G
     f_bend = bending_forces(x, kappa0, eb)
@@ -334,7 +338,7 @@ def analyse(x, v, x0, args, spin=0.0):
                      (np.linalg.norm(resid) / np.linalg.norm(f_fluid.reshape(-1)), short), stretched))
     mean_sph = np.sum(t_sph * l) / perimeter / es
     return dict(n=n, dP=perimeter / perimeter0 - 1, area=area, rows=rows, mean_sph=mean_sph,
-                t_sph=t_sph / es, torque_rate=(q_free, q_sph))
+                t_sph=t_sph / es, torque_rate=(q_free, q_sph), spin_error=spin_error)
 
 
 def shape_nodes(kind, aspect, angle_deg, perimeter, n, centre):
@@ -449,8 +453,9 @@ def main():
         spin = 0.0 if args.still else shape_rotation(args.run, frame, times)
         r = analyse(x, v, x0, args, spin)
         print(f"frame {frame} (kt = {times[frame]:.2f}): {r['n']} nodes, perimeter change {100 * r['dP']:+.2f} %, "
-              f"shape turning at {spin:+.4f} k, SPH springs' mean tension {r['mean_sph']:.4f} E_S")
-        line = [100 * r["dP"], r["mean_sph"]]
+              f"shape turning at {spin:+.4f} k, SPH springs' mean tension {r['mean_sph']:.4f} E_S; "
+              f"the SPH nodes' motion is torque-free to a turn of {r['spin_error']:+.4f} k")
+        line = [100 * r["dP"], r["mean_sph"], abs(r["spin_error"])]
         for name, q, mean_t, virial, dp, T, res, stretched in r["rows"]:
             print(f"  {name:11s} Q = {q:8.4f} nodes/(1/k): continuum T̄ {mean_t:.4f} E_S "
                   f"(virial {virial:.4f}), dp {dp:+.3f} E_S/a, T from {T.min():+.3f} to {T.max():+.3f}, "
@@ -465,8 +470,9 @@ def main():
         pairs.append(np.stack([r["rows"][1][5], r["t_sph"]], 1))
     if len(table) > 1:
         m = np.mean(table, 0)
-        print(f"mean of {len(table)} frames: perimeter change {m[0]:+.2f} %, SPH springs {m[1]:.4f} E_S")
-        for name, k in [("torque-free Q", 2), ("SPH's Q", 6), ("SPH nodes' velocities", 10)]:
+        print(f"mean of {len(table)} frames: perimeter change {m[0]:+.2f} %, SPH springs {m[1]:.4f} E_S; "
+              f"the SPH nodes' motion torque-free to a turn of {m[2]:.4f} k (mean size)")
+        for name, k in [("torque-free Q", 3), ("SPH's Q", 7), ("SPH nodes' velocities", 11)]:
             print(f"  {name:22s} Q {m[k]:8.4f}: continuum T̄ {m[k + 1]:.4f} E_S (virial {m[k + 2]:.4f}), "
                   f"perimeter change at its tensions {m[k + 3]:+.2f} % (uniform stretch "
                   f"{100 * (stretch(m[k + 1], args.C) - 1):+.2f} %)")
