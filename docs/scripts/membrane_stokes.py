@@ -263,7 +263,8 @@ def analyse(x, v, x0, args, spin=0.0):
     kappa0 = curvatures(x0)
     perimeter, perimeter0 = l.sum(), l0.sum()
     area = 0.5 * np.sum(x[:, 0] * np.roll(x[:, 1], -1) - np.roll(x[:, 0], -1) * x[:, 1])
-    centre = x.mean(0)
+    rel = x - x.mean(0)
+    unit_turn = np.stack([-rel[:, 1], rel[:, 0]], 1)  # a rigid turn about the nodes' mean, at unit rate
     # Tangent at a node and the local spacing; treading at unit Q.
     tn = np.roll(x, -1, 0) - np.roll(x, 1, 0)
     tn /= np.linalg.norm(tn, axis=1)[:, None]
@@ -278,8 +279,7 @@ def analyse(x, v, x0, args, spin=0.0):
         return u - (flux / nflux) * nn
 
     w = flux_free(tn * ln[:, None])
-    rel = x - x.mean(0)
-    turning = spin * np.stack([-rel[:, 1], rel[:, 0]], 1)  # the shape's own turn about its centre
+    turning = spin * unit_turn  # the shape's own turn
     q_sph = np.mean(np.sum((v - turning) * tn, 1) / ln)
 
     def field(nodal):
@@ -298,7 +298,6 @@ def analyse(x, v, x0, args, spin=0.0):
     # The third way: the SPH nodes' own velocities, normal motion and jitter included.
     u_nodes = field(flux_free(v))
     f_nodes = -(outside.to_nodes(outside.solve(u_nodes, wall), n) + inside.to_nodes(inside.solve(u_nodes), n))
-    rel = x - centre
 
     def torque(f):
         return np.sum(rel[:, 0] * f[:, 1] - rel[:, 1] * f[:, 0])
@@ -306,7 +305,6 @@ def analyse(x, v, x0, args, spin=0.0):
     q_free = -torque(f_shear) / torque(f_tread)
     # How far the SPH nodes' own motion is from torque-free in this flow: the net torque,
     # as the rigid turn of the shape that would cancel it.
-    unit_turn = np.stack([-rel[:, 1], rel[:, 0]], 1)
     spin_error = -torque(f_nodes) / torque(-outside.to_nodes(outside.solve(field(unit_turn)), n))
     eb = args.EB_hat * mu / args.G  # E_B = Ê_B E_S a², E_S = mu k a / G
     es = mu / args.G
