@@ -54,6 +54,7 @@ rigid body in an 8 x 8 box, whose torque-free rate `stokes_box.py` gives
 """
 
 import argparse
+import functools
 import math
 import os
 import re
@@ -72,10 +73,17 @@ from uniform_stretch import stretch, tension as skalak_over_es  # noqa: E402
 from vtp import load  # noqa: E402
 
 
-def ring(run, frame):
-    """Membrane nodes (counter-clockwise, node order) and their velocities."""
+@functools.lru_cache(maxsize=None)
+def _ring(run, frame):
     _, mem = load(f"{run}/vtk/particles_{frame:06d}.vtp")
-    return mem["Points"][:, :2].copy(), mem["velocity"][:, :2].copy()
+    return mem["Points"][:, :2], mem["velocity"][:, :2]
+
+
+def ring(run, frame):
+    """Membrane nodes (counter-clockwise, node order) and their velocities; each file is
+    read once, as a frame's neighbours give its turn."""
+    x, v = _ring(run, frame)
+    return x.copy(), v.copy()
 
 
 def frame_times(run):
@@ -244,11 +252,10 @@ class Side:
     def to_nodes(self, r, n):
         """The reactions handed to the nodes of their segment by the hat functions."""
         f = np.zeros((n, 2))
-        idx = np.where(self.iface)[0]
-        for j in idx:
-            k, s, c = self.seg[j], self.s[j], self.comp[j]
-            f[k, c] += (1.0 - s) * r[j]
-            f[(k + 1) % n, c] += s * r[j]
+        j = np.where(self.iface)[0]
+        k, s, c = self.seg[j], self.s[j], self.comp[j]
+        np.add.at(f, (k, c), (1.0 - s) * r[j])
+        np.add.at(f, ((k + 1) % n, c), s * r[j])
         return f
 
 
