@@ -74,6 +74,11 @@ pub const WALL_PENETRATION_DX: f64 = 0.5;
 pub struct FlowMetrics {
     /// `max |ρ/ρ0 - 1|` over fluid and membrane particles.
     pub max_density_error: f64,
+    /// The root mean square of `ρ/ρ0 - 1` over the same particles: the
+    /// typical particle's density error beside the worst one's (0 in rows
+    /// of checkpoints written without it).
+    #[serde(default)]
+    pub rms_density_error: f64,
     /// Largest speed of a moving particle.
     pub max_speed: f64,
     /// Kinetic energy per unit depth.
@@ -97,6 +102,7 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
     let rho0 = scene.file.fluid.density;
     let mut m = FlowMetrics {
         max_density_error: 0.0,
+        rms_density_error: 0.0,
         max_speed: 0.0,
         kinetic_energy: 0.0,
         linf_error: None,
@@ -107,6 +113,7 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
         densest: 0,
     };
     let mut linf: Option<(f64, f64)> = None;
+    let (mut sq, mut counted) = (0.0, 0usize);
     for i in 0..s.len() {
         let k = Kind::from_u32(s.kind[i]);
         if !k.is_moving() {
@@ -123,6 +130,8 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
             continue;
         }
         let de = (s.rho[i] / rho0 - 1.0).abs();
+        sq += de * de;
+        counted += 1;
         if de > m.max_density_error {
             m.max_density_error = de;
             m.densest = s.id[i];
@@ -150,6 +159,9 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
             let cur = linf.get_or_insert((0.0, vref));
             cur.0 = cur.0.max(e);
         }
+    }
+    if counted > 0 {
+        m.rms_density_error = (sq / counted as f64).sqrt();
     }
     if let Some((e, vref)) = linf {
         m.linf_error = Some(e / vref);

@@ -348,7 +348,11 @@ fn print_result(summary: &rbc_sph::run::Summary) {
     if let Some(e) = m.linf_error {
         println!("linf_error = {:.4} %", 100.0 * e);
     }
-    println!("max_density_error = {:.4} %", 100.0 * m.max_density_error);
+    println!(
+        "max_density_error = {:.4} % (root mean square at its largest {:.4} %)",
+        100.0 * m.max_density_error,
+        100.0 * m.rms_density_error
+    );
     if let Some(d) = m.max_density_error_by_region {
         println!("  {}", d.describe(4));
     }

@@ -163,6 +163,9 @@ pub struct Metrics {
     pub decay_error: Option<f64>,
     /// Largest density error seen in the run.
     pub max_density_error: f64,
+    /// The largest, over the run's observations, of the root mean square
+    /// density error of the fluid and membrane particles.
+    pub rms_density_error: f64,
     /// The same on the membrane nodes, in the fluid within `2h` of a node and
     /// in the fluid farther away, each the largest of the run (scenes with
     /// cells).
@@ -710,6 +713,7 @@ fn summarize(
     let mut max_adrift = vec![0f64; rings.len()];
     let mut profile_errors = Vec::new();
     let mut max_density_error: f64 = 0.0;
+    let mut rms_density_error: f64 = 0.0;
     let mut by_region: Option<analysis::DensityErrorRegions> = None;
     let mut wall_crossings = 0;
     let tv = analysis::viscous_time(scene);
@@ -719,6 +723,7 @@ fn summarize(
     );
     for row in rows {
         max_density_error = max_density_error.max(row.flow.max_density_error);
+        rms_density_error = rms_density_error.max(row.flow.rms_density_error);
         if let Some(r) = row.density_regions {
             by_region = Some(by_region.map_or(r, |b| b.max(r)));
         }
@@ -783,6 +788,7 @@ fn summarize(
         profile_errors,
         decay_error: end.flow.decay_error,
         max_density_error,
+        rms_density_error,
         max_density_error_by_region: by_region,
         seeded_density_error: p.seeded.0,
         seeded_density_error_by_region: p.seeded.1,

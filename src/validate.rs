@@ -218,7 +218,11 @@ pub fn validation(quick: bool, backend: BackendChoice) -> Result<Vec<Check>> {
     });
     out.push(Check {
         name: "rest: max density error".into(),
-        measured: pct(m.max_density_error),
+        measured: format!(
+            "{} (root mean square {})",
+            pct(m.max_density_error),
+            pct(m.rms_density_error)
+        ),
         expected: "< 1 %".into(),
         pass: m.max_density_error < 0.01,
         seconds: 0.0,
@@ -868,7 +872,12 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
             check(
                 "shear: max density error",
                 match m.max_density_error_by_region {
-                    Some(d) => format!("{} ({})", pct(m.max_density_error), d.describe(3)),
+                    Some(d) => format!(
+                        "{} ({}; root mean square {})",
+                        pct(m.max_density_error),
+                        d.describe(3),
+                        pct(m.rms_density_error)
+                    ),
                     None => pct(m.max_density_error),
                 },
                 "< 1 %",

@@ -203,6 +203,25 @@ fn a_cell_run_splits_its_density_error_by_region() {
         m["max_density_error"].as_f64().unwrap(),
         "{parts:?}"
     );
+    // The root mean square is the largest over the rows of metrics.csv's
+    // column (printed to 7 digits), and never above the row's largest error.
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (c_rms, c_max) = (col("rms_density_error"), col("max_density_error"));
+    let mut rms_largest: f64 = 0.0;
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        let (rms, max): (f64, f64) = (v[c_rms].parse().unwrap(), v[c_max].parse().unwrap());
+        assert!(rms > 0.0 && rms <= max, "rms {rms} against largest {max} in {l}");
+        rms_largest = rms_largest.max(rms);
+    }
+    let rms = m["rms_density_error"].as_f64().unwrap();
+    assert!(
+        (rms - rms_largest).abs() <= 1e-6 * rms,
+        "summary {rms} against the csv's {rms_largest}"
+    );
     // The seeded state (before any step) is split the same way.
     let sd = &m["seeded_density_error_by_region"];
     let seeded_largest = ["membrane", "near_membrane", "away"]

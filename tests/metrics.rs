@@ -457,3 +457,47 @@ fn density_error_by_region_sorts_particles_by_their_distance_to_the_membrane() {
         "no membrane, no regions"
     );
 }
+
+/// The root mean square density error is taken over the moving particles
+/// (fluid and membrane) alone, beside the largest: four particles with errors
+/// +2 %, -1 %, +1 % and -2 % give sqrt((4 + 1 + 1 + 4)/4) % = 1.581 %, and a
+/// wall at +50 % changes neither figure.
+#[test]
+fn rms_density_error_is_over_the_moving_particles() {
+    use rbc_sph::analysis::flow_metrics;
+    use rbc_sph::scene::{seed, Scene};
+    use rbc_sph::state::{Kind, State};
+    let scene = Scene::load(std::path::Path::new("cases/shear-coarse.toml"), &[]).unwrap();
+    let geo = seed::geometry(&scene);
+    let rho0 = scene.file.fluid.density;
+    let parts: [([f64; 2], Kind, f64); 5] = [
+        ([1.0, 1.0], Kind::Plasma, 0.02),
+        ([2.0, 1.0], Kind::Cytoplasm, -0.01),
+        ([3.0, 1.0], Kind::Membrane, 0.01),
+        ([4.0, 1.0], Kind::Plasma, -0.02),
+        ([4.0, 0.0], Kind::Wall, 0.5),
+    ];
+    let n = parts.len();
+    let s = State {
+        pos: parts.iter().map(|p| p.0).collect(),
+        vel: vec![[0.0; 2]; n],
+        rho: parts.iter().map(|p| rho0 * (1.0 + p.2)).collect(),
+        p: vec![0.0; n],
+        kind: parts.iter().map(|p| p.1 as u32).collect(),
+        id: (0..n as u32).collect(),
+        time: 0.0,
+        step: 0,
+    };
+    let m = flow_metrics(&scene, &geo, &s);
+    let exact = (10.0f64 / 4.0).sqrt() * 0.01;
+    assert!(
+        (m.rms_density_error - exact).abs() < 1e-12,
+        "rms {} against {exact}",
+        m.rms_density_error
+    );
+    assert!(
+        (m.max_density_error - 0.02).abs() < 1e-12,
+        "largest {} against 2 % (the wall's 50 % left out)",
+        m.max_density_error
+    );
+}

@@ -110,7 +110,7 @@ impl RunWriter {
         let path = self.dir.join("metrics.csv");
         if !self.header {
             let mut h = String::from(
-                "time,step,dt,max_density_error,max_speed,kinetic_energy,linf_error,decay_error,wall_crossings,leakage",
+                "time,step,dt,max_density_error,max_speed,kinetic_energy,linf_error,decay_error,wall_crossings,leakage,rms_density_error",
             );
             for i in 0..r.cells.len() {
                 for k in CELL_COLUMNS {
@@ -129,7 +129,7 @@ impl RunWriter {
         let opt = |v: Option<f64>| v.map(|x| format!("{x:.6e}")).unwrap_or_default();
         let f = &r.flow;
         let mut line = format!(
-            "{:.8e},{},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{},{}",
+            "{:.8e},{},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{},{},{:.6e}",
             r.time,
             r.step,
             r.dt,
@@ -139,7 +139,8 @@ impl RunWriter {
             opt(f.linf_error),
             opt(f.decay_error),
             f.wall_crossings,
-            r.leakage
+            r.leakage,
+            f.rms_density_error
         );
         for c in &r.cells {
             for v in [

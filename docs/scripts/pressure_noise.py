@@ -1,0 +1,44 @@
+"""How much of the plasma's pressure is particle-scale noise, from a run's
+ParaView files.
+
+Usage: python docs/scripts/pressure_noise.py RUN_DIR LENGTH [--every N]   (a run made with --vtk N)
+Needs numpy. LENGTH is the box's periodic length. For every N-th frame
+(default 4), over the plasma farther than 1.6 a from the membrane's centroid:
+the standard deviation of the particles' pressures about their mean (`raw`),
+and that of the means over square cells of side a (`1a cells`), beside what
+uncorrelated particle noise alone would leave in such means (raw over the
+square root of the particles per cell). A cell-mean spread near that last
+figure says the raw spread is particle-scale noise; the cell means
+themselves carry the flow's own pressure field. In the scenes' units the
+viscous stress is mu k (10 in the circular ring's scene).
+"""
+import re, sys, numpy as np
+
+from vtp import load
+
+args = sys.argv[1:]
+every = 4
+if '--every' in args:
+    k = args.index('--every')
+    every = int(args[k + 1])
+    del args[k:k + 2]
+run, length = args[0], float(args[1])
+pvd = open(run + '/particles.pvd').read()
+frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)]
+for t, f in frames[::every]:
+    d, _ = load(run + '/' + f)
+    kind, xy, p = d['kind'], d['Points'][:, :2], d['pressure']
+    ring = xy[kind == 2]
+    # The ring's centroid, its nodes unwrapped about the first across the seam.
+    dx0 = (ring[:, 0] - ring[0, 0] + 0.5 * length) % length - 0.5 * length
+    c = np.array([ring[0, 0] + dx0.mean(), ring[:, 1].mean()])
+    rx = (xy[:, 0] - c[0] + 0.5 * length) % length - 0.5 * length
+    far = (kind == 0) & (np.hypot(rx, xy[:, 1] - c[1]) > 1.6)
+    q = p[far] - p[far].mean()
+    ix = np.floor((xy[far, 0] % length)).astype(int)
+    iy = np.floor(xy[far, 1]).astype(int)
+    _, inv, cnt = np.unique(ix * 100000 + iy, return_inverse=True, return_counts=True)
+    means = np.bincount(inv, q) / cnt
+    noise = q.std() / np.sqrt(cnt.mean()) if len(q) else 0.0
+    print(f't {t:6.2f}: raw {q.std():7.2f}, 1a cells {means.std():6.2f} '
+          f'(uncorrelated noise alone {noise:5.2f}; {cnt.mean():.0f} particles a cell)')
