@@ -214,7 +214,10 @@ fn a_cell_run_splits_its_density_error_by_region() {
     for l in lines {
         let v: Vec<&str> = l.split(',').collect();
         let (rms, max): (f64, f64) = (v[c_rms].parse().unwrap(), v[c_max].parse().unwrap());
-        assert!(rms > 0.0 && rms <= max, "rms {rms} against largest {max} in {l}");
+        assert!(
+            rms > 0.0 && rms <= max,
+            "rms {rms} against largest {max} in {l}"
+        );
         rms_largest = rms_largest.max(rms);
     }
     let rms = m["rms_density_error"].as_f64().unwrap();
