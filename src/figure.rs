@@ -160,12 +160,14 @@ fn strip(dir: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<Option<PathBuf>> 
 }
 
 /// The `metrics.csv` columns `metrics.png` plots, with their panel titles.
-/// (The density error away from the membrane only in scenes with cells.)
-const PANELS: [(&str, &str); 6] = [
+/// (The density error away from the membrane only in scenes with cells;
+/// the root mean square only in runs that wrote it.)
+const PANELS: [(&str, &str); 7] = [
     ("cell0_aspect_ratio", "CELL 0 L/B"),
     ("cell0_inclination_deg", "CELL 0 THETA (DEG)"),
     ("cell0_perimeter_change", "CELL 0 DP/P0"),
     ("max_density_error", "MAX DENSITY ERROR"),
+    ("rms_density_error", "RMS DENSITY ERROR"),
     (
         "density_error_away",
         "DENSITY ERROR 2H AND MORE FROM A MEMBRANE",
@@ -173,13 +175,14 @@ const PANELS: [(&str, &str); 6] = [
     ("linf_error", "LINF ERROR"),
 ];
 
-const COLORS: [[u8; 3]; 6] = [
+const COLORS: [[u8; 3]; 7] = [
     [30, 60, 160],
     [200, 60, 60],
     [40, 150, 60],
     [200, 140, 20],
     [120, 40, 160],
     [20, 150, 160],
+    [90, 90, 90],
 ];
 
 fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
