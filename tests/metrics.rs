@@ -400,6 +400,22 @@ fn axial_thickness_and_rim_curvature_of_an_ellipse() {
     }
 }
 
+/// Particles at rest at the given places, of the given kinds, each with the
+/// given density error `ρ/ρ0 - 1`.
+fn state_of(parts: &[([f64; 2], rbc_sph::state::Kind, f64)], rho0: f64) -> rbc_sph::state::State {
+    let n = parts.len();
+    rbc_sph::state::State {
+        pos: parts.iter().map(|p| p.0).collect(),
+        vel: vec![[0.0; 2]; n],
+        rho: parts.iter().map(|p| rho0 * (1.0 + p.2)).collect(),
+        p: vec![0.0; n],
+        kind: parts.iter().map(|p| p.1 as u32).collect(),
+        id: (0..n as u32).collect(),
+        time: 0.0,
+        step: 0,
+    }
+}
+
 /// Each particle's density error goes to its region: membrane nodes; fluid
 /// closer than `2h` to a node (across the periodic seam too); fluid farther
 /// away. Walls go nowhere. Every particle is given an error of its own, so a
@@ -424,17 +440,7 @@ fn density_error_by_region_sorts_particles_by_their_distance_to_the_membrane() {
         ([4.0, 2.0], Kind::Cytoplasm, 0.040),
         ([4.0, 0.0], Kind::Wall, 0.500),
     ];
-    let n = parts.len();
-    let s = State {
-        pos: parts.iter().map(|p| p.0).collect(),
-        vel: vec![[0.0; 2]; n],
-        rho: parts.iter().map(|p| rho0 * (1.0 + p.2)).collect(),
-        p: vec![0.0; n],
-        kind: parts.iter().map(|p| p.1 as u32).collect(),
-        id: (0..n as u32).collect(),
-        time: 0.0,
-        step: 0,
-    };
+    let s = state_of(&parts, rho0);
     let e = |k: usize| (s.rho[k] / rho0 - 1.0).abs();
     let d = density_error_regions(&scene, &geo, &s).expect("the state has membrane nodes");
     assert_eq!(d.membrane, e(0), "the larger node error, 1 %");
@@ -449,7 +455,7 @@ fn density_error_by_region_sorts_particles_by_their_distance_to_the_membrane() {
         "5 % just past 2h; the wall's 50 % is not counted"
     );
     let fluid_only = State {
-        kind: vec![Kind::Plasma as u32; n],
+        kind: vec![Kind::Plasma as u32; s.len()],
         ..s.clone()
     };
     assert!(
@@ -466,7 +472,7 @@ fn density_error_by_region_sorts_particles_by_their_distance_to_the_membrane() {
 fn rms_density_error_is_over_the_moving_particles() {
     use rbc_sph::analysis::flow_metrics;
     use rbc_sph::scene::{seed, Scene};
-    use rbc_sph::state::{Kind, State};
+    use rbc_sph::state::Kind;
     let scene = Scene::load(std::path::Path::new("cases/shear-coarse.toml"), &[]).unwrap();
     let geo = seed::geometry(&scene);
     let rho0 = scene.file.fluid.density;
@@ -477,17 +483,7 @@ fn rms_density_error_is_over_the_moving_particles() {
         ([4.0, 1.0], Kind::Plasma, -0.02),
         ([4.0, 0.0], Kind::Wall, 0.5),
     ];
-    let n = parts.len();
-    let s = State {
-        pos: parts.iter().map(|p| p.0).collect(),
-        vel: vec![[0.0; 2]; n],
-        rho: parts.iter().map(|p| rho0 * (1.0 + p.2)).collect(),
-        p: vec![0.0; n],
-        kind: parts.iter().map(|p| p.1 as u32).collect(),
-        id: (0..n as u32).collect(),
-        time: 0.0,
-        step: 0,
-    };
+    let s = state_of(&parts, rho0);
     let m = flow_metrics(&scene, &geo, &s);
     let exact = (10.0f64 / 4.0).sqrt() * 0.01;
     assert!(

@@ -12,17 +12,16 @@ figure says the raw spread is particle-scale noise; the cell means
 themselves carry the flow's own pressure field. In the scenes' units the
 viscous stress is mu k (10 in the circular ring's scene).
 """
-import re, sys, numpy as np
+import argparse, re, numpy as np
 
 from vtp import load
 
-args = sys.argv[1:]
-every = 4
-if '--every' in args:
-    k = args.index('--every')
-    every = int(args[k + 1])
-    del args[k:k + 2]
-run, length = args[0], float(args[1])
+ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+ap.add_argument('run')
+ap.add_argument('length', type=float)
+ap.add_argument('--every', type=int, default=4)
+args = ap.parse_args()
+run, length, every = args.run, args.length, args.every
 pvd = open(run + '/particles.pvd').read()
 frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)]
 for t, f in frames[::every]:
