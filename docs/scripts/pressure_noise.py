@@ -12,9 +12,9 @@ figure says the raw spread is particle-scale noise; the cell means
 themselves carry the flow's own pressure field. In the scenes' units the
 viscous stress is mu k (10 in the circular ring's scene).
 """
-import argparse, re, numpy as np
+import argparse, numpy as np
 
-from vtp import load
+from vtp import frames, load, wrap
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 ap.add_argument('run')
@@ -22,16 +22,13 @@ ap.add_argument('length', type=float)
 ap.add_argument('--every', type=int, default=4)
 args = ap.parse_args()
 run, length, every = args.run, args.length, args.every
-pvd = open(run + '/particles.pvd').read()
-frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)]
-for t, f in frames[::every]:
+for t, f in frames(run)[::every]:
     d, _ = load(run + '/' + f)
     kind, xy, p = d['kind'], d['Points'][:, :2], d['pressure']
     ring = xy[kind == 2]
     # The ring's centroid, its nodes unwrapped about the first across the seam.
-    dx0 = (ring[:, 0] - ring[0, 0] + 0.5 * length) % length - 0.5 * length
-    c = np.array([ring[0, 0] + dx0.mean(), ring[:, 1].mean()])
-    rx = (xy[:, 0] - c[0] + 0.5 * length) % length - 0.5 * length
+    c = np.array([ring[0, 0] + wrap(ring[:, 0] - ring[0, 0], length).mean(), ring[:, 1].mean()])
+    rx = wrap(xy[:, 0] - c[0], length)
     far = (kind == 0) & (np.hypot(rx, xy[:, 1] - c[1]) > 1.6)
     q = p[far] - p[far].mean()
     ix = np.floor((xy[far, 0] % length)).astype(int)

@@ -16,9 +16,9 @@ is the same mean taken over the nodes' elliptic phases (relative to the
 major axis, plus the axis's turn), and `marker_rotation_over_k` follows one
 marker node alone.
 """
-import re, sys, numpy as np
+import sys, numpy as np
 
-from vtp import load
+from vtp import frames, load, wrap
 
 args = sys.argv[1:]
 length = None
@@ -27,17 +27,15 @@ if '--length' in args:
     length = float(args[k + 1])
     del args[k:k + 2]
 run = args[0]
-pvd = open(run + '/particles.pvd').read()
-frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)" part="0" file="([^"]+)"', pvd)]
 times, angles = [], []
-for t, f in frames:
+for t, f in frames(run):
     d, _ = load(run + '/' + f)
     mem = np.where(d['kind'] == 2)[0]
     mem = mem[np.argsort(d['id'][mem])]
     xy = d['Points'][mem, :2].copy()
     if length is not None:
         # Each node's x taken to within half a box of the first node's.
-        xy[:, 0] = xy[0, 0] + (xy[:, 0] - xy[0, 0] + length / 2) % length - length / 2
+        xy[:, 0] = xy[0, 0] + wrap(xy[:, 0] - xy[0, 0], length)
     elif np.abs(np.diff(xy[:, 0])).max() > 0.25 * np.ptp(d['Points'][:, 0]):
         sys.exit(f"the ring crosses the periodic seam at t = {t}: pass --length L")
     c = xy.mean(0)
