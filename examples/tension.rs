@@ -13,7 +13,7 @@
 //! (eqs. 2.14, 2.17) into its three parts. Density and pressure are
 //! recomputed at each sample's positions with the stages' own functions.
 //! `cargo run --release --example tension -- cases/shear-coarse.toml [key=value...]`
-//! (the README's "What stretches the membrane" gives what it measured).
+//! (docs/cell.md's "What stretches the membrane" gives what it measured).
 
 mod common;
 

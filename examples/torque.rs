@@ -6,7 +6,7 @@
 //! has a budget that sums to zero; a stage with a persistent one-signed share
 //! is a source or a sink of angular momentum.
 //! `cargo run --release --example torque -- cases/ring-circle.toml [key=value...]`
-//! (the README's circular-ring section gives what it measured).
+//! (docs/cell.md's circular-ring section gives what it measured).
 
 mod common;
 

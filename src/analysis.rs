@@ -455,7 +455,7 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
 ///
 /// A real membrane is not Keller and Skalak's: its nodes nearly keep their
 /// spacing, so they move at nearly one tangential speed and their phase rates
-/// differ from node to node (by 7 % round the circular ring, README). One
+/// differ from node to node (by 7 % round the circular ring, docs/cell.md). One
 /// marker over a partial turn then reads the rate of where it happens to be.
 /// Every node is therefore followed as a marker and the rates are those of the
 /// mean of their unwrapped phases. In steady treading the same number of nodes

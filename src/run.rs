@@ -112,7 +112,7 @@ pub struct CellSummary {
     pub tank_treading_f_over_k: f64,
     /// Tank-treading angular rate of the membrane's elliptic phase (the mean
     /// over its nodes) over the shear rate, `|φ̇|/k` = `2π f/k`: the quantity
-    /// the paper calls `f/k` (README).
+    /// the paper calls `f/k` (docs/cell.md, "What the paper's f/k is").
     pub tank_treading_omega_over_k: f64,
     /// The same from the marker node alone (PHYSICS.md §6's literal definition).
     pub marker_omega_over_k: f64,

@@ -704,7 +704,7 @@ fn check(name: &str, measured: String, expected: &str, pass: bool, seconds: f64)
 /// circle of radius a turns at 0.4853 k in steady flow at the scene's Re =
 /// 0.1 (`python3 docs/scripts/stokes_box.py circle --reynolds 0.1`); a b/a =
 /// 0.5 ellipse tumbles with kT = 16.26 in creeping flow (`... ellipse
-/// --angles 12`; README "The box's own answer"). The bounds stay against k/2
+/// --angles 12`; docs/cell.md "The box's own answer"). The bounds stay against k/2
 /// and Jeffery's period; this is printed beside them, and only for the
 /// geometry it was computed for.
 fn box_answer(scene: &Scene) -> Option<f64> {
@@ -728,7 +728,7 @@ fn against_box(scene: &Scene, measured: f64, what: &str) -> String {
 }
 
 /// The paper-resolution cell checks of issue-level targets (PHYSICS.md §7,
-/// README "The cell"), one group at a time: `groups` picks from
+/// docs/cell.md), one group at a time: `groups` picks from
 /// [`CELL_GROUPS`] (empty: all). Each check prints as soon as its runs end.
 pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
     let want = |g: &str| groups.is_empty() || groups.iter().any(|x| x == g);
@@ -1251,7 +1251,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
     // (Jeffery), so both runs go to kt = 14. `tumbling` runs the coarse twin's
     // resolution (48 nodes, minutes here); `tumbling-paper` the paper's (96
     // nodes, 4a / 78), where the bending limit holds Δt to 9.9e-6 at Ê_B =
-    // 0.262: 1.4 million steps, hours here (README "The cell").
+    // 0.262: 1.4 million steps, hours here (docs/cell.md "Tumbling").
     let tumbling_runs = [
         (
             "tumbling",
@@ -1451,7 +1451,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
     if want("rings") {
         // The ring as the scene has it, then with particle shifting (not the
         // paper's scheme): what the shear-built particle disorder costs the
-        // rate (README, "The cell").
+        // rate (docs/cell.md, "The exact answers").
         for (out_dir, overrides, name) in [
             ("ring-circle", &[][..], "circular ring: |ω|/k"),
             (

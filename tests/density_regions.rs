@@ -1,4 +1,4 @@
-//! Where the shear cell's density error comes from (README "Where the
+//! Where the shear cell's density error comes from (docs/cell.md "Where the
 //! density error sits"): the coarse shear twin's sheared fluid without its
 //! cell keeps the density within a few hundredths of a percent, and the
 //! same fluid with the cell, far from the membrane, is off by percents. So

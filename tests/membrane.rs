@@ -298,7 +298,7 @@ fn in_fluid_the_bonded_pairs_balance_a_uniform_pressure_that_their_exclusion_lea
     // The same question for the seeded shear cell, with plasma and cytoplasm
     // on both sides of the ring: a uniform pressure (a 1 % excess, ρ = ρ0
     // everywhere) should exert no force on the membrane. Its virial over the
-    // perimeter, Σ d·F / P, is the mean tension it would add (README, "What
+    // perimeter, Σ d·F / P, is the mean tension it would add (docs/cell.md, "What
     // stretches the membrane"). With every pair kept the fluid's pushes
     // nearly cancel the ring neighbours'; excluding the bonded pair leaves
     // the fluid's inward push, a line tension that shortens the membrane.

@@ -1,7 +1,7 @@
 //! The paper's Fig. 8b on the channel's coarse twin, in `cargo test`: a
 //! quarter of the bending modulus gives a more pointed rim and a thicker
 //! centre (the paper-resolution check is `validate --cells --group
-//! channel-variants`, README "The channel's variants").
+//! channel-variants`, docs/cell.md "The channel's variants").
 
 use rbc_sph::run::{run, RunOptions};
 use rbc_sph::Scene;

@@ -50,7 +50,7 @@ membrane as a fraction of the mean segment. With several frames it prints
 their means, and the SPH springs' tension segment by segment against the
 continuum's as a straight-line fit. `--check` solves a circle treading as a
 rigid body in an 8 x 8 box, whose torque-free rate `stokes_box.py` gives
-(README, "What the continuum asks of the membrane").
+(docs/cell.md, "What the continuum asks of the membrane").
 """
 
 import argparse

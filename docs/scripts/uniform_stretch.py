@@ -4,7 +4,7 @@ tension T (in E_S): the Skalak law of eq. 2.4 (as `physics::skalak_tension`)
 solved for lambda by bisection, C = 2e4 unless given.
 
 Usage: python3 docs/scripts/uniform_stretch.py T... [--C 2e4]
-(README, "What stretches the membrane"). Needs only Python 3.
+(docs/cell.md, "What stretches the membrane"). Needs only Python 3.
 """
 import math
 import sys
