@@ -62,6 +62,10 @@ pub const SCALES: [u32; 4] = [1, 2, 4, 9];
 
 /// Time `steps` steps of a scene on a backend (after one warm-up step).
 pub fn time_backend(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
+    crate::cpu::in_pool(|| time_backend_in_pool(scene, gpu, steps))
+}
+
+fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
     let geo = seed::geometry(scene);
     let (st, rings) = seed::seed(scene);
     let plan = Plan::new(scene, &rings, &st, &geo);
@@ -194,9 +198,10 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Resul
         }
         let stages = plan.stages.iter().map(|s| s.name().to_string()).collect();
         let mut cpu = CpuBackend::new(geo, Params::new(&scene), plan, rings, st);
-        let t0 = Instant::now();
-        cpu.advance(steps)?;
-        let secs = t0.elapsed().as_secs_f64();
+        let secs = crate::cpu::in_pool(|| {
+            let t0 = Instant::now();
+            cpu.advance(steps).map(|_| t0.elapsed().as_secs_f64())
+        })?;
         let per = cpu.stage_seconds();
         let total: f64 = per.iter().map(|p| p.1).sum();
         out.push(PlanCost {

@@ -389,7 +389,12 @@ pub fn resume(dir: &std::path::Path, until: Option<f64>, verbose: bool) -> Resul
     run_from(&scene, &opts, Some(ck))
 }
 
+/// The run on one of the CPU path's worker threads ([`crate::cpu::in_pool`]).
 fn run_from(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Result<Outcome> {
+    crate::cpu::in_pool(|| run_in_pool(scene, opts, from))
+}
+
+fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Result<Outcome> {
     let until = opts.until.unwrap_or(scene.file.run.until);
     if !(until.is_finite() && until > 0.0) {
         return Err(scene.error("run.until", format!("{until} must be a positive number")));

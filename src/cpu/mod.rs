@@ -21,6 +21,15 @@ use crate::state::{Geometry, Ring, State};
 use grid::{CellRanges, Grid, Neighbors};
 use std::time::Instant;
 
+/// Run `f` on one of rayon's worker threads. The CPU stages' parallel loops
+/// (a dozen a step) are then shared out among the workers directly, rather
+/// than each handed to the pool from outside it and waited for on a lock,
+/// which costs a sleep and a wake-up per loop. The arithmetic is the same;
+/// runs and benches time their steps inside it (README "Speed").
+pub fn in_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| f())
+}
+
 /// The CPU reference backend (f64, threads through rayon).
 pub struct CpuBackend {
     geo: Geometry,
