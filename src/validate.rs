@@ -147,7 +147,60 @@ fn channel_checks(
         // lattice-sum error at the walls, set by h/dx and not by dx (README).
         info: name == "couette",
     });
+    if name == "couette" {
+        out.push(couette_wide_kernel(quick, backend)?);
+    }
     Ok(())
+}
+
+/// Couette's convergence in `dx` where the walls' lattice-sum floor is out
+/// of the way: at h/dx = 2.0 the floor lies below 0.05 % of the wall speed
+/// and the steady error is first order in dx from 10 to 80 across (README
+/// "Validation"). Lengths keep the periodic box at least 6h long.
+fn couette_wide_kernel(quick: bool, backend: BackendChoice) -> Result<Check> {
+    let levels: &[(&str, &str, &str)] = if quick {
+        &[
+            ("0.1", "1.3", "10"),
+            ("0.05", "0.65", "20"),
+            ("0.025", "0.5", "40"),
+        ]
+    } else {
+        &[
+            ("0.05", "0.65", "20"),
+            ("0.025", "0.5", "40"),
+            ("0.0125", "0.5", "80"),
+        ]
+    };
+    let t0 = Instant::now();
+    let mut errs = Vec::new();
+    for (dx, len, _) in levels {
+        let o = run_case(
+            "couette",
+            &[
+                &format!("resolution.dx={dx}"),
+                &format!("domain.length={len}"),
+                "resolution.h_over_dx=2.0",
+            ],
+            backend,
+        )?;
+        errs.push(o.summary.metrics.linf_error.unwrap_or(f64::NAN));
+    }
+    let order = (errs[0] / errs[errs.len() - 1]).log2() / (levels.len() - 1) as f64;
+    let falls = errs.windows(2).all(|w| w[1] < w[0]);
+    Ok(Check {
+        name: format!(
+            "couette: the same at h/dx = 2.0 ({} across)",
+            levels.iter().map(|l| l.2).collect::<Vec<_>>().join(", ")
+        ),
+        measured: format!(
+            "{} (order {order:.2})",
+            errs.iter().map(|e| pct(*e)).collect::<Vec<_>>().join(" → ")
+        ),
+        expected: "strictly decreasing, order ≥ 0.8".into(),
+        pass: falls && order >= 0.8,
+        seconds: t0.elapsed().as_secs_f64(),
+        info: false,
+    })
 }
 
 fn conservation(name: &str, o: &Outcome) -> Check {

@@ -58,6 +58,27 @@ fn couette_steady_within_bound_at_three_resolutions() {
 }
 
 #[test]
+fn couette_converges_in_dx_at_a_wide_kernel() {
+    // At h/dx = 2.0 the walls' lattice-sum floor lies below 0.05 % and the
+    // steady error is first order in dx (README "Validation": 0.366 % and
+    // 0.179 % at 10 and 20 across). First order halves it per halving of dx;
+    // 0.6 leaves room for the floor's share. At the scenes' h/dx = 1.2 the
+    // same halving raises it by 10 %, so this is the kernel width's doing.
+    let ov = |dx: &str, len: &str| {
+        steady(
+            "couette",
+            &[
+                &format!("resolution.dx={dx}"),
+                &format!("domain.length={len}"),
+                "resolution.h_over_dx=2.0",
+            ],
+        )
+    };
+    let (e10, e20) = (ov("0.1", "1.3"), ov("0.05", "0.65"));
+    assert!(e20 < 0.6 * e10, "errors {e10} → {e20}: not first order");
+}
+
+#[test]
 fn fluid_at_rest_stays_at_rest() {
     let o = run_case("rest", &[], Cpu).unwrap();
     let m = &o.summary.metrics;
