@@ -129,17 +129,13 @@ fn channel_checks(
         };
         errs.push(o.summary.metrics.linf_error.unwrap_or(f64::NAN));
     }
-    let falls = errs.windows(2).all(|w| w[1] < w[0]);
-    let order = (errs[0] / errs[errs.len() - 1]).log2() / (levels.len() - 1) as f64;
+    let (falls, _, measured) = convergence(&errs);
     out.push(Check {
         name: format!(
             "{name}: error falls with resolution ({} across)",
             levels.iter().map(|l| l.1).collect::<Vec<_>>().join(", ")
         ),
-        measured: format!(
-            "{} (order {order:.2})",
-            errs.iter().map(|e| pct(*e)).collect::<Vec<_>>().join(" → ")
-        ),
+        measured,
         expected: "strictly decreasing".into(),
         pass: falls,
         seconds: t0.elapsed().as_secs_f64(),
@@ -185,22 +181,30 @@ fn couette_wide_kernel(quick: bool, backend: BackendChoice) -> Result<Check> {
         )?;
         errs.push(o.summary.metrics.linf_error.unwrap_or(f64::NAN));
     }
-    let order = (errs[0] / errs[errs.len() - 1]).log2() / (levels.len() - 1) as f64;
-    let falls = errs.windows(2).all(|w| w[1] < w[0]);
+    let (falls, order, measured) = convergence(&errs);
     Ok(Check {
         name: format!(
             "couette: the same at h/dx = 2.0 ({} across)",
             levels.iter().map(|l| l.2).collect::<Vec<_>>().join(", ")
         ),
-        measured: format!(
-            "{} (order {order:.2})",
-            errs.iter().map(|e| pct(*e)).collect::<Vec<_>>().join(" → ")
-        ),
+        measured,
         expected: "strictly decreasing, order ≥ 0.8".into(),
         pass: falls && order >= 0.8,
         seconds: t0.elapsed().as_secs_f64(),
         info: false,
     })
+}
+
+/// Errors at levels of halving dx: whether each is below the one before,
+/// the mean order per halving, and the row's text.
+fn convergence(errs: &[f64]) -> (bool, f64, String) {
+    let falls = errs.windows(2).all(|w| w[1] < w[0]);
+    let order = (errs[0] / errs[errs.len() - 1]).log2() / (errs.len() - 1) as f64;
+    let text = format!(
+        "{} (order {order:.2})",
+        errs.iter().map(|e| pct(*e)).collect::<Vec<_>>().join(" → ")
+    );
+    (falls, order, text)
 }
 
 fn conservation(name: &str, o: &Outcome) -> Check {
