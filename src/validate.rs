@@ -109,8 +109,8 @@ fn channel_checks(
     let t0 = Instant::now();
     let mut errs = Vec::new();
     for (dx, _) in levels {
-        let o = if *dx == "0.025" {
-            main.clone()
+        errs.push(if *dx == "0.025" {
+            steady
         } else {
             // Keep the periodic length ≥ 6h at the coarsest level.
             let len = match *dx {
@@ -118,7 +118,7 @@ fn channel_checks(
                 "0.05" => "0.4",
                 _ => "0.25",
             };
-            run_case(
+            steady_error(
                 name,
                 &[
                     &format!("resolution.dx={dx}"),
@@ -126,8 +126,7 @@ fn channel_checks(
                 ],
                 backend,
             )?
-        };
-        errs.push(o.summary.metrics.linf_error.unwrap_or(f64::NAN));
+        });
     }
     let (falls, _, measured) = convergence(&errs);
     out.push(Check {
@@ -170,7 +169,7 @@ fn couette_wide_kernel(quick: bool, backend: BackendChoice) -> Result<Check> {
     let t0 = Instant::now();
     let mut errs = Vec::new();
     for (dx, len, _) in levels {
-        let o = run_case(
+        errs.push(steady_error(
             "couette",
             &[
                 &format!("resolution.dx={dx}"),
@@ -178,8 +177,7 @@ fn couette_wide_kernel(quick: bool, backend: BackendChoice) -> Result<Check> {
                 "resolution.h_over_dx=2.0",
             ],
             backend,
-        )?;
-        errs.push(o.summary.metrics.linf_error.unwrap_or(f64::NAN));
+        )?);
     }
     let (falls, order, measured) = convergence(&errs);
     Ok(Check {
@@ -193,6 +191,12 @@ fn couette_wide_kernel(quick: bool, backend: BackendChoice) -> Result<Check> {
         seconds: t0.elapsed().as_secs_f64(),
         info: false,
     })
+}
+
+/// The steady L∞ error of an embedded case run with `overrides`.
+fn steady_error(name: &str, overrides: &[&str], backend: BackendChoice) -> Result<f64> {
+    let o = run_case(name, overrides, backend)?;
+    Ok(o.summary.metrics.linf_error.unwrap_or(f64::NAN))
 }
 
 /// Errors at levels of halving dx: whether each is below the one before,

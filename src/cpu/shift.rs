@@ -4,9 +4,9 @@
 //! `δr_i = -A h U Δt ∇C_i` (Lind et al. 2012; the δ+SPH form of Sun et al.
 //! 2017 is this with A = 4), U the flow's largest velocity. It evens out the
 //! particle arrangement that shear disorders, whose pressure noise brakes a
-//! turning ring (docs/cell.md, "The exact answers"). Membrane nodes
-//! and walls are material and do not shift. Evaluated at r̃ with its densities and added to the
-//! corrector's positions (eq. 2.18).
+//! turning ring (docs/cell.md, "The exact answers"). Membrane nodes and
+//! walls are material and do not shift. Evaluated at r̃ with its densities
+//! and added to the corrector's positions (eq. 2.18).
 //!
 //! Velocities are left as they are unless `fluid.shift_velocity` is set. Then
 //! a shifted particle takes the velocity of the flow at its new place to
