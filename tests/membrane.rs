@@ -196,6 +196,50 @@ fn displaced_node_is_pushed_back() {
 }
 
 #[test]
+fn bending_stiffness_per_mode_is_e_b_m2_m2_minus_1_over_r4() {
+    // The scale of the bending stage, not only its sign: a circle of radius
+    // R about its own rest curvature, pushed out radially by ε cos(mφ), is
+    // pushed back by a load per length E_B m²(m² - 1) ε / R⁴. That is the
+    // element bending groups' load, -d²M/ds² with M = E_B (κ - κ0) (eq. 2.6)
+    // and δκ = (m² - 1) ε cos(mφ) / R²; the gradient of the elastica's
+    // energy ½ E_B ∫ (κ - κ0)² ds would give (m² - 1)², 3/4 of it at m = 2.
+    // Bound: 2 %, over the discrete operator's error, about (m Δφ)² / 6 =
+    // 1.1 % at m = 4 and 96 nodes; a stage off by any factor fails.
+    let prm = params();
+    let (n, r, eb, eps) = (96usize, 0.9, 0.0112, 1e-6);
+    let phi = |k: usize| std::f64::consts::TAU * k as f64 / n as f64;
+    let circle = |m: f64, e: f64| -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|k| {
+                let rr = r + e * (m * phi(k)).cos();
+                [4.0 + rr * phi(k).cos(), 2.0 + rr * phi(k).sin()]
+            })
+            .collect()
+    };
+    let ring = ring_of(&circle(0.0, 0.0), eb);
+    let seg = std::f64::consts::TAU * r / n as f64;
+    for m in [2u32, 3, 4] {
+        let mf = m as f64;
+        let (_, fb) = forces(&ring, &circle(mf, eps), &prm);
+        // The mode-m amplitude of the outward load per length.
+        let amp: f64 = (0..n)
+            .map(|k| {
+                let outward = fb[k][0] * phi(k).cos() + fb[k][1] * phi(k).sin();
+                outward * (mf * phi(k)).cos()
+            })
+            .sum::<f64>()
+            * 2.0
+            / n as f64
+            / seg;
+        let expected = -eb * mf * mf * (mf * mf - 1.0) * eps / r.powi(4);
+        assert!(
+            (amp / expected - 1.0).abs() < 0.02,
+            "mode {m}: load {amp:e} per length, E_B m²(m²-1) ε / R⁴ = {expected:e}"
+        );
+    }
+}
+
+#[test]
 fn ring_across_the_seam_feels_the_same_forces() {
     // The same deformed ring centred on the periodic seam x = 0 gives the same
     // forces as one in the middle: forces use minimum-image differences.
