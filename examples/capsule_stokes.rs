@@ -1,0 +1,376 @@
+//! A shear scene's membrane in creeping flow, without SPH: the same rings,
+//! springs (stage `skalak`, eq. 2.4) and bending groups (stage `bending`,
+//! §2.5), but the fluid is Stokes flow solved by regularized Stokeslets. It
+//! answers what the membrane model itself does in the scene's flow, apart
+//! from the particle method: where it treads and where it tumbles (Fig. 4),
+//! its shape and its perimeter (Fig. 3).
+//!
+//! With the same viscosity inside and out (the scenes' ratio 1) the membrane
+//! moves with the fluid, whose velocity is the undisturbed shear
+//! `k (y - H/2)` plus the Stokeslets of the nodes' forces. Regularized
+//! (Cortez, Fauci & Medovikov 2005), a force `F` at the origin moves the
+//! fluid at `r` by `[A F + B (F·r) r] / (4πμ)`, with
+//! `A = -ln(r² + ε²)/2 + ε²/(r² + ε²)`, `B = 1/(r² + ε²)`, a
+//! divergence-free field. `ε` is `reg` times the mean rest segment.
+//!
+//! In the scene's box (the default) the walls `y = 0, H` are rows of
+//! Stokeslets at the membrane's spacing; their forces are solved for at each
+//! evaluation so that the cell's disturbance vanishes on them (one matrix,
+//! inverted once). Cell and walls repeat with the period `L` along x,
+//! `images` periods either side. `--unbounded` drops walls and images.
+//! Time stepping is the midpoint rule; the step is the node-scale bending or
+//! spring relaxation time times `dt_safety` (halving it must not change the
+//! answer).
+//!
+//! `cargo run --release --example capsule_stokes -- CASE [key=value...]
+//! [--unbounded] [--reg 1.0] [--images 4] [--dt-safety 1.0] [--every 0.25]`
+//! prints the cell every `every`/k and, at the end, the verdict of the SPH
+//! runs' own tracker (`analysis::CellTracker`): motion, the first passage of
+//! the axis through -90°, the tumbling period and the half-turn means
+//! (docs/cell.md, "Stiffer bending (Fig. 4)").
+
+use rayon::prelude::*;
+use rbc_sph::analysis::{cell_shape, CellTracker};
+use rbc_sph::cpu::{bending::bending, skalak::skalak};
+use rbc_sph::params::Params;
+use rbc_sph::scene::{seed, Flow};
+use rbc_sph::state::{Geometry, Ring};
+use rbc_sph::Scene;
+use std::f64::consts::PI;
+
+/// Options after the scene's overrides.
+struct Opts {
+    unbounded: bool,
+    reg: f64,
+    images: i32,
+    dt_safety: f64,
+    every: f64,
+}
+
+/// The symmetric 2×2 regularized Stokeslet, summed over the x-shifts, as
+/// (xx, xy, yy), without the 1/(4πμ).
+fn kernel(r: [f64; 2], eps2: f64, shifts: &[f64]) -> [f64; 3] {
+    let mut k = [0.0; 3];
+    for s in shifts {
+        let (x, y) = (r[0] - s, r[1]);
+        let r2 = x * x + y * y + eps2;
+        let a = -0.5 * r2.ln() + eps2 / r2;
+        k[0] += a + x * x / r2;
+        k[1] += x * y / r2;
+        k[2] += a + y * y / r2;
+    }
+    k
+}
+
+fn apply(k: [f64; 3], f: [f64; 2]) -> [f64; 2] {
+    [k[0] * f[0] + k[1] * f[1], k[1] * f[0] + k[2] * f[1]]
+}
+
+/// Gauss-Jordan inverse with partial pivoting of a dense `n × n` matrix.
+fn invert(mut a: Vec<f64>, n: usize) -> Vec<f64> {
+    let mut inv = vec![0.0; n * n];
+    for i in 0..n {
+        inv[i * n + i] = 1.0;
+    }
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))
+            .unwrap();
+        for j in 0..n {
+            a.swap(c * n + j, p * n + j);
+            inv.swap(c * n + j, p * n + j);
+        }
+        let d = 1.0 / a[c * n + c];
+        for j in 0..n {
+            a[c * n + j] *= d;
+            inv[c * n + j] *= d;
+        }
+        for i in 0..n {
+            if i != c {
+                let f = a[i * n + c];
+                if f != 0.0 {
+                    for j in 0..n {
+                        a[i * n + j] -= f * a[c * n + j];
+                        inv[i * n + j] -= f * inv[c * n + j];
+                    }
+                }
+            }
+        }
+    }
+    inv
+}
+
+/// The flow: shear, the walls' Stokeslets and their response.
+struct Stokes {
+    k: f64,
+    mid: f64,
+    over_4pi_mu: f64,
+    eps2: f64,
+    shifts: Vec<f64>,
+    walls: Vec<[f64; 2]>,
+    /// Inverse of the walls' self-influence (2M × 2M).
+    wall_inv: Vec<f64>,
+}
+
+impl Stokes {
+    fn new(scene: &Scene, l0: f64, o: &Opts) -> Stokes {
+        let Flow::Shear { shear_rate, .. } = scene.file.flow else {
+            panic!("capsule_stokes needs a shear scene");
+        };
+        let (length, height) = (scene.file.domain.length, scene.file.domain.height);
+        let eps2 = (o.reg * l0).powi(2);
+        let (shifts, walls) = if o.unbounded {
+            (vec![0.0], vec![])
+        } else {
+            let m = (length / l0).round() as usize;
+            let ds = length / m as f64;
+            let row = |y: f64| (0..m).map(move |i| [(i as f64 + 0.5) * ds, y]);
+            let shifts = (-o.images..=o.images).map(|p| p as f64 * length).collect();
+            (shifts, row(0.0).chain(row(height)).collect::<Vec<_>>())
+        };
+        let n = 2 * walls.len();
+        let mut mat = vec![0.0; n * n];
+        for (i, a) in walls.iter().enumerate() {
+            for (j, b) in walls.iter().enumerate() {
+                let k = kernel([a[0] - b[0], a[1] - b[1]], eps2, &shifts);
+                mat[2 * i * n + 2 * j] = k[0];
+                mat[2 * i * n + 2 * j + 1] = k[1];
+                mat[(2 * i + 1) * n + 2 * j] = k[1];
+                mat[(2 * i + 1) * n + 2 * j + 1] = k[2];
+            }
+        }
+        Stokes {
+            k: shear_rate,
+            mid: 0.5 * height,
+            over_4pi_mu: 1.0 / (4.0 * PI * scene.mu_plasma),
+            eps2,
+            shifts,
+            wall_inv: if n > 0 { invert(mat, n) } else { vec![] },
+            walls,
+        }
+    }
+
+    /// Velocities of the nodes at `pos` under forces `f`.
+    fn velocity(&self, pos: &[[f64; 2]], f: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let (eps2, shifts) = (self.eps2, &self.shifts[..]);
+        // Node-wall kernels, used both ways (the kernel is symmetric).
+        let kw: Vec<Vec<[f64; 3]>> = pos
+            .par_iter()
+            .map(|p| {
+                self.walls
+                    .iter()
+                    .map(|w| kernel([p[0] - w[0], p[1] - w[1]], eps2, shifts))
+                    .collect()
+            })
+            .collect();
+        let m = self.walls.len();
+        let mut on_walls = vec![0.0; 2 * m];
+        for (i, row) in kw.iter().enumerate() {
+            for (j, k) in row.iter().enumerate() {
+                let u = apply(*k, f[i]);
+                on_walls[2 * j] += u[0];
+                on_walls[2 * j + 1] += u[1];
+            }
+        }
+        let fw: Vec<[f64; 2]> = (0..m)
+            .into_par_iter()
+            .map(|j| {
+                let row = |r: usize| &self.wall_inv[r * 2 * m..(r + 1) * 2 * m];
+                let dot = |r: &[f64]| -> f64 { r.iter().zip(&on_walls).map(|(a, b)| a * b).sum() };
+                [-dot(row(2 * j)), -dot(row(2 * j + 1))]
+            })
+            .collect();
+        pos.par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let mut u = [0.0, 0.0];
+                for (q, fq) in pos.iter().zip(f) {
+                    let v = apply(kernel([p[0] - q[0], p[1] - q[1]], eps2, shifts), *fq);
+                    u = [u[0] + v[0], u[1] + v[1]];
+                }
+                for (k, fq) in kw[i].iter().zip(&fw) {
+                    let v = apply(*k, *fq);
+                    u = [u[0] + v[0], u[1] + v[1]];
+                }
+                [
+                    self.k * (p[1] - self.mid) + self.over_4pi_mu * u[0],
+                    self.over_4pi_mu * u[1],
+                ]
+            })
+            .collect()
+    }
+}
+
+/// Spring and bending forces on the compact node array.
+fn forces(rings: &[Ring], pos: &[[f64; 2]], prm: &Params, free: &Geometry) -> Vec<[f64; 2]> {
+    let slots: Vec<u32> = (0..pos.len() as u32).collect();
+    let mut acc = vec![[0.0; 2]; pos.len()];
+    skalak(free, rings, &slots, pos, prm, &mut acc);
+    bending(free, rings, &slots, pos, prm.mass_membrane, &mut acc);
+    acc.iter()
+        .map(|a| [a[0] * prm.mass_membrane, a[1] * prm.mass_membrane])
+        .collect()
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let case = args
+        .first()
+        .ok_or("usage: CASE [key=value...] [--option value...]")?;
+    let mut o = Opts {
+        unbounded: false,
+        reg: 1.0,
+        images: 4,
+        dt_safety: 1.0,
+        every: 0.25,
+    };
+    let mut sets = Vec::new();
+    let mut it = args[1..].iter();
+    while let Some(a) = it.next() {
+        let mut val = || -> Result<f64, Box<dyn std::error::Error>> {
+            Ok(it.next().ok_or(format!("{a} needs a value"))?.parse()?)
+        };
+        match a.as_str() {
+            "--unbounded" => o.unbounded = true,
+            "--reg" => o.reg = val()?,
+            "--images" => o.images = val()? as i32,
+            "--dt-safety" => o.dt_safety = val()?,
+            "--every" => o.every = val()?,
+            s if s.starts_with("--") => return Err(format!("unknown option {s}").into()),
+            s => sets.push(s.to_string()),
+        }
+    }
+    let scene = Scene::load(std::path::Path::new(case), &sets)?;
+    if (scene.mu_cytoplasm - scene.mu_plasma).abs() > 1e-12 * scene.mu_plasma {
+        return Err("Stokeslets alone need the same viscosity inside and out".into());
+    }
+    let prm = Params::new(&scene);
+    let (state, rings) = seed::seed(&scene);
+    // The rings' nodes, compact and in ring order, unwrapped.
+    let slots = state.slots();
+    let (mut pos, mut compact) = (Vec::new(), Vec::new());
+    for r in &rings {
+        let mut c = r.clone();
+        c.first_id = pos.len() as u32;
+        let first = state.pos[slots[r.first_id as usize] as usize];
+        for k in 0..r.len() {
+            let p = state.pos[slots[r.first_id as usize + k] as usize];
+            let dx = p[0] - first[0];
+            let shift = scene.file.domain.length * (dx / scene.file.domain.length).round();
+            pos.push([p[0] - shift, p[1]]);
+        }
+        compact.push(c);
+    }
+    let free = Geometry {
+        length: f64::INFINITY,
+        height: f64::INFINITY,
+        periodic_x: false,
+        periodic_y: false,
+        lo: [f64::NEG_INFINITY; 2],
+        hi: [f64::INFINITY; 2],
+    };
+    let l0 = compact.iter().flat_map(|r| r.l0.iter()).sum::<f64>() / pos.len() as f64;
+    let flow = Stokes::new(&scene, l0, &o);
+    // Node-scale relaxation rates: stiffness per length times the mobility
+    // l²/(4πμ) of a mode of wavelength l0.
+    let q = 2.0 * PI / l0;
+    let eb = compact.iter().map(|r| r.eb).fold(0.0, f64::max);
+    let rate = (eb * q.powi(4)).max(2.0 * prm.es * q * q) * l0 * l0 * flow.over_4pi_mu;
+    let dt = o.dt_safety * 0.5 / rate;
+    let until = scene.file.run.until;
+    let steps = (until / dt).round() as u64;
+    let every = ((o.every / flow.k / dt).round() as u64).max(1);
+    println!(
+        "# {} | nodes {} | {} | reg {} (eps {:.4} a) | dt {:.3e}, {} steps",
+        scene.file.name,
+        pos.len(),
+        if o.unbounded {
+            "unbounded shear".to_string()
+        } else {
+            format!(
+                "box {} x {}, {} wall Stokeslets, {} images each side",
+                scene.file.domain.length,
+                scene.file.domain.height,
+                flow.walls.len(),
+                o.images
+            )
+        },
+        o.reg,
+        flow.eps2.sqrt(),
+        dt,
+        steps
+    );
+    println!("# kt, theta deg (unwrapped), L/B, dP/P0 %, dA/A0 %, membrane phase (turns)");
+    let mut tracker = CellTracker::default();
+    let started = std::time::Instant::now();
+    let ring = &compact[0];
+    let n = ring.len();
+    let observe = |step: u64, pos: &[[f64; 2]], tracker: &mut CellTracker| {
+        let t = step as f64 * dt;
+        let shape = cell_shape(ring, &pos[..n]);
+        tracker.observe(t, &shape, &free);
+        let last = tracker.history.last().unwrap();
+        println!(
+            "{:.2}, {:.2}, {:.3}, {:+.2}, {:+.3}, {:+.3}",
+            t * flow.k,
+            last.theta.to_degrees(),
+            shape.aspect_ratio,
+            100.0 * shape.perimeter_change,
+            100.0 * shape.area_change,
+            last.phase / (2.0 * PI)
+        );
+    };
+    observe(0, &pos, &mut tracker);
+    for step in 1..=steps {
+        let u1 = flow.velocity(&pos, &forces(&compact, &pos, &prm, &free));
+        let half: Vec<[f64; 2]> = pos
+            .iter()
+            .zip(&u1)
+            .map(|(p, u)| [p[0] + 0.5 * dt * u[0], p[1] + 0.5 * dt * u[1]])
+            .collect();
+        let u2 = flow.velocity(&half, &forces(&compact, &half, &prm, &free));
+        for (p, u) in pos.iter_mut().zip(&u2) {
+            *p = [p[0] + dt * u[0], p[1] + dt * u[1]];
+        }
+        if step % every == 0 || step == steps {
+            observe(step, &pos, &mut tracker);
+        }
+    }
+    let h = &tracker.history;
+    let flip = h.windows(2).find(|w| w[1].theta <= -0.5 * PI).map(|w| {
+        let f = (-0.5 * PI - w[0].theta) / (w[1].theta - w[0].theta);
+        (w[0].t + f * (w[1].t - w[0].t)) * flow.k
+    });
+    println!(
+        "# {} steps in {:.0} s | motion {} | axis through -90 deg at kt {} | tumbling period kT {} | treading rate {:.3} k | membrane rotation {:.4} k",
+        steps,
+        started.elapsed().as_secs_f64(),
+        tracker.motion(),
+        flip.map_or("none".into(), |t| format!("{t:.2}")),
+        tracker
+            .tumbling_period()
+            .map_or("none".into(), |t| format!("{:.2}", t * flow.k)),
+        tracker.tank_treading_rate() / flow.k,
+        tracker.rotation_rate() / flow.k
+    );
+    for (name, m) in [
+        ("last half-turn", tracker.half_turn_mean()),
+        ("the one before", tracker.previous_half_turn_mean()),
+    ] {
+        if let Some(m) = m {
+            println!(
+                "# {name}: kt {:.2}-{:.2}, theta {:.2} deg ({:.2} to {:.2}), L/B {:.3} ({:.2} to {:.2}), dP/P0 {:+.2} %",
+                m.window[0] * flow.k,
+                m.window[1] * flow.k,
+                m.inclination_deg,
+                m.inclination_range_deg[0],
+                m.inclination_range_deg[1],
+                m.aspect_ratio,
+                m.aspect_ratio_range[0],
+                m.aspect_ratio_range[1],
+                100.0 * m.perimeter_change
+            );
+        }
+    }
+    Ok(())
+}
