@@ -27,7 +27,8 @@
 //! prints the cell every `every`/k and, at the end, the verdict of the SPH
 //! runs' own tracker (`analysis::CellTracker`): motion, the first passage of
 //! the axis through -90°, the tumbling period and the half-turn means
-//! (docs/cell.md, "Stiffer bending (Fig. 4)").
+//! (docs/cell.md, "The same membrane without SPH" and "What the continuum
+//! asks of the membrane").
 
 use rayon::prelude::*;
 use rbc_sph::analysis::{cell_shape, CellTracker};
