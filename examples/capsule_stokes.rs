@@ -359,18 +359,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("the one before", tracker.previous_half_turn_mean()),
     ] {
         if let Some(m) = m {
-            println!(
-                "# {name}: kt {:.2}-{:.2}, theta {:.2} deg ({:.2} to {:.2}), L/B {:.3} ({:.2} to {:.2}), dP/P0 {:+.2} %",
-                m.window[0] * flow.k,
-                m.window[1] * flow.k,
-                m.inclination_deg,
-                m.inclination_range_deg[0],
-                m.inclination_range_deg[1],
-                m.aspect_ratio,
-                m.aspect_ratio_range[0],
-                m.aspect_ratio_range[1],
-                100.0 * m.perimeter_change
-            );
+            println!("# {name} {}", m.describe());
         }
     }
     Ok(())

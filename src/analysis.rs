@@ -511,6 +511,26 @@ pub struct HalfTurnMean {
     pub perimeter_change_range: [f64; 2],
 }
 
+impl HalfTurnMean {
+    /// One line: the window, and each mean with its range.
+    pub fn describe(&self) -> String {
+        format!(
+            "(t = {:.2} to {:.2}): θ mean {:.2}° ({:.2} to {:.2}), L/B mean {:.3} ({:.3} to {:.3}), ΔP/P0 mean {:+.3} % ({:+.3} to {:+.3} %)",
+            self.window[0],
+            self.window[1],
+            self.inclination_deg,
+            self.inclination_range_deg[0],
+            self.inclination_range_deg[1],
+            self.aspect_ratio,
+            self.aspect_ratio_range[0],
+            self.aspect_ratio_range[1],
+            100.0 * self.perimeter_change,
+            100.0 * self.perimeter_change_range[0],
+            100.0 * self.perimeter_change_range[1]
+        )
+    }
+}
+
 impl CellTracker {
     /// Add an observation.
     pub fn observe(&mut self, t: f64, shape: &CellShape, geo: &Geometry) {

@@ -376,18 +376,8 @@ fn print_result(summary: &rbc_sph::run::Summary) {
         );
         if let Some(m) = &c.half_turn_mean {
             println!(
-                "cell {i}: over the membrane's last half-turn (t = {:.2} to {:.2}): θ mean {:.2}° ({:.2} to {:.2}), L/B mean {:.3} ({:.3} to {:.3}), ΔP/P0 mean {:+.3} % ({:+.3} to {:+.3} %)",
-                m.window[0],
-                m.window[1],
-                m.inclination_deg,
-                m.inclination_range_deg[0],
-                m.inclination_range_deg[1],
-                m.aspect_ratio,
-                m.aspect_ratio_range[0],
-                m.aspect_ratio_range[1],
-                100.0 * m.perimeter_change,
-                100.0 * m.perimeter_change_range[0],
-                100.0 * m.perimeter_change_range[1]
+                "cell {i}: over the membrane's last half-turn {}",
+                m.describe()
             );
         }
         if let Some(m) = &c.previous_half_turn_mean {
