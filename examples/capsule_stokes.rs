@@ -31,7 +31,7 @@
 //! asks of the membrane").
 
 use rayon::prelude::*;
-use rbc_sph::analysis::{cell_shape, CellTracker};
+use rbc_sph::analysis::{cell_shape, ring_polygon, CellTracker};
 use rbc_sph::cpu::{bending::bending, skalak::skalak};
 use rbc_sph::params::Params;
 use rbc_sph::scene::{seed, Flow};
@@ -39,12 +39,27 @@ use rbc_sph::state::{Geometry, Ring};
 use rbc_sph::Scene;
 use std::f64::consts::PI;
 
-/// Options after the scene's overrides.
+/// The scene, its overrides and the solver's options.
+#[derive(clap::Parser)]
 struct Opts {
+    /// A shear scene file.
+    case: std::path::PathBuf,
+    /// Scene overrides, `key=value`.
+    sets: Vec<String>,
+    /// Unbounded shear: no walls, no periodic images.
+    #[arg(long)]
     unbounded: bool,
+    /// Blob width ε over the mean rest segment.
+    #[arg(long, default_value_t = 1.0)]
     reg: f64,
+    /// Periodic images each side.
+    #[arg(long, default_value_t = 4)]
     images: i32,
+    /// Step over the node-scale relaxation time's estimate.
+    #[arg(long, default_value_t = 1.0)]
     dt_safety: f64,
+    /// Print the cell every this many shear times.
+    #[arg(long, default_value_t = 0.25)]
     every: f64,
 }
 
@@ -202,74 +217,51 @@ impl Stokes {
     }
 }
 
-/// Spring and bending forces on the compact node array.
-fn forces(rings: &[Ring], pos: &[[f64; 2]], prm: &Params, free: &Geometry) -> Vec<[f64; 2]> {
-    let slots: Vec<u32> = (0..pos.len() as u32).collect();
-    let mut acc = vec![[0.0; 2]; pos.len()];
-    skalak(free, rings, &slots, pos, prm, &mut acc);
-    bending(free, rings, &slots, pos, prm.mass_membrane, &mut acc);
-    acc.iter()
-        .map(|a| [a[0] * prm.mass_membrane, a[1] * prm.mass_membrane])
-        .collect()
+/// The membrane stages on the compact node array (slot = index).
+struct Membrane<'a> {
+    rings: &'a [Ring],
+    prm: &'a Params,
+    free: Geometry,
+    slots: Vec<u32>,
+}
+
+impl Membrane<'_> {
+    /// Spring and bending forces at `pos`.
+    fn forces(&self, pos: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let (rings, prm, free, slots) = (self.rings, self.prm, &self.free, &self.slots[..]);
+        let mut acc = vec![[0.0; 2]; pos.len()];
+        skalak(free, rings, slots, pos, prm, &mut acc);
+        bending(free, rings, slots, pos, prm.mass_membrane, &mut acc);
+        acc.iter()
+            .map(|a| [a[0] * prm.mass_membrane, a[1] * prm.mass_membrane])
+            .collect()
+    }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let case = args
-        .first()
-        .ok_or("usage: CASE [key=value...] [--option value...]")?;
-    let mut o = Opts {
-        unbounded: false,
-        reg: 1.0,
-        images: 4,
-        dt_safety: 1.0,
-        every: 0.25,
-    };
-    let mut sets = Vec::new();
-    let mut it = args[1..].iter();
-    while let Some(a) = it.next() {
-        let mut val = || -> Result<f64, Box<dyn std::error::Error>> {
-            Ok(it.next().ok_or(format!("{a} needs a value"))?.parse()?)
-        };
-        match a.as_str() {
-            "--unbounded" => o.unbounded = true,
-            "--reg" => o.reg = val()?,
-            "--images" => o.images = val()? as i32,
-            "--dt-safety" => o.dt_safety = val()?,
-            "--every" => o.every = val()?,
-            s if s.starts_with("--") => return Err(format!("unknown option {s}").into()),
-            s => sets.push(s.to_string()),
-        }
-    }
-    let scene = Scene::load(std::path::Path::new(case), &sets)?;
+    let o = <Opts as clap::Parser>::parse();
+    let scene = Scene::load(&o.case, &o.sets)?;
     if (scene.mu_cytoplasm - scene.mu_plasma).abs() > 1e-12 * scene.mu_plasma {
         return Err("Stokeslets alone need the same viscosity inside and out".into());
     }
     let prm = Params::new(&scene);
     let (state, rings) = seed::seed(&scene);
     // The rings' nodes, compact and in ring order, unwrapped.
-    let slots = state.slots();
+    let (geo, slots) = (seed::geometry(&scene), state.slots());
     let (mut pos, mut compact) = (Vec::new(), Vec::new());
     for r in &rings {
         let mut c = r.clone();
         c.first_id = pos.len() as u32;
-        let first = state.pos[slots[r.first_id as usize] as usize];
-        for k in 0..r.len() {
-            let p = state.pos[slots[r.first_id as usize + k] as usize];
-            let dx = p[0] - first[0];
-            let shift = scene.file.domain.length * (dx / scene.file.domain.length).round();
-            pos.push([p[0] - shift, p[1]]);
-        }
+        pos.extend(ring_polygon(&geo, r, &slots, &state));
         compact.push(c);
     }
-    let free = Geometry {
-        length: f64::INFINITY,
-        height: f64::INFINITY,
-        periodic_x: false,
-        periodic_y: false,
-        lo: [f64::NEG_INFINITY; 2],
-        hi: [f64::INFINITY; 2],
+    let membrane = Membrane {
+        rings: &compact,
+        prm: &prm,
+        free: Geometry::unbounded(),
+        slots: (0..pos.len() as u32).collect(),
     };
+    let free = &membrane.free;
     let l0 = compact.iter().flat_map(|r| r.l0.iter()).sum::<f64>() / pos.len() as f64;
     let flow = Stokes::new(&scene, l0, &o);
     // Node-scale relaxation rates: stiffness per length times the mobility
@@ -309,7 +301,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let observe = |step: u64, pos: &[[f64; 2]], tracker: &mut CellTracker| {
         let t = step as f64 * dt;
         let shape = cell_shape(ring, &pos[..n]);
-        tracker.observe(t, &shape, &free);
+        tracker.observe(t, &shape, free);
         let last = tracker.history.last().unwrap();
         println!(
             "{:.2}, {:.2}, {:.3}, {:+.2}, {:+.3}, {:+.3}",
@@ -323,13 +315,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     observe(0, &pos, &mut tracker);
     for step in 1..=steps {
-        let u1 = flow.velocity(&pos, &forces(&compact, &pos, &prm, &free));
+        let u1 = flow.velocity(&pos, &membrane.forces(&pos));
         let half: Vec<[f64; 2]> = pos
             .iter()
             .zip(&u1)
             .map(|(p, u)| [p[0] + 0.5 * dt * u[0], p[1] + 0.5 * dt * u[1]])
             .collect();
-        let u2 = flow.velocity(&half, &forces(&compact, &half, &prm, &free));
+        let u2 = flow.velocity(&half, &membrane.forces(&half));
         for (p, u) in pos.iter_mut().zip(&u2) {
             *p = [p[0] + dt * u[0], p[1] + dt * u[1]];
         }

@@ -51,6 +51,19 @@ pub struct Geometry {
 }
 
 impl Geometry {
+    /// The open plane: no walls, no periodicity (membrane stages and shape
+    /// metrics on rings outside any box, as the examples use them).
+    pub fn unbounded() -> Geometry {
+        Geometry {
+            length: f64::INFINITY,
+            height: f64::INFINITY,
+            periodic_x: false,
+            periodic_y: false,
+            lo: [f64::NEG_INFINITY; 2],
+            hi: [f64::INFINITY; 2],
+        }
+    }
+
     /// Minimum-image difference `a - b`.
     #[inline]
     pub fn delta(&self, a: [f64; 2], b: [f64; 2]) -> [f64; 2] {

@@ -4,8 +4,7 @@
 
 use rbc_sph::cpu::{bending::bending, skalak::skalak};
 use rbc_sph::params::Params;
-use rbc_sph::physics::three_point_curvature;
-use rbc_sph::scene::seed::{perimeter_area, ring_nodes};
+use rbc_sph::scene::seed::{perimeter_area, rest_ring, ring_nodes};
 use rbc_sph::scene::{CellSpec, Scene, Shape};
 use rbc_sph::state::{Geometry, Ring};
 
@@ -33,25 +32,7 @@ fn geo() -> Geometry {
 }
 
 fn ring_of(nodes: &[[f64; 2]], eb: f64) -> Ring {
-    let n = nodes.len();
-    let l0 = (0..n)
-        .map(|k| {
-            let (a, b) = (nodes[k], nodes[(k + 1) % n]);
-            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
-        })
-        .collect();
-    let kappa0 = (0..n)
-        .map(|k| three_point_curvature(nodes[(k + n - 1) % n], nodes[k], nodes[(k + 1) % n]))
-        .collect();
-    let (perimeter0, area0) = perimeter_area(nodes);
-    Ring {
-        first_id: 0,
-        l0,
-        kappa0,
-        eb,
-        perimeter0,
-        area0,
-    }
+    rest_ring(nodes, eb, 0)
 }
 
 /// The shear scene at the paper's resolution (96 nodes, l0 ≈ dx), which the

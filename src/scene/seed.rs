@@ -237,6 +237,32 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
     Ok(())
 }
 
+/// The ring whose rest state is `nodes` (in order, node 0 with id
+/// `first_id`): rest lengths of its segments, rest curvatures by the bending
+/// stage's own three-point formula (so the rest shape is force-free, §2.5),
+/// and its rest perimeter and area.
+pub fn rest_ring(nodes: &[[f64; 2]], eb: f64, first_id: u32) -> Ring {
+    let n = nodes.len();
+    let l0 = (0..n)
+        .map(|k| {
+            let (a, b) = (nodes[k], nodes[(k + 1) % n]);
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+        })
+        .collect();
+    let kappa0 = (0..n)
+        .map(|k| three_point_curvature(nodes[(k + n - 1) % n], nodes[k], nodes[(k + 1) % n]))
+        .collect();
+    let (perimeter0, area0) = perimeter_area(nodes);
+    Ring {
+        first_id,
+        l0,
+        kappa0,
+        eb,
+        perimeter0,
+        area0,
+    }
+}
+
 /// Build the initial state and the membrane rings of a scene.
 pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     let geo = geometry(scene);
@@ -264,28 +290,8 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     let mut polys = Vec::new();
     for spec in &scene.file.cell {
         let nodes = ring_nodes(spec);
-        let n = nodes.len();
-        let first_id = pos.len() as u32;
-        let l0: Vec<f64> = (0..n)
-            .map(|k| {
-                let a = nodes[k];
-                let b = nodes[(k + 1) % n];
-                ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
-            })
-            .collect();
-        let kappa0: Vec<f64> = (0..n)
-            .map(|k| three_point_curvature(nodes[(k + n - 1) % n], nodes[k], nodes[(k + 1) % n]))
-            .collect();
-        let (perimeter0, area0) = perimeter_area(&nodes);
         let eb = scene.moduli.map(|m| m.eb).unwrap_or(0.0) * spec.stiffness_scale;
-        rings.push(Ring {
-            first_id,
-            l0,
-            kappa0,
-            eb,
-            perimeter0,
-            area0,
-        });
+        rings.push(rest_ring(&nodes, eb, pos.len() as u32));
         for p in &nodes {
             pos.push(geo.wrap(*p));
             kind.push(Kind::Membrane as u32);
