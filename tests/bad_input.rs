@@ -54,6 +54,11 @@ fn impossible_values() {
     assert_names("resolution.dx=-0.1", "resolution.dx", "positive");
     assert_names("fluid.shifting=-1", "fluid.shifting", "must be >= 0");
     assert_names(
+        "fluid.background_pressure=nan",
+        "fluid.background_pressure",
+        "must be a finite number",
+    );
+    assert_names(
         "fluid.shift_velocity=true",
         "fluid.shift_velocity",
         "needs fluid.shifting > 0",

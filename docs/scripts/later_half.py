@@ -1,4 +1,5 @@
-"""Cell 0's metrics averaged over the later half of each run, from metrics.csv,
+"""Cell 0's metrics (L/B, perimeter and area change, parachute depth,
+inclination θ) averaged over the later half of each run, from metrics.csv,
 and when the cell first left its starting height by more than 1e-4 a.
 
 Usage: python docs/scripts/later_half.py RUN_DIR...
@@ -9,7 +10,7 @@ the time at which a cell started on a channel's axis breaks its symmetry.
 """
 import csv, sys
 
-print("run | L/B | ΔP/P0 | ΔA/A0 | parachute depth | final depth | off the axis by 1e-4 a at")
+print("run | L/B | ΔP/P0 | ΔA/A0 | parachute depth | final depth | off the axis by 1e-4 a at | θ")
 for run in sys.argv[1:]:
     rows = list(csv.DictReader(open(run + '/metrics.csv')))
     end = float(rows[-1]['time'])
@@ -22,4 +23,4 @@ for run in sys.argv[1:]:
     off = next((r['time'] for r in rows if abs(float(r['cell0_centroid_y']) - y0) >= 1e-4), 'never')
     print(f"{run} | {mean('cell0_aspect_ratio'):.4f} | {100 * mean('cell0_perimeter_change'):+.2f} % | "
           f"{100 * mean('cell0_area_change'):+.2f} % | {mean('cell0_parachute_depth'):.4f} | "
-          f"{float(rows[-1]['cell0_parachute_depth']):.4f} | {off}")
+          f"{float(rows[-1]['cell0_parachute_depth']):.4f} | {off} | {mean('cell0_inclination_deg'):.2f}°")

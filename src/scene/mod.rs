@@ -107,7 +107,9 @@ pub struct Fluid {
     /// applies the correction to tension only.
     #[serde(default)]
     pub artificial_stress_positive: f64,
-    /// Background pressure added to the EOS (0: the paper's scheme).
+    /// Background pressure added to the EOS (0: the paper's scheme). Any
+    /// sign: a negative one lowers the mean pressure level, which an
+    /// incompressible flow does not see but the SPH pair sums do.
     #[serde(default)]
     pub background_pressure: f64,
     /// Particle shifting's coefficient `A`, `δr = -A h U Δt ∇C` (stage
@@ -551,10 +553,10 @@ impl Scene {
                 "corrects shifted velocities, so it needs fluid.shifting > 0".to_string(),
             ));
         }
-        if !(f.background_pressure.is_finite() && f.background_pressure >= 0.0) {
+        if !f.background_pressure.is_finite() {
             return Err(bad(
                 "fluid.background_pressure",
-                format!("{} must be >= 0", f.background_pressure),
+                format!("{} must be a finite number", f.background_pressure),
             ));
         }
         finite_positive(f.viscosity_ratio).map_err(|m| bad("fluid.viscosity_ratio", m))?;
