@@ -166,6 +166,28 @@ impl Stokes {
         }
     }
 
+    /// The walls' Stokeslet forces that cancel, at the walls' points, the
+    /// disturbance of node forces `f` (`kw`: each node's kernels to the walls).
+    fn wall_forces(&self, kw: &[Vec<[f64; 3]>], f: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let m = self.walls.len();
+        let mut on_walls = vec![0.0; 2 * m];
+        for (i, row) in kw.iter().enumerate() {
+            for (j, k) in row.iter().enumerate() {
+                let u = apply(*k, f[i]);
+                on_walls[2 * j] += u[0];
+                on_walls[2 * j + 1] += u[1];
+            }
+        }
+        (0..m)
+            .into_par_iter()
+            .map(|j| {
+                let row = |r: usize| &self.wall_inv[r * 2 * m..(r + 1) * 2 * m];
+                let dot = |r: &[f64]| -> f64 { r.iter().zip(&on_walls).map(|(a, b)| a * b).sum() };
+                [-dot(row(2 * j)), -dot(row(2 * j + 1))]
+            })
+            .collect()
+    }
+
     /// Velocities of the nodes at `pos` under forces `f`.
     fn velocity(&self, pos: &[[f64; 2]], f: &[[f64; 2]]) -> Vec<[f64; 2]> {
         let (eps2, shifts) = (self.eps2, &self.shifts[..]);
@@ -179,23 +201,7 @@ impl Stokes {
                     .collect()
             })
             .collect();
-        let m = self.walls.len();
-        let mut on_walls = vec![0.0; 2 * m];
-        for (i, row) in kw.iter().enumerate() {
-            for (j, k) in row.iter().enumerate() {
-                let u = apply(*k, f[i]);
-                on_walls[2 * j] += u[0];
-                on_walls[2 * j + 1] += u[1];
-            }
-        }
-        let fw: Vec<[f64; 2]> = (0..m)
-            .into_par_iter()
-            .map(|j| {
-                let row = |r: usize| &self.wall_inv[r * 2 * m..(r + 1) * 2 * m];
-                let dot = |r: &[f64]| -> f64 { r.iter().zip(&on_walls).map(|(a, b)| a * b).sum() };
-                [-dot(row(2 * j)), -dot(row(2 * j + 1))]
-            })
-            .collect();
+        let fw = self.wall_forces(&kw, f);
         pos.par_iter()
             .enumerate()
             .map(|(i, p)| {
@@ -240,6 +246,13 @@ impl Membrane<'_> {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let o = <Opts as clap::Parser>::parse();
+    simulate(&o, true).map(|_| ())
+}
+
+/// Move the scene's first cell to its `run.until`, printing (when `print`)
+/// the header, the cell every `o.every`/k and the verdicts; returns the
+/// tracker and the shear rate.
+fn simulate(o: &Opts, print: bool) -> Result<(CellTracker, f64), Box<dyn std::error::Error>> {
     let scene = Scene::load(&o.case, &o.sets)?;
     if (scene.mu_cytoplasm - scene.mu_plasma).abs() > 1e-12 * scene.mu_plasma {
         return Err("Stokeslets alone need the same viscosity inside and out".into());
@@ -263,7 +276,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let free = &membrane.free;
     let l0 = compact.iter().flat_map(|r| r.l0.iter()).sum::<f64>() / pos.len() as f64;
-    let flow = Stokes::new(&scene, l0, &o);
+    let flow = Stokes::new(&scene, l0, o);
     // Node-scale relaxation rates: stiffness per length times the mobility
     // l²/(4πμ) of a mode of wavelength l0.
     let q = 2.0 * PI / l0;
@@ -273,27 +286,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let until = scene.file.run.until;
     let steps = (until / dt).round() as u64;
     let every = ((o.every / flow.k / dt).round() as u64).max(1);
-    println!(
-        "# {} | nodes {} | {} | reg {} (eps {:.4} a) | dt {:.3e}, {} steps",
-        scene.file.name,
-        pos.len(),
-        if o.unbounded {
-            "unbounded shear".to_string()
-        } else {
-            format!(
-                "box {} x {}, {} wall Stokeslets, {} images each side",
-                scene.file.domain.length,
-                scene.file.domain.height,
-                flow.walls.len(),
-                o.images
-            )
-        },
-        o.reg,
-        flow.eps2.sqrt(),
-        dt,
-        steps
-    );
-    println!("# kt, theta deg (unwrapped), L/B, dP/P0 %, dA/A0 %, membrane phase (turns)");
+    if print {
+        println!(
+            "# {} | nodes {} | {} | reg {} (eps {:.4} a) | dt {:.3e}, {} steps",
+            scene.file.name,
+            pos.len(),
+            if o.unbounded {
+                "unbounded shear".to_string()
+            } else {
+                format!(
+                    "box {} x {}, {} wall Stokeslets, {} images each side",
+                    scene.file.domain.length,
+                    scene.file.domain.height,
+                    flow.walls.len(),
+                    o.images
+                )
+            },
+            o.reg,
+            flow.eps2.sqrt(),
+            dt,
+            steps
+        );
+        println!("# kt, theta deg (unwrapped), L/B, dP/P0 %, dA/A0 %, membrane phase (turns)");
+    }
     let mut tracker = CellTracker::default();
     let started = std::time::Instant::now();
     let ring = &compact[0];
@@ -303,6 +318,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let shape = cell_shape(ring, &pos[..n]);
         tracker.observe(t, &shape, free);
         let last = tracker.history.last().unwrap();
+        if !print {
+            return;
+        }
         println!(
             "{:.2}, {:.2}, {:.3}, {:+.2}, {:+.3}, {:+.3}",
             t * flow.k,
@@ -329,6 +347,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             observe(step, &pos, &mut tracker);
         }
     }
+    if !print {
+        return Ok((tracker, flow.k));
+    }
     let h = &tracker.history;
     let flip = h.windows(2).find(|w| w[1].theta <= -0.5 * PI).map(|w| {
         let f = (-0.5 * PI - w[0].theta) / (w[1].theta - w[0].theta);
@@ -354,5 +375,111 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!("# {name} {}", m.describe());
         }
     }
-    Ok(())
+    Ok((tracker, flow.k))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn opts(case: &str, sets: &[&str], unbounded: bool) -> Opts {
+        Opts {
+            case: case.into(),
+            sets: sets.iter().map(|s| s.to_string()).collect(),
+            unbounded,
+            reg: 1.0,
+            images: 4,
+            dt_safety: 1.0,
+            every: 0.05,
+        }
+    }
+
+    /// A circle about its own rest curvature, nearly inextensible, turns
+    /// rigidly in unbounded creeping shear at exactly half the shear rate.
+    /// The blobs (ε = one segment) smooth the ring's traction over a
+    /// segment: 0.4986 k at 63 nodes (docs/cell.md) and 0.4984 k at the
+    /// 32 nodes here, so 1 % bounds it with room for nothing else wrong.
+    #[test]
+    fn unbounded_circle_turns_at_half_the_shear_rate() {
+        let o = opts(
+            "cases/ring-circle.toml",
+            &["cell.0.nodes=32", "run.until=0.5"],
+            true,
+        );
+        let (tracker, k) = simulate(&o, false).unwrap();
+        let rate = tracker.rotation_rate() / k;
+        assert!(
+            (rate + 0.5).abs() < 0.005,
+            "membrane rotation {rate} k, not -0.5 k"
+        );
+    }
+
+    /// The walls' Stokeslets sit at the membrane's spacing, and their forces
+    /// cancel the cell's disturbance exactly at those points. Halfway
+    /// between them what is left must be small beside the disturbance the
+    /// walls cancel, or the box the runs are compared in would leak flow
+    /// through its walls: 0.15 % measured on the shear twin's cell, bound
+    /// 1 %.
+    #[test]
+    fn walls_hold_the_disturbance_between_their_points() {
+        let o = opts("cases/shear-coarse.toml", &[], false);
+        let scene = Scene::load(&o.case, &o.sets).unwrap();
+        let prm = Params::new(&scene);
+        let (state, rings) = seed::seed(&scene);
+        let geo = seed::geometry(&scene);
+        let mut ring = rings[0].clone();
+        ring.first_id = 0;
+        let mut pos = ring_polygon(&geo, &rings[0], &state.slots(), &state);
+        // Stretch the cell 10 % along x so that its springs pull.
+        let cx = pos.iter().map(|p| p[0]).sum::<f64>() / pos.len() as f64;
+        for p in &mut pos {
+            p[0] = cx + 1.1 * (p[0] - cx);
+        }
+        let membrane = Membrane {
+            rings: std::slice::from_ref(&ring),
+            prm: &prm,
+            free: Geometry::unbounded(),
+            slots: (0..pos.len() as u32).collect(),
+        };
+        let f = membrane.forces(&pos);
+        let l0 = ring.l0.iter().sum::<f64>() / ring.len() as f64;
+        let flow = Stokes::new(&scene, l0, &o);
+        let kw: Vec<Vec<[f64; 3]>> = pos
+            .iter()
+            .map(|p| {
+                flow.walls
+                    .iter()
+                    .map(|w| kernel([p[0] - w[0], p[1] - w[1]], flow.eps2, &flow.shifts))
+                    .collect()
+            })
+            .collect();
+        let fw = flow.wall_forces(&kw, &f);
+        let (mut left, mut cancelled) = (0.0f64, 0.0f64);
+        for pair in flow.walls.windows(2).filter(|w| w[0][1] == w[1][1]) {
+            let x = [0.5 * (pair[0][0] + pair[1][0]), pair[0][1]];
+            let mut from_cell = [0.0, 0.0];
+            for (q, fq) in pos.iter().zip(&f) {
+                let v = apply(
+                    kernel([x[0] - q[0], x[1] - q[1]], flow.eps2, &flow.shifts),
+                    *fq,
+                );
+                from_cell = [from_cell[0] + v[0], from_cell[1] + v[1]];
+            }
+            let mut total = from_cell;
+            for (w, fq) in flow.walls.iter().zip(&fw) {
+                let v = apply(
+                    kernel([x[0] - w[0], x[1] - w[1]], flow.eps2, &flow.shifts),
+                    *fq,
+                );
+                total = [total[0] + v[0], total[1] + v[1]];
+            }
+            left = left.max(total[0].hypot(total[1]));
+            cancelled = cancelled.max(from_cell[0].hypot(from_cell[1]));
+        }
+        assert!(cancelled > 0.0, "the stretched cell must disturb the walls");
+        assert!(
+            left < 0.01 * cancelled,
+            "between the wall points {left:.3e} is left of a disturbance of {cancelled:.3e}"
+        );
+    }
 }
