@@ -188,28 +188,41 @@ impl Stokes {
             .collect()
     }
 
-    /// Velocities of the nodes at `pos` under forces `f`.
-    fn velocity(&self, pos: &[[f64; 2]], f: &[[f64; 2]]) -> Vec<[f64; 2]> {
-        let (eps2, shifts) = (self.eps2, &self.shifts[..]);
-        // Node-wall kernels, used both ways (the kernel is symmetric).
-        let kw: Vec<Vec<[f64; 3]>> = pos
-            .par_iter()
+    /// Each node's kernels to the walls (used both ways: the kernel is
+    /// symmetric).
+    fn wall_kernels(&self, pos: &[[f64; 2]]) -> Vec<Vec<[f64; 3]>> {
+        pos.par_iter()
             .map(|p| {
                 self.walls
                     .iter()
-                    .map(|w| kernel([p[0] - w[0], p[1] - w[1]], eps2, shifts))
+                    .map(|w| kernel([p[0] - w[0], p[1] - w[1]], self.eps2, &self.shifts))
                     .collect()
             })
-            .collect();
+            .collect()
+    }
+
+    /// The Stokeslets of forces `f` at points `at`, summed at `x` (without
+    /// the 1/(4πμ)).
+    fn stokeslets_at(&self, x: [f64; 2], at: &[[f64; 2]], f: &[[f64; 2]]) -> [f64; 2] {
+        let mut u = [0.0, 0.0];
+        for (q, fq) in at.iter().zip(f) {
+            let v = apply(
+                kernel([x[0] - q[0], x[1] - q[1]], self.eps2, &self.shifts),
+                *fq,
+            );
+            u = [u[0] + v[0], u[1] + v[1]];
+        }
+        u
+    }
+
+    /// Velocities of the nodes at `pos` under forces `f`.
+    fn velocity(&self, pos: &[[f64; 2]], f: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        let kw = self.wall_kernels(pos);
         let fw = self.wall_forces(&kw, f);
         pos.par_iter()
             .enumerate()
             .map(|(i, p)| {
-                let mut u = [0.0, 0.0];
-                for (q, fq) in pos.iter().zip(f) {
-                    let v = apply(kernel([p[0] - q[0], p[1] - q[1]], eps2, shifts), *fq);
-                    u = [u[0] + v[0], u[1] + v[1]];
-                }
+                let mut u = self.stokeslets_at(*p, pos, f);
                 for (k, fq) in kw[i].iter().zip(&fw) {
                     let v = apply(*k, *fq);
                     u = [u[0] + v[0], u[1] + v[1]];
@@ -444,35 +457,13 @@ mod tests {
         let f = membrane.forces(&pos);
         let l0 = ring.l0.iter().sum::<f64>() / ring.len() as f64;
         let flow = Stokes::new(&scene, l0, &o);
-        let kw: Vec<Vec<[f64; 3]>> = pos
-            .iter()
-            .map(|p| {
-                flow.walls
-                    .iter()
-                    .map(|w| kernel([p[0] - w[0], p[1] - w[1]], flow.eps2, &flow.shifts))
-                    .collect()
-            })
-            .collect();
-        let fw = flow.wall_forces(&kw, &f);
+        let fw = flow.wall_forces(&flow.wall_kernels(&pos), &f);
         let (mut left, mut cancelled) = (0.0f64, 0.0f64);
         for pair in flow.walls.windows(2).filter(|w| w[0][1] == w[1][1]) {
             let x = [0.5 * (pair[0][0] + pair[1][0]), pair[0][1]];
-            let mut from_cell = [0.0, 0.0];
-            for (q, fq) in pos.iter().zip(&f) {
-                let v = apply(
-                    kernel([x[0] - q[0], x[1] - q[1]], flow.eps2, &flow.shifts),
-                    *fq,
-                );
-                from_cell = [from_cell[0] + v[0], from_cell[1] + v[1]];
-            }
-            let mut total = from_cell;
-            for (w, fq) in flow.walls.iter().zip(&fw) {
-                let v = apply(
-                    kernel([x[0] - w[0], x[1] - w[1]], flow.eps2, &flow.shifts),
-                    *fq,
-                );
-                total = [total[0] + v[0], total[1] + v[1]];
-            }
+            let from_cell = flow.stokeslets_at(x, &pos, &f);
+            let from_walls = flow.stokeslets_at(x, &flow.walls, &fw);
+            let total = [from_cell[0] + from_walls[0], from_cell[1] + from_walls[1]];
             left = left.max(total[0].hypot(total[1]));
             cancelled = cancelled.max(from_cell[0].hypot(from_cell[1]));
         }

@@ -31,10 +31,6 @@ fn geo() -> Geometry {
     }
 }
 
-fn ring_of(nodes: &[[f64; 2]], eb: f64) -> Ring {
-    rest_ring(nodes, eb, 0)
-}
-
 /// The shear scene at the paper's resolution (96 nodes, l0 ≈ dx), which the
 /// 96-node rings of these tests assume.
 fn params() -> Params {
@@ -87,7 +83,7 @@ fn seeded_ring_has_evans_fung_geometry() {
     assert!((p / 4.9285 - 1.0).abs() < 1e-3, "perimeter {p}");
     assert!((a / 0.8910 - 1.0).abs() < 2e-3 && a < 0.8910, "area {a}");
     // Equal arc length: chords agree to 1 %.
-    let r = ring_of(&nodes, 0.0);
+    let r = rest_ring(&nodes, 0.0, 0);
     let (lo, hi) =
         r.l0.iter()
             .fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
@@ -98,7 +94,7 @@ fn seeded_ring_has_evans_fung_geometry() {
 fn rest_shape_is_force_free() {
     let prm = params();
     let nodes = ring_nodes(&spec(96));
-    let ring = ring_of(&nodes, 0.0112);
+    let ring = rest_ring(&nodes, 0.0112, 0);
     let (fs, fb) = forces(&ring, &nodes, &prm);
     let scale = prm.es; // force scale
     for k in 0..nodes.len() {
@@ -112,7 +108,7 @@ fn rest_shape_is_force_free() {
 fn bending_groups_have_zero_net_force_and_torque() {
     let prm = params();
     let rest = ring_nodes(&spec(96));
-    let ring = ring_of(&rest, 0.0112);
+    let ring = rest_ring(&rest, 0.0112, 0);
     // A deformed ring: every node displaced by a smooth and a rough field.
     let pos: Vec<[f64; 2]> = rest
         .iter()
@@ -148,7 +144,7 @@ fn bending_groups_have_zero_net_force_and_torque() {
 fn displaced_node_is_pushed_back() {
     let prm = params();
     let rest = ring_nodes(&spec(96));
-    let ring = ring_of(&rest, 0.0112);
+    let ring = rest_ring(&rest, 0.0112, 0);
     let n = rest.len();
     // Node 0 is a rim tip, node n/4 is in the dimple: push each along the
     // outward normal and inward, and check both forces point back.
@@ -197,7 +193,7 @@ fn bending_stiffness_per_mode_is_e_b_m2_m2_minus_1_over_r4() {
             })
             .collect()
     };
-    let ring = ring_of(&circle(0.0, 0.0), eb);
+    let ring = rest_ring(&circle(0.0, 0.0), eb, 0);
     let seg = std::f64::consts::TAU * r / n as f64;
     for m in [2u32, 3, 4] {
         let mf = m as f64;
@@ -226,7 +222,7 @@ fn ring_across_the_seam_feels_the_same_forces() {
     // forces as one in the middle: forces use minimum-image differences.
     let prm = params();
     let rest = ring_nodes(&spec(48));
-    let ring = ring_of(&rest, 0.0112);
+    let ring = rest_ring(&rest, 0.0112, 0);
     let pos: Vec<[f64; 2]> = rest
         .iter()
         .enumerate()
@@ -257,7 +253,7 @@ fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
     use rbc_sph::cpu::{bonds_of, pressure::pressure};
     use rbc_sph::state::Kind;
     let nodes = ring_nodes(&spec(96));
-    let ring = ring_of(&nodes, 0.0);
+    let ring = rest_ring(&nodes, 0.0, 0);
     let prm = params();
     let g = Grid::new(&geo(), 2.0 * prm.h);
     let (keys, order) = sort(&g, &nodes);
