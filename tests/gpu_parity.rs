@@ -304,6 +304,46 @@ fn central_viscosity_matches_its_cpu_twin() {
     assert!(e < TOL, "central viscosity: {e:e}");
 }
 
+#[test]
+fn background_pressure_matches_its_cpu_twin() {
+    // fluid.background_pressure, here below zero (it takes the mean level
+    // away): the same hostile input through eos, wall_pressure and pressure,
+    // where p_b enters the EOS and the walls' inverse EOS.
+    let (scene, s0, rings) = hostile_scene_with(&["fluid.background_pressure=-20"]);
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+    assert!(prm.background_pressure == -20.0);
+    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
+    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
+    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    assert!(
+        s.p.iter().any(|&p| p < 0.0),
+        "p_b = -20 must leave negative pressures for the artificial stress"
+    );
+    let mut acc = vec![[0.0; 2]; s.len()];
+    pressure::pressure(
+        &nb,
+        &s.pos,
+        &s.rho,
+        &s.p,
+        &s.kind,
+        &s.id,
+        &rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion),
+        &prm,
+        &mut acc,
+    );
+    gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "pressure"]);
+    let (gacc, _, grho, gp) = gpu.read_fields();
+    let e = rel_err(&gp.iter().map(|&x| x as f64).collect::<Vec<_>>(), &s.p);
+    assert!(
+        e < 10.0 * TOL,
+        "eos + wall_pressure with p_b: {e:e} (as in every_stage_matches_its_cpu_twin)"
+    );
+    let e = rel_err(&grho.iter().map(|&x| x as f64).collect::<Vec<_>>(), &s.rho);
+    assert!(e < TOL, "wall densities with p_b: {e:e}");
+    let e = rel_err(&flat2(&gacc), &flat2d(&acc));
+    assert!(e < 10.0 * TOL, "pressure with p_b: {e:e}");
+}
+
 /// The CPU's stage `shift` on `s0` as the step reads it, at r̃'s densities
 /// (walls' from `wall_pressure`): the sorted state, `δr`, and what it added
 /// to a zero `a` (`δv/Δt` with `fluid.shift_velocity`).
