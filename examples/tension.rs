@@ -112,8 +112,14 @@ fn budget(x: &common::Sample) -> Vec<[f64; 19]> {
                 let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
                 let base = mj * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
                     / (s.rho[i] * s.rho[j] * (r2 + eta2));
-                let av =
-                    viscosity::pair_acceleration(base, q.r, r2, q.dwdr, vij, prm.viscosity_central);
+                let av = viscosity::pair_acceleration(
+                    base,
+                    q.r,
+                    q.dist,
+                    q.dwdr,
+                    vij,
+                    prm.viscosity_central,
+                );
                 v[3 + class] += dot(av);
                 if s.kind[j] == mem && bonded.is_some_and(|b| b.contains(&s.id[j])) {
                     return;

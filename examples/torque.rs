@@ -98,8 +98,14 @@ fn budget(
                 let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
                 let base = prm.mass_of(s.kind[j]) * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
                     / (s.rho[i] * s.rho[j] * (r2 + eta2));
-                let a =
-                    viscosity::pair_acceleration(base, q.r, r2, q.dwdr, vij, prm.viscosity_central);
+                let a = viscosity::pair_acceleration(
+                    base,
+                    q.r,
+                    q.dist,
+                    q.dwdr,
+                    vij,
+                    prm.viscosity_central,
+                );
                 tv[usize::from(!body[j])] += mi * cross(d, a);
             });
         }

@@ -37,6 +37,8 @@ pub struct BenchRow {
     /// Calls of `advance` done again sorting before every evaluation (the
     /// grid's skin outrun), included in `seconds`.
     pub redone: u64,
+    /// The crate version and git commit of the build.
+    pub build: crate::BuildInfo,
 }
 
 /// The shear scene at the paper's resolution (4a / 78, 96 nodes: 13,104
@@ -99,6 +101,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
         us_per_step: 1e6 * secs / steps as f64,
         sort_every: scene.file.resolution.sort_every,
         redone: b.redone(),
+        build: crate::BuildInfo::this(),
     })
 }
 

@@ -30,3 +30,23 @@ pub use backend::Backend;
 pub use error::{Error, Result};
 pub use plan::Plan;
 pub use scene::Scene;
+
+/// What build produced a result: recorded in `summary.json` and `bench --json`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BuildInfo {
+    /// The crate version.
+    pub version: &'static str,
+    /// The git commit (`-dirty` when the tracked files differed from it;
+    /// `unknown` outside a git checkout).
+    pub commit: &'static str,
+}
+
+impl BuildInfo {
+    /// This binary's.
+    pub fn this() -> BuildInfo {
+        BuildInfo {
+            version: env!("CARGO_PKG_VERSION"),
+            commit: env!("RBC_SPH_COMMIT"),
+        }
+    }
+}

@@ -44,6 +44,24 @@ pub enum Stage {
 }
 
 impl Stage {
+    /// Every stage, in the order of a step (for per-stage tables).
+    pub const ALL: [Stage; 14] = [
+        Stage::Sort,
+        Stage::CellRanges,
+        Stage::Density,
+        Stage::WallVelocity,
+        Stage::Viscosity,
+        Stage::BodyForce,
+        Stage::Skalak,
+        Stage::Bending,
+        Stage::Predict,
+        Stage::Eos,
+        Stage::WallPressure,
+        Stage::Pressure,
+        Stage::Shift,
+        Stage::Correct,
+    ];
+
     /// The stage's name, as in `shaders/` and `cpu/`.
     pub fn name(self) -> &'static str {
         match self {

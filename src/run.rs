@@ -189,6 +189,9 @@ pub struct Metrics {
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// The crate version and the git commit of the build (`-dirty` when its
+    /// tracked files differed from that commit).
+    pub build: crate::BuildInfo,
     /// Scene name.
     pub scene: String,
     /// Scene file.
@@ -662,7 +665,7 @@ fn seeded_density_error(
     let g = grid::Grid::new(geo, 2.0 * prm.h);
     let mut s = initial.clone();
     let ranges = grid::sort_state(&g, &mut s);
-    let nb = grid::Neighbors::walking(&g, &ranges, &s.pos, prm.h);
+    let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
     density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
     let all = analysis::flow_metrics(scene, geo, &s).max_density_error;
     (all, analysis::density_error_regions(scene, geo, &s))
@@ -803,6 +806,7 @@ fn summarize(
         cells,
     };
     Summary {
+        build: crate::BuildInfo::this(),
         scene: scene.file.name.clone(),
         source: scene.source.clone(),
         backend: p.backend,

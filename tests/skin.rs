@@ -72,13 +72,15 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
     let ranges = grid::cell_ranges(&g, &keys);
     let allowed = g.allowed_move(h);
     assert!(allowed >= 0.1 * h, "the skin is {allowed:e}");
+    // The candidates kept at the sort, within the cells' side (what the CPU
+    // backend keeps between sorts).
+    let mut kept = Neighbors::default();
+    kept.rebuild_at_cells(&g, &ranges, &keys, &pos, None, h, 2.0 * h + 2.0 * allowed);
     let found = |moved: &[[f64; 2]]| -> Vec<BTreeSet<u32>> {
-        let mut nb = Neighbors::default();
-        nb.rebuild_at_cells(&g, &ranges, &keys, moved, None, h);
         (0..moved.len())
             .map(|i| {
                 let mut set = BTreeSet::new();
-                nb.for_each(i, moved, |q| {
+                kept.for_each(i, moved, |q| {
                     set.insert(q.j);
                 });
                 set
@@ -95,8 +97,8 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
             .collect()
     };
     // Every particle moved by just under what the skin allows, in directions
-    // that vary: the pairs found from the cells of the sort are exactly the
-    // pairs within 2h now.
+    // that vary: the pairs found among the candidates of the sort are exactly
+    // the pairs within 2h now.
     let moved = moved_by(0.999 * allowed);
     let crossed = moved
         .iter()
@@ -107,8 +109,8 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
         found(&moved) == brute_pairs(&geo, &moved, h),
         "pairs lost within the skin"
     );
-    // The candidates kept at the sort (what the CPU backend reads between
-    // sorts instead of walking the cells) give the same table to the bit.
+    // In the order of a walk of the sort's cells at the moved positions, to
+    // the bit.
     let table = |nb: &Neighbors| -> Vec<(u32, [u64; 2], u64, u64)> {
         let mut out = Vec::new();
         for i in 0..moved.len() {
@@ -119,17 +121,10 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
         out
     };
     let mut walked = Neighbors::default();
-    walked.rebuild_at_cells(&g, &ranges, &keys, &moved, None, h);
-    let mut kept = Neighbors::default();
-    kept.rebuild_at_cells(&g, &ranges, &keys, &pos, None, h);
-    kept.keep_candidates(&pos, None, 2.0 * h + 2.0 * allowed);
-    assert!(
-        kept.rebuild_from_candidates(&moved),
-        "candidates must be kept"
-    );
+    walked.rebuild_at_cells(&g, &ranges, &keys, &moved, None, h, 2.0 * h);
     assert!(
         table(&kept) == table(&walked),
-        "the candidates' table differs from the walk's"
+        "the candidates' pairs differ from the walk's"
     );
     // Moved by three times as much, pairs go missing: what the skin guard
     // (and the call done again) is there for.

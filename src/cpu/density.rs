@@ -9,17 +9,23 @@ use rayon::prelude::*;
 
 /// Density of every moving particle, in place.
 pub fn density(nb: &Neighbors, pos: &[[f64; 2]], kind: &[u32], prm: &Params, rho: &mut [f64]) {
+    // Mass of each kind (indexed by the `Kind` value), looked up per pair
+    // without a branch.
+    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
+    let m = |i: usize| mass[kind[i] as usize];
+    let mut sum = vec![[0.0]; rho.len()];
+    nb.sweep(
+        pos,
+        &mut sum,
+        |i, q| [m(i) * q.w],
+        |i, j, q| ([m(j) * q.w], [m(i) * q.w]),
+    );
     rho.par_iter_mut()
-        .with_min_len(256)
-        .enumerate()
-        .for_each(|(i, rho_i)| {
-            if kind[i] == Kind::Wall as u32 {
-                return;
+        .zip(&sum)
+        .zip(kind)
+        .for_each(|((rho_i, s), &k)| {
+            if k != Kind::Wall as u32 {
+                *rho_i = s[0];
             }
-            let mut sum = 0.0;
-            nb.for_each(i, pos, |q| {
-                sum += prm.mass_of(kind[q.j as usize]) * q.w;
-            });
-            *rho_i = sum;
         });
 }

@@ -216,11 +216,10 @@ pub fn sort_state(grid: &Grid, s: &mut State) -> CellRanges {
 }
 
 /// One neighbour pair `i → j` within the kernel support, with the kernel
-/// values every stage needs, computed once per sort.
-///
-/// 40 bytes: the table is written twice a step and read by three stages, so
-/// its size is what the CPU path's speed follows; `|r|²` (and from it `|r|`) is
-/// recomputed from `r` with the expressions that made them (bitwise equal).
+/// values every stage needs. Made on the fly by [`Neighbors::for_each`] from
+/// the positions and a candidate list of 4 bytes a pair: a stored table of
+/// pairs (40 bytes each, written twice a step and read by three stages) made
+/// the CPU path wait on memory (`docs/performance.md`).
 #[derive(Debug, Clone, Copy)]
 pub struct Pair {
     /// `r_ij = r_i - r_j` (minimum image).
@@ -229,6 +228,8 @@ pub struct Pair {
     pub w: f64,
     /// `dW/dr` at `|r_ij|`.
     pub dwdr: f64,
+    /// `|r_ij|`, the square root of [`Pair::r2`] (the same bits).
+    pub dist: f64,
     /// Sorted index of the neighbour.
     pub j: u32,
 }
@@ -241,41 +242,32 @@ impl Pair {
     }
 }
 
-/// Particles per block of the neighbour table (built block by block in parallel).
+/// Particles per block of the candidate lists (built block by block in parallel).
 const BLOCK: usize = 256;
 
-/// Largest table kept in memory. Above it the pairs no longer stay in cache
-/// between the stages that read them, and walking the grid again in each
-/// stage measured faster (2.3e6 against 1.6e6 particle-steps/s at 200k
-/// particles, README "Speed").
-const TABLE_BYTES: usize = 64 << 20;
-
-/// The CPU path's neighbour pairs at the current positions, in the order
-/// [`Grid::for_each_neighbor`] visits them (so every sum is bitwise that of a
-/// direct grid walk), with `W` and `dW/dr` evaluated once per pair. For scenes
-/// whose table fits [`TABLE_BYTES`] the pairs are stored at each sort and
-/// shared by every stage at those positions (density, the wall stages,
-/// viscosity at `r(t)`; density, the wall stages, pressure at `r̃`); above it
-/// each stage walks the grid again, with the same arithmetic. The GPU kernels
-/// always walk the grid.
+/// The CPU path's neighbours: at each sort, every particle's candidates, the
+/// particles within a reach of it (`2h` when sorting before every
+/// evaluation; the cells' side, `2h` plus twice the displacement the skin
+/// allows, when sorting less often), found by walking the 3 × 3 cells round
+/// its cell and kept in the order of that walk. [`Neighbors::for_each`] then
+/// gives the pairs within `2h` at the current positions, with their kernel
+/// values, in that order: the order [`Grid::for_each_neighbor`] visits them
+/// at the sort, so every sum is bitwise that of a direct grid walk. The GPU
+/// kernels walk the grid themselves.
 #[derive(Debug, Clone, Default)]
 pub struct Neighbors {
-    /// Dense cell starts: cell k holds sorted slots `first[k]..first[k + 1]`.
-    first: Vec<u32>,
-    grid: Option<Grid>,
     h: f64,
-    /// Stored pairs, by blocks of [`BLOCK`] particles; empty in walk mode.
-    blocks: Vec<(Vec<u32>, Vec<Pair>)>,
-    table: bool,
-    /// The cell key of each slot at the sort.
-    cells: Vec<u32>,
-    /// Between sorts (`resolution.sort_every > 1`, stored tables only): each
-    /// particle's candidates at the sort, the particles within the cells'
-    /// reach in walk order, as `j | shift code << 28`, by blocks of
-    /// [`BLOCK`].
-    candidates: Vec<(Vec<u32>, Vec<u32>)>,
-    /// Whether `candidates` are those of the last rebuild.
-    has_candidates: bool,
+    /// The whole-period shifts of the nine shift codes ([`shift_code`]).
+    shifts: [[f64; 2]; 9],
+    /// Candidates by blocks of [`BLOCK`] particles: each block's starts and
+    /// its candidates as `j | shift code << 28`.
+    blocks: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Dense cell starts: cell k holds sorted slots `first[k]..first[k + 1]`
+    /// (memory reused from sort to sort).
+    first: Vec<u32>,
+    /// Where each row of cells (at the sort) starts in sorted order, and one
+    /// past the last slot: the slabs of [`Neighbors::sweep`].
+    rows: Vec<usize>,
 }
 
 /// Slots a candidate's packed index can hold (the shift code takes the top 4 bits).
@@ -297,16 +289,15 @@ fn shift_code(sx: f64, sy: f64) -> u32 {
     3 * side(sy) + side(sx)
 }
 
-/// The shifts of a shift code: exactly the `±period` or `0.0` that
-/// [`Grid::neighbor_cell`] gave the run.
-#[inline]
-fn shift_of(grid: &Grid, code: u32) -> (f64, f64) {
+/// The shifts of every shift code: exactly the `±period` or `0.0` that
+/// [`Grid::neighbor_cell`] gives a run.
+fn shifts_of(grid: &Grid) -> [[f64; 2]; 9] {
     let s = |k: u32, a: usize| match k {
         0 => -grid.period[a],
         2 => grid.period[a],
         _ => 0.0,
     };
-    (s(code % 3, 0), s(code / 3, 1))
+    std::array::from_fn(|code| [s(code as u32 % 3, 0), s(code as u32 / 3, 1)])
 }
 
 /// Visit the particles within `sqrt(cut2)` of a particle at `p` whose cell at
@@ -390,29 +381,36 @@ fn fill_blocks<T: Send>(
         });
 }
 
-/// The pair `i → j` at `r_ij` with the cubic spline and its derivative at
-/// `s = r/h` in one branch: the same expressions as `kernel_w` and
-/// `kernel_dwdr`, so the values are bitwise theirs. `cw`, `cg`: `σ/h²`, `σ/h³`.
-#[inline]
-fn kernel_pair(r: [f64; 2], r2: f64, h: f64, cw: f64, cg: f64, j: usize) -> Pair {
-    let s = r2.sqrt() / h;
-    let (fw, fg) = if s < 1.0 {
-        (
-            1.0 - 1.5 * s * s + 0.75 * s * s * s,
-            -3.0 * s + 2.25 * s * s,
-        )
-    } else if s < 2.0 {
-        let t = 2.0 - s;
-        (0.25 * t * t * t, -0.75 * t * t)
-    } else {
-        (0.0, 0.0)
-    };
-    Pair {
-        r,
-        w: cw * fw,
-        dwdr: cg * fg,
-        j: j as u32,
-    }
+/// The cubic spline and its derivative at `s = r/h`, as `(W, dW/dr)`: the
+/// expressions of `kernel_w` and `kernel_dwdr` (which divide `r` by `h`;
+/// here `s` is `r` times `1/h`, one rounding apart, as a division per pair
+/// would cost as much as the square root). `cw`, `cg`: `σ/h²`, `σ/h³`.
+#[inline(always)]
+fn kernel_values(s: f64, cw: f64, cg: f64) -> (f64, f64) {
+    // Both branches' values, then a select: the pattern of inner and outer
+    // pairs is as good as random, so a branch would mispredict half the time.
+    // `t = 2 - s` is exact inside the support, and beyond it (where the
+    // candidate is passed over) the values vanish.
+    let t = (2.0 - s).max(0.0);
+    let inner = s < 1.0;
+    let fw_in = 1.0 - 1.5 * s * s + 0.75 * s * s * s;
+    let fg_in = -3.0 * s + 2.25 * s * s;
+    let fw_out = 0.25 * t * t * t;
+    let fg_out = -0.75 * t * t;
+    (
+        cw * select(inner, fw_in, fw_out),
+        cg * select(inner, fg_in, fg_out),
+    )
+}
+
+/// `if c { a } else { b }` by masking the bits, which the compiler keeps free
+/// of branches (a plain `if` it turns back into a branch, and the pipeline
+/// then loses the overlap of neighbouring pairs' square roots at every
+/// mispredicted one).
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    let m = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
 /// `σ/h²` and `σ/h³`, the spline's and its derivative's prefactors.
@@ -424,48 +422,21 @@ fn kernel_factors(h: f64) -> (f64, f64) {
     )
 }
 
-/// Visit the pairs within `2h` of a particle at `p` whose cell at the sort
-/// is `c` ([`walk_cells`]), with their kernel values.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn walk(
-    grid: &Grid,
-    first: &[u32],
-    pos: &[[f64; 2]],
-    p: [f64; 2],
-    c: [u32; 2],
-    h: f64,
-    keep: impl Fn(usize) -> bool,
-    f: &mut impl FnMut(Pair),
-) {
-    let (cw, cg) = kernel_factors(h);
-    walk_cells(
-        grid,
-        first,
-        pos,
-        p,
-        c,
-        4.0 * h * h,
-        keep,
-        &mut |j, r, r2, _| f(kernel_pair(r, r2, h, cw, cg, j)),
-    );
-}
-
 impl Neighbors {
-    /// The pairs at `pos` (the self pair included, `r² = 0`), stored when the
-    /// table fits in [`TABLE_BYTES`].
+    /// The pairs at `pos` (the self pair included, `r² = 0`): candidates
+    /// within `2h`, every particle's cell its own.
     pub fn build(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
         let mut nb = Neighbors::default();
-        nb.rebuild_with(grid, ranges, None, pos, None, h, TABLE_BYTES);
+        let cells: Vec<u32> = pos.iter().map(|&p| grid.key(p)).collect();
+        nb.rebuild_at_cells(grid, ranges, &cells, pos, None, h, 2.0 * h);
         nb
     }
 
-    /// [`Neighbors::build`] into the existing table, reusing its memory (the
-    /// table is rebuilt twice a step; fresh allocations of this size would
-    /// each be mapped and faulted in anew), without the wall-wall pairs when
-    /// `kind` is given: the only stages that read a wall particle's pairs,
-    /// `wall_velocity` and `wall_pressure`, sum over its fluid and membrane
-    /// neighbours alone, so what they read, and in what order, is unchanged.
+    /// [`Neighbors::build`] into the existing lists, reusing their memory,
+    /// without the wall-wall pairs when `kind` is given: the only stages that
+    /// read a wall particle's pairs, `wall_velocity` and `wall_pressure`, sum
+    /// over its fluid and membrane neighbours alone, so what they read, and
+    /// in what order, is unchanged.
     pub fn rebuild(
         &mut self,
         grid: &Grid,
@@ -474,15 +445,17 @@ impl Neighbors {
         kind: Option<&[u32]>,
         h: f64,
     ) {
-        self.rebuild_with(grid, ranges, None, pos, kind, h, TABLE_BYTES)
+        let cells: Vec<u32> = pos.iter().map(|&p| grid.key(p)).collect();
+        self.rebuild_at_cells(grid, ranges, &cells, pos, kind, h, 2.0 * h)
     }
 
-    /// [`Neighbors::rebuild`] with each slot's cell given (its sorted key),
-    /// not taken from `pos`: between sorts (`resolution.sort_every > 1`) the
-    /// particles have moved off the cells they were sorted into, and each
-    /// walks the 3 × 3 cells round its own cell at the sort, which hold every
-    /// particle within `2h` while the skin holds. At a sort the keys are
-    /// those of `pos`, so the pairs are the same as [`Neighbors::rebuild`]'s.
+    /// The candidates within `reach` of each particle at `pos`, walking the
+    /// 3 × 3 cells round each slot's cell `cells` (its sorted key), without
+    /// the wall-wall pairs when `kind` is given. Between sorts
+    /// (`resolution.sort_every > 1`) the pairs within `2h` at the moved
+    /// positions are all among them while every particle has moved less than
+    /// `(reach - 2h) / 2` and `reach` is at most the cells' side.
+    #[allow(clippy::too_many_arguments)]
     pub fn rebuild_at_cells(
         &mut self,
         grid: &Grid,
@@ -491,28 +464,12 @@ impl Neighbors {
         pos: &[[f64; 2]],
         kind: Option<&[u32]>,
         h: f64,
+        reach: f64,
     ) {
-        self.rebuild_with(grid, ranges, Some(cells), pos, kind, h, TABLE_BYTES)
-    }
-
-    /// Pairs to be walked by each stage, never stored (the path large scenes take).
-    pub fn walking(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
-        let mut nb = Neighbors::default();
-        nb.rebuild_with(grid, ranges, None, pos, None, h, 0);
-        nb
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn rebuild_with(
-        &mut self,
-        grid: &Grid,
-        ranges: &CellRanges,
-        cells: Option<&[u32]>,
-        pos: &[[f64; 2]],
-        kind: Option<&[u32]>,
-        h: f64,
-        limit: usize,
-    ) {
+        assert!(
+            pos.len() < CANDIDATE_SLOTS,
+            "more particles than a candidate holds"
+        );
         self.first.clear();
         self.first.push(0u32);
         for k in 0..grid.cells() {
@@ -520,55 +477,18 @@ impl Neighbors {
             let last = self.first[k];
             self.first.push(last + c);
         }
-        self.grid = Some(grid.clone());
         self.h = h;
-        self.has_candidates = false;
-        self.cells.clear();
-        match cells {
-            Some(c) => self.cells.extend_from_slice(c),
-            None => self.cells.extend(pos.iter().map(|&p| grid.key(p))),
+        self.shifts = shifts_of(grid);
+        self.rows.clear();
+        for (slot, &c) in cells.iter().enumerate() {
+            if slot == 0 || c / grid.n[0] != cells[slot - 1] / grid.n[0] {
+                self.rows.push(slot);
+            }
         }
-        // Pairs per particle on the lattice: the disk of radius 2h in dx² cells.
-        let area = grid.side[0] * grid.side[1] * grid.cells() as f64;
-        let per = std::f64::consts::PI * 4.0 * h * h * pos.len() as f64 / area.max(1e-300) + 1.0;
-        self.table = pos.len() as f64 * per * std::mem::size_of::<Pair>() as f64 <= limit as f64;
-        if !self.table {
-            self.blocks.clear();
-            return;
-        }
-        let (first, cells) = (&self.first, &self.cells);
+        self.rows.push(cells.len());
+        let first = &self.first;
         let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
-        fill_blocks(&mut self.blocks, pos.len(), |i, pairs| {
-            let wall_i = wall(i);
-            walk(
-                grid,
-                first,
-                pos,
-                pos[i],
-                grid.cell_of_key(cells[i]),
-                h,
-                |j| !(wall_i && wall(j)),
-                &mut |q| pairs.push(q),
-            );
-        });
-    }
-
-    /// After a rebuild at a sort: keep each particle's candidates, the
-    /// particles within `reach` of it now (`reach` = the cells' smallest
-    /// side, `2h` plus twice the allowed displacement), in the order the walk
-    /// visits them, so that between sorts
-    /// [`Neighbors::rebuild_from_candidates`] finds the pairs within `2h`
-    /// without walking the cells. Only for stored tables.
-    pub fn keep_candidates(&mut self, pos: &[[f64; 2]], kind: Option<&[u32]>, reach: f64) {
-        self.has_candidates = false;
-        let Some(grid) = &self.grid else { return };
-        if !self.table || pos.len() >= CANDIDATE_SLOTS {
-            return;
-        }
-        let (first, cells) = (&self.first, &self.cells);
-        let wall = |j: usize| kind.is_some_and(|k| k[j] == Kind::Wall as u32);
-        // Memory reused from sort to sort, as the table's.
-        fill_blocks(&mut self.candidates, pos.len(), |i, cand| {
+        fill_blocks(&mut self.blocks, pos.len(), |i, cand| {
             let wall_i = wall(i);
             walk_cells(
                 grid,
@@ -581,65 +501,132 @@ impl Neighbors {
                 &mut |j, _, _, code| cand.push(j as u32 | code << 28),
             );
         });
-        self.has_candidates = true;
     }
 
-    /// The pairs within `2h` at `pos` from the candidates kept at the last
-    /// sort: the same pairs, in the same order and with the same arithmetic,
-    /// as [`Neighbors::rebuild_at_cells`] at `pos` (while the skin holds), so
-    /// bitwise its table. `false` (and nothing done) when none are kept.
-    pub fn rebuild_from_candidates(&mut self, pos: &[[f64; 2]]) -> bool {
-        let Some(grid) = &self.grid else { return false };
-        if !self.has_candidates {
-            return false;
-        }
+    /// Candidates kept (pairs within the reach at the last rebuild).
+    pub fn candidates(&self) -> usize {
+        self.blocks.iter().map(|(_, c)| c.len()).sum()
+    }
+
+    /// Visit the pairs within `2h` of particle `i` at positions `pos`, in the
+    /// order of its candidates, with their kernel values (made here for each
+    /// stage: a table of them, written at each evaluation and read back,
+    /// measured slower than making them again, `docs/performance.md`).
+    #[inline]
+    pub fn for_each(&self, i: usize, pos: &[[f64; 2]], f: impl FnMut(&Pair)) {
+        self.visit(i, 0, pos, f)
+    }
+
+    /// [`Neighbors::for_each`] over the neighbours `j >= from` alone, which
+    /// are passed over before their kernel is made.
+    #[inline]
+    fn visit(&self, i: usize, from: usize, pos: &[[f64; 2]], mut f: impl FnMut(&Pair)) {
         let h = self.h;
         let (cw, cg) = kernel_factors(h);
+        let inv_h = 1.0 / h;
         let support2 = 4.0 * h * h;
-        let candidates = &self.candidates;
-        fill_blocks(&mut self.blocks, pos.len(), |i, pairs| {
-            let (cstart, cand) = &candidates[i / BLOCK];
-            let k = i % BLOCK;
-            let p = pos[i];
-            for &packed in &cand[cstart[k] as usize..cstart[k + 1] as usize] {
-                let j = (packed & (CANDIDATE_SLOTS as u32 - 1)) as usize;
-                let (sx, sy) = shift_of(grid, packed >> 28);
-                let q = pos[j];
-                let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
-                let r2 = r[0] * r[0] + r[1] * r[1];
-                if r2 < support2 {
-                    pairs.push(kernel_pair(r, r2, h, cw, cg, j));
-                }
+        let (start, cand) = &self.blocks[i / BLOCK];
+        let k = i % BLOCK;
+        let p = pos[i];
+        for &packed in &cand[start[k] as usize..start[k + 1] as usize] {
+            let j = packed & (CANDIDATE_SLOTS as u32 - 1);
+            if (j as usize) < from {
+                continue;
             }
-        });
-        true
-    }
-
-    /// Whether the pairs are stored (else each stage walks the grid).
-    pub fn stored(&self) -> bool {
-        self.table
-    }
-
-    /// Pairs stored (0 when walking).
-    pub fn stored_pairs(&self) -> usize {
-        self.blocks.iter().map(|(_, p)| p.len()).sum()
-    }
-
-    /// Visit the pairs of particle `i` at positions `pos` (the positions the
-    /// table was built at).
-    #[inline]
-    pub fn for_each(&self, i: usize, pos: &[[f64; 2]], mut f: impl FnMut(&Pair)) {
-        if self.table {
-            let (start, pairs) = &self.blocks[i / BLOCK];
-            let k = i % BLOCK;
-            for q in &pairs[start[k] as usize..start[k + 1] as usize] {
-                f(q);
+            let s = self.shifts[(packed >> 28) as usize];
+            let q = pos[j as usize];
+            let r = [p[0] - (q[0] + s[0]), p[1] - (q[1] + s[1])];
+            let r2 = r[0] * r[0] + r[1] * r[1];
+            if r2 < support2 {
+                let dist = r2.sqrt();
+                let (w, dwdr) = kernel_values(dist * inv_h, cw, cg);
+                f(&Pair {
+                    r,
+                    w,
+                    dwdr,
+                    dist,
+                    j,
+                });
             }
-        } else if let Some(g) = &self.grid {
-            let c = g.cell_of_key(self.cells[i]);
-            walk(g, &self.first, pos, pos[i], c, self.h, |_| true, &mut |q| {
-                f(&q)
-            });
         }
+    }
+
+    /// Each pair within `2h` once: `f(i, j, pair)` gives the pair's parts on
+    /// `i` and on `j` (`pair.r` is `r_ij`), which are summed into `out`;
+    /// `self_part(i, pair)` gives the self pair's part on `i` (`r = 0`).
+    /// Each pair's kernel is made once, where the CPU stages used to make it
+    /// for each side. Each particle's sum is taken in an order that the sort
+    /// fixes (its row, its slot, its candidates' order), so it is the same
+    /// whatever the number of threads.
+    ///
+    /// The rows of cells at the sort are the slabs: a particle's later
+    /// neighbours are in its row or the next one, so the even rows with the
+    /// row after each run in parallel, then the odd rows. The few pairs
+    /// whose later neighbour is elsewhere (across a periodic seam in `y`)
+    /// are added after both, in slot order.
+    pub fn sweep<const K: usize>(
+        &self,
+        pos: &[[f64; 2]],
+        out: &mut [[f64; K]],
+        self_part: impl Fn(usize, &Pair) -> [f64; K] + Sync,
+        f: impl Fn(usize, usize, &Pair) -> ([f64; K], [f64; K]) + Sync,
+    ) {
+        use rayon::prelude::*;
+        out.fill([0.0; K]);
+        let rows = &self.rows;
+        let slabs = rows.len().saturating_sub(1);
+        let mut late: Vec<Vec<(usize, [f64; K])>> = (0..slabs).map(|_| Vec::new()).collect();
+        for parity in 0..2 {
+            // Windows of two rows, `parity` the first: disjoint in `out`.
+            let mut windows = Vec::new();
+            let mut rest = &mut out[rows[parity.min(slabs)]..];
+            let mut at = rows[parity.min(slabs)];
+            let mut row = parity;
+            while row < slabs {
+                let end = rows[(row + 2).min(slabs)];
+                let (w, tail) = rest.split_at_mut(end - at);
+                windows.push((row, at, w));
+                rest = tail;
+                at = end;
+                row += 2;
+            }
+            let mut lates: Vec<&mut Vec<(usize, [f64; K])>> =
+                late.iter_mut().skip(parity).step_by(2).collect();
+            windows
+                .par_iter_mut()
+                .zip(lates.par_iter_mut())
+                .for_each(|((row, lo, win), late)| {
+                    let (lo, hi) = (*lo, *lo + win.len());
+                    for i in rows[*row]..rows[*row + 1] {
+                        let mut sum = [0.0; K];
+                        self.visit(i, i, pos, |q| {
+                            let j = q.j as usize;
+                            if j == i {
+                                add(&mut win[i - lo], self_part(i, q));
+                                return;
+                            }
+                            let (pi, pj) = f(i, j, q);
+                            add(&mut sum, pi);
+                            if j < hi {
+                                add(&mut win[j - lo], pj);
+                            } else {
+                                late.push((j, pj));
+                            }
+                        });
+                        add(&mut win[i - lo], sum);
+                    }
+                });
+        }
+        for (j, part) in late.into_iter().flatten() {
+            add(&mut out[j], part);
+        }
+    }
+}
+
+/// `a += b`, component by component.
+#[inline(always)]
+fn add<const K: usize>(a: &mut [f64; K], b: [f64; K]) {
+    for k in 0..K {
+        a[k] += b[k];
     }
 }

@@ -41,7 +41,7 @@ pub struct CpuBackend {
     /// State in sorted order.
     s: State,
     ranges: CellRanges,
-    /// Neighbour pairs at the current positions, rebuilt at every evaluation.
+    /// Neighbour candidates from the last sort.
     nb: Neighbors,
     slots: Vec<u32>,
     acc: Vec<[f64; 2]>,
@@ -67,23 +67,6 @@ pub struct CpuBackend {
     /// Positions at the last sort (only when sorting less than every evaluation).
     pos_sorted: Vec<[f64; 2]>,
 }
-
-const ALL_STAGES: [Stage; 14] = [
-    Stage::Sort,
-    Stage::CellRanges,
-    Stage::Density,
-    Stage::WallVelocity,
-    Stage::Viscosity,
-    Stage::BodyForce,
-    Stage::Skalak,
-    Stage::Bending,
-    Stage::Predict,
-    Stage::Eos,
-    Stage::WallPressure,
-    Stage::Pressure,
-    Stage::Shift,
-    Stage::Correct,
-];
 
 impl CpuBackend {
     /// Set up from the initial state.
@@ -113,7 +96,7 @@ impl CpuBackend {
             pos0: vec![[0.0; 2]; n],
             vel0: vec![[0.0; 2]; n],
             shift: vec![[0.0; 2]; n],
-            seconds: vec![0.0; ALL_STAGES.len()],
+            seconds: vec![0.0; Stage::ALL.len()],
             nb_seconds: 0.0,
             bonds: bonds_of(&rings_for_bonds, prm.bond_exclusion),
             keys: Vec::new(),
@@ -153,44 +136,42 @@ impl CpuBackend {
         Ok(())
     }
 
-    /// The CPU's neighbour table at the current positions, from the cells of
-    /// the last sort (at a sort, the positions' own): the grid walk each GPU
-    /// kernel does for itself, done once for the stages of an evaluation.
-    /// Sorting less than every evaluation, the sort also keeps each
-    /// particle's candidates within the cells' reach, and the evaluations
-    /// between sorts take the pairs from them (the same table, bitwise,
-    /// without walking the cells).
-    fn rebuild_pairs(&mut self, at_sort: bool) {
+    /// Stage `sort`'s neighbour lists: each particle's candidates from the
+    /// cells of the sort, within `2h` when sorting before every evaluation,
+    /// else within the cells' side, which holds every pair within `2h` while
+    /// the skin does. The stages of every evaluation until the next sort take
+    /// their pairs from them.
+    fn rebuild_pairs(&mut self) {
         let t0 = Instant::now();
-        if at_sort || !self.nb.rebuild_from_candidates(&self.s.pos) {
-            self.nb.rebuild_at_cells(
-                &self.grid,
-                &self.ranges,
-                &self.keys,
-                &self.s.pos,
-                Some(&self.s.kind),
-                self.prm.h,
-            );
-        }
-        if at_sort && self.sort_every > 1 {
-            let reach = 2.0 * self.prm.h + 2.0 * self.grid.allowed_move(self.prm.h);
-            self.nb
-                .keep_candidates(&self.s.pos, Some(&self.s.kind), reach);
-        }
+        let reach = if self.sort_every > 1 {
+            2.0 * self.prm.h + 2.0 * self.grid.allowed_move(self.prm.h)
+        } else {
+            2.0 * self.prm.h
+        };
+        self.nb.rebuild_at_cells(
+            &self.grid,
+            &self.ranges,
+            &self.keys,
+            &self.s.pos,
+            Some(&self.s.kind),
+            self.prm.h,
+            reach,
+        );
         self.nb_seconds += t0.elapsed().as_secs_f64();
     }
 
     fn timed<T>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> T) -> T {
         let t0 = Instant::now();
         let out = f(self);
-        let k = ALL_STAGES.iter().position(|&s| s == stage).unwrap_or(0);
+        let k = stage as usize;
         self.seconds[k] += t0.elapsed().as_secs_f64();
         out
     }
 
-    /// Stages `sort` and `cell_ranges`: reorder every per-particle array.
-    fn sort_and_ranges(&mut self, carry_old: bool) {
-        let sorted_keys = self.timed(Stage::Sort, |b| {
+    /// Stage `sort`: reorder every per-particle array by cell (`carry_old`:
+    /// the predictor's saved `r(t)` and `v(t)` too).
+    fn sort(&mut self, carry_old: bool) {
+        self.timed(Stage::Sort, |b| {
             grid::wrap_all(&b.geo, &mut b.s.pos);
             let (keys, order) = grid::sort(&b.grid, &b.s.pos);
             grid::gather_state(&order, &mut b.s);
@@ -201,125 +182,130 @@ impl CpuBackend {
             for (slot, &id) in b.s.id.iter().enumerate() {
                 b.slots[id as usize] = slot as u32;
             }
-            keys
+            b.keys = keys;
         });
-        self.timed(Stage::CellRanges, |b| {
-            b.ranges = grid::cell_ranges(&b.grid, &sorted_keys);
-        });
-        self.keys = sorted_keys;
         if self.sort_every > 1 {
             self.pos_sorted.clone_from(&self.s.pos);
         }
-        self.rebuild_pairs(true);
     }
 
-    /// One step of the two-step scheme (PHYSICS.md §3).
-    fn step(&mut self) -> Result<()> {
-        let dt = self.dt;
-        // Evaluation at r(t): viscosity, body force, membrane → predictor.
-        if self.steps_left == 0 {
-            self.sort_and_ranges(false);
-            // With one sort per evaluation the step's second is `sort_and_ranges(true)`.
+    /// Whether the Plan's `sort` (and `cell_ranges`) at this point of the
+    /// step is due: at `r(t)` once every `sort_every / 2` steps, at `r̃` only
+    /// when sorting before every evaluation (between sorts the skin is
+    /// checked there instead).
+    fn sort_due(&mut self, predicted: bool) -> Result<bool> {
+        if predicted {
+            self.check_skin()?;
+            return Ok(self.sort_every <= 1);
+        }
+        let due = self.steps_left == 0;
+        if due {
             self.steps_left = crate::plan::steps_per_sort(self.sort_every);
-        } else {
-            self.rebuild_pairs(false);
         }
         self.steps_left -= 1;
-        self.timed(Stage::Density, |b| {
-            density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
-        });
-        if self.plan.walls {
-            self.timed(Stage::WallVelocity, |b| {
+        Ok(due)
+    }
+
+    /// One stage of the Plan; `predicted`: after the predictor (at `r̃`).
+    fn run_stage(&mut self, stage: Stage, predicted: bool, sorting: &mut bool) -> Result<()> {
+        let dt = self.dt;
+        match stage {
+            Stage::Sort => {
+                *sorting = self.sort_due(predicted)?;
+                if *sorting {
+                    self.sort(predicted);
+                }
+            }
+            Stage::CellRanges => {
+                if *sorting {
+                    self.timed(Stage::CellRanges, |b| {
+                        b.ranges = grid::cell_ranges(&b.grid, &b.keys);
+                    });
+                    self.rebuild_pairs();
+                }
+            }
+            Stage::Density => self.timed(stage, |b| {
+                density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
+            }),
+            Stage::WallVelocity => self.timed(stage, |b| {
                 wall::wall_velocity(&b.nb, &b.s.pos, &b.s.vel, &b.s.kind, &mut b.ghost)
-            });
-        } else {
-            self.ghost.copy_from_slice(&self.s.vel);
-        }
-        self.timed(Stage::Viscosity, |b| {
-            viscosity::viscosity(
-                &b.nb, &b.s.pos, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc,
-            )
-        });
-        if self.plan.stages.contains(&Stage::BodyForce) {
-            self.timed(Stage::BodyForce, |b| {
+            }),
+            Stage::Viscosity => {
+                if !self.plan.walls {
+                    self.ghost.copy_from_slice(&self.s.vel);
+                }
+                self.timed(stage, |b| {
+                    viscosity::viscosity(
+                        &b.nb, &b.s.pos, &b.ghost, &b.s.rho, &b.s.kind, &b.prm, &mut b.acc,
+                    )
+                })
+            }
+            Stage::BodyForce => self.timed(stage, |b| {
                 body_force::body_force(&b.s.kind, &b.prm, &mut b.acc)
-            });
-        }
-        if self.plan.membrane {
-            self.timed(Stage::Skalak, |b| {
+            }),
+            Stage::Skalak => self.timed(stage, |b| {
                 skalak::skalak(&b.geo, &b.rings, &b.slots, &b.s.pos, &b.prm, &mut b.acc)
-            });
-        }
-        if self.plan.bending {
-            self.timed(Stage::Bending, |b| {
-                bending::bending(
-                    &b.geo,
-                    &b.rings,
-                    &b.slots,
-                    &b.s.pos,
-                    b.prm.mass_membrane,
-                    &mut b.acc,
-                )
-            });
-        }
-        self.timed(Stage::Predict, |b| {
-            b.pos0.copy_from_slice(&b.s.pos);
-            b.vel0.copy_from_slice(&b.s.vel);
-            integrate::predict(&b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
-        });
-        // Evaluation at r̃: density, pressure → corrector.
-        self.check_skin()?;
-        if self.sort_every <= 1 {
-            self.sort_and_ranges(true);
-        } else {
-            self.rebuild_pairs(false);
-        }
-        self.timed(Stage::Density, |b| {
-            density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
-        });
-        self.timed(Stage::Eos, |b| {
-            eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p)
-        });
-        if self.plan.walls {
-            self.timed(Stage::WallPressure, |b| {
+            }),
+            Stage::Bending => self.timed(stage, |b| {
+                let m = b.prm.mass_membrane;
+                bending::bending(&b.geo, &b.rings, &b.slots, &b.s.pos, m, &mut b.acc)
+            }),
+            Stage::Predict => self.timed(stage, |b| {
+                b.pos0.copy_from_slice(&b.s.pos);
+                b.vel0.copy_from_slice(&b.s.vel);
+                integrate::predict(&b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
+            }),
+            Stage::Eos => self.timed(stage, |b| eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p)),
+            Stage::WallPressure => self.timed(stage, |b| {
                 wall::wall_pressure(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
-            });
-        }
-        self.timed(Stage::Pressure, |b| {
-            pressure::pressure(
-                &b.nb, &b.s.pos, &b.s.rho, &b.s.p, &b.s.kind, &b.s.id, &b.bonds, &b.prm, &mut b.acc,
-            )
-        });
-        if self.plan.shifting {
-            self.timed(Stage::Shift, |b| {
+            }),
+            Stage::Pressure => self.timed(stage, |b| {
+                let s = &b.s;
+                pressure::pressure(
+                    &b.nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &b.bonds, &b.prm, &mut b.acc,
+                )
+            }),
+            Stage::Shift => self.timed(stage, |b| {
+                let s = &b.s;
                 shift::shift(
                     &b.nb,
-                    &b.s.pos,
-                    &b.s.vel,
-                    &b.s.rho,
-                    &b.s.kind,
+                    &s.pos,
+                    &s.vel,
+                    &s.rho,
+                    &s.kind,
                     &b.prm,
                     dt,
                     &mut b.shift,
                     &mut b.acc,
                 )
-            });
+            }),
+            Stage::Correct => {
+                self.timed(stage, |b| {
+                    let shift = b.plan.shifting.then_some(&b.shift[..]);
+                    let s = &mut b.s;
+                    integrate::correct(
+                        &s.kind, &b.acc, &b.pos0, &b.vel0, dt, shift, &mut s.pos, &mut s.vel,
+                    )
+                });
+                self.s.time += dt;
+                self.s.step += 1;
+                self.check_skin()?;
+            }
         }
-        self.timed(Stage::Correct, |b| {
-            integrate::correct(
-                &b.s.kind,
-                &b.acc,
-                &b.pos0,
-                &b.vel0,
-                dt,
-                b.plan.shifting.then_some(&b.shift[..]),
-                &mut b.s.pos,
-                &mut b.s.vel,
-            )
-        });
-        self.s.time += dt;
-        self.s.step += 1;
-        self.check_skin()
+        Ok(())
+    }
+
+    /// One step of the two-step scheme (`docs/physics.md`): the Plan's
+    /// stages in its order, the evaluation at `r(t)` (viscosity, body force,
+    /// membrane → predictor), then at `r̃` (density, pressure → corrector).
+    fn step(&mut self) -> Result<()> {
+        let (mut predicted, mut sorting) = (false, false);
+        for k in 0..self.plan.stages.len() {
+            let stage = self.plan.stages[k];
+            self.run_stage(stage, predicted, &mut sorting)?;
+            predicted |= stage == Stage::Predict;
+        }
+        Ok(())
     }
 }
 
@@ -396,7 +382,7 @@ impl Backend for CpuBackend {
         self.redone
     }
     fn stage_seconds(&self) -> Vec<(String, f64)> {
-        let mut out: Vec<(String, f64)> = ALL_STAGES
+        let mut out: Vec<(String, f64)> = Stage::ALL
             .iter()
             .zip(&self.seconds)
             .filter(|(s, _)| self.plan.stages.contains(s))

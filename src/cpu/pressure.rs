@@ -45,7 +45,11 @@ pub fn has_artificial_stress(prm: &Params) -> bool {
     prm.epsilon > 0.0 || prm.epsilon_positive > 0.0
 }
 
-/// Pressure acceleration of every moving particle (walls get zero).
+/// Pressure acceleration of every moving particle (walls get zero). Each
+/// pair once ([`Neighbors::sweep`]): the pair term is symmetric and
+/// `∇_j W_ji = -∇_i W_ij`, so `j`'s part is `i`'s with `m_i` for `m_j` and
+/// the sign turned. Bonded exclusion (`fluid.bond_exclusion`) is symmetric
+/// too: ring neighbours are each other's.
 #[allow(clippy::too_many_arguments)]
 pub fn pressure(
     nb: &Neighbors,
@@ -58,45 +62,45 @@ pub fn pressure(
     prm: &Params,
     acc: &mut [[f64; 2]],
 ) {
-    let mem = Kind::Membrane as u32;
-    // Each neighbour's `p_j/ρ_j²` and `R_j`, once per particle instead of once
-    // per pair: the same expressions on the same numbers, so the same bits.
+    let (mem, wall) = (Kind::Membrane as u32, Kind::Wall as u32);
+    // Each particle's `p/ρ²` and `R`, once per particle instead of once per pair.
     let (pr, ar): (Vec<f64>, Vec<f64>) = p
         .par_iter()
         .zip(rho)
         .map(|(&pj, &rhoj)| (pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)))
         .unzip();
-    acc.par_iter_mut()
-        .with_min_len(256)
-        .enumerate()
-        .for_each(|(i, a)| {
-            *a = [0.0, 0.0];
-            if kind[i] == Kind::Wall as u32 {
-                return;
+    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
+    let bonded = |i: usize, j: usize| {
+        kind[i] == mem
+            && kind[j] == mem
+            && bonds
+                .get(id[i] as usize)
+                .is_some_and(|b| b.contains(&id[j]))
+    };
+    nb.sweep(
+        pos,
+        acc,
+        |_, _| [0.0, 0.0],
+        |i, j, q| {
+            let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
+            if (wall_i && wall_j) || bonded(i, j) {
+                return ([0.0; 2], [0.0; 2]);
             }
-            let (pi, ri) = (pr[i], ar[i]);
-            let mut s = [0.0, 0.0];
-            let bonded = if kind[i] == mem {
-                bonds.get(id[i] as usize)
+            let term = pair_term(pr[i], ar[i], pr[j], ar[j], q.w, prm);
+            let g = term * q.dwdr / q.dist;
+            let a = [g * q.r[0], g * q.r[1]];
+            let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
+            let on_i = if wall_i {
+                [0.0; 2]
             } else {
-                None
+                [-m_j * a[0], -m_j * a[1]]
             };
-            nb.for_each(i, pos, |q| {
-                let r2 = q.r2();
-                if r2 == 0.0 {
-                    return;
-                }
-                let j = q.j as usize;
-                if let Some(b) = bonded {
-                    if kind[j] == mem && b.contains(&id[j]) {
-                        return;
-                    }
-                }
-                let term = pair_term(pi, ri, pr[j], ar[j], q.w, prm);
-                let g = prm.mass_of(kind[j]) * term * q.dwdr / r2.sqrt();
-                s[0] -= g * q.r[0];
-                s[1] -= g * q.r[1];
-            });
-            *a = s;
-        });
+            let on_j = if wall_j {
+                [0.0; 2]
+            } else {
+                [m_i * a[0], m_i * a[1]]
+            };
+            (on_i, on_j)
+        },
+    );
 }

@@ -13,33 +13,36 @@ use super::grid::Neighbors;
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
 use crate::state::Kind;
-use rayon::prelude::*;
 
 /// One pair's viscous acceleration on `i` from `j`, given
-/// `base = m_j (μ_i + μ_j) / (ρ_i ρ_j (r_ij² + 0.01h²))`, `r_ij`, its square,
+/// `base = m_j (μ_i + μ_j) / (ρ_i ρ_j (r_ij² + 0.01h²))` (or that without
+/// `m_j`, then per unit mass of `j`), `r_ij`, its length,
 /// `dW/dr` and `v_ij` (ghost velocities for walls): Morris' form (eq. 2.15)
 /// along `v_ij`, or the central form along `r_ij`.
 #[inline]
 pub fn pair_acceleration(
     base: f64,
     r: [f64; 2],
-    r2: f64,
+    dist: f64,
     dwdr: f64,
     vij: [f64; 2],
     central: bool,
 ) -> [f64; 2] {
     if central {
         // ∇_i W_ij = (dW/dr / r) r_ij
-        let coef = 4.0 * base * (vij[0] * r[0] + vij[1] * r[1]) * dwdr / r2.sqrt();
+        let coef = 4.0 * base * (vij[0] * r[0] + vij[1] * r[1]) * dwdr / dist;
         [coef * r[0], coef * r[1]]
     } else {
         // r_ij · ∇_i W_ij = r dW/dr
-        let coef = base * r2.sqrt() * dwdr;
+        let coef = base * dist * dwdr;
         [coef * vij[0], coef * vij[1]]
     }
 }
 
-/// Viscous acceleration of every moving particle (walls get zero).
+/// Viscous acceleration of every moving particle (walls get zero). Each
+/// pair once ([`Neighbors::sweep`]): `j`'s part is `i`'s with `m_i` for
+/// `m_j` and the sign turned, as `v_ji = -v_ij` (and in the central form
+/// `r_ji = -r_ij` twice).
 pub fn viscosity(
     nb: &Neighbors,
     pos: &[[f64; 2]],
@@ -51,32 +54,37 @@ pub fn viscosity(
 ) {
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
     // Mass and viscosity of each kind (indexed by the `Kind` value), looked
-    // up per pair without a branch: the same numbers, so the same bits.
+    // up per pair without a branch.
     let by_kind = [0u32, 1, 2, 3].map(|k| [prm.mass_of(k), prm.mu(k)]);
-    acc.par_iter_mut()
-        .with_min_len(256)
-        .enumerate()
-        .for_each(|(i, a)| {
-            *a = [0.0, 0.0];
-            if kind[i] == Kind::Wall as u32 {
-                return;
+    let wall = Kind::Wall as u32;
+    nb.sweep(
+        pos,
+        acc,
+        |_, _| [0.0, 0.0],
+        |i, j, q| {
+            let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
+            if wall_i && wall_j {
+                return ([0.0; 2], [0.0; 2]);
             }
-            let mu_i = prm.mu(kind[i]);
+            let [m_i, mu_i] = by_kind[kind[i] as usize];
+            let [m_j, mu_j] = by_kind[kind[j] as usize];
             let vi = ghost_vel[i];
-            let mut s = [0.0, 0.0];
-            nb.for_each(i, pos, |q| {
-                let r2 = q.r2();
-                if r2 == 0.0 {
-                    return;
-                }
-                let j = q.j as usize;
-                let vij = [vi[0] - ghost_vel[j][0], vi[1] - ghost_vel[j][1]];
-                let [m_j, mu_j] = by_kind[kind[j] as usize];
-                let base = m_j * (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
-                let a = pair_acceleration(base, q.r, r2, q.dwdr, vij, prm.viscosity_central);
-                s[0] += a[0];
-                s[1] += a[1];
-            });
-            *a = s;
-        });
+            let vj = ghost_vel[j];
+            let vij = [vi[0] - vj[0], vi[1] - vj[1]];
+            let r2 = q.r2();
+            let common = (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
+            let a = pair_acceleration(common, q.r, q.dist, q.dwdr, vij, prm.viscosity_central);
+            let on_i = if wall_i {
+                [0.0; 2]
+            } else {
+                [m_j * a[0], m_j * a[1]]
+            };
+            let on_j = if wall_j {
+                [0.0; 2]
+            } else {
+                [-m_i * a[0], -m_i * a[1]]
+            };
+            (on_i, on_j)
+        },
+    );
 }
