@@ -25,6 +25,17 @@ struct Cli {
     cmd: Cmd,
 }
 
+/// The backends `bench` times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BenchBackends {
+    /// The CPU reference path.
+    Cpu,
+    /// The GPU path.
+    Gpu,
+    /// Both, each size on one then the other.
+    Both,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a scene and write DIR/metrics.csv and DIR/summary.json.
@@ -72,16 +83,16 @@ enum Cmd {
     },
     /// Particle-steps per second of each backend at ~12k, 50k, 200k, 1M particles.
     Bench {
-        /// Which backends: cpu, gpu or both.
-        #[arg(long, default_value = "both")]
-        backend: String,
+        /// Which backends.
+        #[arg(long, value_enum, default_value_t = BenchBackends::Both)]
+        backend: BenchBackends,
         /// Scale factors of the 8a × 4a shear scene (1 → 13k particles).
         #[arg(long, value_delimiter = ',', default_values_t = rbc_sph::bench::SCALES)]
         scales: Vec<u32>,
         /// `resolution.sort_every` values to time each scale at (1: a sort
-        /// before every evaluation; an even K: one every K/2 steps); with
-        /// `--plan`, the first.
-        #[arg(long, value_delimiter = ',', default_values_t = [1u32])]
+        /// before every evaluation; an even K: one every K/2 steps; the
+        /// default, the scenes'); with `--plan`, the first.
+        #[arg(long, value_delimiter = ',', default_values_t = [rbc_sph::scene::DEFAULT_SORT_EVERY])]
         sort_every: Vec<u32>,
         /// Write the results as JSON here too.
         #[arg(long)]
@@ -260,11 +271,10 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                     sort_every.first().copied().unwrap_or(1),
                 )?)?
             } else {
-                let (cpu, gpu) = match backend.as_str() {
-                    "cpu" => (true, false),
-                    "gpu" => (false, true),
-                    "both" => (true, true),
-                    other => anyhow::bail!("--backend {other}: use cpu, gpu or both"),
+                let (cpu, gpu) = match backend {
+                    BenchBackends::Cpu => (true, false),
+                    BenchBackends::Gpu => (false, true),
+                    BenchBackends::Both => (true, true),
                 };
                 serde_json::to_value(rbc_sph::bench::throughput(&scales, &sort_every, cpu, gpu)?)?
             };

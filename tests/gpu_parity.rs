@@ -21,16 +21,24 @@ use rbc_sph::state::{Geometry, Kind, Ring, State};
 /// the cancellation in viscosity and pressure sums (compared normwise).
 const TOL: f64 = 1e-4;
 
+/// The stage-by-stage comparisons sort before every evaluation (the scenes'
+/// default sorts every 16, on cells widened by a skin; the whole runs below
+/// keep it).
+const SORT_EACH_EVALUATION: &str = "resolution.sort_every=1";
+
 fn hostile_scene() -> (Scene, State, Vec<Ring>) {
     hostile_scene_with(&[])
 }
 
 fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
     let text = include_str!("../cases/shear-coarse.toml");
-    // A ring across the seam; the artificial stress on both signs of pressure.
+    // A ring across the seam; the artificial stress on both signs of pressure;
+    // stage by stage on the grid of a sort before every evaluation (cells of
+    // side 2h, no skin), the grid the CPU twins below are given.
     let mut overrides: Vec<String> = vec![
         "cell.0.center=[0.0, 2.0]".into(),
         "fluid.artificial_stress_positive=0.2".into(),
+        SORT_EACH_EVALUATION.into(),
     ];
     overrides.extend(extra.iter().map(|s| s.to_string()));
     let scene = Scene::from_str(text, "shear-coarse.toml", &overrides).unwrap();
@@ -617,7 +625,7 @@ fn body_force_predict_and_correct_match() {
     let scene = Scene::from_str(
         include_str!("../cases/poiseuille.toml"),
         "poiseuille.toml",
-        &[],
+        &[SORT_EACH_EVALUATION.into()],
     )
     .unwrap();
     let geo = seed::geometry(&scene);
@@ -702,7 +710,7 @@ fn body_force_predict_and_correct_match() {
 
 /// Two GPU backends on the same scene's initial state, with its Plan and rings.
 fn two_backends(file: &str, text: &str) -> ([GpuBackend; 2], Plan, Vec<Ring>) {
-    let scene = Scene::from_str(text, file, &[]).unwrap();
+    let scene = Scene::from_str(text, file, &[SORT_EACH_EVALUATION.into()]).unwrap();
     let geo = seed::geometry(&scene);
     let (s0, rings) = seed::seed(&scene);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
@@ -833,7 +841,8 @@ fn fused_dispatches_match_their_parts_bitwise() {
 #[test]
 fn radix_sort_matches_the_cpu_at_every_pass_count() {
     let poiseuille = |ov: &[&str]| {
-        let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        let mut ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        ov.push(SORT_EACH_EVALUATION.into());
         Scene::from_str(
             include_str!("../cases/poiseuille.toml"),
             "poiseuille.toml",

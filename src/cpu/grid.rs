@@ -259,9 +259,8 @@ pub struct Neighbors {
     h: f64,
     /// The whole-period shifts of the nine shift codes ([`shift_code`]).
     shifts: [[f64; 2]; 9],
-    /// Candidates by blocks of [`BLOCK`] particles: each block's starts and
-    /// its candidates as `j | shift code << 28`.
-    blocks: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Candidates by blocks of [`BLOCK`] particles.
+    blocks: Vec<Block>,
     /// Dense cell starts: cell k holds sorted slots `first[k]..first[k + 1]`
     /// (memory reused from sort to sort).
     first: Vec<u32>,
@@ -355,30 +354,51 @@ fn walk_cells(
     }
 }
 
-/// Fill `blocks` of [`BLOCK`] particles each, in parallel, for particles
-/// `0..n`: `each(i, items)` pushes particle `i`'s items, and each block's
-/// `start` marks where every particle's begin (the layout of the table and
-/// of the candidate lists). The blocks' memory is reused from call to call.
-#[inline]
-fn fill_blocks<T: Send>(
-    blocks: &mut Vec<(Vec<u32>, Vec<T>)>,
-    n: usize,
-    each: impl Fn(usize, &mut Vec<T>) + Sync,
-) {
+/// The candidates of [`BLOCK`] particles: particle `k`'s are
+/// `cand[start[k]..start[k + 1]]`, its later neighbours (`j >= i`, the self
+/// pair included) first, up to `start[k] + later[k]`, then its earlier
+/// ones, each part in the order of the walk.
+#[derive(Debug, Clone, Default)]
+struct Block {
+    start: Vec<u32>,
+    later: Vec<u32>,
+    cand: Vec<u32>,
+    /// The earlier candidates of the particle being filled (memory reused).
+    scratch: Vec<u32>,
+}
+
+/// Fill the blocks of particles `0..n` in parallel, `each(i, cand)` pushing
+/// particle `i`'s candidates as `j | shift code << 28`. The blocks' memory
+/// is reused from call to call.
+fn fill_blocks(blocks: &mut Vec<Block>, n: usize, each: impl Fn(usize, &mut Vec<u32>) + Sync) {
     use rayon::prelude::*;
     blocks.resize_with(n.div_ceil(BLOCK), Default::default);
-    blocks
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(b, (start, items))| {
-            start.clear();
-            items.clear();
-            start.push(0);
-            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                each(i, items);
-                start.push(items.len() as u32);
+    blocks.par_iter_mut().enumerate().for_each(|(b, blk)| {
+        blk.start.clear();
+        blk.later.clear();
+        blk.cand.clear();
+        blk.start.push(0);
+        for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+            let base = blk.cand.len();
+            each(i, &mut blk.cand);
+            // Stable partition: the later neighbours first.
+            blk.scratch.clear();
+            let mut at = base;
+            for r in base..blk.cand.len() {
+                let c = blk.cand[r];
+                if ((c & (CANDIDATE_SLOTS as u32 - 1)) as usize) < i {
+                    blk.scratch.push(c);
+                } else {
+                    blk.cand[at] = c;
+                    at += 1;
+                }
             }
-        });
+            blk.cand.truncate(at);
+            blk.cand.extend_from_slice(&blk.scratch);
+            blk.later.push((at - base) as u32);
+            blk.start.push(blk.cand.len() as u32);
+        }
+    });
 }
 
 /// The cubic spline and its derivative at `s = r/h`, as `(W, dW/dr)`: the
@@ -505,34 +525,37 @@ impl Neighbors {
 
     /// Candidates kept (pairs within the reach at the last rebuild).
     pub fn candidates(&self) -> usize {
-        self.blocks.iter().map(|(_, c)| c.len()).sum()
+        self.blocks.iter().map(|b| b.cand.len()).sum()
     }
 
     /// Visit the pairs within `2h` of particle `i` at positions `pos`, in the
-    /// order of its candidates, with their kernel values (made here for each
-    /// stage: a table of them, written at each evaluation and read back,
-    /// measured slower than making them again, `docs/performance.md`).
+    /// order of its candidates (the later neighbours first), with their
+    /// kernel values, made here for each visit (a table of them, written at
+    /// each evaluation and read back, measured slower: `docs/performance.md`).
     #[inline]
     pub fn for_each(&self, i: usize, pos: &[[f64; 2]], f: impl FnMut(&Pair)) {
-        self.visit(i, 0, pos, f)
+        self.visit(i, false, pos, f)
     }
 
-    /// [`Neighbors::for_each`] over the neighbours `j >= from` alone, which
-    /// are passed over before their kernel is made.
+    /// [`Neighbors::for_each`], over the later neighbours (`j >= i`) alone
+    /// when `later`.
     #[inline]
-    fn visit(&self, i: usize, from: usize, pos: &[[f64; 2]], mut f: impl FnMut(&Pair)) {
+    fn visit(&self, i: usize, later: bool, pos: &[[f64; 2]], mut f: impl FnMut(&Pair)) {
         let h = self.h;
         let (cw, cg) = kernel_factors(h);
         let inv_h = 1.0 / h;
         let support2 = 4.0 * h * h;
-        let (start, cand) = &self.blocks[i / BLOCK];
+        let blk = &self.blocks[i / BLOCK];
         let k = i % BLOCK;
         let p = pos[i];
-        for &packed in &cand[start[k] as usize..start[k + 1] as usize] {
+        let a = blk.start[k] as usize;
+        let z = if later {
+            a + blk.later[k] as usize
+        } else {
+            blk.start[k + 1] as usize
+        };
+        for &packed in &blk.cand[a..z] {
             let j = packed & (CANDIDATE_SLOTS as u32 - 1);
-            if (j as usize) < from {
-                continue;
-            }
             let s = self.shifts[(packed >> 28) as usize];
             let q = pos[j as usize];
             let r = [p[0] - (q[0] + s[0]), p[1] - (q[1] + s[1])];
@@ -599,7 +622,7 @@ impl Neighbors {
                     let (lo, hi) = (*lo, *lo + win.len());
                     for i in rows[*row]..rows[*row + 1] {
                         let mut sum = [0.0; K];
-                        self.visit(i, i, pos, |q| {
+                        self.visit(i, true, pos, |q| {
                             let j = q.j as usize;
                             if j == i {
                                 add(&mut win[i - lo], self_part(i, q));

@@ -2,7 +2,7 @@
 //! resolved [`Scene`] every backend runs from.
 //!
 //! All lengths are in `a` (the cell radius), velocities in the scene's
-//! velocity scale `U`, densities in `ρ0` (PHYSICS.md §1). Membrane moduli may
+//! velocity scale `U`, densities in `ρ0` (docs/physics.md §1). Membrane moduli may
 //! be given as the paper's groups (`[membrane]`) or in SI (`[si]`).
 
 pub mod seed;
@@ -72,11 +72,12 @@ pub struct Resolution {
     /// t = 0, membrane nodes and walls held (0: the paper's lattice as seeded).
     #[serde(default)]
     pub relax_steps: u32,
-    /// Evaluations (two a step) between neighbour-grid sorts: 1, the default,
-    /// sorts before each; an even `K` sorts before the first evaluation of
-    /// every `K/2`-th step, on cells widened by a skin the particles do not
-    /// cross in between (checked at every evaluation).
-    #[serde(default = "one_u32")]
+    /// Evaluations (two a step) between neighbour-grid sorts: 1 sorts before
+    /// each; an even `K` (the default 16, the fastest of 1-32 on the CPU
+    /// path, `docs/performance.md`) sorts before the first evaluation of every
+    /// `K/2`-th step, on cells widened by a skin the particles do not cross
+    /// in between (checked at every evaluation).
+    #[serde(default = "default_sort_every")]
     pub sort_every: u32,
 }
 
@@ -124,7 +125,7 @@ pub struct Fluid {
     pub shift_velocity: bool,
     /// Ring neighbours on each side of a membrane node that exert no SPH
     /// pressure on it (0, 1 or 2): a spring already sets their spacing, and
-    /// their pairwise pressure would pre-stretch the membrane (README).
+    /// their pairwise pressure would pre-stretch the membrane (docs/architecture.md).
     /// 0 is the paper's model taken literally.
     #[serde(default = "default_bond_exclusion")]
     pub bond_exclusion: u32,
@@ -316,8 +317,11 @@ fn yes() -> bool {
 fn one() -> f64 {
     1.0
 }
-fn one_u32() -> u32 {
-    1
+/// `resolution.sort_every` when a scene does not give it.
+pub const DEFAULT_SORT_EVERY: u32 = 16;
+
+fn default_sort_every() -> u32 {
+    DEFAULT_SORT_EVERY
 }
 fn default_h_over_dx() -> f64 {
     1.2
@@ -380,7 +384,7 @@ pub struct Scene {
     pub moduli: Option<Moduli>,
 }
 
-/// Membrane moduli in reduced units (PHYSICS.md §1).
+/// Membrane moduli in reduced units (docs/physics.md §1).
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Moduli {
     /// `G`.
