@@ -8,7 +8,7 @@
 // it out: one invocation per digit walks the block in input order and
 // numbers the elements of its digit, which keeps equal digits in input
 // order (stability); on llvmpipe this measured cheaper than a workgroup scan
-// of packed counters (README, "The sort"). Where a pass follows, the scatter
+// of packed counters (docs/performance.md, "The sort"). Where a pass follows, the scatter
 // also counts the next pass's digit of each element into the block it lands
 // in (integer atomics: the counts are exact in any order, so the sort stays
 // deterministic), so no pass has a histogram dispatch. Twin of

@@ -1,4 +1,4 @@
-//! What the program reports (PHYSICS.md §6-7): exact solutions of the
+//! What the program reports (docs/physics.md §6-7): exact solutions of the
 //! validation flows, flow errors against them, and the cell metrics.
 
 use crate::physics::three_point_curvature;
@@ -172,7 +172,7 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
     m
 }
 
-/// Shape and motion of one cell at one observation (PHYSICS.md §6).
+/// Shape and motion of one cell at one observation (docs/physics.md §6).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct CellShape {
     /// Polygon area.
@@ -677,7 +677,7 @@ impl CellTracker {
         self.late_slope(|r| r.phase).abs()
     }
 
-    /// The same from the marker node alone (PHYSICS.md §6's literal definition).
+    /// The same from the marker node alone (docs/physics.md §6's literal definition).
     pub fn marker_tank_treading_rate(&self) -> f64 {
         self.late_slope(|r| r.marker).abs()
     }

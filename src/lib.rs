@@ -1,5 +1,5 @@
 //! rbc-sph: a 2D smoothed-particle-hydrodynamics model of red blood cells in
-//! capillary flows, after the paper in `shared/paper` (cubic-spline kernel,
+//! capillary flows, after *A particle model of erythrocytes* (cubic-spline kernel,
 //! density summation, Tait EOS, Morris viscosity, the two-step explicit
 //! scheme, Monaghan's artificial stress; a membrane of Skalak springs with
 //! element-bending-group bending about the biconcave rest shape).

@@ -1,8 +1,8 @@
 //! Pure formulas shared by every path: kernel, equation of state, Skalak law,
 //! bending curvature, the Evans-Fung rest shape and the time-step limits.
 //!
-//! Equation numbers refer to the paper (`shared/paper`); corrections follow
-//! `PHYSICS.md`.
+//! Equation numbers refer to the paper (*A particle model of erythrocytes*); corrections follow
+//! `docs/physics.md`.
 
 use std::f64::consts::PI;
 
@@ -92,7 +92,7 @@ pub fn skalak_stiffness(lambda: f64, es: f64, c: f64) -> f64 {
 }
 
 /// Signed curvature of the circle through three consecutive membrane nodes
-/// (paper §2.5). Nodes run counter-clockwise; the sign follows PHYSICS.md §5:
+/// (paper §2.5). Nodes run counter-clockwise; the sign follows docs/physics.md §5:
 /// `κ > 0` where the membrane is concave (the dimple), `κ < 0` where convex.
 #[inline]
 pub fn three_point_curvature(p0: [f64; 2], p1: [f64; 2], p2: [f64; 2]) -> f64 {
@@ -107,7 +107,7 @@ pub fn three_point_curvature(p0: [f64; 2], p1: [f64; 2], p2: [f64; 2]) -> f64 {
 }
 
 /// Evans-Fung (1972) coefficients (eq. 2.5) with the sign of `c2` corrected
-/// (PHYSICS.md §5: the paper's text drops the minus).
+/// (docs/physics.md §5: the paper's text drops the minus).
 pub const EVANS_FUNG: [f64; 3] = [0.207, 2.002, -1.122];
 
 /// A point of the Evans-Fung contour for parameter `φ ∈ [0, 2π)`, radius 1,
@@ -128,7 +128,7 @@ pub fn evans_fung_point(phi: f64) -> [f64; 2] {
 /// discrete stiffness of the worst mode is `16 E_B / l0³`.
 pub const BENDING_STIFFNESS_FACTOR: f64 = 16.0;
 
-/// The time-step limits of PHYSICS.md §3, each a function of the effect it limits.
+/// The time-step limits of docs/physics.md §3, each a function of the effect it limits.
 pub mod dt_limit {
     /// Viscous limit `0.125 ρ0 h² / μ` (eq. 2.19).
     pub fn viscous(rho0: f64, h: f64, mu_max: f64) -> f64 {
@@ -195,12 +195,12 @@ mod tests {
 
     #[test]
     fn skalak_law_matches_eq_2_4() {
-        // dT/dλ(1) = E_S (1 + C/(1+C)) ≈ 2 E_S (PHYSICS.md §5).
+        // dT/dλ(1) = E_S (1 + C/(1+C)) ≈ 2 E_S (docs/physics.md §5).
         let c = 2e4;
         let k = skalak_stiffness(1.0, 1.0, c);
         assert!((k - (1.0 + c / (1.0 + c))).abs() < 1e-6, "dT/dλ(1) = {k}");
         assert!((k - 2.0).abs() < 1e-3);
-        // Hardening at large strain, softer in compression (values of PHYSICS.md §5).
+        // Hardening at large strain, softer in compression (values of docs/physics.md §5).
         assert!((skalak_tension(1.5, 1.0, c) - 1.53).abs() < 0.01);
         assert!((skalak_tension(0.9, 1.0, c) + 0.222).abs() < 0.002);
         assert_eq!(skalak_tension(1.0, 1.0, c), 0.0);
@@ -217,7 +217,7 @@ mod tests {
 
     #[test]
     fn evans_fung_geometry() {
-        // Perimeter 4.9285 a and area 0.8910 a² to 0.1 % (PHYSICS.md §5).
+        // Perimeter 4.9285 a and area 0.8910 a² to 0.1 % (docs/physics.md §5).
         let n = 200_000;
         let pts: Vec<[f64; 2]> = (0..n)
             .map(|i| evans_fung_point(2.0 * PI * i as f64 / n as f64))

@@ -241,7 +241,7 @@ pub fn steps_per_sort(sort_every: u32) -> u32 {
     (sort_every / 2).max(1)
 }
 
-/// The time-step limits of the active effects (PHYSICS.md §3).
+/// The time-step limits of the active effects (docs/physics.md §3).
 pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> Vec<Limit> {
     let rho0 = scene.file.fluid.density;
     let h = scene.h;

@@ -19,7 +19,7 @@ use std::time::Instant;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BackendChoice {
-    /// The fastest available for this scene (see README).
+    /// The fastest available for this scene (docs/performance.md).
     Auto,
     /// WGSL compute shaders through wgpu.
     Gpu,
@@ -114,7 +114,7 @@ pub struct CellSummary {
     /// over its nodes) over the shear rate, `|φ̇|/k` = `2π f/k`: the quantity
     /// the paper calls `f/k` (docs/cell.md, "What the paper's f/k is").
     pub tank_treading_omega_over_k: f64,
-    /// The same from the marker node alone (PHYSICS.md §6's literal definition).
+    /// The same from the marker node alone (docs/physics.md §6's literal definition).
     pub marker_omega_over_k: f64,
     /// Full tumbling period times the shear rate, `kT`, once the axis has
     /// turned through π twice (Jeffery: `2π (a² + b²)/(a b)`).
@@ -288,7 +288,7 @@ pub fn make_backend(
         BackendChoice::Gpu => gpu(GpuContext::new()?, geo, plan, rings, state),
         BackendChoice::Auto => match GpuContext::new() {
             // A hardware GPU is always faster; on the software adapter the CPU
-            // path measured faster at every size here (README, "auto").
+            // path measured faster at every size here (docs/performance.md, "auto").
             Ok(ctx) if !ctx.software => gpu(ctx, geo, plan, rings, state),
             _ => cpu(geo, plan, rings, state),
         },

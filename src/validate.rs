@@ -1,5 +1,5 @@
 //! `rbc-sph validate`: the validation cases against their exact solutions
-//! (PHYSICS.md §7), measured-vs-expected with pass/fail. The same checks
+//! (docs/physics.md §7), measured-vs-expected with pass/fail. The same checks
 //! back the tests. Case files are embedded so the binary runs anywhere.
 
 use crate::analysis;
@@ -33,7 +33,7 @@ pub struct Check {
     pub expected: String,
     /// Whether it did.
     pub pass: bool,
-    /// A known limit reported with its figure; not counted as a failure (README explains).
+    /// A known limit reported with its figure; not counted as a failure (docs/validation.md explains).
     pub info: bool,
     /// Wall seconds of the runs behind it.
     pub seconds: f64,
@@ -139,7 +139,7 @@ fn channel_checks(
         pass: falls,
         seconds: t0.elapsed().as_secs_f64(),
         // Couette's linear profile is exact for the interior sums; its error is the
-        // lattice-sum error at the walls, set by h/dx and not by dx (README).
+        // lattice-sum error at the walls, set by h/dx and not by dx (docs/validation.md).
         info: name == "couette",
     });
     if name == "couette" {
@@ -150,8 +150,8 @@ fn channel_checks(
 
 /// Couette's convergence in `dx` where the walls' lattice-sum floor is out
 /// of the way: at h/dx = 2.0 the floor lies below 0.05 % of the wall speed
-/// and the steady error is first order in dx from 10 to 80 across (README
-/// "Validation"). Lengths keep the periodic box at least 6h long.
+/// and the steady error is first order in dx from 10 to 80 across
+/// (docs/validation.md). Lengths keep the periodic box at least 6h long.
 fn couette_wide_kernel(quick: bool, backend: BackendChoice) -> Result<Check> {
     let levels: &[(&str, &str, &str)] = if quick {
         &[
@@ -262,7 +262,7 @@ pub fn validation(quick: bool, backend: BackendChoice) -> Result<Vec<Check>> {
         expected: "≤ 5 %".into(),
         pass: e1 <= 0.05,
         seconds: 0.0,
-        // The plain scheme loses the lattice at the stagnation points from t ≈ 0.12 (README).
+        // The plain scheme loses the lattice at the stagnation points from t ≈ 0.12 (docs/validation.md).
         info: true,
     });
 
@@ -461,7 +461,7 @@ pub fn hard(backend: BackendChoice, until: Option<f64>, only: &[String]) -> Resu
 
 /// Overrides that put `cases/shear.toml` (and its variants) at the paper's
 /// resolution, Fig. 3: 4a / 78, 96 nodes. The scenes' default is coarser
-/// (README "What accuracy costs").
+/// (docs/accuracy.md).
 pub const SHEAR_PAPER_RESOLUTION: [&str; 2] =
     ["resolution.dx=0.05128205128205128", "cell.0.nodes=96"];
 
@@ -788,7 +788,7 @@ fn against_box(scene: &Scene, measured: f64, what: &str) -> String {
     })
 }
 
-/// The paper-resolution cell checks of issue-level targets (PHYSICS.md §7,
+/// The paper-resolution cell checks of issue-level targets (docs/physics.md §7,
 /// docs/cell.md), one group at a time: `groups` picks from
 /// [`CELL_GROUPS`] (empty: all). Each check prints as soon as its runs end.
 pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
@@ -982,7 +982,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         );
     }
     if let (true, Some((base, sc, s0))) = (want("knobs"), &default_shear) {
-        // Re and dx are numerical knobs (PHYSICS.md §1): the default shear scene's
+        // Re and dx are numerical knobs (docs/physics.md §1): the default shear scene's
         // metrics must hold when Re is halved (≤ 3 %) and when dx shrinks by √2
         // (≤ 5 %; rows rounded so the box stays a whole number of rows, nodes
         // scaled alike so that l0 ≈ dx).
@@ -1021,7 +1021,7 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         }
         // How far the seeding alone moves these instants: the cell moved by
         // 1e-7 a changes which lattice points at the seeding's thresholds are
-        // kept (the default centre is a lattice point; README, "How far the
+        // kept (the default centre is a lattice point; docs/accuracy.md, "How far the
         // seeding alone moves the kt = 10 instants"). The instants can show
         // the knobs to their bounds only where this scatter stays below them.
         let [x, y] = f.cell[0].center;

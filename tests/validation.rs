@@ -1,4 +1,4 @@
-//! The fluid solver against exact flows (PHYSICS.md §7), fast versions of
+//! The fluid solver against exact flows (docs/physics.md §7), fast versions of
 //! `rbc-sph validate`.
 
 use rbc_sph::run::BackendChoice::Cpu;
@@ -43,7 +43,7 @@ fn poiseuille_error_falls_with_resolution() {
 
 #[test]
 fn couette_steady_within_bound_at_three_resolutions() {
-    // The Couette error does not fall with dx at fixed h/dx (README: it is the
+    // The Couette error does not fall with dx at fixed h/dx (docs/validation.md: it is the
     // lattice-sum error, set by h/dx); it must stay under 1 % at every level.
     for (dx, len) in [("0.1", "0.8"), ("0.05", "0.4"), ("0.025", "0.25")] {
         let e = steady(
@@ -60,7 +60,7 @@ fn couette_steady_within_bound_at_three_resolutions() {
 #[test]
 fn couette_converges_in_dx_at_a_wide_kernel() {
     // At h/dx = 2.0 the walls' lattice-sum floor lies below 0.05 % and the
-    // steady error is first order in dx (README "Validation": 0.366 % and
+    // steady error is first order in dx (docs/validation.md: 0.366 % and
     // 0.179 % at 10 and 20 across). First order halves it per halving of dx;
     // 0.6 leaves room for the floor's share. At the scenes' h/dx = 1.2 the
     // same halving raises it by 10 %, so this is the kernel width's doing.

@@ -389,7 +389,7 @@ def shape_nodes(kind, aspect, angle_deg, perimeter, n, centre):
 def ideal(args):
     """A shape of the user's L/B, inclination and perimeter, treading torque-free; no bending
     (no rest shape to bend about), so the tension balances the fluid alone."""
-    p0 = 4.9285  # Evans-Fung perimeter (PHYSICS.md §5), a = 1
+    p0 = 4.9285  # Evans-Fung perimeter (docs/physics.md §5), a = 1
     x = shape_nodes(args.shape, args.aspect, args.angle, p0 * (1 + args.perimeter_change), args.nodes,
                     (args.length / 2, args.height / 2))
     args.EB_hat = 0.0

@@ -1,5 +1,5 @@
 //! Stages `predict` and `correct`: the paper's two-step explicit scheme (§2.4
-//! as corrected in PHYSICS.md §3). Walls move rigidly with their velocity.
+//! as corrected in docs/physics.md §3). Walls move rigidly with their velocity.
 //! Positions are not wrapped into the periodic box here but by the next sort
 //! (`grid::wrap_all`): between sorts a particle must stay next to the cell it
 //! was sorted into, also across a seam.

@@ -25,7 +25,7 @@ use std::time::Instant;
 /// (a dozen a step) are then shared out among the workers directly, rather
 /// than each handed to the pool from outside it and waited for on a lock,
 /// which costs a sleep and a wake-up per loop. The arithmetic is the same;
-/// runs and benches time their steps inside it (README "Speed").
+/// runs and benches time their steps inside it (docs/performance.md).
 pub fn in_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| f())
 }

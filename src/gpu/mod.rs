@@ -168,7 +168,7 @@ const B_COUNTS: usize = 28;
 /// the positions at the last sort.
 const B_SKIN_GUARD: usize = 30;
 
-/// The stages of each half of the step (PHYSICS.md §3), in order: at r(t)
+/// The stages of each half of the step (docs/physics.md §3), in order: at r(t)
 /// up to the predictor, at r̃ up to the corrector, each after a sort. Only
 /// those the Plan has get a pipeline and a dispatch.
 /// The stage groups of a step: after each sort, and the two evaluations.
@@ -852,7 +852,7 @@ impl GpuBackend {
         self.swapped.set(!self.swapped.get());
     }
 
-    /// One step of the two-step scheme (PHYSICS.md §3), as the CPU's `step`.
+    /// One step of the two-step scheme (docs/physics.md §3), as the CPU's `step`.
     /// `last`: the last step of an `advance`, whose positions are read back.
     pub fn encode_step(&self, enc: &mut wgpu::CommandEncoder, last: bool) {
         self.encode_step_with(enc, false, last)

@@ -1,5 +1,5 @@
 //! Seeding: the lattice of fluid and wall particles, the membrane rings, and
-//! the initial velocity field (PHYSICS.md §2, §4, §5).
+//! the initial velocity field (docs/physics.md §2, §4, §5).
 
 use super::{CellSpec, Flow, Scene, Shape};
 use crate::error::Result;
