@@ -39,6 +39,9 @@ pub struct Params {
     pub background_pressure: f64,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
     pub w_dx: f64,
+    /// `1/W(dx)`: the CPU path multiplies by it (a division per pair would
+    /// queue on the divider with the pair's square root and `1/|r|`).
+    pub inv_w_dx: f64,
     /// Body force per unit mass.
     pub g: [f64; 2],
     /// Membrane shear modulus `E_S`.
@@ -70,6 +73,7 @@ impl Params {
             shift_rate: scene.file.fluid.shifting * h * scene.velocity_max,
             shift_velocity: scene.file.fluid.shift_velocity,
             w_dx: kernel_w(scene.dx(), h),
+            inv_w_dx: 1.0 / kernel_w(scene.dx(), h),
             g: scene.body_force,
             es: m.map(|m| m.es).unwrap_or(0.0),
             c_skalak: m.map(|m| m.c).unwrap_or(0.0),

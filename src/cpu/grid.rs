@@ -412,7 +412,7 @@ fn kernel_values(s: f64, cw: f64, cg: f64) -> (f64, f64) {
     // `t = 2 - s` is exact inside the support, and beyond it (where the
     // candidate is passed over) the values vanish.
     let t = (2.0 - s).max(0.0);
-    let inner = s < 1.0;
+    let inner = below_one(s);
     let fw_in = 1.0 - 1.5 * s * s + 0.75 * s * s * s;
     let fg_in = -3.0 * s + 2.25 * s * s;
     let fw_out = 0.25 * t * t * t;
@@ -423,13 +423,19 @@ fn kernel_values(s: f64, cw: f64, cg: f64) -> (f64, f64) {
     )
 }
 
-/// `if c { a } else { b }` by masking the bits, which the compiler keeps free
-/// of branches (a plain `if` it turns back into a branch, and the pipeline
-/// then loses the overlap of neighbouring pairs' square roots at every
-/// mispredicted one).
+/// All ones where `0 ≤ s < 1`, else zero, from the bits (for non-negative
+/// floats their order is that of the bits): a mask the compiler does not
+/// turn back into a branch, as it does a plain `if` or a mask made from a
+/// `bool` (the pipeline then loses the overlap of neighbouring pairs' square
+/// roots at every mispredicted one).
 #[inline(always)]
-fn select(c: bool, a: f64, b: f64) -> f64 {
-    let m = (c as u64).wrapping_neg();
+fn below_one(s: f64) -> u64 {
+    ((s.to_bits().wrapping_sub(1.0f64.to_bits()) as i64) >> 63) as u64
+}
+
+/// `a` where the mask `m` is set, else `b`.
+#[inline(always)]
+fn select(m: u64, a: f64, b: f64) -> f64 {
     f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 

@@ -23,7 +23,7 @@ pub fn artificial_r(p: f64, rho: f64, prm: &Params) -> f64 {
 /// each side's `R` and `W_ij`; zero where the scheme has none.
 #[inline]
 pub fn artificial_term(ri: f64, rj: f64, w: f64, prm: &Params) -> f64 {
-    let f = w / prm.w_dx;
+    let f = w * prm.inv_w_dx;
     let f2 = f * f;
     (ri + rj) * f2 * f2
 }
