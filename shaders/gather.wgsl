@@ -1,7 +1,9 @@
-// gather.wgsl: stage `sort`, last step: the particle arrays into sorted
-// order (order[s] is the old index of sorted slot s), and the id → slot
-// table that membrane kernels use to find ring neighbours (one dispatch for
-// both); twin of cpu::grid::gather and of the table CpuBackend's sort keeps.
+// gather.wgsl: stage `sort`, last step, first part: the arrays every stage
+// reads into sorted order (order[s] is the old index of sorted slot s), and
+// the id → slot table that membrane kernels use to find ring neighbours;
+// `gather_rest.wgsl` moves the others. Two dispatches so that each binds at
+// most 16 storage buffers (GL's limit per stage); together the twin of
+// cpu::grid::gather and of the table CpuBackend's sort keeps.
 @compute @workgroup_size(64)
 fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     gather_at(gid.x);
@@ -17,10 +19,6 @@ fn gather_at(s: u32) {
     prs_s[s] = prs[o];
     kind_s[s] = kind[o];
     pid_s[s] = pid[o];
-    pos0_s[s] = pos0[o];
-    vel0_s[s] = vel0[o];
-    home_s[s] = home[o];
-    pos_lo_s[s] = pos_lo[o];
     slots[pid[o]] = s;
     if (prm.sort_every > 1u) { pos_sorted[s] = pos[o]; }
 }

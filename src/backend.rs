@@ -1,6 +1,7 @@
 //! The one interface the CLI, tests and benchmarks step a simulation through.
 
 use crate::error::Result;
+use crate::plan::Plan;
 use crate::state::State;
 
 /// A way of stepping a scene: the CPU reference or the GPU.
@@ -9,6 +10,8 @@ pub trait Backend {
     fn name(&self) -> &'static str;
     /// The device that runs it (CPU model and threads, or the GPU adapter).
     fn adapter(&self) -> String;
+    /// The Plan it runs (each path's own `resolution.sort_every` default).
+    fn plan(&self) -> &Plan;
     /// Set the time step used by later steps.
     fn set_dt(&mut self, dt: f64);
     /// Take `steps` steps.

@@ -42,21 +42,19 @@ pub struct BenchRow {
 }
 
 /// The shear scene at the paper's resolution (4a / 78, 96 nodes: 13,104
-/// particles) scaled `s` times in each direction (one cell in the middle).
-pub fn shear_scaled(s: u32, sort_every: u32) -> Result<Scene> {
+/// particles) scaled `s` times in each direction (one cell in the middle),
+/// sorting every `sort_every` evaluations (`None`: each backend's default).
+pub fn shear_scaled(s: u32, sort_every: Option<u32>) -> Result<Scene> {
     let (l, h) = (8.0 * s as f64, 4.0 * s as f64);
-    Scene::from_str(
-        SHEAR,
-        "cases/shear.toml",
-        &[
-            crate::validate::SHEAR_PAPER_RESOLUTION[0].to_string(),
-            crate::validate::SHEAR_PAPER_RESOLUTION[1].to_string(),
-            format!("domain.length={l}"),
-            format!("domain.height={h}"),
-            format!("cell.0.center=[{}, {}]", l / 2.0, h / 2.0),
-            format!("resolution.sort_every={sort_every}"),
-        ],
-    )
+    let mut ov = vec![
+        crate::validate::SHEAR_PAPER_RESOLUTION[0].to_string(),
+        crate::validate::SHEAR_PAPER_RESOLUTION[1].to_string(),
+        format!("domain.length={l}"),
+        format!("domain.height={h}"),
+        format!("cell.0.center=[{}, {}]", l / 2.0, h / 2.0),
+    ];
+    ov.extend(sort_every.map(|k| format!("resolution.sort_every={k}")));
+    Scene::from_str(SHEAR, "cases/shear.toml", &ov)
 }
 
 /// Scale factors giving about 12k, 50k, 200k and 1M particles.
@@ -71,6 +69,8 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
     let geo = seed::geometry(scene);
     let (st, rings) = seed::seed(scene);
     let plan = Plan::new(scene, &rings, &st, &geo);
+    let plan = if gpu { plan.for_gpu(scene, &st) } else { plan };
+    let sort_every = plan.sort_every;
     let n = st.len();
     let mut b: Box<dyn Backend> = if gpu {
         let mut g = GpuBackend::new(
@@ -99,7 +99,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
         seconds: secs,
         particle_steps_per_second: n as f64 * steps as f64 / secs,
         us_per_step: 1e6 * secs / steps as f64,
-        sort_every: scene.file.resolution.sort_every,
+        sort_every,
         redone: b.redone(),
         build: crate::BuildInfo::this(),
     })
@@ -110,7 +110,8 @@ pub fn steps_for(n: usize) -> u64 {
     (4e6 / n as f64).clamp(3.0, 200.0) as u64
 }
 
-/// The throughput table: each scale at each `resolution.sort_every`.
+/// The throughput table: each scale at each `resolution.sort_every` (none
+/// given: each backend's default).
 pub fn throughput(
     scales: &[u32],
     sort_every: &[u32],
@@ -119,7 +120,12 @@ pub fn throughput(
 ) -> Result<Vec<BenchRow>> {
     let mut rows = Vec::new();
     for &s in scales {
-        for &k in sort_every {
+        let ks: Vec<Option<u32>> = if sort_every.is_empty() {
+            vec![None]
+        } else {
+            sort_every.iter().map(|&k| Some(k)).collect()
+        };
+        for k in ks {
             let scene = shear_scaled(s, k)?;
             let n = seed::seed(&scene).0.len();
             let steps = steps_for(n);
@@ -183,8 +189,8 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Resul
         let n = st.len();
         let (mut dispatches, mut gpu_adapter, mut gpu_stage_share) = (0.0, None, Vec::new());
         if let Ok(ctx) = GpuContext::new() {
-            let mut gpu =
-                GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &st)?;
+            let gplan = plan.clone().for_gpu(&scene, &st);
+            let mut gpu = GpuBackend::new(ctx, geo, Params::new(&scene), gplan, &rings, &st)?;
             dispatches = gpu.dispatches_per_step();
             gpu_adapter = Some(gpu.adapter());
             // One timed step per `advance`: sample a few.

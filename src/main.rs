@@ -90,9 +90,9 @@ enum Cmd {
         #[arg(long, value_delimiter = ',', default_values_t = rbc_sph::bench::SCALES)]
         scales: Vec<u32>,
         /// `resolution.sort_every` values to time each scale at (1: a sort
-        /// before every evaluation; an even K: one every K/2 steps; the
-        /// default, the scenes'); with `--plan`, the first.
-        #[arg(long, value_delimiter = ',', default_values_t = [rbc_sph::scene::DEFAULT_SORT_EVERY])]
+        /// before every evaluation; an even K: one every K/2 steps; none:
+        /// each backend's default); with `--plan`, the first (default 1).
+        #[arg(long, value_delimiter = ',')]
         sort_every: Vec<u32>,
         /// Write the results as JSON here too.
         #[arg(long)]

@@ -119,7 +119,8 @@ pub struct Plan {
     /// Particle shifting on (`fluid.shifting > 0` in a flow that moves).
     pub shifting: bool,
     /// Evaluations (two a step) between neighbour-grid sorts
-    /// (`resolution.sort_every`; 1: a sort before each).
+    /// (`resolution.sort_every`, or the CPU path's default; 1: a sort before
+    /// each; [`Plan::for_gpu`] gives the GPU path's).
     pub sort_every: u32,
     /// How much wider than `2h` the grid's cells are made so that, between
     /// sorts, every pair within `2h` is still in the 3 × 3 cells round each
@@ -179,7 +180,7 @@ impl Plan {
             dt = fixed;
             dt_from = "fixed".into();
         }
-        let sort_every = scene.file.resolution.sort_every;
+        let sort_every = scene.sort_every(false);
         let skin = skin(sort_every, dt, speed_bound(scene, state), scene.h);
         Plan {
             stages,
@@ -196,6 +197,14 @@ impl Plan {
             sort_every,
             skin,
         }
+    }
+
+    /// The Plan for the GPU path: the same, sorting as often as the scene
+    /// asks or, where it does not, as often as is fastest there.
+    pub fn for_gpu(mut self, scene: &Scene, state: &State) -> Plan {
+        self.sort_every = scene.sort_every(true);
+        self.skin = skin(self.sort_every, self.dt, speed_bound(scene, state), scene.h);
+        self
     }
 
     /// Limits that a fixed `dt` exceeds, for a warning.

@@ -277,8 +277,9 @@ pub fn make_backend(
             state,
         )))
     };
-    let gpu = |ctx, geo, plan, rings: Vec<Ring>, state: State| -> Result<Box<dyn Backend>> {
+    let gpu = |ctx, geo, plan: Plan, rings: Vec<Ring>, state: State| -> Result<Box<dyn Backend>> {
         let prm = Params::new(scene);
+        let plan = plan.for_gpu(scene, &state);
         Ok(Box::new(GpuBackend::new(
             ctx, geo, prm, plan, &rings, &state,
         )?))
@@ -428,6 +429,7 @@ fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Re
         start.clone(),
     )?;
     backend.set_dt(dt);
+    let plan = backend.plan().clone();
     let mut writer = match &opts.out {
         Some(dir) if !rows.is_empty() => Some(output::RunWriter::reopen(dir, &rows)?),
         Some(dir) => Some(output::RunWriter::create(dir, opts.force)?),

@@ -853,9 +853,9 @@ fn radix_sort_matches_the_cpu_at_every_pass_count() {
     let scenes = [
         (poiseuille(&["domain.height=0.1"]), 1u32),
         (poiseuille(&[]), 2),
-        (rbc_sph::bench::shear_scaled(1, 1).unwrap(), 3),
-        (rbc_sph::bench::shear_scaled(2, 1).unwrap(), 4),
-        (rbc_sph::bench::shear_scaled(9, 1).unwrap(), 5),
+        (rbc_sph::bench::shear_scaled(1, Some(1)).unwrap(), 3),
+        (rbc_sph::bench::shear_scaled(2, Some(1)).unwrap(), 4),
+        (rbc_sph::bench::shear_scaled(9, Some(1)).unwrap(), 5),
     ];
     for (scene, passes) in scenes {
         let (s0, rings) = seed::seed(&scene);

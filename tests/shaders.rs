@@ -129,3 +129,45 @@ fn shared_structs_match_rust() {
         assert_eq!(wsize, rsize, "sizes differ");
     }
 }
+
+/// Each pipeline binds only the buffers its entry point uses (its layout is
+/// read from the shader, `gpu::reflect`): every stage then fits Mesa's GL
+/// adapter (16 storage buffers per stage), where one group of all 31 did not.
+/// A fused dispatch above a device's limit runs as its parts, so only the
+/// stages are held to it. `wgpu::Limits::default()`'s 8 is not met yet: the
+/// counts are printed.
+#[test]
+fn every_stage_binds_only_what_it_uses_and_fits_gl() {
+    use rbc_sph::gpu::reflect;
+    const GL_STORAGE_BUFFERS: u32 = 16;
+    let mut over = Vec::new();
+    for (stem, entry, _) in layout::STAGES {
+        let src = layout::stage_source(stem).unwrap();
+        let used = reflect::bindings(&src, entry).unwrap();
+        let n = reflect::storage_count(&used);
+        eprintln!(
+            "{stem:>14}: {n:>2} storage buffers, {} of them only read",
+            reflect::read_only_uses(&used)
+        );
+        // The uniform is binding 0 and every stage reads it.
+        assert!(
+            used.first().is_some_and(|b| b.binding == 0 && b.uniform),
+            "{stem}: no Params"
+        );
+        assert!(
+            used.iter()
+                .all(|b| b.binding <= layout::STAGE_STORAGE_BUFFERS),
+            "{stem}: a binding beyond common.wgsl's"
+        );
+        if n > GL_STORAGE_BUFFERS {
+            over.push(format!("{stem}: {n}"));
+        }
+    }
+    assert!(
+        over.is_empty(),
+        "stages above GL's 16 storage buffers: {over:?}"
+    );
+    let (stage, fused) = layout::storage_needs().unwrap();
+    eprintln!("an adapter needs {stage}; the fused dispatches use up to {fused}");
+    assert!(stage <= GL_STORAGE_BUFFERS);
+}

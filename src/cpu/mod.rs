@@ -356,6 +356,9 @@ impl Backend for CpuBackend {
             rayon::current_num_threads()
         )
     }
+    fn plan(&self) -> &Plan {
+        &self.plan
+    }
     fn set_dt(&mut self, dt: f64) {
         self.dt = dt;
     }

@@ -89,7 +89,7 @@ pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 
 /// Stage shaders: `(file stem, entry point, source)`. One file per stage; the
 /// entry point is named after the stage.
-pub const STAGES: [(&str, &str, &str); 16] = [
+pub const STAGES: [(&str, &str, &str); 17] = [
     (
         "sort_keys",
         "sort_keys",
@@ -104,6 +104,11 @@ pub const STAGES: [(&str, &str, &str); 16] = [
         "gather",
         "gather",
         include_str!("../../shaders/gather.wgsl"),
+    ),
+    (
+        "gather_rest",
+        "gather_rest",
+        include_str!("../../shaders/gather_rest.wgsl"),
     ),
     (
         "density",
@@ -177,7 +182,9 @@ pub fn stage_source(stem: &str) -> Option<String> {
 /// earlier part (`eos` reads the `ρ_i` that `density` just wrote; `bending`
 /// adds to the `a_i` that `skalak` just added to, and `body_force` to the
 /// `a_i` that `viscosity` just wrote, in the same order as two dispatches;
-/// `cell_ranges` and `gather` are independent, and so are `density` and
+/// `cell_ranges` and either half of the gather are independent (the second
+/// half joins the ranges: 12 storage buffers, within GL's 16, where the
+/// first half's 15 with the ranges' would be 18), and so are `density` and
 /// `wall_velocity`, which reads velocities and positions, not densities;
 /// the next sort's `sort_keys` reads the position its item's `predict` or
 /// `correct` just wrote). A membrane node's forces join the viscous
@@ -189,7 +196,7 @@ pub fn stage_source(stem: &str) -> Option<String> {
 /// `(name, parts)`, a part a stage or an earlier fused dispatch; the stages
 /// keep their own entry points for the parity tests and the per-stage timing.
 pub const FUSED: [(&str, [&str; 2]); 9] = [
-    ("ranges_gather", ["cell_ranges", "gather"]),
+    ("ranges_gather_rest", ["cell_ranges", "gather_rest"]),
     ("density_eos", ["density", "eos"]),
     ("density_wall_velocity", ["density", "wall_velocity"]),
     ("viscosity_body_force", ["viscosity", "body_force"]),
@@ -252,5 +259,24 @@ pub fn fused_source(name: &str) -> Option<String> {
     Some(src)
 }
 
-/// Number of storage buffers the stage bind group holds (bindings 1..=31 of common.wgsl).
+/// The storage buffers bound by common.wgsl's bindings 1..=31 (each stage
+/// binds the ones it uses, [`crate::gpu::reflect`]).
 pub const STAGE_STORAGE_BUFFERS: u32 = 31;
+
+/// The largest number of storage buffers a stage binds (what an adapter
+/// must offer), and the largest a fused dispatch binds (what the device is
+/// asked for where the adapter has it), read from the shaders.
+pub fn storage_needs() -> crate::error::Result<(u32, u32)> {
+    use crate::gpu::reflect;
+    let mut stage = reflect::STORAGE_OF_SORT;
+    for (stem, entry, _) in STAGES {
+        let src = stage_source(stem).unwrap_or_default();
+        stage = stage.max(reflect::storage_count(&reflect::bindings(&src, entry)?));
+    }
+    let mut fused = stage;
+    for (name, _) in FUSED {
+        let src = fused_source(name).unwrap_or_default();
+        fused = fused.max(reflect::storage_count(&reflect::bindings(&src, name)?));
+    }
+    Ok((stage, fused))
+}

@@ -3,6 +3,7 @@
 //! algorithm; only the stages in the scene's Plan get a pipeline.
 
 pub mod layout;
+pub mod reflect;
 pub mod render;
 
 use crate::backend::Backend;
@@ -38,6 +39,8 @@ pub struct GpuContext {
     pub software: bool,
     /// Whether the device was opened with timestamp queries.
     pub timestamps: bool,
+    /// Storage buffers a pipeline may bind on this device.
+    pub max_storage: u32,
 }
 
 impl GpuContext {
@@ -48,12 +51,13 @@ impl GpuContext {
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
             std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
         }
-        // GL offers 16 storage buffers per stage and the stages bind 29, so only
-        // the primary backends (Vulkan, Metal, DX12) are asked.
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        desc.backends &= wgpu::Backends::PRIMARY;
+        // Every backend wgpu has (Vulkan, Metal, DX12, GL): each stage binds
+        // only the buffers its shader uses, at most `need` storage buffers.
+        let (need, most) = layout::storage_needs()?;
+        let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        let backends = desc.backends;
         let instance = wgpu::Instance::new(desc);
-        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
         let score = |a: &wgpu::Adapter| {
             let i = a.get_info();
             let t = match i.device_type {
@@ -63,16 +67,14 @@ impl GpuContext {
                 wgpu::DeviceType::Cpu => 10,
                 wgpu::DeviceType::Other => 0,
             };
-            let b = if i.backend == wgpu::Backend::Vulkan {
-                2
-            } else {
-                0
+            let b = match i.backend {
+                wgpu::Backend::Vulkan => 2,
+                wgpu::Backend::Gl => 0,
+                _ => 1,
             };
-            // The stages bind 29 storage buffers at once (GL offers 16).
             let l = a.limits();
-            let ok = l.max_storage_buffers_per_shader_stage >= layout::STAGE_STORAGE_BUFFERS
-                && l.max_buffers_and_acceleration_structures_per_shader_stage
-                    > layout::STAGE_STORAGE_BUFFERS;
+            let ok = l.max_storage_buffers_per_shader_stage >= need
+                && l.max_buffers_and_acceleration_structures_per_shader_stage > need;
             if ok {
                 t + b
             } else {
@@ -84,21 +86,21 @@ impl GpuContext {
             .filter(|a| score(a) >= 0)
             .max_by_key(score)
             .ok_or_else(|| {
-                Error::Backend(
-                    "no GPU adapter with 28 storage buffers per stage was found (install mesa-vulkan-drivers for the software adapter, or use --backend cpu)".into(),
-                )
+                Error::Backend(format!(
+                    "no GPU adapter with {need} storage buffers per stage was found (install mesa-vulkan-drivers or Mesa's GL driver for a software adapter, or use --backend cpu)"
+                ))
             })?;
         let info = adapter.get_info();
         let lim = adapter.limits();
+        // As many as the fused dispatches could use, where the adapter has
+        // them; a fused dispatch above the device's limit runs as its parts.
+        let storage = most.min(lim.max_storage_buffers_per_shader_stage);
         let limits = wgpu::Limits {
-            max_storage_buffers_per_shader_stage: layout::STAGE_STORAGE_BUFFERS,
+            max_storage_buffers_per_shader_stage: storage,
             // The storage buffers and the uniform.
-            max_buffers_and_acceleration_structures_per_shader_stage: layout::STAGE_STORAGE_BUFFERS
-                + 1,
-            max_storage_buffer_binding_size: lim.max_storage_buffer_binding_size,
-            max_buffer_size: lim.max_buffer_size,
-            max_compute_workgroups_per_dimension: lim.max_compute_workgroups_per_dimension,
-            ..wgpu::Limits::default()
+            max_buffers_and_acceleration_structures_per_shader_stage: (storage + 1)
+                .min(lim.max_buffers_and_acceleration_structures_per_shader_stage),
+            ..lim
         };
         // Timestamp queries time each stage's pass on the device (cost per effect).
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
@@ -117,6 +119,7 @@ impl GpuContext {
         Ok(GpuContext {
             device,
             queue,
+            max_storage: storage,
             adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
             software: info.device_type == wgpu::DeviceType::Cpu,
             timestamps,
@@ -260,8 +263,9 @@ pub struct GpuBackend {
     prm: GpuParams,
     n: u32,
     bufs: Buffers,
-    /// The stage bind groups: as laid out, and with the gathered pairs swapped.
-    stage_bgs: [wgpu::BindGroup; 2],
+    /// Each stage pipeline's bind groups: as laid out, and with the gathered
+    /// pairs swapped.
+    stage_bgs: HashMap<&'static str, [wgpu::BindGroup; 2]>,
     /// Which of `stage_bgs` holds the current particle arrays (the last
     /// sort's output).
     swapped: Cell<bool>,
@@ -450,17 +454,9 @@ impl GpuBackend {
             saved,
         };
 
-        // Stage pipelines: one layout for all (bindings of common.wgsl).
-        let storage_entry = |binding: u32| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+        // Stage pipelines: each with a layout of the bindings its shader
+        // uses (read by naga), and two bind groups, as laid out and with the
+        // gathered pairs swapped.
         let uniform_entry = wgpu::BindGroupLayoutEntry {
             binding: 0,
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -471,36 +467,44 @@ impl GpuBackend {
             },
             count: None,
         };
-        let mut entries = vec![uniform_entry];
-        entries.extend((1..=layout::STAGE_STORAGE_BUFFERS).map(storage_entry));
-        let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("rbc.stages"),
-            entries: &entries,
-        });
-        let stage_bg = |map: fn(usize) -> usize| {
-            let mut entries = vec![wgpu::BindGroupEntry {
-                binding: 0,
-                resource: bufs.params.as_entire_binding(),
-            }];
-            for k in 0..bufs.storage.len() {
-                entries.push(wgpu::BindGroupEntry {
-                    binding: k as u32 + 1,
-                    resource: bufs.storage[map(k)].as_entire_binding(),
-                });
-            }
-            dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("rbc.stages"),
-                layout: &bgl,
-                entries: &entries,
-            })
+        let storage_entry = |binding: u32| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
         };
-        let stage_bgs = [stage_bg(|k| k), stage_bg(swapped)];
-        let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("rbc.stages"),
-            bind_group_layouts: &[Some(&bgl)],
-            immediate_size: 0,
-        });
-        let mut wanted: Vec<&str> = vec!["sort_keys", "cell_ranges", "gather", "wall_clock"];
+        let stage_bgs = |bgl: &wgpu::BindGroupLayout, used: &[reflect::Binding]| {
+            let bg = |map: fn(usize) -> usize| {
+                let entries: Vec<wgpu::BindGroupEntry> = used
+                    .iter()
+                    .map(|b| wgpu::BindGroupEntry {
+                        binding: b.binding,
+                        resource: if b.uniform {
+                            bufs.params.as_entire_binding()
+                        } else {
+                            bufs.storage[map(b.binding as usize - 1)].as_entire_binding()
+                        },
+                    })
+                    .collect();
+                dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("rbc.stage"),
+                    layout: bgl,
+                    entries: &entries,
+                })
+            };
+            [bg(|k| k), bg(swapped)]
+        };
+        let mut wanted: Vec<&str> = vec![
+            "sort_keys",
+            "cell_ranges",
+            "gather",
+            "gather_rest",
+            "wall_clock",
+        ];
         for s in &plan.stages {
             let name = s.name();
             if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
@@ -525,7 +529,28 @@ impl GpuBackend {
             .map(|&(stem, entry, _)| (stem, entry, layout::stage_source(stem).unwrap_or_default()))
             .chain(fused)
             .collect();
+        let mut bind_groups = HashMap::new();
         for (stem, entry, src) in sources {
+            let used = reflect::bindings(&src, entry)?;
+            let storage = reflect::storage_count(&used);
+            if storage > ctx.max_storage {
+                if layout::FUSED.iter().any(|f| f.0 == stem) {
+                    continue; // Its parts run apart.
+                }
+                return Err(Error::Backend(format!(
+                    "stage {stem} binds {storage} storage buffers; the device offers {}",
+                    ctx.max_storage
+                )));
+            }
+            let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(stem),
+                entries: &reflect::layout_entries(&used),
+            });
+            let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(stem),
+                bind_group_layouts: &[Some(&bgl)],
+                immediate_size: 0,
+            });
             let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(stem),
                 source: wgpu::ShaderSource::Wgsl(src.into()),
@@ -539,6 +564,7 @@ impl GpuBackend {
                 cache: None,
             });
             pipelines.insert(stem, p);
+            bind_groups.insert(stem, stage_bgs(&bgl, &used));
         }
 
         // Radix sort: its own layout, one bind group per pass (shift, direction).
@@ -626,7 +652,7 @@ impl GpuBackend {
             prm: gp,
             n,
             bufs,
-            stage_bgs,
+            stage_bgs: bind_groups,
             swapped: Cell::new(false),
             pipelines,
             sort_pipelines,
@@ -698,12 +724,15 @@ impl GpuBackend {
         count.div_ceil(per).max(1)
     }
 
+    /// Dispatch a stage that was built. Every caller asks for a stage of
+    /// the Plan's schedule, so a missing one is a bug, not a skipped stage.
     fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, stage: &str, count: u32) {
-        if let Some(p) = self.pipelines.get(stage) {
-            pass.set_pipeline(p);
-            pass.set_bind_group(0, &self.stage_bgs[self.swapped.get() as usize], &[]);
-            pass.dispatch_workgroups(self.groups(count, WG), 1, 1);
-        }
+        let (Some(p), Some(bgs)) = (self.pipelines.get(stage), self.stage_bgs.get(stage)) else {
+            panic!("no pipeline for stage {stage}: the GPU schedule and the Plan disagree");
+        };
+        pass.set_pipeline(p);
+        pass.set_bind_group(0, &bgs[self.swapped.get() as usize], &[]);
+        pass.dispatch_workgroups(self.groups(count, WG), 1, 1);
     }
 
     /// A compute pass; when `timed`, with timestamps at its start and end
@@ -764,7 +793,13 @@ impl GpuBackend {
     /// Each group's stages that run (built, and with items: no membrane
     /// stage without cells), then the same with the fused pairs merged.
     fn make_schedule(&self) -> Schedule {
-        let ranges = vec![("cell_ranges", self.n), ("gather", self.n)];
+        // The two halves of the gather and the cell ranges are independent;
+        // the ranges go before the second half, with which they fuse.
+        let ranges = vec![
+            ("gather", self.n),
+            ("cell_ranges", self.n),
+            ("gather_rest", self.n),
+        ];
         let plain = |stages: &[&'static str]| -> Vec<(&'static str, u32)> {
             stages.iter().map(|&s| (s, self.items(s))).collect()
         };
@@ -1185,6 +1220,9 @@ impl Backend for GpuBackend {
     }
     fn adapter(&self) -> String {
         self.ctx.adapter.clone()
+    }
+    fn plan(&self) -> &Plan {
+        &self.plan
     }
     fn set_dt(&mut self, dt: f64) {
         // Rebase the walls' clocks first: their positions restart from here.

@@ -73,12 +73,12 @@ pub struct Resolution {
     #[serde(default)]
     pub relax_steps: u32,
     /// Evaluations (two a step) between neighbour-grid sorts: 1 sorts before
-    /// each; an even `K` (the default 16, the fastest of 1-32 on the CPU
-    /// path, `docs/performance.md`) sorts before the first evaluation of every
-    /// `K/2`-th step, on cells widened by a skin the particles do not cross
-    /// in between (checked at every evaluation).
-    #[serde(default = "default_sort_every")]
-    pub sort_every: u32,
+    /// each; an even `K` sorts before the first evaluation of every `K/2`-th
+    /// step, on cells widened by a skin the particles do not cross in between
+    /// (checked at every evaluation). Unset: each backend's fastest as
+    /// measured ([`Scene::sort_every`]).
+    #[serde(default)]
+    pub sort_every: Option<u32>,
 }
 
 /// Fluid properties.
@@ -317,12 +317,14 @@ fn yes() -> bool {
 fn one() -> f64 {
     1.0
 }
-/// `resolution.sort_every` when a scene does not give it.
-pub const DEFAULT_SORT_EVERY: u32 = 16;
+/// `resolution.sort_every` on the CPU path when a scene does not give it: the
+/// fastest of 1, 4, 8, 16 and 32 there (`docs/performance.md`).
+pub const DEFAULT_SORT_EVERY_CPU: u32 = 16;
 
-fn default_sort_every() -> u32 {
-    DEFAULT_SORT_EVERY
-}
+/// The same on the GPU path: sorting every 16 evaluations measured slower on
+/// lavapipe than sorting before each (the skin widens every neighbour loop;
+/// `docs/performance.md`).
+pub const DEFAULT_SORT_EVERY_GPU: u32 = 1;
 fn default_h_over_dx() -> f64 {
     1.2
 }
@@ -400,6 +402,18 @@ pub struct Moduli {
 }
 
 impl Scene {
+    /// `resolution.sort_every`, or where the scene leaves it unset the
+    /// fastest measured on that path ([`DEFAULT_SORT_EVERY_CPU`],
+    /// [`DEFAULT_SORT_EVERY_GPU`]).
+    pub fn sort_every(&self, gpu: bool) -> u32 {
+        let default = if gpu {
+            DEFAULT_SORT_EVERY_GPU
+        } else {
+            DEFAULT_SORT_EVERY_CPU
+        };
+        self.file.resolution.sort_every.unwrap_or(default)
+    }
+
     /// Read, override and validate a scene file.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Scene> {
         let source = path.display().to_string();
@@ -460,18 +474,18 @@ impl Scene {
                 format!("{} is outside the sane range 0.8-2.0", r.h_over_dx),
             ));
         }
-        if !(1..=1000).contains(&r.sort_every) {
+        let k = r.sort_every.unwrap_or(DEFAULT_SORT_EVERY_CPU);
+        if !(1..=1000).contains(&k) {
             return Err(bad(
                 "resolution.sort_every",
-                format!("{} is outside 1-1000 evaluations", r.sort_every),
+                format!("{k} is outside 1-1000 evaluations"),
             ));
         }
-        if r.sort_every > 1 && r.sort_every % 2 == 1 {
+        if k > 1 && k % 2 == 1 {
             return Err(bad(
                 "resolution.sort_every",
                 format!(
-                    "{} is odd: the grid is sorted before a step's first evaluation, so it is 1 or even",
-                    r.sort_every
+                    "{k} is odd: the grid is sorted before a step's first evaluation, so it is 1 or even"
                 ),
             ));
         }
