@@ -454,197 +454,8 @@ impl GpuBackend {
             saved,
         };
 
-        // Stage pipelines: each with a layout of the bindings its shader
-        // uses (read by naga), and two bind groups, as laid out and with the
-        // gathered pairs swapped.
-        let uniform_entry = wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let storage_entry = |binding: u32| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let stage_bgs = |bgl: &wgpu::BindGroupLayout, used: &[reflect::Binding]| {
-            let bg = |map: fn(usize) -> usize| {
-                let entries: Vec<wgpu::BindGroupEntry> = used
-                    .iter()
-                    .map(|b| wgpu::BindGroupEntry {
-                        binding: b.binding,
-                        resource: if b.uniform {
-                            bufs.params.as_entire_binding()
-                        } else {
-                            bufs.storage[map(b.binding as usize - 1)].as_entire_binding()
-                        },
-                    })
-                    .collect();
-                dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("rbc.stage"),
-                    layout: bgl,
-                    entries: &entries,
-                })
-            };
-            [bg(|k| k), bg(swapped)]
-        };
-        let mut wanted: Vec<&str> = vec![
-            "sort_keys",
-            "cell_ranges",
-            "gather",
-            "gather_rest",
-            "wall_clock",
-        ];
-        for s in &plan.stages {
-            let name = s.name();
-            if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
-                wanted.push(name);
-            }
-        }
-        let mut pipelines = HashMap::new();
-        // Node stages run on the slot holding the node only where node m of
-        // the table has id m (as every seeded scene has it).
-        let nodes_by_id = mem.iter().enumerate().all(|(m, node)| node.id == m as u32);
-        let fused = layout::FUSED
-            .iter()
-            .filter(|(name, _)| {
-                layout::fused_stages(name)
-                    .iter()
-                    .all(|p| wanted.contains(p))
-                    && (nodes_by_id || !layout::fuses_nodes_into_slots(name))
-            })
-            .map(|&(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
-        let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
-        let sources: Vec<(&str, &str, String)> = stages
-            .map(|&(stem, entry, _)| (stem, entry, layout::stage_source(stem).unwrap_or_default()))
-            .chain(fused)
-            .collect();
-        let mut bind_groups = HashMap::new();
-        for (stem, entry, src) in sources {
-            let used = reflect::bindings(&src, entry)?;
-            let storage = reflect::storage_count(&used);
-            if storage > ctx.max_storage {
-                if layout::FUSED.iter().any(|f| f.0 == stem) {
-                    continue; // Its parts run apart.
-                }
-                return Err(Error::Backend(format!(
-                    "stage {stem} binds {storage} storage buffers; the device offers {}",
-                    ctx.max_storage
-                )));
-            }
-            let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(stem),
-                entries: &reflect::layout_entries(&used),
-            });
-            let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(stem),
-                bind_group_layouts: &[Some(&bgl)],
-                immediate_size: 0,
-            });
-            let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(stem),
-                source: wgpu::ShaderSource::Wgsl(src.into()),
-            });
-            let p = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(stem),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            pipelines.insert(stem, p);
-            bind_groups.insert(stem, stage_bgs(&bgl, &used));
-        }
-
-        // Radix sort: its own layout, one bind group per pass (shift, direction).
-        let sort_entries: Vec<wgpu::BindGroupLayoutEntry> = std::iter::once(uniform_entry)
-            .chain((1..=6).map(storage_entry))
-            .collect();
-        let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("rbc.sort"),
-            entries: &sort_entries,
-        });
-        let spl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("rbc.sort"),
-            bind_group_layouts: &[Some(&sbgl)],
-            immediate_size: 0,
-        });
-        let smod = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("radix_sort"),
-            source: wgpu::ShaderSource::Wgsl(layout::RADIX_SORT.into()),
-        });
-        let sp = |entry: &str| {
-            dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&spl),
-                module: &smod,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
-        let sort_pipelines = [sp("sort_scan"), sp("sort_scatter")];
-        let passes = sort_passes(n_cells);
-        let mut sort_bgs = Vec::new();
-        for pass in 0..passes {
-            let spar = SortParams {
-                n,
-                shift: 4 * pass,
-                num_blocks,
-                count_next: (pass + 1 < passes) as u32,
-            };
-            let ub = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("rbc.sort_params"),
-                contents: bytemuck::bytes_of(&spar),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let (ki, vi, ko, vo) = if pass % 2 == 0 {
-                (
-                    &bufs.storage[B_KEYS],
-                    &bufs.storage[B_ORDER],
-                    &bufs.keys_tmp,
-                    &bufs.order_tmp,
-                )
-            } else {
-                (
-                    &bufs.keys_tmp,
-                    &bufs.order_tmp,
-                    &bufs.storage[B_KEYS],
-                    &bufs.storage[B_ORDER],
-                )
-            };
-            let (even, odd) = (&bufs.storage[B_COUNTS], &bufs.hist_odd);
-            let (h, h_next) = if pass % 2 == 0 {
-                (even, odd)
-            } else {
-                (odd, even)
-            };
-            let res = [&ub, ki, vi, ko, vo, h, h_next];
-            let e: Vec<wgpu::BindGroupEntry> = res
-                .iter()
-                .enumerate()
-                .map(|(k, b)| wgpu::BindGroupEntry {
-                    binding: k as u32,
-                    resource: b.as_entire_binding(),
-                })
-                .collect();
-            sort_bgs.push(dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("rbc.sort"),
-                layout: &sbgl,
-                entries: &e,
-            }));
-        }
+        let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, &mem)?;
+        let (sort_pipelines, sort_bgs) = sort_pipelines(dev, &bufs, n, n_cells, num_blocks);
 
         let backend = GpuBackend {
             ctx,
@@ -1308,5 +1119,238 @@ impl Backend for GpuBackend {
             }
             None => vec![("all stages (GPU)".to_string(), self.seconds)],
         }
+    }
+}
+
+/// Each stage pipeline of the Plan with its bind groups (as laid out, and
+/// with the gathered pairs swapped): a layout of the bindings its shader
+/// uses, read by naga ([`reflect`]). A fused dispatch above the device's
+/// storage-buffer limit is left out (its parts run apart); a stage above it
+/// is an error.
+fn stage_pipelines(
+    ctx: &GpuContext,
+    bufs: &Buffers,
+    plan: &Plan,
+    mem: &[MemNode],
+) -> Result<StagePipelines> {
+    let dev = &ctx.device;
+    // Stage pipelines: each with a layout of the bindings its shader
+    // uses (read by naga), and two bind groups, as laid out and with the
+    // gathered pairs swapped.
+    let stage_bgs = |bgl: &wgpu::BindGroupLayout, used: &[reflect::Binding]| {
+        let bg = |map: fn(usize) -> usize| {
+            let entries: Vec<wgpu::BindGroupEntry> = used
+                .iter()
+                .map(|b| wgpu::BindGroupEntry {
+                    binding: b.binding,
+                    resource: if b.uniform {
+                        bufs.params.as_entire_binding()
+                    } else {
+                        bufs.storage[map(b.binding as usize - 1)].as_entire_binding()
+                    },
+                })
+                .collect();
+            dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("rbc.stage"),
+                layout: bgl,
+                entries: &entries,
+            })
+        };
+        [bg(|k| k), bg(swapped)]
+    };
+    let mut wanted: Vec<&str> = vec![
+        "sort_keys",
+        "cell_ranges",
+        "gather",
+        "gather_rest",
+        "wall_clock",
+    ];
+    for s in &plan.stages {
+        let name = s.name();
+        if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
+            wanted.push(name);
+        }
+    }
+    let mut pipelines = HashMap::new();
+    // Node stages run on the slot holding the node only where node m of
+    // the table has id m (as every seeded scene has it).
+    let nodes_by_id = mem.iter().enumerate().all(|(m, node)| node.id == m as u32);
+    let fused = layout::FUSED
+        .iter()
+        .filter(|(name, _)| {
+            layout::fused_stages(name)
+                .iter()
+                .all(|p| wanted.contains(p))
+                && (nodes_by_id || !layout::fuses_nodes_into_slots(name))
+        })
+        .map(|&(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
+    let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
+    let sources: Vec<(&str, &str, String)> = stages
+        .map(|&(stem, entry, _)| (stem, entry, layout::stage_source(stem).unwrap_or_default()))
+        .chain(fused)
+        .collect();
+    let mut bind_groups = HashMap::new();
+    for (stem, entry, src) in sources {
+        let used = reflect::bindings(&src, entry)?;
+        let storage = reflect::storage_count(&used);
+        if storage > ctx.max_storage {
+            if layout::FUSED.iter().any(|f| f.0 == stem) {
+                continue; // Its parts run apart.
+            }
+            return Err(Error::Backend(format!(
+                "stage {stem} binds {storage} storage buffers; the device offers {}",
+                ctx.max_storage
+            )));
+        }
+        let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(stem),
+            entries: &reflect::layout_entries(&used),
+        });
+        let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(stem),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(stem),
+            source: wgpu::ShaderSource::Wgsl(src.into()),
+        });
+        let p = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(stem),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        pipelines.insert(stem, p);
+        bind_groups.insert(stem, stage_bgs(&bgl, &used));
+    }
+
+    Ok((pipelines, bind_groups))
+}
+
+/// The radix sort's two pipelines (its own layout) and one bind group per
+/// pass (shift, direction).
+fn sort_pipelines(
+    dev: &wgpu::Device,
+    bufs: &Buffers,
+    n: u32,
+    n_cells: u32,
+    num_blocks: u32,
+) -> ([wgpu::ComputePipeline; 2], Vec<wgpu::BindGroup>) {
+    // Radix sort: its own layout, one bind group per pass (shift, direction).
+    let sort_entries: Vec<wgpu::BindGroupLayoutEntry> = std::iter::once(uniform_entry())
+        .chain((1..=6).map(storage_entry))
+        .collect();
+    let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("rbc.sort"),
+        entries: &sort_entries,
+    });
+    let spl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("rbc.sort"),
+        bind_group_layouts: &[Some(&sbgl)],
+        immediate_size: 0,
+    });
+    let smod = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("radix_sort"),
+        source: wgpu::ShaderSource::Wgsl(layout::RADIX_SORT.into()),
+    });
+    let sp = |entry: &str| {
+        dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&spl),
+            module: &smod,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    };
+    let sort_pipelines = [sp("sort_scan"), sp("sort_scatter")];
+    let passes = sort_passes(n_cells);
+    let mut sort_bgs = Vec::new();
+    for pass in 0..passes {
+        let spar = SortParams {
+            n,
+            shift: 4 * pass,
+            num_blocks,
+            count_next: (pass + 1 < passes) as u32,
+        };
+        let ub = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("rbc.sort_params"),
+            contents: bytemuck::bytes_of(&spar),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let (ki, vi, ko, vo) = if pass % 2 == 0 {
+            (
+                &bufs.storage[B_KEYS],
+                &bufs.storage[B_ORDER],
+                &bufs.keys_tmp,
+                &bufs.order_tmp,
+            )
+        } else {
+            (
+                &bufs.keys_tmp,
+                &bufs.order_tmp,
+                &bufs.storage[B_KEYS],
+                &bufs.storage[B_ORDER],
+            )
+        };
+        let (even, odd) = (&bufs.storage[B_COUNTS], &bufs.hist_odd);
+        let (h, h_next) = if pass % 2 == 0 {
+            (even, odd)
+        } else {
+            (odd, even)
+        };
+        let res = [&ub, ki, vi, ko, vo, h, h_next];
+        let e: Vec<wgpu::BindGroupEntry> = res
+            .iter()
+            .enumerate()
+            .map(|(k, b)| wgpu::BindGroupEntry {
+                binding: k as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        sort_bgs.push(dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("rbc.sort"),
+            layout: &sbgl,
+            entries: &e,
+        }));
+    }
+
+    (sort_pipelines, sort_bgs)
+}
+
+/// Stage pipelines by name, and each one's two bind groups.
+type StagePipelines = (
+    HashMap<&'static str, wgpu::ComputePipeline>,
+    HashMap<&'static str, [wgpu::BindGroup; 2]>,
+);
+
+/// The layout entry of `Params` (binding 0).
+fn uniform_entry() -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// The layout entry of a read-write storage buffer.
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: false },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
     }
 }
