@@ -24,7 +24,15 @@ fn main() {
         None => "unknown".to_string(),
     };
     println!("cargo:rustc-env=RBC_SPH_COMMIT={commit}");
-    for path in [".git/HEAD", ".git/index", "src", "shaders", "Cargo.toml"] {
+    // HEAD names the branch; the branch's log changes with every commit.
+    for path in [
+        ".git/HEAD",
+        ".git/logs/HEAD",
+        ".git/index",
+        "src",
+        "shaders",
+        "Cargo.toml",
+    ] {
         println!("cargo:rerun-if-changed={path}");
     }
 }
