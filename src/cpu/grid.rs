@@ -652,6 +652,30 @@ impl Neighbors {
     }
 }
 
+/// A pair's parts on `i` and on `j` ([`Neighbors::sweep`]) from `a`, the
+/// acceleration a unit mass of `j` gives `i`: `m_j a` on `i` and, by
+/// Newton's third law, `-m_i a` on `j`; none on a wall particle.
+#[inline(always)]
+pub fn third_law(
+    a: [f64; 2],
+    m_i: f64,
+    m_j: f64,
+    wall_i: bool,
+    wall_j: bool,
+) -> ([f64; 2], [f64; 2]) {
+    let on_i = if wall_i {
+        [0.0; 2]
+    } else {
+        [m_j * a[0], m_j * a[1]]
+    };
+    let on_j = if wall_j {
+        [0.0; 2]
+    } else {
+        [-m_i * a[0], -m_i * a[1]]
+    };
+    (on_i, on_j)
+}
+
 /// `a += b`, component by component.
 #[inline(always)]
 fn add<const K: usize>(a: &mut [f64; K], b: [f64; K]) {

@@ -4,7 +4,7 @@
 //! `f_ij = W(r_ij)/W(dx)`, `R_i = ε |p_i| / ρ_i²` where `p_i < 0`, and
 //! `R_i = ε₊ p_i / ρ_i²` where `p_i > 0` (0 in the paper's scheme).
 
-use super::grid::Neighbors;
+use super::grid::{third_law, Neighbors};
 use crate::params::Params;
 use crate::state::Kind;
 use rayon::prelude::*;
@@ -88,19 +88,9 @@ pub fn pressure(
             }
             let term = pair_term(pr[i], ar[i], pr[j], ar[j], q.w, prm);
             let g = term * q.dwdr / q.dist;
-            let a = [g * q.r[0], g * q.r[1]];
+            let a = [-(g * q.r[0]), -(g * q.r[1])];
             let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
-            let on_i = if wall_i {
-                [0.0; 2]
-            } else {
-                [-m_j * a[0], -m_j * a[1]]
-            };
-            let on_j = if wall_j {
-                [0.0; 2]
-            } else {
-                [m_i * a[0], m_i * a[1]]
-            };
-            (on_i, on_j)
+            third_law(a, m_i, m_j, wall_i, wall_j)
         },
     );
 }

@@ -9,7 +9,7 @@
 //! incompressible flow the same `∇²v`, but pairs exert no torque, so angular
 //! momentum is conserved.
 
-use super::grid::Neighbors;
+use super::grid::{third_law, Neighbors};
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
 use crate::state::Kind;
@@ -74,17 +74,7 @@ pub fn viscosity(
             let r2 = q.r2();
             let common = (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
             let a = pair_acceleration(common, q.r, q.dist, q.dwdr, vij, prm.viscosity_central);
-            let on_i = if wall_i {
-                [0.0; 2]
-            } else {
-                [m_j * a[0], m_j * a[1]]
-            };
-            let on_j = if wall_j {
-                [0.0; 2]
-            } else {
-                [-m_i * a[0], -m_i * a[1]]
-            };
-            (on_i, on_j)
+            third_law(a, m_i, m_j, wall_i, wall_j)
         },
     );
 }
