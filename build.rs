@@ -13,8 +13,15 @@ fn git(args: &[&str]) -> Option<String> {
 fn main() {
     let commit = match git(&["rev-parse", "--short=12", "HEAD"]) {
         Some(c) => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
+            // Without optional locks git does not refresh (write) the index,
+            // which would make every later build run this script again.
+            let dirty = git(&[
+                "--no-optional-locks",
+                "status",
+                "--porcelain",
+                "--untracked-files=no",
+            ])
+            .is_some_and(|s| !s.is_empty());
             if dirty {
                 format!("{c}-dirty")
             } else {
@@ -24,13 +31,14 @@ fn main() {
         None => "unknown".to_string(),
     };
     println!("cargo:rustc-env=RBC_SPH_COMMIT={commit}");
-    // HEAD names the branch; the branch's log changes with every commit.
+    // HEAD names the branch and its log changes with every commit; the
+    // build is dirty when what it is built from differs from the commit.
     for path in [
         ".git/HEAD",
         ".git/logs/HEAD",
-        ".git/index",
         "src",
         "shaders",
+        "build.rs",
         "Cargo.toml",
     ] {
         println!("cargo:rerun-if-changed={path}");
