@@ -215,24 +215,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             vtk,
         } => {
             let scene = Scene::load(&case, &set)?;
-            let frame_size = if frame_size == "auto" {
-                let g = rbc_sph::scene::seed::geometry(&scene);
-                rbc_sph::output::frames::auto_size(&g, color_by)
-            } else {
-                match frame_size
-                    .split_once('x')
-                    .map(|(w, h)| (w.parse::<u32>(), h.parse::<u32>()))
-                {
-                    Some((Ok(w), Ok(h)))
-                        if (64..=8192).contains(&w) && (64..=8192).contains(&h) =>
-                    {
-                        (w, h)
-                    }
-                    _ => anyhow::bail!(
-                        "--frame-size {frame_size}: give WxH (each 64-8192 pixels) or auto"
-                    ),
-                }
-            };
+            let frame_size = frame_size_of(&frame_size, &scene, color_by)?;
             // Validate the output directory before anything is written.
             rbc_sph::output::check_out_dir(&out, force)?;
             if let Some(t) = checkpoint_every {
@@ -263,60 +246,13 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             sort_every,
             json,
             plan,
-        } => {
-            let value = if plan {
-                serde_json::to_value(rbc_sph::bench::plan_costs(
-                    &rbc_sph::bench::PLAN_SCENES,
-                    50,
-                    sort_every.first().copied().unwrap_or(1),
-                )?)?
-            } else {
-                let (cpu, gpu) = match backend {
-                    BenchBackends::Cpu => (true, false),
-                    BenchBackends::Gpu => (false, true),
-                    BenchBackends::Both => (true, true),
-                };
-                serde_json::to_value(rbc_sph::bench::throughput(&scales, &sort_every, cpu, gpu)?)?
-            };
-            if let Some(path) = json {
-                rbc_sph::output::write_atomic(
-                    &path,
-                    serde_json::to_string_pretty(&value)?.as_bytes(),
-                )?;
-                println!("wrote {}", path.display());
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        } => bench(backend, &scales, &sort_every, json, plan),
         Cmd::Validate {
             hard: true,
             backend,
             cases,
             ..
-        } => {
-            let known: Vec<&str> = validate::HARD
-                .iter()
-                .map(|(p, _)| validate::hard_case_name(p))
-                .collect();
-            if let Some(c) = cases.iter().find(|c| !known.contains(&c.as_str())) {
-                anyhow::bail!("--case {c}: not one of {}", known.join(", "));
-            }
-            println!("| case | steps | t | end state | max density error | leakage | perimeter drift | s |");
-            println!("|---|---|---|---|---|---|---|---|");
-            let rows = validate::hard(backend, None, &cases)?;
-            let blown = rows
-                .iter()
-                .filter(|r| !r.end.starts_with("completed"))
-                .count();
-            println!(
-                "hard cases: {} completed, {blown} stopped by the detector",
-                rows.len() - blown
-            );
-            Ok(if blown == 0 {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(EXIT_FAILED)
-            })
-        }
+        } => validate_hard(backend, &cases),
         Cmd::Validate {
             cells: true,
             groups,
@@ -346,6 +282,84 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             })
         }
     }
+}
+
+/// `--frame-size`: `auto` (from the scene's box) or `WxH`, each 64-8192 pixels.
+fn frame_size_of(
+    arg: &str,
+    scene: &Scene,
+    color_by: rbc_sph::output::frames::ColorBy,
+) -> anyhow::Result<(u32, u32)> {
+    if arg == "auto" {
+        let g = rbc_sph::scene::seed::geometry(scene);
+        return Ok(rbc_sph::output::frames::auto_size(&g, color_by));
+    }
+    match arg
+        .split_once('x')
+        .map(|(w, h)| (w.parse::<u32>(), h.parse::<u32>()))
+    {
+        Some((Ok(w), Ok(h))) if (64..=8192).contains(&w) && (64..=8192).contains(&h) => Ok((w, h)),
+        _ => anyhow::bail!("--frame-size {arg}: give WxH (each 64-8192 pixels) or auto"),
+    }
+}
+
+/// `rbc-sph bench`: the throughput table, or with `--plan` each paper
+/// scene's stages and their shares; JSON too where asked.
+fn bench(
+    backend: BenchBackends,
+    scales: &[u32],
+    sort_every: &[u32],
+    json: Option<PathBuf>,
+    plan: bool,
+) -> anyhow::Result<ExitCode> {
+    let value = if plan {
+        serde_json::to_value(rbc_sph::bench::plan_costs(
+            &rbc_sph::bench::PLAN_SCENES,
+            50,
+            sort_every.first().copied().unwrap_or(1),
+        )?)?
+    } else {
+        let (cpu, gpu) = match backend {
+            BenchBackends::Cpu => (true, false),
+            BenchBackends::Gpu => (false, true),
+            BenchBackends::Both => (true, true),
+        };
+        serde_json::to_value(rbc_sph::bench::throughput(scales, sort_every, cpu, gpu)?)?
+    };
+    if let Some(path) = json {
+        rbc_sph::output::write_atomic(&path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `rbc-sph validate --hard`: every hard case to its end (or `--case`s).
+fn validate_hard(backend: BackendChoice, cases: &[String]) -> anyhow::Result<ExitCode> {
+    let known: Vec<&str> = validate::HARD
+        .iter()
+        .map(|(p, _)| validate::hard_case_name(p))
+        .collect();
+    if let Some(c) = cases.iter().find(|c| !known.contains(&c.as_str())) {
+        anyhow::bail!("--case {c}: not one of {}", known.join(", "));
+    }
+    println!(
+        "| case | steps | t | end state | max density error | leakage | perimeter drift | s |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let rows = validate::hard(backend, None, cases)?;
+    let blown = rows
+        .iter()
+        .filter(|r| !r.end.starts_with("completed"))
+        .count();
+    println!(
+        "hard cases: {} completed, {blown} stopped by the detector",
+        rows.len() - blown
+    );
+    Ok(if blown == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_FAILED)
+    })
 }
 
 fn print_result(summary: &rbc_sph::run::Summary) {
