@@ -249,11 +249,12 @@ const BLOCK: usize = 256;
 /// particles within a reach of it (`2h` when sorting before every
 /// evaluation; the cells' side, `2h` plus twice the displacement the skin
 /// allows, when sorting less often), found by walking the 3 × 3 cells round
-/// its cell and kept in the order of that walk. [`Neighbors::for_each`] then
-/// gives the pairs within `2h` at the current positions, with their kernel
-/// values, in that order: the order [`Grid::for_each_neighbor`] visits them
-/// at the sort, so every sum is bitwise that of a direct grid walk. The GPU
-/// kernels walk the grid themselves.
+/// its cell, the later neighbours (`j >= i`) first, each part in the order of
+/// that walk. [`Neighbors::for_each`] then gives the pairs within `2h` at the
+/// current positions, with their kernel values, in that order (sums over
+/// them equal a direct grid walk's to round-off, `tests/neighbors.rs`), and
+/// [`Neighbors::sweep`] each pair once. The GPU kernels walk the grid
+/// themselves.
 #[derive(Debug, Clone, Default)]
 pub struct Neighbors {
     h: f64,
@@ -581,7 +582,8 @@ impl Neighbors {
     }
 
     /// Each pair within `2h` once: `f(i, j, pair)` gives the pair's parts on
-    /// `i` and on `j` (`pair.r` is `r_ij`), which are summed into `out`;
+    /// `i` and on `j` (`pair.r` is `r_ij`), which are added to `out` (the
+    /// caller sets its start: zeros for a sum);
     /// `self_part(i, pair)` gives the self pair's part on `i` (`r = 0`).
     /// Each pair's kernel is made once, where the CPU stages used to make it
     /// for each side. Each particle's sum is taken in an order that the sort
@@ -601,7 +603,6 @@ impl Neighbors {
         f: impl Fn(usize, usize, &Pair) -> ([f64; K], [f64; K]) + Sync,
     ) {
         use rayon::prelude::*;
-        out.fill([0.0; K]);
         let rows = &self.rows;
         let slabs = rows.len().saturating_sub(1);
         let mut late: Vec<Vec<(usize, [f64; K])>> = (0..slabs).map(|_| Vec::new()).collect();

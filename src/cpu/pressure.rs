@@ -77,6 +77,7 @@ pub fn pressure(
                 .get(id[i] as usize)
                 .is_some_and(|b| b.contains(&id[j]))
     };
+    acc.fill([0.0; 2]);
     nb.sweep(
         pos,
         acc,

@@ -57,6 +57,7 @@ pub fn viscosity(
     // up per pair without a branch.
     let by_kind = [0u32, 1, 2, 3].map(|k| [prm.mass_of(k), prm.mu(k)]);
     let wall = Kind::Wall as u32;
+    acc.fill([0.0; 2]);
     nb.sweep(
         pos,
         acc,
