@@ -267,19 +267,11 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
                 "cell validation: {} passed, {failed} not met",
                 checks.len() - failed
             );
-            Ok(if failed == 0 {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(EXIT_FAILED)
-            })
+            Ok(verdict(failed == 0))
         }
         Cmd::Validate { quick, backend, .. } => {
             let checks = validate::validation(quick, backend).context("validation run failed")?;
-            Ok(if validate::print_table(&checks) {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(EXIT_FAILED)
-            })
+            Ok(verdict(validate::print_table(&checks)))
         }
     }
 }
@@ -355,11 +347,16 @@ fn validate_hard(backend: BackendChoice, cases: &[String]) -> anyhow::Result<Exi
         "hard cases: {} completed, {blown} stopped by the detector",
         rows.len() - blown
     );
-    Ok(if blown == 0 {
+    Ok(verdict(blown == 0))
+}
+
+/// The exit code of a check command: success when every check held.
+fn verdict(all_met: bool) -> ExitCode {
+    if all_met {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(EXIT_FAILED)
-    })
+    }
 }
 
 fn print_result(summary: &rbc_sph::run::Summary) {

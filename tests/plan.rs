@@ -101,3 +101,12 @@ fn a_fixed_dt_above_a_limit_warns_and_names_it() {
         "{err}"
     );
 }
+
+/// The CPU path times stage `s` in slot `s as usize` of a table laid out as
+/// `Stage::ALL`: the list must be the enum's order.
+#[test]
+fn stage_all_is_the_enums_order() {
+    for (k, s) in Stage::ALL.iter().enumerate() {
+        assert_eq!(*s as usize, k, "{} is listed out of order", s.name());
+    }
+}
