@@ -5,7 +5,8 @@
 //! several runs (a parameter study, Fig. 5 and 8).
 
 use crate::error::{Error, Result};
-use crate::output::frames::text;
+use crate::output::FLOW_COLUMNS;
+use crate::plot;
 use image::{imageops, Rgb, RgbImage};
 use std::path::{Path, PathBuf};
 
@@ -32,23 +33,24 @@ pub fn paper_times(scene: &str) -> Option<&'static [f64]> {
     }
 }
 
-/// Read `metrics.csv` as named columns.
+/// Read a CSV file of numbers as named columns (an empty or unparsable
+/// field reads as NaN).
 fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
-    let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
-    let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .unwrap_or("")
-        .split(',')
+    let mut r = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(path)
+        .map_err(|e| io(path, e))?;
+    let head: Vec<String> = r
+        .headers()
+        .map_err(|e| io(path, e))?
+        .iter()
         .map(String::from)
         .collect();
-    let rows = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.parse().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect();
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| io(path, e))?;
+        rows.push(rec.iter().map(|v| v.parse().unwrap_or(f64::NAN)).collect());
+    }
     Ok((head, rows))
 }
 
@@ -66,27 +68,38 @@ pub fn figures(dir: &Path) -> Result<Vec<PathBuf>> {
         out.push(p);
     }
     let col = |name: &str| head.iter().position(|h| h == name);
-    let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-    let mut panels: Vec<(&str, Vec<f64>)> = Vec::new();
-    for (name, label) in PANELS {
-        if let Some(c) = col(name) {
-            let v: Vec<f64> = rows.iter().map(|r| r[c]).collect();
-            if v.iter().any(|x| x.is_finite()) {
-                panels.push((label, v));
-            }
+    let time = col(FLOW_COLUMNS[0].0).unwrap_or(0);
+    let t: Vec<f64> = rows.iter().map(|r| r[time]).collect();
+    let mut panels = Vec::new();
+    for &(name, label, scale) in PANELS {
+        let Some(c) = col(name) else { continue };
+        let points: Vec<(f64, f64)> = rows
+            .iter()
+            .zip(&t)
+            .map(|(r, &ti)| (ti, scale * r.get(c).copied().unwrap_or(f64::NAN)))
+            .collect();
+        if points.iter().any(|p| p.1.is_finite()) {
+            let reference = paper_value(scene, name).map(|(v, what)| (scale * v, what.to_string()));
+            panels.push(plot::Panel {
+                label: label.to_string(),
+                points,
+                reference,
+            });
         }
     }
     if !panels.is_empty() {
-        let img = plot_panels(&t, &panels);
         let p = dir.join("metrics.png");
-        img.save(&p).map_err(|e| io(&p, e))?;
+        let x_label = if col("cell0_aspect_ratio").is_some() {
+            "t (a/U)"
+        } else {
+            "t (scene units)"
+        };
+        save(&plot::panels(&panels, x_label).map_err(|e| io(&p, e))?, &p)?;
         out.push(p);
     }
     if dir.join("profiles.csv").exists() {
         let p = dir.join("profiles.png");
-        plot_profiles(&dir.join("profiles.csv"))?
-            .save(&p)
-            .map_err(|e| io(&p, e))?;
+        save(&plot_profiles(&dir.join("profiles.csv"), &p)?, &p)?;
         out.push(p);
     }
     Ok(out)
@@ -159,166 +172,63 @@ fn strip(dir: &Path, scene: &str, rows: &[Vec<f64>]) -> Result<Option<PathBuf>> 
     Ok(Some(p))
 }
 
-/// The `metrics.csv` columns `metrics.png` plots, with their panel titles.
+/// The `metrics.csv` columns `metrics.png` plots: the column, its axis
+/// label with its unit, and the factor from the column's value to that unit.
 /// (The density error away from the membrane only in scenes with cells;
 /// the root mean square only in runs that wrote it.)
-const PANELS: [(&str, &str); 7] = [
-    ("cell0_aspect_ratio", "CELL 0 L/B"),
-    ("cell0_inclination_deg", "CELL 0 THETA (DEG)"),
-    ("cell0_perimeter_change", "CELL 0 DP/P0"),
-    ("max_density_error", "MAX DENSITY ERROR"),
-    ("rms_density_error", "RMS DENSITY ERROR"),
-    (
-        "density_error_away",
-        "DENSITY ERROR 2H AND MORE FROM A MEMBRANE",
-    ),
-    ("linf_error", "LINF ERROR"),
+const PANELS: &[(&str, &str, f64)] = &[
+    ("cell0_aspect_ratio", "cell 0: L/B", 1.0),
+    ("cell0_inclination_deg", "cell 0: θ (°)", 1.0),
+    ("cell0_perimeter_change", "cell 0: ΔP/P0 (%)", 100.0),
+    ("max_density_error", "max |ρ/ρ0 − 1| (%)", 100.0),
+    ("rms_density_error", "rms |ρ/ρ0 − 1| (%)", 100.0),
+    ("density_error_away", "≥ 2h from a membrane (%)", 100.0),
+    ("linf_error", "L∞ error (% of peak)", 100.0),
 ];
 
-const COLORS: [[u8; 3]; 7] = [
-    [30, 60, 160],
-    [200, 60, 60],
-    [40, 150, 60],
-    [200, 140, 20],
-    [120, 40, 160],
-    [20, 150, 160],
-    [90, 90, 90],
-];
-
-fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
-    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 2.0)
-        .ceil()
-        .max(1.0) as usize;
-    for k in 0..=n {
-        let t = k as f64 / n as f64;
-        let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-        if x >= 0.0 && y >= 0.0 && (x as u32) < img.width() && (y as u32) < img.height() {
-            img.put_pixel(x as u32, y as u32, Rgb(c));
-        }
+/// The paper's figure for a `metrics.csv` column of a scene, drawn as a
+/// reference line: the tank-treading cell of Fig. 3 (L/B = 6.22, θ = 13°),
+/// in the scenes that are that cell (`shear` and its coarse twin).
+fn paper_value(scene: &str, column: &str) -> Option<(f64, &'static str)> {
+    if !matches!(scene, "shear" | "shear-coarse") {
+        return None;
+    }
+    match column {
+        "cell0_aspect_ratio" => Some((6.22, "paper, Fig. 3")),
+        "cell0_inclination_deg" => Some((13.0, "paper, Fig. 3")),
+        _ => None,
     }
 }
 
-/// Stacked panels of series against time; each panel titled and labelled
-/// with its range.
-fn plot_panels(t: &[f64], panels: &[(&str, Vec<f64>)]) -> RgbImage {
-    let (w, ph, m) = (720u32, 160u32, 40.0);
-    let mut img = RgbImage::from_pixel(w, ph * panels.len() as u32, Rgb([255, 255, 255]));
-    let (t0, t1) = (
-        t.first().copied().unwrap_or(0.0),
-        t.last().copied().unwrap_or(1.0).max(1e-12),
-    );
-    for (k, (name, v)) in panels.iter().enumerate() {
-        let top = k as f64 * ph as f64;
-        let fin: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-        let (lo, hi) = fin
-            .iter()
-            .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-        let (lo, hi) = if hi > lo {
-            (lo, hi)
-        } else {
-            (lo - 1.0, lo + 1.0)
-        };
-        let px = |ti: f64, x: f64| {
-            (
-                m + (ti - t0) / (t1 - t0) * (w as f64 - 2.0 * m),
-                top + ph as f64 - 20.0 - (x - lo) / (hi - lo) * (ph as f64 - 40.0),
-            )
-        };
-        line(&mut img, px(t0, lo), px(t1, lo), [150, 150, 150]);
-        line(&mut img, px(t0, lo), px(t0, hi), [150, 150, 150]);
-        for i in 1..t.len() {
-            if v[i - 1].is_finite() && v[i].is_finite() {
-                line(
-                    &mut img,
-                    px(t[i - 1], v[i - 1]),
-                    px(t[i], v[i]),
-                    COLORS[k % COLORS.len()],
-                );
-            }
-        }
-        // The title, the range (min and max of the series), and the end time.
-        text(
-            &mut img,
-            name,
-            w / 2 - 4 * name.len() as u32,
-            top as u32 + 6,
-            2,
-        );
-        text(&mut img, &format!("{hi:.4}"), 2, top as u32 + 6, 2);
-        text(&mut img, &format!("{lo:.4}"), 2, top as u32 + ph - 30, 2);
-        text(
-            &mut img,
-            &format!("t={t1:.2}"),
-            w - 90,
-            top as u32 + ph - 16,
-            2,
-        );
-    }
-    img
+fn save(img: &RgbImage, p: &Path) -> Result<()> {
+    img.save(p).map_err(|e| io(p, e))
 }
 
-/// Velocity profiles (dots) against the exact solution (lines), one colour per time.
-fn plot_profiles(path: &Path) -> Result<RgbImage> {
+/// Velocity profiles (dots) against the exact solution (lines), one colour
+/// per time, from `profiles.csv` (`time,y,vx,exact`).
+fn plot_profiles(path: &Path, out: &Path) -> Result<RgbImage> {
     let (_, rows) = read_csv(path)?;
-    let (w, h, m) = (560u32, 560u32, 40.0);
-    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
-    let vmax = rows
-        .iter()
-        .map(|r| r[2].abs().max(r[3].abs()))
-        .fold(1e-12, f64::max);
-    let ymax =
-        rows.iter().map(|r| r[1]).fold(1e-12, f64::max) + rows.first().map(|r| r[1]).unwrap_or(0.0);
-    let px = |v: f64, y: f64| {
-        (
-            m + v / vmax * (w as f64 - 2.0 * m),
-            h as f64 - m - y / ymax * (h as f64 - 2.0 * m),
-        )
-    };
     let mut times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     times.dedup();
-    for (k, &t) in times.iter().enumerate() {
-        let c = COLORS[k % COLORS.len()];
-        let sel: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] == t).collect();
-        for pair in sel.windows(2) {
-            line(
-                &mut img,
-                px(pair[0][3], pair[0][1]),
-                px(pair[1][3], pair[1][1]),
-                c,
-            );
-        }
-        for r in &sel {
-            let (x, y) = px(r[2], r[1]);
-            for d in -2i32..=2 {
-                for e in -2i32..=2 {
-                    let (a, b) = (x + d as f64, y + e as f64);
-                    if a >= 0.0 && b >= 0.0 && (a as u32) < w && (b as u32) < h {
-                        img.put_pixel(a as u32, b as u32, Rgb(c));
-                    }
-                }
+    let profiles: Vec<plot::Profile> = times
+        .iter()
+        .map(|&t| {
+            let sel = rows.iter().filter(|r| r[0] == t);
+            plot::Profile {
+                time: t,
+                measured: sel.clone().map(|r| (r[2], r[1])).collect(),
+                exact: sel.map(|r| (r[3], r[1])).collect(),
             }
-        }
-        text(
-            &mut img,
-            &format!("t={t:.4}"),
-            w - 110,
-            10 + 14 * k as u32,
-            2,
-        );
-    }
-    line(&mut img, px(0.0, 0.0), px(vmax, 0.0), [150, 150, 150]);
-    line(&mut img, px(0.0, 0.0), px(0.0, ymax), [150, 150, 150]);
-    text(&mut img, "VELOCITY", w / 2 - 32, h - 24, 2);
-    text(&mut img, "Y", 8, 10, 2);
-    Ok(img)
+        })
+        .collect();
+    plot::profiles(&profiles, ("v_x (scene units)", "y (scene units)")).map_err(|e| io(out, e))
 }
 
-/// Overlay the final membrane shapes of several runs, centred on their centroids.
+/// Overlay the final membrane shapes of several runs, centred on their
+/// centroids, each named by its run directory.
 pub fn overlay(dirs: &[PathBuf], out: &Path) -> Result<()> {
-    let (w, h) = (900u32, 500u32);
-    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
-    let scale = 110.0;
-    for (k, d) in dirs.iter().enumerate() {
+    let mut curves = Vec::new();
+    for d in dirs {
         let p = d.join("summary.json");
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&p).map_err(|e| io(&p, e))?)
@@ -330,30 +240,47 @@ pub fn overlay(dirs: &[PathBuf], out: &Path) -> Result<()> {
         let pts: Vec<(f64, f64)> = shape
             .iter()
             .filter_map(|q| Some((q[0].as_f64()?, q[1].as_f64()?)))
-            .map(|(x, y)| (w as f64 / 2.0 + scale * x, h as f64 / 2.0 - scale * y))
             .collect();
-        let c = COLORS[k % COLORS.len()];
-        for i in 0..pts.len() {
-            line(&mut img, pts[i], pts[(i + 1) % pts.len()], c);
-        }
-        text(&mut img, &format!("{}", k + 1), 10 + 20 * k as u32, 10, 3);
+        let name = d
+            .file_name()
+            .map_or(d.display().to_string(), |n| n.to_string_lossy().to_string());
+        curves.push((name, pts));
     }
-    img.save(out).map_err(|e| io(out, e))
+    let labels = (
+        "final membrane shapes, centred on their centroids",
+        "x − x_c (a)",
+        "y − y_c (a)",
+    );
+    save(&plot::curves(&curves, labels).map_err(|e| io(out, e))?, out)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::PANELS;
-    use crate::output::frames::drawable;
+    use super::{paper_value, PANELS};
 
+    /// The paper's reference lines are drawn only on the columns plotted and
+    /// only in the scenes that are the paper's Fig. 3 cell.
     #[test]
-    fn panel_titles_use_only_drawn_glyphs() {
-        // The 3×5 font draws a blank for a character it lacks; a title with
-        // one would print with a gap.
-        for (_, title) in PANELS {
-            for c in title.chars() {
-                assert!(c == ' ' || drawable(c), "{title:?}: no glyph for {c:?}");
-            }
+    fn paper_values_only_for_plotted_columns_of_their_scene() {
+        for column in ["cell0_aspect_ratio", "cell0_inclination_deg"] {
+            assert!(PANELS.iter().any(|p| p.0 == column), "{column} is plotted");
+            assert!(paper_value("shear", column).is_some());
+            assert!(paper_value("shear-g-low", column).is_none(), "another G");
         }
+        assert_eq!(
+            paper_value("shear", "cell0_aspect_ratio").map(|v| v.0),
+            Some(6.22)
+        );
+    }
+
+    /// Every column the plots read is one `metrics.csv` writes (a renamed
+    /// column would otherwise drop its panel silently).
+    #[test]
+    fn plotted_columns_are_written() {
+        let head = crate::output::header(1, true);
+        for (column, _, _) in PANELS {
+            assert!(head.iter().any(|h| h == column), "{column} not in {head:?}");
+        }
+        assert_eq!(head[0], "time");
     }
 }

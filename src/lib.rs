@@ -19,6 +19,7 @@ pub mod output;
 pub mod params;
 pub mod physics;
 pub mod plan;
+pub mod plot;
 pub mod run;
 pub mod scene;
 pub mod stability;

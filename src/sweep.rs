@@ -7,7 +7,7 @@
 use crate::error::{Error, Result};
 use crate::run::{self, BackendChoice, RunOptions, Summary};
 use crate::scene::Scene;
-use image::{Rgb, RgbImage};
+use image::RgbImage;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -273,105 +273,28 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
     std::fs::write(out.join("sweep.md"), &md).map_err(|e| io(&out.join("sweep.md"), e))?;
     print!("{md}");
     let png = out.join("sweep.png");
-    plot_error_vs_time(rows).save(&png).map_err(|e| Error::Io {
+    let err = |e: String| Error::Io {
         path: png.display().to_string(),
-        reason: e.to_string(),
-    })
+        reason: e,
+    };
+    plot_error_vs_time(rows)
+        .map_err(err)?
+        .save(&png)
+        .map_err(|e| err(e.to_string()))
 }
 
 /// Error against wall time, log-log: a dot per run, cheapest runs ringed and joined.
-fn plot_error_vs_time(rows: &[SweepRow]) -> RgbImage {
-    let (w, h, m) = (640u32, 480u32, 50.0);
-    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+fn plot_error_vs_time(rows: &[SweepRow]) -> std::result::Result<RgbImage, String> {
     let pts: Vec<(f64, f64, bool)> = rows
         .iter()
-        .filter(|r| r.error > 0.0 && r.error.is_finite() && r.wall_seconds > 0.0)
-        .map(|r| (r.wall_seconds.log10(), r.error.log10(), r.pareto))
+        .map(|r| (r.wall_seconds, r.error, r.pareto))
         .collect();
-    if pts.is_empty() {
-        return img;
-    }
-    let (x0, x1) = pts
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (y0, y1) = pts
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let (x0, x1) = (x0.floor(), x1.ceil().max(x0.floor() + 1.0));
-    let (y0, y1) = (y0.floor(), y1.ceil().max(y0.floor() + 1.0));
-    let px = |x: f64, y: f64| {
+    crate::plot::loglog(
+        &pts,
         (
-            m + (x - x0) / (x1 - x0) * (w as f64 - 2.0 * m),
-            h as f64 - m - (y - y0) / (y1 - y0) * (h as f64 - 2.0 * m),
-        )
-    };
-    let mut put = |x: f64, y: f64, c: [u8; 3]| {
-        if x >= 0.0 && y >= 0.0 && (x as u32) < w && (y as u32) < h {
-            img.put_pixel(x as u32, y as u32, Rgb(c));
-        }
-    };
-    // Decade grid lines: x is wall seconds, y is the error (fractions); labels 1eN.
-    for d in (x0 as i32)..=(x1 as i32) {
-        let (gx, _) = px(d as f64, y0);
-        for y in (m as u32)..(h - m as u32) {
-            put(gx, y as f64, [220, 220, 220]);
-        }
-    }
-    for d in (y0 as i32)..=(y1 as i32) {
-        let (_, gy) = px(x0, d as f64);
-        for x in (m as u32)..(w - m as u32) {
-            put(x as f64, gy, [220, 220, 220]);
-        }
-    }
-    let mut front: Vec<&(f64, f64, bool)> = pts.iter().filter(|p| p.2).collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for pair in front.windows(2) {
-        let (a, b) = (px(pair[0].0, pair[0].1), px(pair[1].0, pair[1].1));
-        for k in 0..=200 {
-            let t = k as f64 / 200.0;
-            put(a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1), [200, 60, 60]);
-        }
-    }
-    for p in &pts {
-        let (cx, cy) = px(p.0, p.1);
-        for dy in -4i32..=4 {
-            for dx in -4i32..=4 {
-                let r2 = dx * dx + dy * dy;
-                if r2 <= 9 || (p.2 && (16..=25).contains(&r2)) {
-                    put(
-                        cx + dx as f64,
-                        cy + dy as f64,
-                        if r2 <= 9 {
-                            [30, 60, 160]
-                        } else {
-                            [200, 60, 60]
-                        },
-                    );
-                }
-            }
-        }
-    }
-    for d in (x0 as i32)..=(x1 as i32) {
-        let (gx, _) = px(d as f64, y0);
-        crate::output::frames::text(
-            &mut img,
-            &format!("1E{d}"),
-            (gx as u32).saturating_sub(8),
-            h - m as u32 + 8,
-            2,
-        );
-    }
-    for d in (y0 as i32)..=(y1 as i32) {
-        let (_, gy) = px(x0, d as f64);
-        crate::output::frames::text(
-            &mut img,
-            &format!("1E{d}"),
-            4,
-            (gy as u32).saturating_sub(5),
-            2,
-        );
-    }
-    crate::output::frames::text(&mut img, "WALL TIME (S)", w / 2 - 52, h - 18, 2);
-    crate::output::frames::text(&mut img, "ERROR", 4, 8, 2);
-    img
+            "what accuracy costs: error against wall time",
+            "wall time (s)",
+            "error (fraction)",
+        ),
+    )
 }

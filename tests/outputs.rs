@@ -193,6 +193,48 @@ fn figure_stacks_frames_and_plots_profiles() {
     // The profile samples at 0.0225, 0.045, 0.1125 and the end: 4 profiles of 40 rows.
     let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4 * 40, "{}", csv.lines().count());
+    // The plots decode, and their axes carry tick labels: in the band under
+    // each plot, the dark (text) pixels form one group of columns per tick
+    // label plus the axis title, at least six in all (an axis drawn with
+    // only its title would give one).
+    let prof = image::open(out.join("profiles.png")).unwrap().to_rgb8();
+    let h = prof.height();
+    let groups = text_groups(&prof, (h - 52)..(h - 12));
+    assert!(
+        groups >= 6,
+        "{groups} groups of text under the profile plot"
+    );
+    let metrics = image::open(out.join("metrics.png")).unwrap().to_rgb8();
+    // Poiseuille's panels: the largest and root-mean-square density errors
+    // and the L∞ error, 220 px each.
+    assert_eq!(metrics.dimensions(), (760, 3 * 220));
+    for k in 1..=3 {
+        let groups = text_groups(&metrics, (220 * k - 46)..(220 * k - 10));
+        assert!(groups >= 6, "panel {k}: {groups} groups of text under it");
+    }
+}
+
+/// The number of runs of adjacent columns that hold a dark grey pixel (text:
+/// r = g = b < 100) within `rows`, gaps of up to 6 px joining a run.
+fn text_groups(img: &image::RgbImage, rows: std::ops::Range<u32>) -> usize {
+    let dark = |x: u32| {
+        rows.clone().any(|y| {
+            let p = img.get_pixel(x, y).0;
+            p[0] < 100 && p[0] == p[1] && p[1] == p[2]
+        })
+    };
+    let (mut groups, mut gap) = (0, usize::MAX);
+    for x in 0..img.width() {
+        if dark(x) {
+            if gap > 6 {
+                groups += 1;
+            }
+            gap = 0;
+        } else {
+            gap = gap.saturating_add(1);
+        }
+    }
+    groups
 }
 
 #[test]

@@ -66,98 +66,6 @@ impl View {
     }
 }
 
-/// 3×5 digits, capitals and a few signs, for time labels and plot titles;
-/// rows top to bottom, bit 4 the left column.
-fn glyph(c: char) -> [u8; 5] {
-    match c {
-        'A' => [2, 5, 7, 5, 5],
-        'B' => [6, 5, 6, 5, 6],
-        'C' => [3, 4, 4, 4, 3],
-        'D' => [6, 5, 5, 5, 6],
-        'E' => [7, 4, 6, 4, 7],
-        'F' => [7, 4, 6, 4, 4],
-        'G' => [3, 4, 5, 5, 3],
-        'H' => [5, 5, 7, 5, 5],
-        'I' => [7, 2, 2, 2, 7],
-        'J' => [1, 1, 1, 5, 2],
-        'K' => [5, 5, 6, 5, 5],
-        'L' => [4, 4, 4, 4, 7],
-        'M' => [5, 7, 7, 5, 5],
-        'N' => [6, 5, 5, 5, 5],
-        'O' => [2, 5, 5, 5, 2],
-        'P' => [6, 5, 6, 4, 4],
-        'Q' => [2, 5, 5, 6, 3],
-        'R' => [6, 5, 6, 5, 5],
-        'S' => [3, 4, 2, 1, 6],
-        'T' => [7, 2, 2, 2, 2],
-        'U' => [5, 5, 5, 5, 7],
-        'V' => [5, 5, 5, 5, 2],
-        'W' => [5, 5, 7, 7, 5],
-        'X' => [5, 5, 2, 5, 5],
-        'Y' => [5, 5, 2, 2, 2],
-        'Z' => [7, 1, 2, 4, 7],
-        '/' => [1, 1, 2, 4, 4],
-        '(' => [1, 2, 2, 2, 1],
-        ')' => [4, 2, 2, 2, 4],
-        '%' => [5, 1, 2, 4, 5],
-        '+' => [0, 2, 7, 2, 0],
-        '0' => [7, 5, 5, 5, 7],
-        '1' => [2, 6, 2, 2, 7],
-        '2' => [7, 1, 7, 4, 7],
-        '3' => [7, 1, 7, 1, 7],
-        '4' => [5, 5, 7, 1, 1],
-        '5' => [7, 4, 7, 1, 7],
-        '6' => [7, 4, 7, 5, 7],
-        '7' => [7, 1, 1, 1, 1],
-        '8' => [7, 5, 7, 5, 7],
-        '9' => [7, 5, 7, 1, 7],
-        '.' => [0, 0, 0, 0, 2],
-        '=' => [0, 7, 0, 7, 0],
-        't' => [2, 7, 2, 2, 3],
-        'e' => [7, 5, 7, 4, 7],
-        '-' => [0, 0, 7, 0, 0],
-        _ => [0, 0, 0, 0, 0],
-    }
-}
-
-/// Whether the label font draws `c` (a space and unknown characters are blank).
-#[cfg(test)]
-pub(crate) fn drawable(c: char) -> bool {
-    glyph(c) != [0; 5]
-}
-
-/// Write `s` (digits, capitals, `t`, `e` and the signs of [`glyph`]; others
-/// blank) at pixel `(x0, y0)`, `px` pixels per font pixel.
-pub fn text(img: &mut RgbImage, s: &str, x0: u32, y0: u32, px: u32) {
-    // A white box behind the label keeps it readable over particles.
-    let (bw, bh) = ((s.chars().count() as u32 * 4 + 1) * px, 7 * px);
-    for y in y0.saturating_sub(px)..(y0 + bh).min(img.height()) {
-        for x in x0.saturating_sub(px)..(x0 + bw).min(img.width()) {
-            img.put_pixel(x, y, Rgb([255, 255, 255]));
-        }
-    }
-    for (k, c) in s.chars().enumerate() {
-        let g = glyph(c);
-        for (row, bits) in g.iter().enumerate() {
-            for col in 0..3 {
-                if bits & (4 >> col) != 0 {
-                    for dy in 0..px {
-                        for dx in 0..px {
-                            let (x, y) = (
-                                x0 + (k as u32 * 4 + col) * px + dx,
-                                y0 + row as u32 * px + dy,
-                            );
-                            if x < img.width() && y < img.height() {
-                                img.put_pixel(x, y, Rgb([0, 0, 0]));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
 /// One filled shape of a frame, in pixels (y down): the set of pixels whose
 /// centres lie within `r` of the segment `a`-`b` (a disk when `a = b`). Both
 /// rasterisers fill exactly this set, in order, later shapes on top.
@@ -185,6 +93,9 @@ pub struct Layout {
     pub bar: u32,
     /// Simulated time, for the label.
     pub time: f64,
+    /// What the colour bar shows and its range over the moving particles
+    /// (`None`: colouring by kind).
+    pub scale: Option<(&'static str, f64, f64)>,
 }
 
 /// Width of the colour bar for a colouring, pixels.
@@ -283,11 +194,17 @@ pub fn layout(
             });
         }
     }
+    let scale = match color {
+        ColorBy::Kind => None,
+        ColorBy::Speed => Some(("speed (U)", fmin, fmax)),
+        ColorBy::Pressure => Some(("p (ρ0 U²)", fmin, fmax)),
+    };
     Layout {
         size,
         shapes,
         bar,
         time: s.time,
+        scale,
     }
 }
 
@@ -330,19 +247,30 @@ pub fn rasterise(l: &Layout) -> RgbImage {
     img
 }
 
-/// The colour bar and the time label, drawn over a rasterised frame.
+/// The colour bar (its quantity, maximum and minimum written beside it) and
+/// the time label, drawn over a rasterised frame.
 pub fn decorate(img: &mut RgbImage, l: &Layout) {
     let (w, h) = l.size;
+    let size = (h / 40).clamp(12, 28);
     if l.bar > 0 {
         for y in 0..h {
             let t = 1.0 - y as f64 / h as f64;
             for x in (w - l.bar + 6)..(w - 4) {
-                img.put_pixel(x, y, Rgb(ramp(t)));
+                img.put_pixel(x, y, image::Rgb(ramp(t)));
             }
         }
     }
-    let px = (h / 120).max(2);
-    text(img, &format!("t={:.3}", l.time), 4, 4, px);
+    if let Some((what, lo, hi)) = l.scale {
+        let right = |s: &str| (w - l.bar) as i32 - crate::plot::text_width(s, size) as i32 - 6;
+        let (top, bottom) = (
+            format!("{what}: max {}", crate::plot::num(hi)),
+            format!("min {}", crate::plot::num(lo)),
+        );
+        crate::plot::label(img, &top, (right(&top), 4), size);
+        let low = h as i32 - (1.1 * size as f64) as i32 - 6;
+        crate::plot::label(img, &bottom, (right(&bottom), low), size);
+    }
+    crate::plot::label(img, &format!("t = {:.3} a/U", l.time), (6, 4), size);
 }
 
 /// Draw one frame of the state on the CPU.

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::run::{Row, Summary};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fs::{self, File};
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
@@ -53,7 +53,7 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<()> {
 /// Writes one run's files.
 pub struct RunWriter {
     dir: PathBuf,
-    csv: BufWriter<File>,
+    csv: csv::Writer<File>,
     header: bool,
     /// Whether the header has the density-error regions' columns (set by the
     /// first row; a run resumed from a checkpoint made before they existed
@@ -70,7 +70,7 @@ impl RunWriter {
         let f = File::create(&path).map_err(|e| io_err(&path, e))?;
         Ok(RunWriter {
             dir: dir.to_path_buf(),
-            csv: BufWriter::new(f),
+            csv: csv::Writer::from_writer(f),
             header: false,
             regions: false,
         })
@@ -84,7 +84,7 @@ impl RunWriter {
         let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
         let mut w = RunWriter {
             dir: dir.to_path_buf(),
-            csv: BufWriter::new(f),
+            csv: csv::Writer::from_writer(f),
             header: false,
             regions: false,
         };
@@ -99,7 +99,7 @@ impl RunWriter {
             .map_err(|e| io_err(&path, e))?;
         Ok(RunWriter {
             dir: dir.to_path_buf(),
-            csv: BufWriter::new(f),
+            csv: csv::Writer::from_writer(f),
             header: true,
             regions: w.regions,
         })
@@ -108,68 +108,17 @@ impl RunWriter {
     /// Append an observation.
     pub fn row(&mut self, r: &Row) -> Result<()> {
         let path = self.dir.join("metrics.csv");
+        let err = |e: csv::Error| io_err(&path, e);
         if !self.header {
-            let mut h = String::from(
-                "time,step,dt,max_density_error,max_speed,kinetic_energy,linf_error,decay_error,wall_crossings,leakage,rms_density_error",
-            );
-            for i in 0..r.cells.len() {
-                for k in CELL_COLUMNS {
-                    h.push_str(&format!(",cell{i}_{k}"));
-                }
-            }
             self.regions = r.density_regions.is_some();
-            if self.regions {
-                h.push_str(
-                    ",density_error_membrane,density_error_near_membrane,density_error_away",
-                );
-            }
-            writeln!(self.csv, "{h}").map_err(|e| io_err(&path, e))?;
+            self.csv
+                .write_record(header(r.cells.len(), self.regions))
+                .map_err(err)?;
             self.header = true;
         }
-        let opt = |v: Option<f64>| v.map(|x| format!("{x:.6e}")).unwrap_or_default();
-        let f = &r.flow;
-        let mut line = format!(
-            "{:.8e},{},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{},{},{:.6e}",
-            r.time,
-            r.step,
-            r.dt,
-            f.max_density_error,
-            f.max_speed,
-            f.kinetic_energy,
-            opt(f.linf_error),
-            opt(f.decay_error),
-            f.wall_crossings,
-            r.leakage,
-            f.rms_density_error
-        );
-        for c in &r.cells {
-            for v in [
-                c.area_change,
-                c.perimeter_change,
-                c.aspect_ratio,
-                c.taylor_deformation,
-                c.inclination_deg,
-                c.centroid[0],
-                c.centroid[1],
-                c.parachute_depth,
-                c.max_stretch,
-                c.axial_thickness,
-                c.rim_curvature,
-            ] {
-                line.push_str(&format!(",{v:.6e}"));
-            }
-        }
-        if self.regions {
-            match r.density_regions {
-                Some(d) => {
-                    for v in [d.membrane, d.near_membrane, d.away] {
-                        line.push_str(&format!(",{v:.6e}"));
-                    }
-                }
-                None => line.push_str(",,,"),
-            }
-        }
-        writeln!(self.csv, "{line}").map_err(|e| io_err(&path, e))?;
+        self.csv
+            .write_record(fields(r, self.regions))
+            .map_err(err)?;
         self.flush()
     }
 
@@ -250,20 +199,102 @@ pub fn write_profile(
     f.write_all(text.as_bytes()).map_err(|e| io_err(&path, e))
 }
 
-/// Per-cell columns of `metrics.csv`, in order.
-pub const CELL_COLUMNS: [&str; 11] = [
-    "area_change",
-    "perimeter_change",
-    "aspect_ratio",
-    "taylor_deformation",
-    "inclination_deg",
-    "centroid_x",
-    "centroid_y",
-    "parachute_depth",
-    "max_stretch",
-    "axial_thickness",
-    "rim_curvature",
+/// How a `metrics.csv` field is written: in `e` notation to a number of
+/// decimals, as an integer, or empty where the scene has no such figure.
+pub enum Field {
+    /// `{:.N e}`.
+    Sci(f64, usize),
+    /// An integer.
+    Int(u64),
+    /// `{:.6e}`, or empty.
+    Opt(Option<f64>),
+}
+
+impl Field {
+    fn text(&self) -> String {
+        match *self {
+            Field::Sci(v, d) => format!("{v:.d$e}"),
+            Field::Int(n) => n.to_string(),
+            Field::Opt(v) => v.map(|x| format!("{x:.6e}")).unwrap_or_default(),
+        }
+    }
+}
+
+/// The flow columns of `metrics.csv`, in order: each column's name and how
+/// a row gives its field. The header, the values and every reader of the
+/// file (`rbc-sph figure`, the tests) go by these names.
+pub const FLOW_COLUMNS: [(&str, fn(&Row) -> Field); 11] = [
+    ("time", |r| Field::Sci(r.time, 8)),
+    ("step", |r| Field::Int(r.step)),
+    ("dt", |r| Field::Sci(r.dt, 6)),
+    ("max_density_error", |r| {
+        Field::Sci(r.flow.max_density_error, 6)
+    }),
+    ("max_speed", |r| Field::Sci(r.flow.max_speed, 6)),
+    ("kinetic_energy", |r| Field::Sci(r.flow.kinetic_energy, 6)),
+    ("linf_error", |r| Field::Opt(r.flow.linf_error)),
+    ("decay_error", |r| Field::Opt(r.flow.decay_error)),
+    ("wall_crossings", |r| {
+        Field::Int(r.flow.wall_crossings as u64)
+    }),
+    ("leakage", |r| Field::Int(r.leakage as u64)),
+    ("rms_density_error", |r| {
+        Field::Sci(r.flow.rms_density_error, 6)
+    }),
 ];
+
+/// The columns of each cell `i`, named `cell{i}_{name}`, in order, each
+/// written `{:.6e}`.
+pub const CELL_COLUMNS: [(&str, fn(&crate::analysis::CellShape) -> f64); 11] = [
+    ("area_change", |c| c.area_change),
+    ("perimeter_change", |c| c.perimeter_change),
+    ("aspect_ratio", |c| c.aspect_ratio),
+    ("taylor_deformation", |c| c.taylor_deformation),
+    ("inclination_deg", |c| c.inclination_deg),
+    ("centroid_x", |c| c.centroid[0]),
+    ("centroid_y", |c| c.centroid[1]),
+    ("parachute_depth", |c| c.parachute_depth),
+    ("max_stretch", |c| c.max_stretch),
+    ("axial_thickness", |c| c.axial_thickness),
+    ("rim_curvature", |c| c.rim_curvature),
+];
+
+/// The density-error regions' columns (scenes with cells), each `{:.6e}`;
+/// empty in a row without them.
+pub const REGION_COLUMNS: [(&str, fn(&crate::analysis::DensityErrorRegions) -> f64); 3] = [
+    ("density_error_membrane", |d| d.membrane),
+    ("density_error_near_membrane", |d| d.near_membrane),
+    ("density_error_away", |d| d.away),
+];
+
+/// The header of `metrics.csv` for `cells` cells, with the regions' columns
+/// or without.
+pub fn header(cells: usize, regions: bool) -> Vec<String> {
+    let flow = FLOW_COLUMNS.iter().map(|c| c.0.to_string());
+    let cell =
+        (0..cells).flat_map(|i| CELL_COLUMNS.iter().map(move |c| format!("cell{i}_{}", c.0)));
+    let region = REGION_COLUMNS
+        .iter()
+        .filter(|_| regions)
+        .map(|c| c.0.to_string());
+    flow.chain(cell).chain(region).collect()
+}
+
+/// One row's fields, in [`header`]'s order.
+fn fields(r: &Row, regions: bool) -> Vec<String> {
+    let mut out: Vec<String> = FLOW_COLUMNS.iter().map(|c| c.1(r).text()).collect();
+    for c in &r.cells {
+        out.extend(CELL_COLUMNS.iter().map(|k| format!("{:.6e}", k.1(c))));
+    }
+    if regions {
+        out.extend(REGION_COLUMNS.iter().map(|k| {
+            r.density_regions
+                .map(|d| format!("{:.6e}", k.1(&d)))
+                .unwrap_or_default()
+        }));
+    }
+    out
+}
 
 /// A progress bar with ETA on a terminal, plain lines at every tenth otherwise.
 pub struct Progress {
