@@ -143,6 +143,10 @@ enum Cmd {
         /// and the exact ring answers (long: tens of minutes per group on 2 cores).
         #[arg(long)]
         cells: bool,
+        /// Instead: print the bound column of the README's "Results at a
+        /// glance" rows that the validation backs, from the checks' specs.
+        #[arg(long)]
+        glance: bool,
         /// With --cells: only these groups; repeatable.
         #[arg(long = "group", value_parser = clap::builder::PossibleValuesParser::new(rbc_sph::validate::CELL_GROUPS))]
         groups: Vec<String>,
@@ -247,6 +251,12 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             plan,
         } => bench(backend, &scales, &sort_every, json, plan),
+        Cmd::Validate { glance: true, .. } => {
+            for (title, ids) in validate::GLANCE {
+                println!("| {title} | {} |", validate::glance_bounds(ids));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::Validate {
             hard: true,
             backend,

@@ -172,3 +172,32 @@ fn the_anchor_rule_is_githubs() {
             .collect()
     );
 }
+
+/// The README's "Results at a glance" rows that the validation backs show
+/// the bounds its checks hold (`rbc-sph validate --glance` prints the
+/// column): a bound changed in `validate` without the README fails here.
+#[test]
+fn the_glance_table_shows_the_checks_bounds() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Results at a glance")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("a Results at a glance section");
+    let rows: Vec<Vec<&str>> = section
+        .lines()
+        .filter(|l| l.starts_with("| "))
+        .map(|l| l.trim_matches('|').split(" | ").map(str::trim).collect())
+        .collect();
+    for (title, ids) in rbc_sph::validate::GLANCE {
+        let row = rows
+            .iter()
+            .find(|r| r[0].starts_with(title))
+            .unwrap_or_else(|| panic!("no glance row starting {title:?}"));
+        assert_eq!(
+            row[2],
+            rbc_sph::validate::glance_bounds(ids),
+            "the bound column of {title:?}"
+        );
+    }
+}

@@ -1,5 +1,5 @@
 //! The CPU reference path: one function per stage, each the twin of the
-//! shader of the same name; [`CpuBackend::step`] reads like the algorithm.
+//! shader of the same name; `CpuBackend::step` reads like the algorithm.
 
 pub mod bending;
 pub mod body_force;

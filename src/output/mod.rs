@@ -220,10 +220,13 @@ impl Field {
     }
 }
 
+/// A column: its name and how a record gives its field.
+pub type Column<T, F> = (&'static str, fn(&T) -> F);
+
 /// The flow columns of `metrics.csv`, in order: each column's name and how
 /// a row gives its field. The header, the values and every reader of the
 /// file (`rbc-sph figure`, the tests) go by these names.
-pub const FLOW_COLUMNS: [(&str, fn(&Row) -> Field); 11] = [
+pub const FLOW_COLUMNS: [Column<Row, Field>; 11] = [
     ("time", |r| Field::Sci(r.time, 8)),
     ("step", |r| Field::Int(r.step)),
     ("dt", |r| Field::Sci(r.dt, 6)),
@@ -245,7 +248,7 @@ pub const FLOW_COLUMNS: [(&str, fn(&Row) -> Field); 11] = [
 
 /// The columns of each cell `i`, named `cell{i}_{name}`, in order, each
 /// written `{:.6e}`.
-pub const CELL_COLUMNS: [(&str, fn(&crate::analysis::CellShape) -> f64); 11] = [
+pub const CELL_COLUMNS: [Column<crate::analysis::CellShape, f64>; 11] = [
     ("area_change", |c| c.area_change),
     ("perimeter_change", |c| c.perimeter_change),
     ("aspect_ratio", |c| c.aspect_ratio),
@@ -261,7 +264,7 @@ pub const CELL_COLUMNS: [(&str, fn(&crate::analysis::CellShape) -> f64); 11] = [
 
 /// The density-error regions' columns (scenes with cells), each `{:.6e}`;
 /// empty in a row without them.
-pub const REGION_COLUMNS: [(&str, fn(&crate::analysis::DensityErrorRegions) -> f64); 3] = [
+pub const REGION_COLUMNS: [Column<crate::analysis::DensityErrorRegions, f64>; 3] = [
     ("density_error_membrane", |d| d.membrane),
     ("density_error_near_membrane", |d| d.near_membrane),
     ("density_error_away", |d| d.away),
