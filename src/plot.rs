@@ -52,7 +52,7 @@ fn canvas(
 }
 
 /// The range of finite values, widened to a non-empty one with a margin of
-/// 5 % on each side.
+/// 10 % on each side (room for a label above a line at the top).
 fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -61,7 +61,7 @@ fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
         return 0.0..1.0;
     }
     let pad = if hi > lo {
-        0.05 * (hi - lo)
+        0.1 * (hi - lo)
     } else {
         0.05 * lo.abs().max(1e-12)
     };
@@ -103,17 +103,21 @@ pub fn panels(panels: &[Panel], x_label: &str) -> std::result::Result<RgbImage, 
                 .draw()?;
             let colour = PALETTE[k % PALETTE.len()];
             let pts = p.points.iter().copied().filter(|q| q.1.is_finite());
-            chart
-                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
-                .label("this run")
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
+            chart.draw_series(LineSeries::new(pts, colour.stroke_width(2)))?;
             if let Some((v, name)) = &p.reference {
+                // Dashed, named just above its left end (no legend box to
+                // hide the series under).
                 let line = [(t.start, *v), (t.end, *v)];
-                chart
-                    .draw_series(DashedLineSeries::new(line, 6, 4, BLACK.into()))?
-                    .label(name.as_str())
-                    .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
-                legend(&mut chart)?;
+                chart.draw_series(DashedLineSeries::new(line, 6, 4, BLACK.into()))?;
+                let at = (t.start + 0.01 * (t.end - t.start), *v);
+                let style = TextStyle::from((FONT, 13.0).into_font()).pos(
+                    plotters::style::text_anchor::Pos::new(
+                        plotters::style::text_anchor::HPos::Left,
+                        plotters::style::text_anchor::VPos::Bottom,
+                    ),
+                );
+                let text = format!("{name}: {}", num(*v));
+                chart.draw_series(std::iter::once(Text::new(text, at, style)))?;
             }
         }
         Ok(())
@@ -225,6 +229,7 @@ pub fn loglog(
             .y_desc(y_label)
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
+            .x_label_formatter(&|v| num(*v))
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .draw()?;
         let (blue, red) = (PALETTE[0], PALETTE[1]);

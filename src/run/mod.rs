@@ -15,6 +15,8 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
 
+pub mod observers;
+
 /// Which backend to run on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -408,7 +410,6 @@ fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Re
     let mass0 = scene.total_mass(&initial);
     let seeded = seeded_density_error(scene, &geo, &initial);
     let plan = Plan::new(scene, &rings, &initial, &geo);
-    let membrane_nodes: usize = rings.iter().map(|r| r.len()).sum();
     let (start, mut rows, mut dt) = match from {
         Some(ck) => (ck.state, ck.rows, ck.dt),
         None => (initial, Vec::new(), plan.dt),
@@ -420,227 +421,74 @@ fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Re
             format!("{until} is shorter than half a time step (Δt = {dt:.4e}): nothing to run"),
         ));
     }
-    let mut backend = make_backend(
-        opts.backend,
-        scene,
-        geo,
-        plan.clone(),
-        rings.clone(),
-        start.clone(),
-    )?;
+    let mut backend = make_backend(opts.backend, scene, geo, plan, rings.clone(), start.clone())?;
     backend.set_dt(dt);
     let plan = backend.plan().clone();
-    let mut writer = match &opts.out {
-        Some(dir) if !rows.is_empty() => Some(output::RunWriter::reopen(dir, &rows)?),
-        Some(dir) => Some(output::RunWriter::create(dir, opts.force)?),
-        None => None,
-    };
     if opts.verbose {
-        eprintln!(
-            "rbc-sph: {} on {} [{}], {} particles",
-            scene.file.name,
-            backend.name(),
-            backend.adapter(),
-            start.len()
-        );
-        eprintln!("{plan}");
-        if start.step == 0 {
-            let mut line = format!(
-                "initial state (t = 0): largest density error {:.2} %",
-                100.0 * seeded.0
-            );
-            if let Some(d) = seeded.1 {
-                line.push_str(&format!(" ({})", d.describe(2)));
-            }
-            eprintln!("{line}");
-        }
-        for l in plan.violated() {
-            eprintln!(
-                "warning: Δt = {:.4e} exceeds the {} limit {:.4e}",
-                plan.dt, l.name, l.dt
-            );
-        }
-        if start.step > 0 {
-            eprintln!("resuming at step {}, t = {:.6}", start.step, start.time);
-        }
+        announce(scene, backend.as_ref(), &plan, &start, seeded);
     }
     let all_times = schedule(scene, until);
+    let ctx = observers::RunContext {
+        scene,
+        geo,
+        rings: &rings,
+        until,
+        observations: all_times.len(),
+    };
+    let gpu = backend.name() == "gpu";
+    let mut watch = observers::observers(&ctx, opts, &rows, &start, gpu)?;
+    if rows.is_empty() {
+        for w in &mut watch {
+            w.start(&start)?;
+        }
+    }
     let times: Vec<f64> = all_times
-        .iter()
-        .copied()
+        .into_iter()
         .filter(|&t| t > start.time + 0.5 * dt)
         .collect();
-    // Frames and VTK files every k-th observation (index 0 is the initial state).
-    let every = |n: u32| {
-        if n == 0 {
-            0
-        } else {
-            (all_times.len() / n as usize).max(1)
-        }
-    };
-    let (frame_every, vtk_every) = (every(opts.frames), every(opts.vtk));
-    let mut vtk_times: Vec<(usize, f64)> = Vec::new();
-    let mut frame_seconds = 0.0;
-    // On the GPU backend frames are drawn by a render pass (gpu::render); on
-    // the CPU backend by the CPU rasteriser, from the same layout.
-    let renderer = if frame_every > 0 && opts.out.is_some() && backend.name() == "gpu" {
-        Some(crate::gpu::render::FrameRenderer::new(opts.frame_size)?)
-    } else {
-        None
-    };
-    let visuals = |index: usize, s: &State, vtk_times: &mut Vec<(usize, f64)>| -> Result<f64> {
-        let t0 = Instant::now();
-        if let Some(dir) = &opts.out {
-            if frame_every > 0 && index.is_multiple_of(frame_every) {
-                let l = output::frames::layout(
-                    &geo,
-                    &rings,
-                    s,
-                    opts.frame_size,
-                    opts.color_by,
-                    scene.dx(),
-                );
-                let mut img = match &renderer {
-                    Some(r) => r.rasterise(&l)?,
-                    None => output::frames::rasterise(&l),
-                };
-                output::frames::decorate(&mut img, &l);
-                output::frames::write_frame(dir, index, &img)?;
-            }
-            if vtk_every > 0 && index.is_multiple_of(vtk_every) {
-                vtk_times.push((index, s.time));
-                output::vtk::write_step(
-                    dir,
-                    index,
-                    vtk_times,
-                    &output::vtk::polydata(&geo, &rings, s),
-                )?;
-            }
-        }
-        Ok(t0.elapsed().as_secs_f64())
-    };
-    if rows.is_empty() {
-        frame_seconds += visuals(0, &start, &mut vtk_times)?;
-    } else {
-        // Resuming: the VTK index lists what was written before.
-        vtk_times = (0..=rows.len())
-            .filter(|k| vtk_every > 0 && k % vtk_every == 0)
-            .map(|k| (k, if k == 0 { 0.0 } else { rows[k - 1].time }))
-            .collect();
-    }
-    let progress = output::Progress::new(opts.verbose, until);
-    let mut next_checkpoint = opts
-        .checkpoint_every
-        .map(|e| (start.time / e).floor() * e + e);
     let t0 = Instant::now();
     let start_step = start.step;
     let mut last = start;
-    let observe = |s: &State, dt: f64| -> Row {
-        let flow = analysis::flow_metrics(scene, &geo, s);
-        let slots = s.slots();
-        let polys: Vec<Vec<[f64; 2]>> = rings
-            .iter()
-            .map(|r| analysis::ring_polygon(&geo, r, &slots, s))
-            .collect();
-        let cells = rings
-            .iter()
-            .zip(&polys)
-            .map(|(r, p)| analysis::cell_shape(r, p))
-            .collect();
-        let leakage = if rings.is_empty() {
-            0
-        } else {
-            analysis::leakage(&geo, &polys, s)
-        };
-        Row {
-            time: s.time,
-            step: s.step,
-            dt,
-            flow,
-            cells,
-            leakage,
-            density_regions: analysis::density_error_regions(scene, &geo, s),
-        }
-    };
     for &target in &times {
         let steps = ((target - last.time) / dt).round().max(0.0) as u64;
         backend.advance(steps)?;
         last = backend.state();
-        let row = observe(&last, dt);
+        let row = measure(&ctx, &last, dt);
         // Stop before recording a bad observation: the files keep the good ones.
         crate::stability::check(scene, &plan, &rings, &row)?;
-        if let Some(w) = writer.as_mut() {
-            w.row(&row)?;
-        }
-        progress.update(row.time);
         rows.push(row);
-        frame_seconds += visuals(rows.len(), &last, &mut vtk_times)?;
-        if let Some(dir) = &opts.out {
-            output::write_profile(
-                dir,
-                scene,
-                &last,
-                rows.last().map(|r| r.dt).unwrap_or(dt),
-                until,
-            )?;
-        }
         if scene.file.run.dt.is_none() {
             dt = Plan::new(scene, &rings, &last, &geo).dt;
             backend.set_dt(dt);
         }
-        if let (Some(next), Some(every), Some(dir)) =
-            (next_checkpoint, opts.checkpoint_every, &opts.out)
-        {
-            if last.time + 0.5 * dt >= next && last.time < until * (1.0 - 1e-12) {
-                let ck = Checkpoint {
-                    source: scene.source.clone(),
-                    text: scene.text.clone(),
-                    overrides: scene.overrides.clone(),
-                    until,
-                    backend: opts.backend,
-                    checkpoint_every: opts.checkpoint_every,
-                    frames: (opts.frames, opts.frame_size, opts.color_by, opts.vtk),
-                    state: last.clone(),
-                    dt,
-                    rows: rows.clone(),
-                };
-                let json = serde_json::to_vec(&ck).map_err(|e| crate::error::Error::Io {
-                    path: dir.display().to_string(),
-                    reason: e.to_string(),
-                })?;
-                output::write_atomic(&dir.join("checkpoint.json"), &json)?;
-                next_checkpoint =
-                    Some(next + every * ((last.time - next) / every).floor().max(0.0) + every);
-            }
+        let o = observers::Observation {
+            index: rows.len(),
+            state: &last,
+            rows: &rows,
+            dt,
+        };
+        for w in &mut watch {
+            w.observe(&o)?;
         }
     }
-    progress.finish();
-    let wall_seconds = t0.elapsed().as_secs_f64();
-    let summary = summarize(
-        scene,
-        &geo,
-        &rings,
-        &rows,
-        &last,
-        SummaryParts {
-            backend: backend.name().into(),
-            adapter: backend.adapter(),
-            membrane_nodes,
-            steps_timed: last.step - start_step,
-            wall_seconds,
-            plan,
-            stage_seconds: {
-                let mut st = backend.stage_seconds();
-                st.push(("frames_and_vtk".into(), frame_seconds));
-                st
-            },
-            skin_redone: backend.redone(),
-            mass0,
-            seeded,
-        },
-    );
-    if let Some(w) = writer.as_mut() {
-        w.summary(&summary)?;
+    let mut stage_seconds = backend.stage_seconds();
+    let pictures = watch.iter().map(|w| w.picture_seconds()).sum();
+    stage_seconds.push(("frames_and_vtk".into(), pictures));
+    let parts = SummaryParts {
+        backend: backend.name().into(),
+        adapter: backend.adapter(),
+        membrane_nodes: rings.iter().map(|r| r.len()).sum(),
+        steps_timed: last.step - start_step,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+        plan,
+        stage_seconds,
+        skin_redone: backend.redone(),
+        mass0,
+        seeded,
+    };
+    let summary = summarize(scene, &geo, &rings, &rows, &last, parts);
+    for w in &mut watch {
+        w.finish(&summary)?;
     }
     if opts.verbose {
         output::print_stage_table(&summary);
@@ -652,16 +500,76 @@ fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Re
     })
 }
 
+/// The run's first lines: scene, backend, the Plan, the seeded density
+/// error, any Δt limit the scene's own Δt exceeds, where a resumed run
+/// starts.
+fn announce(scene: &Scene, backend: &dyn Backend, plan: &Plan, start: &State, seeded: Seeded) {
+    eprintln!(
+        "rbc-sph: {} on {} [{}], {} particles",
+        scene.file.name,
+        backend.name(),
+        backend.adapter(),
+        start.len()
+    );
+    eprintln!("{plan}");
+    if start.step == 0 {
+        let mut line = format!(
+            "initial state (t = 0): largest density error {:.2} %",
+            100.0 * seeded.0
+        );
+        if let Some(d) = seeded.1 {
+            line.push_str(&format!(" ({})", d.describe(2)));
+        }
+        eprintln!("{line}");
+    }
+    for l in plan.violated() {
+        eprintln!(
+            "warning: Δt = {:.4e} exceeds the {} limit {:.4e}",
+            plan.dt, l.name, l.dt
+        );
+    }
+    if start.step > 0 {
+        eprintln!("resuming at step {}, t = {:.6}", start.step, start.time);
+    }
+}
+
+/// One observation's row: the flow's figures, each cell's shape, the
+/// leakage and the density error by region.
+fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
+    let (scene, geo, rings) = (ctx.scene, &ctx.geo, ctx.rings);
+    let flow = analysis::flow_metrics(scene, geo, s);
+    let slots = s.slots();
+    let polys: Vec<Vec<[f64; 2]>> = rings
+        .iter()
+        .map(|r| analysis::ring_polygon(geo, r, &slots, s))
+        .collect();
+    let cells = rings
+        .iter()
+        .zip(&polys)
+        .map(|(r, p)| analysis::cell_shape(r, p))
+        .collect();
+    let leakage = if rings.is_empty() {
+        0
+    } else {
+        analysis::leakage(geo, &polys, s)
+    };
+    Row {
+        time: s.time,
+        step: s.step,
+        dt,
+        flow,
+        cells,
+        leakage,
+        density_regions: analysis::density_error_regions(scene, geo, s),
+    }
+}
+
 /// The initial state's densities by summation (stage `density` on the CPU
 /// twin, before any step): how far from `ρ0` the lattice seeded round the
 /// contours starts (after `resolution.relax_steps`, if any), which no
 /// observation sees (the first is at `run.observe_every`, after the scheme
 /// has begun to relax it).
-fn seeded_density_error(
-    scene: &Scene,
-    geo: &Geometry,
-    initial: &State,
-) -> (f64, Option<analysis::DensityErrorRegions>) {
+fn seeded_density_error(scene: &Scene, geo: &Geometry, initial: &State) -> Seeded {
     use crate::cpu::{density::density, grid};
     let prm = Params::new(scene);
     let g = grid::Grid::new(geo, 2.0 * prm.h);
@@ -684,8 +592,11 @@ struct SummaryParts {
     stage_seconds: Vec<(String, f64)>,
     skin_redone: u64,
     mass0: f64,
-    seeded: (f64, Option<analysis::DensityErrorRegions>),
+    seeded: Seeded,
 }
+
+/// The seeded state's largest density error, and by region (scenes with cells).
+type Seeded = (f64, Option<analysis::DensityErrorRegions>);
 
 /// One tracker per cell fed with `rows`: what a summary's cell figures
 /// derive from, so `rows[..=k]` give the figures of a run that ended at row `k`.
