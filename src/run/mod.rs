@@ -424,9 +424,6 @@ fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Re
     let mut backend = make_backend(opts.backend, scene, geo, plan, rings.clone(), start.clone())?;
     backend.set_dt(dt);
     let plan = backend.plan().clone();
-    if opts.verbose {
-        announce(scene, backend.as_ref(), &plan, &start, seeded);
-    }
     let all_times = schedule(scene, until);
     let ctx = observers::RunContext {
         scene,
@@ -436,7 +433,12 @@ fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Re
         observations: all_times.len(),
     };
     let gpu = backend.name() == "gpu";
+    // The output files first: a directory that cannot take them is an
+    // error before anything is printed or written.
     let mut watch = observers::observers(&ctx, opts, &rows, &start, gpu)?;
+    if opts.verbose {
+        announce(scene, backend.as_ref(), &plan, &start, seeded);
+    }
     if rows.is_empty() {
         for w in &mut watch {
             w.start(&start)?;

@@ -464,267 +464,16 @@ impl Scene {
             key: key.to_string(),
             reason,
         };
-        let d = &file.domain;
-        let r = &file.resolution;
-        let f = &file.fluid;
-        finite_positive(r.dx).map_err(|m| bad("resolution.dx", m))?;
-        if !(0.8..=2.0).contains(&r.h_over_dx) {
-            return Err(bad(
-                "resolution.h_over_dx",
-                format!("{} is outside the sane range 0.8-2.0", r.h_over_dx),
-            ));
-        }
-        let k = r.sort_every.unwrap_or(DEFAULT_SORT_EVERY_CPU);
-        if !(1..=1000).contains(&k) {
-            return Err(bad(
-                "resolution.sort_every",
-                format!("{k} is outside 1-1000 evaluations"),
-            ));
-        }
-        if k > 1 && k % 2 == 1 {
-            return Err(bad(
-                "resolution.sort_every",
-                format!(
-                    "{k} is odd: the grid is sorted before a step's first evaluation, so it is 1 or even"
-                ),
-            ));
-        }
-        if r.relax_steps > 100_000 {
-            return Err(bad(
-                "resolution.relax_steps",
-                format!("{} is more than 100000 iterations", r.relax_steps),
-            ));
-        }
-        finite_positive(d.length).map_err(|m| bad("domain.length", m))?;
-        finite_positive(d.height).map_err(|m| bad("domain.height", m))?;
+        let (r, f) = (&file.resolution, &file.fluid);
+        check_resolution(&file, &bad)?;
+        check_fluid(f, &bad)?;
         let h = r.h_over_dx * r.dx;
-        let sites = (d.length / r.dx) * (d.height / r.dx);
-        if sites > MAX_SITES {
-            return Err(bad(
-                "resolution.dx",
-                format!("{} gives {sites:.3e} lattice sites, more than the {MAX_SITES:.0e} this tool handles", r.dx),
-            ));
-        }
-        for (key, len, periodic) in [
-            ("domain.length", d.length, d.periodic_x),
-            ("domain.height", d.height, d.periodic_y),
-        ] {
-            let n = len / r.dx;
-            if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
-                return Err(bad(
-                    key,
-                    format!("{len} is not a whole number of dx = {} ({n:.4} dx)", r.dx),
-                ));
-            }
-            // The neighbour grid needs at least 3 cells of side 2h across a
-            // periodic direction for minimum-image distances to be unique.
-            if periodic && len < 3.0 * 2.0 * h {
-                return Err(bad(
-                    key,
-                    format!(
-                        "{len} is smaller than 3 kernel supports (6h = {:.4})",
-                        6.0 * h
-                    ),
-                ));
-            }
-            if len < 2.0 * h {
-                return Err(bad(
-                    key,
-                    format!("{len} is smaller than the kernel support 2h"),
-                ));
-            }
-        }
-        finite_positive(f.density).map_err(|m| bad("fluid.density", m))?;
-        if !(f.delta > 0.0 && f.delta <= 0.1) {
-            return Err(bad(
-                "fluid.delta",
-                format!("{} is outside (0, 0.1]", f.delta),
-            ));
-        }
-        if f.bond_exclusion > 2 {
-            return Err(bad(
-                "fluid.bond_exclusion",
-                format!("{} is not 0, 1 or 2", f.bond_exclusion),
-            ));
-        }
-        if !(f.artificial_stress >= 0.0 && f.artificial_stress < 1.0) {
-            return Err(bad(
-                "fluid.artificial_stress",
-                format!("{} is outside [0, 1)", f.artificial_stress),
-            ));
-        }
-        if !(f.artificial_stress_positive >= 0.0 && f.artificial_stress_positive < 1.0) {
-            return Err(bad(
-                "fluid.artificial_stress_positive",
-                format!("{} is outside [0, 1)", f.artificial_stress_positive),
-            ));
-        }
-        if !(f.shifting.is_finite() && f.shifting >= 0.0) {
-            return Err(bad(
-                "fluid.shifting",
-                format!("{} must be >= 0", f.shifting),
-            ));
-        }
-        if f.shift_velocity && f.shifting == 0.0 {
-            return Err(bad(
-                "fluid.shift_velocity",
-                "corrects shifted velocities, so it needs fluid.shifting > 0".to_string(),
-            ));
-        }
-        if !f.background_pressure.is_finite() {
-            return Err(bad(
-                "fluid.background_pressure",
-                format!("{} must be a finite number", f.background_pressure),
-            ));
-        }
-        finite_positive(f.viscosity_ratio).map_err(|m| bad("fluid.viscosity_ratio", m))?;
-        let walls_needed = !d.periodic_x || !d.periodic_y;
-        let wall_layers = match file.walls.layers {
-            Some(n) => n,
-            None => (2.0 * h / r.dx - 1e-9).ceil() as u32,
-        };
-        if walls_needed && (wall_layers as f64) * r.dx < 2.0 * h - 1e-12 {
-            return Err(bad(
-                "walls.layers",
-                format!(
-                    "{wall_layers} layers ({:.4}) are thinner than the kernel support 2h = {:.4}",
-                    wall_layers as f64 * r.dx,
-                    2.0 * h
-                ),
-            ));
-        }
-
-        // Velocity scale U and the flow's drive.
+        let walls_needed = !file.domain.periodic_x || !file.domain.periodic_y;
+        let wall_layers = check_walls(&file, h, walls_needed, &bad)?;
         let rho0 = f.density;
-        let (velocity_scale, needs_walls) = match &file.flow {
-            Flow::Shear { shear_rate, drift } => {
-                finite_positive(*shear_rate).map_err(|m| bad("flow.shear_rate", m))?;
-                if !drift.is_finite() {
-                    return Err(bad("flow.drift", format!("must be finite, got {drift}")));
-                }
-                (*shear_rate, true)
-            }
-            Flow::Channel { mean_velocity } => {
-                finite_positive(*mean_velocity).map_err(|m| bad("flow.mean_velocity", m))?;
-                (*mean_velocity, true)
-            }
-            Flow::Poiseuille { body_force } => {
-                finite_positive(*body_force).map_err(|m| bad("flow.body_force", m))?;
-                (0.0, true)
-            }
-            Flow::Couette { wall_velocity } => {
-                finite_positive(*wall_velocity).map_err(|m| bad("flow.wall_velocity", m))?;
-                (*wall_velocity, true)
-            }
-            Flow::TaylorGreen { amplitude } => {
-                finite_positive(*amplitude).map_err(|m| bad("flow.amplitude", m))?;
-                (*amplitude, false)
-            }
-            Flow::Rest {
-                gravity,
-                velocity_scale,
-            } => {
-                if !(gravity.is_finite() && *gravity >= 0.0) {
-                    return Err(bad("flow.gravity", format!("{gravity} must be >= 0")));
-                }
-                finite_positive(*velocity_scale).map_err(|m| bad("flow.velocity_scale", m))?;
-                (*velocity_scale, true)
-            }
-        };
-        if needs_walls && d.periodic_y {
-            return Err(bad(
-                "domain.periodic_y",
-                "this flow needs top and bottom walls; set periodic_y = false".into(),
-            ));
-        }
-        if !(needs_walls || d.periodic_x && d.periodic_y) {
-            return Err(bad(
-                "domain.periodic_y",
-                "taylor-green needs a doubly periodic box".into(),
-            ));
-        }
-        let mu_plasma = match (f.viscosity, f.reynolds) {
-            (Some(_), Some(_)) => {
-                return Err(bad(
-                    "fluid.reynolds",
-                    "give viscosity or reynolds, not both".into(),
-                ))
-            }
-            (None, None) => {
-                return Err(bad(
-                    "fluid.viscosity",
-                    "missing: give viscosity or reynolds".into(),
-                ))
-            }
-            (Some(mu), None) => {
-                finite_positive(mu).map_err(|m| bad("fluid.viscosity", m))?;
-                mu
-            }
-            (None, Some(re)) => {
-                finite_positive(re).map_err(|m| bad("fluid.reynolds", m))?;
-                if velocity_scale == 0.0 {
-                    return Err(bad(
-                        "fluid.reynolds",
-                        "this flow has no velocity scale before the viscosity is known; give viscosity".into(),
-                    ));
-                }
-                rho0 * velocity_scale * 1.0 / re
-            }
-        };
-        let nu = mu_plasma / rho0;
-        let hgap = d.height;
-        let (body_force, wall_velocity, velocity_max) = match &file.flow {
-            Flow::Shear { shear_rate, drift } => {
-                // U is the walls' speed relative to the flow's mean: the
-                // scheme sees relative velocities only, so a drift changes
-                // neither c nor the shifting rate. (The acoustic Δt limit
-                // reads the particles' largest absolute speed, so it does
-                // tighten.)
-                let uw = shear_rate * hgap / 2.0;
-                ([0.0, 0.0], [drift - uw, drift + uw], uw)
-            }
-            Flow::Channel { mean_velocity } => {
-                // Lubrication estimate of the body force for mean velocity U_m in the
-                // full-width part: g = 12 ν U_m H ⟨1/h(x)³⟩ over the open width h(x)
-                // (= 12 ν U_m / H² without blocks).
-                let nxs = (d.length / r.dx).round().max(1.0) as usize;
-                let mut inv3 = 0.0;
-                for i in 0..nxs {
-                    let x = (i as f64 + 0.5) * r.dx;
-                    let blocked: f64 = file
-                        .walls
-                        .block
-                        .iter()
-                        .filter(|b| x > b.x0 && x < b.x1)
-                        .map(|b| (b.y1.min(hgap) - b.y0.max(0.0)).max(0.0))
-                        .sum();
-                    let open = hgap - blocked;
-                    if open <= 2.0 * r.dx {
-                        return Err(bad(
-                            "walls.block",
-                            format!("the channel is closed near x = {x:.3}"),
-                        ));
-                    }
-                    inv3 += 1.0 / (open * open * open);
-                }
-                inv3 /= nxs as f64;
-                let hmin = (1.0 / (inv3 * hgap.powi(3))).cbrt() * hgap;
-                let g = 12.0 * nu * mean_velocity * hgap * inv3;
-                (
-                    [g, 0.0],
-                    [0.0, 0.0],
-                    1.5 * mean_velocity * (hgap / hmin.min(hgap)).max(1.0),
-                )
-            }
-            Flow::Poiseuille { body_force } => (
-                [*body_force, 0.0],
-                [0.0, 0.0],
-                body_force * hgap * hgap / (8.0 * nu),
-            ),
-            Flow::Couette { wall_velocity } => ([0.0, 0.0], [0.0, *wall_velocity], *wall_velocity),
-            Flow::TaylorGreen { amplitude } => ([0.0, 0.0], [0.0, 0.0], *amplitude),
-            Flow::Rest { gravity, .. } => ([0.0, -gravity], [0.0, 0.0], 0.0),
-        };
+        let velocity_scale = flow_scale(&file, &bad)?;
+        let mu_plasma = plasma_viscosity(f, velocity_scale, &bad)?;
+        let (body_force, wall_velocity, velocity_max) = drive(&file, mu_plasma / rho0, &bad)?;
         let velocity_scale = if velocity_scale == 0.0 {
             velocity_max
         } else {
@@ -735,120 +484,9 @@ impl Scene {
         } else {
             velocity_max
         };
-
-        // Membrane groups, from [membrane] or [si].
-        let moduli = match (&file.membrane, &file.si) {
-            (Some(_), Some(_)) => {
-                return Err(bad("si", "give [membrane] or [si], not both".into()))
-            }
-            (None, None) => None,
-            (Some(m), None) => Some((m.g, m.eb, m.c, "membrane")),
-            (None, Some(s)) => {
-                for (k, v) in [
-                    ("si.radius", s.radius),
-                    ("si.viscosity", s.viscosity),
-                    ("si.shear_modulus", s.shear_modulus),
-                    ("si.dilatation_modulus", s.dilatation_modulus),
-                    ("si.velocity", s.velocity),
-                ] {
-                    finite_positive(v).map_err(|m| bad(k, m))?;
-                }
-                Some((
-                    s.viscosity * s.velocity / s.shear_modulus,
-                    s.bending_modulus / (s.radius * s.radius * s.shear_modulus),
-                    s.dilatation_modulus / s.shear_modulus,
-                    "si",
-                ))
-            }
-        };
-        let moduli = match moduli {
-            None => None,
-            Some((g, eb_hat, c, table)) => {
-                finite_positive(g).map_err(|m| bad(&format!("{table}.G"), m))?;
-                finite_positive(c).map_err(|m| bad(&format!("{table}.C"), m))?;
-                if !(eb_hat.is_finite() && eb_hat >= 0.0) {
-                    return Err(bad(
-                        &format!("{table}.EB"),
-                        format!("{eb_hat} must be >= 0"),
-                    ));
-                }
-                if velocity_scale == 0.0 {
-                    return Err(bad(
-                        "flow.type",
-                        "cells need a shear or channel flow".into(),
-                    ));
-                }
-                let es = mu_plasma * velocity_scale / g;
-                Some(Moduli {
-                    g,
-                    eb_hat,
-                    c,
-                    es,
-                    eb: eb_hat * es,
-                })
-            }
-        };
-        if !file.cell.is_empty() && moduli.is_none() {
-            return Err(bad("membrane", "cells need [membrane] or [si]".into()));
-        }
-
-        let length_for_c = if file.cell.is_empty() {
-            match file.flow {
-                Flow::TaylorGreen { .. } => 1.0,
-                _ => hgap / 2.0,
-            }
-        } else {
-            1.0
-        };
-        let g_mag = (body_force[0].powi(2) + body_force[1].powi(2)).sqrt();
-        let sound_speed = match f.sound_speed {
-            Some(c) => {
-                finite_positive(c).map_err(|m| bad("fluid.sound_speed", m))?;
-                c
-            }
-            None => {
-                // Morris et al.'s rule, plus a membrane term: the pressure jump a
-                // stretched membrane carries scales with its stiffness dT/dλ = 2E_S over
-                // the cell radius, so c² ≥ 2 E_S / (ρ0 a δ) keeps it within δ too.
-                let c = physics::sound_speed(
-                    velocity_max,
-                    mu_plasma,
-                    rho0,
-                    length_for_c,
-                    g_mag,
-                    f.delta,
-                );
-                match (&moduli, file.cell.is_empty()) {
-                    (Some(m), false) => c.max((2.0 * m.es / (rho0 * 1.0 * f.delta)).sqrt()),
-                    _ => c,
-                }
-            }
-        };
-        if sound_speed == 0.0 {
-            return Err(bad(
-                "fluid.sound_speed",
-                "the flow has no speed or force to set it from; give sound_speed".into(),
-            ));
-        }
-
-        let run = &file.run;
-        finite_positive(run.until).map_err(|m| bad("run.until", m))?;
-        finite_positive(run.dt_safety).map_err(|m| bad("run.dt_safety", m))?;
-        if let Some(dt) = run.dt {
-            finite_positive(dt).map_err(|m| bad("run.dt", m))?;
-        }
-        if let Some(o) = run.observe_every {
-            finite_positive(o).map_err(|m| bad("run.observe_every", m))?;
-        }
-        for (i, b) in file.walls.block.iter().enumerate() {
-            if !(b.x1 > b.x0 && b.y1 > b.y0) {
-                return Err(bad(
-                    &format!("walls.block[{i}]"),
-                    "needs x1 > x0 and y1 > y0".into(),
-                ));
-            }
-        }
-
+        let moduli = moduli(&file, mu_plasma, velocity_scale, &bad)?;
+        let sound_speed = sound_speed(&file, (velocity_max, mu_plasma), body_force, &moduli, &bad)?;
+        check_run(&file, &bad)?;
         let scene = Scene {
             source: source.to_string(),
             text: String::new(),
@@ -1033,6 +671,433 @@ fn apply_override(root: &mut toml::Value, ov: &str) -> std::result::Result<(), (
             }
         };
     }
+    Ok(())
+}
+
+/// How `resolve` names a bad key: the error for the scene's file.
+type Bad<'a> = &'a dyn Fn(&str, String) -> Error;
+
+/// `[resolution]` and `[domain]`: spacing, kernel, sorting, and a box a
+/// whole number of spacings long that the neighbour grid can cover.
+fn check_resolution(file: &SceneFile, bad: Bad) -> Result<()> {
+    let (d, r) = (&file.domain, &file.resolution);
+    finite_positive(r.dx).map_err(|m| bad("resolution.dx", m))?;
+    if !(0.8..=2.0).contains(&r.h_over_dx) {
+        return Err(bad(
+            "resolution.h_over_dx",
+            format!("{} is outside the sane range 0.8-2.0", r.h_over_dx),
+        ));
+    }
+    let k = r.sort_every.unwrap_or(DEFAULT_SORT_EVERY_CPU);
+    if !(1..=1000).contains(&k) {
+        return Err(bad(
+            "resolution.sort_every",
+            format!("{k} is outside 1-1000 evaluations"),
+        ));
+    }
+    if k > 1 && k % 2 == 1 {
+        return Err(bad(
+            "resolution.sort_every",
+            format!(
+                "{k} is odd: the grid is sorted before a step's first evaluation, so it is 1 or even"
+            ),
+        ));
+    }
+    if r.relax_steps > 100_000 {
+        return Err(bad(
+            "resolution.relax_steps",
+            format!("{} is more than 100000 iterations", r.relax_steps),
+        ));
+    }
+    finite_positive(d.length).map_err(|m| bad("domain.length", m))?;
+    finite_positive(d.height).map_err(|m| bad("domain.height", m))?;
+    let h = r.h_over_dx * r.dx;
+    let sites = (d.length / r.dx) * (d.height / r.dx);
+    if sites > MAX_SITES {
+        return Err(bad(
+            "resolution.dx",
+            format!("{} gives {sites:.3e} lattice sites, more than the {MAX_SITES:.0e} this tool handles", r.dx),
+        ));
+    }
+    for (key, len, periodic) in [
+        ("domain.length", d.length, d.periodic_x),
+        ("domain.height", d.height, d.periodic_y),
+    ] {
+        let n = len / r.dx;
+        if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
+            return Err(bad(
+                key,
+                format!("{len} is not a whole number of dx = {} ({n:.4} dx)", r.dx),
+            ));
+        }
+        // The neighbour grid needs at least 3 cells of side 2h across a
+        // periodic direction for minimum-image distances to be unique.
+        if periodic && len < 3.0 * 2.0 * h {
+            return Err(bad(
+                key,
+                format!(
+                    "{len} is smaller than 3 kernel supports (6h = {:.4})",
+                    6.0 * h
+                ),
+            ));
+        }
+        if len < 2.0 * h {
+            return Err(bad(
+                key,
+                format!("{len} is smaller than the kernel support 2h"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[fluid]`: each knob in its range.
+fn check_fluid(f: &Fluid, bad: Bad) -> Result<()> {
+    finite_positive(f.density).map_err(|m| bad("fluid.density", m))?;
+    if !(f.delta > 0.0 && f.delta <= 0.1) {
+        return Err(bad(
+            "fluid.delta",
+            format!("{} is outside (0, 0.1]", f.delta),
+        ));
+    }
+    if f.bond_exclusion > 2 {
+        return Err(bad(
+            "fluid.bond_exclusion",
+            format!("{} is not 0, 1 or 2", f.bond_exclusion),
+        ));
+    }
+    if !(f.artificial_stress >= 0.0 && f.artificial_stress < 1.0) {
+        return Err(bad(
+            "fluid.artificial_stress",
+            format!("{} is outside [0, 1)", f.artificial_stress),
+        ));
+    }
+    if !(f.artificial_stress_positive >= 0.0 && f.artificial_stress_positive < 1.0) {
+        return Err(bad(
+            "fluid.artificial_stress_positive",
+            format!("{} is outside [0, 1)", f.artificial_stress_positive),
+        ));
+    }
+    if !(f.shifting.is_finite() && f.shifting >= 0.0) {
+        return Err(bad(
+            "fluid.shifting",
+            format!("{} must be >= 0", f.shifting),
+        ));
+    }
+    if f.shift_velocity && f.shifting == 0.0 {
+        return Err(bad(
+            "fluid.shift_velocity",
+            "corrects shifted velocities, so it needs fluid.shifting > 0".to_string(),
+        ));
+    }
+    if !f.background_pressure.is_finite() {
+        return Err(bad(
+            "fluid.background_pressure",
+            format!("{} must be a finite number", f.background_pressure),
+        ));
+    }
+    finite_positive(f.viscosity_ratio).map_err(|m| bad("fluid.viscosity_ratio", m))?;
+    Ok(())
+}
+
+/// The wall layers (enough to cover the kernel support where there are walls).
+fn check_walls(file: &SceneFile, h: f64, walls_needed: bool, bad: Bad) -> Result<u32> {
+    let r = &file.resolution;
+    let wall_layers = match file.walls.layers {
+        Some(n) => n,
+        None => (2.0 * h / r.dx - 1e-9).ceil() as u32,
+    };
+    if walls_needed && (wall_layers as f64) * r.dx < 2.0 * h - 1e-12 {
+        return Err(bad(
+            "walls.layers",
+            format!(
+                "{wall_layers} layers ({:.4}) are thinner than the kernel support 2h = {:.4}",
+                wall_layers as f64 * r.dx,
+                2.0 * h
+            ),
+        ));
+    }
+    for (i, b) in file.walls.block.iter().enumerate() {
+        if !(b.x1 > b.x0 && b.y1 > b.y0) {
+            return Err(bad(
+                &format!("walls.block[{i}]"),
+                "needs x1 > x0 and y1 > y0".into(),
+            ));
+        }
+    }
+    Ok(wall_layers)
+}
+
+/// The flow's velocity scale `U` (0 where only the viscosity sets it:
+/// Poiseuille), with the walls its flow needs.
+fn flow_scale(file: &SceneFile, bad: Bad) -> Result<f64> {
+    let d = &file.domain;
+    let (velocity_scale, needs_walls) = match &file.flow {
+        Flow::Shear { shear_rate, drift } => {
+            finite_positive(*shear_rate).map_err(|m| bad("flow.shear_rate", m))?;
+            if !drift.is_finite() {
+                return Err(bad("flow.drift", format!("must be finite, got {drift}")));
+            }
+            (*shear_rate, true)
+        }
+        Flow::Channel { mean_velocity } => {
+            finite_positive(*mean_velocity).map_err(|m| bad("flow.mean_velocity", m))?;
+            (*mean_velocity, true)
+        }
+        Flow::Poiseuille { body_force } => {
+            finite_positive(*body_force).map_err(|m| bad("flow.body_force", m))?;
+            (0.0, true)
+        }
+        Flow::Couette { wall_velocity } => {
+            finite_positive(*wall_velocity).map_err(|m| bad("flow.wall_velocity", m))?;
+            (*wall_velocity, true)
+        }
+        Flow::TaylorGreen { amplitude } => {
+            finite_positive(*amplitude).map_err(|m| bad("flow.amplitude", m))?;
+            (*amplitude, false)
+        }
+        Flow::Rest {
+            gravity,
+            velocity_scale,
+        } => {
+            if !(gravity.is_finite() && *gravity >= 0.0) {
+                return Err(bad("flow.gravity", format!("{gravity} must be >= 0")));
+            }
+            finite_positive(*velocity_scale).map_err(|m| bad("flow.velocity_scale", m))?;
+            (*velocity_scale, true)
+        }
+    };
+    if needs_walls && d.periodic_y {
+        return Err(bad(
+            "domain.periodic_y",
+            "this flow needs top and bottom walls; set periodic_y = false".into(),
+        ));
+    }
+    if !(needs_walls || d.periodic_x && d.periodic_y) {
+        return Err(bad(
+            "domain.periodic_y",
+            "taylor-green needs a doubly periodic box".into(),
+        ));
+    }
+    Ok(velocity_scale)
+}
+
+/// The plasma viscosity, given or from `Re = ρ0 U a / μ`.
+fn plasma_viscosity(f: &Fluid, velocity_scale: f64, bad: Bad) -> Result<f64> {
+    let rho0 = f.density;
+    let mu = match (f.viscosity, f.reynolds) {
+        (Some(_), Some(_)) => {
+            return Err(bad(
+                "fluid.reynolds",
+                "give viscosity or reynolds, not both".into(),
+            ))
+        }
+        (None, None) => {
+            return Err(bad(
+                "fluid.viscosity",
+                "missing: give viscosity or reynolds".into(),
+            ))
+        }
+        (Some(mu), None) => {
+            finite_positive(mu).map_err(|m| bad("fluid.viscosity", m))?;
+            mu
+        }
+        (None, Some(re)) => {
+            finite_positive(re).map_err(|m| bad("fluid.reynolds", m))?;
+            if velocity_scale == 0.0 {
+                return Err(bad(
+                    "fluid.reynolds",
+                    "this flow has no velocity scale before the viscosity is known; give viscosity".into(),
+                ));
+            }
+            rho0 * velocity_scale * 1.0 / re
+        }
+    };
+    Ok(mu)
+}
+
+/// The flow's drive: body force, the walls' velocities (bottom, top) and
+/// the largest speed the flow reaches.
+fn drive(file: &SceneFile, nu: f64, bad: Bad) -> Result<([f64; 2], [f64; 2], f64)> {
+    let (d, r) = (&file.domain, &file.resolution);
+    let hgap = d.height;
+    Ok(match &file.flow {
+        Flow::Shear { shear_rate, drift } => {
+            // U is the walls' speed relative to the flow's mean: the
+            // scheme sees relative velocities only, so a drift changes
+            // neither c nor the shifting rate. (The acoustic Δt limit
+            // reads the particles' largest absolute speed, so it does
+            // tighten.)
+            let uw = shear_rate * hgap / 2.0;
+            ([0.0, 0.0], [drift - uw, drift + uw], uw)
+        }
+        Flow::Channel { mean_velocity } => {
+            // Lubrication estimate of the body force for mean velocity U_m in the
+            // full-width part: g = 12 ν U_m H ⟨1/h(x)³⟩ over the open width h(x)
+            // (= 12 ν U_m / H² without blocks).
+            let nxs = (d.length / r.dx).round().max(1.0) as usize;
+            let mut inv3 = 0.0;
+            for i in 0..nxs {
+                let x = (i as f64 + 0.5) * r.dx;
+                let blocked: f64 = file
+                    .walls
+                    .block
+                    .iter()
+                    .filter(|b| x > b.x0 && x < b.x1)
+                    .map(|b| (b.y1.min(hgap) - b.y0.max(0.0)).max(0.0))
+                    .sum();
+                let open = hgap - blocked;
+                if open <= 2.0 * r.dx {
+                    return Err(bad(
+                        "walls.block",
+                        format!("the channel is closed near x = {x:.3}"),
+                    ));
+                }
+                inv3 += 1.0 / (open * open * open);
+            }
+            inv3 /= nxs as f64;
+            let hmin = (1.0 / (inv3 * hgap.powi(3))).cbrt() * hgap;
+            let g = 12.0 * nu * mean_velocity * hgap * inv3;
+            (
+                [g, 0.0],
+                [0.0, 0.0],
+                1.5 * mean_velocity * (hgap / hmin.min(hgap)).max(1.0),
+            )
+        }
+        Flow::Poiseuille { body_force } => (
+            [*body_force, 0.0],
+            [0.0, 0.0],
+            body_force * hgap * hgap / (8.0 * nu),
+        ),
+        Flow::Couette { wall_velocity } => ([0.0, 0.0], [0.0, *wall_velocity], *wall_velocity),
+        Flow::TaylorGreen { amplitude } => ([0.0, 0.0], [0.0, 0.0], *amplitude),
+        Flow::Rest { gravity, .. } => ([0.0, -gravity], [0.0, 0.0], 0.0),
+    })
+}
+
+/// The membrane groups, from `[membrane]` or `[si]`, and the moduli they give.
+fn moduli(file: &SceneFile, mu_plasma: f64, velocity_scale: f64, bad: Bad) -> Result<Option<Moduli>> {
+    let moduli = match (&file.membrane, &file.si) {
+        (Some(_), Some(_)) => {
+            return Err(bad("si", "give [membrane] or [si], not both".into()))
+        }
+        (None, None) => None,
+        (Some(m), None) => Some((m.g, m.eb, m.c, "membrane")),
+        (None, Some(s)) => {
+            for (k, v) in [
+                ("si.radius", s.radius),
+                ("si.viscosity", s.viscosity),
+                ("si.shear_modulus", s.shear_modulus),
+                ("si.dilatation_modulus", s.dilatation_modulus),
+                ("si.velocity", s.velocity),
+            ] {
+                finite_positive(v).map_err(|m| bad(k, m))?;
+            }
+            Some((
+                s.viscosity * s.velocity / s.shear_modulus,
+                s.bending_modulus / (s.radius * s.radius * s.shear_modulus),
+                s.dilatation_modulus / s.shear_modulus,
+                "si",
+            ))
+        }
+    };
+    let moduli = match moduli {
+        None => None,
+        Some((g, eb_hat, c, table)) => {
+            finite_positive(g).map_err(|m| bad(&format!("{table}.G"), m))?;
+            finite_positive(c).map_err(|m| bad(&format!("{table}.C"), m))?;
+            if !(eb_hat.is_finite() && eb_hat >= 0.0) {
+                return Err(bad(
+                    &format!("{table}.EB"),
+                    format!("{eb_hat} must be >= 0"),
+                ));
+            }
+            if velocity_scale == 0.0 {
+                return Err(bad(
+                    "flow.type",
+                    "cells need a shear or channel flow".into(),
+                ));
+            }
+            let es = mu_plasma * velocity_scale / g;
+            Some(Moduli {
+                g,
+                eb_hat,
+                c,
+                es,
+                eb: eb_hat * es,
+            })
+        }
+    };
+    if !file.cell.is_empty() && moduli.is_none() {
+        return Err(bad("membrane", "cells need [membrane] or [si]".into()));
+    }
+
+    Ok(moduli)
+}
+
+/// The sound speed: given, or Morris et al.'s rule with the membrane term.
+fn sound_speed(
+    file: &SceneFile,
+    (velocity_max, mu_plasma): (f64, f64),
+    body_force: [f64; 2],
+    moduli: &Option<Moduli>,
+    bad: Bad,
+) -> Result<f64> {
+    let (f, hgap, rho0) = (&file.fluid, file.domain.height, file.fluid.density);
+    let length_for_c = if file.cell.is_empty() {
+        match file.flow {
+            Flow::TaylorGreen { .. } => 1.0,
+            _ => hgap / 2.0,
+        }
+    } else {
+        1.0
+    };
+    let g_mag = (body_force[0].powi(2) + body_force[1].powi(2)).sqrt();
+    let sound_speed = match f.sound_speed {
+        Some(c) => {
+            finite_positive(c).map_err(|m| bad("fluid.sound_speed", m))?;
+            c
+        }
+        None => {
+            // Morris et al.'s rule, plus a membrane term: the pressure jump a
+            // stretched membrane carries scales with its stiffness dT/dλ = 2E_S over
+            // the cell radius, so c² ≥ 2 E_S / (ρ0 a δ) keeps it within δ too.
+            let c = physics::sound_speed(
+                velocity_max,
+                mu_plasma,
+                rho0,
+                length_for_c,
+                g_mag,
+                f.delta,
+            );
+            match (&moduli, file.cell.is_empty()) {
+                (Some(m), false) => c.max((2.0 * m.es / (rho0 * 1.0 * f.delta)).sqrt()),
+                _ => c,
+            }
+        }
+    };
+    if sound_speed == 0.0 {
+        return Err(bad(
+            "fluid.sound_speed",
+            "the flow has no speed or force to set it from; give sound_speed".into(),
+        ));
+    }
+
+    Ok(sound_speed)
+}
+
+/// `[run]`: times and the time step.
+fn check_run(file: &SceneFile, bad: Bad) -> Result<()> {
+    let run = &file.run;
+    finite_positive(run.until).map_err(|m| bad("run.until", m))?;
+    finite_positive(run.dt_safety).map_err(|m| bad("run.dt_safety", m))?;
+    if let Some(dt) = run.dt {
+        finite_positive(dt).map_err(|m| bad("run.dt", m))?;
+    }
+    if let Some(o) = run.observe_every {
+        finite_positive(o).map_err(|m| bad("run.observe_every", m))?;
+    }
+
     Ok(())
 }
 

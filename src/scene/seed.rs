@@ -266,23 +266,7 @@ pub fn rest_ring(nodes: &[[f64; 2]], eb: f64, first_id: u32) -> Ring {
 /// Build the initial state and the membrane rings of a scene.
 pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     let geo = geometry(scene);
-    let d = &scene.file.domain;
     let dx = scene.dx();
-    let rho0 = scene.file.fluid.density;
-    let nx = (d.length / dx).round() as i64;
-    let ny = (d.height / dx).round() as i64;
-    let layers = scene.wall_layers as i64;
-    let (ix0, ix1) = if d.periodic_x {
-        (0, nx)
-    } else {
-        (-layers, nx + layers)
-    };
-    let (iy0, iy1) = if d.periodic_y {
-        (0, ny)
-    } else {
-        (-layers, ny + layers)
-    };
-
     // Rings first, so their nodes get the low ids and the marker is id `first_id`.
     let mut pos = Vec::new();
     let mut kind = Vec::new();
@@ -298,22 +282,71 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
         }
         polys.push((spec.center, nodes));
     }
-
-    // Lattice sites: walls, and fluid sites with the cell they are inside (if
-    // any) and their distance to the nearest contour.
-    struct Site {
-        p: [f64; 2],
-        inside: Option<usize>,
-        near: Option<(usize, f64)>,
+    let (walls, sites) = lattice(scene, &geo, &polys);
+    for p in walls {
+        pos.push(p);
+        kind.push(Kind::Wall as u32);
     }
-    let mut sites = Vec::new();
+    let removed = make_room(&sites, &rings, dx);
+    for (s, gone) in sites.iter().zip(&removed) {
+        if !gone {
+            pos.push(s.p);
+            kind.push(if s.inside.is_some() {
+                Kind::Cytoplasm as u32
+            } else {
+                Kind::Plasma as u32
+            });
+        }
+    }
+    let relax_steps = scene.file.resolution.relax_steps;
+    if relax_steps > 0 {
+        relax(scene, &geo, &rings, &mut pos, &kind, relax_steps);
+    }
+    let n = pos.len();
+    let vel = (0..n).map(|i| initial_velocity(scene, pos[i], kind[i])).collect();
+    let state = State {
+        pos,
+        vel,
+        rho: vec![scene.file.fluid.density; n],
+        p: vec![0.0; n],
+        kind,
+        id: (0..n as u32).collect(),
+        time: 0.0,
+        step: 0,
+    };
+    (state, rings)
+}
+
+/// A fluid lattice site: where it is, the cell it is inside (if any) and its
+/// distance to the nearest contour within 2 dx.
+struct Site {
+    p: [f64; 2],
+    inside: Option<usize>,
+    near: Option<(usize, f64)>,
+}
+
+/// The lattice of the box and its wall layers: the wall sites (outside the
+/// fluid box or in a block), in lattice order, and the fluid sites with
+/// their cells. Walls are listed before the fluid in the state, as ever.
+fn lattice(
+    scene: &Scene,
+    geo: &Geometry,
+    polys: &[([f64; 2], Vec<[f64; 2]>)],
+) -> (Vec<[f64; 2]>, Vec<Site>) {
+    let d = &scene.file.domain;
+    let dx = scene.dx();
+    let nx = (d.length / dx).round() as i64;
+    let ny = (d.height / dx).round() as i64;
+    let layers = scene.wall_layers as i64;
+    let span = |n: i64, periodic: bool| if periodic { (0, n) } else { (-layers, n + layers) };
+    let ((ix0, ix1), (iy0, iy1)) = (span(nx, d.periodic_x), span(ny, d.periodic_y));
+    let (mut walls, mut sites) = (Vec::new(), Vec::new());
     for j in iy0..iy1 {
         for i in ix0..ix1 {
             let p = [(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx];
             let in_fluid_box = (0..nx).contains(&i) && (0..ny).contains(&j);
             if !in_fluid_box || in_block(scene, p) {
-                pos.push(p);
-                kind.push(Kind::Wall as u32);
+                walls.push(p);
                 continue;
             }
             let mut site = Site {
@@ -335,10 +368,14 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
             sites.push(site);
         }
     }
-    // Each ring replaces lattice sites next to it so that mass balances
-    // exactly: the cytoplasm plus half the nodes carry ρ0 A0, and the ring
-    // takes as many sites as it has nodes. The sites removed are those
-    // closest to the contour, on each side.
+    (walls, sites)
+}
+
+/// Each ring replaces lattice sites next to it so that mass balances
+/// exactly: the cytoplasm plus half the nodes carry ρ0 A0, and the ring
+/// takes as many sites as it has nodes. The sites removed are those
+/// closest to the contour, on each side. Returns which sites go.
+fn make_room(sites: &[Site], rings: &[Ring], dx: f64) -> Vec<bool> {
     let mut removed = vec![false; sites.len()];
     for (c, ring) in rings.iter().enumerate() {
         let inside_sites = sites.iter().filter(|s| s.inside == Some(c)).count() as i64;
@@ -371,67 +408,35 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
             }
         }
     }
-    for (s, gone) in sites.iter().zip(&removed) {
-        if !gone {
-            pos.push(s.p);
-            kind.push(if s.inside.is_some() {
-                Kind::Cytoplasm as u32
-            } else {
-                Kind::Plasma as u32
-            });
-        }
-    }
+    removed
+}
 
-    if scene.file.resolution.relax_steps > 0 {
-        relax(
-            scene,
-            &geo,
-            &rings,
-            &mut pos,
-            &kind,
-            scene.file.resolution.relax_steps,
-        );
-    }
-    let n = pos.len();
-    let mut vel = vec![[0.0; 2]; n];
+/// The starting velocity of a particle of `kind` at `p`: walls at their
+/// own speed (blocks and side walls at rest), the fluid in the flow's
+/// initial profile.
+fn initial_velocity(scene: &Scene, p: [f64; 2], kind: u32) -> [f64; 2] {
+    let d = &scene.file.domain;
     let [ub, ut] = scene.wall_velocity;
-    let h = d.height;
-    for i in 0..n {
-        let [x, y] = pos[i];
-        vel[i] = if kind[i] == Kind::Wall as u32 {
-            if in_block(scene, pos[i]) || (y > 0.0 && y < h) {
-                [0.0, 0.0]
-            } else if y < 0.0 {
-                [ub, 0.0]
-            } else {
-                [ut, 0.0]
-            }
+    let ([x, y], h) = (p, d.height);
+    if kind == Kind::Wall as u32 {
+        return if in_block(scene, p) || (y > 0.0 && y < h) {
+            [0.0, 0.0]
+        } else if y < 0.0 {
+            [ub, 0.0]
         } else {
-            match &scene.file.flow {
-                Flow::Shear { .. } => [ub + (ut - ub) * y / h, 0.0],
-                Flow::Channel { mean_velocity } => {
-                    [6.0 * mean_velocity * y * (h - y) / (h * h), 0.0]
-                }
-                Flow::TaylorGreen { amplitude } => {
-                    let (sx, cx) = (2.0 * PI * x / d.length).sin_cos();
-                    let (sy, cy) = (2.0 * PI * y / d.height).sin_cos();
-                    [-amplitude * cx * sy, amplitude * sx * cy]
-                }
-                Flow::Poiseuille { .. } | Flow::Couette { .. } | Flow::Rest { .. } => [0.0, 0.0],
-            }
+            [ut, 0.0]
         };
     }
-    let state = State {
-        pos,
-        vel,
-        rho: vec![rho0; n],
-        p: vec![0.0; n],
-        kind,
-        id: (0..n as u32).collect(),
-        time: 0.0,
-        step: 0,
-    };
-    (state, rings)
+    match &scene.file.flow {
+        Flow::Shear { .. } => [ub + (ut - ub) * y / h, 0.0],
+        Flow::Channel { mean_velocity } => [6.0 * mean_velocity * y * (h - y) / (h * h), 0.0],
+        Flow::TaylorGreen { amplitude } => {
+            let (sx, cx) = (2.0 * PI * x / d.length).sin_cos();
+            let (sy, cy) = (2.0 * PI * y / d.height).sin_cos();
+            [-amplitude * cx * sy, amplitude * sx * cy]
+        }
+        Flow::Poiseuille { .. } | Flow::Couette { .. } | Flow::Rest { .. } => [0.0, 0.0],
+    }
 }
 
 /// `resolution.relax_steps`: the seeded plasma and cytoplasm moved toward
