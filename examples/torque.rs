@@ -2,7 +2,7 @@
 //! angular acceleration each stage gives the body (membrane and cytoplasm) about its centroid, with
 //! the viscous term split by pair type and the pressure term by where it acts
 //! (membrane nodes or cytoplasm) and by the mean level's share and the
-//! departures' (`results/ring-torque.md`). A freely turning body in steady motion
+//! departures' (`results/rings/ring-torque.md`). A freely turning body in steady motion
 //! has a budget that sums to zero; a stage with a persistent one-signed share
 //! is a source or a sink of angular momentum.
 //! `cargo run --release --example torque -- cases/ring-circle.toml [key=value...]`

@@ -299,7 +299,10 @@ pub struct GpuBackend {
 }
 
 impl GpuBackend {
-    /// Upload a scene's initial state and build the pipelines of its Plan.
+    /// Upload a scene's initial state and build the pipelines of its Plan:
+    /// the parameters ([`gpu_params`]), the buffers ([`Buffers::new`]), the
+    /// pipelines with their bind groups, and the timer where the adapter
+    /// has timestamps.
     pub fn new(
         ctx: GpuContext,
         geo: Geometry,
@@ -308,156 +311,17 @@ impl GpuBackend {
         rings: &[Ring],
         state: &State,
     ) -> Result<GpuBackend> {
-        let dev = &ctx.device;
         let n = state.len() as u32;
         let grid = Grid::new(&geo, 2.0 * prm.h + plan.skin);
         let n_cells = grid.n[0] * grid.n[1];
         let mem = mem_nodes(rings);
-        let gp = GpuParams {
-            n,
-            n_membrane: mem.len() as u32,
-            cells_x: grid.n[0],
-            cells_y: grid.n[1],
-            periodic_x: geo.periodic_x as u32,
-            periodic_y: geo.periodic_y as u32,
-            bond_exclusion: prm.bond_exclusion,
-            // Must stay 0: the shaders OR it into `add_ds`'s operand (`opaque`).
-            zero: 0,
-            lo_x: grid.lo[0] as f32,
-            lo_y: grid.lo[1] as f32,
-            inv_side_x: grid.inv_side32()[0],
-            inv_side_y: grid.inv_side32()[1],
-            period_x: geo.length as f32,
-            period_y: geo.height as f32,
-            h: prm.h as f32,
-            support2: prm.support2 as f32,
-            mass: prm.mass as f32,
-            rho0: prm.rho0 as f32,
-            c: prm.c as f32,
-            background_pressure: prm.background_pressure as f32,
-            mu_plasma: prm.mu_plasma as f32,
-            mu_cytoplasm: prm.mu_cytoplasm as f32,
-            epsilon: prm.epsilon as f32,
-            epsilon_positive: prm.epsilon_positive as f32,
-            viscosity_central: u32::from(prm.viscosity_central),
-            // 0 unless the Plan has `shift` (A = 0, or a flow at rest).
-            shift_rate: prm.shift_rate as f32,
-            shift_velocity: prm.shift_velocity as u32,
-            w_dx: prm.w_dx as f32,
-            g_x: prm.g[0] as f32,
-            g_y: prm.g[1] as f32,
-            es: prm.es as f32,
-            c_skalak: prm.c_skalak as f32,
-            dt: plan.dt as f32,
-            mass_membrane: prm.mass_membrane as f32,
-            sort_every: plan.sort_every,
-            _pad_c: 0,
-        };
-        let usage = wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_SRC
-            | wgpu::BufferUsages::COPY_DST;
-        let v2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> {
-            v.iter().map(|a| [a[0] as f32, a[1] as f32]).collect()
-        };
-        // The rounding error of each f32 coordinate: the lo word of `pos_lo`.
-        let lo2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> {
-            v.iter()
-                .map(|a| {
-                    [
-                        (a[0] - a[0] as f32 as f64) as f32,
-                        (a[1] - a[1] as f32 as f64) as f32,
-                    ]
-                })
-                .collect()
-        };
-        let f1 = |v: &[f64]| -> Vec<f32> { v.iter().map(|&a| a as f32).collect() };
-        let init = |label: &str, bytes: &[u8]| {
-            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage,
-            })
-        };
-        let zeros = |label: &str, size: u64| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size.max(16),
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        let nn = n as u64;
-        // Digit counts per radix pass: 16 per block of keys.
+        let gp = gpu_params(&geo, &prm, &plan, &grid, n, mem.len() as u32);
         let num_blocks = n.div_ceil(SORT_BLOCK);
-        let counts_bytes = 16 * num_blocks as u64 * 4;
-        let mem_bytes: Vec<u8> = if mem.is_empty() {
-            vec![0u8; std::mem::size_of::<MemNode>()]
-        } else {
-            bytemuck::cast_slice(&mem).to_vec()
-        };
-        let storage = vec![
-            init("rbc.pos", bytemuck::cast_slice(&v2(&state.pos))),
-            init("rbc.vel", bytemuck::cast_slice(&v2(&state.vel))),
-            init("rbc.rho", bytemuck::cast_slice(&f1(&state.rho))),
-            init("rbc.prs", bytemuck::cast_slice(&f1(&state.p))),
-            init("rbc.kind", bytemuck::cast_slice(&state.kind)),
-            init("rbc.pid", bytemuck::cast_slice(&state.id)),
-            zeros("rbc.pos0", nn * 16),
-            zeros("rbc.vel0", nn * 8),
-            zeros("rbc.acc", nn * 8),
-            zeros("rbc.ghost", nn * 8),
-            zeros("rbc.keys", nn * 4),
-            zeros("rbc.order", nn * 4),
-            zeros("rbc.cell_start", n_cells as u64 * 4),
-            zeros("rbc.cell_end", n_cells as u64 * 4),
-            zeros("rbc.slots", nn * 4),
-            init("rbc.mem", &mem_bytes),
-            zeros("rbc.pos_s", nn * 8),
-            zeros("rbc.vel_s", nn * 8),
-            zeros("rbc.rho_s", nn * 4),
-            zeros("rbc.prs_s", nn * 4),
-            zeros("rbc.kind_s", nn * 4),
-            zeros("rbc.pid_s", nn * 4),
-            zeros("rbc.pos0_s", nn * 16),
-            zeros("rbc.vel0_s", nn * 8),
-            zeros("rbc.home", nn * 16),
-            zeros("rbc.home_s", nn * 16),
-            init("rbc.pos_lo", bytemuck::cast_slice(&lo2(&state.pos))),
-            zeros("rbc.pos_lo_s", nn * 8),
-            zeros("rbc.counts", counts_bytes),
-            // Only read when sorting less than every evaluation.
-            zeros(
-                "rbc.pos_sorted",
-                if plan.sort_every > 1 { nn * 8 } else { 8 },
-            ),
-            zeros("rbc.skin_guard", 4),
-        ];
-        let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("rbc.params"),
-            contents: bytemuck::bytes_of(&gp),
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        });
-        let saved = if plan.sort_every > 1 {
-            CARRIED
-                .iter()
-                .map(|&k| zeros("rbc.saved", storage[k].size()))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let bufs = Buffers {
-            params,
-            storage,
-            keys_tmp: zeros("rbc.keys_tmp", nn * 4),
-            order_tmp: zeros("rbc.order_tmp", nn * 4),
-            hist_odd: zeros("rbc.hist_odd", counts_bytes),
-            saved,
-        };
-
+        let bufs = Buffers::new(&ctx.device, state, &plan, &mem, (&gp, n_cells, num_blocks));
         let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, &mem)?;
-        let (sort_pipelines, sort_bgs) = sort_pipelines(dev, &bufs, n, n_cells, num_blocks);
-
-        let backend = GpuBackend {
+        let (sort_pipelines, sort_bgs) = sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks);
+        let timer = ctx.timestamps.then(|| Timer::new(&ctx));
+        let mut backend = GpuBackend {
             ctx,
             plan,
             prm: gp,
@@ -472,7 +336,7 @@ impl GpuBackend {
             step: state.step,
             seconds: 0.0,
             steps_run: 0,
-            timer: None,
+            timer,
             fusion: true,
             schedule: Schedule::default(),
             keys_fresh: Cell::new(false),
@@ -482,35 +346,7 @@ impl GpuBackend {
             saved_swapped: Cell::new(false),
             allowed_move: grid.allowed_move(prm.h),
         };
-        let mut backend = backend;
         backend.schedule = backend.make_schedule();
-        if backend.ctx.timestamps {
-            let dev = &backend.ctx.device;
-            let bytes = 2 * MAX_TIMED_PASSES as u64 * 8;
-            backend.timer = Some(Timer {
-                set: dev.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("rbc.timestamps"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count: 2 * MAX_TIMED_PASSES,
-                }),
-                resolve: dev.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("rbc.timestamps.resolve"),
-                    size: bytes,
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }),
-                read: dev.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("rbc.timestamps.read"),
-                    size: bytes,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }),
-                period_ns: backend.ctx.queue.get_timestamp_period() as f64,
-                labels: RefCell::new(Vec::new()),
-                ns: Vec::new(),
-                sampled: 0,
-            });
-        }
         backend.run_stages(&["wall_clock"]);
         Ok(backend)
     }
@@ -1352,5 +1188,205 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
             min_binding_size: None,
         },
         count: None,
+    }
+}
+
+/// The uniform parameters of every shader, in f32 where the shaders are.
+fn gpu_params(
+    geo: &Geometry,
+    prm: &Params,
+    plan: &Plan,
+    grid: &Grid,
+    n: u32,
+    n_membrane: u32,
+) -> GpuParams {
+    GpuParams {
+        n,
+        n_membrane,
+        cells_x: grid.n[0],
+        cells_y: grid.n[1],
+        periodic_x: geo.periodic_x as u32,
+        periodic_y: geo.periodic_y as u32,
+        bond_exclusion: prm.bond_exclusion,
+        // Must stay 0: the shaders OR it into `add_ds`'s operand (`opaque`).
+        zero: 0,
+        lo_x: grid.lo[0] as f32,
+        lo_y: grid.lo[1] as f32,
+        inv_side_x: grid.inv_side32()[0],
+        inv_side_y: grid.inv_side32()[1],
+        period_x: geo.length as f32,
+        period_y: geo.height as f32,
+        h: prm.h as f32,
+        support2: prm.support2 as f32,
+        mass: prm.mass as f32,
+        rho0: prm.rho0 as f32,
+        c: prm.c as f32,
+        background_pressure: prm.background_pressure as f32,
+        mu_plasma: prm.mu_plasma as f32,
+        mu_cytoplasm: prm.mu_cytoplasm as f32,
+        epsilon: prm.epsilon as f32,
+        epsilon_positive: prm.epsilon_positive as f32,
+        viscosity_central: u32::from(prm.viscosity_central),
+        // 0 unless the Plan has `shift` (A = 0, or a flow at rest).
+        shift_rate: prm.shift_rate as f32,
+        shift_velocity: prm.shift_velocity as u32,
+        w_dx: prm.w_dx as f32,
+        g_x: prm.g[0] as f32,
+        g_y: prm.g[1] as f32,
+        es: prm.es as f32,
+        c_skalak: prm.c_skalak as f32,
+        dt: plan.dt as f32,
+        mass_membrane: prm.mass_membrane as f32,
+        sort_every: plan.sort_every,
+        _pad_c: 0,
+    }
+}
+
+impl Buffers {
+    /// Every buffer of a run: the state uploaded (f32, with each
+    /// coordinate's rounding error as its low word), the scratch the stages
+    /// and the sort need, and the copies carried between sorts.
+    fn new(
+        dev: &wgpu::Device,
+        state: &State,
+        plan: &Plan,
+        mem: &[MemNode],
+        (gp, n_cells, num_blocks): (&GpuParams, u32, u32),
+    ) -> Buffers {
+        let n = state.len() as u32;
+        let usage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST;
+        let v2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> {
+            v.iter().map(|a| [a[0] as f32, a[1] as f32]).collect()
+        };
+        // The rounding error of each f32 coordinate: the lo word of `pos_lo`.
+        let lo2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> {
+            v.iter()
+                .map(|a| {
+                    [
+                        (a[0] - a[0] as f32 as f64) as f32,
+                        (a[1] - a[1] as f32 as f64) as f32,
+                    ]
+                })
+                .collect()
+        };
+        let f1 = |v: &[f64]| -> Vec<f32> { v.iter().map(|&a| a as f32).collect() };
+        let init = |label: &str, bytes: &[u8]| {
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            })
+        };
+        let zeros = |label: &str, size: u64| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let nn = n as u64;
+        // Digit counts per radix pass: 16 per block of keys.
+        let counts_bytes = 16 * num_blocks as u64 * 4;
+        let mem_bytes: Vec<u8> = if mem.is_empty() {
+            vec![0u8; std::mem::size_of::<MemNode>()]
+        } else {
+            bytemuck::cast_slice(mem).to_vec()
+        };
+        let storage = vec![
+            init("rbc.pos", bytemuck::cast_slice(&v2(&state.pos))),
+            init("rbc.vel", bytemuck::cast_slice(&v2(&state.vel))),
+            init("rbc.rho", bytemuck::cast_slice(&f1(&state.rho))),
+            init("rbc.prs", bytemuck::cast_slice(&f1(&state.p))),
+            init("rbc.kind", bytemuck::cast_slice(&state.kind)),
+            init("rbc.pid", bytemuck::cast_slice(&state.id)),
+            zeros("rbc.pos0", nn * 16),
+            zeros("rbc.vel0", nn * 8),
+            zeros("rbc.acc", nn * 8),
+            zeros("rbc.ghost", nn * 8),
+            zeros("rbc.keys", nn * 4),
+            zeros("rbc.order", nn * 4),
+            zeros("rbc.cell_start", n_cells as u64 * 4),
+            zeros("rbc.cell_end", n_cells as u64 * 4),
+            zeros("rbc.slots", nn * 4),
+            init("rbc.mem", &mem_bytes),
+            zeros("rbc.pos_s", nn * 8),
+            zeros("rbc.vel_s", nn * 8),
+            zeros("rbc.rho_s", nn * 4),
+            zeros("rbc.prs_s", nn * 4),
+            zeros("rbc.kind_s", nn * 4),
+            zeros("rbc.pid_s", nn * 4),
+            zeros("rbc.pos0_s", nn * 16),
+            zeros("rbc.vel0_s", nn * 8),
+            zeros("rbc.home", nn * 16),
+            zeros("rbc.home_s", nn * 16),
+            init("rbc.pos_lo", bytemuck::cast_slice(&lo2(&state.pos))),
+            zeros("rbc.pos_lo_s", nn * 8),
+            zeros("rbc.counts", counts_bytes),
+            // Only read when sorting less than every evaluation.
+            zeros(
+                "rbc.pos_sorted",
+                if plan.sort_every > 1 { nn * 8 } else { 8 },
+            ),
+            zeros("rbc.skin_guard", 4),
+        ];
+        let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("rbc.params"),
+            contents: bytemuck::bytes_of(gp),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let saved = if plan.sort_every > 1 {
+            CARRIED
+                .iter()
+                .map(|&k| zeros("rbc.saved", storage[k].size()))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Buffers {
+            params,
+            storage,
+            keys_tmp: zeros("rbc.keys_tmp", nn * 4),
+            order_tmp: zeros("rbc.order_tmp", nn * 4),
+            hist_odd: zeros("rbc.hist_odd", counts_bytes),
+            saved,
+        }
+    }
+}
+
+impl Timer {
+    /// The query set and buffers of the device timestamps.
+    fn new(ctx: &GpuContext) -> Timer {
+        let dev = &ctx.device;
+        let bytes = 2 * MAX_TIMED_PASSES as u64 * 8;
+        let buffer = |label, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Timer {
+            set: dev.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("rbc.timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2 * MAX_TIMED_PASSES,
+            }),
+            resolve: buffer(
+                "rbc.timestamps.resolve",
+                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            ),
+            read: buffer(
+                "rbc.timestamps.read",
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
+            period_ns: ctx.queue.get_timestamp_period() as f64,
+            labels: RefCell::new(Vec::new()),
+            ns: Vec::new(),
+            sampled: 0,
+        }
     }
 }

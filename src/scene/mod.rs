@@ -907,7 +907,8 @@ fn plasma_viscosity(f: &Fluid, velocity_scale: f64, bad: Bad) -> Result<f64> {
             if velocity_scale == 0.0 {
                 return Err(bad(
                     "fluid.reynolds",
-                    "this flow has no velocity scale before the viscosity is known; give viscosity".into(),
+                    "this flow has no velocity scale before the viscosity is known; give viscosity"
+                        .into(),
                 ));
             }
             rho0 * velocity_scale * 1.0 / re
@@ -976,11 +977,14 @@ fn drive(file: &SceneFile, nu: f64, bad: Bad) -> Result<([f64; 2], [f64; 2], f64
 }
 
 /// The membrane groups, from `[membrane]` or `[si]`, and the moduli they give.
-fn moduli(file: &SceneFile, mu_plasma: f64, velocity_scale: f64, bad: Bad) -> Result<Option<Moduli>> {
+fn moduli(
+    file: &SceneFile,
+    mu_plasma: f64,
+    velocity_scale: f64,
+    bad: Bad,
+) -> Result<Option<Moduli>> {
     let moduli = match (&file.membrane, &file.si) {
-        (Some(_), Some(_)) => {
-            return Err(bad("si", "give [membrane] or [si], not both".into()))
-        }
+        (Some(_), Some(_)) => return Err(bad("si", "give [membrane] or [si], not both".into())),
         (None, None) => None,
         (Some(m), None) => Some((m.g, m.eb, m.c, "membrane")),
         (None, Some(s)) => {
@@ -1062,14 +1066,8 @@ fn sound_speed(
             // Morris et al.'s rule, plus a membrane term: the pressure jump a
             // stretched membrane carries scales with its stiffness dT/dλ = 2E_S over
             // the cell radius, so c² ≥ 2 E_S / (ρ0 a δ) keeps it within δ too.
-            let c = physics::sound_speed(
-                velocity_max,
-                mu_plasma,
-                rho0,
-                length_for_c,
-                g_mag,
-                f.delta,
-            );
+            let c =
+                physics::sound_speed(velocity_max, mu_plasma, rho0, length_for_c, g_mag, f.delta);
             match (&moduli, file.cell.is_empty()) {
                 (Some(m), false) => c.max((2.0 * m.es / (rho0 * 1.0 * f.delta)).sqrt()),
                 _ => c,

@@ -303,7 +303,9 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
         relax(scene, &geo, &rings, &mut pos, &kind, relax_steps);
     }
     let n = pos.len();
-    let vel = (0..n).map(|i| initial_velocity(scene, pos[i], kind[i])).collect();
+    let vel = (0..n)
+        .map(|i| initial_velocity(scene, pos[i], kind[i]))
+        .collect();
     let state = State {
         pos,
         vel,
@@ -338,7 +340,13 @@ fn lattice(
     let nx = (d.length / dx).round() as i64;
     let ny = (d.height / dx).round() as i64;
     let layers = scene.wall_layers as i64;
-    let span = |n: i64, periodic: bool| if periodic { (0, n) } else { (-layers, n + layers) };
+    let span = |n: i64, periodic: bool| {
+        if periodic {
+            (0, n)
+        } else {
+            (-layers, n + layers)
+        }
+    };
     let ((ix0, ix1), (iy0, iy1)) = (span(nx, d.periodic_x), span(ny, d.periodic_y));
     let (mut walls, mut sites) = (Vec::new(), Vec::new());
     for j in iy0..iy1 {
