@@ -11,9 +11,14 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The pages checked: the README, every page in `docs/`, the scene format.
+/// The pages checked: the README, every page in `docs/`, the scene format,
+/// the results' index.
 fn pages() -> Vec<PathBuf> {
-    let mut out = vec![root().join("README.md"), root().join("cases/README.md")];
+    let mut out = vec![
+        root().join("README.md"),
+        root().join("cases/README.md"),
+        root().join("results/INDEX.md"),
+    ];
     let mut docs: Vec<PathBuf> = std::fs::read_dir(root().join("docs"))
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -198,6 +198,9 @@ pub struct Summary {
     pub scene: String,
     /// Scene file.
     pub source: String,
+    /// The `--set` overrides the scene was loaded with, in order: with
+    /// `source` and `build`, what reproduces the run.
+    pub overrides: Vec<String>,
     /// Backend name.
     pub backend: String,
     /// Adapter or CPU description.
@@ -724,6 +727,7 @@ fn summarize(
         build: crate::BuildInfo::this(),
         scene: scene.file.name.clone(),
         source: scene.source.clone(),
+        overrides: scene.overrides.clone(),
         backend: p.backend,
         adapter: p.adapter,
         particles: last.len(),
