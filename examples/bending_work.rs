@@ -16,14 +16,15 @@
 use rbc_sph::cpu::bending::bending;
 use rbc_sph::scene::seed::{rest_ring, ring_nodes};
 use rbc_sph::scene::{CellSpec, Shape};
+use rbc_sph::state::{dvec2, DVec2};
 use rbc_sph::state::{Geometry, Ring};
 use std::f64::consts::TAU;
 
 /// Bending forces (E_B as the ring has it) at `pos`.
-fn forces(ring: &Ring, pos: &[[f64; 2]]) -> Vec<[f64; 2]> {
+fn forces(ring: &Ring, pos: &[DVec2]) -> Vec<DVec2> {
     let free = Geometry::unbounded();
     let slots: Vec<u32> = (0..pos.len() as u32).collect();
-    let mut f = vec![[0.0; 2]; pos.len()];
+    let mut f = vec![DVec2::ZERO; pos.len()];
     // Unit mass: the accelerations are the forces.
     bending(&free, std::slice::from_ref(ring), &slots, pos, 1.0, &mut f);
     f
@@ -32,11 +33,11 @@ fn forces(ring: &Ring, pos: &[[f64; 2]]) -> Vec<[f64; 2]> {
 fn main() {
     let n = 96;
     let phi = |k: usize| TAU * k as f64 / n as f64;
-    let circle = |m: f64, e: f64| -> Vec<[f64; 2]> {
+    let circle = |m: f64, e: f64| -> Vec<DVec2> {
         (0..n)
             .map(|k| {
                 let r = 1.0 + e * (m * phi(k)).cos();
-                [r * phi(k).cos(), r * phi(k).sin()]
+                dvec2(r * phi(k).cos(), r * phi(k).sin())
             })
             .collect()
     };
@@ -77,14 +78,14 @@ fn main() {
             ],
         )
     };
-    let at = |al: f64, be: f64| -> Vec<[f64; 2]> {
+    let at = |al: f64, be: f64| -> Vec<DVec2> {
         (0..n)
             .map(|k| {
                 let (a, b) = field(k);
-                [
+                dvec2(
                     rest[k][0] + al * a[0] + be * b[0],
                     rest[k][1] + al * a[1] + be * b[1],
-                ]
+                )
             })
             .collect()
     };

@@ -35,6 +35,7 @@ use rbc_sph::analysis::{cell_shape, ring_polygon, CellTracker};
 use rbc_sph::cpu::{bending::bending, skalak::skalak};
 use rbc_sph::params::Params;
 use rbc_sph::scene::{seed, Flow};
+use rbc_sph::state::{dvec2, DVec2};
 use rbc_sph::state::{Geometry, Ring};
 use rbc_sph::Scene;
 use std::f64::consts::PI;
@@ -65,7 +66,7 @@ struct Opts {
 
 /// The symmetric 2×2 regularized Stokeslet, summed over the x-shifts, as
 /// (xx, xy, yy), without the 1/(4πμ).
-fn kernel(r: [f64; 2], eps2: f64, shifts: &[f64]) -> [f64; 3] {
+fn kernel(r: DVec2, eps2: f64, shifts: &[f64]) -> [f64; 3] {
     let mut k = [0.0; 3];
     for s in shifts {
         let (x, y) = (r[0] - s, r[1]);
@@ -78,8 +79,8 @@ fn kernel(r: [f64; 2], eps2: f64, shifts: &[f64]) -> [f64; 3] {
     k
 }
 
-fn apply(k: [f64; 3], f: [f64; 2]) -> [f64; 2] {
-    [k[0] * f[0] + k[1] * f[1], k[1] * f[0] + k[2] * f[1]]
+fn apply(k: [f64; 3], f: DVec2) -> DVec2 {
+    dvec2(k[0] * f[0] + k[1] * f[1], k[1] * f[0] + k[2] * f[1])
 }
 
 /// Gauss-Jordan inverse with partial pivoting of a dense `n × n` matrix.
@@ -123,7 +124,7 @@ struct Stokes {
     over_4pi_mu: f64,
     eps2: f64,
     shifts: Vec<f64>,
-    walls: Vec<[f64; 2]>,
+    walls: Vec<DVec2>,
     /// Inverse of the walls' self-influence (2M × 2M).
     wall_inv: Vec<f64>,
 }
@@ -140,7 +141,7 @@ impl Stokes {
         } else {
             let m = (length / l0).round() as usize;
             let ds = length / m as f64;
-            let row = |y: f64| (0..m).map(move |i| [(i as f64 + 0.5) * ds, y]);
+            let row = |y: f64| (0..m).map(move |i| dvec2((i as f64 + 0.5) * ds, y));
             let shifts = (-o.images..=o.images).map(|p| p as f64 * length).collect();
             (shifts, row(0.0).chain(row(height)).collect::<Vec<_>>())
         };
@@ -148,7 +149,7 @@ impl Stokes {
         let mut mat = vec![0.0; n * n];
         for (i, a) in walls.iter().enumerate() {
             for (j, b) in walls.iter().enumerate() {
-                let k = kernel([a[0] - b[0], a[1] - b[1]], eps2, &shifts);
+                let k = kernel(dvec2(a[0] - b[0], a[1] - b[1]), eps2, &shifts);
                 mat[2 * i * n + 2 * j] = k[0];
                 mat[2 * i * n + 2 * j + 1] = k[1];
                 mat[(2 * i + 1) * n + 2 * j] = k[1];
@@ -168,7 +169,7 @@ impl Stokes {
 
     /// The walls' Stokeslet forces that cancel, at the walls' points, the
     /// disturbance of node forces `f` (`kw`: each node's kernels to the walls).
-    fn wall_forces(&self, kw: &[Vec<[f64; 3]>], f: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    fn wall_forces(&self, kw: &[Vec<[f64; 3]>], f: &[DVec2]) -> Vec<DVec2> {
         let m = self.walls.len();
         let mut on_walls = vec![0.0; 2 * m];
         for (i, row) in kw.iter().enumerate() {
@@ -183,19 +184,19 @@ impl Stokes {
             .map(|j| {
                 let row = |r: usize| &self.wall_inv[r * 2 * m..(r + 1) * 2 * m];
                 let dot = |r: &[f64]| -> f64 { r.iter().zip(&on_walls).map(|(a, b)| a * b).sum() };
-                [-dot(row(2 * j)), -dot(row(2 * j + 1))]
+                dvec2(-dot(row(2 * j)), -dot(row(2 * j + 1)))
             })
             .collect()
     }
 
     /// Each node's kernels to the walls (used both ways: the kernel is
     /// symmetric).
-    fn wall_kernels(&self, pos: &[[f64; 2]]) -> Vec<Vec<[f64; 3]>> {
+    fn wall_kernels(&self, pos: &[DVec2]) -> Vec<Vec<[f64; 3]>> {
         pos.par_iter()
             .map(|p| {
                 self.walls
                     .iter()
-                    .map(|w| kernel([p[0] - w[0], p[1] - w[1]], self.eps2, &self.shifts))
+                    .map(|w| kernel(dvec2(p[0] - w[0], p[1] - w[1]), self.eps2, &self.shifts))
                     .collect()
             })
             .collect()
@@ -203,20 +204,20 @@ impl Stokes {
 
     /// The Stokeslets of forces `f` at points `at`, summed at `x` (without
     /// the 1/(4πμ)).
-    fn stokeslets_at(&self, x: [f64; 2], at: &[[f64; 2]], f: &[[f64; 2]]) -> [f64; 2] {
-        let mut u = [0.0, 0.0];
+    fn stokeslets_at(&self, x: DVec2, at: &[DVec2], f: &[DVec2]) -> DVec2 {
+        let mut u = dvec2(0.0, 0.0);
         for (q, fq) in at.iter().zip(f) {
             let v = apply(
-                kernel([x[0] - q[0], x[1] - q[1]], self.eps2, &self.shifts),
+                kernel(dvec2(x[0] - q[0], x[1] - q[1]), self.eps2, &self.shifts),
                 *fq,
             );
-            u = [u[0] + v[0], u[1] + v[1]];
+            u = dvec2(u[0] + v[0], u[1] + v[1]);
         }
         u
     }
 
     /// Velocities of the nodes at `pos` under forces `f`.
-    fn velocity(&self, pos: &[[f64; 2]], f: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    fn velocity(&self, pos: &[DVec2], f: &[DVec2]) -> Vec<DVec2> {
         let kw = self.wall_kernels(pos);
         let fw = self.wall_forces(&kw, f);
         pos.par_iter()
@@ -225,12 +226,12 @@ impl Stokes {
                 let mut u = self.stokeslets_at(*p, pos, f);
                 for (k, fq) in kw[i].iter().zip(&fw) {
                     let v = apply(*k, *fq);
-                    u = [u[0] + v[0], u[1] + v[1]];
+                    u = dvec2(u[0] + v[0], u[1] + v[1]);
                 }
-                [
+                dvec2(
                     self.k * (p[1] - self.mid) + self.over_4pi_mu * u[0],
                     self.over_4pi_mu * u[1],
-                ]
+                )
             })
             .collect()
     }
@@ -246,13 +247,13 @@ struct Membrane<'a> {
 
 impl Membrane<'_> {
     /// Spring and bending forces at `pos`.
-    fn forces(&self, pos: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    fn forces(&self, pos: &[DVec2]) -> Vec<DVec2> {
         let (rings, prm, free, slots) = (self.rings, self.prm, &self.free, &self.slots[..]);
-        let mut acc = vec![[0.0; 2]; pos.len()];
+        let mut acc = vec![DVec2::ZERO; pos.len()];
         skalak(free, rings, slots, pos, prm, &mut acc);
         bending(free, rings, slots, pos, prm.mass_membrane, &mut acc);
         acc.iter()
-            .map(|a| [a[0] * prm.mass_membrane, a[1] * prm.mass_membrane])
+            .map(|a| dvec2(a[0] * prm.mass_membrane, a[1] * prm.mass_membrane))
             .collect()
     }
 }
@@ -326,7 +327,7 @@ fn simulate(o: &Opts, print: bool) -> Result<(CellTracker, f64), Box<dyn std::er
     let started = std::time::Instant::now();
     let ring = &compact[0];
     let n = ring.len();
-    let observe = |step: u64, pos: &[[f64; 2]], tracker: &mut CellTracker| {
+    let observe = |step: u64, pos: &[DVec2], tracker: &mut CellTracker| {
         let t = step as f64 * dt;
         let shape = cell_shape(ring, &pos[..n]);
         tracker.observe(t, &shape, free);
@@ -347,14 +348,14 @@ fn simulate(o: &Opts, print: bool) -> Result<(CellTracker, f64), Box<dyn std::er
     observe(0, &pos, &mut tracker);
     for step in 1..=steps {
         let u1 = flow.velocity(&pos, &membrane.forces(&pos));
-        let half: Vec<[f64; 2]> = pos
+        let half: Vec<DVec2> = pos
             .iter()
             .zip(&u1)
-            .map(|(p, u)| [p[0] + 0.5 * dt * u[0], p[1] + 0.5 * dt * u[1]])
+            .map(|(p, u)| dvec2(p[0] + 0.5 * dt * u[0], p[1] + 0.5 * dt * u[1]))
             .collect();
         let u2 = flow.velocity(&half, &membrane.forces(&half));
         for (p, u) in pos.iter_mut().zip(&u2) {
-            *p = [p[0] + dt * u[0], p[1] + dt * u[1]];
+            *p = dvec2(p[0] + dt * u[0], p[1] + dt * u[1]);
         }
         if step % every == 0 || step == steps {
             observe(step, &pos, &mut tracker);
@@ -460,7 +461,7 @@ mod tests {
         let fw = flow.wall_forces(&flow.wall_kernels(&pos), &f);
         let (mut left, mut cancelled) = (0.0f64, 0.0f64);
         for pair in flow.walls.windows(2).filter(|w| w[0][1] == w[1][1]) {
-            let x = [0.5 * (pair[0][0] + pair[1][0]), pair[0][1]];
+            let x = dvec2(0.5 * (pair[0][0] + pair[1][0]), pair[0][1]);
             let from_cell = flow.stokeslets_at(x, &pos, &f);
             let from_walls = flow.stokeslets_at(x, &flow.walls, &fw);
             let total = [from_cell[0] + from_walls[0], from_cell[1] + from_walls[1]];

@@ -20,6 +20,7 @@ mod common;
 use rbc_sph::cpu::{bending, density, eos, pressure, skalak, viscosity, wall};
 use rbc_sph::physics::{skalak_tension, ETA2_OVER_H2};
 use rbc_sph::state::Kind;
+use rbc_sph::state::{dvec2, DVec2};
 
 /// Names of the budget's entries, in order.
 const NAMES: [&str; 19] = [
@@ -58,9 +59,9 @@ fn budget(x: &common::Sample) -> Vec<[f64; 19]> {
     density::density(&nb, &s.pos, &s.kind, prm, &mut s.rho);
     eos::eos(&s.rho, &s.kind, prm, &mut s.p);
     wall::wall_pressure(&nb, &s.pos, &s.kind, prm, &mut s.rho, &mut s.p);
-    let mut a_sk = vec![[0.0; 2]; n];
+    let mut a_sk = vec![DVec2::ZERO; n];
     skalak::skalak(geo, rings, &slots, &s.pos, prm, &mut a_sk);
-    let mut a_b = vec![[0.0; 2]; n];
+    let mut a_b = vec![DVec2::ZERO; n];
     bending::bending(geo, rings, &slots, &s.pos, prm.mass_membrane, &mut a_b);
     let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
@@ -88,15 +89,15 @@ fn budget(x: &common::Sample) -> Vec<[f64; 19]> {
         for (k, d) in poly.iter().enumerate() {
             let i = slots[ring.first_id as usize + k] as usize;
             let d = [d[0] - c[0], d[1] - c[1]];
-            let dot = |f: [f64; 2]| (d[0] * f[0] + d[1] * f[1]) * mi / per;
+            let dot = |f: DVec2| (d[0] * f[0] + d[1] * f[1]) * mi / per;
             v[1] += dot(a_sk[i]);
             v[2] += dot(a_b[i]);
             // Node inertia: m (v(t) - v(t - Δt)) / Δt.
             let i0 = slots0[ring.first_id as usize + k] as usize;
-            v[15] += dot([
+            v[15] += dot(dvec2(
                 (s.vel[i][0] - x.before.vel[i0][0]) / x.dt,
                 (s.vel[i][1] - x.before.vel[i0][1]) / x.dt,
-            ]);
+            ));
             let pi = s.p[i] / (s.rho[i] * s.rho[i]);
             let ri = pressure::artificial_r(s.p[i], s.rho[i], prm);
             let bonded = bonds.get(s.id[i] as usize);
@@ -109,7 +110,7 @@ fn budget(x: &common::Sample) -> Vec<[f64; 19]> {
                 let class = s.kind[j] as usize; // plasma, cytoplasm, membrane, wall
                 let mj = prm.mass_of(s.kind[j]);
                 // Morris' viscous pair (eq. 2.15), as the stage sums it.
-                let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
+                let vij = ghost[i] - ghost[j];
                 let base = mj * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
                     / (s.rho[i] * s.rho[j] * (r2 + eta2));
                 let av = viscosity::pair_acceleration(
@@ -133,7 +134,7 @@ fn budget(x: &common::Sample) -> Vec<[f64; 19]> {
                     0.0
                 };
                 let g = -mj * q.dwdr / r2.sqrt();
-                let ap = |t: f64| dot([g * t * q.r[0], g * t * q.r[1]]);
+                let ap = |t: f64| dot(dvec2(g * t * q.r[0], g * t * q.r[1]));
                 v[7 + class] += ap(pressure::pair_term(pi, ri, pj, rj, q.w, prm));
                 v[11] += ap(pi);
                 v[12] += ap(pj);

@@ -15,6 +15,7 @@ use rbc_sph::params::Params;
 use rbc_sph::physics::ETA2_OVER_H2;
 use rbc_sph::scene::seed;
 use rbc_sph::state::Kind;
+use rbc_sph::state::{dvec2, DVec2};
 
 /// Per cell: `[Ω, viscosity, skalak, bending, pressure, body-body viscous,
 /// body-outside viscous, pressure on membrane nodes from outside, pressure on
@@ -34,13 +35,13 @@ fn budget(
         ghost,
     } = common::sorted(geo, prm, state);
     let n = s.len();
-    let mut a_visc = vec![[0.0; 2]; n];
+    let mut a_visc = vec![DVec2::ZERO; n];
     viscosity::viscosity(&nb, &s.pos, &ghost, &s.rho, &s.kind, prm, &mut a_visc);
-    let mut a_sk = vec![[0.0; 2]; n];
+    let mut a_sk = vec![DVec2::ZERO; n];
     skalak::skalak(geo, rings, &slots, &s.pos, prm, &mut a_sk);
-    let mut a_b = vec![[0.0; 2]; n];
+    let mut a_b = vec![DVec2::ZERO; n];
     bending::bending(geo, rings, &slots, &s.pos, prm.mass_membrane, &mut a_b);
-    let mut a_p = vec![[0.0; 2]; n];
+    let mut a_p = vec![DVec2::ZERO; n];
     let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
     pressure::pressure(
         &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, &mut a_p,
@@ -52,7 +53,7 @@ fn budget(
             .map(|k| slots[ring.first_id as usize + k] as usize)
             .collect();
         let poly = rbc_sph::analysis::ring_polygon(geo, ring, &slots, &s);
-        let mut c = [0.0, 0.0];
+        let mut c = DVec2::ZERO;
         for p in &poly {
             c[0] += p[0] / poly.len() as f64;
             c[1] += p[1] / poly.len() as f64;
@@ -61,10 +62,10 @@ fn budget(
             let d = geo.delta(s.pos[i], c);
             s.kind[i] == Kind::Membrane as u32 && nodes.contains(&i)
                 || s.kind[i] == Kind::Cytoplasm as u32
-                    && seed::inside(&poly, [c[0] + d[0], c[1] + d[1]])
+                    && seed::inside(&poly, dvec2(c[0] + d[0], c[1] + d[1]))
         };
         let body: Vec<bool> = (0..n).map(inside).collect();
-        let cross = |d: [f64; 2], a: [f64; 2]| d[0] * a[1] - d[1] * a[0];
+        let cross = |d: DVec2, a: DVec2| d[0] * a[1] - d[1] * a[0];
         let (mut i_mom, mut l_mom) = (0.0, 0.0);
         let mut t = [0.0; 4];
         for i in 0..n {
@@ -95,7 +96,7 @@ fn budget(
                     return;
                 }
                 let j = q.j as usize;
-                let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
+                let vij = ghost[i] - ghost[j];
                 let base = prm.mass_of(s.kind[j]) * (prm.mu(s.kind[i]) + prm.mu(s.kind[j]))
                     / (s.rho[i] * s.rho[j] * (r2 + eta2));
                 let a = viscosity::pair_acceleration(
@@ -142,7 +143,7 @@ fn budget(
                 let full = pressure::pair_term(pi, ri, pj, rj, q.w, prm);
                 let level = p_mean / (s.rho[i] * s.rho[i]) + p_mean / (s.rho[j] * s.rho[j]);
                 let g = -prm.mass_of(s.kind[j]) * q.dwdr / r2.sqrt();
-                let torque = |term: f64| mi * cross(d, [g * term * q.r[0], g * term * q.r[1]]);
+                let torque = |term: f64| mi * cross(d, dvec2(g * term * q.r[0], g * term * q.r[1]));
                 tp[usize::from(s.kind[i] != mem)] += torque(full);
                 tp[2] += torque(level);
                 tp[3] += torque(full - level);

@@ -4,6 +4,7 @@
 use crate::physics::three_point_curvature;
 use crate::scene::seed::{inside, perimeter_area};
 use crate::scene::{Flow, Scene};
+use crate::state::{dvec2, DVec2};
 use crate::state::{Geometry, Kind, Ring, State};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -36,16 +37,16 @@ pub fn couette_exact(y: f64, t: f64, v0: f64, l: f64, nu: f64) -> f64 {
 
 /// The exact velocity of a validation flow at `(x, y, t)`, with its reference speed;
 /// `None` for flows without one.
-pub fn exact_velocity(scene: &Scene, p: [f64; 2], t: f64) -> Option<([f64; 2], f64)> {
+pub fn exact_velocity(scene: &Scene, p: DVec2, t: f64) -> Option<(DVec2, f64)> {
     let l = scene.file.domain.height;
     let nu = scene.nu();
     match scene.file.flow {
         Flow::Poiseuille { body_force } => Some((
-            [poiseuille_exact(p[1], t, body_force, l, nu), 0.0],
+            dvec2(poiseuille_exact(p[1], t, body_force, l, nu), 0.0),
             body_force * l * l / (8.0 * nu),
         )),
         Flow::Couette { wall_velocity } => Some((
-            [couette_exact(p[1], t, wall_velocity, l, nu), 0.0],
+            dvec2(couette_exact(p[1], t, wall_velocity, l, nu), 0.0),
             wall_velocity,
         )),
         Flow::TaylorGreen { amplitude } => {
@@ -53,7 +54,7 @@ pub fn exact_velocity(scene: &Scene, p: [f64; 2], t: f64) -> Option<([f64; 2], f
             let u = amplitude * (-8.0 * PI * PI * nu * t / (lx * lx)).exp();
             let (sx, cx) = (2.0 * PI * p[0] / lx).sin_cos();
             let (sy, cy) = (2.0 * PI * p[1] / lx).sin_cos();
-            Some(([-u * cx * sy, u * sx * cy], u))
+            Some((dvec2(-u * cx * sy, u * sx * cy), u))
         }
         _ => None,
     }
@@ -184,7 +185,7 @@ pub struct CellShape {
     /// `ΔP / P0`.
     pub perimeter_change: f64,
     /// Centroid (unwrapped near the marker node).
-    pub centroid: [f64; 2],
+    pub centroid: DVec2,
     /// Major-axis angle to `x`, degrees in `(-90, 90]`.
     pub inclination_deg: f64,
     /// `L / B` from node extents along the principal axes.
@@ -194,7 +195,7 @@ pub struct CellShape {
     /// Angle of the marker node about the centroid, radians.
     pub marker_angle: f64,
     /// Offsets of the nodes from the centroid, in ring order (node 0 is the marker).
-    pub node_offsets: Vec<[f64; 2]>,
+    pub node_offsets: Vec<DVec2>,
     /// Longest segment over its rest length.
     pub max_stretch: f64,
     /// Node index (in the ring) where that segment starts.
@@ -212,7 +213,7 @@ pub struct CellShape {
 }
 
 /// The nodes of a ring, unwrapped into one continuous polygon starting at node 0.
-pub fn ring_polygon(geo: &Geometry, ring: &Ring, slots: &[u32], s: &State) -> Vec<[f64; 2]> {
+pub fn ring_polygon(geo: &Geometry, ring: &Ring, slots: &[u32], s: &State) -> Vec<DVec2> {
     let n = ring.len();
     let mut out = Vec::with_capacity(n);
     let mut prev = s.pos[slots[ring.first_id as usize] as usize];
@@ -220,14 +221,14 @@ pub fn ring_polygon(geo: &Geometry, ring: &Ring, slots: &[u32], s: &State) -> Ve
     for k in 1..n {
         let p = s.pos[slots[ring.first_id as usize + k] as usize];
         let d = geo.delta(p, prev);
-        prev = [prev[0] + d[0], prev[1] + d[1]];
+        prev = dvec2(prev[0] + d[0], prev[1] + d[1]);
         out.push(prev);
     }
     out
 }
 
 /// Measure a cell's shape.
-pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
+pub fn cell_shape(ring: &Ring, poly: &[DVec2]) -> CellShape {
     let n = poly.len();
     let (perimeter, area) = perimeter_area(poly);
     // Centroid and second moments of the polygon (Green's theorem).
@@ -295,12 +296,12 @@ pub fn cell_shape(ring: &Ring, poly: &[[f64; 2]]) -> CellShape {
         perimeter,
         area_change: area / ring.area0 - 1.0,
         perimeter_change: perimeter / ring.perimeter0 - 1.0,
-        centroid: [cx, cy],
+        centroid: dvec2(cx, cy),
         inclination_deg: theta_deg,
         aspect_ratio: l / b,
         taylor_deformation: (l - b) / (l + b),
         marker_angle: (m[1] - cy).atan2(m[0] - cx),
-        node_offsets: poly.iter().map(|q| [q[0] - cx, q[1] - cy]).collect(),
+        node_offsets: poly.iter().map(|q| dvec2(q.x - cx, q.y - cy)).collect(),
         max_stretch,
         max_stretch_node,
         parachute_depth: if rear_axis < f64::MAX {
@@ -364,7 +365,7 @@ pub fn density_error_regions(
     s: &State,
 ) -> Option<DensityErrorRegions> {
     use crate::cpu::grid::{cell_ranges, gather, sort, Grid};
-    let nodes: Vec<[f64; 2]> = (0..s.len())
+    let nodes: Vec<DVec2> = (0..s.len())
         .filter(|&i| s.kind[i] == Kind::Membrane as u32)
         .map(|i| s.pos[i])
         .collect();
@@ -405,19 +406,19 @@ pub fn density_error_regions(
 
 /// Fluid particles on the wrong side of a membrane: cytoplasm outside every
 /// cell plus plasma inside one.
-pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
-    let boxes: Vec<([f64; 2], [f64; 2], [f64; 2])> = polys
+pub fn leakage(geo: &Geometry, polys: &[Vec<DVec2>], s: &State) -> usize {
+    let boxes: Vec<(DVec2, DVec2, DVec2)> = polys
         .iter()
         .map(|p| {
-            let lo = [
-                p.iter().map(|q| q[0]).fold(f64::MAX, f64::min),
-                p.iter().map(|q| q[1]).fold(f64::MAX, f64::min),
-            ];
-            let hi = [
-                p.iter().map(|q| q[0]).fold(f64::MIN, f64::max),
-                p.iter().map(|q| q[1]).fold(f64::MIN, f64::max),
-            ];
-            (lo, hi, [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0])
+            let lo = dvec2(
+                p.iter().map(|q| q.x).fold(f64::MAX, f64::min),
+                p.iter().map(|q| q.y).fold(f64::MAX, f64::min),
+            );
+            let hi = dvec2(
+                p.iter().map(|q| q.x).fold(f64::MIN, f64::max),
+                p.iter().map(|q| q.y).fold(f64::MIN, f64::max),
+            );
+            (lo, hi, (lo + hi) / 2.0)
         })
         .collect();
     let mut count = 0;
@@ -429,7 +430,7 @@ pub fn leakage(geo: &Geometry, polys: &[Vec<[f64; 2]>], s: &State) -> usize {
         let mut is_in = false;
         for (poly, (lo, hi, c)) in polys.iter().zip(&boxes) {
             let d = geo.delta(s.pos[i], *c);
-            let q = [c[0] + d[0], c[1] + d[1]];
+            let q = *c + d;
             if q[0] >= lo[0] && q[0] <= hi[0] && q[1] >= lo[1] && q[1] <= hi[1] && inside(poly, q) {
                 is_in = true;
                 break;
@@ -484,7 +485,7 @@ pub struct Observation {
     /// Mean over all nodes of their elliptic phases relative to the axis.
     pub phase: f64,
     /// Centroid, unwrapped across the periodic seam.
-    pub centroid: [f64; 2],
+    pub centroid: DVec2,
     /// `L/B`.
     pub aspect: f64,
     /// `ΔP / P0`.
@@ -540,7 +541,7 @@ impl CellTracker {
             Some(prev) => prev + wrap_to(th - prev, PI),
         };
         let (st, ct) = theta.sin_cos();
-        let rel = shape.node_offsets.iter().map(|&[dx, dy]| {
+        let rel = shape.node_offsets.iter().map(|&DVec2 { x: dx, y: dy }| {
             let (u, w) = (dx * ct + dy * st, -dx * st + dy * ct);
             (w * shape.aspect_ratio).atan2(u)
         });
@@ -556,7 +557,7 @@ impl CellTracker {
             None => shape.centroid,
             Some(prev) => {
                 let d = geo.delta(shape.centroid, prev.centroid);
-                [prev.centroid[0] + d[0], prev.centroid[1] + d[1]]
+                dvec2(prev.centroid[0] + d[0], prev.centroid[1] + d[1])
             }
         };
         let n = self.phases.len().max(1) as f64;
@@ -747,11 +748,11 @@ impl CellTracker {
     }
 
     /// Centroid velocity over the later half.
-    pub fn velocity(&self) -> [f64; 2] {
-        [
+    pub fn velocity(&self) -> DVec2 {
+        dvec2(
             self.late_slope(|r| r.centroid[0]),
             self.late_slope(|r| r.centroid[1]),
-        ]
+        )
     }
 
     /// `"tumbling"` when the axis turned through 180°, `"tank-treading"` when the

@@ -4,6 +4,7 @@
 //! Equation numbers refer to the paper (*A particle model of erythrocytes*); corrections follow
 //! `docs/physics.md`.
 
+use crate::state::{dvec2, DVec2};
 use std::f64::consts::PI;
 
 /// Normalisation of the 2D cubic spline, `σ = 10 / (7π)` (eq. 2.13).
@@ -95,7 +96,7 @@ pub fn skalak_stiffness(lambda: f64, es: f64, c: f64) -> f64 {
 /// (paper §2.5). Nodes run counter-clockwise; the sign follows docs/physics.md §5:
 /// `κ > 0` where the membrane is concave (the dimple), `κ < 0` where convex.
 #[inline]
-pub fn three_point_curvature(p0: [f64; 2], p1: [f64; 2], p2: [f64; 2]) -> f64 {
+pub fn three_point_curvature(p0: DVec2, p1: DVec2, p2: DVec2) -> f64 {
     let a = [p1[0] - p0[0], p1[1] - p0[1]];
     let b = [p2[0] - p1[0], p2[1] - p1[1]];
     let c = [p2[0] - p0[0], p2[1] - p0[1]];
@@ -114,11 +115,11 @@ pub const EVANS_FUNG: [f64; 3] = [0.207, 2.002, -1.122];
 /// counter-clockwise: `x = cos φ`, `y = 0.5 sin φ (c0 + c1 x² + c2 x⁴)`.
 /// With `x = cos φ`, `√(1 - x²) = |sin φ|`, so this covers both halves of eq. 2.5.
 #[inline]
-pub fn evans_fung_point(phi: f64) -> [f64; 2] {
+pub fn evans_fung_point(phi: f64) -> DVec2 {
     let x = phi.cos();
     let [c0, c1, c2] = EVANS_FUNG;
     let x2 = x * x;
-    [x, 0.5 * phi.sin() * (c0 + c1 * x2 + c2 * x2 * x2)]
+    dvec2(x, 0.5 * phi.sin() * (c0 + c1 * x2 + c2 * x2 * x2))
 }
 
 /// Bending stiffness factor `c_b` for the Δt limit `0.2 √(m l0³ / (c_b E_B))`:
@@ -210,7 +211,7 @@ mod tests {
     fn curvature_of_circle_is_minus_one_over_r() {
         // CCW circle of radius 2 is convex everywhere: κ = -1/R.
         let r = 2.0;
-        let p = |t: f64| [r * t.cos(), r * t.sin()];
+        let p = |t: f64| dvec2(r * t.cos(), r * t.sin());
         let k = three_point_curvature(p(0.0), p(0.1), p(0.2));
         assert!((k + 1.0 / r).abs() < 1e-12, "κ = {k}");
     }
@@ -219,7 +220,7 @@ mod tests {
     fn evans_fung_geometry() {
         // Perimeter 4.9285 a and area 0.8910 a² to 0.1 % (docs/physics.md §5).
         let n = 200_000;
-        let pts: Vec<[f64; 2]> = (0..n)
+        let pts: Vec<DVec2> = (0..n)
             .map(|i| evans_fung_point(2.0 * PI * i as f64 / n as f64))
             .collect();
         let (mut per, mut area) = (0.0, 0.0);

@@ -1,6 +1,7 @@
 //! The particle state both backends step: structure-of-arrays, in any order,
 //! each particle carrying its permanent `id`. Membrane rings refer to ids.
 
+pub use glam::{dvec2, DVec2};
 use serde::{Deserialize, Serialize};
 
 /// What a particle is. Stored as `u32` so the same array goes to the GPU.
@@ -66,31 +67,30 @@ impl Geometry {
 
     /// Minimum-image difference `a - b`.
     #[inline]
-    pub fn delta(&self, a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-        let mut dx = a[0] - b[0];
-        let mut dy = a[1] - b[1];
+    pub fn delta(&self, a: DVec2, b: DVec2) -> DVec2 {
+        let mut d = a - b;
         if self.periodic_x {
-            dx -= self.length * (dx / self.length).round();
+            d.x -= self.length * (d.x / self.length).round();
         }
         if self.periodic_y {
-            dy -= self.height * (dy / self.height).round();
+            d.y -= self.height * (d.y / self.height).round();
         }
-        [dx, dy]
+        d
     }
 
     /// Put a position back into the periodic box.
     #[inline]
-    pub fn wrap(&self, mut p: [f64; 2]) -> [f64; 2] {
+    pub fn wrap(&self, mut p: DVec2) -> DVec2 {
         if self.periodic_x {
-            p[0] -= self.length * (p[0] / self.length).floor();
-            if p[0] >= self.length {
-                p[0] -= self.length;
+            p.x -= self.length * (p.x / self.length).floor();
+            if p.x >= self.length {
+                p.x -= self.length;
             }
         }
         if self.periodic_y {
-            p[1] -= self.height * (p[1] / self.height).floor();
-            if p[1] >= self.height {
-                p[1] -= self.height;
+            p.y -= self.height * (p.y / self.height).floor();
+            if p.y >= self.height {
+                p.y -= self.height;
             }
         }
         p
@@ -129,9 +129,9 @@ impl Ring {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct State {
     /// Positions.
-    pub pos: Vec<[f64; 2]>,
+    pub pos: Vec<DVec2>,
     /// Velocities (walls: their prescribed velocity).
-    pub vel: Vec<[f64; 2]>,
+    pub vel: Vec<DVec2>,
     /// Densities.
     pub rho: Vec<f64>,
     /// Pressures.

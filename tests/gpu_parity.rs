@@ -14,6 +14,7 @@ use rbc_sph::gpu::{GpuBackend, GpuContext};
 use rbc_sph::params::Params;
 use rbc_sph::plan::Plan;
 use rbc_sph::scene::{seed, Scene};
+use rbc_sph::state::{dvec2, DVec2};
 use rbc_sph::state::{Geometry, Kind, Ring, State};
 
 /// Relative tolerance of the float stages: f32 sums of ~20 neighbours carry
@@ -88,7 +89,7 @@ fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
             s.vel[i][0] + 0.01 * (1.7 * t).sin(),
             s.vel[i][1] + 0.01 * (2.3 * t).cos(),
         ];
-        s.vel[i] = [v[0] as f32 as f64, v[1] as f32 as f64];
+        s.vel[i] = dvec2(v[0] as f32 as f64, v[1] as f32 as f64);
     }
     assert_ne!(
         s.len() % 64,
@@ -100,9 +101,9 @@ fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
 
 /// `p` wrapped into the periodic box and rounded to f32, as both paths see it
 /// (a node just below 0 wraps to just below L, which f32 rounds to L).
-fn in_box_f32(geo: &Geometry, p: [f64; 2]) -> [f64; 2] {
+fn in_box_f32(geo: &Geometry, p: DVec2) -> DVec2 {
     let q = geo.wrap(p);
-    geo.wrap([q[0] as f32 as f64, q[1] as f32 as f64])
+    geo.wrap(dvec2(q[0] as f32 as f64, q[1] as f32 as f64))
 }
 
 /// The scene's geometry, parameters and a GPU backend holding `s0`.
@@ -133,7 +134,7 @@ fn flat2(v: &[[f32; 2]]) -> Vec<f64> {
     v.iter().flat_map(|a| [a[0] as f64, a[1] as f64]).collect()
 }
 
-fn flat2d(v: &[[f64; 2]]) -> Vec<f64> {
+fn flat2d(v: &[DVec2]) -> Vec<f64> {
     v.iter().flat_map(|a| [a[0], a[1]]).collect()
 }
 
@@ -155,8 +156,8 @@ fn every_stage_matches_its_cpu_twin() {
         ranges.start.iter().zip(&ranges.end).any(|(a, b)| a == b),
         "the input must leave some cells empty"
     );
-    let pos: Vec<[f64; 2]> = grid::gather(&order, &s0.pos);
-    let vel: Vec<[f64; 2]> = grid::gather(&order, &s0.vel);
+    let pos: Vec<DVec2> = grid::gather(&order, &s0.pos);
+    let vel: Vec<DVec2> = grid::gather(&order, &s0.vel);
     let kind: Vec<u32> = grid::gather(&order, &s0.kind);
     let id: Vec<u32> = grid::gather(&order, &s0.id);
     assert_eq!(gpu.read_u32("pid"), id, "gathered ids");
@@ -175,7 +176,7 @@ fn every_stage_matches_its_cpu_twin() {
     let e = rel_err(&grho.iter().map(|&x| x as f64).collect::<Vec<_>>(), &rho);
     assert!(e < TOL, "density: {e:e}");
 
-    let mut ghost = vec![[0.0; 2]; pos.len()];
+    let mut ghost = vec![DVec2::ZERO; pos.len()];
     wall::wall_velocity(&nb, &pos, &vel, &kind, &mut ghost);
     gpu.run_stages(&["wall_velocity"]);
     let (_, gghost, _, _) = gpu.read_fields();
@@ -183,7 +184,7 @@ fn every_stage_matches_its_cpu_twin() {
     assert!(e < TOL, "wall_velocity: {e:e}");
 
     // The GPU continues from its own f32 density; the CPU from its f64 one.
-    let mut acc = vec![[0.0; 2]; pos.len()];
+    let mut acc = vec![DVec2::ZERO; pos.len()];
     viscosity::viscosity(&nb, &pos, &ghost, &rho, &kind, &prm, &mut acc);
     gpu.run_stages(&["viscosity"]);
     let (gacc_v, _, _, _) = gpu.read_fields();
@@ -218,7 +219,7 @@ fn every_stage_matches_its_cpu_twin() {
             step: 0,
         };
         for p in s.pos.iter_mut() {
-            *p = [p[0] as f32 as f64, p[1] as f32 as f64];
+            *p = dvec2(p[0] as f32 as f64, p[1] as f32 as f64);
         }
         pos_d = s.pos.clone();
         let b = gpu_backend(geo, prm, Plan::new(&scene, &rings, &s, &geo), &rings, &s);
@@ -234,7 +235,7 @@ fn every_stage_matches_its_cpu_twin() {
         };
         (in_cpu_order(&a1), in_cpu_order(&a2))
     };
-    let mut fs = vec![[0.0; 2]; pos.len()];
+    let mut fs = vec![DVec2::ZERO; pos.len()];
     skalak::skalak(&geo, &rings, &slots, &pos_d, &prm, &mut fs);
     let e = rel_err(&flat2(&gpu_d.0), &flat2d(&fs));
     assert!(
@@ -242,7 +243,7 @@ fn every_stage_matches_its_cpu_twin() {
         "skalak must act on the deformed ring"
     );
     assert!(e < TOL, "skalak: {e:e}");
-    let mut fb = vec![[0.0; 2]; pos.len()];
+    let mut fb = vec![DVec2::ZERO; pos.len()];
     bending::bending(&geo, &rings, &slots, &pos_d, prm.mass_membrane, &mut fb);
     let e = rel_err(&added(&gpu_d.0, &gpu_d.1), &flat2d(&fb));
     assert!(
@@ -264,7 +265,7 @@ fn every_stage_matches_its_cpu_twin() {
     assert!(e < 10.0 * TOL, "eos + wall_pressure: {e:e} (p = p0[(ρ/ρ0)^7 - 1] amplifies the f32 density error 7·c²/p-scale)");
     let e = rel_err(&grho2.iter().map(|&x| x as f64).collect::<Vec<_>>(), &rho_w);
     assert!(e < TOL, "wall densities: {e:e}");
-    let mut accp = vec![[0.0; 2]; pos.len()];
+    let mut accp = vec![DVec2::ZERO; pos.len()];
     pressure::pressure(
         &nb,
         &pos,
@@ -302,9 +303,9 @@ fn central_viscosity_matches_its_cpu_twin() {
     let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
     assert!(prm.viscosity_central);
     let (s, nb) = sorted_with_density(&geo, &prm, &s0);
-    let mut ghost = vec![[0.0; 2]; s.len()];
+    let mut ghost = vec![DVec2::ZERO; s.len()];
     wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
-    let mut acc = vec![[0.0; 2]; s.len()];
+    let mut acc = vec![DVec2::ZERO; s.len()];
     viscosity::viscosity(&nb, &s.pos, &ghost, &s.rho, &s.kind, &prm, &mut acc);
     gpu.run_stages(&["sort", "density", "wall_velocity", "viscosity"]);
     let (gacc, _, _, _) = gpu.read_fields();
@@ -327,7 +328,7 @@ fn background_pressure_matches_its_cpu_twin() {
         s.p.iter().any(|&p| p < 0.0),
         "p_b = -20 must leave negative pressures for the artificial stress"
     );
-    let mut acc = vec![[0.0; 2]; s.len()];
+    let mut acc = vec![DVec2::ZERO; s.len()];
     pressure::pressure(
         &nb,
         &s.pos,
@@ -361,12 +362,12 @@ fn cpu_shift(
     prm: &Params,
     plan: &Plan,
     s0: &State,
-) -> (State, Vec<[f64; 2]>, Vec<[f64; 2]>) {
+) -> (State, Vec<DVec2>, Vec<DVec2>) {
     let (mut s, nb) = sorted_with_density(geo, prm, s0);
     eos::eos(&s.rho, &s.kind, prm, &mut s.p);
     wall::wall_pressure(&nb, &s.pos, &s.kind, prm, &mut s.rho, &mut s.p);
-    let mut d = vec![[0.0; 2]; s.len()];
-    let mut a = vec![[0.0; 2]; s.len()];
+    let mut d = vec![DVec2::ZERO; s.len()];
+    let mut a = vec![DVec2::ZERO; s.len()];
     shift::shift(
         &nb, &s.pos, &s.vel, &s.rho, &s.kind, prm, plan.dt, &mut d, &mut a,
     );
@@ -390,7 +391,7 @@ fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
     // and the seeded ring give it its largest values): the pressure sum's
     // cancellation, so its tolerance.
     assert!(e < 10.0 * TOL, "shift: {e:e}");
-    let moved = |k: Kind| (0..s.len()).any(|i| s.kind[i] == k as u32 && d[i] != [0.0, 0.0]);
+    let moved = |k: Kind| (0..s.len()).any(|i| s.kind[i] == k as u32 && d[i] != DVec2::ZERO);
     assert!(moved(Kind::Plasma), "plasma round the hole must shift");
     assert!(
         !moved(Kind::Membrane) && !moved(Kind::Wall),
@@ -410,7 +411,7 @@ fn shift_velocity_is_exact_for_a_linear_field_and_matches_its_gpu_twin() {
     let (scene, mut s0, rings) =
         hostile_scene_with(&["fluid.shifting=5", "fluid.shift_velocity=true"]);
     let dx = scene.dx();
-    let field = |p: [f64; 2]| [0.7 * p[1] + 0.1, -0.4 * p[1] + 0.05];
+    let field = |p: DVec2| dvec2(0.7 * p[1] + 0.1, -0.4 * p[1] + 0.05);
     for i in 0..s0.len() {
         let k = s0.kind[i];
         if k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32 {
@@ -419,7 +420,10 @@ fn shift_velocity_is_exact_for_a_linear_field_and_matches_its_gpu_twin() {
                 x as f64 / (1u64 << 24) as f64 - 0.5
             };
             let y = (s0.pos[i][1] + 0.3 * dx * u(7)).clamp(0.0, 4.0);
-            s0.pos[i] = in_box_f32(&seed::geometry(&scene), [s0.pos[i][0] + 0.3 * dx * u(3), y]);
+            s0.pos[i] = in_box_f32(
+                &seed::geometry(&scene),
+                dvec2(s0.pos[i][0] + 0.3 * dx * u(3), y),
+            );
         }
         if k != Kind::Wall as u32 {
             s0.vel[i] = field(s0.pos[i]);
@@ -632,7 +636,7 @@ fn body_force_predict_and_correct_match() {
     let (mut s0, rings) = seed::seed(&scene);
     for (i, v) in s0.vel.iter_mut().enumerate() {
         if s0.kind[i] != Kind::Wall as u32 {
-            *v = [(0.3 * (i as f64 * 0.7).sin()) as f32 as f64, 0.0];
+            *v = dvec2((0.3 * (i as f64 * 0.7).sin()) as f32 as f64, 0.0);
         }
     }
     let prm = Params::new(&scene);
@@ -648,9 +652,9 @@ fn body_force_predict_and_correct_match() {
     let mut rho = grid::gather(&order, &s0.rho);
     let nb = Neighbors::build(&g, &ranges, &pos, prm.h);
     density::density(&nb, &pos, &kind, &prm, &mut rho);
-    let mut ghost = vec![[0.0; 2]; pos.len()];
+    let mut ghost = vec![DVec2::ZERO; pos.len()];
     wall::wall_velocity(&nb, &pos, &vel, &kind, &mut ghost);
-    let mut acc = vec![[0.0; 2]; pos.len()];
+    let mut acc = vec![DVec2::ZERO; pos.len()];
     viscosity::viscosity(&nb, &pos, &ghost, &rho, &kind, &prm, &mut acc);
     let before = acc.clone();
     body_force::body_force(&kind, &prm, &mut acc);
@@ -684,7 +688,7 @@ fn body_force_predict_and_correct_match() {
         * pos
             .iter()
             .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
-    let close = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+    let close = |a: &[DVec2], b: &[DVec2]| {
         a.iter().zip(b).all(|(x, y)| {
             let d = geo.delta(*x, *y);
             d[0].abs() <= ulp && d[1].abs() <= ulp

@@ -6,6 +6,7 @@ use rbc_sph::cpu::{bending::bending, skalak::skalak};
 use rbc_sph::params::Params;
 use rbc_sph::scene::seed::{perimeter_area, rest_ring, ring_nodes};
 use rbc_sph::scene::{CellSpec, Scene, Shape};
+use rbc_sph::state::{dvec2, DVec2};
 use rbc_sph::state::{Geometry, Ring};
 
 fn spec(nodes: u32) -> CellSpec {
@@ -44,10 +45,10 @@ fn params() -> Params {
 }
 
 /// Spring and bending accelerations (times mass = forces) of a ring at `pos`.
-fn forces(ring: &Ring, pos: &[[f64; 2]], prm: &Params) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+fn forces(ring: &Ring, pos: &[DVec2], prm: &Params) -> (Vec<DVec2>, Vec<DVec2>) {
     let slots: Vec<u32> = (0..pos.len() as u32).collect();
-    let mut fs = vec![[0.0; 2]; pos.len()];
-    let mut fb = vec![[0.0; 2]; pos.len()];
+    let mut fs = vec![DVec2::ZERO; pos.len()];
+    let mut fb = vec![DVec2::ZERO; pos.len()];
     skalak(
         &geo(),
         std::slice::from_ref(ring),
@@ -66,8 +67,8 @@ fn forces(ring: &Ring, pos: &[[f64; 2]], prm: &Params) -> (Vec<[f64; 2]>, Vec<[f
     );
     let m = prm.mass_membrane;
     (
-        fs.iter().map(|a| [a[0] * m, a[1] * m]).collect(),
-        fb.iter().map(|a| [a[0] * m, a[1] * m]).collect(),
+        fs.iter().map(|a| dvec2(a[0] * m, a[1] * m)).collect(),
+        fb.iter().map(|a| dvec2(a[0] * m, a[1] * m)).collect(),
     )
 }
 
@@ -110,15 +111,15 @@ fn bending_groups_have_zero_net_force_and_torque() {
     let rest = ring_nodes(&spec(96));
     let ring = rest_ring(&rest, 0.0112, 0);
     // A deformed ring: every node displaced by a smooth and a rough field.
-    let pos: Vec<[f64; 2]> = rest
+    let pos: Vec<DVec2> = rest
         .iter()
         .enumerate()
         .map(|(k, p)| {
             let t = k as f64;
-            [
+            dvec2(
                 p[0] + 0.01 * (0.3 * t).sin() + 0.002 * (2.1 * t).cos(),
                 p[1] + 0.015 * (0.2 * t).cos(),
-            ]
+            )
         })
         .collect();
     let (fs, fb) = forces(&ring, &pos, &prm);
@@ -156,16 +157,16 @@ fn displaced_node_is_pushed_back() {
         for sign in [1.0, -1.0] {
             let d = 0.1 * ring.l0[k] * sign;
             let mut pos = rest.clone();
-            pos[k] = [pos[k][0] + d * outward[0], pos[k][1] + d * outward[1]];
+            pos[k] = dvec2(pos[k][0] + d * outward[0], pos[k][1] + d * outward[1]);
             let (fs, fb) = forces(&ring, &pos, &prm);
-            let along = |f: [f64; 2]| (f[0] * outward[0] + f[1] * outward[1]) * sign;
+            let along = |f: DVec2| (f[0] * outward[0] + f[1] * outward[1]) * sign;
             assert!(
                 along(fb[k]) < 0.0,
                 "bending at node {k}, sign {sign}: {:?}",
                 fb[k]
             );
             assert!(
-                along([fs[k][0] + fb[k][0], fs[k][1] + fb[k][1]]) < 0.0,
+                along(dvec2(fs[k][0] + fb[k][0], fs[k][1] + fb[k][1])) < 0.0,
                 "total at node {k}, sign {sign}"
             );
         }
@@ -185,11 +186,11 @@ fn bending_stiffness_per_mode_is_e_b_m2_m2_minus_1_over_r4() {
     let prm = params();
     let (n, r, eb, eps) = (96usize, 0.9, 0.0112, 1e-6);
     let phi = |k: usize| std::f64::consts::TAU * k as f64 / n as f64;
-    let circle = |m: f64, e: f64| -> Vec<[f64; 2]> {
+    let circle = |m: f64, e: f64| -> Vec<DVec2> {
         (0..n)
             .map(|k| {
                 let rr = r + e * (m * phi(k)).cos();
-                [4.0 + rr * phi(k).cos(), 2.0 + rr * phi(k).sin()]
+                dvec2(4.0 + rr * phi(k).cos(), 2.0 + rr * phi(k).sin())
             })
             .collect()
     };
@@ -223,12 +224,15 @@ fn ring_across_the_seam_feels_the_same_forces() {
     let prm = params();
     let rest = ring_nodes(&spec(48));
     let ring = rest_ring(&rest, 0.0112, 0);
-    let pos: Vec<[f64; 2]> = rest
+    let pos: Vec<DVec2> = rest
         .iter()
         .enumerate()
-        .map(|(k, p)| [p[0] + 0.01 * (0.7 * k as f64).sin(), p[1]])
+        .map(|(k, p)| dvec2(p[0] + 0.01 * (0.7 * k as f64).sin(), p[1]))
         .collect();
-    let shifted: Vec<[f64; 2]> = pos.iter().map(|p| geo().wrap([p[0] - 4.0, p[1]])).collect();
+    let shifted: Vec<DVec2> = pos
+        .iter()
+        .map(|p| geo().wrap(dvec2(p[0] - 4.0, p[1])))
+        .collect();
     let (fs, fb) = forces(&ring, &pos, &prm);
     let (gs, gb) = forces(&ring, &shifted, &prm);
     for k in 0..pos.len() {
@@ -265,7 +269,7 @@ fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
     let p = vec![0.01 * prm.rho0 * prm.c * prm.c; pos.len()]; // a 1 % density excess
     let centre = [4.0, 2.0];
     let outward = |k: u32| -> (f64, f64) {
-        let mut acc = vec![[0.0; 2]; pos.len()];
+        let mut acc = vec![DVec2::ZERO; pos.len()];
         pressure(
             &nb,
             &pos,
@@ -348,7 +352,7 @@ fn in_fluid_the_bonded_pairs_balance_a_uniform_pressure_that_their_exclusion_lea
         .iter()
         .fold([0.0, 0.0], |a, q| [a[0] + q[0] / m, a[1] + q[1] / m]);
     let level_tension = |k: u32| {
-        let mut acc = vec![[0.0; 2]; n];
+        let mut acc = vec![DVec2::ZERO; n];
         let bonds = bonds_of(&rings, k);
         pressure(
             &nb, &s.pos, &rho, &p, &s.kind, &s.id, &bonds, &prm, &mut acc,

@@ -4,6 +4,7 @@
 //! (Jeffery's orbit). Each must give back the rate it was made with.
 
 use rbc_sph::analysis::{cell_shape, CellTracker};
+use rbc_sph::state::{dvec2, DVec2};
 use rbc_sph::state::{Geometry, Ring};
 use std::f64::consts::PI;
 
@@ -22,13 +23,13 @@ fn geo() -> Geometry {
 
 /// Node k of an ellipse with semi-axes (a, b), material phase shifted by `phi`,
 /// axis at angle `theta`, centred at (50, 50). Node 0 is the marker.
-fn ellipse(a: f64, b: f64, phi: f64, theta: f64) -> Vec<[f64; 2]> {
+fn ellipse(a: f64, b: f64, phi: f64, theta: f64) -> Vec<DVec2> {
     (0..N)
         .map(|k| {
             let s = phi + 2.0 * PI * k as f64 / N as f64;
             let (u, w) = (a * s.cos(), b * s.sin());
             let (st, ct) = theta.sin_cos();
-            [50.0 + u * ct - w * st, 50.0 + u * st + w * ct]
+            dvec2(50.0 + u * ct - w * st, 50.0 + u * st + w * ct)
         })
         .collect()
 }
@@ -81,7 +82,7 @@ fn tank_treading_rate_of_an_elongated_ellipse() {
 /// angle `theta`, node 0 at arc length `s0` from the tip (centred at 50, 50):
 /// an inextensible membrane treading round a fixed shape, every node at one
 /// tangential speed. Returns the nodes and the perimeter.
-fn ellipse_by_arc(a: f64, b: f64, s0: f64, theta: f64) -> (Vec<[f64; 2]>, f64) {
+fn ellipse_by_arc(a: f64, b: f64, s0: f64, theta: f64) -> (Vec<DVec2>, f64) {
     // Arc length against the parametric angle ψ, tabulated (trapezoids).
     const M: usize = 20_000;
     let speed = |psi: f64| (a * a * psi.sin().powi(2) + b * b * psi.cos().powi(2)).sqrt();
@@ -105,7 +106,7 @@ fn ellipse_by_arc(a: f64, b: f64, s0: f64, theta: f64) -> (Vec<[f64; 2]>, f64) {
         .map(|k| {
             let psi = psi_at(s0 + perimeter * k as f64 / N as f64);
             let (u, w) = (a * psi.cos(), b * psi.sin());
-            [50.0 + u * ct - w * st, 50.0 + u * st + w * ct]
+            dvec2(50.0 + u * ct - w * st, 50.0 + u * st + w * ct)
         })
         .collect();
     (nodes, perimeter)
@@ -402,11 +403,11 @@ fn axial_thickness_and_rim_curvature_of_an_ellipse() {
 
 /// Particles at rest at the given places, of the given kinds, each with the
 /// given density error `ρ/ρ0 - 1`.
-fn state_of(parts: &[([f64; 2], rbc_sph::state::Kind, f64)], rho0: f64) -> rbc_sph::state::State {
+fn state_of(parts: &[(DVec2, rbc_sph::state::Kind, f64)], rho0: f64) -> rbc_sph::state::State {
     let n = parts.len();
     rbc_sph::state::State {
         pos: parts.iter().map(|p| p.0).collect(),
-        vel: vec![[0.0; 2]; n],
+        vel: vec![DVec2::ZERO; n],
         rho: parts.iter().map(|p| rho0 * (1.0 + p.2)).collect(),
         p: vec![0.0; n],
         kind: parts.iter().map(|p| p.1 as u32).collect(),
@@ -430,15 +431,15 @@ fn density_error_by_region_sorts_particles_by_their_distance_to_the_membrane() {
     let (h, rho0) = (scene.h, scene.file.fluid.density);
     let len = geo.length;
     // (position, kind, density error): the two nodes sit beside the seam at x = 0.
-    let parts: [([f64; 2], Kind, f64); 8] = [
-        ([0.05, 2.0], Kind::Membrane, 0.010),
-        ([0.05, 2.0 + 0.5 * h], Kind::Membrane, -0.002),
-        ([len - 1.5 * h + 0.05, 2.0], Kind::Plasma, 0.030), // 1.5h across the seam
-        ([0.05 + 1.9 * h, 2.0], Kind::Cytoplasm, -0.020),
-        ([0.05 + 2.1 * h, 2.0 - 0.1 * h], Kind::Plasma, -0.050), // just past 2h
-        ([len - 2.2 * h + 0.05, 2.0], Kind::Plasma, 0.004),      // past 2h across the seam
-        ([4.0, 2.0], Kind::Cytoplasm, 0.040),
-        ([4.0, 0.0], Kind::Wall, 0.500),
+    let parts: [(DVec2, Kind, f64); 8] = [
+        (dvec2(0.05, 2.0), Kind::Membrane, 0.010),
+        (dvec2(0.05, 2.0 + 0.5 * h), Kind::Membrane, -0.002),
+        (dvec2(len - 1.5 * h + 0.05, 2.0), Kind::Plasma, 0.030), // 1.5h across the seam
+        (dvec2(0.05 + 1.9 * h, 2.0), Kind::Cytoplasm, -0.020),
+        (dvec2(0.05 + 2.1 * h, 2.0 - 0.1 * h), Kind::Plasma, -0.050), // just past 2h
+        (dvec2(len - 2.2 * h + 0.05, 2.0), Kind::Plasma, 0.004),      // past 2h across the seam
+        (dvec2(4.0, 2.0), Kind::Cytoplasm, 0.040),
+        (dvec2(4.0, 0.0), Kind::Wall, 0.500),
     ];
     let s = state_of(&parts, rho0);
     let e = |k: usize| (s.rho[k] / rho0 - 1.0).abs();
@@ -476,12 +477,12 @@ fn rms_density_error_is_over_the_moving_particles() {
     let scene = Scene::load(std::path::Path::new("cases/shear-coarse.toml"), &[]).unwrap();
     let geo = seed::geometry(&scene);
     let rho0 = scene.file.fluid.density;
-    let parts: [([f64; 2], Kind, f64); 5] = [
-        ([1.0, 1.0], Kind::Plasma, 0.02),
-        ([2.0, 1.0], Kind::Cytoplasm, -0.01),
-        ([3.0, 1.0], Kind::Membrane, 0.01),
-        ([4.0, 1.0], Kind::Plasma, -0.02),
-        ([4.0, 0.0], Kind::Wall, 0.5),
+    let parts: [(DVec2, Kind, f64); 5] = [
+        (dvec2(1.0, 1.0), Kind::Plasma, 0.02),
+        (dvec2(2.0, 1.0), Kind::Cytoplasm, -0.01),
+        (dvec2(3.0, 1.0), Kind::Membrane, 0.01),
+        (dvec2(4.0, 1.0), Kind::Plasma, -0.02),
+        (dvec2(4.0, 0.0), Kind::Wall, 0.5),
     ];
     let s = state_of(&parts, rho0);
     let m = flow_metrics(&scene, &geo, &s);

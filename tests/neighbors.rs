@@ -11,13 +11,14 @@ use rbc_sph::params::Params;
 use rbc_sph::physics::{kernel_dwdr, kernel_w, ETA2_OVER_H2};
 use rbc_sph::scene::{seed, Scene};
 use rbc_sph::state::Kind;
+use rbc_sph::state::{dvec2, DVec2};
 
 /// Particles sorted into the grid, with a velocity field that has some shape.
 struct Sample {
     prm: Params,
     g: Grid,
-    pos: Vec<[f64; 2]>,
-    vel: Vec<[f64; 2]>,
+    pos: Vec<DVec2>,
+    vel: Vec<DVec2>,
     kind: Vec<u32>,
     id: Vec<u32>,
     nb: Neighbors,
@@ -43,7 +44,10 @@ fn sample(toml: &str, overrides: &[&str]) -> Sample {
     let pos = grid::gather(&order, &pos);
     let kind = grid::gather(&order, &st.kind);
     let id = grid::gather(&order, &st.id);
-    let vel = pos.iter().map(|p| [p[1].sin(), 0.3 * p[0].cos()]).collect();
+    let vel = pos
+        .iter()
+        .map(|p| dvec2(p[1].sin(), 0.3 * p[0].cos()))
+        .collect();
     let mut nb = Neighbors::default();
     nb.rebuild(&g, &grid::cell_ranges(&g, &keys), &pos, Some(&kind), prm.h);
     Sample {
@@ -59,15 +63,15 @@ fn sample(toml: &str, overrides: &[&str]) -> Sample {
 
 /// Densities, viscous accelerations, densities with the walls' from
 /// `wall_pressure`, pressures and pressure accelerations of the CPU stages.
-type Sums = (Vec<f64>, Vec<[f64; 2]>, Vec<f64>, Vec<f64>, Vec<[f64; 2]>);
+type Sums = (Vec<f64>, Vec<DVec2>, Vec<f64>, Vec<f64>, Vec<DVec2>);
 
 fn stages(s: &Sample) -> Sums {
     let n = s.pos.len();
     let mut rho = vec![s.prm.rho0; n];
     density::density(&s.nb, &s.pos, &s.kind, &s.prm, &mut rho);
-    let mut ghost = vec![[0.0; 2]; n];
+    let mut ghost = vec![DVec2::ZERO; n];
     wall::wall_velocity(&s.nb, &s.pos, &s.vel, &s.kind, &mut ghost);
-    let mut visc = vec![[0.0; 2]; n];
+    let mut visc = vec![DVec2::ZERO; n];
     viscosity::viscosity(&s.nb, &s.pos, &ghost, &rho, &s.kind, &s.prm, &mut visc);
     let mut p = vec![0.0; n];
     eos::eos(&rho, &s.kind, &s.prm, &mut p);
@@ -77,7 +81,7 @@ fn stages(s: &Sample) -> Sums {
     for (k, v) in p.iter_mut().enumerate() {
         *v += if k % 3 == 0 { -0.5 } else { 0.2 };
     }
-    let mut acc = vec![[0.0; 2]; n];
+    let mut acc = vec![DVec2::ZERO; n];
     pressure::pressure(
         &s.nb,
         &s.pos,
@@ -95,18 +99,18 @@ fn stages(s: &Sample) -> Sums {
 /// The same sums over every pair from each side, by a direct grid walk and
 /// the kernel functions, from the densities and pressures the stages gave
 /// (the wall stages are not under test here).
-fn direct(s: &Sample, sums: &Sums) -> (Vec<f64>, Vec<[f64; 2]>, Vec<[f64; 2]>) {
+fn direct(s: &Sample, sums: &Sums) -> (Vec<f64>, Vec<DVec2>, Vec<DVec2>) {
     let (rho_fluid, _, rho, p, _) = sums;
     let n = s.pos.len();
     let (prm, h) = (&s.prm, s.prm.h);
     let wall = |i: usize| s.kind[i] == Kind::Wall as u32;
-    let mut ghost = vec![[0.0; 2]; n];
+    let mut ghost = vec![DVec2::ZERO; n];
     wall::wall_velocity(&s.nb, &s.pos, &s.vel, &s.kind, &mut ghost);
     let ranges = {
         let keys: Vec<u32> = s.pos.iter().map(|&q| s.g.key(q)).collect();
         grid::cell_ranges(&s.g, &keys)
     };
-    let (mut d, mut v, mut a) = (vec![0.0; n], vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
+    let (mut d, mut v, mut a) = (vec![0.0; n], vec![DVec2::ZERO; n], vec![DVec2::ZERO; n]);
     let eta2 = ETA2_OVER_H2 * h * h;
     for i in 0..n {
         if wall(i) {
@@ -125,18 +129,18 @@ fn direct(s: &Sample, sums: &Sums) -> (Vec<f64>, Vec<[f64; 2]>, Vec<[f64; 2]>) {
                 return;
             }
             let dwdr = kernel_dwdr(dist, h);
-            let vij = [ghost[i][0] - ghost[j][0], ghost[i][1] - ghost[j][1]];
+            let vij = ghost[i] - ghost[j];
             let mu = prm.mu(s.kind[i]) + prm.mu(s.kind[j]);
             let base = m_j * mu / (rho_fluid[i] * rho_fluid[j] * (r2 + eta2));
             let va = viscosity::pair_acceleration(base, r, dist, dwdr, vij, prm.viscosity_central);
-            v[i] = [v[i][0] + va[0], v[i][1] + va[1]];
+            v[i] = dvec2(v[i][0] + va[0], v[i][1] + va[1]);
             let (pj, rj) = (
                 p[j] / (rho[j] * rho[j]),
                 pressure::artificial_r(p[j], rho[j], prm),
             );
             let term = pressure::pair_term(pi, ri, pj, rj, kernel_w(dist, h), prm);
             let g = m_j * term * dwdr / dist;
-            a[i] = [a[i][0] - g * r[0], a[i][1] - g * r[1]];
+            a[i] = dvec2(a[i][0] - g * r[0], a[i][1] - g * r[1]);
         });
     }
     (d, v, a)
@@ -153,8 +157,8 @@ fn rel(a: &[f64], b: &[f64]) -> f64 {
         / scale
 }
 
-fn flat(v: &[[f64; 2]]) -> Vec<f64> {
-    v.iter().flatten().copied().collect()
+fn flat(v: &[DVec2]) -> Vec<f64> {
+    v.iter().flat_map(|p| p.to_array()).collect()
 }
 
 fn check(name: &str, s: &Sample) {

@@ -12,6 +12,7 @@ use rbc_sph::gpu::{GpuBackend, GpuContext};
 use rbc_sph::params::Params;
 use rbc_sph::plan::Plan;
 use rbc_sph::scene::{seed, Scene};
+use rbc_sph::state::{dvec2, DVec2};
 use rbc_sph::state::{Geometry, State};
 use std::collections::BTreeSet;
 use std::process::Command;
@@ -27,7 +28,7 @@ fn coarse_shear(extra: &[&str]) -> Scene {
 }
 
 /// Every `j` within `2h` of each particle, by brute force over all pairs.
-fn brute_pairs(geo: &Geometry, pos: &[[f64; 2]], h: f64) -> Vec<BTreeSet<u32>> {
+fn brute_pairs(geo: &Geometry, pos: &[DVec2], h: f64) -> Vec<BTreeSet<u32>> {
     pos.iter()
         .map(|&p| {
             (0..pos.len() as u32)
@@ -42,9 +43,9 @@ fn brute_pairs(geo: &Geometry, pos: &[[f64; 2]], h: f64) -> Vec<BTreeSet<u32>> {
 
 /// A deterministic displacement of length `len` in a direction that varies
 /// from particle to particle.
-fn nudge(i: usize, len: f64) -> [f64; 2] {
+fn nudge(i: usize, len: f64) -> DVec2 {
     let a = (i as f64 * 2.399_963).rem_euclid(std::f64::consts::TAU);
-    [len * a.cos(), len * a.sin()]
+    dvec2(len * a.cos(), len * a.sin())
 }
 
 #[test]
@@ -76,7 +77,7 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
     // backend keeps between sorts).
     let mut kept = Neighbors::default();
     kept.rebuild_at_cells(&g, &ranges, &keys, &pos, None, h, 2.0 * h + 2.0 * allowed);
-    let found = |moved: &[[f64; 2]]| -> Vec<BTreeSet<u32>> {
+    let found = |moved: &[DVec2]| -> Vec<BTreeSet<u32>> {
         (0..moved.len())
             .map(|i| {
                 let mut set = BTreeSet::new();
@@ -87,12 +88,12 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
             })
             .collect()
     };
-    let moved_by = |len: f64| -> Vec<[f64; 2]> {
+    let moved_by = |len: f64| -> Vec<DVec2> {
         pos.iter()
             .enumerate()
             .map(|(i, p)| {
                 let d = nudge(i, len);
-                [p[0] + d[0], p[1] + d[1]]
+                dvec2(p[0] + d[0], p[1] + d[1])
             })
             .collect()
     };
@@ -115,7 +116,12 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
         let mut out = Vec::new();
         for i in 0..moved.len() {
             nb.for_each(i, &moved, |q| {
-                out.push((q.j, q.r.map(f64::to_bits), q.w.to_bits(), q.dwdr.to_bits()))
+                out.push((
+                    q.j,
+                    q.r.to_array().map(f64::to_bits),
+                    q.w.to_bits(),
+                    q.dwdr.to_bits(),
+                ))
             });
         }
         out

@@ -8,13 +8,14 @@ use rbc_sph::cpu::viscosity;
 use rbc_sph::params::Params;
 use rbc_sph::scene::{seed, Scene};
 use rbc_sph::state::Kind;
+use rbc_sph::state::{dvec2, DVec2};
 
 /// A disk of fluid, 12 dx in radius, in the middle of the periodic
 /// Taylor-Green box (no walls, no pair across the seam), turning rigidly at
 /// ω = 1 about its centre plus a quadratic shear `u = y²` whose Laplacian is
 /// (2, 0). Returns (torque of the viscous forces about the centre over the
 /// disk's I ω μ/ρ scale, bulk Laplacian estimate at the centre).
-fn disk(form: &str) -> (f64, [f64; 2]) {
+fn disk(form: &str) -> (f64, DVec2) {
     let scene = Scene::from_str(
         include_str!("../cases/taylor-green.toml"),
         "taylor-green.toml",
@@ -24,11 +25,11 @@ fn disk(form: &str) -> (f64, [f64; 2]) {
     let prm = Params::new(&scene);
     let geo = seed::geometry(&scene);
     let dx = scene.dx();
-    let c = [0.5, 0.5];
+    let c = dvec2(0.5, 0.5);
     let mut pos = Vec::new();
     for i in -12i32..=12 {
         for j in -12i32..=12 {
-            let p = [c[0] + (i as f64 + 0.5) * dx, c[1] + (j as f64 + 0.5) * dx];
+            let p = dvec2(c[0] + (i as f64 + 0.5) * dx, c[1] + (j as f64 + 0.5) * dx);
             if ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() < 12.0 * dx {
                 pos.push(p);
             }
@@ -40,13 +41,16 @@ fn disk(form: &str) -> (f64, [f64; 2]) {
     let kind = vec![Kind::Plasma as u32; pos.len()];
     let rho = vec![prm.rho0; pos.len()];
     let nb = Neighbors::build(&g, &grid::cell_ranges(&g, &keys), &pos, prm.h);
-    let accel = |vel: &[[f64; 2]]| {
-        let mut a = vec![[0.0; 2]; pos.len()];
+    let accel = |vel: &[DVec2]| {
+        let mut a = vec![DVec2::ZERO; pos.len()];
         viscosity::viscosity(&nb, &pos, vel, &rho, &kind, &prm, &mut a);
         a
     };
     // Rigid rotation: torque Σ m (x a_y - y a_x) about the centre.
-    let rot: Vec<[f64; 2]> = pos.iter().map(|p| [-(p[1] - c[1]), p[0] - c[0]]).collect();
+    let rot: Vec<DVec2> = pos
+        .iter()
+        .map(|p| dvec2(-(p[1] - c[1]), p[0] - c[0]))
+        .collect();
     let a = accel(&rot);
     let (mut torque, mut inertia) = (0.0, 0.0);
     for (p, a) in pos.iter().zip(&a) {
@@ -56,15 +60,18 @@ fn disk(form: &str) -> (f64, [f64; 2]) {
     }
     let nu = prm.mu_plasma / prm.rho0;
     // Quadratic shear: the particle nearest the centre sees a full neighbourhood.
-    let shear: Vec<[f64; 2]> = pos.iter().map(|p| [(p[1] - c[1]).powi(2), 0.0]).collect();
+    let shear: Vec<DVec2> = pos
+        .iter()
+        .map(|p| dvec2((p[1] - c[1]).powi(2), 0.0))
+        .collect();
     let a = accel(&shear);
     let k = (0..pos.len())
         .min_by(|&i, &j| {
-            let d = |p: [f64; 2]| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
+            let d = |p: DVec2| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
             d(pos[i]).total_cmp(&d(pos[j]))
         })
         .unwrap();
-    (torque / (inertia * nu), [a[k][0] / nu, a[k][1] / nu])
+    (torque / (inertia * nu), dvec2(a[k][0] / nu, a[k][1] / nu))
 }
 
 #[test]

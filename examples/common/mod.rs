@@ -9,6 +9,7 @@ use rbc_sph::backend::Backend;
 use rbc_sph::cpu::CpuBackend;
 use rbc_sph::params::Params;
 use rbc_sph::scene::seed;
+use rbc_sph::state::DVec2;
 use rbc_sph::state::{Geometry, Ring, State};
 use rbc_sph::Scene;
 
@@ -77,7 +78,7 @@ pub struct Sorted {
     pub s: State,
     pub nb: rbc_sph::cpu::grid::Neighbors,
     pub slots: Vec<u32>,
-    pub ghost: Vec<[f64; 2]>,
+    pub ghost: Vec<DVec2>,
 }
 
 /// Sort `state` as the stages see it.
@@ -88,7 +89,7 @@ pub fn sorted(geo: &Geometry, prm: &Params, state: &State) -> Sorted {
     let ranges = grid::sort_state(&g, &mut s);
     let nb = grid::Neighbors::build(&g, &ranges, &s.pos, prm.h);
     let slots = s.slots();
-    let mut ghost = vec![[0.0; 2]; s.len()];
+    let mut ghost = vec![DVec2::ZERO; s.len()];
     wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
     Sorted {
         s,

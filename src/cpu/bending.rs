@@ -8,6 +8,7 @@
 //! to zero force and zero torque.
 
 use crate::physics::three_point_curvature;
+use crate::state::DVec2;
 use crate::state::{Geometry, Ring};
 
 /// Add bending accelerations to the membrane nodes.
@@ -15,9 +16,9 @@ pub fn bending(
     geo: &Geometry,
     rings: &[Ring],
     slots: &[u32],
-    pos: &[[f64; 2]],
+    pos: &[DVec2],
     mass: f64,
-    acc: &mut [[f64; 2]],
+    acc: &mut [DVec2],
 ) {
     for ring in rings {
         if ring.eb == 0.0 {
@@ -30,7 +31,7 @@ pub fn bending(
             let c = pos[at(k)];
             let p = pos[at(k + off)];
             let d = geo.delta(p, c);
-            [c[0] + d[0], c[1] + d[1]]
+            c + d
         };
         let moment = |k: usize| {
             let km = (k + n - 1) % n;

@@ -2,6 +2,7 @@
 //! side ≥ 2h by a stable sort on the cell key (the GPU runs a stable radix
 //! sort of the same (key, index) pairs, so both give the same order).
 
+use crate::state::{dvec2, DVec2};
 use crate::state::{Geometry, Kind, State};
 
 /// The uniform neighbour grid.
@@ -48,7 +49,7 @@ impl Grid {
     /// multiplication, both correctly rounded in WGSL), so that CPU and GPU
     /// give the same keys for the same f32 positions.
     #[inline]
-    pub fn coords(&self, p: [f64; 2]) -> [u32; 2] {
+    pub fn coords(&self, p: DVec2) -> [u32; 2] {
         let inv = self.inv_side32();
         [0, 1].map(|a| {
             let c = ((p[a] as f32 - self.lo[a] as f32) * inv[a]).floor();
@@ -58,7 +59,7 @@ impl Grid {
 
     /// Linear cell key, row-major in `x`.
     #[inline]
-    pub fn key(&self, p: [f64; 2]) -> u32 {
+    pub fn key(&self, p: DVec2) -> u32 {
         let c = self.coords(p);
         c[1] * self.n[0] + c[0]
     }
@@ -82,11 +83,11 @@ impl Grid {
     #[inline]
     pub fn for_each_neighbor(
         &self,
-        p: [f64; 2],
-        pos: &[[f64; 2]],
+        p: DVec2,
+        pos: &[DVec2],
         ranges: &CellRanges,
         support2: f64,
-        mut f: impl FnMut(usize, [f64; 2], f64),
+        mut f: impl FnMut(usize, DVec2, f64),
     ) {
         let c = self.coords(p);
         for dy in -1i32..=1 {
@@ -100,8 +101,8 @@ impl Grid {
                 let k = (cy * self.n[0] + cx) as usize;
                 let (a, b) = (ranges.start[k] as usize, ranges.end[k] as usize);
                 for (j, q) in pos.iter().enumerate().take(b).skip(a) {
-                    let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
-                    let r2 = r[0] * r[0] + r[1] * r[1];
+                    let r = p - (*q + dvec2(sx, sy));
+                    let r2 = r.x * r.x + r.y * r.y;
                     if r2 < support2 {
                         f(j, r, r2);
                     }
@@ -144,7 +145,7 @@ pub struct CellRanges {
 /// Stage `sort`, first: every position into the periodic box (the stages
 /// between sorts leave them unwrapped, `integrate`); twin of the wrap in
 /// `sort_keys.wgsl`.
-pub fn wrap_all(geo: &Geometry, pos: &mut [[f64; 2]]) {
+pub fn wrap_all(geo: &Geometry, pos: &mut [DVec2]) {
     for p in pos.iter_mut() {
         *p = geo.wrap(*p);
     }
@@ -152,7 +153,7 @@ pub fn wrap_all(geo: &Geometry, pos: &mut [[f64; 2]]) {
 
 /// Stage `sort`: keys of all particles and the stable order by key.
 /// Returns `(sorted keys, order)` where `order[s]` is the old index of sorted slot `s`.
-pub fn sort(grid: &Grid, pos: &[[f64; 2]]) -> (Vec<u32>, Vec<u32>) {
+pub fn sort(grid: &Grid, pos: &[DVec2]) -> (Vec<u32>, Vec<u32>) {
     let keys: Vec<u32> = pos.iter().map(|&p| grid.key(p)).collect();
     // Stable counting sort: the order a stable LSD radix sort produces.
     let mut count = vec![0u32; grid.cells() + 1];
@@ -223,7 +224,7 @@ pub fn sort_state(grid: &Grid, s: &mut State) -> CellRanges {
 #[derive(Debug, Clone, Copy)]
 pub struct Pair {
     /// `r_ij = r_i - r_j` (minimum image).
-    pub r: [f64; 2],
+    pub r: DVec2,
     /// `W(|r_ij|, h)`.
     pub w: f64,
     /// `dW/dr` at `|r_ij|`.
@@ -238,7 +239,7 @@ impl Pair {
     /// `|r_ij|²`.
     #[inline]
     pub fn r2(&self) -> f64 {
-        self.r[0] * self.r[0] + self.r[1] * self.r[1]
+        self.r.x * self.r.x + self.r.y * self.r.y
     }
 }
 
@@ -259,7 +260,7 @@ const BLOCK: usize = 256;
 pub struct Neighbors {
     h: f64,
     /// The whole-period shifts of the nine shift codes ([`shift_code`]).
-    shifts: [[f64; 2]; 9],
+    shifts: [DVec2; 9],
     /// Candidates by blocks of [`BLOCK`] particles.
     blocks: Vec<Block>,
     /// Dense cell starts: cell k holds sorted slots `first[k]..first[k + 1]`
@@ -291,13 +292,13 @@ fn shift_code(sx: f64, sy: f64) -> u32 {
 
 /// The shifts of every shift code: exactly the `±period` or `0.0` that
 /// [`Grid::neighbor_cell`] gives a run.
-fn shifts_of(grid: &Grid) -> [[f64; 2]; 9] {
+fn shifts_of(grid: &Grid) -> [DVec2; 9] {
     let s = |k: u32, a: usize| match k {
         0 => -grid.period[a],
         2 => grid.period[a],
         _ => 0.0,
     };
-    std::array::from_fn(|code| [s(code as u32 % 3, 0), s(code as u32 / 3, 1)])
+    std::array::from_fn(|code| dvec2(s(code as u32 % 3, 0), s(code as u32 / 3, 1)))
 }
 
 /// Visit the particles within `sqrt(cut2)` of a particle at `p` whose cell at
@@ -311,18 +312,18 @@ fn shifts_of(grid: &Grid) -> [[f64; 2]; 9] {
 fn walk_cells(
     grid: &Grid,
     first: &[u32],
-    pos: &[[f64; 2]],
-    p: [f64; 2],
+    pos: &[DVec2],
+    p: DVec2,
     c: [u32; 2],
     cut2: f64,
     keep: impl Fn(usize) -> bool,
-    f: &mut impl FnMut(usize, [f64; 2], f64, u32),
+    f: &mut impl FnMut(usize, DVec2, f64, u32),
 ) {
     let mut visit = |a: usize, z: usize, sx: f64, sy: f64| {
         let code = shift_code(sx, sy);
         for (o, q) in pos[a..z].iter().enumerate() {
-            let r = [p[0] - (q[0] + sx), p[1] - (q[1] + sy)];
-            let r2 = r[0] * r[0] + r[1] * r[1];
+            let r = p - (*q + dvec2(sx, sy));
+            let r2 = r.x * r.x + r.y * r.y;
             if r2 >= cut2 || !keep(a + o) {
                 continue;
             }
@@ -452,7 +453,7 @@ fn kernel_factors(h: f64) -> (f64, f64) {
 impl Neighbors {
     /// The pairs at `pos` (the self pair included, `r² = 0`): candidates
     /// within `2h`, every particle's cell its own.
-    pub fn build(grid: &Grid, ranges: &CellRanges, pos: &[[f64; 2]], h: f64) -> Neighbors {
+    pub fn build(grid: &Grid, ranges: &CellRanges, pos: &[DVec2], h: f64) -> Neighbors {
         let mut nb = Neighbors::default();
         let cells: Vec<u32> = pos.iter().map(|&p| grid.key(p)).collect();
         nb.rebuild_at_cells(grid, ranges, &cells, pos, None, h, 2.0 * h);
@@ -468,7 +469,7 @@ impl Neighbors {
         &mut self,
         grid: &Grid,
         ranges: &CellRanges,
-        pos: &[[f64; 2]],
+        pos: &[DVec2],
         kind: Option<&[u32]>,
         h: f64,
     ) {
@@ -488,7 +489,7 @@ impl Neighbors {
         grid: &Grid,
         ranges: &CellRanges,
         cells: &[u32],
-        pos: &[[f64; 2]],
+        pos: &[DVec2],
         kind: Option<&[u32]>,
         h: f64,
         reach: f64,
@@ -540,14 +541,14 @@ impl Neighbors {
     /// kernel values, made here for each visit (a table of them, written at
     /// each evaluation and read back, measured slower: `docs/performance.md`).
     #[inline]
-    pub fn for_each(&self, i: usize, pos: &[[f64; 2]], f: impl FnMut(&Pair)) {
+    pub fn for_each(&self, i: usize, pos: &[DVec2], f: impl FnMut(&Pair)) {
         self.visit(i, false, pos, f)
     }
 
     /// [`Neighbors::for_each`], over the later neighbours (`j >= i`) alone
     /// when `later`.
     #[inline]
-    fn visit(&self, i: usize, later: bool, pos: &[[f64; 2]], mut f: impl FnMut(&Pair)) {
+    fn visit(&self, i: usize, later: bool, pos: &[DVec2], mut f: impl FnMut(&Pair)) {
         let h = self.h;
         let (cw, cg) = kernel_factors(h);
         let inv_h = 1.0 / h;
@@ -565,8 +566,8 @@ impl Neighbors {
             let j = packed & (CANDIDATE_SLOTS as u32 - 1);
             let s = self.shifts[(packed >> 28) as usize];
             let q = pos[j as usize];
-            let r = [p[0] - (q[0] + s[0]), p[1] - (q[1] + s[1])];
-            let r2 = r[0] * r[0] + r[1] * r[1];
+            let r = p - (q + s);
+            let r2 = r.x * r.x + r.y * r.y;
             if r2 < support2 {
                 let dist = r2.sqrt();
                 let (w, dwdr) = kernel_values(dist * inv_h, cw, cg);
@@ -595,17 +596,17 @@ impl Neighbors {
     /// row after each run in parallel, then the odd rows. The few pairs
     /// whose later neighbour is elsewhere (across a periodic seam in `y`)
     /// are added after both, in slot order.
-    pub fn sweep<const K: usize>(
+    pub fn sweep<T: Sum>(
         &self,
-        pos: &[[f64; 2]],
-        out: &mut [[f64; K]],
-        self_part: impl Fn(usize, &Pair) -> [f64; K] + Sync,
-        f: impl Fn(usize, usize, &Pair) -> ([f64; K], [f64; K]) + Sync,
+        pos: &[DVec2],
+        out: &mut [T],
+        self_part: impl Fn(usize, &Pair) -> T + Sync,
+        f: impl Fn(usize, usize, &Pair) -> (T, T) + Sync,
     ) {
         use rayon::prelude::*;
         let rows = &self.rows;
         let slabs = rows.len().saturating_sub(1);
-        let mut late: Vec<Vec<(usize, [f64; K])>> = (0..slabs).map(|_| Vec::new()).collect();
+        let mut late: Vec<Vec<(usize, T)>> = (0..slabs).map(|_| Vec::new()).collect();
         for parity in 0..2 {
             // Windows of two rows, `parity` the first: disjoint in `out`.
             let mut windows = Vec::new();
@@ -620,7 +621,7 @@ impl Neighbors {
                 at = end;
                 row += 2;
             }
-            let mut lates: Vec<&mut Vec<(usize, [f64; K])>> =
+            let mut lates: Vec<&mut Vec<(usize, T)>> =
                 late.iter_mut().skip(parity).step_by(2).collect();
             windows
                 .par_iter_mut()
@@ -628,27 +629,27 @@ impl Neighbors {
                 .for_each(|((row, lo, win), late)| {
                     let (lo, hi) = (*lo, *lo + win.len());
                     for i in rows[*row]..rows[*row + 1] {
-                        let mut sum = [0.0; K];
+                        let mut sum = T::default();
                         self.visit(i, true, pos, |q| {
                             let j = q.j as usize;
                             if j == i {
-                                add(&mut win[i - lo], self_part(i, q));
+                                win[i - lo] += self_part(i, q);
                                 return;
                             }
                             let (pi, pj) = f(i, j, q);
-                            add(&mut sum, pi);
+                            sum += pi;
                             if j < hi {
-                                add(&mut win[j - lo], pj);
+                                win[j - lo] += pj;
                             } else {
                                 late.push((j, pj));
                             }
                         });
-                        add(&mut win[i - lo], sum);
+                        win[i - lo] += sum;
                     }
                 });
         }
         for (j, part) in late.into_iter().flatten() {
-            add(&mut out[j], part);
+            out[j] += part;
         }
     }
 }
@@ -657,30 +658,14 @@ impl Neighbors {
 /// acceleration a unit mass of `j` gives `i`: `m_j a` on `i` and, by
 /// Newton's third law, `-m_i a` on `j`; none on a wall particle.
 #[inline(always)]
-pub fn third_law(
-    a: [f64; 2],
-    m_i: f64,
-    m_j: f64,
-    wall_i: bool,
-    wall_j: bool,
-) -> ([f64; 2], [f64; 2]) {
-    let on_i = if wall_i {
-        [0.0; 2]
-    } else {
-        [m_j * a[0], m_j * a[1]]
-    };
-    let on_j = if wall_j {
-        [0.0; 2]
-    } else {
-        [-m_i * a[0], -m_i * a[1]]
-    };
+pub fn third_law(a: DVec2, m_i: f64, m_j: f64, wall_i: bool, wall_j: bool) -> (DVec2, DVec2) {
+    let on_i = if wall_i { DVec2::ZERO } else { m_j * a };
+    let on_j = if wall_j { DVec2::ZERO } else { -m_i * a };
     (on_i, on_j)
 }
 
-/// `a += b`, component by component.
-#[inline(always)]
-fn add<const K: usize>(a: &mut [f64; K], b: [f64; K]) {
-    for k in 0..K {
-        a[k] += b[k];
-    }
-}
+/// What [`Neighbors::sweep`] sums: a density (`f64`) or an acceleration
+/// (`DVec2`), added component by component.
+pub trait Sum: Copy + Default + Send + Sync + std::ops::AddAssign {}
+impl Sum for f64 {}
+impl Sum for DVec2 {}

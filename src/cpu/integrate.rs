@@ -5,16 +5,11 @@
 //! was sorted into, also across a seam.
 
 use crate::state::Kind;
+use crate::state::{dvec2, DVec2};
 use rayon::prelude::*;
 
 /// Predictor: `ṽ = v + Δt a`, `r̃ = r + Δt ṽ` (walls: `r̃ = r + Δt v_w`), in place.
-pub fn predict(
-    kind: &[u32],
-    acc: &[[f64; 2]],
-    dt: f64,
-    pos: &mut [[f64; 2]],
-    vel: &mut [[f64; 2]],
-) {
+pub fn predict(kind: &[u32], acc: &[DVec2], dt: f64, pos: &mut [DVec2], vel: &mut [DVec2]) {
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
         .enumerate()
@@ -23,7 +18,7 @@ pub fn predict(
                 v[0] += dt * acc[i][0];
                 v[1] += dt * acc[i][1];
             }
-            *r = [r[0] + dt * v[0], r[1] + dt * v[1]];
+            *r = dvec2(r[0] + dt * v[0], r[1] + dt * v[1]);
         });
 }
 
@@ -33,13 +28,13 @@ pub fn predict(
 #[allow(clippy::too_many_arguments)]
 pub fn correct(
     kind: &[u32],
-    acc: &[[f64; 2]],
-    pos0: &[[f64; 2]],
-    vel0: &[[f64; 2]],
+    acc: &[DVec2],
+    pos0: &[DVec2],
+    vel0: &[DVec2],
     dt: f64,
-    shift: Option<&[[f64; 2]]>,
-    pos: &mut [[f64; 2]],
-    vel: &mut [[f64; 2]],
+    shift: Option<&[DVec2]>,
+    pos: &mut [DVec2],
+    vel: &mut [DVec2],
 ) {
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
@@ -57,6 +52,6 @@ pub fn correct(
             if let Some(s) = shift {
                 d = [d[0] + s[i][0], d[1] + s[i][1]];
             }
-            *r = [r0[0] + d[0], r0[1] + d[1]];
+            *r = dvec2(r0[0] + d[0], r0[1] + d[1]);
         });
 }

@@ -17,6 +17,7 @@ use crate::backend::Backend;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plan::{Plan, Stage};
+use crate::state::DVec2;
 use crate::state::{Geometry, Ring, State};
 use grid::{CellRanges, Grid, Neighbors};
 use std::time::Instant;
@@ -44,12 +45,12 @@ pub struct CpuBackend {
     /// Neighbour candidates from the last sort.
     nb: Neighbors,
     slots: Vec<u32>,
-    acc: Vec<[f64; 2]>,
-    ghost: Vec<[f64; 2]>,
-    pos0: Vec<[f64; 2]>,
-    vel0: Vec<[f64; 2]>,
+    acc: Vec<DVec2>,
+    ghost: Vec<DVec2>,
+    pos0: Vec<DVec2>,
+    vel0: Vec<DVec2>,
     /// Particle shifts of the step (stage `shift`, when on).
-    shift: Vec<[f64; 2]>,
+    shift: Vec<DVec2>,
     seconds: Vec<f64>,
     /// Wall seconds building the neighbour table (the CPU's grid walk).
     nb_seconds: f64,
@@ -65,7 +66,7 @@ pub struct CpuBackend {
     /// Calls of `advance` done again with a sort before every evaluation.
     redone: u64,
     /// Positions at the last sort (only when sorting less than every evaluation).
-    pos_sorted: Vec<[f64; 2]>,
+    pos_sorted: Vec<DVec2>,
 }
 
 impl CpuBackend {
@@ -91,11 +92,11 @@ impl CpuBackend {
             ranges: CellRanges::default(),
             nb: Neighbors::default(),
             slots: vec![0; n],
-            acc: vec![[0.0; 2]; n],
-            ghost: vec![[0.0; 2]; n],
-            pos0: vec![[0.0; 2]; n],
-            vel0: vec![[0.0; 2]; n],
-            shift: vec![[0.0; 2]; n],
+            acc: vec![DVec2::ZERO; n],
+            ghost: vec![DVec2::ZERO; n],
+            pos0: vec![DVec2::ZERO; n],
+            vel0: vec![DVec2::ZERO; n],
+            shift: vec![DVec2::ZERO; n],
             seconds: vec![0.0; Stage::ALL.len()],
             nb_seconds: 0.0,
             bonds: bonds_of(&rings_for_bonds, prm.bond_exclusion),

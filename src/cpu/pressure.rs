@@ -6,6 +6,7 @@
 
 use super::grid::{third_law, Neighbors};
 use crate::params::Params;
+use crate::state::DVec2;
 use crate::state::Kind;
 use rayon::prelude::*;
 
@@ -53,14 +54,14 @@ pub fn has_artificial_stress(prm: &Params) -> bool {
 #[allow(clippy::too_many_arguments)]
 pub fn pressure(
     nb: &Neighbors,
-    pos: &[[f64; 2]],
+    pos: &[DVec2],
     rho: &[f64],
     p: &[f64],
     kind: &[u32],
     id: &[u32],
     bonds: &[[u32; 4]],
     prm: &Params,
-    acc: &mut [[f64; 2]],
+    acc: &mut [DVec2],
 ) {
     let (mem, wall) = (Kind::Membrane as u32, Kind::Wall as u32);
     // Each particle's `p/ρ²` and `R`, once per particle instead of once per pair.
@@ -77,19 +78,19 @@ pub fn pressure(
                 .get(id[i] as usize)
                 .is_some_and(|b| b.contains(&id[j]))
     };
-    acc.fill([0.0; 2]);
+    acc.fill(DVec2::ZERO);
     nb.sweep(
         pos,
         acc,
-        |_, _| [0.0, 0.0],
+        |_, _| DVec2::ZERO,
         |i, j, q| {
             let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
             if (wall_i && wall_j) || bonded(i, j) {
-                return ([0.0; 2], [0.0; 2]);
+                return (DVec2::ZERO, DVec2::ZERO);
             }
             let term = pair_term(pr[i], ar[i], pr[j], ar[j], q.w, prm);
             let g = term * q.dwdr / q.dist;
-            let a = [-(g * q.r[0]), -(g * q.r[1])];
+            let a = -(g * q.r);
             let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
             third_law(a, m_i, m_j, wall_i, wall_j)
         },

@@ -21,17 +21,18 @@
 use super::grid::Neighbors;
 use crate::params::Params;
 use crate::state::Kind;
+use crate::state::{dvec2, DVec2};
 use rayon::prelude::*;
 
 /// `δv = G M⁻¹ δr` from the sums `g = [G_xx, G_xy, G_yx, G_yy]` (row: the
 /// velocity component, column: the gradient's) and `m = [M_xx, M_xy, M_yy]`
 /// (symmetric); zero where `M` is singular (fewer than two directions).
 #[inline]
-pub fn velocity_correction(g: [f64; 4], m: [f64; 3], dr: [f64; 2]) -> [f64; 2] {
+pub fn velocity_correction(g: [f64; 4], m: [f64; 3], dr: DVec2) -> DVec2 {
     let det = m[0] * m[2] - m[1] * m[1];
     let invertible = det > 1e-6 * (m[0] * m[0] + m[2] * m[2]);
     if !invertible {
-        return [0.0, 0.0];
+        return DVec2::ZERO;
     }
     // J = G M⁻¹, M⁻¹ = [m_yy, -m_xy; -m_xy, m_xx] / det.
     let inv = [m[2] / det, -m[1] / det, m[0] / det];
@@ -41,7 +42,7 @@ pub fn velocity_correction(g: [f64; 4], m: [f64; 3], dr: [f64; 2]) -> [f64; 2] {
         g[2] * inv[0] + g[3] * inv[1],
         g[2] * inv[1] + g[3] * inv[2],
     ];
-    [j[0] * dr[0] + j[1] * dr[1], j[2] * dr[0] + j[3] * dr[1]]
+    dvec2(j[0] * dr[0] + j[1] * dr[1], j[2] * dr[0] + j[3] * dr[1])
 }
 
 /// The shift `δr_i` of every particle over a step `dt` (zero for membrane and
@@ -50,14 +51,14 @@ pub fn velocity_correction(g: [f64; 4], m: [f64; 3], dr: [f64; 2]) -> [f64; 2] {
 #[allow(clippy::too_many_arguments)]
 pub fn shift(
     nb: &Neighbors,
-    pos: &[[f64; 2]],
-    vel: &[[f64; 2]],
+    pos: &[DVec2],
+    vel: &[DVec2],
     rho: &[f64],
     kind: &[u32],
     prm: &Params,
     dt: f64,
-    out: &mut [[f64; 2]],
-    acc: &mut [[f64; 2]],
+    out: &mut [DVec2],
+    acc: &mut [DVec2],
 ) {
     let fluid = |k: u32| k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32;
     out.par_iter_mut()
@@ -65,7 +66,7 @@ pub fn shift(
         .with_min_len(256)
         .enumerate()
         .for_each(|(i, (d, a))| {
-            *d = [0.0, 0.0];
+            *d = DVec2::ZERO;
             if !fluid(kind[i]) {
                 return;
             }
@@ -95,7 +96,7 @@ pub fn shift(
                 }
             });
             let s = -prm.shift_rate * dt;
-            *d = [s * gc[0], s * gc[1]];
+            *d = dvec2(s * gc[0], s * gc[1]);
             if prm.shift_velocity {
                 let dv = velocity_correction(gv, m, *d);
                 a[0] += dv[0] / dt;

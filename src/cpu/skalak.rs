@@ -4,6 +4,7 @@
 
 use crate::params::Params;
 use crate::physics::skalak_tension;
+use crate::state::DVec2;
 use crate::state::{Geometry, Ring};
 
 /// Add spring accelerations to the membrane nodes; `slots[id]` locates a node.
@@ -11,9 +12,9 @@ pub fn skalak(
     geo: &Geometry,
     rings: &[Ring],
     slots: &[u32],
-    pos: &[[f64; 2]],
+    pos: &[DVec2],
     prm: &Params,
-    acc: &mut [[f64; 2]],
+    acc: &mut [DVec2],
 ) {
     for ring in rings {
         let n = ring.len();

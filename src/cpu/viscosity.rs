@@ -12,6 +12,7 @@
 use super::grid::{third_law, Neighbors};
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
+use crate::state::DVec2;
 use crate::state::Kind;
 
 /// One pair's viscous acceleration on `i` from `j`, given
@@ -22,20 +23,20 @@ use crate::state::Kind;
 #[inline]
 pub fn pair_acceleration(
     base: f64,
-    r: [f64; 2],
+    r: DVec2,
     dist: f64,
     dwdr: f64,
-    vij: [f64; 2],
+    vij: DVec2,
     central: bool,
-) -> [f64; 2] {
+) -> DVec2 {
     if central {
         // ∇_i W_ij = (dW/dr / r) r_ij
-        let coef = 4.0 * base * (vij[0] * r[0] + vij[1] * r[1]) * dwdr / dist;
-        [coef * r[0], coef * r[1]]
+        let coef = 4.0 * base * (vij.x * r.x + vij.y * r.y) * dwdr / dist;
+        coef * r
     } else {
         // r_ij · ∇_i W_ij = r dW/dr
         let coef = base * dist * dwdr;
-        [coef * vij[0], coef * vij[1]]
+        coef * vij
     }
 }
 
@@ -45,33 +46,33 @@ pub fn pair_acceleration(
 /// `r_ji = -r_ij` twice).
 pub fn viscosity(
     nb: &Neighbors,
-    pos: &[[f64; 2]],
-    ghost_vel: &[[f64; 2]],
+    pos: &[DVec2],
+    ghost_vel: &[DVec2],
     rho: &[f64],
     kind: &[u32],
     prm: &Params,
-    acc: &mut [[f64; 2]],
+    acc: &mut [DVec2],
 ) {
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
     // Mass and viscosity of each kind (indexed by the `Kind` value), looked
     // up per pair without a branch.
     let by_kind = [0u32, 1, 2, 3].map(|k| [prm.mass_of(k), prm.mu(k)]);
     let wall = Kind::Wall as u32;
-    acc.fill([0.0; 2]);
+    acc.fill(DVec2::ZERO);
     nb.sweep(
         pos,
         acc,
-        |_, _| [0.0, 0.0],
+        |_, _| DVec2::ZERO,
         |i, j, q| {
             let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
             if wall_i && wall_j {
-                return ([0.0; 2], [0.0; 2]);
+                return (DVec2::ZERO, DVec2::ZERO);
             }
             let [m_i, mu_i] = by_kind[kind[i] as usize];
             let [m_j, mu_j] = by_kind[kind[j] as usize];
             let vi = ghost_vel[i];
             let vj = ghost_vel[j];
-            let vij = [vi[0] - vj[0], vi[1] - vj[1]];
+            let vij = vi - vj;
             let r2 = q.r2();
             let common = (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
             let a = pair_acceleration(common, q.r, q.dist, q.dwdr, vij, prm.viscosity_central);

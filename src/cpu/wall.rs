@@ -8,15 +8,16 @@ use super::grid::Neighbors;
 use crate::params::Params;
 use crate::physics::eos_density;
 use crate::state::Kind;
+use crate::state::{dvec2, DVec2};
 use rayon::prelude::*;
 
 /// Ghost velocities: walls extrapolated from their fluid neighbours, others their own velocity.
 pub fn wall_velocity(
     nb: &Neighbors,
-    pos: &[[f64; 2]],
-    vel: &[[f64; 2]],
+    pos: &[DVec2],
+    vel: &[DVec2],
     kind: &[u32],
-    ghost: &mut [[f64; 2]],
+    ghost: &mut [DVec2],
 ) {
     ghost
         .par_iter_mut()
@@ -37,7 +38,7 @@ pub fn wall_velocity(
                 }
             });
             *out = if sw > 0.0 {
-                [2.0 * vel[i][0] - sv[0] / sw, 2.0 * vel[i][1] - sv[1] / sw]
+                dvec2(2.0 * vel[i][0] - sv[0] / sw, 2.0 * vel[i][1] - sv[1] / sw)
             } else {
                 vel[i]
             };
@@ -47,7 +48,7 @@ pub fn wall_velocity(
 /// Wall pressure and density from the fluid, in place (walls only).
 pub fn wall_pressure(
     nb: &Neighbors,
-    pos: &[[f64; 2]],
+    pos: &[DVec2],
     kind: &[u32],
     prm: &Params,
     rho: &mut [f64],

@@ -11,6 +11,7 @@ use crate::cpu::grid::Grid;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plan::{Plan, Stage};
+use crate::state::{dvec2, DVec2};
 use crate::state::{Geometry, Ring, State};
 use layout::{GpuParams, MemNode, SortParams};
 use std::cell::{Cell, RefCell};
@@ -900,18 +901,14 @@ impl Backend for GpuBackend {
     }
     fn state(&mut self) -> State {
         let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_POS_LO]);
-        let v2 = |b: &[u8]| -> Vec<[f64; 2]> {
+        let v2 = |b: &[u8]| -> Vec<DVec2> {
             bytemuck::cast_slice::<u8, [f32; 2]>(b)
                 .iter()
-                .map(|a| [a[0] as f64, a[1] as f64])
+                .map(|a| dvec2(a[0] as f64, a[1] as f64))
                 .collect()
         };
         let lo = v2(&r[6]);
-        let pos = v2(&r[0])
-            .iter()
-            .zip(&lo)
-            .map(|(h, l)| [h[0] + l[0], h[1] + l[1]])
-            .collect();
+        let pos = v2(&r[0]).iter().zip(&lo).map(|(h, l)| *h + *l).collect();
         let f1 = |b: &[u8]| -> Vec<f64> {
             bytemuck::cast_slice::<u8, f32>(b)
                 .iter()
@@ -1257,11 +1254,11 @@ impl Buffers {
         let usage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_SRC
             | wgpu::BufferUsages::COPY_DST;
-        let v2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> {
+        let v2 = |v: &[DVec2]| -> Vec<[f32; 2]> {
             v.iter().map(|a| [a[0] as f32, a[1] as f32]).collect()
         };
         // The rounding error of each f32 coordinate: the lo word of `pos_lo`.
-        let lo2 = |v: &[[f64; 2]]| -> Vec<[f32; 2]> {
+        let lo2 = |v: &[DVec2]| -> Vec<[f32; 2]> {
             v.iter()
                 .map(|a| {
                     [

@@ -7,6 +7,7 @@
 
 use crate::analysis::ring_polygon;
 use crate::error::{Error, Result};
+use crate::state::{dvec2, DVec2};
 use crate::state::{Geometry, Kind, Ring, State};
 use image::{Rgb, RgbImage};
 use std::path::Path;
@@ -58,7 +59,7 @@ struct View {
 }
 
 impl View {
-    fn px(&self, p: [f64; 2]) -> (f64, f64) {
+    fn px(&self, p: DVec2) -> (f64, f64) {
         (
             self.off[0] + (p[0] - self.lo[0]) * self.scale,
             self.height as f64 - (self.off[1] + (p[1] - self.lo[1]) * self.scale),
@@ -135,7 +136,7 @@ pub fn layout(
         height: h,
         off: [0.0, 0.5 * (h as f64 - ext[1] * scale)],
     };
-    let px = |p: [f64; 2]| {
+    let px = |p: DVec2| {
         let (x, y) = view.px(p);
         [x, y]
     };
@@ -179,13 +180,13 @@ pub fn layout(
         for sh in shifts {
             for k in 0..n {
                 shapes.push(Shape {
-                    a: px([poly[k][0] + sh, poly[k][1]]),
-                    b: px([poly[(k + 1) % n][0] + sh, poly[(k + 1) % n][1]]),
+                    a: px(dvec2(poly[k][0] + sh, poly[k][1])),
+                    b: px(dvec2(poly[(k + 1) % n][0] + sh, poly[(k + 1) % n][1])),
                     r: (0.25 * dx * scale).max(0.7),
                     col: MEMBRANE_COLOR,
                 });
             }
-            let m = px([poly[0][0] + sh, poly[0][1]]);
+            let m = px(dvec2(poly[0][0] + sh, poly[0][1]));
             shapes.push(Shape {
                 a: m,
                 b: m,

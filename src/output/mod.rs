@@ -7,6 +7,7 @@ pub mod vtk;
 
 use crate::error::{Error, Result};
 use crate::run::{Row, Summary};
+use crate::state::dvec2;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fs::{self, File};
 use std::io::{IsTerminal, Write};
@@ -186,7 +187,7 @@ pub fn write_profile(
     for (r, (v, n)) in sum.iter().enumerate() {
         if *n > 0 {
             let y = (r as f64 + 0.5) * dx;
-            let ex = crate::analysis::exact_velocity(scene, [0.0, y], s.time)
+            let ex = crate::analysis::exact_velocity(scene, dvec2(0.0, y), s.time)
                 .map(|e| e.0[0])
                 .unwrap_or(f64::NAN);
             text.push_str(&format!(

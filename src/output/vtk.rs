@@ -5,6 +5,7 @@
 
 use crate::analysis::ring_polygon;
 use crate::error::{Error, Result};
+use crate::state::DVec2;
 use crate::state::{Geometry, Ring, State};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -20,7 +21,7 @@ fn io(path: &Path, e: impl std::fmt::Display) -> Error {
 pub fn polydata(geo: &Geometry, rings: &[Ring], s: &State) -> String {
     let n = s.len();
     let slots = s.slots();
-    let polys: Vec<Vec<[f64; 2]>> = rings
+    let polys: Vec<Vec<DVec2>> = rings
         .iter()
         .map(|r| ring_polygon(geo, r, &slots, s))
         .collect();

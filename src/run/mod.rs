@@ -10,6 +10,7 @@ use crate::output;
 use crate::params::Params;
 use crate::plan::Plan;
 use crate::scene::{seed, Flow, Scene};
+use crate::state::DVec2;
 use crate::state::{Geometry, Ring, State};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -98,7 +99,7 @@ pub struct CellSummary {
     /// `L/B`.
     pub aspect_ratio: f64,
     /// The final membrane nodes relative to the centroid (for shape overlays).
-    pub shape: Vec<[f64; 2]>,
+    pub shape: Vec<DVec2>,
     /// Taylor `D`.
     pub taylor_deformation: f64,
     /// `θ`, degrees.
@@ -145,9 +146,9 @@ pub struct CellSummary {
     /// Largest node curvature `|κ|`, `1/a` (how pointed the rim is).
     pub rim_curvature: f64,
     /// Centroid at the end.
-    pub centroid: [f64; 2],
+    pub centroid: DVec2,
     /// Centroid velocity over the later half.
-    pub velocity: [f64; 2],
+    pub velocity: DVec2,
     /// Largest `ΔP/P0` magnitude seen.
     pub max_perimeter_drift: f64,
     /// Largest `ΔA/A0` magnitude seen.
@@ -544,7 +545,7 @@ fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
     let (scene, geo, rings) = (ctx.scene, &ctx.geo, ctx.rings);
     let flow = analysis::flow_metrics(scene, geo, s);
     let slots = s.slots();
-    let polys: Vec<Vec<[f64; 2]>> = rings
+    let polys: Vec<Vec<DVec2>> = rings
         .iter()
         .map(|r| analysis::ring_polygon(geo, r, &slots, s))
         .collect();
@@ -703,7 +704,7 @@ fn summarize(
                     let slots = last.slots();
                     analysis::ring_polygon(geo, &rings[i], &slots, last)
                         .iter()
-                        .map(|p| [p[0] - c.centroid[0], p[1] - c.centroid[1]])
+                        .map(|p| *p - c.centroid)
                         .collect()
                 },
             }

@@ -4,6 +4,7 @@
 use super::{CellSpec, Flow, Scene, Shape};
 use crate::error::Result;
 use crate::physics::{evans_fung_point, three_point_curvature};
+use crate::state::{dvec2, DVec2};
 use crate::state::{Geometry, Kind, Ring, State};
 use std::f64::consts::PI;
 
@@ -39,14 +40,14 @@ pub fn geometry(scene: &Scene) -> Geometry {
 }
 
 /// The contour of a cell, unit size, `m` points counter-clockwise from the rim tip at `+x`.
-fn unit_contour(spec: &CellSpec, m: usize) -> Vec<[f64; 2]> {
+fn unit_contour(spec: &CellSpec, m: usize) -> Vec<DVec2> {
     (0..m)
         .map(|k| {
             let phi = 2.0 * PI * k as f64 / m as f64;
             match spec.shape {
                 Shape::Biconcave => evans_fung_point(phi),
-                Shape::Circle => [phi.cos(), phi.sin()],
-                Shape::Ellipse => [phi.cos(), spec.aspect * phi.sin()],
+                Shape::Circle => dvec2(phi.cos(), phi.sin()),
+                Shape::Ellipse => dvec2(phi.cos(), spec.aspect * phi.sin()),
             }
         })
         .collect()
@@ -54,7 +55,7 @@ fn unit_contour(spec: &CellSpec, m: usize) -> Vec<[f64; 2]> {
 
 /// The `N` membrane nodes of a cell at equal arc length, placed and rotated
 /// (positions not wrapped: the ring is continuous around its centre).
-pub fn ring_nodes(spec: &CellSpec) -> Vec<[f64; 2]> {
+pub fn ring_nodes(spec: &CellSpec) -> Vec<DVec2> {
     let m = 20_000;
     let dense = unit_contour(spec, m);
     let mut cum = vec![0.0; m + 1];
@@ -76,20 +77,20 @@ pub fn ring_nodes(spec: &CellSpec) -> Vec<[f64; 2]> {
             let t = (target - cum[seg]) / (cum[seg + 1] - cum[seg]);
             let a = dense[seg];
             let b = dense[(seg + 1) % m];
-            let p = [
+            let p = dvec2(
                 spec.radius * (a[0] + t * (b[0] - a[0])),
                 spec.radius * (a[1] + t * (b[1] - a[1])),
-            ];
-            [
+            );
+            dvec2(
                 spec.center[0] + c * p[0] - s * p[1],
                 spec.center[1] + s * p[0] + c * p[1],
-            ]
+            )
         })
         .collect()
 }
 
 /// Polygon perimeter and signed (shoelace) area.
-pub fn perimeter_area(nodes: &[[f64; 2]]) -> (f64, f64) {
+pub fn perimeter_area(nodes: &[DVec2]) -> (f64, f64) {
     let n = nodes.len();
     let (mut per, mut area) = (0.0, 0.0);
     for i in 0..n {
@@ -102,7 +103,7 @@ pub fn perimeter_area(nodes: &[[f64; 2]]) -> (f64, f64) {
 }
 
 /// Even-odd point-in-polygon test.
-pub fn inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+pub fn inside(poly: &[DVec2], p: DVec2) -> bool {
     let n = poly.len();
     let mut c = false;
     let mut j = n - 1;
@@ -119,7 +120,7 @@ pub fn inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
 }
 
 /// Distance from `p` to the closed polygon.
-pub fn distance_to_polygon(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
+pub fn distance_to_polygon(poly: &[DVec2], p: DVec2) -> f64 {
     let n = poly.len();
     let mut best = f64::INFINITY;
     for i in 0..n {
@@ -135,7 +136,7 @@ pub fn distance_to_polygon(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
 }
 
 /// Whether a lattice point lies in a solid block.
-fn in_block(scene: &Scene, p: [f64; 2]) -> bool {
+fn in_block(scene: &Scene, p: DVec2) -> bool {
     scene
         .file
         .walls
@@ -150,7 +151,7 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
     let geo = geometry(scene);
     let dx = scene.dx();
     let margin = CLEARANCE_DX * dx;
-    let rings: Vec<Vec<[f64; 2]>> = scene.file.cell.iter().map(ring_nodes).collect();
+    let rings: Vec<Vec<DVec2>> = scene.file.cell.iter().map(ring_nodes).collect();
     for (ci, (spec, nodes)) in scene.file.cell.iter().zip(&rings).enumerate() {
         let key = |k: &str| format!("cell[{ci}].{k}");
         if spec.nodes < 12 {
@@ -219,12 +220,9 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
             }
         }
         for (cj, other) in rings.iter().enumerate().take(ci) {
-            let centre = spec.center;
-            let local = |p: [f64; 2]| {
-                let d = geo.delta(p, centre);
-                [centre[0] + d[0], centre[1] + d[1]]
-            };
-            let mine: Vec<[f64; 2]> = nodes.iter().map(|&p| local(p)).collect();
+            let centre = DVec2::from(spec.center);
+            let local = |p: DVec2| centre + geo.delta(p, centre);
+            let mine: Vec<DVec2> = nodes.iter().map(|&p| local(p)).collect();
             let overlap = other.iter().any(|&p| {
                 let q = local(p);
                 inside(&mine, q) || distance_to_polygon(&mine, q) < dx
@@ -241,7 +239,7 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
 /// `first_id`): rest lengths of its segments, rest curvatures by the bending
 /// stage's own three-point formula (so the rest shape is force-free, §2.5),
 /// and its rest perimeter and area.
-pub fn rest_ring(nodes: &[[f64; 2]], eb: f64, first_id: u32) -> Ring {
+pub fn rest_ring(nodes: &[DVec2], eb: f64, first_id: u32) -> Ring {
     let n = nodes.len();
     let l0 = (0..n)
         .map(|k| {
@@ -280,7 +278,7 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
             pos.push(geo.wrap(*p));
             kind.push(Kind::Membrane as u32);
         }
-        polys.push((spec.center, nodes));
+        polys.push((DVec2::from(spec.center), nodes));
     }
     let (walls, sites) = lattice(scene, &geo, &polys);
     for p in walls {
@@ -322,7 +320,7 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
 /// A fluid lattice site: where it is, the cell it is inside (if any) and its
 /// distance to the nearest contour within 2 dx.
 struct Site {
-    p: [f64; 2],
+    p: DVec2,
     inside: Option<usize>,
     near: Option<(usize, f64)>,
 }
@@ -333,8 +331,8 @@ struct Site {
 fn lattice(
     scene: &Scene,
     geo: &Geometry,
-    polys: &[([f64; 2], Vec<[f64; 2]>)],
-) -> (Vec<[f64; 2]>, Vec<Site>) {
+    polys: &[(DVec2, Vec<DVec2>)],
+) -> (Vec<DVec2>, Vec<Site>) {
     let d = &scene.file.domain;
     let dx = scene.dx();
     let nx = (d.length / dx).round() as i64;
@@ -351,7 +349,7 @@ fn lattice(
     let (mut walls, mut sites) = (Vec::new(), Vec::new());
     for j in iy0..iy1 {
         for i in ix0..ix1 {
-            let p = [(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx];
+            let p = dvec2((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
             let in_fluid_box = (0..nx).contains(&i) && (0..ny).contains(&j);
             if !in_fluid_box || in_block(scene, p) {
                 walls.push(p);
@@ -364,7 +362,7 @@ fn lattice(
             };
             for (c, (centre, nodes)) in polys.iter().enumerate() {
                 let dl = geo.delta(p, *centre);
-                let q = [centre[0] + dl[0], centre[1] + dl[1]];
+                let q = *centre + dl;
                 if inside(nodes, q) {
                     site.inside = Some(c);
                 }
@@ -422,28 +420,28 @@ fn make_room(sites: &[Site], rings: &[Ring], dx: f64) -> Vec<bool> {
 /// The starting velocity of a particle of `kind` at `p`: walls at their
 /// own speed (blocks and side walls at rest), the fluid in the flow's
 /// initial profile.
-fn initial_velocity(scene: &Scene, p: [f64; 2], kind: u32) -> [f64; 2] {
+fn initial_velocity(scene: &Scene, p: DVec2, kind: u32) -> DVec2 {
     let d = &scene.file.domain;
     let [ub, ut] = scene.wall_velocity;
-    let ([x, y], h) = (p, d.height);
+    let (DVec2 { x, y }, h) = (p, d.height);
     if kind == Kind::Wall as u32 {
         return if in_block(scene, p) || (y > 0.0 && y < h) {
-            [0.0, 0.0]
+            DVec2::ZERO
         } else if y < 0.0 {
-            [ub, 0.0]
+            dvec2(ub, 0.0)
         } else {
-            [ut, 0.0]
+            dvec2(ut, 0.0)
         };
     }
     match &scene.file.flow {
-        Flow::Shear { .. } => [ub + (ut - ub) * y / h, 0.0],
-        Flow::Channel { mean_velocity } => [6.0 * mean_velocity * y * (h - y) / (h * h), 0.0],
+        Flow::Shear { .. } => dvec2(ub + (ut - ub) * y / h, 0.0),
+        Flow::Channel { mean_velocity } => dvec2(6.0 * mean_velocity * y * (h - y) / (h * h), 0.0),
         Flow::TaylorGreen { amplitude } => {
             let (sx, cx) = (2.0 * PI * x / d.length).sin_cos();
             let (sy, cy) = (2.0 * PI * y / d.height).sin_cos();
-            [-amplitude * cx * sy, amplitude * sx * cy]
+            dvec2(-amplitude * cx * sy, amplitude * sx * cy)
         }
-        Flow::Poiseuille { .. } | Flow::Couette { .. } | Flow::Rest { .. } => [0.0, 0.0],
+        Flow::Poiseuille { .. } | Flow::Couette { .. } | Flow::Rest { .. } => DVec2::ZERO,
     }
 }
 
@@ -459,7 +457,7 @@ fn relax(
     scene: &Scene,
     geo: &Geometry,
     rings: &[Ring],
-    pos: &mut [[f64; 2]],
+    pos: &mut [DVec2],
     kind: &[u32],
     steps: u32,
 ) {
@@ -472,7 +470,7 @@ fn relax(
     let step = 0.5 * (prm.h / prm.c).powi(2);
     let mut s = State {
         pos: pos.to_vec(),
-        vel: vec![[0.0; 2]; n],
+        vel: vec![DVec2::ZERO; n],
         rho: vec![prm.rho0; n],
         p: vec![0.0; n],
         kind: kind.to_vec(),
@@ -481,7 +479,7 @@ fn relax(
         step: 0,
     };
     let mut nb = grid::Neighbors::default();
-    let mut acc = vec![[0.0; 2]; n];
+    let mut acc = vec![DVec2::ZERO; n];
     for _ in 0..steps {
         // Sorted from id order each time, so that each cell's particles are
         // summed in id order (the order the seeding gives them).
@@ -498,7 +496,7 @@ fn relax(
         );
         for ((q, a), &k) in s.pos.iter_mut().zip(&acc).zip(&s.kind) {
             if k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32 {
-                *q = geo.wrap([q[0] + step * a[0], q[1] + step * a[1]]);
+                *q = geo.wrap(*q + step * *a);
             }
         }
     }
