@@ -221,7 +221,7 @@ pub fn ring_polygon(geo: &Geometry, ring: &Ring, slots: &[u32], s: &State) -> Ve
     for k in 1..n {
         let p = s.pos[slots[ring.first_id as usize + k] as usize];
         let d = geo.delta(p, prev);
-        prev = dvec2(prev[0] + d[0], prev[1] + d[1]);
+        prev = prev + d;
         out.push(prev);
     }
     out
@@ -557,7 +557,7 @@ impl CellTracker {
             None => shape.centroid,
             Some(prev) => {
                 let d = geo.delta(shape.centroid, prev.centroid);
-                dvec2(prev.centroid[0] + d[0], prev.centroid[1] + d[1])
+                prev.centroid + d
             }
         };
         let n = self.phases.len().max(1) as f64;

@@ -4,8 +4,7 @@
 //! (`grid::wrap_all`): between sorts a particle must stay next to the cell it
 //! was sorted into, also across a seam.
 
-use crate::state::Kind;
-use crate::state::{dvec2, DVec2};
+use crate::state::{DVec2, Kind};
 use rayon::prelude::*;
 
 /// Predictor: `ṽ = v + Δt a`, `r̃ = r + Δt ṽ` (walls: `r̃ = r + Δt v_w`), in place.
@@ -15,10 +14,9 @@ pub fn predict(kind: &[u32], acc: &[DVec2], dt: f64, pos: &mut [DVec2], vel: &mu
         .enumerate()
         .for_each(|(i, (r, v))| {
             if kind[i] != Kind::Wall as u32 {
-                v[0] += dt * acc[i][0];
-                v[1] += dt * acc[i][1];
+                *v += dt * acc[i];
             }
-            *r = dvec2(r[0] + dt * v[0], r[1] + dt * v[1]);
+            *r += dt * *v;
         });
 }
 
@@ -41,17 +39,12 @@ pub fn correct(
         .enumerate()
         .for_each(|(i, (r, v))| {
             if kind[i] != Kind::Wall as u32 {
-                v[0] += dt * acc[i][0];
-                v[1] += dt * acc[i][1];
+                *v += dt * acc[i];
             }
-            let r0 = pos0[i];
-            let mut d = [
-                0.5 * dt * (vel0[i][0] + v[0]),
-                0.5 * dt * (vel0[i][1] + v[1]),
-            ];
+            let mut d = 0.5 * dt * (vel0[i] + *v);
             if let Some(s) = shift {
-                d = [d[0] + s[i][0], d[1] + s[i][1]];
+                d += s[i];
             }
-            *r = dvec2(r0[0] + d[0], r0[1] + d[1]);
+            *r = pos0[i] + d;
         });
 }

@@ -71,7 +71,7 @@ pub fn shift(
                 return;
             }
             // ∇C_i = Σ_j (m_j/ρ_j) ∇_i W_ij; G_i and M_i as above.
-            let mut gc = [0.0, 0.0];
+            let mut gc = DVec2::ZERO;
             let (mut gv, mut m) = ([0.0; 4], [0.0; 3]);
             nb.for_each(i, pos, |q| {
                 let r2 = q.r2();
@@ -80,8 +80,7 @@ pub fn shift(
                 }
                 let j = q.j as usize;
                 let f = prm.mass_of(kind[j]) / rho[j] * q.dwdr / r2.sqrt();
-                gc[0] += f * q.r[0];
-                gc[1] += f * q.r[1];
+                gc += f * q.r;
                 if prm.shift_velocity && kind[j] != Kind::Wall as u32 {
                     // V_j ∇_i W_ij = f r_ij; r_j - r_i = -r_ij.
                     let dv = [vel[j][0] - vel[i][0], vel[j][1] - vel[i][1]];
@@ -96,7 +95,7 @@ pub fn shift(
                 }
             });
             let s = -prm.shift_rate * dt;
-            *d = dvec2(s * gc[0], s * gc[1]);
+            *d = s * gc;
             if prm.shift_velocity {
                 let dv = velocity_correction(gv, m, *d);
                 a[0] += dv[0] / dt;
