@@ -38,7 +38,6 @@ struct Params {
     shift_rate: f32,        // particle shifting's A h U (0: off; stage `shift`)
     shift_velocity: u32,    // 1: correct shifted velocities, δv = (∇v) δr (fluid.shift_velocity)
     sort_every: u32,        // evaluations per sort of the grid (resolution.sort_every)
-    _pad_c: u32,
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

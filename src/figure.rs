@@ -225,11 +225,17 @@ fn plot_profiles(path: &Path, out: &Path) -> Result<RgbImage> {
 }
 
 /// Overlay the final membrane shapes of several runs, centred on their
-/// centroids, each named by its run directory.
+/// centroids, each named by its run directory; a run may also be given as
+/// its `summary.json` alone (a kept summary under `results/`), named by the
+/// file's stem.
 pub fn overlay(dirs: &[PathBuf], out: &Path) -> Result<()> {
     let mut curves = Vec::new();
     for d in dirs {
-        let p = d.join("summary.json");
+        let p = if d.is_file() {
+            d.clone()
+        } else {
+            d.join("summary.json")
+        };
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&p).map_err(|e| io(&p, e))?)
                 .map_err(|e| io(&p, e))?;
@@ -241,9 +247,12 @@ pub fn overlay(dirs: &[PathBuf], out: &Path) -> Result<()> {
             .iter()
             .filter_map(|q| Some((q[0].as_f64()?, q[1].as_f64()?)))
             .collect();
-        let name = d
-            .file_name()
-            .map_or(d.display().to_string(), |n| n.to_string_lossy().to_string());
+        let named = if d.is_file() {
+            d.file_stem()
+        } else {
+            d.file_name()
+        };
+        let name = named.map_or(d.display().to_string(), |n| n.to_string_lossy().to_string());
         curves.push((name, pts));
     }
     let labels = (

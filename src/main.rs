@@ -121,7 +121,7 @@ enum Cmd {
     /// Paper-style figures from a run: DIR/figure.png (the frames at the paper's
     /// times), DIR/metrics.png, DIR/profiles.png; with --overlay, the final shapes of several runs.
     Figure {
-        /// Run directories (one, or several with --overlay).
+        /// Run directories (one, or several with --overlay; there, a run's summary.json will do).
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
         /// Overlay the final membrane shapes of the runs into this PNG.

@@ -102,31 +102,110 @@ macro_rules! rust_offsets {
 #[test]
 fn shared_structs_match_rust() {
     let common = module(&layout::stage_source("density").unwrap(), "common");
+    let (wgsl, wsize) = wgsl_layout(&common, "MemNode");
+    let rust = rust_offsets!(MemNode; id, prev, next, prev2, next2, _pad0, _pad1, _pad2, l0, l0_prev, eb,
+        kappa0_prev, kappa0, kappa0_next, _pad3, _pad4);
+    assert_eq!(wgsl, rust, "MemNode: field names and offsets differ");
+    assert_eq!(wsize, size_of::<MemNode>() as u32, "MemNode: sizes differ");
+}
+
+/// The uniform structs are written by encase; each field's value lands at
+/// the offset the shader reads it from: every field set to a value of its
+/// own, the bytes at each WGSL member's offset read back as that field's.
+#[test]
+fn uniform_structs_land_where_the_shaders_read_them() {
+    let common = module(&layout::stage_source("density").unwrap(), "common");
     let sort = module(layout::RADIX_SORT, "radix_sort");
+    // Distinct values, each exact in f32 and in u32.
+    let mut gp: serde_json::Value = serde_json::to_value(GpuParams::default()).unwrap();
+    for (k, (_, v)) in gp.as_object_mut().unwrap().iter_mut().enumerate() {
+        *v = serde_json::json!(k + 1);
+    }
+    let p = params_from(&gp);
+    let sp = SortParams {
+        n: 1,
+        shift: 2,
+        num_blocks: 3,
+        count_next: 4,
+    };
     let cases = [
         (
             wgsl_layout(&common, "Params"),
-            rust_offsets!(GpuParams; n, n_membrane, cells_x, cells_y, periodic_x, periodic_y, bond_exclusion, zero, lo_x, lo_y,
-                inv_side_x, inv_side_y, period_x, period_y, h, support2, mass, rho0, c, background_pressure, mu_plasma,
-                mu_cytoplasm, epsilon, w_dx, g_x, g_y, es, c_skalak, dt, mass_membrane, epsilon_positive, viscosity_central,
-                shift_rate, shift_velocity, sort_every, _pad_c),
-            size_of::<GpuParams>() as u32,
-        ),
-        (
-            wgsl_layout(&common, "MemNode"),
-            rust_offsets!(MemNode; id, prev, next, prev2, next2, _pad0, _pad1, _pad2, l0, l0_prev, eb, kappa0_prev,
-                kappa0, kappa0_next, _pad3, _pad4),
-            size_of::<MemNode>() as u32,
+            p.bytes(),
+            serde_json::to_value(p).unwrap(),
         ),
         (
             wgsl_layout(&sort, "SortParams"),
-            rust_offsets!(SortParams; n, shift, num_blocks, count_next),
-            size_of::<SortParams>() as u32,
+            sp.bytes(),
+            serde_json::to_value(sp).unwrap(),
         ),
     ];
-    for ((wgsl, wsize), rust, rsize) in cases {
-        assert_eq!(wgsl, rust, "field names and offsets differ");
-        assert_eq!(wsize, rsize, "sizes differ");
+    for ((members, size), bytes, values) in cases {
+        assert!(
+            bytes.len() as u32 >= size,
+            "{} bytes for a {size}-byte struct",
+            bytes.len()
+        );
+        let values = values.as_object().unwrap();
+        assert_eq!(members.len(), values.len(), "field counts: {members:?}");
+        for (name, offset) in members {
+            let want = values
+                .get(&name)
+                .unwrap_or_else(|| panic!("no field {name}"));
+            let word: [u8; 4] = bytes[offset as usize..offset as usize + 4]
+                .try_into()
+                .unwrap();
+            let as_u32 = u32::from_le_bytes(word) as f64;
+            let as_f32 = f32::from_le_bytes(word) as f64;
+            let w = want.as_f64().unwrap();
+            assert!(
+                as_u32 == w || as_f32 == w,
+                "{name} at {offset}: {word:?}, want {w}"
+            );
+        }
+    }
+}
+
+/// A `GpuParams` from a JSON object of its fields (numbers: u32 or f32 by field).
+fn params_from(v: &serde_json::Value) -> GpuParams {
+    let g = |k: &str| v[k].as_f64().unwrap();
+    let (u, f) = (|k: &str| g(k) as u32, |k: &str| g(k) as f32);
+    GpuParams {
+        n: u("n"),
+        n_membrane: u("n_membrane"),
+        cells_x: u("cells_x"),
+        cells_y: u("cells_y"),
+        periodic_x: u("periodic_x"),
+        periodic_y: u("periodic_y"),
+        bond_exclusion: u("bond_exclusion"),
+        zero: u("zero"),
+        lo_x: f("lo_x"),
+        lo_y: f("lo_y"),
+        inv_side_x: f("inv_side_x"),
+        inv_side_y: f("inv_side_y"),
+        period_x: f("period_x"),
+        period_y: f("period_y"),
+        h: f("h"),
+        support2: f("support2"),
+        mass: f("mass"),
+        rho0: f("rho0"),
+        c: f("c"),
+        background_pressure: f("background_pressure"),
+        mu_plasma: f("mu_plasma"),
+        mu_cytoplasm: f("mu_cytoplasm"),
+        epsilon: f("epsilon"),
+        w_dx: f("w_dx"),
+        g_x: f("g_x"),
+        g_y: f("g_y"),
+        es: f("es"),
+        c_skalak: f("c_skalak"),
+        dt: f("dt"),
+        mass_membrane: f("mass_membrane"),
+        epsilon_positive: f("epsilon_positive"),
+        viscosity_central: u("viscosity_central"),
+        shift_rate: f("shift_rate"),
+        shift_velocity: u("shift_velocity"),
+        sort_every: u("sort_every"),
     }
 }
 

@@ -5,9 +5,9 @@
 use bytemuck::{Pod, Zeroable};
 
 /// `Params` in `shaders/common.wgsl`: the per-run constants of [`crate::params::Params`] in f32,
-/// plus the grid and the time step.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+/// plus the grid and the time step. Written in WGSL's uniform layout by
+/// encase ([`GpuParams::bytes`]).
+#[derive(Debug, Clone, Copy, Default, encase::ShaderType, serde::Serialize)]
 #[allow(missing_docs)]
 pub struct GpuParams {
     pub n: u32,
@@ -45,7 +45,28 @@ pub struct GpuParams {
     pub shift_rate: f32,
     pub shift_velocity: u32,
     pub sort_every: u32,
-    pub _pad_c: u32,
+}
+
+/// A uniform struct's bytes in WGSL's uniform layout (encase).
+fn uniform_bytes<T: encase::ShaderType + encase::internal::WriteInto>(v: &T) -> Vec<u8> {
+    let mut b = encase::UniformBuffer::new(Vec::new());
+    b.write(v)
+        .expect("a uniform struct of scalars fits the uniform layout");
+    b.into_inner()
+}
+
+impl GpuParams {
+    /// The bytes the shaders' `Params` uniform reads.
+    pub fn bytes(&self) -> Vec<u8> {
+        uniform_bytes(self)
+    }
+}
+
+impl SortParams {
+    /// The bytes the radix sort's `SortParams` uniform reads.
+    pub fn bytes(&self) -> Vec<u8> {
+        uniform_bytes(self)
+    }
 }
 
 /// `MemNode` in `shaders/common.wgsl`: one membrane node, its ring neighbours by id and rest geometry.
@@ -71,9 +92,8 @@ pub struct MemNode {
     pub _pad4: f32,
 }
 
-/// `SortParams` in `shaders/radix_sort.wgsl`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+/// `SortParams` in `shaders/radix_sort.wgsl` (encase, [`SortParams::bytes`]).
+#[derive(Debug, Clone, Copy, Default, encase::ShaderType, serde::Serialize)]
 #[allow(missing_docs)]
 pub struct SortParams {
     pub n: u32,

@@ -878,7 +878,7 @@ impl Backend for GpuBackend {
         self.prm.dt = dt as f32;
         self.ctx
             .queue
-            .write_buffer(&self.bufs.params, 0, bytemuck::bytes_of(&self.prm));
+            .write_buffer(&self.bufs.params, 0, &self.prm.bytes());
     }
     fn advance(&mut self, steps: u64) -> Result<()> {
         // Sorting less often, the call is done again from its start with a
@@ -1111,7 +1111,7 @@ fn sort_pipelines(
         };
         let ub = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.sort_params"),
-            contents: bytemuck::bytes_of(&spar),
+            contents: &spar.bytes(),
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let (ki, vi, ko, vo) = if pass % 2 == 0 {
@@ -1235,7 +1235,6 @@ fn gpu_params(
         dt: plan.dt as f32,
         mass_membrane: prm.mass_membrane as f32,
         sort_every: plan.sort_every,
-        _pad_c: 0,
     }
 }
 
@@ -1331,7 +1330,7 @@ impl Buffers {
         ];
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),
-            contents: bytemuck::bytes_of(gp),
+            contents: &gp.bytes(),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let saved = if plan.sort_every > 1 {
