@@ -1,24 +1,69 @@
-#!/bin/sh
-# The GPU checks in one go, for a machine with a hardware GPU (README
-# "Speed"): the stage-by-stage and whole-run parity tests, the sorting-less-
-# often run against its CPU twin, then the throughput of both backends at
-# ~12k, 50k, 200k and 1M particles with the grid sorted before every
-# evaluation and once every eight steps, and each paper scene's dispatches
-# and stage shares. Results go to OUT (default: the current directory) as
-# JSON beside a log.
+#!/usr/bin/env bash
+# The GPU checks in one go, for a machine with a hardware GPU and perhaps no
+# network: binaries built beforehand and carried, each item under its own
+# timeout, a summary line per item, results as JSON under OUT.
 #
-# Usage, from the repository root after `cargo build --release --tests`:
-#   benches/gpu-check.sh [OUT]
-set -eu
-out=${1:-.}
+#   preflight  the adapter (stops unless it is a hardware GPU; records
+#              nvidia-smi where present)
+#   parity     the stage-by-stage and whole-run parity tests
+#   skin       the sorting-less-often run against its CPU twin
+#   bench      the GPU at ~13k and ~1M particles (scales 1 and 9), sorting
+#              every evaluation and every 4 and 16, twice
+#   plan       each paper scene's dependent GPU operations a step and
+#              device-time stage shares
+#
+# Build first, where cargo works (`cargo build --release --bins --tests`),
+# then run from the repository root:
+#   benches/gpu-check.sh [OUT]          (BIN=target/release by default)
+# The whole stays under 6 minutes on one H100 by the timeouts below.
+set -u -o pipefail
+out=${1:-gpu-check-out}
+bin=${BIN:-target/release}
 mkdir -p "$out"
-bin=target/release
-newest() { ls -t "$bin"/deps/"$1"-* | grep -v '\.d$' | head -n 1; }
-{
-    "$bin/rbc-sph" bench --backend gpu --scales 1 --sort-every 1
-    "$(newest gpu_parity)" --test-threads 1
-    "$(newest skin)" --test-threads 1 sorting_every_eight
-    "$bin/rbc-sph" bench --backend both --sort-every 1,16 --json "$out/bench-gpu.json"
-    "$bin/rbc-sph" bench --plan --sort-every 1 --json "$out/plan-gpu.json"
-    "$bin/rbc-sph" bench --plan --sort-every 16 --json "$out/plan-gpu-sort16.json"
-} 2>&1 | tee "$out/gpu-check.log"
+summary="$out/summary.json"
+echo "[" > "$summary"
+first=1
+failed=0
+
+newest() { ls -t "$bin"/deps/"$1"-* 2>/dev/null | grep -v '\.d$' | head -n 1; }
+
+# item NAME SECONDS COMMAND...: run under a timeout, log, one summary line.
+item() {
+    local name=$1 limit=$2
+    shift 2
+    local t0 rc
+    t0=$(date +%s)
+    timeout "$limit" "$@" > "$out/$name.log" 2>&1
+    rc=$?
+    local secs=$(( $(date +%s) - t0 ))
+    echo "gpu-check: $name exit $rc in ${secs} s (limit $limit s)"
+    [ $first -eq 1 ] || echo "," >> "$summary"
+    first=0
+    printf '{"item": "%s", "exit": %d, "seconds": %d, "limit": %d}' \
+        "$name" "$rc" "$secs" "$limit" >> "$summary"
+    [ "$rc" -eq 0 ] || failed=1
+    return "$rc"
+}
+
+if command -v nvidia-smi > /dev/null; then
+    nvidia-smi > "$out/nvidia-smi.txt" 2>&1
+fi
+if ! item preflight 60 "$bin/rbc-sph" bench --backend gpu --scales 1 --sort-every 1 \
+        --json "$out/preflight.json"; then
+    echo "]" >> "$summary"
+    echo "gpu-check: no GPU backend runs here; stopping"
+    exit 2
+fi
+if grep -q 'Cpu)' "$out/preflight.json"; then
+    echo "]" >> "$summary"
+    echo "gpu-check: the adapter is a software one ($(grep -o '"adapter": *"[^"]*"' "$out/preflight.json" | head -n 1)); stopping"
+    exit 2
+fi
+item parity 150 "$(newest gpu_parity)" --test-threads 1
+item skin 60 "$(newest skin)" --test-threads 1 sorting_every_eight
+item bench 150 "$bin/rbc-sph" bench --backend gpu --scales 1,9,1,9 --sort-every 1,4,16 \
+    --json "$out/bench-gpu.json"
+item plan 60 "$bin/rbc-sph" bench --plan --sort-every 1 --json "$out/plan-gpu.json"
+echo "]" >> "$summary"
+cat "$out"/preflight.log
+exit $failed

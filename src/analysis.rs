@@ -221,7 +221,7 @@ pub fn ring_polygon(geo: &Geometry, ring: &Ring, slots: &[u32], s: &State) -> Ve
     for k in 1..n {
         let p = s.pos[slots[ring.first_id as usize + k] as usize];
         let d = geo.delta(p, prev);
-        prev = prev + d;
+        prev += d;
         out.push(prev);
     }
     out

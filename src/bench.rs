@@ -166,8 +166,9 @@ pub struct PlanCost {
     pub particles: usize,
     /// Stages in the Plan.
     pub stages: Vec<String>,
-    /// GPU dispatches per step (on average over the steps a sort serves).
-    pub gpu_dispatches_per_step: f64,
+    /// Dependent GPU operations a step (dispatches, buffer clears, buffer
+    /// copies), counted as encoded over two sorts' worth of steps.
+    pub gpu_operations_per_step: Option<[f64; 3]>,
     /// CPU particle-steps per second.
     pub cpu_particle_steps_per_second: f64,
     /// Share of CPU time per stage.
@@ -187,11 +188,12 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Resul
         let (st, rings) = seed::seed(&scene);
         let plan = Plan::new(&scene, &rings, &st, &geo);
         let n = st.len();
-        let (mut dispatches, mut gpu_adapter, mut gpu_stage_share) = (0.0, None, Vec::new());
+        let (mut ops, mut gpu_adapter, mut gpu_stage_share) = (None, None, Vec::new());
         if let Ok(ctx) = GpuContext::new() {
             let gplan = plan.clone().for_gpu(&scene, &st);
             let mut gpu = GpuBackend::new(ctx, geo, Params::new(&scene), gplan, &rings, &st)?;
-            dispatches = gpu.dispatches_per_step();
+            let steps_per_sort = crate::plan::steps_per_sort(gpu.plan().sort_every);
+            ops = Some(gpu.operations_per_step(2 * u64::from(steps_per_sort))?);
             gpu_adapter = Some(gpu.adapter());
             // One timed step per `advance`: sample a few.
             for _ in 0..5 {
@@ -217,7 +219,7 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Resul
             scene: scene.file.name.clone(),
             particles: n,
             stages,
-            gpu_dispatches_per_step: dispatches,
+            gpu_operations_per_step: ops,
             cpu_particle_steps_per_second: n as f64 * steps as f64 / secs,
             cpu_stage_share: per
                 .into_iter()
@@ -227,9 +229,17 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Resul
             gpu_stage_share,
         });
         let p = out.last().unwrap_or_else(|| unreachable!());
+        let gpu_ops = p
+            .gpu_operations_per_step
+            .map_or(String::new(), |[d, c, k]| {
+                format!(
+                    ", {} dependent GPU operations/step ({d} dispatches, {c} clears, {k} copies)",
+                    d + c + k
+                )
+            });
         println!(
-            "{}: {} particles, {:.2} GPU dispatches/step, CPU {:.3e} particle-steps/s",
-            p.scene, p.particles, p.gpu_dispatches_per_step, p.cpu_particle_steps_per_second
+            "{}: {} particles{gpu_ops}, CPU {:.3e} particle-steps/s",
+            p.scene, p.particles, p.cpu_particle_steps_per_second
         );
         for (s, f) in &p.cpu_stage_share {
             println!("    cpu {s:<14} {:>5.1} %", 100.0 * f);

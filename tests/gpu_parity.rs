@@ -820,11 +820,17 @@ fn fused_dispatches_match_their_parts_bitwise() {
         fused.disable_profiling();
         apart.disable_profiling();
         apart.disable_fusion();
+        // Counted as they are encoded, over two steps of each.
+        let (a, f) = (
+            apart.operations_per_step(2).unwrap(),
+            fused.operations_per_step(2).unwrap(),
+        );
         assert_eq!(
-            apart.dispatches_per_step() - fused.dispatches_per_step(),
+            a[0] - f[0],
             saved as f64,
             "{file}: dispatches saved by fusion"
         );
+        assert_eq!(a[1..], f[1..], "{file}: fusion changes no clear or copy");
         fused.advance(60).unwrap();
         apart.advance(60).unwrap();
         let (a, b) = (fused.state(), apart.state());

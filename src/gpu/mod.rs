@@ -297,6 +297,27 @@ pub struct GpuBackend {
     saved_swapped: Cell<bool>,
     /// How far a particle may move between sorts (half the cells' room beyond 2h).
     allowed_move: f64,
+    /// Dependent GPU operations encoded so far: dispatches, buffer clears,
+    /// buffer copies ([`GpuBackend::operations_per_step`]).
+    ops: Cell<Ops>,
+}
+
+/// Counts of the dependent GPU operations a run has encoded.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Ops {
+    /// Compute dispatches.
+    pub dispatches: u64,
+    /// Buffer clears.
+    pub clears: u64,
+    /// Buffer-to-buffer copies.
+    pub copies: u64,
+}
+
+impl Ops {
+    /// Their sum: the operations a step waits on one after another.
+    pub fn total(&self) -> u64 {
+        self.dispatches + self.clears + self.copies
+    }
 }
 
 impl GpuBackend {
@@ -346,6 +367,7 @@ impl GpuBackend {
             redone: 0,
             saved_swapped: Cell::new(false),
             allowed_move: grid.allowed_move(prm.h),
+            ops: Cell::new(Ops::default()),
         };
         backend.schedule = backend.make_schedule();
         backend.run_stages(&["wall_clock"]);
@@ -381,6 +403,50 @@ impl GpuBackend {
         pass.set_pipeline(p);
         pass.set_bind_group(0, &bgs[self.swapped.get() as usize], &[]);
         pass.dispatch_workgroups(self.groups(count, WG), 1, 1);
+        self.count(|o| o.dispatches += 1);
+    }
+
+    fn count(&self, f: impl FnOnce(&mut Ops)) {
+        let mut o = self.ops.get();
+        f(&mut o);
+        self.ops.set(o);
+    }
+
+    /// Clear a buffer, counted.
+    fn clear(&self, enc: &mut wgpu::CommandEncoder, b: &wgpu::Buffer) {
+        enc.clear_buffer(b, 0, None);
+        self.count(|o| o.clears += 1);
+    }
+
+    /// Copy a buffer (its first `bytes`, or all), counted.
+    fn copy(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        from: &wgpu::Buffer,
+        to: &wgpu::Buffer,
+        bytes: Option<u64>,
+    ) {
+        enc.copy_buffer_to_buffer(from, 0, to, 0, bytes);
+        self.count(|o| o.copies += 1);
+    }
+
+    /// The dependent operations (dispatches, clears, copies) encoded a step,
+    /// on average over `steps` steps run from now: counted as they are
+    /// encoded, sorts included (what `bench --plan` prints).
+    pub fn operations_per_step(&mut self, steps: u64) -> Result<[f64; 3]> {
+        // Untimed, as a run steps between its profiled steps.
+        let timer = self.timer.take();
+        let before = self.ops.get();
+        let stepped = self.advance(steps);
+        let after = self.ops.get();
+        self.timer = timer;
+        stepped?;
+        let per = |a: u64, b: u64| (a - b) as f64 / steps.max(1) as f64;
+        Ok([
+            per(after.dispatches, before.dispatches),
+            per(after.clears, before.clears),
+            per(after.copies, before.copies),
+        ])
     }
 
     /// A compute pass; when `timed`, with timestamps at its start and end
@@ -498,7 +564,7 @@ impl GpuBackend {
         // sort computes them here, into counts cleared first.
         let fresh = self.keys_fresh.replace(false);
         if !fresh {
-            enc.clear_buffer(self.buffer(B_COUNTS), 0, None);
+            self.clear(enc, self.buffer(B_COUNTS));
         }
         {
             let mut pass = self.pass(enc, "sort", timed);
@@ -513,23 +579,23 @@ impl GpuBackend {
                 pass.dispatch_workgroups(1, 1, 1);
                 pass.set_pipeline(&self.sort_pipelines[1]);
                 pass.dispatch_workgroups(blocks, 1, 1);
+                self.count(|o| o.dispatches += 2);
             }
         }
         if self.sort_bgs.len() % 2 == 1 {
             let bytes = Some(4 * self.n as u64);
-            enc.copy_buffer_to_buffer(&self.bufs.keys_tmp, 0, &self.bufs.storage[B_KEYS], 0, bytes);
-            enc.copy_buffer_to_buffer(
+            self.copy(enc, &self.bufs.keys_tmp, &self.bufs.storage[B_KEYS], bytes);
+            self.copy(
+                enc,
                 &self.bufs.order_tmp,
-                0,
                 &self.bufs.storage[B_ORDER],
-                0,
                 bytes,
             );
         }
-        enc.clear_buffer(self.buffer(B_CELL_START), 0, None);
-        enc.clear_buffer(self.buffer(B_CELL_END), 0, None);
+        self.clear(enc, self.buffer(B_CELL_START));
+        self.clear(enc, self.buffer(B_CELL_END));
         // The next keys count the next sort's first pass from zero.
-        enc.clear_buffer(self.buffer(B_COUNTS), 0, None);
+        self.clear(enc, self.buffer(B_COUNTS));
         self.group(enc, "rbc.ranges", Group::Ranges, timed);
         // The gather targets now hold the particles: bind them as the arrays.
         self.swapped.set(!self.swapped.get());
@@ -550,7 +616,7 @@ impl GpuBackend {
         }
         self.steps_left.set(self.steps_left.get() - 1);
         if !self.plan.walls {
-            enc.copy_buffer_to_buffer(self.buffer(B_VEL), 0, self.buffer(B_GHOST), 0, None);
+            self.copy(enc, self.buffer(B_VEL), self.buffer(B_GHOST), None);
         }
         // Evaluation at r̃: density, pressure → corrector. With one sort per
         // evaluation, one sorts here too; else the next step's first may, and
@@ -723,18 +789,6 @@ impl GpuBackend {
                 .map(|&(s, ns)| (s, ns * 1e-9 / t.sampled as f64))
                 .collect()
         })
-    }
-
-    /// Dispatches per step (for `bench --plan`), on average over the steps a
-    /// sort serves.
-    pub fn dispatches_per_step(&self) -> f64 {
-        let sort = (2 * self.sort_bgs.len() + self.dispatches(Group::Ranges).len()) as f64;
-        let len = |g: Group| self.dispatches(g).len() as f64;
-        if self.plan.sort_every <= 1 {
-            return 2.0 * sort + len(Group::PredictorKeys) + len(Group::CorrectorKeys);
-        }
-        let k = crate::plan::steps_per_sort(self.plan.sort_every) as f64;
-        sort / k + len(Group::Predictor) + len(Group::Corrector)
     }
 
     /// Read buffers back (blocking).

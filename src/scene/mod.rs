@@ -6,6 +6,7 @@
 //! be given as the paper's groups (`[membrane]`) or in SI (`[si]`).
 
 pub mod seed;
+pub mod suspension;
 
 use crate::error::{Error, Result};
 use crate::physics;
@@ -39,6 +40,10 @@ pub struct SceneFile {
     /// Red blood cells.
     #[serde(default)]
     pub cell: Vec<CellSpec>,
+    /// Many cells at a hematocrit, placed at random into `cell`
+    /// ([`suspension::Suspension`]).
+    #[serde(default)]
+    pub suspension: Option<suspension::Suspension>,
     /// Run length and time step.
     pub run: Run,
 }
@@ -464,8 +469,9 @@ impl Scene {
             key: key.to_string(),
             reason,
         };
-        let (r, f) = (&file.resolution, &file.fluid);
         check_resolution(&file, &bad)?;
+        let file = suspension::place(file, source)?;
+        let (r, f) = (&file.resolution, &file.fluid);
         check_fluid(f, &bad)?;
         let h = r.h_over_dx * r.dx;
         let walls_needed = !file.domain.periodic_x || !file.domain.periodic_y;

@@ -1,0 +1,407 @@
+//! `[suspension]`: many cells at a hematocrit. The cells are placed at
+//! random (random sequential addition from a seeded ChaCha8 generator, so a
+//! seed gives the same placement on every machine), each clear of the walls,
+//! the blocks and every cell placed before it by `gap` particle spacings;
+//! they become the scene's `[[cell]]`s, so seeding, the Plan and the
+//! per-cell metrics treat them as any other cells.
+
+use super::seed::{distance_to_polygon, inside, perimeter_area, ring_nodes};
+use super::{one, CellSpec, SceneFile, Shape};
+use crate::error::{Error, Result};
+use crate::state::DVec2;
+use rand::Rng;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+/// The `[suspension]` table.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Suspension {
+    /// The 2D area fraction of cells in the fluid, in (0, 0.6].
+    pub hematocrit: f64,
+    /// Seed of the placement.
+    #[serde(default)]
+    pub seed: u64,
+    /// Membrane nodes per cell.
+    #[serde(default = "nodes")]
+    pub nodes: u32,
+    /// Rest shape of every cell.
+    #[serde(default = "shape")]
+    pub shape: Shape,
+    /// Semi-major axis, in `a`.
+    #[serde(default = "one")]
+    pub radius: f64,
+    /// Minor over major semi-axis for `shape = "ellipse"`.
+    #[serde(default = "aspect")]
+    pub aspect: f64,
+    /// Orientations are uniform in ± half this about the flow, degrees
+    /// (180: any).
+    #[serde(default = "spread")]
+    pub angle_spread_deg: f64,
+    /// Clearance between membranes, and from walls and blocks, in `dx`.
+    #[serde(default = "gap")]
+    pub gap: f64,
+    /// Share of the cells (chosen at random) whose bending modulus is
+    /// multiplied by `stiff_bending_scale`.
+    #[serde(default)]
+    pub stiff_fraction: f64,
+    /// The stiffened cells' bending factor.
+    #[serde(default = "one")]
+    pub stiff_bending_scale: f64,
+    /// Random positions tried per cell before the packing is given up.
+    #[serde(default = "tries")]
+    pub tries: u32,
+    /// `random`: random sequential addition, each cell at a random position
+    /// and orientation (jams near H = 0.2 for biconcave cells in a narrow
+    /// channel); `lattice`: the cells at `angle_deg` on a staggered lattice
+    /// that fills the channel, `hematocrit`'s share of its sites chosen at
+    /// random (to about H = 0.4 at 2 dx gaps).
+    #[serde(default)]
+    pub placement: Placement,
+    /// The lattice's orientation of every cell, degrees from the flow.
+    #[serde(default)]
+    pub angle_deg: f64,
+}
+
+/// How the cells are placed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Placement {
+    /// Random sequential addition.
+    #[default]
+    Random,
+    /// A staggered lattice, sites chosen at random.
+    Lattice,
+}
+
+fn nodes() -> u32 {
+    48
+}
+fn shape() -> Shape {
+    Shape::Biconcave
+}
+fn aspect() -> f64 {
+    0.5
+}
+fn spread() -> f64 {
+    180.0
+}
+fn gap() -> f64 {
+    2.0
+}
+fn tries() -> u32 {
+    20_000
+}
+
+/// The highest hematocrit asked for: random placement of biconcave cells
+/// jams well below it.
+pub const MAX_HEMATOCRIT: f64 = 0.6;
+
+/// Place the suspension's cells into `file.cell` (a scene without
+/// `[suspension]` is returned as it is).
+pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
+    let Some(s) = file.suspension.clone() else {
+        return Ok(file);
+    };
+    let bad = |key: &str, reason: String| Error::Scene {
+        file: source.to_string(),
+        key: if key.is_empty() {
+            "suspension".into()
+        } else {
+            format!("suspension.{key}")
+        },
+        reason,
+    };
+    check(&s, &file, &bad)?;
+    let proto = CellSpec {
+        center: [0.0, 0.0],
+        angle_deg: 0.0,
+        nodes: s.nodes,
+        shape: s.shape,
+        radius: s.radius,
+        aspect: s.aspect,
+        stiffness_scale: 1.0,
+    };
+    let cell_area = perimeter_area(&ring_nodes(&proto)).1;
+    let fluid_area = fluid_area(&file);
+    let count = (s.hematocrit * fluid_area / cell_area).round() as usize;
+    if count == 0 {
+        let one = cell_area / fluid_area;
+        return Err(bad(
+            "hematocrit",
+            format!(
+                "{} is less than one cell in this box ({one:.4})",
+                s.hematocrit
+            ),
+        ));
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed);
+    let box_ = Box2::of(&file);
+    let mut placed = match s.placement {
+        Placement::Random => random(&s, &file, &box_, (&proto, count), &mut rng)
+            .map_err(|n| packing(&s, n, count, cell_area / fluid_area, &bad))?,
+        Placement::Lattice => lattice(&s, &file, &box_, (&proto, count), &mut rng)
+            .map_err(|n| packing(&s, n, count, cell_area / fluid_area, &bad))?,
+    };
+    let stiff = (s.stiff_fraction * count as f64).round() as usize;
+    let mut order: Vec<usize> = (0..count).collect();
+    for k in 0..stiff {
+        order.swap(k, rng.random_range(k..count));
+    }
+    for &k in &order[..stiff] {
+        placed[k].0.stiffness_scale = s.stiff_bending_scale;
+    }
+    file.cell = placed.into_iter().map(|c| c.0).collect();
+    Ok(file)
+}
+
+type Placed = Vec<(CellSpec, Vec<DVec2>)>;
+
+/// The packing error: `placed` of `count` cells, each `per_cell` of the fluid.
+fn packing(
+    s: &Suspension,
+    placed: usize,
+    count: usize,
+    per_cell: f64,
+    bad: &dyn Fn(&str, String) -> Error,
+) -> Error {
+    let how = match s.placement {
+        Placement::Random => format!("in {} tries each", s.tries),
+        Placement::Lattice => "on the lattice".to_string(),
+    };
+    bad(
+        "hematocrit",
+        format!(
+            "{} could not be packed: {placed} of {count} cells placed (H = {:.3}) {how}; lower it, widen the box, lower suspension.gap or try placement = \"lattice\"",
+            s.hematocrit,
+            placed as f64 * per_cell
+        ),
+    )
+}
+
+/// Random sequential addition; `Err(placed)` when a cell finds no room.
+fn random(
+    s: &Suspension,
+    file: &SceneFile,
+    box_: &Box2,
+    (proto, count): (&CellSpec, usize),
+    rng: &mut impl Rng,
+) -> std::result::Result<Placed, usize> {
+    let mut placed: Placed = Vec::with_capacity(count);
+    while placed.len() < count {
+        let found = (0..s.tries).find_map(|_| {
+            let mut spec = proto.clone();
+            spec.center = [
+                rng.random::<f64>() * box_.length,
+                rng.random::<f64>() * box_.height,
+            ];
+            spec.angle_deg = (rng.random::<f64>() - 0.5) * s.angle_spread_deg;
+            let nodes = ring_nodes(&spec);
+            box_.fits(file, &nodes, &placed, s.gap)
+                .then_some((spec, nodes))
+        });
+        placed.push(found.ok_or(placed.len())?);
+    }
+    Ok(placed)
+}
+
+/// The staggered lattice: rows across the channel, each row's cells a
+/// cell's extent plus the gap apart, odd rows shifted by half a pitch; the
+/// rows spread evenly between the walls' clearances. `count` of its sites
+/// taken in a random order; `Err(sites)` when it has too few.
+fn lattice(
+    s: &Suspension,
+    file: &SceneFile,
+    box_: &Box2,
+    (proto, count): (&CellSpec, usize),
+    rng: &mut impl Rng,
+) -> std::result::Result<Placed, usize> {
+    let mut at = proto.clone();
+    at.angle_deg = s.angle_deg;
+    let nodes = ring_nodes(&at);
+    let extent = |f: fn(&DVec2) -> f64| {
+        let (lo, hi) = nodes
+            .iter()
+            .map(f)
+            .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+        hi - lo
+    };
+    // A hair more than the gap, so that rounding cannot put a cell on the bound.
+    let (w, h, g) = (
+        extent(|p| p.x),
+        extent(|p| p.y),
+        (1.0 + 1e-6) * s.gap * box_.dx,
+    );
+    let columns = ((box_.length / (w + g)).floor() as usize).max(1);
+    let span = box_.height - 2.0 * g - h;
+    let rows = if span < 0.0 {
+        0
+    } else {
+        (span / (h + g)).floor() as usize + 1
+    };
+    let pitch = box_.length / columns as f64;
+    let mut sites: Vec<DVec2> = Vec::new();
+    for r in 0..rows {
+        let y = g
+            + 0.5 * h
+            + if rows > 1 {
+                span * r as f64 / (rows - 1) as f64
+            } else {
+                0.5 * span
+            };
+        let shift = if r % 2 == 1 { 0.5 * pitch } else { 0.0 };
+        sites.extend((0..columns).map(|c| DVec2::new((c as f64 + 0.5) * pitch + shift, y)));
+    }
+    // A random order of the sites (Fisher-Yates from the seeded generator).
+    for k in (1..sites.len()).rev() {
+        sites.swap(k, rng.random_range(0..=k));
+    }
+    let mut placed: Placed = Vec::with_capacity(count);
+    for p in sites {
+        if placed.len() == count {
+            break;
+        }
+        let mut spec = at.clone();
+        spec.center = [p.x.rem_euclid(box_.length), p.y];
+        let nodes = ring_nodes(&spec);
+        if box_.fits(file, &nodes, &placed, s.gap) {
+            placed.push((spec, nodes));
+        }
+    }
+    if placed.len() < count {
+        return Err(placed.len());
+    }
+    Ok(placed)
+}
+
+/// The keys' ranges, and no `[[cell]]` beside the suspension.
+fn check(s: &Suspension, file: &SceneFile, bad: &dyn Fn(&str, String) -> Error) -> Result<()> {
+    if !file.cell.is_empty() {
+        return Err(bad("", "give [[cell]] or [suspension], not both".into()));
+    }
+    if !(s.hematocrit > 0.0 && s.hematocrit <= MAX_HEMATOCRIT) {
+        return Err(bad(
+            "hematocrit",
+            format!("{} is outside (0, {MAX_HEMATOCRIT}]", s.hematocrit),
+        ));
+    }
+    if !(s.radius.is_finite() && s.radius > 0.0) {
+        return Err(bad("radius", format!("{} must be positive", s.radius)));
+    }
+    if !(s.gap.is_finite() && s.gap >= 0.5) {
+        return Err(bad("gap", format!("{} is less than 0.5 dx", s.gap)));
+    }
+    if !(0.0..=1.0).contains(&s.stiff_fraction) {
+        return Err(bad(
+            "stiff_fraction",
+            format!("{} is outside [0, 1]", s.stiff_fraction),
+        ));
+    }
+    if !(s.stiff_bending_scale.is_finite() && s.stiff_bending_scale >= 0.0) {
+        return Err(bad("stiff_bending_scale", "must be >= 0".into()));
+    }
+    if !(0.0..=360.0).contains(&s.angle_spread_deg) {
+        return Err(bad(
+            "angle_spread_deg",
+            format!("{} is outside [0, 360]", s.angle_spread_deg),
+        ));
+    }
+    if s.tries == 0 {
+        return Err(bad("tries", "must be at least 1".into()));
+    }
+    Ok(())
+}
+
+/// The fluid's area: the box less its blocks.
+pub fn fluid_area(file: &SceneFile) -> f64 {
+    let d = &file.domain;
+    let blocks: f64 = file
+        .walls
+        .block
+        .iter()
+        .map(|b| {
+            (b.x1.min(d.length) - b.x0.max(0.0)).max(0.0)
+                * (b.y1.min(d.height) - b.y0.max(0.0)).max(0.0)
+        })
+        .sum();
+    d.length * d.height - blocks
+}
+
+/// The fluid box, as the placement sees it.
+struct Box2 {
+    length: f64,
+    height: f64,
+    periodic_x: bool,
+    periodic_y: bool,
+    dx: f64,
+}
+
+impl Box2 {
+    fn of(file: &SceneFile) -> Box2 {
+        let d = &file.domain;
+        Box2 {
+            length: d.length,
+            height: d.height,
+            periodic_x: d.periodic_x,
+            periodic_y: d.periodic_y,
+            dx: file.resolution.dx,
+        }
+    }
+
+    /// `p - q` by the minimum image.
+    fn delta(&self, p: DVec2, q: DVec2) -> DVec2 {
+        let mut d = p - q;
+        if self.periodic_x {
+            d.x -= self.length * (d.x / self.length).round();
+        }
+        if self.periodic_y {
+            d.y -= self.height * (d.y / self.height).round();
+        }
+        d
+    }
+
+    /// Whether a cell with these nodes keeps `gap` dx from the walls, the
+    /// blocks and every placed cell (nodes against the other's contour,
+    /// both ways, and neither inside the other).
+    fn fits(
+        &self,
+        file: &SceneFile,
+        nodes: &[DVec2],
+        placed: &[(CellSpec, Vec<DVec2>)],
+        gap: f64,
+    ) -> bool {
+        let g = gap * self.dx;
+        let clear_of_walls = nodes.iter().all(|p| {
+            let ok_y = self.periodic_y || (p.y >= g && p.y <= self.height - g);
+            let ok_x = self.periodic_x || (p.x >= g && p.x <= self.length - g);
+            let x = if self.periodic_x {
+                p.x.rem_euclid(self.length)
+            } else {
+                p.x
+            };
+            let y = if self.periodic_y {
+                p.y.rem_euclid(self.height)
+            } else {
+                p.y
+            };
+            let in_block = file
+                .walls
+                .block
+                .iter()
+                .any(|b| x > b.x0 - g && x < b.x1 + g && y > b.y0 - g && y < b.y1 + g);
+            ok_y && ok_x && !in_block
+        });
+        clear_of_walls
+            && placed.iter().all(|(spec, other)| {
+                let c = DVec2::from(spec.center);
+                let local = |p: DVec2| c + self.delta(p, c);
+                let mine: Vec<DVec2> = nodes.iter().map(|&p| local(p)).collect();
+                let theirs: Vec<DVec2> = other.iter().map(|&p| local(p)).collect();
+                let apart = |a: &[DVec2], b: &[DVec2]| {
+                    a.iter()
+                        .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
+                };
+                apart(&mine, &theirs) && apart(&theirs, &mine)
+            })
+    }
+}

@@ -1,0 +1,154 @@
+//! `[suspension]`: cells placed at a hematocrit, reproducibly, clear of one
+//! another and of the walls; bad keys are one-line errors naming them.
+
+use rbc_sph::scene::seed::{self, distance_to_polygon, perimeter_area};
+use rbc_sph::scene::suspension::fluid_area;
+use rbc_sph::{Error, Scene};
+
+const CASE: &str = include_str!("../cases/suspension/channel-coarse.toml");
+
+fn scene(ov: &[&str]) -> rbc_sph::Result<Scene> {
+    let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+    Scene::from_str(CASE, "cases/suspension/channel-coarse.toml", &ov)
+}
+
+/// The placed cells' rest area over the fluid's area is the hematocrit
+/// asked, to within one cell (the count is rounded), and every membrane keeps
+/// `gap` = 2 dx from every other and from the walls, measured here on the
+/// seeded rings.
+#[test]
+fn lattice_placement_reaches_the_hematocrit_with_the_gap() {
+    let sc = scene(&[]).unwrap();
+    let (state, rings) = seed::seed(&sc);
+    let geo = seed::geometry(&sc);
+    let cell_area = rings[0].area0;
+    let h_t = rings.iter().map(|r| r.area0).sum::<f64>() / fluid_area(&sc.file);
+    assert_eq!(rings.len(), 25, "round(0.3 × 72 / {cell_area:.4})");
+    assert!(
+        (h_t - 0.3).abs() <= cell_area / fluid_area(&sc.file),
+        "H_T = {h_t}"
+    );
+    let slots = state.slots();
+    let polys: Vec<_> = rings
+        .iter()
+        .map(|r| rbc_sph::analysis::ring_polygon(&geo, r, &slots, &state))
+        .collect();
+    let g = 2.0 * sc.dx();
+    for (i, a) in polys.iter().enumerate() {
+        for p in a {
+            assert!(p.y >= g * (1.0 - 1e-9) && p.y <= sc.file.domain.height - g * (1.0 - 1e-9));
+        }
+        for b in polys.iter().skip(i + 1) {
+            let c = b[0];
+            let local = |q: rbc_sph::state::DVec2| c + geo.delta(q, c);
+            let (a, b): (Vec<_>, Vec<_>) = (
+                a.iter().map(|&q| local(q)).collect(),
+                b.iter().map(|&q| local(q)).collect(),
+            );
+            let d = a
+                .iter()
+                .map(|&q| distance_to_polygon(&b, q))
+                .fold(f64::MAX, f64::min);
+            assert!(d >= g * (1.0 - 1e-9), "membranes {d:.4} apart, gap {g}");
+        }
+    }
+    // The mass balance of the seeding holds for every cell.
+    let per = perimeter_area(&polys[0]).1;
+    assert!((per / cell_area - 1.0).abs() < 1e-9);
+}
+
+/// A seed gives the same placement every time; another seed another one.
+#[test]
+fn placement_is_reproducible_by_seed() {
+    let centres = |ov: &[&str]| -> Vec<[f64; 2]> {
+        scene(ov)
+            .unwrap()
+            .file
+            .cell
+            .iter()
+            .map(|c| c.center)
+            .collect()
+    };
+    assert_eq!(centres(&[]), centres(&[]));
+    assert_ne!(centres(&[]), centres(&["suspension.seed=2"]));
+    let random = [
+        "suspension.placement=\"random\"",
+        "suspension.hematocrit=0.1",
+    ];
+    let r1 = centres(&random);
+    assert_eq!(r1.len(), 8, "round(0.1 × 72 / A)");
+    assert_eq!(r1, centres(&random));
+}
+
+/// The stiffened share is the share asked, chosen by the seed.
+#[test]
+fn stiff_fraction_stiffens_that_share() {
+    let sc = scene(&[
+        "suspension.stiff_fraction=0.2",
+        "suspension.stiff_bending_scale=5",
+    ])
+    .unwrap();
+    let stiff = sc
+        .file
+        .cell
+        .iter()
+        .filter(|c| c.stiffness_scale == 5.0)
+        .count();
+    assert_eq!(stiff, 5, "0.2 × 25");
+}
+
+/// Out-of-range keys, a packing that cannot be met and cells given twice
+/// are one-line errors naming the key.
+#[test]
+fn bad_suspensions_are_one_line_errors_naming_the_key() {
+    let key_of = |ov: &[&str]| match scene(ov) {
+        Err(e @ Error::Scene { .. }) => {
+            let text = e.to_string();
+            assert_eq!(text.lines().count(), 1, "{text}");
+            match e {
+                Error::Scene { key, .. } => key,
+                _ => unreachable!(),
+            }
+        }
+        other => panic!("{ov:?}: {other:?}"),
+    };
+    assert_eq!(
+        key_of(&["suspension.hematocrit=0.7"]),
+        "suspension.hematocrit"
+    );
+    assert_eq!(
+        key_of(&["suspension.hematocrit=0"]),
+        "suspension.hematocrit"
+    );
+    assert_eq!(
+        key_of(&["suspension.hematocrit=0.55"]),
+        "suspension.hematocrit",
+    );
+    assert_eq!(
+        key_of(&["suspension.placement=\"random\"", "suspension.tries=50"]),
+        "suspension.hematocrit"
+    );
+    assert_eq!(
+        key_of(&["suspension.stiff_fraction=1.5"]),
+        "suspension.stiff_fraction"
+    );
+    assert_eq!(key_of(&["suspension.gap=0.1"]), "suspension.gap");
+    assert_eq!(key_of(&["cell=[{center = [3.0, 3.0]}]"]), "suspension");
+}
+
+/// The coarse suspension runs in channel flow with no membrane leaking.
+#[test]
+fn the_coarse_suspension_runs_without_leakage() {
+    let sc = scene(&["run.until=0.3"]).unwrap();
+    let o = rbc_sph::run::run(&sc, &rbc_sph::run::RunOptions::default()).unwrap();
+    let leak = o
+        .summary
+        .metrics
+        .cells
+        .iter()
+        .map(|c| c.max_leakage)
+        .max()
+        .unwrap();
+    assert_eq!(leak, 0);
+    assert_eq!(o.summary.metrics.cells.len(), 25);
+}
