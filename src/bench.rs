@@ -167,7 +167,7 @@ pub struct PlanCost {
     /// Stages in the Plan.
     pub stages: Vec<String>,
     /// Dependent GPU operations a step (dispatches, buffer clears, buffer
-    /// copies), counted as encoded over two sorts' worth of steps.
+    /// copies), counted as encoded over 64 steps (or two sorts' worth).
     pub gpu_operations_per_step: Option<[f64; 3]>,
     /// CPU particle-steps per second.
     pub cpu_particle_steps_per_second: f64,
@@ -192,8 +192,11 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Resul
         if let Ok(ctx) = GpuContext::new() {
             let gplan = plan.clone().for_gpu(&scene, &st);
             let mut gpu = GpuBackend::new(ctx, geo, Params::new(&scene), gplan, &rings, &st)?;
-            let steps_per_sort = crate::plan::steps_per_sort(gpu.plan().sort_every);
-            ops = Some(gpu.operations_per_step(2 * u64::from(steps_per_sort))?);
+            // Over one submission's worth of steps (or two sorts' worth,
+            // if more): what a run's steps cost, the first sort of each
+            // `advance` spread over them.
+            let steps_per_sort = u64::from(crate::plan::steps_per_sort(gpu.plan().sort_every));
+            ops = Some(gpu.operations_per_step((2 * steps_per_sort).max(64))?);
             gpu_adapter = Some(gpu.adapter());
             // One timed step per `advance`: sample a few.
             for _ in 0..5 {
@@ -233,7 +236,7 @@ pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Resul
             .gpu_operations_per_step
             .map_or(String::new(), |[d, c, k]| {
                 format!(
-                    ", {} dependent GPU operations/step ({d} dispatches, {c} clears, {k} copies)",
+                    ", {:.1} dependent GPU operations/step ({d:.2} dispatches, {c:.2} clears, {k:.2} copies)",
                     d + c + k
                 )
             });
