@@ -322,7 +322,7 @@ impl Ops {
 
 impl GpuBackend {
     /// Upload a scene's initial state and build the pipelines of its Plan:
-    /// the parameters ([`gpu_params`]), the buffers ([`Buffers::new`]), the
+    /// the parameters (`gpu_params`), the buffers (`Buffers::new`), the
     /// pipelines with their bind groups, and the timer where the adapter
     /// has timestamps.
     pub fn new(
