@@ -139,7 +139,7 @@ fn bad_suspensions_are_one_line_errors_naming_the_key() {
 /// The coarse suspension runs in channel flow with no membrane leaking.
 #[test]
 fn the_coarse_suspension_runs_without_leakage() {
-    let sc = scene(&["run.until=0.3"]).unwrap();
+    let sc = scene(&["run.until=0.3", "run.observe_every=0.01"]).unwrap();
     let o = rbc_sph::run::run(&sc, &rbc_sph::run::RunOptions::default()).unwrap();
     let leak = o
         .summary
@@ -151,4 +151,18 @@ fn the_coarse_suspension_runs_without_leakage() {
         .unwrap();
     assert_eq!(leak, 0);
     assert_eq!(o.summary.metrics.cells.len(), 25);
+    // The suspension's figures over the later half: the cells keep their
+    // area to the few per cent the coarse membrane allows, so H_T stays
+    // near its seeded value (the rest areas over the fluid's, 25 cells);
+    // the cell-free layer starts at the 2 dx gap (0.3 a) and the cells
+    // cannot reach a wall in 0.3 a/U.
+    let s = o.summary.metrics.suspension.expect("a suspension scene");
+    let (_, rings) = seed::seed(&sc);
+    let seeded = rings.iter().map(|r| r.area0).sum::<f64>() / fluid_area(&sc.file);
+    assert!((s.tube_hematocrit.mean - seeded).abs() < 0.02, "{s:?}");
+    for layer in s.cell_free_layer {
+        assert!(layer.mean > 0.1 && layer.mean < 1.0, "{s:?}");
+        assert!(layer.standard_error.is_finite(), "{s:?}");
+    }
+    assert!(s.observations >= 8);
 }

@@ -17,6 +17,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 pub mod observers;
+pub mod suspension;
 
 /// Which backend to run on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
@@ -187,6 +188,9 @@ pub struct Metrics {
     pub mass: [f64; 2],
     /// Cells.
     pub cells: Vec<CellSummary>,
+    /// Scenes with `[suspension]`: the tube hematocrit and the cell-free
+    /// layer ([`suspension::SuspensionSummary`]).
+    pub suspension: Option<suspension::SuspensionSummary>,
 }
 
 /// `summary.json`.
@@ -723,6 +727,10 @@ fn summarize(
         wall_crossings,
         mass: [p.mass0, scene.total_mass(last)],
         cells,
+        suspension: scene.file.suspension.as_ref().map(|_| {
+            let area = crate::scene::suspension::fluid_area(&scene.file);
+            suspension::summarize(rows, rings, area, scene.file.domain.height)
+        }),
     };
     Summary {
         build: crate::BuildInfo::this(),
