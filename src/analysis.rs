@@ -404,43 +404,123 @@ pub fn density_error_regions(
     Some(out)
 }
 
+/// The cells' polygons with their bounding boxes: which cell holds a point.
+pub struct Locator<'a> {
+    geo: &'a Geometry,
+    polys: &'a [Vec<DVec2>],
+    /// Each polygon's lower and upper corners and the box's centre.
+    boxes: Vec<(DVec2, DVec2, DVec2)>,
+}
+
+impl<'a> Locator<'a> {
+    /// A locator over the (unwrapped) polygons.
+    pub fn new(geo: &'a Geometry, polys: &'a [Vec<DVec2>]) -> Locator<'a> {
+        let boxes = polys
+            .iter()
+            .map(|p| {
+                let lo = p.iter().fold(DVec2::splat(f64::MAX), |a, q| a.min(*q));
+                let hi = p.iter().fold(DVec2::splat(f64::MIN), |a, q| a.max(*q));
+                (lo, hi, (lo + hi) / 2.0)
+            })
+            .collect();
+        Locator { geo, polys, boxes }
+    }
+
+    /// Whether `p` (taken to its periodic image nearest the cell) lies in cell `c`.
+    pub fn holds(&self, c: usize, p: DVec2) -> bool {
+        let (lo, hi, mid) = self.boxes[c];
+        let q = mid + self.geo.delta(p, mid);
+        q.x >= lo.x && q.x <= hi.x && q.y >= lo.y && q.y <= hi.y && inside(&self.polys[c], q)
+    }
+
+    /// The first cell that holds `p`.
+    pub fn cell_of(&self, p: DVec2) -> Option<usize> {
+        (0..self.polys.len()).find(|&c| self.holds(c, p))
+    }
+}
+
 /// Fluid particles on the wrong side of a membrane: cytoplasm outside every
 /// cell plus plasma inside one.
 pub fn leakage(geo: &Geometry, polys: &[Vec<DVec2>], s: &State) -> usize {
-    let boxes: Vec<(DVec2, DVec2, DVec2)> = polys
-        .iter()
-        .map(|p| {
-            let lo = dvec2(
-                p.iter().map(|q| q.x).fold(f64::MAX, f64::min),
-                p.iter().map(|q| q.y).fold(f64::MAX, f64::min),
-            );
-            let hi = dvec2(
-                p.iter().map(|q| q.x).fold(f64::MIN, f64::max),
-                p.iter().map(|q| q.y).fold(f64::MIN, f64::max),
-            );
-            (lo, hi, (lo + hi) / 2.0)
-        })
-        .collect();
+    let cells = Locator::new(geo, polys);
     let mut count = 0;
     for i in 0..s.len() {
         let k = Kind::from_u32(s.kind[i]);
         if k != Kind::Plasma && k != Kind::Cytoplasm {
             continue;
         }
-        let mut is_in = false;
-        for (poly, (lo, hi, c)) in polys.iter().zip(&boxes) {
-            let d = geo.delta(s.pos[i], *c);
-            let q = *c + d;
-            if q[0] >= lo[0] && q[0] <= hi[0] && q[1] >= lo[1] && q[1] <= hi[1] && inside(poly, q) {
-                is_in = true;
-                break;
-            }
-        }
+        let is_in = cells.cell_of(s.pos[i]).is_some();
         if is_in != (k == Kind::Cytoplasm) {
             count += 1;
         }
     }
     count
+}
+
+/// A membrane node inside another cell: membranes that crossed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Crossing {
+    /// The cell whose node is inside the other.
+    pub cell: usize,
+    /// The node's index in its ring.
+    pub node: usize,
+    /// The cell it is inside.
+    pub inside: usize,
+}
+
+/// The first membrane node found inside another cell's polygon, if any
+/// (scenes with two cells or more).
+pub fn membrane_crossing(geo: &Geometry, polys: &[Vec<DVec2>]) -> Option<Crossing> {
+    if polys.len() < 2 {
+        return None;
+    }
+    let cells = Locator::new(geo, polys);
+    polys.iter().enumerate().find_map(|(a, poly)| {
+        poly.iter().enumerate().find_map(|(node, &p)| {
+            (0..polys.len())
+                .find(|&b| b != a && cells.holds(b, p))
+                .map(|inside| Crossing {
+                    cell: a,
+                    node,
+                    inside,
+                })
+        })
+    })
+}
+
+/// Each cell's mean velocity along `x`: its cytoplasm particles (those its
+/// polygon holds) and its membrane nodes, each weighted by its volume `m/ρ`;
+/// and the whole fluid's (plasma, cytoplasm and membrane) volume-weighted
+/// flux `Σ (m/ρ) u_x` with its volume `Σ m/ρ`.
+pub fn cell_velocities(
+    scene: &Scene,
+    (geo, rings, polys): (&Geometry, &[Ring], &[Vec<DVec2>]),
+    s: &State,
+) -> (Vec<f64>, [f64; 2]) {
+    let cells = Locator::new(geo, polys);
+    let mut per = vec![[0.0f64; 2]; rings.len()];
+    let mut total = [0.0f64; 2];
+    let first: Vec<u32> = rings.iter().map(|r| r.first_id).collect();
+    for i in 0..s.len() {
+        let k = Kind::from_u32(s.kind[i]);
+        if !k.is_moving() {
+            continue;
+        }
+        let v = scene.mass_of(s.kind[i]) / s.rho[i];
+        total[0] += v * s.vel[i].x;
+        total[1] += v;
+        let owner = match k {
+            Kind::Cytoplasm => cells.cell_of(s.pos[i]),
+            // The ring whose ids hold this node: the last first id at or below it.
+            Kind::Membrane => first.iter().rposition(|&f| f <= s.id[i]),
+            _ => None,
+        };
+        if let Some(c) = owner {
+            per[c][0] += v * s.vel[i].x;
+            per[c][1] += v;
+        }
+    }
+    (per.iter().map(|[q, v]| q / v).collect(), total)
 }
 
 /// Follows a cell through time: unwrapped inclination and membrane phase, for

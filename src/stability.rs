@@ -85,6 +85,16 @@ pub fn check(scene: &Scene, plan: &Plan, rings: &[Ring], row: &Row) -> Result<()
             ));
         }
     }
+    if let Some(c) = row.crossing {
+        return Err(blow(
+            rings.get(c.cell).map_or(0, |r| r.first_id + c.node as u32),
+            format!(
+                "membranes crossed: node {} of cell {} is inside cell {}",
+                c.node, c.cell, c.inside
+            ),
+            tightest(plan),
+        ));
+    }
     if f.wall_crossings > 0 {
         return Err(blow(
             0,

@@ -165,4 +165,51 @@ fn the_coarse_suspension_runs_without_leakage() {
         assert!(layer.standard_error.is_finite(), "{s:?}");
     }
     assert!(s.observations >= 8);
+    // The profile's strips tile the box, so their mean is H_T (no blocks).
+    let strips = &s.hematocrit_profile.mean;
+    let mean = strips.iter().sum::<f64>() / strips.len() as f64;
+    assert!((mean / s.tube_hematocrit.mean - 1.0).abs() < 1e-9, "{s:?}");
+    // The lattice keeps the cells 2 dx off the walls, where the plasma is
+    // slowest, so they outrun the fluid's mean: H_T/H_D < 1 (the Fåhræus
+    // effect's geometric cause). The cells and their more viscous
+    // cytoplasm slow the flow under the fixed body force: η_rel > 1.
+    assert!(s.tube_over_discharge.mean < 1.0, "{s:?}");
+    assert!(s.cell_velocity_ratio.mean > 1.0, "{s:?}");
+    let eta = s.relative_viscosity.expect("a plane channel");
+    assert!(eta.mean > 1.0, "{s:?}");
+    assert!(o.rows.iter().all(|r| r.crossing.is_none()));
+}
+
+/// The crossing detector finds a membrane node inside another cell, across
+/// the periodic seam too, and nothing in cells apart.
+#[test]
+fn membrane_crossings_are_found() {
+    use rbc_sph::analysis::{membrane_crossing, Crossing};
+    use rbc_sph::state::DVec2;
+    let sc = scene(&[]).unwrap();
+    let geo = seed::geometry(&sc);
+    let square = |x: f64, y: f64| -> Vec<DVec2> {
+        [(0.0, 0.0), (0.5, 0.0), (0.5, 0.5), (0.0, 0.5)]
+            .iter()
+            .map(|&(a, b)| DVec2::new(x + a, y + b))
+            .collect()
+    };
+    assert_eq!(
+        membrane_crossing(&geo, &[square(1.0, 1.0), square(2.0, 1.0)]),
+        None
+    );
+    assert_eq!(
+        membrane_crossing(&geo, &[square(1.0, 1.0), square(1.4, 1.2)]),
+        Some(Crossing {
+            cell: 0,
+            node: 2,
+            inside: 1
+        }),
+        "the first square's corner (1.5, 1.5), its node 2, is the first inside the second"
+    );
+    let length = sc.file.domain.length;
+    assert!(
+        membrane_crossing(&geo, &[square(length - 0.2, 1.0), square(0.1, 1.1)]).is_some(),
+        "the periodic seam"
+    );
 }

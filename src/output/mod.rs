@@ -6,6 +6,7 @@ pub mod frames;
 pub mod vtk;
 
 use crate::error::{Error, Result};
+use crate::run::suspension::SuspensionRow;
 use crate::run::{Row, Summary};
 use crate::state::dvec2;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -60,6 +61,8 @@ pub struct RunWriter {
     /// first row; a run resumed from a checkpoint made before they existed
     /// keeps its header, and its later rows leave them out).
     regions: bool,
+    /// Whether the rows carry the suspension's columns (fixed at the first row).
+    suspension: bool,
 }
 
 impl RunWriter {
@@ -74,6 +77,7 @@ impl RunWriter {
             csv: csv::Writer::from_writer(f),
             header: false,
             regions: false,
+            suspension: false,
         })
     }
 
@@ -88,6 +92,7 @@ impl RunWriter {
             csv: csv::Writer::from_writer(f),
             header: false,
             regions: false,
+            suspension: false,
         };
         for r in rows {
             w.row(r)?;
@@ -103,6 +108,7 @@ impl RunWriter {
             csv: csv::Writer::from_writer(f),
             header: true,
             regions: w.regions,
+            suspension: w.suspension,
         })
     }
 
@@ -112,13 +118,14 @@ impl RunWriter {
         let err = |e: csv::Error| io_err(&path, e);
         if !self.header {
             self.regions = r.density_regions.is_some();
+            self.suspension = r.suspension.is_some();
             self.csv
-                .write_record(header(r.cells.len(), self.regions))
+                .write_record(header(r.cells.len(), self.regions, self.suspension))
                 .map_err(err)?;
             self.header = true;
         }
         self.csv
-            .write_record(fields(r, self.regions))
+            .write_record(fields(r, self.regions, self.suspension))
             .map_err(err)?;
         self.flush()
     }
@@ -271,9 +278,22 @@ pub const REGION_COLUMNS: [Column<crate::analysis::DensityErrorRegions, f64>; 3]
     ("density_error_away", |d| d.away),
 ];
 
-/// The header of `metrics.csv` for `cells` cells, with the regions' columns
-/// or without.
-pub fn header(cells: usize, regions: bool) -> Vec<String> {
+/// The suspension's columns (scenes with `[suspension]`), each `{:.6e}`
+/// (`relative_viscosity` empty where the scene has none); the hematocrit
+/// profile goes to `summary.json` only.
+pub const SUSPENSION_COLUMNS: [Column<SuspensionRow, Option<f64>>; 7] = [
+    ("tube_hematocrit", |s| Some(s.tube_hematocrit)),
+    ("discharge_hematocrit", |s| Some(s.discharge_hematocrit)),
+    ("flow_rate", |s| Some(s.flow_rate)),
+    ("relative_viscosity", |s| s.relative_viscosity),
+    ("cell_velocity_ratio", |s| Some(s.cell_velocity_ratio)),
+    ("cell_free_layer_bottom", |s| Some(s.cell_free_layer[0])),
+    ("cell_free_layer_top", |s| Some(s.cell_free_layer[1])),
+];
+
+/// The header of `metrics.csv` for `cells` cells, with the regions' and
+/// the suspension's columns or without.
+pub fn header(cells: usize, regions: bool, suspension: bool) -> Vec<String> {
     let flow = FLOW_COLUMNS.iter().map(|c| c.0.to_string());
     let cell =
         (0..cells).flat_map(|i| CELL_COLUMNS.iter().map(move |c| format!("cell{i}_{}", c.0)));
@@ -281,11 +301,15 @@ pub fn header(cells: usize, regions: bool) -> Vec<String> {
         .iter()
         .filter(|_| regions)
         .map(|c| c.0.to_string());
-    flow.chain(cell).chain(region).collect()
+    let susp = SUSPENSION_COLUMNS
+        .iter()
+        .filter(|_| suspension)
+        .map(|c| c.0.to_string());
+    flow.chain(cell).chain(region).chain(susp).collect()
 }
 
 /// One row's fields, in [`header`]'s order.
-fn fields(r: &Row, regions: bool) -> Vec<String> {
+fn fields(r: &Row, regions: bool, suspension: bool) -> Vec<String> {
     let mut out: Vec<String> = FLOW_COLUMNS.iter().map(|c| c.1(r).text()).collect();
     for c in &r.cells {
         out.extend(CELL_COLUMNS.iter().map(|k| format!("{:.6e}", k.1(c))));
@@ -294,6 +318,15 @@ fn fields(r: &Row, regions: bool) -> Vec<String> {
         out.extend(REGION_COLUMNS.iter().map(|k| {
             r.density_regions
                 .map(|d| format!("{:.6e}", k.1(&d)))
+                .unwrap_or_default()
+        }));
+    }
+    if suspension {
+        out.extend(SUSPENSION_COLUMNS.iter().map(|k| {
+            r.suspension
+                .as_ref()
+                .and_then(k.1)
+                .map(|v| format!("{v:.6e}"))
                 .unwrap_or_default()
         }));
     }

@@ -92,6 +92,13 @@ pub struct Row {
     /// it (scenes with cells).
     #[serde(default)]
     pub density_regions: Option<analysis::DensityErrorRegions>,
+    /// A membrane node inside another cell, if any (scenes with two cells
+    /// or more).
+    #[serde(default)]
+    pub crossing: Option<analysis::Crossing>,
+    /// The suspension's figures (scenes with `[suspension]`).
+    #[serde(default)]
+    pub suspension: Option<suspension::SuspensionRow>,
 }
 
 /// Per-cell results in `summary.json` (`metrics.cells[i]`).
@@ -188,8 +195,8 @@ pub struct Metrics {
     pub mass: [f64; 2],
     /// Cells.
     pub cells: Vec<CellSummary>,
-    /// Scenes with `[suspension]`: the tube hematocrit and the cell-free
-    /// layer ([`suspension::SuspensionSummary`]).
+    /// Scenes with `[suspension]`: hematocrits, relative viscosity,
+    /// cell-free layer and profile ([`suspension::SuspensionSummary`]).
     pub suspension: Option<suspension::SuspensionSummary>,
 }
 
@@ -553,7 +560,7 @@ fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
         .iter()
         .map(|r| analysis::ring_polygon(geo, r, &slots, s))
         .collect();
-    let cells = rings
+    let cells: Vec<_> = rings
         .iter()
         .zip(&polys)
         .map(|(r, p)| analysis::cell_shape(r, p))
@@ -563,6 +570,11 @@ fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
     } else {
         analysis::leakage(geo, &polys, s)
     };
+    let suspension = scene
+        .file
+        .suspension
+        .as_ref()
+        .map(|_| suspension::measure(ctx, &polys, &cells, s));
     Row {
         time: s.time,
         step: s.step,
@@ -571,6 +583,8 @@ fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
         cells,
         leakage,
         density_regions: analysis::density_error_regions(scene, geo, s),
+        crossing: analysis::membrane_crossing(geo, &polys),
+        suspension,
     }
 }
 
@@ -727,10 +741,11 @@ fn summarize(
         wall_crossings,
         mass: [p.mass0, scene.total_mass(last)],
         cells,
-        suspension: scene.file.suspension.as_ref().map(|_| {
-            let area = crate::scene::suspension::fluid_area(&scene.file);
-            suspension::summarize(rows, rings, area, scene.file.domain.height)
-        }),
+        suspension: scene
+            .file
+            .suspension
+            .as_ref()
+            .map(|_| suspension::summarize(rows, scene.file.domain.height)),
     };
     Summary {
         build: crate::BuildInfo::this(),

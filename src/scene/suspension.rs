@@ -61,6 +61,9 @@ pub struct Suspension {
     /// The lattice's orientation of every cell, degrees from the flow.
     #[serde(default)]
     pub angle_deg: f64,
+    /// Strips across the channel of the hematocrit profile.
+    #[serde(default = "profile_bins")]
+    pub profile_bins: u32,
 }
 
 /// How the cells are placed.
@@ -88,6 +91,9 @@ fn spread() -> f64 {
 }
 fn gap() -> f64 {
     2.0
+}
+fn profile_bins() -> u32 {
+    20
 }
 fn tries() -> u32 {
     20_000
@@ -305,6 +311,9 @@ fn check(s: &Suspension, file: &SceneFile, bad: &dyn Fn(&str, String) -> Error) 
             "angle_spread_deg",
             format!("{} is outside [0, 360]", s.angle_spread_deg),
         ));
+    }
+    if s.profile_bins == 0 {
+        return Err(bad("profile_bins", "must be at least 1".into()));
     }
     if s.tries == 0 {
         return Err(bad("tries", "must be at least 1".into()));

@@ -634,6 +634,8 @@ mod tests {
             }],
             leakage: 0,
             density_regions: None,
+            crossing: None,
+            suspension: None,
         };
         let rows = [row(1.0, 9.0), row(2.0, 9.0), row(3.0, 1.0), row(4.0, 3.0)];
         let m = later_half_means(&rows);
