@@ -63,6 +63,7 @@ fn main() {
         radius: 1.0,
         aspect: 0.5,
         stiffness_scale: 1.0,
+        shear_scale: 1.0,
     });
     let ring = rest_ring(&rest, 1.0, 0);
     let field = |k: usize| {

@@ -56,7 +56,7 @@ struct MemNode {
     kappa0_prev: f32, // rest curvature at prev, self, next
     kappa0: f32,
     kappa0_next: f32,
-    _pad3: f32,
+    es: f32,          // shear modulus E_S of this ring
     _pad4: f32,
 }
 

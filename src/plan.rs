@@ -288,7 +288,8 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
                 let b = state.pos[slots[ring.first_id as usize + (k + 1) % n] as usize];
                 let d = geo.delta(b, a);
                 let lam = (d[0] * d[0] + d[1] * d[1]).sqrt() / ring.l0[k];
-                let stiff = physics::skalak_stiffness(lam, m.es, m.c).max(1e-300);
+                let stiff =
+                    physics::skalak_stiffness(lam, m.es * ring.shear_scale, m.c).max(1e-300);
                 spring = spring.min(dt_limit::springs(scene.membrane_mass, ring.l0[k], stiff));
                 if ring.eb > 0.0 {
                     bend = bend.min(dt_limit::bending(scene.membrane_mass, ring.l0[k], ring.eb));

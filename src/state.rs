@@ -108,6 +108,9 @@ pub struct Ring {
     pub kappa0: Vec<f64>,
     /// Bending modulus `E_B` of this cell.
     pub eb: f64,
+    /// This cell's shear modulus over the scene's `E_S` (stiffened cells).
+    #[serde(default = "crate::scene::one")]
+    pub shear_scale: f64,
     /// Rest perimeter.
     pub perimeter0: f64,
     /// Rest area.

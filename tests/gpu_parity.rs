@@ -33,12 +33,15 @@ fn hostile_scene() -> (Scene, State, Vec<Ring>) {
 
 fn hostile_scene_with(extra: &[&str]) -> (Scene, State, Vec<Ring>) {
     let text = include_str!("../cases/shear-coarse.toml");
-    // A ring across the seam; the artificial stress on both signs of pressure;
+    // A ring across the seam with its own shear modulus; the artificial
+    // stress on both signs of pressure;
     // stage by stage on the grid of a sort before every evaluation (cells of
     // side 2h, no skin), the grid the CPU twins below are given.
     let mut overrides: Vec<String> = vec![
         "cell.0.center=[0.0, 2.0]".into(),
         "fluid.artificial_stress_positive=0.2".into(),
+        // The ring's own shear modulus, as stiffened cells carry it.
+        "cell.0.shear_scale=2.5".into(),
         SORT_EACH_EVALUATION.into(),
     ];
     overrides.extend(extra.iter().map(|s| s.to_string()));

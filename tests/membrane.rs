@@ -18,6 +18,7 @@ fn spec(nodes: u32) -> CellSpec {
         radius: 1.0,
         aspect: 0.5,
         stiffness_scale: 1.0,
+        shear_scale: 1.0,
     }
 }
 
@@ -102,6 +103,31 @@ fn rest_shape_is_force_free() {
         for f in [fs[k], fb[k]] {
             assert!(f[0].abs() + f[1].abs() < 1e-9 * scale, "node {k}: {f:?}");
         }
+    }
+}
+
+/// A cell's `shear_scale` multiplies its springs' force and nothing else:
+/// the tension is linear in `E_S`, so the scaled ring's force is the plain
+/// one times the factor to round-off, and its bending is unchanged.
+#[test]
+fn shear_scale_multiplies_the_springs_only() {
+    let prm = params();
+    let rest = ring_nodes(&spec(96));
+    let plain = rest_ring(&rest, 0.0112, 0);
+    let mut stiff = plain.clone();
+    stiff.shear_scale = 5.0;
+    let pos: Vec<DVec2> = rest
+        .iter()
+        .enumerate()
+        .map(|(k, p)| dvec2(p[0] * 1.02 + 0.003 * (0.7 * k as f64).sin(), p[1]))
+        .collect();
+    let (fs1, fb1) = forces(&plain, &pos, &prm);
+    let (fs5, fb5) = forces(&stiff, &pos, &prm);
+    let mag: f64 = fs1.iter().map(|f| f.length()).sum();
+    assert!(mag > 0.0, "a stretched ring must feel its springs");
+    for k in 0..pos.len() {
+        assert!((fs5[k] - 5.0 * fs1[k]).length() < 1e-12 * mag, "node {k}");
+        assert_eq!(fb5[k], fb1[k], "node {k}: bending does not read E_S");
     }
 }
 

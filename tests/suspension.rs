@@ -86,15 +86,21 @@ fn stiff_fraction_stiffens_that_share() {
     let sc = scene(&[
         "suspension.stiff_fraction=0.2",
         "suspension.stiff_bending_scale=5",
+        "suspension.stiff_shear_scale=5",
     ])
     .unwrap();
     let stiff = sc
         .file
         .cell
         .iter()
-        .filter(|c| c.stiffness_scale == 5.0)
+        .filter(|c| c.stiffness_scale == 5.0 && c.shear_scale == 5.0)
         .count();
     assert_eq!(stiff, 5, "0.2 × 25");
+    let soft = sc.file.cell.iter().filter(|c| c.shear_scale == 1.0).count();
+    assert_eq!(soft, 20);
+    // The rings carry the factor the springs stage reads.
+    let (_, rings) = seed::seed(&sc);
+    assert_eq!(rings.iter().filter(|r| r.shear_scale == 5.0).count(), 5);
 }
 
 /// Out-of-range keys, a packing that cannot be met and cells given twice

@@ -18,6 +18,7 @@ pub fn skalak(
 ) {
     for ring in rings {
         let n = ring.len();
+        let es = prm.es * ring.shear_scale;
         let at = |k: usize| slots[ring.first_id as usize + k % n] as usize;
         for k in 0..n {
             let i = at(k);
@@ -29,7 +30,7 @@ pub fn skalak(
             ] {
                 let d = geo.delta(pos[nb], pos[i]);
                 let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                let t = skalak_tension(l / l0, prm.es, prm.c_skalak);
+                let t = skalak_tension(l / l0, es, prm.c_skalak);
                 f[0] += t * d[0] / l;
                 f[1] += t * d[1] / l;
             }

@@ -88,7 +88,7 @@ pub struct MemNode {
     pub kappa0_prev: f32,
     pub kappa0: f32,
     pub kappa0_next: f32,
-    pub _pad3: f32,
+    pub es: f32,
     pub _pad4: f32,
 }
 

@@ -336,7 +336,7 @@ impl GpuBackend {
         let n = state.len() as u32;
         let grid = Grid::new(&geo, 2.0 * prm.h + plan.skin);
         let n_cells = grid.n[0] * grid.n[1];
-        let mem = mem_nodes(rings);
+        let mem = mem_nodes(rings, prm.es);
         let gp = gpu_params(&geo, &prm, &plan, &grid, n, mem.len() as u32);
         let num_blocks = n.div_ceil(SORT_BLOCK);
         let bufs = Buffers::new(&ctx.device, state, &plan, &mem, (&gp, n_cells, num_blocks));
@@ -890,8 +890,9 @@ pub fn sort_passes(cells: u32) -> u32 {
     bits.div_ceil(4).max(1)
 }
 
-/// The membrane table the ring kernels read, one entry per node.
-pub fn mem_nodes(rings: &[Ring]) -> Vec<MemNode> {
+/// The membrane table the ring kernels read, one entry per node; `es` the
+/// scene's shear modulus.
+pub fn mem_nodes(rings: &[Ring], es: f64) -> Vec<MemNode> {
     let mut out = Vec::new();
     for ring in rings {
         let n = ring.len();
@@ -906,6 +907,7 @@ pub fn mem_nodes(rings: &[Ring]) -> Vec<MemNode> {
                 l0: ring.l0[k] as f32,
                 l0_prev: ring.l0[(k + n - 1) % n] as f32,
                 eb: ring.eb as f32,
+                es: (es * ring.shear_scale) as f32,
                 kappa0_prev: ring.kappa0[(k + n - 1) % n] as f32,
                 kappa0: ring.kappa0[k] as f32,
                 kappa0_next: ring.kappa0[(k + 1) % n] as f32,

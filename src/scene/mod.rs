@@ -296,6 +296,9 @@ pub struct CellSpec {
     /// Multiplies the bending modulus of this cell (stiff-cell studies).
     #[serde(default = "one")]
     pub stiffness_scale: f64,
+    /// Multiplies the shear modulus `E_S` of this cell (stiff-cell studies).
+    #[serde(default = "one")]
+    pub shear_scale: f64,
 }
 
 /// Run control.
@@ -319,7 +322,7 @@ pub const MAX_SITES: f64 = 1e8;
 fn yes() -> bool {
     true
 }
-fn one() -> f64 {
+pub(crate) fn one() -> f64 {
     1.0
 }
 /// `resolution.sort_every` on the CPU path when a scene does not give it: the

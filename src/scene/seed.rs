@@ -169,6 +169,9 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
         if !(spec.stiffness_scale.is_finite() && spec.stiffness_scale >= 0.0) {
             return Err(scene.error(&key("stiffness_scale"), "must be >= 0".into()));
         }
+        if !(spec.shear_scale.is_finite() && spec.shear_scale > 0.0) {
+            return Err(scene.error(&key("shear_scale"), "must be positive".into()));
+        }
         // The centre inside the box, periodic axes included: seeding decides
         // inside from the ring as placed, so a centre one period over would
         // not seed the same cell (and is most likely a slip).
@@ -256,6 +259,7 @@ pub fn rest_ring(nodes: &[DVec2], eb: f64, first_id: u32) -> Ring {
         l0,
         kappa0,
         eb,
+        shear_scale: 1.0,
         perimeter0,
         area0,
     }
@@ -273,7 +277,9 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     for spec in &scene.file.cell {
         let nodes = ring_nodes(spec);
         let eb = scene.moduli.map(|m| m.eb).unwrap_or(0.0) * spec.stiffness_scale;
-        rings.push(rest_ring(&nodes, eb, pos.len() as u32));
+        let mut ring = rest_ring(&nodes, eb, pos.len() as u32);
+        ring.shear_scale = spec.shear_scale;
+        rings.push(ring);
         for p in &nodes {
             pos.push(geo.wrap(*p));
             kind.push(Kind::Membrane as u32);

@@ -42,12 +42,16 @@ pub struct Suspension {
     #[serde(default = "gap")]
     pub gap: f64,
     /// Share of the cells (chosen at random) whose bending modulus is
-    /// multiplied by `stiff_bending_scale`.
+    /// multiplied by `stiff_bending_scale` and shear modulus by
+    /// `stiff_shear_scale`.
     #[serde(default)]
     pub stiff_fraction: f64,
     /// The stiffened cells' bending factor.
     #[serde(default = "one")]
     pub stiff_bending_scale: f64,
+    /// The stiffened cells' shear-modulus factor.
+    #[serde(default = "one")]
+    pub stiff_shear_scale: f64,
     /// Random positions tried per cell before the packing is given up.
     #[serde(default = "tries")]
     pub tries: u32,
@@ -127,6 +131,7 @@ pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
         radius: s.radius,
         aspect: s.aspect,
         stiffness_scale: 1.0,
+        shear_scale: 1.0,
     };
     let cell_area = perimeter_area(&ring_nodes(&proto)).1;
     let fluid_area = fluid_area(&file);
@@ -156,6 +161,7 @@ pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
     }
     for &k in &order[..stiff] {
         placed[k].0.stiffness_scale = s.stiff_bending_scale;
+        placed[k].0.shear_scale = s.stiff_shear_scale;
     }
     file.cell = placed.into_iter().map(|c| c.0).collect();
     Ok(file)
@@ -305,6 +311,9 @@ fn check(s: &Suspension, file: &SceneFile, bad: &dyn Fn(&str, String) -> Error) 
     }
     if !(s.stiff_bending_scale.is_finite() && s.stiff_bending_scale >= 0.0) {
         return Err(bad("stiff_bending_scale", "must be >= 0".into()));
+    }
+    if !(s.stiff_shear_scale.is_finite() && s.stiff_shear_scale > 0.0) {
+        return Err(bad("stiff_shear_scale", "must be positive".into()));
     }
     if !(0.0..=360.0).contains(&s.angle_spread_deg) {
         return Err(bad(
