@@ -104,10 +104,18 @@ enum Cmd {
     /// Run a grid of variants of a scene: error against wall time (sweep.csv, sweep.md, sweep.png).
     Sweep {
         /// Scene file.
-        case: PathBuf,
+        #[arg(required_unless_present = "collect")]
+        case: Option<PathBuf>,
         /// A key and its values, e.g. resolution.dx=0.05,0.025 (repeatable; `backend=cpu,gpu` too).
-        #[arg(long, required = true)]
+        #[arg(long, required_unless_present = "collect")]
         vary: Vec<String>,
+        /// Write the runs as independent jobs into the output directory
+        /// (jobs.txt for GNU parallel, slurm.sh for a Slurm job array) instead of running them.
+        #[arg(long, conflicts_with = "collect")]
+        jobs: bool,
+        /// Merge the summaries of a sweep run as jobs (the directory --jobs wrote).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "vary"])]
+        collect: Option<PathBuf>,
         /// Override a key in every variant.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -178,10 +186,25 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
         Cmd::Sweep {
             case,
             vary,
+            jobs,
+            collect,
             set,
             backend,
             out,
         } => {
+            if let Some(dir) = collect {
+                rbc_sph::sweep::collect(&dir)?;
+                println!("wrote {}", dir.display());
+                return Ok(ExitCode::SUCCESS);
+            }
+            let case = case.expect("clap requires a case without --collect");
+            if jobs {
+                let exe = std::env::current_exe()?;
+                let n = rbc_sph::sweep::write_jobs(&case, (&vary, &set), backend, &out, &exe)?;
+                let d = out.display();
+                println!("wrote {n} jobs to {d}: run them with `parallel -j N < {d}/jobs.txt` (RAYON_NUM_THREADS=1 for one core a job) or `sbatch {d}/slurm.sh`, then `rbc-sph sweep --collect {d}`");
+                return Ok(ExitCode::SUCCESS);
+            }
             rbc_sph::sweep::sweep(&case, &vary, &set, backend, &out)?;
             println!("wrote {}", out.display());
             Ok(ExitCode::SUCCESS)

@@ -5,6 +5,7 @@
 //! against wall time, log-log, the cheapest run at each error level marked).
 
 use crate::error::{Error, Result};
+use crate::run::suspension::SuspensionSummary;
 use crate::run::{self, BackendChoice, RunOptions, Summary};
 use crate::scene::Scene;
 use image::RgbImage;
@@ -29,6 +30,8 @@ pub struct SweepRow {
     pub error: f64,
     /// Cell metrics `(L/B, θ, ω/k, ΔP/P0)` of cell 0, when there is a cell.
     pub cell: Option<[f64; 4]>,
+    /// The suspension's figures (scenes with `[suspension]`).
+    pub suspension: Option<SuspensionSummary>,
     /// On the cheapest-for-its-error front.
     pub pareto: bool,
 }
@@ -86,38 +89,88 @@ fn grid(varies: &[(String, Vec<String>)]) -> Result<Vec<Vec<(String, String)>>> 
     Ok(out)
 }
 
-fn cell_metrics(s: &Summary) -> Option<[f64; 4]> {
-    s.metrics.cells.first().map(|c| {
-        [
-            c.aspect_ratio,
-            c.inclination_deg,
-            c.tank_treading_omega_over_k,
-            c.perimeter_change,
-        ]
-    })
+/// What a sweep reads of a run's `summary.json`: the same fields whether the
+/// run happened in this process or as a job on another machine.
+#[derive(Debug, Clone, serde::Deserialize)]
+struct Digest {
+    backend: String,
+    particles: usize,
+    steps: u64,
+    wall_seconds: f64,
+    metrics: DigestMetrics,
 }
 
-/// Run the sweep. The error of a validation flow is its `linf_error` (Taylor-
-/// Green: the decay error); with cells it is the largest relative change of
-/// `L/B`, `θ`, `ω/k` (the tank-treading rate) and `1 + ΔP/P0` against the finest run (most particles, then most steps).
-pub fn sweep(
+#[derive(Debug, Clone, serde::Deserialize)]
+struct DigestMetrics {
+    linf_error: Option<f64>,
+    decay_error: Option<f64>,
+    cells: Vec<DigestCell>,
+    suspension: Option<SuspensionSummary>,
+}
+
+#[derive(Debug, Clone, serde::Deserialize)]
+struct DigestCell {
+    aspect_ratio: f64,
+    inclination_deg: f64,
+    tank_treading_omega_over_k: f64,
+    perimeter_change: f64,
+}
+
+impl Digest {
+    fn of(s: &Summary) -> Result<Digest> {
+        serde_json::to_value(s)
+            .and_then(serde_json::from_value)
+            .map_err(|e| Error::Backend(format!("summary: {e}")))
+    }
+
+    fn row(self, variant: Vec<(String, String)>) -> SweepRow {
+        let m = self.metrics;
+        SweepRow {
+            variant,
+            backend: self.backend,
+            particles: self.particles,
+            steps: self.steps,
+            wall_seconds: self.wall_seconds,
+            error: m.decay_error.or(m.linf_error).unwrap_or(f64::NAN),
+            cell: m.cells.first().map(|c| {
+                [
+                    c.aspect_ratio,
+                    c.inclination_deg,
+                    c.tank_treading_omega_over_k,
+                    c.perimeter_change,
+                ]
+            }),
+            suspension: m.suspension,
+            pareto: false,
+        }
+    }
+}
+
+/// One variant of the sweep: its overrides (as given, `backend` included),
+/// the backend it runs on and its scene (loaded, so a bad variant is an
+/// error before anything runs).
+struct Variant {
+    overrides: Vec<(String, String)>,
+    backend: BackendChoice,
+    scene: Scene,
+}
+
+/// Every variant of the grid, each scene loaded and checked.
+fn variants(
     case: &Path,
     varies: &[String],
     base: &[String],
     default_backend: BackendChoice,
-    out: &Path,
-) -> Result<Vec<SweepRow>> {
+) -> Result<Vec<Variant>> {
     let varies: Vec<(String, Vec<String>)> = varies
         .iter()
         .map(|v| parse_vary(v))
         .collect::<Result<_>>()?;
-    let variants = grid(&varies)?;
-    // Validate every variant before running any.
-    let mut scenes = Vec::new();
-    for v in &variants {
+    let mut out = Vec::new();
+    for v in grid(&varies)? {
         let mut ov: Vec<String> = base.to_vec();
         let mut backend = default_backend;
-        for (k, val) in v {
+        for (k, val) in &v {
             if k == "backend" {
                 backend = match val.as_str() {
                     "cpu" => BackendChoice::Cpu,
@@ -133,50 +186,191 @@ pub fn sweep(
                 ov.push(format!("{k}={val}"));
             }
         }
-        scenes.push((Scene::load(case, &ov)?, backend));
+        out.push(Variant {
+            scene: Scene::load(case, &ov)?,
+            overrides: v,
+            backend,
+        });
     }
+    Ok(out)
+}
+
+fn create_dir(out: &Path) -> Result<()> {
     crate::output::check_out_dir(out, true)?;
-    std::fs::create_dir_all(out).map_err(|e| Error::Io {
-        path: out.display().to_string(),
+    std::fs::create_dir_all(out).map_err(|e| io(out, e))
+}
+
+fn io(p: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Io {
+        path: p.display().to_string(),
         reason: e.to_string(),
-    })?;
-    let bar = ProgressBar::new(scenes.len() as u64);
+    }
+}
+
+/// Run the sweep. The error of a validation flow is its `linf_error` (Taylor-
+/// Green: the decay error); with cells it is the largest relative change of
+/// `L/B`, `θ`, `ω/k` (the tank-treading rate) and `1 + ΔP/P0` against the finest run (most particles, then most steps).
+pub fn sweep(
+    case: &Path,
+    varies: &[String],
+    base: &[String],
+    default_backend: BackendChoice,
+    out: &Path,
+) -> Result<Vec<SweepRow>> {
+    let variants = variants(case, varies, base, default_backend)?;
+    create_dir(out)?;
+    let bar = ProgressBar::new(variants.len() as u64);
     if let Ok(st) =
         ProgressStyle::with_template("sweep {bar:30} {pos}/{len} elapsed {elapsed} ETA {eta} {msg}")
     {
         bar.set_style(st);
     }
     let mut rows = Vec::new();
-    let mut summaries = Vec::new();
-    for ((scene, backend), v) in scenes.iter().zip(&variants) {
-        bar.set_message(
-            v.iter()
-                .map(|(k, x)| format!("{k}={x}"))
-                .collect::<Vec<_>>()
-                .join(" "),
-        );
+    for v in variants {
+        bar.set_message(label(&v.overrides));
         let o = run::run(
-            scene,
+            &v.scene,
             &RunOptions {
-                backend: *backend,
+                backend: v.backend,
                 ..RunOptions::default()
             },
         )?;
-        let m = &o.summary.metrics;
-        rows.push(SweepRow {
-            variant: v.clone(),
-            backend: o.summary.backend.clone(),
-            particles: o.summary.particles,
-            steps: o.summary.steps,
-            wall_seconds: o.summary.wall_seconds,
-            error: m.decay_error.or(m.linf_error).unwrap_or(f64::NAN),
-            cell: cell_metrics(&o.summary),
-            pareto: false,
-        });
-        summaries.push(o.summary);
+        rows.push(Digest::of(&o.summary)?.row(v.overrides));
         bar.inc(1);
     }
     bar.finish_and_clear();
+    finish(out, rows)
+}
+
+fn label(v: &[(String, String)]) -> String {
+    v.iter()
+        .map(|(k, x)| format!("{k}={x}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The jobs' list (`sweep-jobs.json` in the sweep's directory): what
+/// `--collect` reads back.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+struct Jobs {
+    case: String,
+    jobs: Vec<Job>,
+}
+
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+struct Job {
+    overrides: Vec<(String, String)>,
+    /// The run's directory, relative to the sweep's.
+    out: String,
+}
+
+/// Write the sweep as independent jobs instead of running it: `jobs.txt`
+/// (one `rbc-sph run` command a line, for GNU parallel: `parallel -j N <
+/// jobs.txt`), `slurm.sh` (a Slurm job array over the same lines) and
+/// `sweep-jobs.json` (for `--collect`). Returns the number of jobs.
+pub fn write_jobs(
+    case: &Path,
+    (varies, base): (&[String], &[String]),
+    default_backend: BackendChoice,
+    out: &Path,
+    exe: &Path,
+) -> Result<usize> {
+    let variants = variants(case, varies, base, default_backend)?;
+    create_dir(out)?;
+    let abs = |p: &Path| std::path::absolute(p).map_err(|e| io(p, e));
+    let (case_abs, out_abs, exe) = (abs(case)?, abs(out)?, abs(exe)?);
+    let q = |p: &str| {
+        shlex::try_quote(p)
+            .map(|c| c.into_owned())
+            .map_err(|e| io(out, e))
+    };
+    let mut lines = String::new();
+    let mut jobs = Vec::new();
+    for (k, v) in variants.iter().enumerate() {
+        let dir = format!("runs/{k:03}");
+        let backend = match v.backend {
+            BackendChoice::Cpu => "cpu",
+            BackendChoice::Gpu => "gpu",
+            BackendChoice::Auto => "auto",
+        };
+        let mut line = format!(
+            "{} run {} --backend {backend} --force --out {}",
+            q(&exe.display().to_string())?,
+            q(&case_abs.display().to_string())?,
+            q(&out_abs.join(&dir).display().to_string())?
+        );
+        let own = v.overrides.iter().filter(|(k, _)| k != "backend");
+        for o in base
+            .iter()
+            .cloned()
+            .chain(own.map(|(k, x)| format!("{k}={x}")))
+        {
+            line.push_str(&format!(" --set {}", q(&o)?));
+        }
+        lines.push_str(&line);
+        lines.push('\n');
+        jobs.push(Job {
+            overrides: v.overrides.clone(),
+            out: dir,
+        });
+    }
+    let n = jobs.len();
+    let slurm = format!(
+        "#!/bin/bash\n#SBATCH --job-name=rbc-sph-sweep\n#SBATCH --array=0-{}\n#SBATCH --cpus-per-task=2\n# One line of jobs.txt per array task; afterwards: rbc-sph sweep --collect {}\nset -euo pipefail\neval \"$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" {})\"\n",
+        n - 1,
+        q(&out_abs.display().to_string())?,
+        q(&out_abs.join("jobs.txt").display().to_string())?
+    );
+    let list = Jobs {
+        case: case_abs.display().to_string(),
+        jobs,
+    };
+    let json = serde_json::to_string_pretty(&list).map_err(|e| io(out, e))?;
+    for (name, text) in [
+        ("jobs.txt", lines),
+        ("slurm.sh", slurm),
+        ("sweep-jobs.json", json),
+    ] {
+        std::fs::write(out.join(name), text).map_err(|e| io(&out.join(name), e))?;
+    }
+    Ok(n)
+}
+
+/// Merge the summaries of a sweep written by [`write_jobs`] and run as
+/// jobs: the same `sweep.csv`, `sweep.md` and `sweep.png` as a sweep run
+/// here. Every job must have finished (its `summary.json` there).
+pub fn collect(dir: &Path) -> Result<Vec<SweepRow>> {
+    let path = dir.join("sweep-jobs.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
+    let list: Jobs = serde_json::from_str(&text).map_err(|e| io(&path, e))?;
+    let missing: Vec<&str> = list
+        .jobs
+        .iter()
+        .filter(|j| !dir.join(&j.out).join("summary.json").is_file())
+        .map(|j| j.out.as_str())
+        .collect();
+    if !missing.is_empty() {
+        let what = format!(
+            "{} of {} jobs have no summary.json yet ({})",
+            missing.len(),
+            list.jobs.len(),
+            missing.join(", ")
+        );
+        return Err(io(dir, what));
+    }
+    let mut rows = Vec::new();
+    for j in list.jobs {
+        let p = dir.join(&j.out).join("summary.json");
+        let text = std::fs::read_to_string(&p).map_err(|e| io(&p, e))?;
+        let d: Digest = serde_json::from_str(&text).map_err(|e| io(&p, e))?;
+        rows.push(d.row(j.overrides));
+    }
+    finish(dir, rows)
+}
+
+/// The errors of cell runs against the finest, the cheapest-for-its-error
+/// front, and the outputs.
+fn finish(out: &Path, mut rows: Vec<SweepRow>) -> Result<Vec<SweepRow>> {
     // Cells: error against the finest run (most particles, then most steps:
     // the smallest Re or Δt among equals).
     if let Some(fine) = rows

@@ -123,6 +123,48 @@ fn sweep_runs_every_variant_and_marks_the_cheapest() {
     assert!(out.join("sweep.png").exists());
 }
 
+/// A sweep written as jobs, run line by line through the shell (as GNU
+/// parallel or a Slurm array would) and collected, gives the table a sweep
+/// run in this process gives: the same variants, particles, steps and
+/// errors (the CPU path is bitwise reproducible); a job not yet run is a
+/// one-line error naming it.
+#[test]
+fn sweep_jobs_collect_to_the_same_table() {
+    use rbc_sph::run::BackendChoice;
+    let dir = tempfile::tempdir().unwrap();
+    let (jobs, here) = (dir.path().join("jobs"), dir.path().join("here"));
+    let case = std::path::Path::new("cases/poiseuille.toml");
+    let vary = ["resolution.dx=0.025,0.0125".to_string()];
+    let set = ["run.until=0.02".to_string()];
+    let exe = std::path::Path::new(env!("CARGO_BIN_EXE_rbc-sph"));
+    let n =
+        rbc_sph::sweep::write_jobs(case, (&vary, &set), BackendChoice::Cpu, &jobs, exe).unwrap();
+    assert_eq!(n, 2);
+    let text = std::fs::read_to_string(jobs.join("jobs.txt")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    assert!(std::fs::read_to_string(jobs.join("slurm.sh"))
+        .unwrap()
+        .contains("--array=0-1"));
+    let sh = |line: &str| Command::new("sh").args(["-c", line]).output().unwrap();
+    assert!(sh(lines[0]).status.success());
+    let early = rbc_sph::sweep::collect(&jobs).unwrap_err().to_string();
+    assert!(
+        early.contains("runs/001") && early.lines().count() == 1,
+        "{early}"
+    );
+    assert!(sh(lines[1]).status.success());
+    let merged = rbc_sph::sweep::collect(&jobs).unwrap();
+    let direct = rbc_sph::sweep::sweep(case, &vary, &set, BackendChoice::Cpu, &here).unwrap();
+    assert_eq!(merged.len(), direct.len());
+    for (a, b) in merged.iter().zip(&direct) {
+        assert_eq!(a.variant, b.variant);
+        assert_eq!((a.particles, a.steps), (b.particles, b.steps));
+        assert_eq!(a.error, b.error, "the same runs give the same error");
+    }
+    assert!(jobs.join("sweep.md").is_file());
+}
+
 #[test]
 fn a_channel_run_prints_its_parachute_and_a_shear_run_does_not() {
     // The end-of-run summary gives a channel cell's parachute figures (the

@@ -12,7 +12,7 @@ use crate::state::{DVec2, State};
 use serde::{Deserialize, Serialize};
 
 /// A mean and its standard error.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Mean {
     /// The mean over the later half's observations.
     pub mean: f64,
@@ -24,7 +24,7 @@ pub struct Mean {
 }
 
 /// The suspension's figures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SuspensionSummary {
     /// Tube hematocrit `H_T`: the cells' area over the fluid's area.
     pub tube_hematocrit: Mean,
@@ -52,7 +52,7 @@ pub struct SuspensionSummary {
 
 /// The hematocrit across the channel: the share of each horizontal strip
 /// (`bins` of them, wall to wall) that lies inside cells.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Profile {
     /// Each strip's centre, in `a`.
     pub y: Vec<f64>,
@@ -65,10 +65,10 @@ pub struct Profile {
 /// The steady-state rule: the later half's first and second halves agree on
 /// `quantity` (`η_rel` where the scene has it, else `H_T/H_D`) within three
 /// standard errors of their difference (each half's own by batch means).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Steady {
     /// The quantity the rule reads.
-    pub quantity: &'static str,
+    pub quantity: String,
     /// Its means over the later half's first and second halves.
     pub halves: [Mean; 2],
     /// `|difference| / its standard error` (NaN with too few observations).
@@ -251,13 +251,13 @@ pub fn summarize(rows: &[Row], height: f64) -> SuspensionSummary {
 }
 
 /// [`Steady`] for `series` (the later half's observations).
-fn steady(quantity: &'static str, series: &[f64]) -> Steady {
+fn steady(quantity: &str, series: &[f64]) -> Steady {
     let (a, b) = series.split_at(series.len() / 2);
     let halves = [mean(a), mean(b)];
     let se = (halves[0].standard_error.powi(2) + halves[1].standard_error.powi(2)).sqrt();
     let z = (halves[0].mean - halves[1].mean).abs() / se;
     Steady {
-        quantity,
+        quantity: quantity.into(),
         halves,
         z,
         steady: z <= 3.0,
