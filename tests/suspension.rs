@@ -184,6 +184,37 @@ fn the_coarse_suspension_runs_without_leakage() {
     let eta = s.relative_viscosity.expect("a plane channel");
     assert!(eta.mean > 1.0, "{s:?}");
     assert!(o.rows.iter().all(|r| r.crossing.is_none()));
+    assert!(s.margination.is_none(), "no stiffened cells");
+}
+
+/// With a stiffened share the summary sets the two groups' distances to
+/// the nearer wall side by side: each within the half-width, and at the
+/// start (0.2 a/U, before the cells can migrate) the groups sit where the
+/// random choice of sites put them, so only their sanity is asserted here;
+/// the study's margination run measures the difference.
+#[test]
+fn stiffened_cells_get_their_own_wall_distance() {
+    let sc = scene(&[
+        "run.until=0.2",
+        "run.observe_every=0.01",
+        "suspension.stiff_fraction=0.2",
+        "suspension.stiff_shear_scale=5",
+    ])
+    .unwrap();
+    let o = rbc_sph::run::run(&sc, &rbc_sph::run::RunOptions::default()).unwrap();
+    let m = o
+        .summary
+        .metrics
+        .suspension
+        .unwrap()
+        .margination
+        .expect("two groups");
+    let half = 0.5 * sc.file.domain.height;
+    for g in [m.normal, m.stiff] {
+        assert!(g.mean > 0.5 && g.mean < half, "{m:?}");
+        assert!(g.standard_error.is_finite(), "{m:?}");
+    }
+    assert!(m.z.is_finite());
 }
 
 /// The crossing detector finds a membrane node inside another cell, across

@@ -279,9 +279,10 @@ pub const REGION_COLUMNS: [Column<crate::analysis::DensityErrorRegions, f64>; 3]
 ];
 
 /// The suspension's columns (scenes with `[suspension]`), each `{:.6e}`
-/// (`relative_viscosity` empty where the scene has none); the hematocrit
+/// (`relative_viscosity` and a group's wall distance empty where the scene
+/// has none); the hematocrit
 /// profile goes to `summary.json` only.
-pub const SUSPENSION_COLUMNS: [Column<SuspensionRow, Option<f64>>; 7] = [
+pub const SUSPENSION_COLUMNS: [Column<SuspensionRow, Option<f64>>; 9] = [
     ("tube_hematocrit", |s| Some(s.tube_hematocrit)),
     ("discharge_hematocrit", |s| Some(s.discharge_hematocrit)),
     ("flow_rate", |s| Some(s.flow_rate)),
@@ -289,6 +290,8 @@ pub const SUSPENSION_COLUMNS: [Column<SuspensionRow, Option<f64>>; 7] = [
     ("cell_velocity_ratio", |s| Some(s.cell_velocity_ratio)),
     ("cell_free_layer_bottom", |s| Some(s.cell_free_layer[0])),
     ("cell_free_layer_top", |s| Some(s.cell_free_layer[1])),
+    ("wall_distance_normal", |s| s.wall_distance[0]),
+    ("wall_distance_stiff", |s| s.wall_distance[1]),
 ];
 
 /// The header of `metrics.csv` for `cells` cells, with the regions' and

@@ -7,7 +7,7 @@ use super::observers::RunContext;
 use super::Row;
 use crate::analysis::{self, CellShape};
 use crate::scene::suspension::fluid_area;
-use crate::scene::Flow;
+use crate::scene::{CellSpec, Flow};
 use crate::state::{DVec2, State};
 use serde::{Deserialize, Serialize};
 
@@ -46,8 +46,24 @@ pub struct SuspensionSummary {
     pub hematocrit_profile: Profile,
     /// Whether the later half is steady, by the rule of [`Steady`].
     pub steady: Steady,
+    /// Scenes with stiffened and normal cells: each group's distance to the
+    /// nearer wall.
+    pub margination: Option<Margination>,
     /// Observations the means are taken over.
     pub observations: usize,
+}
+
+/// The stiffened cells' distance to the nearer wall against the normal
+/// cells', each the later half's mean of the group's mean centroid distance.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Margination {
+    /// The normal cells'.
+    pub normal: Mean,
+    /// The stiffened cells'.
+    pub stiff: Mean,
+    /// `(normal - stiff) / √(SE_normal² + SE_stiff²)`: positive where the
+    /// stiff cells sit nearer the walls.
+    pub z: f64,
 }
 
 /// The hematocrit across the channel: the share of each horizontal strip
@@ -96,6 +112,11 @@ pub struct SuspensionRow {
     pub cell_free_layer: [f64; 2],
     /// The hematocrit in each strip across the channel.
     pub profile: Vec<f64>,
+    /// The mean distance from a cell's centroid to the nearer wall, over
+    /// the normal cells and over the stiffened ones (`None` for a group
+    /// with no cell).
+    #[serde(default)]
+    pub wall_distance: [Option<f64>; 2],
 }
 
 /// Measure the suspension in state `s`, its cells' polygons `polys` and
@@ -135,7 +156,21 @@ pub fn measure(
             height - ys().fold(f64::MIN, f64::max),
         ],
         profile: strip_shares(polys, [file.domain.length, height], bins),
+        wall_distance: [false, true].map(|stiff| {
+            let d: Vec<f64> = cells
+                .iter()
+                .zip(&file.cell)
+                .filter(|(_, spec)| is_stiff(spec) == stiff)
+                .map(|(c, _)| c.centroid.y.min(height - c.centroid.y))
+                .collect();
+            (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
+        }),
     }
+}
+
+/// A stiffened cell: its shear or bending modulus scaled.
+fn is_stiff(spec: &CellSpec) -> bool {
+    spec.shear_scale != 1.0 || spec.stiffness_scale != 1.0
 }
 
 /// The share of each of `bins` equal strips of the box `[0, length) ×
@@ -246,8 +281,24 @@ pub fn summarize(rows: &[Row], height: f64) -> SuspensionSummary {
             standard_error: profile.iter().map(|m| m.standard_error).collect(),
         },
         steady: steady(quantity, &series),
+        margination: margination(&late),
         observations: late.len(),
     }
+}
+
+/// [`Margination`] over the later half's rows, where both groups have cells.
+fn margination(late: &[&SuspensionRow]) -> Option<Margination> {
+    let group = |g: usize| -> Option<Mean> {
+        let d: Option<Vec<f64>> = late.iter().map(|r| r.wall_distance[g]).collect();
+        d.filter(|d| !d.is_empty()).map(|d| mean(&d))
+    };
+    let (normal, stiff) = (group(0)?, group(1)?);
+    let se = (normal.standard_error.powi(2) + stiff.standard_error.powi(2)).sqrt();
+    Some(Margination {
+        normal,
+        stiff,
+        z: (normal.mean - stiff.mean) / se,
+    })
 }
 
 /// [`Steady`] for `series` (the later half's observations).
