@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod backend;
 pub mod bench;
+pub mod blood;
 pub mod cpu;
 pub mod error;
 pub mod figure;

@@ -113,6 +113,9 @@ enum Cmd {
         /// (jobs.txt for GNU parallel, slurm.sh for a Slurm job array) instead of running them.
         #[arg(long, conflicts_with = "collect")]
         jobs: bool,
+        /// With --jobs: each job writes DIR/checkpoint.json every T (simulated time), for `rbc-sph resume`.
+        #[arg(long, value_name = "T", requires = "jobs")]
+        checkpoint_every: Option<f64>,
         /// Merge the summaries of a sweep run as jobs (the directory --jobs wrote).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "vary"])]
         collect: Option<PathBuf>,
@@ -187,6 +190,7 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             case,
             vary,
             jobs,
+            checkpoint_every,
             collect,
             set,
             backend,
@@ -200,7 +204,13 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             let case = case.expect("clap requires a case without --collect");
             if jobs {
                 let exe = std::env::current_exe()?;
-                let n = rbc_sph::sweep::write_jobs(&case, (&vary, &set), backend, &out, &exe)?;
+                let n = rbc_sph::sweep::write_jobs(
+                    &case,
+                    (&vary, &set),
+                    (backend, checkpoint_every),
+                    &out,
+                    &exe,
+                )?;
                 let d = out.display();
                 println!("wrote {n} jobs to {d}: run them with `parallel -j N < {d}/jobs.txt` (RAYON_NUM_THREADS=1 for one core a job) or `sbatch {d}/slurm.sh`, then `rbc-sph sweep --collect {d}`");
                 return Ok(ExitCode::SUCCESS);

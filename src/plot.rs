@@ -1,7 +1,8 @@
 //! Plots and labels drawn with plotters in an embedded font (DejaVu Sans,
 //! through the `dejavu` crate, so no system font is needed): stacked panels
 //! of series against time, a profile against its exact solution, a log-log
-//! scatter, an overlay of closed curves, and a text label over a frame.
+//! scatter, an overlay of closed curves, study panels of measured curves
+//! beside published ones, and a text label over a frame.
 //! Every plot has ticked, labelled axes and a legend where it shows more than
 //! one thing.
 
@@ -294,6 +295,125 @@ pub fn curves(
         legend(&mut chart)?;
         Ok(())
     })
+}
+
+/// How a [`Curve`] of a study panel is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CurveStyle {
+    /// Measured here: a solid line through filled dots with error bars.
+    Measured,
+    /// A published relation: dashed.
+    Reference,
+    /// Published values: hollow squares.
+    Points,
+}
+
+/// One curve of a study panel: `(x, y, standard error)` points.
+pub struct Curve {
+    /// Its name in the legend.
+    pub name: String,
+    /// The points, in `x` order.
+    pub points: Vec<(f64, f64, f64)>,
+    /// Its index into [`PALETTE`].
+    pub colour: usize,
+    /// How it is drawn.
+    pub style: CurveStyle,
+}
+
+/// A study panel: its y label and its curves.
+pub struct StudyPanel {
+    /// The y axis' label, with its unit.
+    pub label: String,
+    /// The curves.
+    pub curves: Vec<Curve>,
+}
+
+/// Study panels side by side, sharing the x label: measured curves with
+/// their error bars beside the published ones, one legend a panel.
+pub fn study(panels: &[StudyPanel], x_label: &str) -> std::result::Result<RgbImage, String> {
+    let w = 620 * panels.len().max(1) as u32;
+    canvas((w, 560), |root| {
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (p, area) in panels.iter().zip(&areas) {
+            let all = || p.curves.iter().flat_map(|c| c.points.iter());
+            let x = range(all().map(|q| q.0));
+            let y = range(all().flat_map(|q| [q.1 - q.2, q.1 + q.2]));
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(44)
+                .y_label_area_size(64)
+                .build_cartesian_2d(x, y)?;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(p.label.as_str())
+                .label_style((FONT, 13))
+                .axis_desc_style((FONT, 14))
+                .draw()?;
+            for c in &p.curves {
+                study_curve(&mut chart, c)?;
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, 12))
+                .draw()?;
+        }
+        Ok(())
+    })
+}
+
+type StudyChart<'a> = ChartContext<
+    'a,
+    BitMapBackend<'a>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// One curve of [`study`], in its style, named in the legend.
+fn study_curve(chart: &mut StudyChart<'_>, c: &Curve) -> Draw<()> {
+    let colour = PALETTE[c.colour % PALETTE.len()];
+    let xy = c.points.iter().map(|q| (q.0, q.1));
+    let name = c.name.as_str();
+    match c.style {
+        CurveStyle::Measured => {
+            chart
+                .draw_series(LineSeries::new(xy.clone(), colour.stroke_width(2)))?
+                .label(name)
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x + 10, y))
+                        + PathElement::new([(-10, 0), (10, 0)], colour.stroke_width(2))
+                        + Circle::new((0, 0), 4, colour.filled())
+                });
+            chart.draw_series(xy.map(|p| Circle::new(p, 4, colour.filled())))?;
+            chart.draw_series(c.points.iter().map(|&(x, y, se)| {
+                PathElement::new([(x, y - se), (x, y + se)], colour.stroke_width(1))
+            }))?;
+        }
+        CurveStyle::Reference => {
+            chart
+                .draw_series(DashedLineSeries::new(xy, 7, 5, colour.stroke_width(1)))?
+                .label(name)
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new([(0, 0), (8, 0)], colour)
+                        + PathElement::new([(12, 0), (20, 0)], colour)
+                });
+        }
+        CurveStyle::Points => {
+            chart
+                .draw_series(xy.map(|(x, y)| {
+                    EmptyElement::at((x, y))
+                        + Rectangle::new([(-5, -5), (5, 5)], colour.stroke_width(2))
+                }))?
+                .label(name)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x + 5, y - 5), (x + 15, y + 5)], colour.stroke_width(2))
+                });
+        }
+    }
+    Ok(())
 }
 
 /// Write `text` at pixel `(x, y)` of `img`, `size` pixels tall, in black on

@@ -5,7 +5,7 @@
 //! against wall time, log-log, the cheapest run at each error level marked).
 
 use crate::error::{Error, Result};
-use crate::run::suspension::SuspensionSummary;
+use crate::run::suspension::{nan_if_null, SuspensionSummary};
 use crate::run::{self, BackendChoice, RunOptions, Summary};
 use crate::scene::Scene;
 use image::RgbImage;
@@ -96,6 +96,7 @@ struct Digest {
     backend: String,
     particles: usize,
     steps: u64,
+    #[serde(deserialize_with = "nan_if_null")]
     wall_seconds: f64,
     metrics: DigestMetrics,
 }
@@ -110,9 +111,13 @@ struct DigestMetrics {
 
 #[derive(Debug, Clone, serde::Deserialize)]
 struct DigestCell {
+    #[serde(deserialize_with = "nan_if_null")]
     aspect_ratio: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     inclination_deg: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     tank_treading_omega_over_k: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     perimeter_change: f64,
 }
 
@@ -267,11 +272,13 @@ struct Job {
 /// Write the sweep as independent jobs instead of running it: `jobs.txt`
 /// (one `rbc-sph run` command a line, for GNU parallel: `parallel -j N <
 /// jobs.txt`), `slurm.sh` (a Slurm job array over the same lines) and
-/// `sweep-jobs.json` (for `--collect`). Returns the number of jobs.
+/// `sweep-jobs.json` (for `--collect`); each job writes a checkpoint every
+/// `checkpoint_every` of simulated time, if given, so that `rbc-sph resume`
+/// can extend it. Returns the number of jobs.
 pub fn write_jobs(
     case: &Path,
     (varies, base): (&[String], &[String]),
-    default_backend: BackendChoice,
+    (default_backend, checkpoint_every): (BackendChoice, Option<f64>),
     out: &Path,
     exe: &Path,
 ) -> Result<usize> {
@@ -299,6 +306,9 @@ pub fn write_jobs(
             q(&case_abs.display().to_string())?,
             q(&out_abs.join(&dir).display().to_string())?
         );
+        if let Some(t) = checkpoint_every {
+            line.push_str(&format!(" --checkpoint-every {t}"));
+        }
         let own = v.overrides.iter().filter(|(k, _)| k != "backend");
         for o in base
             .iter()
@@ -394,6 +404,7 @@ fn finish(out: &Path, mut rows: Vec<SweepRow>) -> Result<Vec<SweepRow>> {
         rows[i].pareto = !rows.iter().any(|o| o.wall_seconds < t && o.error <= e);
     }
     write_outputs(out, &rows)?;
+    crate::blood::write(out, &rows)?;
     Ok(rows)
 }
 

@@ -137,8 +137,8 @@ fn sweep_jobs_collect_to_the_same_table() {
     let vary = ["resolution.dx=0.025,0.0125".to_string()];
     let set = ["run.until=0.02".to_string()];
     let exe = std::path::Path::new(env!("CARGO_BIN_EXE_rbc-sph"));
-    let n =
-        rbc_sph::sweep::write_jobs(case, (&vary, &set), BackendChoice::Cpu, &jobs, exe).unwrap();
+    let n = rbc_sph::sweep::write_jobs(case, (&vary, &set), (BackendChoice::Cpu, None), &jobs, exe)
+        .unwrap();
     assert_eq!(n, 2);
     let text = std::fs::read_to_string(jobs.join("jobs.txt")).unwrap();
     let lines: Vec<&str> = text.lines().collect();

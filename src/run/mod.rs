@@ -745,7 +745,7 @@ fn summarize(
             .file
             .suspension
             .as_ref()
-            .map(|_| suspension::summarize(rows, scene.file.domain.height)),
+            .map(|_| suspension::summarize(rows, &scene.file)),
     };
     Summary {
         build: crate::BuildInfo::this(),

@@ -7,7 +7,7 @@ use super::observers::RunContext;
 use super::Row;
 use crate::analysis::{self, CellShape};
 use crate::scene::suspension::fluid_area;
-use crate::scene::{CellSpec, Flow};
+use crate::scene::{CellSpec, Flow, SceneFile};
 use crate::state::{DVec2, State};
 use serde::{Deserialize, Serialize};
 
@@ -15,17 +15,24 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Mean {
     /// The mean over the later half's observations.
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean: f64,
     /// Its standard error by batch means: the observations in 8 consecutive
     /// batches, the spread of the batch means over √8 (neighbouring
     /// observations are correlated, so the observations' own spread would
     /// understate it).
+    #[serde(deserialize_with = "nan_if_null")]
     pub standard_error: f64,
 }
 
 /// The suspension's figures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SuspensionSummary {
+    /// The channel's width (`domain.height`), in `a`.
+    pub width: f64,
+    /// The hematocrit the cells were placed at (`suspension.hematocrit`).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub target_hematocrit: f64,
     /// Tube hematocrit `H_T`: the cells' area over the fluid's area.
     pub tube_hematocrit: Mean,
     /// Discharge hematocrit `H_D`: the cells' flux over the fluid's.
@@ -63,6 +70,7 @@ pub struct Margination {
     pub stiff: Mean,
     /// `(normal - stiff) / √(SE_normal² + SE_stiff²)`: positive where the
     /// stiff cells sit nearer the walls.
+    #[serde(deserialize_with = "nan_if_null")]
     pub z: f64,
 }
 
@@ -73,8 +81,10 @@ pub struct Profile {
     /// Each strip's centre, in `a`.
     pub y: Vec<f64>,
     /// Each strip's mean over the later half.
+    #[serde(deserialize_with = "nans_if_null")]
     pub mean: Vec<f64>,
     /// Its standard error.
+    #[serde(deserialize_with = "nans_if_null")]
     pub standard_error: Vec<f64>,
 }
 
@@ -88,6 +98,7 @@ pub struct Steady {
     /// Its means over the later half's first and second halves.
     pub halves: [Mean; 2],
     /// `|difference| / its standard error` (NaN with too few observations).
+    #[serde(deserialize_with = "nan_if_null")]
     pub z: f64,
     /// `z ≤ 3`.
     pub steady: bool,
@@ -210,6 +221,17 @@ fn area_below(poly: &[DVec2], c: f64) -> f64 {
     0.5 * twice.abs()
 }
 
+/// `summary.json` writes a non-finite number as `null`; read it back as NaN.
+pub fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// [`nan_if_null`] for each number of a list.
+fn nans_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v = Vec::<Option<f64>>::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
 /// Batches of the standard error.
 const BATCHES: usize = 8;
 
@@ -239,7 +261,8 @@ pub fn mean(v: &[f64]) -> Mean {
 /// The figures over the later half of `rows` (time ≥ half the last
 /// row's); rows without a suspension's figures (none in a run of a
 /// `[suspension]` scene) are passed over.
-pub fn summarize(rows: &[Row], height: f64) -> SuspensionSummary {
+pub fn summarize(rows: &[Row], file: &SceneFile) -> SuspensionSummary {
+    let height = file.domain.height;
     let end = rows.last().map_or(0.0, |r| r.time);
     let late: Vec<&SuspensionRow> = rows
         .iter()
@@ -267,6 +290,8 @@ pub fn summarize(rows: &[Row], height: f64) -> SuspensionSummary {
         )
     };
     SuspensionSummary {
+        width: height,
+        target_hematocrit: file.suspension.as_ref().map_or(f64::NAN, |s| s.hematocrit),
         tube_hematocrit: of(&|r| r.tube_hematocrit),
         discharge_hematocrit: of(&|r| r.discharge_hematocrit),
         tube_over_discharge: of(&|r| r.tube_hematocrit / r.discharge_hematocrit),
