@@ -98,6 +98,22 @@ fn stiff_fraction_stiffens_that_share() {
     assert_eq!(stiff, 5, "0.2 × 25");
     let soft = sc.file.cell.iter().filter(|c| c.shear_scale == 1.0).count();
     assert_eq!(soft, 20);
+    // Spread over the distances to the walls: the two groups start as far
+    // from the walls on the mean, to 10 % (random sites put them 0.92 a
+    // against 1.62 a in the margination scene before this rule).
+    let h = sc.file.domain.height;
+    let mean_wall = |stiff: bool| {
+        let d: Vec<f64> = sc
+            .file
+            .cell
+            .iter()
+            .filter(|c| (c.shear_scale == 5.0) == stiff)
+            .map(|c| c.center[1].min(h - c.center[1]))
+            .collect();
+        d.iter().sum::<f64>() / d.len() as f64
+    };
+    let (s, n) = (mean_wall(true), mean_wall(false));
+    assert!((s / n - 1.0).abs() < 0.1, "stiff {s:.3} a, normal {n:.3} a");
     // The rings carry the factor the springs stage reads.
     let (_, rings) = seed::seed(&sc);
     assert_eq!(rings.iter().filter(|r| r.shear_scale == 5.0).count(), 5);

@@ -68,6 +68,9 @@ pub struct Margination {
     pub normal: Mean,
     /// The stiffened cells'.
     pub stiff: Mean,
+    /// Both groups' distances at the first observation (normal, stiff): the
+    /// placement spreads the stiff cells over the same distances.
+    pub initial: [f64; 2],
     /// `(normal - stiff) / √(SE_normal² + SE_stiff²)`: positive where the
     /// stiff cells sit nearer the walls.
     #[serde(deserialize_with = "nan_if_null")]
@@ -306,22 +309,24 @@ pub fn summarize(rows: &[Row], file: &SceneFile) -> SuspensionSummary {
             standard_error: profile.iter().map(|m| m.standard_error).collect(),
         },
         steady: steady(quantity, &series),
-        margination: margination(&late),
+        margination: margination(&late, rows.iter().find_map(|r| r.suspension.as_ref())),
         observations: late.len(),
     }
 }
 
 /// [`Margination`] over the later half's rows, where both groups have cells.
-fn margination(late: &[&SuspensionRow]) -> Option<Margination> {
+fn margination(late: &[&SuspensionRow], first: Option<&SuspensionRow>) -> Option<Margination> {
     let group = |g: usize| -> Option<Mean> {
         let d: Option<Vec<f64>> = late.iter().map(|r| r.wall_distance[g]).collect();
         d.filter(|d| !d.is_empty()).map(|d| mean(&d))
     };
     let (normal, stiff) = (group(0)?, group(1)?);
     let se = (normal.standard_error.powi(2) + stiff.standard_error.powi(2)).sqrt();
+    let first = first?.wall_distance;
     Some(Margination {
         normal,
         stiff,
+        initial: [first[0]?, first[1]?],
         z: (normal.mean - stiff.mean) / se,
     })
 }

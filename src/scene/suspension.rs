@@ -41,7 +41,8 @@ pub struct Suspension {
     /// Clearance between membranes, and from walls and blocks, in `dx`.
     #[serde(default = "gap")]
     pub gap: f64,
-    /// Share of the cells (chosen at random) whose bending modulus is
+    /// Share of the cells (spread evenly over the distances to the walls)
+    /// whose bending modulus is
     /// multiplied by `stiff_bending_scale` and shear modulus by
     /// `stiff_shear_scale`.
     #[serde(default)]
@@ -154,12 +155,7 @@ pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
         Placement::Lattice => lattice(&s, &file, &box_, (&proto, count), &mut rng)
             .map_err(|n| packing(&s, n, count, cell_area / fluid_area, &bad))?,
     };
-    let stiff = (s.stiff_fraction * count as f64).round() as usize;
-    let mut order: Vec<usize> = (0..count).collect();
-    for k in 0..stiff {
-        order.swap(k, rng.random_range(k..count));
-    }
-    for &k in &order[..stiff] {
+    for k in stiffened(&placed, s.stiff_fraction, file.domain.height) {
         placed[k].0.stiffness_scale = s.stiff_bending_scale;
         placed[k].0.shear_scale = s.stiff_shear_scale;
     }
@@ -168,6 +164,24 @@ pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
 }
 
 type Placed = Vec<(CellSpec, Vec<DVec2>)>;
+
+/// The cells to stiffen: `fraction` of them, spread evenly over the cells
+/// ranked by their centre's distance to the nearer wall (the middle one of
+/// each equal share), so that both groups start at the same distances and a
+/// difference that grows is the flow's doing, not the placement's.
+fn stiffened(placed: &Placed, fraction: f64, height: f64) -> Vec<usize> {
+    let count = placed.len();
+    let stiff = (fraction * count as f64).round() as usize;
+    let mut rank: Vec<usize> = (0..count).collect();
+    let wall = |k: usize| {
+        let y = placed[k].0.center[1];
+        y.min(height - y)
+    };
+    rank.sort_by(|&a, &b| wall(a).total_cmp(&wall(b)).then(a.cmp(&b)));
+    (0..stiff)
+        .map(|j| rank[((j as f64 + 0.5) * count as f64 / stiff as f64) as usize])
+        .collect()
+}
 
 /// The packing error: `placed` of `count` cells, each `per_cell` of the fluid.
 fn packing(
