@@ -162,6 +162,43 @@ fn resume_until_extends_a_finished_run() {
     assert_same_outputs(&a, &b, at);
 }
 
+/// A suspension extended from its checkpoint is the run made at once: the
+/// same metrics.csv (the suspension's columns included) byte for byte and
+/// the same metrics.suspension.
+#[test]
+fn a_suspension_resumes_identically() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let args = |until: &str, out: &Path| -> Vec<String> {
+        let fixed = [
+            "run",
+            "cases/suspension/channel-coarse.toml",
+            "--backend",
+            "cpu",
+            "--set",
+            "run.observe_every=0.02",
+            "--checkpoint-every",
+            "0.05",
+            "--until",
+        ];
+        let tail = [until.to_string(), "--out".into(), out.display().to_string()];
+        fixed.iter().map(|s| s.to_string()).chain(tail).collect()
+    };
+    for (until, dir) in [("0.16", &a), ("0.13", &b)] {
+        let r = bin().args(args(until, dir)).output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let at = checkpoint_time(&b).expect("a checkpoint before the end");
+    let r = bin()
+        .args(["resume", &b.display().to_string(), "--until", "0.16"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_same_outputs(&a, &b, at);
+    let csv = std::fs::read_to_string(a.join("metrics.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("discharge_hematocrit"));
+}
+
 /// A summary's cell figures derive from its rows alone: the rows of a longer
 /// run, replayed up to an earlier time, give the figures of a run that ended
 /// there (what `validate --group steady` reads the default cell at kt = 40
