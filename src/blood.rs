@@ -49,7 +49,22 @@ pub fn write(out: &Path, rows: &[SweepRow]) -> Result<()> {
     if runs.is_empty() {
         return Ok(());
     }
-    let (csv, md) = table(&runs);
+    let (csv, mut md) = table(&runs);
+    let summaries: Vec<crate::validate::suspension::StudyRun> = runs
+        .iter()
+        .filter_map(|&(w, h, r)| Some((w, h, r.suspension.as_ref()?)))
+        .collect();
+    md.push_str("\n| trend | measured | bound | verdict |\n|---|---|---|---|\n");
+    for c in crate::validate::suspension::study_checks(&summaries) {
+        let row = c.row();
+        // The validation row without its seconds column.
+        let cut = row
+            .trim_end_matches('|')
+            .rfind('|')
+            .map_or(row.len(), |k| k + 1);
+        md.push_str(&row[..cut]);
+        md.push('\n');
+    }
     let io = |p: &Path, e: String| Error::Io {
         path: p.display().to_string(),
         reason: e,

@@ -351,6 +351,21 @@ pub static SPECS: &[Spec] = &[
         Bound::EachAbove(0.01, Unit::Pct),
     ),
     spec(
+        "suspension.eta",
+        Bound::Holds("> 1 in every run, rising with H at every width"),
+    ),
+    spec("suspension.fahraeus", Bound::Holds("< 1 in every run")),
+    spec(
+        "suspension.layer_width",
+        Bound::Holds("thicker in wider channels at each H"),
+    ),
+    spec(
+        "suspension.layer_hematocrit",
+        Bound::Holds("thinner at the higher H at every width"),
+    ),
+    spec("suspension.steady", Bound::Holds("every run")),
+    spec("suspension.margination", Bound::AtLeast(3.0, Unit::Plain)),
+    spec(
         "rings.omega",
         Bound::Relative {
             target: 0.5,

@@ -22,7 +22,15 @@ pub const SHEAR_PAPER_RESOLUTION: [&str; 2] =
     ["resolution.dx=0.05128205128205128", "cell.0.nodes=96"];
 
 /// The paper-resolution cell scenes behind `validate --cells`, embedded.
-pub const CELL_CASES: [(&str, &str); 14] = [
+pub const CELL_CASES: [(&str, &str); 16] = [
+    (
+        "cases/suspension/study.toml",
+        include_str!("../../cases/suspension/study.toml"),
+    ),
+    (
+        "cases/suspension/margination.toml",
+        include_str!("../../cases/suspension/margination.toml"),
+    ),
     (
         "cases/cell-rest.toml",
         include_str!("../../cases/cell-rest.toml"),
@@ -494,7 +502,7 @@ const RINGS: &[Single] = &[
 ];
 
 /// The groups of `validate --cells`, in the order they run.
-pub(super) const GROUPS: [(&str, Group); 12] = [
+pub(super) const GROUPS: [(&str, Group); 13] = [
     ("rest", Group::Table(REST)),
     ("shear", Group::Table(SHEAR)),
     ("knobs", Group::Study(cell_studies::knobs)),
@@ -510,13 +518,18 @@ pub(super) const GROUPS: [(&str, Group); 12] = [
     ),
     ("contraction", Group::Table(CONTRACTION)),
     ("rings", Group::Table(RINGS)),
+    ("suspension", Group::Study(super::suspension::suspension)),
 ];
 
+/// Groups that run only when named (`--group`): the suspension study takes
+/// about an hour on two cores.
+const ON_REQUEST: [&str; 1] = ["suspension"];
+
 /// The groups' names, for `--group`.
-pub const CELL_GROUPS: [&str; 12] = {
-    let mut names = [""; 12];
+pub const CELL_GROUPS: [&str; 13] = {
+    let mut names = [""; 13];
     let mut k = 0;
-    while k < 12 {
+    while k < 13 {
         names[k] = GROUPS[k].0;
         k += 1;
     }
@@ -532,7 +545,8 @@ pub fn cells(groups: &[String], backend: BackendChoice) -> Result<Vec<Check>> {
         out: Vec::new(),
     };
     for (name, group) in &GROUPS {
-        if !groups.is_empty() && !groups.iter().any(|g| g == name) {
+        let asked = groups.iter().any(|g| g == name);
+        if !asked && (!groups.is_empty() || ON_REQUEST.contains(name)) {
             continue;
         }
         match group {

@@ -6,6 +6,7 @@ mod bound;
 mod cell_studies;
 mod cells;
 mod hard;
+pub mod suspension;
 
 pub use bound::{glance_bounds, Bound, Spec, Unit, Value, GLANCE, SPECS};
 pub use cells::{
