@@ -68,11 +68,16 @@ pub struct Margination {
     pub normal: Mean,
     /// The stiffened cells'.
     pub stiff: Mean,
-    /// Both groups' distances at the first observation (normal, stiff): the
-    /// placement spreads the stiff cells over the same distances.
+    /// Both groups' distances at the first observation (normal, stiff).
+    /// The placement spreads the stiff cells over the distances, but a few
+    /// cells on a lattice's rows cannot match the normal ones' mean exactly,
+    /// so the measure is each group's drift from here.
     pub initial: [f64; 2],
-    /// `(normal - stiff) / √(SE_normal² + SE_stiff²)`: positive where the
-    /// stiff cells sit nearer the walls.
+    /// How much farther the stiff cells have moved towards the walls than
+    /// the normal ones, over its standard error:
+    /// `((normal - normal₀) - (stiff - stiff₀)) / √(SE_normal² + SE_stiff²)`
+    /// (the first observation's distances exact); positive where the stiff
+    /// cells marginate.
     #[serde(deserialize_with = "nan_if_null")]
     pub z: f64,
 }
@@ -323,11 +328,13 @@ fn margination(late: &[&SuspensionRow], first: Option<&SuspensionRow>) -> Option
     let (normal, stiff) = (group(0)?, group(1)?);
     let se = (normal.standard_error.powi(2) + stiff.standard_error.powi(2)).sqrt();
     let first = first?.wall_distance;
+    let initial = [first[0]?, first[1]?];
+    let drift = (normal.mean - initial[0]) - (stiff.mean - initial[1]);
     Some(Margination {
         normal,
         stiff,
-        initial: [first[0]?, first[1]?],
-        z: (normal.mean - stiff.mean) / se,
+        initial,
+        z: drift / se,
     })
 }
 

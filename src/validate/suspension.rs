@@ -63,20 +63,20 @@ pub(super) fn suspension(ctx: &mut Ctx) -> Result<()> {
             .and_then(|s| s.margination);
     let (measured, value) = g.map_or(("no stiffened cells".into(), Value::Missing), |g| {
         let text = format!(
-            "stiff {:.3} ± {:.3} a, normal {:.3} ± {:.3} a from the wall (at the start {:.3}, {:.3}): z = {:.1}",
+            "stiff {:.3} → {:.3} ± {:.3} a from the wall, normal {:.3} → {:.3} ± {:.3} a: z = {:.1}",
+            g.initial[1],
             g.stiff.mean,
             g.stiff.standard_error,
+            g.initial[0],
             g.normal.mean,
             g.normal.standard_error,
-            g.initial[1],
-            g.initial[0],
             g.z
         );
         (text, Value::Num(g.z))
     });
     ctx.emit(Check::new(
         "suspension.margination",
-        "margination, 5 × stiffer cells at H = 0.3 in 6a: nearer the walls by (difference / SE)",
+        "margination, 5 × stiffer cells at H = 0.3 in 6a: moved nearer the walls than the normal ones by (difference / SE)",
         measured,
         value,
         m.secs,
