@@ -40,6 +40,7 @@ fn ring() -> Ring {
         l0: vec![0.05; N],
         kappa0: vec![0.0; N],
         eb: 0.0,
+        shear_scale: 1.0,
         perimeter0: 1.0,
         area0: 1.0,
     }

@@ -104,7 +104,7 @@ fn shared_structs_match_rust() {
     let common = module(&layout::stage_source("density").unwrap(), "common");
     let (wgsl, wsize) = wgsl_layout(&common, "MemNode");
     let rust = rust_offsets!(MemNode; id, prev, next, prev2, next2, _pad0, _pad1, _pad2, l0, l0_prev, eb,
-        kappa0_prev, kappa0, kappa0_next, _pad3, _pad4);
+        kappa0_prev, kappa0, kappa0_next, es, _pad4);
     assert_eq!(wgsl, rust, "MemNode: field names and offsets differ");
     assert_eq!(wsize, size_of::<MemNode>() as u32, "MemNode: sizes differ");
 }

@@ -430,6 +430,16 @@ pub static GLANCE: &[(&str, &[&str])] = &[
     ("stiff ellipse", &["rings.jeffery"]),
     ("Re halved; dx", &["knobs.re", "knobs.dx"]),
     ("paper scenes' coarse twins", &["backends.instant"]),
+    (
+        "suspension study",
+        &[
+            "suspension.eta",
+            "suspension.fahraeus",
+            "suspension.layer_width",
+            "suspension.layer_hematocrit",
+            "suspension.margination",
+        ],
+    ),
 ];
 
 /// A glance row's bound column: its checks' bounds, joined by `; `.
