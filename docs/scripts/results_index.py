@@ -40,7 +40,8 @@ def made_by(f, pages):
     names = [f, "../" + f]
     parts = f.split("/")[:-1]
     folders = ["/".join(parts[:k]) + "/" for k in range(len(parts), 1, -1)]
-    fallback = None
+    # A section naming the file itself before one naming only its folder.
+    named, folder = None, None
     for page, paras in pages.items():
         for anchor, para in paras:
             flat = " ".join(para.split())
@@ -48,9 +49,10 @@ def made_by(f, pages):
                 cmds = CMD.findall(flat)
                 if len(set(cmds)) == 1:
                     return f"`{cmds[0]}`"
-                fallback = fallback or (page, anchor)
-            elif not fallback and any(d in flat for d in folders):
-                fallback = (page, anchor)
+                named = named or (page, anchor)
+            elif not folder and any(d in flat for d in folders):
+                folder = (page, anchor)
+    fallback = named or folder
     if fallback:
         page, anchor = fallback
         link = os.path.relpath(page, "results") + (f"#{anchor}" if anchor else "")
