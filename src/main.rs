@@ -186,39 +186,7 @@ fn main() -> ExitCode {
 
 fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.cmd {
-        Cmd::Sweep {
-            case,
-            vary,
-            jobs,
-            checkpoint_every,
-            collect,
-            set,
-            backend,
-            out,
-        } => {
-            if let Some(dir) = collect {
-                rbc_sph::sweep::collect(&dir)?;
-                println!("wrote {}", dir.display());
-                return Ok(ExitCode::SUCCESS);
-            }
-            let case = case.expect("clap requires a case without --collect");
-            if jobs {
-                let exe = std::env::current_exe()?;
-                let n = rbc_sph::sweep::write_jobs(
-                    &case,
-                    (&vary, &set),
-                    (backend, checkpoint_every),
-                    &out,
-                    &exe,
-                )?;
-                let d = out.display();
-                println!("wrote {n} jobs to {d}: run them with `parallel -j N < {d}/jobs.txt` (RAYON_NUM_THREADS=1 for one core a job) or `sbatch {d}/slurm.sh`, then `rbc-sph sweep --collect {d}`");
-                return Ok(ExitCode::SUCCESS);
-            }
-            rbc_sph::sweep::sweep(&case, &vary, &set, backend, &out)?;
-            println!("wrote {}", out.display());
-            Ok(ExitCode::SUCCESS)
-        }
+        cmd @ Cmd::Sweep { .. } => sweep(cmd),
         Cmd::Figure { dirs, overlay } => {
             if let Some(out) = overlay {
                 rbc_sph::figure::overlay(&dirs, &out)?;
@@ -468,4 +436,43 @@ fn print_result(summary: &rbc_sph::run::Summary) {
             println!("cell {i}: tumbling period kT = {kt:.3}");
         }
     }
+}
+
+/// `rbc-sph sweep`: run the grid here, write it as jobs, or collect the jobs.
+fn sweep(cmd: Cmd) -> anyhow::Result<ExitCode> {
+    let Cmd::Sweep {
+        case,
+        vary,
+        jobs,
+        checkpoint_every,
+        collect,
+        set,
+        backend,
+        out,
+    } = cmd
+    else {
+        unreachable!("called with the sweep command")
+    };
+    if let Some(dir) = collect {
+        rbc_sph::sweep::collect(&dir)?;
+        println!("wrote {}", dir.display());
+        return Ok(ExitCode::SUCCESS);
+    }
+    let case = case.expect("clap requires a case without --collect");
+    if jobs {
+        let exe = std::env::current_exe()?;
+        let n = rbc_sph::sweep::write_jobs(
+            &case,
+            (&vary, &set),
+            (backend, checkpoint_every),
+            &out,
+            &exe,
+        )?;
+        let d = out.display();
+        println!("wrote {n} jobs to {d}: run them with `parallel -j N < {d}/jobs.txt` (RAYON_NUM_THREADS=1 for one core a job) or `sbatch {d}/slurm.sh`, then `rbc-sph sweep --collect {d}`");
+        return Ok(ExitCode::SUCCESS);
+    }
+    rbc_sph::sweep::sweep(&case, &vary, &set, backend, &out)?;
+    println!("wrote {}", out.display());
+    Ok(ExitCode::SUCCESS)
 }

@@ -129,12 +129,21 @@ pub fn panels(panels: &[Panel], x_label: &str) -> std::result::Result<RgbImage, 
 fn legend<'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, BitMapBackend<'a>, CT>,
 ) -> Draw<()> {
+    legend_at(chart, SeriesLabelPosition::UpperRight, 13)
+}
+
+/// The legend box at `position`, its labels `size` pixels tall.
+fn legend_at<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, CT>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> Draw<()> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font((FONT, 13))
+        .label_font((FONT, size))
         .draw()?;
     Ok(())
 }
@@ -353,13 +362,7 @@ pub fn study(panels: &[StudyPanel], x_label: &str) -> std::result::Result<RgbIma
             for c in &p.curves {
                 study_curve(&mut chart, c)?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 12))
-                .draw()?;
+            legend_at(&mut chart, SeriesLabelPosition::UpperLeft, 12)?;
         }
         Ok(())
     })

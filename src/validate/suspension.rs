@@ -100,20 +100,30 @@ pub fn study_checks(runs: &[StudyRun]) -> Vec<Check> {
     let eta = |s: &SuspensionSummary| s.relative_viscosity.map_or(f64::NAN, |m| m.mean);
     let layer =
         |s: &SuspensionSummary| 0.5 * (s.cell_free_layer[0].mean + s.cell_free_layer[1].mean);
-    // A figure's values at each width (in hematocrit order), and at each
+    // A figure's values at each width (in hematocrit order), or at each
     // hematocrit (in width order), as the table of the check.
-    let by_width = |f: &dyn Fn(&SuspensionSummary) -> f64| -> Vec<Vec<f64>> {
-        widths
+    let table = |f: &dyn Fn(&SuspensionSummary) -> f64, by_width: bool| -> Vec<Vec<f64>> {
+        let (outer, inner) = if by_width {
+            (&widths, &levels)
+        } else {
+            (&levels, &widths)
+        };
+        let pair = |o: f64, i: f64| if by_width { (o, i) } else { (i, o) };
+        outer
             .iter()
-            .map(|&w| levels.iter().filter_map(|&h| at(w, h).map(f)).collect())
+            .map(|&o| {
+                inner
+                    .iter()
+                    .filter_map(|&i| {
+                        let (w, h) = pair(o, i);
+                        at(w, h).map(f)
+                    })
+                    .collect()
+            })
             .collect()
     };
-    let by_level = |f: &dyn Fn(&SuspensionSummary) -> f64| -> Vec<Vec<f64>> {
-        levels
-            .iter()
-            .map(|&h| widths.iter().filter_map(|&w| at(w, h).map(f)).collect())
-            .collect()
-    };
+    let by_width = |f: &dyn Fn(&SuspensionSummary) -> f64| table(f, true);
+    let by_level = |f: &dyn Fn(&SuspensionSummary) -> f64| table(f, false);
     let rising = |v: &[f64]| v.windows(2).all(|p| p[1] > p[0]);
     let falling = |v: &[f64]| v.windows(2).all(|p| p[1] < p[0]);
     let show = |rows: &[Vec<f64>], names: &[f64], unit: &str, d: usize| {
@@ -176,4 +186,68 @@ pub fn study_checks(runs: &[StudyRun]) -> Vec<Check> {
             0.0,
         ),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::suspension::{Mean, Profile, Steady};
+
+    fn m(x: f64) -> Mean {
+        Mean {
+            mean: x,
+            standard_error: 0.01,
+        }
+    }
+
+    /// A run's summary with the figures the trend checks read.
+    fn run(eta: f64, ratio: f64, layer: f64) -> SuspensionSummary {
+        SuspensionSummary {
+            width: 0.0,
+            target_hematocrit: 0.0,
+            tube_hematocrit: m(0.3),
+            discharge_hematocrit: m(0.3 / ratio),
+            tube_over_discharge: m(ratio),
+            relative_viscosity: Some(m(eta)),
+            cell_velocity_ratio: m(1.0 / ratio),
+            cell_free_layer: [m(layer), m(layer)],
+            hematocrit_profile: Profile {
+                y: vec![],
+                mean: vec![],
+                standard_error: vec![],
+            },
+            steady: Steady {
+                quantity: "relative_viscosity".into(),
+                halves: [m(eta), m(eta)],
+                z: 0.0,
+                steady: true,
+            },
+            margination: None,
+            observations: 16,
+        }
+    }
+
+    /// Blood's trends pass; each broken one fails its own check only:
+    /// η_rel falling with H at one width, one ratio above 1, a layer
+    /// thinner in the wider channel.
+    #[test]
+    fn the_trend_checks_fail_on_their_own_trend() {
+        let good = [
+            (2.0, 0.15, run(1.2, 0.8, 0.40)),
+            (2.0, 0.30, run(1.4, 0.9, 0.30)),
+            (4.0, 0.15, run(1.3, 0.8, 0.50)),
+            (4.0, 0.30, run(1.6, 0.9, 0.35)),
+        ];
+        let verdicts = |runs: &[(f64, f64, SuspensionSummary)]| -> Vec<bool> {
+            let r: Vec<StudyRun> = runs.iter().map(|(w, h, s)| (*w, *h, s)).collect();
+            study_checks(&r).iter().map(|c| c.pass).collect()
+        };
+        assert_eq!(verdicts(&good), [true; 5]);
+        let mut bad = good.clone();
+        bad[3].2 = run(1.25, 1.02, 0.35);
+        assert_eq!(verdicts(&bad), [false, false, true, true, true]);
+        let mut thin = good.clone();
+        thin[2].2 = run(1.3, 0.8, 0.39);
+        assert_eq!(verdicts(&thin), [true, true, false, true, true]);
+    }
 }
