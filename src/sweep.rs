@@ -137,7 +137,9 @@ impl Digest {
             steps: self.steps,
             wall_seconds: self.wall_seconds,
             error: m.decay_error.or(m.linf_error).unwrap_or(f64::NAN),
-            cell: m.cells.first().map(|c| {
+            // Cell 0's figures describe one cell, not a suspension: a
+            // suspension's sweep has no error (its study table reads it).
+            cell: m.cells.first().filter(|_| m.suspension.is_none()).map(|c| {
                 [
                     c.aspect_ratio,
                     c.inclination_deg,
@@ -214,7 +216,8 @@ fn io(p: &Path, e: impl std::fmt::Display) -> Error {
 
 /// Run the sweep. The error of a validation flow is its `linf_error` (Taylor-
 /// Green: the decay error); with cells it is the largest relative change of
-/// `L/B`, `θ`, `ω/k` (the tank-treading rate) and `1 + ΔP/P0` against the finest run (most particles, then most steps).
+/// `L/B`, `θ`, `ω/k` (the tank-treading rate) and `1 + ΔP/P0` against the finest run (most particles, then most steps);
+/// a suspension has none (`-` in `sweep.md`), and its figures go to the study's table.
 pub fn sweep(
     case: &Path,
     varies: &[String],
@@ -401,7 +404,7 @@ fn finish(out: &Path, mut rows: Vec<SweepRow>) -> Result<Vec<SweepRow>> {
     // The cheapest run for each error level: no other run is both faster and more accurate.
     for i in 0..rows.len() {
         let (e, t) = (rows[i].error, rows[i].wall_seconds);
-        rows[i].pareto = !rows.iter().any(|o| o.wall_seconds < t && o.error <= e);
+        rows[i].pareto = !e.is_nan() && !rows.iter().any(|o| o.wall_seconds < t && o.error <= e);
     }
     write_outputs(out, &rows)?;
     crate::blood::write(out, &rows)?;
@@ -460,13 +463,17 @@ fn write_outputs(out: &Path, rows: &[SweepRow]) -> Result<()> {
         };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.1} | {:.3} % |{cell_cols} {} |",
+            "| {} | {} | {} | {} | {:.1} | {} |{cell_cols} {} |",
             vals.join(" | "),
             r.backend,
             r.particles,
             r.steps,
             r.wall_seconds,
-            100.0 * r.error,
+            if r.error.is_nan() {
+                "-".to_string()
+            } else {
+                format!("{:.3} %", 100.0 * r.error)
+            },
             if r.pareto { "◀" } else { "" }
         );
     }
