@@ -29,7 +29,6 @@ struct Params {
     w_dx: f32,
     g_x: f32,
     g_y: f32,
-    es: f32,
     c_skalak: f32,
     dt: f32,
     mass_membrane: f32,

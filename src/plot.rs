@@ -95,13 +95,7 @@ pub fn panels(panels: &[Panel], x_label: &str) -> std::result::Result<RgbImage, 
                 .x_label_area_size(40)
                 .y_label_area_size(72)
                 .build_cartesian_2d(t.clone(), y)?;
-            chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(p.label.as_str())
-                .label_style((FONT, 13))
-                .axis_desc_style((FONT, 14))
-                .draw()?;
+            axes(&mut chart, x_label, &p.label)?;
             let colour = PALETTE[k % PALETTE.len()];
             let pts = p.points.iter().copied().filter(|q| q.1.is_finite());
             chart.draw_series(LineSeries::new(pts, colour.stroke_width(2)))?;
@@ -123,6 +117,18 @@ pub fn panels(panels: &[Panel], x_label: &str) -> std::result::Result<RgbImage, 
         }
         Ok(())
     })
+}
+
+/// Linear axes' mesh, ticks and labels in the plots' font.
+fn axes(chart: &mut Chart<'_>, x_label: &str, y_label: &str) -> Draw<()> {
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()?;
+    Ok(())
 }
 
 /// The legend box, at the upper right.
@@ -182,13 +188,7 @@ pub fn profiles(
             .x_label_area_size(44)
             .y_label_area_size(60)
             .build_cartesian_2d(v, y)?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .draw()?;
+        axes(&mut chart, x_label, y_label)?;
         for (k, p) in profiles.iter().enumerate() {
             let c = PALETTE[k % PALETTE.len()];
             chart.draw_series(LineSeries::new(p.exact.iter().copied(), c.stroke_width(2)))?;
@@ -286,13 +286,7 @@ pub fn curves(
             .x_label_area_size(44)
             .y_label_area_size(56)
             .build_cartesian_2d((cx - half_x)..(cx + half_x), (cy - half_y)..(cy + half_y))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .draw()?;
+        axes(&mut chart, x_label, y_label)?;
         for (k, (name, pts)) in curves.iter().enumerate() {
             let c = PALETTE[k % PALETTE.len()];
             let closed = pts.iter().chain(pts.first()).copied();
@@ -352,13 +346,7 @@ pub fn study(panels: &[StudyPanel], x_label: &str) -> std::result::Result<RgbIma
                 .x_label_area_size(44)
                 .y_label_area_size(64)
                 .build_cartesian_2d(x, y)?;
-            chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(p.label.as_str())
-                .label_style((FONT, 13))
-                .axis_desc_style((FONT, 14))
-                .draw()?;
+            axes(&mut chart, x_label, &p.label)?;
             for c in &p.curves {
                 study_curve(&mut chart, c)?;
             }
@@ -368,14 +356,15 @@ pub fn study(panels: &[StudyPanel], x_label: &str) -> std::result::Result<RgbIma
     })
 }
 
-type StudyChart<'a> = ChartContext<
+/// A chart on linear axes.
+type Chart<'a> = ChartContext<
     'a,
     BitMapBackend<'a>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
 /// One curve of [`study`], in its style, named in the legend.
-fn study_curve(chart: &mut StudyChart<'_>, c: &Curve) -> Draw<()> {
+fn study_curve(chart: &mut Chart<'_>, c: &Curve) -> Draw<()> {
     let colour = PALETTE[c.colour % PALETTE.len()];
     let xy = c.points.iter().map(|q| (q.0, q.1));
     let name = c.name.as_str();

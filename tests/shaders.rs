@@ -197,7 +197,6 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         w_dx: f("w_dx"),
         g_x: f("g_x"),
         g_y: f("g_y"),
-        es: f("es"),
         c_skalak: f("c_skalak"),
         dt: f("dt"),
         mass_membrane: f("mass_membrane"),

@@ -36,7 +36,6 @@ pub struct GpuParams {
     pub w_dx: f32,
     pub g_x: f32,
     pub g_y: f32,
-    pub es: f32,
     pub c_skalak: f32,
     pub dt: f32,
     pub mass_membrane: f32,

@@ -1286,7 +1286,6 @@ fn gpu_params(
         w_dx: prm.w_dx as f32,
         g_x: prm.g[0] as f32,
         g_y: prm.g[1] as f32,
-        es: prm.es as f32,
         c_skalak: prm.c_skalak as f32,
         dt: plan.dt as f32,
         mass_membrane: prm.mass_membrane as f32,

@@ -1,11 +1,13 @@
 //! The suspension's figures, for scenes with `[suspension]`: each
-//! observation's (the `suspension_*` columns of `metrics.csv`) and their
+//! observation's (the suspension's columns of `metrics.csv`,
+//! [`crate::output::SUSPENSION_COLUMNS`]) and their
 //! means over the later half of the run with standard errors
 //! (`metrics.suspension` of `summary.json`).
 
 use super::observers::RunContext;
 use super::Row;
 use crate::analysis::{self, CellShape};
+use crate::scene::seed::perimeter_area;
 use crate::scene::suspension::fluid_area;
 use crate::scene::{CellSpec, Flow, SceneFile};
 use crate::state::{DVec2, State};
@@ -112,8 +114,8 @@ pub struct Steady {
     pub steady: bool,
 }
 
-/// One observation of a suspension (scenes with `[suspension]`): the
-/// `suspension_*` columns of `metrics.csv`.
+/// One observation of a suspension (scenes with `[suspension]`): what the
+/// suspension's columns of `metrics.csv` write.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct SuspensionRow {
     /// `H_T`: the cells' polygon areas over the fluid's area.
@@ -205,7 +207,7 @@ pub fn strip_shares(polys: &[Vec<DVec2>], [length, height]: [f64; 2], bins: usiz
 }
 
 /// The area of `poly` below the line `y = c`: one Sutherland-Hodgman clip
-/// against the half-plane, then the shoelace.
+/// against the half-plane, then the seeding's shoelace.
 fn area_below(poly: &[DVec2], c: f64) -> f64 {
     let n = poly.len();
     let mut clipped: Vec<DVec2> = Vec::with_capacity(n + 2);
@@ -219,14 +221,7 @@ fn area_below(poly: &[DVec2], c: f64) -> f64 {
             clipped.push(DVec2::new(a.x + t * (b.x - a.x), c));
         }
     }
-    let m = clipped.len();
-    let twice: f64 = (0..m)
-        .map(|k| {
-            let (a, b) = (clipped[k], clipped[(k + 1) % m]);
-            a.x * b.y - b.x * a.y
-        })
-        .sum();
-    0.5 * twice.abs()
+    perimeter_area(&clipped).1.abs()
 }
 
 /// `summary.json` writes a non-finite number as `null`; read it back as NaN.
