@@ -44,7 +44,7 @@ fn budget(
     let mut a_p = vec![DVec2::ZERO; n];
     let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
     pressure::pressure(
-        &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, &mut a_p,
+        &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, None, &mut a_p,
     );
     let p_mean = common::mean_pressure(&s);
     let mut out = Vec::new();

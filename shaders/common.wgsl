@@ -37,6 +37,9 @@ struct Params {
     shift_rate: f32,        // particle shifting's A h U (0: off; stage `shift`)
     shift_velocity: u32,    // 1: correct shifted velocities, δv = (∇v) δr (fluid.shift_velocity)
     sort_every: u32,        // evaluations per sort of the grid (resolution.sort_every)
+    transport_pressure: f32, // the transport velocity's p_b (0: the paper's scheme; stage `transport`)
+    pressure_diffusion: f32, // EDAC's ν_p = α h c / 8 (stage `edac`)
+    edac: u32,               // 1: the EDAC scheme (evolved pressure, midpoint step)
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.
@@ -75,7 +78,7 @@ const SORT_BLOCK: u32 = 128u; // keys per radix-sort block (radix_sort.wgsl BLOC
 @group(0) @binding(5) var<storage, read_write> kind: array<u32>;
 @group(0) @binding(6) var<storage, read_write> pid: array<u32>;
 @group(0) @binding(7) var<storage, read_write> pos0: array<vec4<f32>>; // r(t): hi.xy, lo.zw
-@group(0) @binding(8) var<storage, read_write> vel0: array<vec2<f32>>;
+@group(0) @binding(8) var<storage, read_write> vel0: array<vec4<f32>>; // v(t).xy, p(t), 0
 @group(0) @binding(9) var<storage, read_write> acc: array<vec2<f32>>;
 @group(0) @binding(10) var<storage, read_write> ghost: array<vec2<f32>>;
 @group(0) @binding(11) var<storage, read_write> keys: array<u32>;
@@ -94,7 +97,7 @@ const SORT_BLOCK: u32 = 128u; // keys per radix-sort block (radix_sort.wgsl BLOC
 @group(0) @binding(21) var<storage, read_write> kind_s: array<u32>;
 @group(0) @binding(22) var<storage, read_write> pid_s: array<u32>;
 @group(0) @binding(23) var<storage, read_write> pos0_s: array<vec4<f32>>;
-@group(0) @binding(24) var<storage, read_write> vel0_s: array<vec2<f32>>;
+@group(0) @binding(24) var<storage, read_write> vel0_s: array<vec4<f32>>;
 // Rigid wall motion without f32 drift: a wall adding Δt·v_w to a coordinate
 // of order the box every step drifts by ~1e-7 of the box per step (4e-3 dx
 // in 2,000 steps of the shear scene), and compensated sums do not survive
@@ -123,6 +126,11 @@ const SORT_BLOCK: u32 = 128u; // keys per radix-sort block (radix_sort.wgsl BLOC
 // after each call to check the grid's skin.
 @group(0) @binding(30) var<storage, read_write> pos_sorted: array<vec2<f32>>;
 @group(0) @binding(31) var<storage, read_write> skin_guard: array<atomic<u32>>;
+// The EDAC scheme (prm.edac): each particle's ṗ and neighbourhood mean
+// pressure, which stage `edac` writes and `pressure`, `predict` and
+// `correct` read.
+@group(0) @binding(32) var<storage, read_write> p_rate: array<f32>;
+@group(0) @binding(33) var<storage, read_write> p_avg: array<f32>;
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -310,4 +318,37 @@ fn mass_of(k: u32) -> f32 {
 fn mu_of(k: u32) -> f32 {
     if (k == KIND_CYTOPLASM) { return prm.mu_cytoplasm; }
     return prm.mu_plasma;
+}
+
+// Walls move rigidly: home + (steps since the rebase) Δt v_w, see `home`;
+// `steps` of them now (a half in each part of the EDAC scheme's step).
+fn move_wall(i: u32, steps: f32) {
+    var hm = home[i];
+    hm.z = hm.z + steps;
+    home[i] = hm;
+    var w = wrap(hm.xy + (hm.z * prm.dt) * vel[i]);
+    if (prm.sort_every > 1u) { w = nearest_image(w, pos_sorted[i]); }
+    pos[i] = w;
+    pos_lo[i] = vec2<f32>(0.0, 0.0);
+    if (prm.sort_every > 1u) { guard_skin(i); }
+}
+
+// A stretch τ of the EDAC scheme's midpoint step from r(t), v(t), p(t) in
+// pos0, vel0 with the rates in acc, ghost (a^b) and p_rate: v = v(t) + τ a,
+// p = p(t) + τ ṗ, r = r(t) + τ (v + τ a^b). Twin of cpu::integrate::midpoint.
+fn midpoint(i: u32, tau: f32) {
+    if (kind[i] == KIND_WALL) {
+        // r(t) + τ v_w: half a step in `predict` (τ = Δt/2), half more in `correct`.
+        move_wall(i, 0.5);
+        return;
+    }
+    let s0 = vel0[i];
+    let v = s0.xy + tau * acc[i];
+    vel[i] = v;
+    prs[i] = s0.z + tau * p_rate[i];
+    let r0 = pos0[i];
+    let q = add_ds(r0.xy, r0.zw, tau * (v + tau * ghost[i]));
+    pos[i] = q.xy;
+    pos_lo[i] = q.zw;
+    if (prm.sort_every > 1u) { guard_skin(i); }
 }

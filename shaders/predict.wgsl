@@ -1,7 +1,9 @@
 // predict.wgsl: stage `predict` (§2.4 step 1): keep r(t), v(t); then
 // ṽ = v + Δt a and r̃ = r + Δt ṽ (walls move rigidly, r̃ = r + Δt v_w). Twin of
 // cpu::integrate::predict. r is kept in two words, pos + pos_lo (common.wgsl).
-// Between sorts (prm.sort_every > 1) it raises the skin guard.
+// Between sorts (prm.sort_every > 1) it raises the skin guard. In the EDAC
+// scheme (prm.edac) it is the midpoint step's first half instead, `midpoint`
+// with τ = Δt/2 from r(t), v(t), p(t) (cpu::integrate::midpoint).
 @compute @workgroup_size(64)
 fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
     predict_at(gid.x);
@@ -11,7 +13,11 @@ fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn predict_at(i: u32) {
     if (i >= prm.n) { return; }
     pos0[i] = vec4<f32>(pos[i], pos_lo[i]);
-    vel0[i] = vel[i];
+    vel0[i] = vec4<f32>(vel[i], prs[i], 0.0);
+    if (prm.edac != 0u) {
+        midpoint(i, 0.5 * prm.dt);
+        return;
+    }
     var v = vel[i];
     if (kind[i] != KIND_WALL) {
         v = v + prm.dt * acc[i];
@@ -24,13 +30,5 @@ fn predict_at(i: u32) {
         if (prm.sort_every > 1u) { guard_skin(i); }
         return;
     }
-    // Walls move rigidly: home + (steps since the rebase) Δt v_w, see `home`.
-    var hm = home[i];
-    hm.z = hm.z + 1.0;
-    home[i] = hm;
-    var w = wrap(hm.xy + (hm.z * prm.dt) * v);
-    if (prm.sort_every > 1u) { w = nearest_image(w, pos_sorted[i]); }
-    pos[i] = w;
-    pos_lo[i] = vec2<f32>(0.0, 0.0);
-    if (prm.sort_every > 1u) { guard_skin(i); }
+    move_wall(i, 1.0);
 }

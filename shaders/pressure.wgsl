@@ -1,7 +1,12 @@
 // pressure.wgsl: stage `pressure`: pressure acceleration (eq. 2.14) with
 // Monaghan's (2000) artificial stress R_ij f_ij^4, f = W(r)/W(dx), R_i =
 // ε|p_i|/ρ_i² where p_i < 0 (eq. 2.17), ε₊ p_i/ρ_i² where p_i > 0 (0 in the
-// paper's scheme). Twin of cpu::pressure::pressure.
+// paper's scheme). In the transport-velocity and EDAC schemes
+// (prm.transport_pressure > 0) Adami et al.'s form instead: a_i = (1/m_i)
+// Σ_j (V_i² + V_j²) (½(A_i + A_j)·∇W - (p̃_ij - P_i) ∇W), p̃_ij = (ρ_j p_i +
+// ρ_i p_j)/(ρ_i + ρ_j), A = ρ v (v̂ - v) with v̂ - v = Δt/2 a^b from `ghost`,
+// and P_i EDAC's neighbourhood mean (0 otherwise), added to what the other
+// stages left in `acc` in the EDAC scheme. Twin of cpu::pressure::pressure.
 fn artificial_r(p: f32, r: f32) -> f32 {
     if (p < 0.0) { return prm.epsilon * (-p) / (r * r); }
     return prm.epsilon_positive * p / (r * r);
@@ -27,6 +32,10 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         nbr = vec4<u32>(m.prev, m.next, 0xffffffffu, 0xffffffffu);
         if (prm.bond_exclusion > 1u) { nbr.z = m.prev2; nbr.w = m.next2; }
     }
+    if (prm.transport_pressure > 0.0) {
+        transported_pressure(i, me, nbr);
+        return;
+    }
     let ri = artificial_r(prs[i], rho[i]);
     var s = vec2<f32>(0.0, 0.0);
     for (var b = 0u; b < 9u; b++) {
@@ -51,4 +60,45 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     acc[i] = s;
+}
+
+// The transport-velocity form (above), for a particle that is not a wall;
+// `me`, `nbr`: its bonded ring neighbours, as in `pressure`.
+fn transported_pressure(i: u32, me: bool, nbr: vec4<u32>) {
+    let p = pos[i];
+    let pl = pos_lo[i];
+    let c = sorted_cell(i);
+    let m_i = mass_of(kind[i]);
+    let vol_i = m_i / rho[i];
+    let vi2 = vol_i * vol_i;
+    let half = 0.5 * prm.dt;
+    var pa_i = 0.0;
+    if (prm.edac != 0u) { pa_i = p_avg[i]; }
+    var s = vec2<f32>(0.0, 0.0);
+    for (var b = 0u; b < 9u; b++) {
+        let nc = neighbor_block(c, b);
+        for (var j = nc.start; j < nc.end; j++) {
+            let r = pair_r(p, pl, j, nc.shift);
+            let r2 = dot(r, r);
+            var bonded = false;
+            if (me && kind[j] == KIND_MEMBRANE) {
+                bonded = any(nbr == vec4<u32>(pid[j]));
+            }
+            if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
+                let d = sqrt(r2);
+                let grad = kernel_dwdr(d, prm.h) / d * r;
+                let pt = (rho[j] * prs[i] + rho[i] * prs[j]) / (rho[i] + rho[j]);
+                let ai = rho[i] * vel[i] * dot(half * ghost[i], grad);
+                let aj = rho[j] * vel[j] * dot(half * ghost[j], grad);
+                let vol_j = mass_of(kind[j]) / rho[j];
+                let f = (vi2 + vol_j * vol_j) * (0.5 * (ai + aj) - (pt - pa_i) * grad);
+                s += f / m_i;
+            }
+        }
+    }
+    if (prm.edac != 0u) {
+        acc[i] += s;
+    } else {
+        acc[i] = s;
+    }
 }

@@ -1,6 +1,7 @@
 // wall_pressure.wgsl: stage `wall_pressure`: wall pressure
 // (Σ p_f W + g · Σ ρ_f r_wf W) / Σ W and the density the EOS gives for it
-// (Adami et al. 2012, no penetration). Twin of cpu::wall::wall_pressure.
+// (Adami et al. 2012, no penetration); in the EDAC scheme ρ0. Twin of
+// cpu::wall::wall_pressure.
 // Reads fluid rho/prs and writes only wall entries, so there is no race.
 @compute @workgroup_size(64)
 fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -30,6 +31,8 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         let p0 = prm.rho0 * prm.c * prm.c / 7.0;
         prs[i] = pw;
         rho[i] = prm.rho0 * pow(max((pw - prm.background_pressure) / p0 + 1.0, 1e-6), 1.0 / 7.0);
+        // EDAC: the pressure is not the density's; a wall keeps ρ0.
+        if (prm.edac != 0u) { rho[i] = prm.rho0; }
     } else {
         prs[i] = prm.background_pressure;
         rho[i] = prm.rho0;

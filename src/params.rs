@@ -4,6 +4,9 @@ use crate::physics::kernel_w;
 use crate::scene::Scene;
 use crate::state::Kind;
 
+/// EDAC's default pressure diffusion `α` (Ramachandran & Puri 2019).
+pub const EDAC_ALPHA: f64 = 0.5;
+
 /// Constants of the step (reduced units).
 #[derive(Debug, Clone, Copy)]
 pub struct Params {
@@ -37,6 +40,14 @@ pub struct Params {
     pub shift_velocity: bool,
     /// Background pressure `p_b` added to the EOS (0 in the paper's scheme).
     pub background_pressure: f64,
+    /// The transport velocity's background pressure `p_b`; 0: the paper's
+    /// scheme (particles move with their velocity). Stages `transport` and
+    /// `pressure` (`fluid.scheme = "transport-velocity"`).
+    pub transport_pressure: f64,
+    /// The EDAC scheme: the pressure evolved (stage `edac`), not the density's.
+    pub edac: bool,
+    /// EDAC's pressure diffusivity `ν_p = α h c / 8`; 0 outside the EDAC scheme.
+    pub pressure_diffusion: f64,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
     pub w_dx: f64,
     /// `1/W(dx)`: the CPU path multiplies by it (a division per pair would
@@ -55,6 +66,8 @@ impl Params {
     pub fn new(scene: &Scene) -> Params {
         let h = scene.h;
         let m = scene.moduli;
+        let scheme = scene.file.fluid.scheme;
+        let paper = if scheme.transports() { 0.0 } else { 1.0 };
         Params {
             h,
             support2: 4.0 * h * h,
@@ -64,20 +77,42 @@ impl Params {
             c: scene.sound_speed,
             mu_plasma: scene.mu_plasma,
             mu_cytoplasm: scene.mu_cytoplasm,
-            epsilon: scene.file.fluid.artificial_stress,
-            epsilon_positive: scene.file.fluid.artificial_stress_positive,
+            // The transport-velocity scheme has no artificial stress: its
+            // background pressure keeps the arrangement even instead.
+            epsilon: paper * scene.file.fluid.artificial_stress,
+            epsilon_positive: paper * scene.file.fluid.artificial_stress_positive,
             bond_exclusion: scene.file.fluid.bond_exclusion,
             viscosity_central: scene.file.fluid.viscosity_form
                 == crate::scene::ViscosityForm::Central,
             background_pressure: scene.file.fluid.background_pressure,
             shift_rate: scene.file.fluid.shifting * h * scene.velocity_max,
             shift_velocity: scene.file.fluid.shift_velocity,
+            transport_pressure: if scheme.transports() {
+                let f = &scene.file.fluid;
+                let c = scene.sound_speed;
+                f.transport_pressure.unwrap_or(f.density * c * c)
+            } else {
+                0.0
+            },
+            edac: scheme == crate::scene::Scheme::Edac,
+            pressure_diffusion: if scheme == crate::scene::Scheme::Edac {
+                let alpha = scene.file.fluid.pressure_diffusion.unwrap_or(EDAC_ALPHA);
+                alpha * h * scene.sound_speed / 8.0
+            } else {
+                0.0
+            },
             w_dx: kernel_w(scene.dx(), h),
             inv_w_dx: 1.0 / kernel_w(scene.dx(), h),
             g: scene.body_force,
             es: m.map(|m| m.es).unwrap_or(0.0),
             c_skalak: m.map(|m| m.c).unwrap_or(0.0),
         }
+    }
+
+    /// Whether the fluid moves with a transport velocity (Adami et al. 2013).
+    #[inline]
+    pub fn transport(&self) -> bool {
+        self.transport_pressure > 0.0
     }
 
     /// Mass of a particle of kind `k`.

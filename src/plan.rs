@@ -33,9 +33,16 @@ pub enum Stage {
     Predict,
     /// Tait equation of state (eq. 2.9).
     Eos,
+    /// EDAC's pressure evolution, in place of the EOS (not in the paper;
+    /// `fluid.scheme = "edac"`).
+    Edac,
     /// Wall pressure and density extrapolated from the fluid (Adami et al. 2012).
     WallPressure,
-    /// Pressure acceleration (eq. 2.14), with Monaghan's artificial stress when on.
+    /// The transport velocity's offset from a background pressure (not in
+    /// the paper; `fluid.scheme = "transport-velocity"`).
+    Transport,
+    /// Pressure acceleration (eq. 2.14), with Monaghan's artificial stress
+    /// when on; in the transport-velocity scheme Adami et al.'s form.
     Pressure,
     /// Particle shifting down the concentration gradient (not in the paper; `fluid.shifting`).
     Shift,
@@ -45,7 +52,7 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in the order of a step (for per-stage tables).
-    pub const ALL: [Stage; 14] = [
+    pub const ALL: [Stage; 16] = [
         Stage::Sort,
         Stage::CellRanges,
         Stage::Density,
@@ -56,7 +63,9 @@ impl Stage {
         Stage::Bending,
         Stage::Predict,
         Stage::Eos,
+        Stage::Edac,
         Stage::WallPressure,
+        Stage::Transport,
         Stage::Pressure,
         Stage::Shift,
         Stage::Correct,
@@ -75,7 +84,9 @@ impl Stage {
             Stage::Bending => "bending",
             Stage::Predict => "predict",
             Stage::Eos => "eos",
+            Stage::Edac => "edac",
             Stage::WallPressure => "wall_pressure",
+            Stage::Transport => "transport",
             Stage::Pressure => "pressure",
             Stage::Shift => "shift",
             Stage::Correct => "correct",
@@ -118,6 +129,12 @@ pub struct Plan {
     pub viscosity_contrast: bool,
     /// Particle shifting on (`fluid.shifting > 0` in a flow that moves).
     pub shifting: bool,
+    /// The transport-velocity scheme (`fluid.scheme`): stage `transport`
+    /// moves the fluid off its velocity, and `pressure` takes Adami et al.'s
+    /// form without Monaghan's artificial stress.
+    pub transport: bool,
+    /// EDAC's pressure evolution in place of the EOS (`fluid.scheme = "edac"`).
+    pub edac: bool,
     /// Evaluations (two a step) between neighbour-grid sorts
     /// (`resolution.sort_every`, or the CPU path's default; 1: a sort before
     /// each; [`Plan::for_gpu`] gives the GPU path's).
@@ -136,39 +153,26 @@ impl Plan {
         let body = g[0] != 0.0 || g[1] != 0.0;
         let membrane = !rings.is_empty();
         let bending = rings.iter().any(|r| r.eb > 0.0);
-        let artificial_stress = scene.file.fluid.artificial_stress > 0.0
-            || scene.file.fluid.artificial_stress_positive > 0.0;
+        let scheme = scene.file.fluid.scheme;
+        let transport = scheme.transports();
+        let edac = scheme == crate::scene::Scheme::Edac;
+        let artificial_stress = !transport
+            && (scene.file.fluid.artificial_stress > 0.0
+                || scene.file.fluid.artificial_stress_positive > 0.0);
         let viscosity_contrast = membrane && scene.mu_cytoplasm != scene.mu_plasma;
-        let mut stages = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
-        if walls {
-            stages.push(Stage::WallVelocity);
-        }
-        stages.push(Stage::Viscosity);
-        if body {
-            stages.push(Stage::BodyForce);
-        }
-        if membrane {
-            stages.push(Stage::Skalak);
-        }
-        if bending {
-            stages.push(Stage::Bending);
-        }
-        stages.extend([
-            Stage::Predict,
-            Stage::Sort,
-            Stage::CellRanges,
-            Stage::Density,
-            Stage::Eos,
-        ]);
-        if walls {
-            stages.push(Stage::WallPressure);
-        }
-        stages.push(Stage::Pressure);
         let shifting = scene.file.fluid.shifting > 0.0 && scene.velocity_max > 0.0;
-        if shifting {
-            stages.push(Stage::Shift);
-        }
-        stages.push(Stage::Correct);
+        let on = On {
+            walls,
+            body,
+            membrane,
+            bending,
+            shifting,
+        };
+        let stages = if edac {
+            midpoint_stages(on)
+        } else {
+            paper_stages(on, transport)
+        };
 
         let limits = limits(scene, rings, state, geo);
         let (mut dt, mut dt_from) = limits.iter().map(|l| (l.dt, l.name.to_string())).fold(
@@ -194,6 +198,8 @@ impl Plan {
             bending,
             viscosity_contrast,
             shifting,
+            transport,
+            edac,
             sort_every,
             skin,
         }
@@ -214,6 +220,71 @@ impl Plan {
             .filter(|l| self.dt > l.dt * (1.0 + 1e-12))
             .collect()
     }
+}
+
+/// The optional effects a step's stages depend on.
+#[derive(Clone, Copy)]
+struct On {
+    walls: bool,
+    body: bool,
+    membrane: bool,
+    bending: bool,
+    shifting: bool,
+}
+
+/// The paper's two-step scheme (§2.4): viscosity, body force and membrane at
+/// `r(t)` → predictor, then density, EOS and pressure at `r̃` → corrector;
+/// with `transport`, the transport velocity's offset before the pressure.
+fn paper_stages(on: On, transport: bool) -> Vec<Stage> {
+    let mut st = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
+    let when = |st: &mut Vec<Stage>, c: bool, s: Stage| {
+        if c {
+            st.push(s)
+        }
+    };
+    when(&mut st, on.walls, Stage::WallVelocity);
+    st.push(Stage::Viscosity);
+    when(&mut st, on.body, Stage::BodyForce);
+    when(&mut st, on.membrane, Stage::Skalak);
+    when(&mut st, on.bending, Stage::Bending);
+    st.extend([
+        Stage::Predict,
+        Stage::Sort,
+        Stage::CellRanges,
+        Stage::Density,
+        Stage::Eos,
+    ]);
+    when(&mut st, on.walls, Stage::WallPressure);
+    when(&mut st, transport, Stage::Transport);
+    st.push(Stage::Pressure);
+    when(&mut st, on.shifting, Stage::Shift);
+    st.push(Stage::Correct);
+    st
+}
+
+/// The EDAC scheme's midpoint step (Ramachandran & Puri 2019's
+/// predictor-corrector): every rate (accelerations, the transport's, `ṗ`)
+/// evaluated at `t`, a half step (`predict`), every rate again there, and
+/// the whole step from `t` with them (`correct`).
+fn midpoint_stages(on: On) -> Vec<Stage> {
+    let mut eval = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
+    let when = |st: &mut Vec<Stage>, c: bool, s: Stage| {
+        if c {
+            st.push(s)
+        }
+    };
+    when(&mut eval, on.walls, Stage::WallVelocity);
+    when(&mut eval, on.walls, Stage::WallPressure);
+    eval.push(Stage::Viscosity);
+    when(&mut eval, on.body, Stage::BodyForce);
+    when(&mut eval, on.membrane, Stage::Skalak);
+    when(&mut eval, on.bending, Stage::Bending);
+    eval.extend([Stage::Edac, Stage::Transport, Stage::Pressure]);
+    let mut st = eval.clone();
+    st.push(Stage::Predict);
+    st.extend(eval);
+    st.push(Stage::Correct);
+    st
 }
 
 /// The larger of the flow's speed scale and the fastest moving particle.

@@ -52,7 +52,10 @@ pub fn check(scene: &Scene, plan: &Plan, rings: &[Ring], row: &Row) -> Result<()
             tightest(plan),
         ));
     }
-    if f.max_density_error > MAX_DENSITY_ERROR {
+    // In the EDAC scheme the density is only the particles' volumes, not the
+    // pressure: pairs of particles crowd it up (past 2 ρ0 in Taylor-Green, as
+    // in PySPH's EDAC) while the flow stays right, so it bounds nothing there.
+    if !plan.edac && f.max_density_error > MAX_DENSITY_ERROR {
         return Err(blow(
             f.densest,
             format!(

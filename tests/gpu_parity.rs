@@ -8,7 +8,8 @@
 use rbc_sph::backend::Backend;
 use rbc_sph::cpu::grid::Neighbors;
 use rbc_sph::cpu::{
-    bending, body_force, density, eos, grid, integrate, pressure, shift, skalak, viscosity, wall,
+    bending, body_force, density, edac, eos, grid, integrate, pressure, shift, skalak, transport,
+    viscosity, wall,
 };
 use rbc_sph::gpu::{GpuBackend, GpuContext};
 use rbc_sph::params::Params;
@@ -278,6 +279,7 @@ fn every_stage_matches_its_cpu_twin() {
         &id,
         &rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion),
         &prm,
+        None,
         &mut accp,
     );
     gpu.run_stages(&["pressure"]);
@@ -341,6 +343,7 @@ fn background_pressure_matches_its_cpu_twin() {
         &s.id,
         &rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion),
         &prm,
+        None,
         &mut acc,
     );
     gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "pressure"]);
@@ -354,6 +357,146 @@ fn background_pressure_matches_its_cpu_twin() {
     assert!(e < TOL, "wall densities with p_b: {e:e}");
     let e = rel_err(&flat2(&gacc), &flat2d(&acc));
     assert!(e < 10.0 * TOL, "pressure with p_b: {e:e}");
+}
+
+/// The hostile input for a scheme with a transport velocity: the pressure
+/// of both signs (EDAC carries it from step to step; the EOS recomputes it).
+fn transported_scene(scheme: &str) -> (Scene, State, Vec<Ring>) {
+    let (scene, mut s0, rings) = hostile_scene_with(&[&format!("fluid.scheme=\"{scheme}\"")]);
+    for (i, p) in s0.p.iter_mut().enumerate() {
+        *p = (0.4 * (0.9 * i as f64).sin() + 0.1) as f32 as f64;
+    }
+    (scene, s0, rings)
+}
+
+#[test]
+fn transport_edac_and_their_pressure_match_their_cpu_twins() {
+    // Both schemes with a transport velocity: the background acceleration,
+    // EDAC's ṗ and mean pressure, and the pressure stage's Adami form (with
+    // the mean taken out in EDAC, added to what is in `a`), at the state's
+    // own velocities, on the hostile input.
+    for (scheme, stages) in [
+        ("transport-velocity", ["sort", "density", "eos", "wall_pressure", "transport", "pressure"]),
+        ("edac", ["sort", "density", "wall_pressure", "edac", "transport", "pressure"]),
+    ] {
+        let (scene, s0, rings) = transported_scene(scheme);
+        let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+        let plan = Plan::new(&scene, &rings, &s0, &geo);
+        assert!(plan.transport && prm.transport_pressure > 0.0 && prm.epsilon == 0.0);
+        let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
+        if !plan.edac {
+            eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
+        }
+        wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+        let n = s.len();
+        let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
+        if plan.edac {
+            edac::edac(&nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg);
+        }
+        let mut ab = vec![DVec2::ZERO; n];
+        transport::transport(&nb, &s.pos, &s.rho, &s.kind, &prm, &mut ab);
+        let t = pressure::Transported {
+            vel: &s.vel,
+            background: &ab,
+            dt: plan.dt,
+            p_avg: plan.edac.then_some(&avg[..]),
+        };
+        let mut acc = vec![DVec2::ZERO; n];
+        let bonds = rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion);
+        pressure::pressure(&nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, Some(t), &mut acc);
+        gpu.run_stages(&stages);
+        let (gacc, gab, _, gp) = gpu.read_fields();
+        let e = rel_err(&gp.iter().map(|&x| x as f64).collect::<Vec<_>>(), &s.p);
+        assert!(e < 10.0 * TOL, "{scheme}: pressures: {e:e}");
+        // a^b sums ~20 terms of either sign to a small remainder, as the shift's ∇C.
+        let e = rel_err(&flat2(&gab), &flat2d(&ab));
+        assert!(e < 10.0 * TOL, "{scheme}: transport: {e:e}");
+        let moved = |k: Kind| (0..n).any(|i| s.kind[i] == k as u32 && ab[i] != DVec2::ZERO);
+        assert!(moved(Kind::Plasma), "{scheme}: plasma round the hole must be pushed");
+        assert!(
+            !moved(Kind::Membrane) && !moved(Kind::Wall),
+            "{scheme}: membrane nodes and walls move with their own velocity"
+        );
+        let e = rel_err(&flat2(&gacc), &flat2d(&acc));
+        assert!(e < 10.0 * TOL, "{scheme}: pressure: {e:e}");
+        if plan.edac {
+            let (grate, gavg) = gpu.read_pressure_rates();
+            let f = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<_>>();
+            // ṗ is c² times a divergence: the same cancellation as the pressure sum.
+            let e = rel_err(&f(&grate), &rate);
+            assert!(e < 10.0 * TOL, "edac ṗ: {e:e}");
+            let e = rel_err(&f(&gavg), &avg);
+            assert!(e < TOL, "edac mean pressure: {e:e}");
+        }
+    }
+}
+
+#[test]
+fn midpoint_step_matches_its_cpu_twin() {
+    // The EDAC scheme's predict (τ = Δt/2) and correct (τ = Δt) from the
+    // same start with the same rates (a, a^b, ṗ): positions, velocities and
+    // pressures, walls moving rigidly.
+    let (scene, s0, rings) = transported_scene("edac");
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let dt = plan.dt;
+    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
+    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    let n = s.len();
+    let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
+    edac::edac(&nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg);
+    let mut ab = vec![DVec2::ZERO; n];
+    transport::transport(&nb, &s.pos, &s.rho, &s.kind, &prm, &mut ab);
+    let mut ghost = vec![DVec2::ZERO; n];
+    wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
+    let mut acc = vec![DVec2::ZERO; n];
+    viscosity::viscosity(&nb, &s.pos, &ghost, &s.rho, &s.kind, &prm, &mut acc);
+    let t = pressure::Transported {
+        vel: &s.vel,
+        background: &ab,
+        dt,
+        p_avg: Some(&avg),
+    };
+    let bonds = rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion);
+    pressure::pressure(&nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, Some(t), &mut acc);
+    // One evaluation in the Plan's order (`transport` takes `ghost` over
+    // from the wall velocities once `viscosity` has read them).
+    let mut gpu = gpu;
+    let stages = ["sort", "density", "wall_velocity", "wall_pressure", "viscosity", "edac", "transport", "pressure"];
+    let at: Vec<usize> = stages
+        .iter()
+        .map(|n| plan.stages.iter().position(|s| s.name() == *n).unwrap())
+        .collect();
+    assert!(at.windows(2).all(|w| w[0] < w[1]), "the Plan's order: {:?}", plan.stages);
+    gpu.run_stages(&stages);
+    let (gacc, _, _, _) = gpu.read_fields();
+    let e = rel_err(&flat2(&gacc), &flat2d(&acc));
+    assert!(e < 10.0 * TOL, "viscosity + pressure: {e:e}");
+    let start = (s.pos.clone(), s.vel.clone(), s.p.clone());
+    let ulp = 4.0 * f32::EPSILON as f64 * geo.length.max(geo.height);
+    for (stage, tau) in [("predict", 0.5 * dt), ("correct", dt)] {
+        let k = integrate::Rates {
+            acc: &acc,
+            background: &ab,
+            p_rate: &rate,
+        };
+        let from = integrate::Start {
+            pos: &start.0,
+            vel: &start.1,
+            p: &start.2,
+        };
+        integrate::midpoint(&s.kind, k, from, tau, &mut s.pos, &mut s.vel, &mut s.p);
+        gpu.run_stages(&[stage]);
+        let st = gpu.state();
+        let worst = (0..n)
+            .map(|i| geo.delta(st.pos[i], s.pos[i]).length())
+            .fold(0.0, f64::max);
+        assert!(worst <= ulp, "{stage}: positions differ by {worst:e} (> {ulp:e})");
+        let e = rel_err(&flat2d(&st.vel), &flat2d(&s.vel));
+        assert!(e < TOL, "{stage}: velocities: {e:e}");
+        let e = rel_err(&st.p, &s.p);
+        assert!(e < TOL, "{stage}: pressures: {e:e}");
+    }
 }
 
 /// The CPU's stage `shift` on `s0` as the step reads it, at r̃'s densities

@@ -305,6 +305,7 @@ fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
             &id,
             &bonds_of(std::slice::from_ref(&ring), k),
             &prm,
+            None,
             &mut acc,
         );
         let f: Vec<f64> = (0..pos.len())
@@ -381,7 +382,7 @@ fn in_fluid_the_bonded_pairs_balance_a_uniform_pressure_that_their_exclusion_lea
         let mut acc = vec![DVec2::ZERO; n];
         let bonds = bonds_of(&rings, k);
         pressure(
-            &nb, &s.pos, &rho, &p, &s.kind, &s.id, &bonds, &prm, &mut acc,
+            &nb, &s.pos, &rho, &p, &s.kind, &s.id, &bonds, &prm, None, &mut acc,
         );
         let virial: f64 = poly
             .iter()

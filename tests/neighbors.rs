@@ -91,6 +91,7 @@ fn stages(s: &Sample) -> Sums {
         &s.id,
         &[],
         &s.prm,
+        None,
         &mut acc,
     );
     (rho_fluid, visc, rho, p, acc)

@@ -205,6 +205,9 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         shift_rate: f("shift_rate"),
         shift_velocity: u("shift_velocity"),
         sort_every: u("sort_every"),
+        transport_pressure: f("transport_pressure"),
+        pressure_diffusion: f("pressure_diffusion"),
+        edac: u("edac"),
     }
 }
 

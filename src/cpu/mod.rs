@@ -4,12 +4,14 @@
 pub mod bending;
 pub mod body_force;
 pub mod density;
+pub mod edac;
 pub mod eos;
 pub mod grid;
 pub mod integrate;
 pub mod pressure;
 pub mod shift;
 pub mod skalak;
+pub mod transport;
 pub mod viscosity;
 pub mod wall;
 
@@ -49,8 +51,13 @@ pub struct CpuBackend {
     ghost: Vec<DVec2>,
     pos0: Vec<DVec2>,
     vel0: Vec<DVec2>,
-    /// Particle shifts of the step (stage `shift`, when on).
+    /// Particle shifts of the step (stage `shift` or `transport`, when on).
     shift: Vec<DVec2>,
+    /// Stage `edac`'s `ṗ` and each particle's neighbourhood mean pressure,
+    /// and the midpoint step's `p(t)` (empty unless the Plan has `edac`).
+    p_rate: Vec<f64>,
+    p_avg: Vec<f64>,
+    p0: Vec<f64>,
     seconds: Vec<f64>,
     /// Wall seconds building the neighbour table (the CPU's grid walk).
     nb_seconds: f64,
@@ -81,6 +88,7 @@ impl CpuBackend {
         let n = state.len();
         let grid = Grid::new(&geo, 2.0 * prm.h + plan.skin);
         let rings_for_bonds = rings.clone();
+        let edac_n = if plan.edac { n } else { 0 };
         CpuBackend {
             geo,
             grid,
@@ -97,6 +105,9 @@ impl CpuBackend {
             pos0: vec![DVec2::ZERO; n],
             vel0: vec![DVec2::ZERO; n],
             shift: vec![DVec2::ZERO; n],
+            p_rate: vec![0.0; edac_n],
+            p_avg: vec![0.0; edac_n],
+            p0: vec![0.0; edac_n],
             seconds: vec![0.0; Stage::ALL.len()],
             nb_seconds: 0.0,
             bonds: bonds_of(&rings_for_bonds, prm.bond_exclusion),
@@ -179,6 +190,9 @@ impl CpuBackend {
             if carry_old {
                 b.pos0 = grid::gather(&order, &b.pos0);
                 b.vel0 = grid::gather(&order, &b.vel0);
+                if b.plan.edac {
+                    b.p0 = grid::gather(&order, &b.p0);
+                }
             }
             for (slot, &id) in b.s.id.iter().enumerate() {
                 b.slots[id as usize] = slot as u32;
@@ -254,16 +268,45 @@ impl CpuBackend {
             Stage::Predict => self.timed(stage, |b| {
                 b.pos0.copy_from_slice(&b.s.pos);
                 b.vel0.copy_from_slice(&b.s.vel);
-                integrate::predict(&b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
+                if b.plan.edac {
+                    b.p0.copy_from_slice(&b.s.p);
+                    b.midpoint(0.5 * dt);
+                } else {
+                    integrate::predict(&b.s.kind, &b.acc, dt, &mut b.s.pos, &mut b.s.vel)
+                }
             }),
             Stage::Eos => self.timed(stage, |b| eos::eos(&b.s.rho, &b.s.kind, &b.prm, &mut b.s.p)),
+            Stage::Edac => self.timed(stage, |b| {
+                let s = &b.s;
+                let (rate, avg) = (&mut b.p_rate, &mut b.p_avg);
+                edac::edac(&b.nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &b.prm, rate, avg);
+            }),
             Stage::WallPressure => self.timed(stage, |b| {
                 wall::wall_pressure(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
             }),
+            Stage::Transport => self.timed(stage, |b| {
+                let s = &b.s;
+                transport::transport(&b.nb, &s.pos, &s.rho, &s.kind, &b.prm, &mut b.shift)
+            }),
             Stage::Pressure => self.timed(stage, |b| {
                 let s = &b.s;
+                let transported = b.plan.transport.then_some(pressure::Transported {
+                    vel: &s.vel,
+                    background: &b.shift,
+                    dt,
+                    p_avg: b.plan.edac.then_some(&b.p_avg[..]),
+                });
                 pressure::pressure(
-                    &b.nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &b.bonds, &b.prm, &mut b.acc,
+                    &b.nb,
+                    &s.pos,
+                    &s.rho,
+                    &s.p,
+                    &s.kind,
+                    &s.id,
+                    &b.bonds,
+                    &b.prm,
+                    transported,
+                    &mut b.acc,
                 )
             }),
             Stage::Shift => self.timed(stage, |b| {
@@ -282,7 +325,14 @@ impl CpuBackend {
             }),
             Stage::Correct => {
                 self.timed(stage, |b| {
-                    let shift = b.plan.shifting.then_some(&b.shift[..]);
+                    if b.plan.edac {
+                        return b.midpoint(dt);
+                    }
+                    let shift = if b.plan.shifting {
+                        Some((&b.shift[..], 1.0))
+                    } else {
+                        b.plan.transport.then_some((&b.shift[..], 0.5 * dt * dt))
+                    };
                     let s = &mut b.s;
                     integrate::correct(
                         &s.kind, &b.acc, &b.pos0, &b.vel0, dt, shift, &mut s.pos, &mut s.vel,
@@ -294,6 +344,23 @@ impl CpuBackend {
             }
         }
         Ok(())
+    }
+
+    /// A stretch `tau` of the EDAC scheme's midpoint step from its start
+    /// (stages `predict` and `correct` there).
+    fn midpoint(&mut self, tau: f64) {
+        let k = integrate::Rates {
+            acc: &self.acc,
+            background: &self.shift,
+            p_rate: &self.p_rate,
+        };
+        let start = integrate::Start {
+            pos: &self.pos0,
+            vel: &self.vel0,
+            p: &self.p0,
+        };
+        let s = &mut self.s;
+        integrate::midpoint(&s.kind, k, start, tau, &mut s.pos, &mut s.vel, &mut s.p);
     }
 
     /// One step of the two-step scheme (`docs/physics.md`): the Plan's

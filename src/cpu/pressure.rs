@@ -3,6 +3,15 @@
 //! `a_i = -Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + R_ij f_ij⁴) ∇_i W_ij`,
 //! `f_ij = W(r_ij)/W(dx)`, `R_i = ε |p_i| / ρ_i²` where `p_i < 0`, and
 //! `R_i = ε₊ p_i / ρ_i²` where `p_i > 0` (0 in the paper's scheme).
+//!
+//! In the transport-velocity scheme (Adami, Hu & Adams 2013) the pair force
+//! is `F_ij = (V_i² + V_j²) (-p̃_ij ∇_i W_ij + ½(A_i + A_j)·∇_i W_ij)`,
+//! `V = m/ρ`, `p̃_ij = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j)`, `A = ρ v ⊗ (v̂ - v)`
+//! with `v̂ - v` from stage `transport`; `a_i = Σ_j F_ij / m_i`, without the
+//! artificial stress. In the EDAC scheme each side takes its neighbourhood's
+//! mean pressure `P` out of the pair pressure, `p̃_ij - P_i` on `i` and
+//! `p̃_ij - P_j` on `j` (Basa, Quinlan & Lastiwka 2009): a constant
+//! pressure then exerts nothing however disordered the particles.
 
 use super::grid::{third_law, Neighbors};
 use crate::params::Params;
@@ -46,6 +55,23 @@ pub fn has_artificial_stress(prm: &Params) -> bool {
     prm.epsilon > 0.0 || prm.epsilon_positive > 0.0
 }
 
+/// What the transport-velocity form of the stage reads beyond the paper's:
+/// the velocities and stage `transport`'s background accelerations `a^b`
+/// (`v̂ - v = (Δt/2) a^b`).
+#[derive(Clone, Copy)]
+pub struct Transported<'a> {
+    /// `v` where the stage is evaluated.
+    pub vel: &'a [DVec2],
+    /// `a^b` there.
+    pub background: &'a [DVec2],
+    /// The step `Δt`.
+    pub dt: f64,
+    /// EDAC: each particle's neighbourhood mean pressure, taken out of its
+    /// side of the pair pressure (Basa, Quinlan & Lastiwka 2009); the
+    /// stage then adds to `acc` (the midpoint step's other forces are in it).
+    pub p_avg: Option<&'a [f64]>,
+}
+
 /// Pressure acceleration of every moving particle (walls get zero). Each
 /// pair once ([`Neighbors::sweep`]): the pair term is symmetric and
 /// `∇_j W_ji = -∇_i W_ij`, so `j`'s part is `i`'s with `m_i` for `m_j` and
@@ -61,16 +87,10 @@ pub fn pressure(
     id: &[u32],
     bonds: &[[u32; 4]],
     prm: &Params,
+    transported: Option<Transported>,
     acc: &mut [DVec2],
 ) {
     let (mem, wall) = (Kind::Membrane as u32, Kind::Wall as u32);
-    // Each particle's `p/ρ²` and `R`, once per particle instead of once per pair.
-    let (pr, ar): (Vec<f64>, Vec<f64>) = p
-        .par_iter()
-        .zip(rho)
-        .map(|(&pj, &rhoj)| (pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)))
-        .unzip();
-    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
     let bonded = |i: usize, j: usize| {
         kind[i] == mem
             && kind[j] == mem
@@ -78,7 +98,20 @@ pub fn pressure(
                 .get(id[i] as usize)
                 .is_some_and(|b| b.contains(&id[j]))
     };
-    acc.fill(DVec2::ZERO);
+    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
+    if transported.is_none_or(|t| t.p_avg.is_none()) {
+        acc.fill(DVec2::ZERO);
+    }
+    if let Some(t) = transported {
+        let skip = |i: usize, j: usize| (kind[i] == wall && kind[j] == wall) || bonded(i, j);
+        return transport_form(nb, pos, rho, p, kind, &mass, t, skip, acc);
+    }
+    // Each particle's `p/ρ²` and `R`, once per particle instead of once per pair.
+    let (pr, ar): (Vec<f64>, Vec<f64>) = p
+        .par_iter()
+        .zip(rho)
+        .map(|(&pj, &rhoj)| (pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)))
+        .unzip();
     nb.sweep(
         pos,
         acc,
@@ -93,6 +126,57 @@ pub fn pressure(
             let a = -(g * q.r);
             let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
             third_law(a, m_i, m_j, wall_i, wall_j)
+        },
+    );
+}
+
+/// The transport-velocity form (module docs), each pair once; `skip(i, j)`:
+/// the pairs that exert nothing (wall-wall, bonded ring neighbours).
+#[allow(clippy::too_many_arguments)]
+fn transport_form(
+    nb: &Neighbors,
+    pos: &[DVec2],
+    rho: &[f64],
+    p: &[f64],
+    kind: &[u32],
+    mass: &[f64; 4],
+    t: Transported,
+    skip: impl Fn(usize, usize) -> bool + Sync,
+    acc: &mut [DVec2],
+) {
+    let wall = Kind::Wall as u32;
+    // Per particle: `V²`, `ρ v` and `v̂ - v`.
+    let v2: Vec<f64> = (0..rho.len())
+        .into_par_iter()
+        .map(|j| {
+            let v = mass[kind[j] as usize] / rho[j];
+            v * v
+        })
+        .collect();
+    let half = 0.5 * t.dt;
+    nb.sweep(
+        pos,
+        acc,
+        |_, _| DVec2::ZERO,
+        |i, j, q| {
+            let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
+            if skip(i, j) {
+                return (DVec2::ZERO, DVec2::ZERO);
+            }
+            let grad = q.dwdr / q.dist * q.r;
+            let pt = (rho[j] * p[i] + rho[i] * p[j]) / (rho[i] + rho[j]);
+            // ½(A_i + A_j)·∇W, A·∇W = ρ v ((v̂ - v)·∇W).
+            let ai = rho[i] * t.vel[i] * (half * t.background[i]).dot(grad);
+            let aj = rho[j] * t.vel[j] * (half * t.background[j]).dot(grad);
+            let (pa_i, pa_j) = t.p_avg.map_or((0.0, 0.0), |a| (a[i], a[j]));
+            let vv = v2[i] + v2[j];
+            let stress = 0.5 * (ai + aj);
+            let f_i = vv * (stress - (pt - pa_i) * grad);
+            let f_j = vv * (stress - (pt - pa_j) * grad);
+            let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
+            let on_i = if wall_i { DVec2::ZERO } else { f_i / m_i };
+            let on_j = if wall_j { DVec2::ZERO } else { -f_j / m_j };
+            (on_i, on_j)
         },
     );
 }

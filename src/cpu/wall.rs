@@ -45,7 +45,9 @@ pub fn wall_velocity(
         });
 }
 
-/// Wall pressure and density from the fluid, in place (walls only).
+/// Wall pressure and density from the fluid, in place (walls only). In the
+/// EDAC scheme, where the pressure is not the density's, a wall particle
+/// keeps `ρ0` (its volume `dx²` on the wall's lattice).
 pub fn wall_pressure(
     nb: &Neighbors,
     pos: &[DVec2],
@@ -75,10 +77,12 @@ pub fn wall_pressure(
             });
             if sw > 0.0 {
                 let pw = (sp + prm.g[0] * srr[0] + prm.g[1] * srr[1]) / sw;
-                Some((
-                    pw,
-                    eos_density(pw, prm.rho0, prm.c, prm.background_pressure),
-                ))
+                let rw = if prm.edac {
+                    prm.rho0
+                } else {
+                    eos_density(pw, prm.rho0, prm.c, prm.background_pressure)
+                };
+                Some((pw, rw))
             } else {
                 Some((prm.background_pressure, prm.rho0))
             }

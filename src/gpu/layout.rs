@@ -44,6 +44,9 @@ pub struct GpuParams {
     pub shift_rate: f32,
     pub shift_velocity: u32,
     pub sort_every: u32,
+    pub transport_pressure: f32,
+    pub pressure_diffusion: f32,
+    pub edac: u32,
 }
 
 /// A uniform struct's bytes in WGSL's uniform layout (encase).
@@ -108,7 +111,7 @@ pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 
 /// Stage shaders: `(file stem, entry point, source)`. One file per stage; the
 /// entry point is named after the stage.
-pub const STAGES: [(&str, &str, &str); 17] = [
+pub const STAGES: [(&str, &str, &str); 19] = [
     (
         "sort_keys",
         "sort_keys",
@@ -165,10 +168,16 @@ pub const STAGES: [(&str, &str, &str); 17] = [
         include_str!("../../shaders/predict.wgsl"),
     ),
     ("eos", "eos", include_str!("../../shaders/eos.wgsl")),
+    ("edac", "edac", include_str!("../../shaders/edac.wgsl")),
     (
         "wall_pressure",
         "wall_pressure",
         include_str!("../../shaders/wall_pressure.wgsl"),
+    ),
+    (
+        "transport",
+        "transport",
+        include_str!("../../shaders/transport.wgsl"),
     ),
     (
         "pressure",
@@ -278,9 +287,9 @@ pub fn fused_source(name: &str) -> Option<String> {
     Some(src)
 }
 
-/// The storage buffers bound by common.wgsl's bindings 1..=31 (each stage
+/// The storage buffers bound by common.wgsl's bindings 1..=33 (each stage
 /// binds the ones it uses, [`crate::gpu::reflect`]).
-pub const STAGE_STORAGE_BUFFERS: u32 = 31;
+pub const STAGE_STORAGE_BUFFERS: u32 = 33;
 
 /// The largest number of storage buffers a stage binds (what an adapter
 /// must offer), and the largest a fused dispatch binds (what the device is

@@ -171,6 +171,9 @@ const B_COUNTS: usize = 28;
 /// The skin guard (`resolution.sort_every > 1`); binding 30 before it holds
 /// the positions at the last sort.
 const B_SKIN_GUARD: usize = 30;
+/// The EDAC scheme's `ṗ` and neighbourhood mean pressures (stage `edac`).
+const B_P_RATE: usize = 31;
+const B_P_AVG: usize = 32;
 
 /// The stages of each half of the step (docs/physics.md §3), in order: at r(t)
 /// up to the predictor, at r̃ up to the corrector, each after a sort. Only
@@ -195,23 +198,23 @@ struct Schedule {
     fused: [Vec<(&'static str, u32)>; 5],
 }
 
-const PREDICTOR: [&str; 7] = [
-    "density",
-    "wall_velocity",
-    "viscosity",
-    "body_force",
-    "skalak",
-    "bending",
-    "predict",
-];
-const CORRECTOR: [&str; 6] = [
-    "density",
-    "eos",
-    "wall_pressure",
-    "pressure",
-    "shift",
-    "correct",
-];
+/// The Plan's stages of each evaluation, by shader name: up to and with
+/// `predict`, and after it (the sorts and cell ranges are encoded apart).
+fn evaluations(plan: &Plan) -> [Vec<&'static str>; 2] {
+    let k = plan
+        .stages
+        .iter()
+        .position(|s| *s == Stage::Predict)
+        .map_or(plan.stages.len(), |k| k + 1);
+    let names = |st: &[Stage]| -> Vec<&'static str> {
+        st.iter()
+            .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
+            .map(|s| s.name())
+            .collect()
+    };
+    [names(&plan.stages[..k]), names(&plan.stages[k..])]
+}
+
 /// The arrays `gather` reorders, each with its gather target. The stages see
 /// them through one of two bind groups, the second with each pair swapped, and
 /// each sort switches to the other, so the sorted arrays are never copied back.
@@ -517,12 +520,13 @@ impl GpuBackend {
         let plain = |stages: &[&'static str]| -> Vec<(&'static str, u32)> {
             stages.iter().map(|&s| (s, self.items(s))).collect()
         };
+        let [predictor, corrector] = evaluations(&self.plan);
         let groups = [
             ranges,
-            self.with_keys(&PREDICTOR),
-            self.with_keys(&CORRECTOR),
-            plain(&PREDICTOR),
-            plain(&CORRECTOR),
+            self.with_keys(&predictor),
+            self.with_keys(&corrector),
+            plain(&predictor),
+            plain(&corrector),
         ];
         let run = |s: &&(&str, u32)| s.1 > 0 && self.pipelines.contains_key(s.0);
         let apart = groups.map(|g| g.iter().filter(run).copied().collect::<Vec<_>>());
@@ -620,15 +624,24 @@ impl GpuBackend {
         }
         // Evaluation at r̃: density, pressure → corrector. With one sort per
         // evaluation, one sorts here too; else the next step's first may, and
-        // the last step's keys wrap the positions that are read back.
+        // the last step's keys wrap the positions that are read back. The
+        // EDAC scheme's second evaluation has the viscosity too, which reads
+        // the velocities from `ghost` where there are no walls.
+        let ghost_again = self.plan.edac && !self.plan.walls;
         if self.sort_every.get() <= 1 {
             self.group(enc, "rbc.predictor", Group::PredictorKeys, timed);
             self.keys_fresh.set(true);
             self.encode_sort_with(enc, timed);
+            if ghost_again {
+                self.copy(enc, self.buffer(B_VEL), self.buffer(B_GHOST), None);
+            }
             self.group(enc, "rbc.corrector", Group::CorrectorKeys, timed);
             self.keys_fresh.set(true);
         } else {
             self.group(enc, "rbc.predictor", Group::Predictor, timed);
+            if ghost_again {
+                self.copy(enc, self.buffer(B_VEL), self.buffer(B_GHOST), None);
+            }
             if self.steps_left.get() == 0 || last {
                 self.group(enc, "rbc.corrector", Group::CorrectorKeys, timed);
                 self.keys_fresh.set(true);
@@ -852,6 +865,15 @@ impl GpuBackend {
             bytemuck::cast_slice(&r[1]).to_vec(),
             bytemuck::cast_slice(&r[2]).to_vec(),
             bytemuck::cast_slice(&r[3]).to_vec(),
+        )
+    }
+
+    /// Read stage `edac`'s pressure rates and neighbourhood mean pressures (parity tests).
+    pub fn read_pressure_rates(&self) -> (Vec<f32>, Vec<f32>) {
+        let r = self.read(&[B_P_RATE, B_P_AVG]);
+        (
+            bytemuck::cast_slice(&r[0]).to_vec(),
+            bytemuck::cast_slice(&r[1]).to_vec(),
         )
     }
 
@@ -1283,6 +1305,9 @@ fn gpu_params(
         // 0 unless the Plan has `shift` (A = 0, or a flow at rest).
         shift_rate: prm.shift_rate as f32,
         shift_velocity: prm.shift_velocity as u32,
+        transport_pressure: prm.transport_pressure as f32,
+        pressure_diffusion: prm.pressure_diffusion as f32,
+        edac: prm.edac as u32,
         w_dx: prm.w_dx as f32,
         g_x: prm.g[0] as f32,
         g_y: prm.g[1] as f32,
@@ -1354,7 +1379,7 @@ impl Buffers {
             init("rbc.kind", bytemuck::cast_slice(&state.kind)),
             init("rbc.pid", bytemuck::cast_slice(&state.id)),
             zeros("rbc.pos0", nn * 16),
-            zeros("rbc.vel0", nn * 8),
+            zeros("rbc.vel0", nn * 16),
             zeros("rbc.acc", nn * 8),
             zeros("rbc.ghost", nn * 8),
             zeros("rbc.keys", nn * 4),
@@ -1370,7 +1395,7 @@ impl Buffers {
             zeros("rbc.kind_s", nn * 4),
             zeros("rbc.pid_s", nn * 4),
             zeros("rbc.pos0_s", nn * 16),
-            zeros("rbc.vel0_s", nn * 8),
+            zeros("rbc.vel0_s", nn * 16),
             zeros("rbc.home", nn * 16),
             zeros("rbc.home_s", nn * 16),
             init("rbc.pos_lo", bytemuck::cast_slice(&lo2(&state.pos))),
@@ -1382,6 +1407,9 @@ impl Buffers {
                 if plan.sort_every > 1 { nn * 8 } else { 8 },
             ),
             zeros("rbc.skin_guard", 4),
+            // Only written in the EDAC scheme.
+            zeros("rbc.p_rate", if plan.edac { nn * 4 } else { 4 }),
+            zeros("rbc.p_avg", if plan.edac { nn * 4 } else { 4 }),
         ];
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),

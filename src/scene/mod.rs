@@ -138,6 +138,45 @@ pub struct Fluid {
     /// eq. 2.15, or a central form that conserves angular momentum.
     #[serde(default)]
     pub viscosity_form: ViscosityForm,
+    /// The SPH scheme: the paper's, or the transport-velocity formulation
+    /// beside it (docs/schemes.md).
+    #[serde(default)]
+    pub scheme: Scheme,
+    /// The transport velocity's background pressure `p_b` (unset: `ρ0 c²`,
+    /// Adami, Hu & Adams 2013). Only with the schemes that have one.
+    pub transport_pressure: Option<f64>,
+    /// EDAC's pressure diffusion `α`, `ν_p = α h c / 8` (Ramachandran &
+    /// Puri 2019 use 0.5). Only with `scheme = "edac"`.
+    pub pressure_diffusion: Option<f64>,
+}
+
+/// The SPH scheme (`fluid.scheme`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// The paper's: particles move with their velocity, pressure
+    /// `p_i/ρ_i² + p_j/ρ_j²` with Monaghan's artificial stress.
+    #[default]
+    Paper,
+    /// Adami, Hu & Adams (2013): fluid particles move with a transport
+    /// velocity that a background pressure keeps the arrangement even with,
+    /// and the momentum equation carries the stress of that difference
+    /// (stages `transport` and `pressure`). Membrane nodes and walls move
+    /// with their own velocity.
+    TransportVelocity,
+    /// Ramachandran & Puri (2019): the transport velocity above, with the
+    /// pressure evolved by the entropically damped artificial
+    /// compressibility equation `dp/dt = -ρ c² ∇·v + ν_p ∇²p` (stage `edac`)
+    /// instead of the EOS, and the neighbourhood's mean pressure taken out
+    /// of the pressure gradient (Basa, Quinlan & Lastiwka 2009).
+    Edac,
+}
+
+impl Scheme {
+    /// Whether the fluid moves with a transport velocity.
+    pub fn transports(self) -> bool {
+        self != Scheme::Paper
+    }
 }
 
 /// The viscous pair force (stage `viscosity`).
@@ -806,6 +845,34 @@ fn check_fluid(f: &Fluid, bad: Bad) -> Result<()> {
         ));
     }
     finite_positive(f.viscosity_ratio).map_err(|m| bad("fluid.viscosity_ratio", m))?;
+    check_scheme(f, bad)
+}
+
+/// `fluid.scheme` and the keys that go with it.
+fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
+    let tvf = f.scheme.transports();
+    if let Some(pb) = f.transport_pressure {
+        if !tvf {
+            let m = "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
+            return Err(bad("fluid.transport_pressure", m.to_string()));
+        }
+        finite_positive(pb).map_err(|m| bad("fluid.transport_pressure", m))?;
+    }
+    if let Some(a) = f.pressure_diffusion {
+        if f.scheme != Scheme::Edac {
+            let m = "is EDAC's; set fluid.scheme = \"edac\"";
+            return Err(bad("fluid.pressure_diffusion", m.to_string()));
+        }
+        if !(a.is_finite() && a >= 0.0) {
+            return Err(bad("fluid.pressure_diffusion", format!("{a} must be >= 0")));
+        }
+    }
+    if tvf && f.shifting > 0.0 {
+        return Err(bad(
+            "fluid.shifting",
+            "the transport-velocity scheme already moves the fluid off its velocity; set fluid.shifting = 0".to_string(),
+        ));
+    }
     Ok(())
 }
 

@@ -310,11 +310,12 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     let vel = (0..n)
         .map(|i| initial_velocity(scene, pos[i], kind[i]))
         .collect();
+    let p = (0..n).map(|i| initial_pressure(scene, pos[i])).collect();
     let state = State {
         pos,
         vel,
         rho: vec![scene.file.fluid.density; n],
-        p: vec![0.0; n],
+        p,
         kind,
         id: (0..n as u32).collect(),
         time: 0.0,
@@ -451,6 +452,22 @@ fn initial_velocity(scene: &Scene, p: DVec2, kind: u32) -> DVec2 {
     }
 }
 
+/// The pressure a particle starts with: the exact field where the flow has
+/// one (Taylor-Green, `p = -ρ0 U²/4 (cos 4πx/L + cos 4πy/H)`), else 0. Only
+/// a scheme that evolves the pressure (EDAC) keeps it; the EOS recomputes it
+/// from the density at the first evaluation.
+fn initial_pressure(scene: &Scene, p: DVec2) -> f64 {
+    let d = &scene.file.domain;
+    match &scene.file.flow {
+        Flow::TaylorGreen { amplitude } => {
+            let rho0 = scene.file.fluid.density;
+            let (cx, cy) = ((4.0 * PI * p.x / d.length).cos(), (4.0 * PI * p.y / d.height).cos());
+            -0.25 * rho0 * amplitude * amplitude * (cx + cy)
+        }
+        _ => 0.0,
+    }
+}
+
 /// `resolution.relax_steps`: the seeded plasma and cytoplasm moved toward
 /// uniform density before t = 0, with the membrane nodes and walls held
 /// where they were seeded. Each iteration evaluates the scheme's own
@@ -498,7 +515,7 @@ fn relax(
             wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
         }
         pressure::pressure(
-            &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, &mut acc,
+            &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, None, &mut acc,
         );
         for ((q, a), &k) in s.pos.iter_mut().zip(&acc).zip(&s.kind) {
             if k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32 {

@@ -1,0 +1,52 @@
+// edac.wgsl: stage `edac`: the EDAC scheme's pressure rate (Ramachandran &
+// Puri 2019; not in the paper's scheme), in place of the EOS:
+// ṗ_i = Σ_j (ρ_i/ρ_j) c² m_j v_ij·∇_i W_ij
+//     + (1/m_i) Σ_j (V_i² + V_j²) η_ij (p_i - p_j) (r_ij·∇_i W_ij)/(r² + η²),
+// η_ij = 2 ν_p ρ_i ρ_j/(ρ_i + ρ_j), over every neighbour, into `p_rate`;
+// and the neighbourhood's mean pressure (Basa, Quinlan & Lastiwka 2009)
+// into `p_avg`. Walls get ṗ = 0 and their own pressure. Twin of
+// cpu::edac::edac.
+@compute @workgroup_size(64)
+fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n) { return; }
+    if (kind[i] == KIND_WALL) {
+        p_rate[i] = 0.0;
+        p_avg[i] = prs[i];
+        return;
+    }
+    let p = pos[i];
+    let pl = pos_lo[i];
+    let c = sorted_cell(i);
+    let vel_i = vel[i];
+    let rho_i = rho[i];
+    let vol_i = mass_of(kind[i]) / rho_i;
+    let vi2 = vol_i * vol_i;
+    let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+    var div = 0.0;
+    var lap = 0.0;
+    var sum = 0.0;
+    var count = 0.0;
+    for (var b = 0u; b < 9u; b++) {
+        let nc = neighbor_block(c, b);
+        for (var j = nc.start; j < nc.end; j++) {
+            let r = pair_r(p, pl, j, nc.shift);
+            let r2 = dot(r, r);
+            if (r2 < prm.support2) {
+                sum += prs[j];
+                count += 1.0;
+                if (r2 > 0.0) {
+                    let d = sqrt(r2);
+                    let dw = kernel_dwdr(d, prm.h);
+                    let grad = dw / d * r;
+                    div += mass_of(kind[j]) / rho[j] * dot(vel_i - vel[j], grad);
+                    let vj = mass_of(kind[j]) / rho[j];
+                    let eta = 2.0 * prm.pressure_diffusion * rho_i * rho[j] / (rho_i + rho[j]);
+                    lap += (vi2 + vj * vj) * eta * (prs[i] - prs[j]) * dw * d / (d * d + eta2);
+                }
+            }
+        }
+    }
+    p_rate[i] = rho_i * prm.c * prm.c * div + lap / mass_of(kind[i]);
+    p_avg[i] = sum / count;
+}

@@ -1,0 +1,36 @@
+// transport.wgsl: stage `transport`: the transport velocity's background
+// acceleration (Adami, Hu & Adams 2013; not in the paper's scheme),
+// a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W_ij, V = m/ρ, over every
+// neighbour, for plasma and cytoplasm; membrane nodes and walls get 0.
+// Written into `ghost`, which holds wall ghost velocities only between
+// `wall_velocity` and `viscosity`, and read by `pressure` (v̂ - v = Δt/2 a^b)
+// and `correct` (or, in the EDAC scheme, `predict` and `correct`). Twin of
+// cpu::transport::transport.
+@compute @workgroup_size(64)
+fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n) { return; }
+    if (kind[i] != KIND_PLASMA && kind[i] != KIND_CYTOPLASM) {
+        ghost[i] = vec2<f32>(0.0, 0.0);
+        return;
+    }
+    let p = pos[i];
+    let pl = pos_lo[i];
+    let c = sorted_cell(i);
+    let vi = mass_of(kind[i]) / rho[i];
+    let vi2 = vi * vi;
+    var s = vec2<f32>(0.0, 0.0);
+    for (var b = 0u; b < 9u; b++) {
+        let nc = neighbor_block(c, b);
+        for (var j = nc.start; j < nc.end; j++) {
+            let r = pair_r(p, pl, j, nc.shift);
+            let r2 = dot(r, r);
+            if (r2 < prm.support2 && r2 > 0.0) {
+                let d = sqrt(r2);
+                let vj = mass_of(kind[j]) / rho[j];
+                s += (vi2 + vj * vj) * kernel_dwdr(d, prm.h) / d * r;
+            }
+        }
+    }
+    ghost[i] = -(prm.transport_pressure / mass_of(kind[i])) * s;
+}

@@ -1,0 +1,53 @@
+//! Stage `transport`: the transport velocity of Adami, Hu & Adams (2013),
+//! which the paper's scheme does not have (`fluid.scheme =
+//! "transport-velocity"`). Each fluid particle moves with `v̂_i = v_i + δv̂_i`,
+//! `δv̂_i = (Δt/2) a^b_i`, where a background pressure `p_b` pushes it away
+//! from where the particles crowd:
+//! `a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W_ij`, `V = m/ρ`, over every
+//! neighbour (fluid, membrane, walls). The half step is the kick of Adami et
+//! al.'s integrator. The stage gives `a^b`: in the paper's two-step scheme
+//! (`fluid.scheme = "transport-velocity"`) it is evaluated at r̃ and the
+//! corrector adds `δr_i = Δt δv̂_i` to the positions (eq. 2.18); in the EDAC
+//! scheme's midpoint step each stretch `τ` moves a fluid particle by
+//! `τ (v + τ a^b)`. Stage `pressure` adds the stress `A = ρ v ⊗ (v̂ - v)`
+//! that the difference carries, with `v̂ - v = (Δt/2) a^b` of the same
+//! evaluation. Membrane nodes and walls are material and move with their own
+//! velocity (`a^b = 0`).
+
+use super::grid::Neighbors;
+use crate::params::Params;
+use crate::state::{DVec2, Kind};
+use rayon::prelude::*;
+
+/// The background acceleration `a^b_i` of every fluid particle (zero for
+/// membrane nodes and walls).
+pub fn transport(
+    nb: &Neighbors,
+    pos: &[DVec2],
+    rho: &[f64],
+    kind: &[u32],
+    prm: &Params,
+    out: &mut [DVec2],
+) {
+    let fluid = |k: u32| k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32;
+    let volume = |j: usize| prm.mass_of(kind[j]) / rho[j];
+    out.par_iter_mut()
+        .with_min_len(256)
+        .enumerate()
+        .for_each(|(i, d)| {
+            *d = DVec2::ZERO;
+            if !fluid(kind[i]) {
+                return;
+            }
+            let vi2 = volume(i) * volume(i);
+            let mut s = DVec2::ZERO;
+            nb.for_each(i, pos, |q| {
+                if q.r2() == 0.0 {
+                    return;
+                }
+                let vj = volume(q.j as usize);
+                s += (vi2 + vj * vj) * q.dwdr / q.dist * q.r;
+            });
+            *d = -(prm.transport_pressure / prm.mass_of(kind[i])) * s;
+        });
+}
