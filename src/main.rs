@@ -150,6 +150,9 @@ enum Cmd {
         /// With --hard: only these cases (file stems in cases/hard); repeatable.
         #[arg(long = "case")]
         cases: Vec<String>,
+        /// With --hard: override a key in every case (`--set fluid.scheme=edac`); repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE", requires = "hard")]
+        set: Vec<String>,
         /// Instead: the paper-resolution cell scenes against the paper's values
         /// and the exact ring answers (long: tens of minutes per group on 2 cores).
         #[arg(long)]
@@ -262,8 +265,9 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             hard: true,
             backend,
             cases,
+            set,
             ..
-        } => validate_hard(backend, &cases),
+        } => validate_hard(backend, &cases, &set),
         Cmd::Validate {
             cells: true,
             groups,
@@ -337,7 +341,11 @@ fn bench(
 }
 
 /// `rbc-sph validate --hard`: every hard case to its end (or `--case`s).
-fn validate_hard(backend: BackendChoice, cases: &[String]) -> anyhow::Result<ExitCode> {
+fn validate_hard(
+    backend: BackendChoice,
+    cases: &[String],
+    set: &[String],
+) -> anyhow::Result<ExitCode> {
     let known: Vec<&str> = validate::HARD
         .iter()
         .map(|(p, _)| validate::hard_case_name(p))
@@ -349,7 +357,7 @@ fn validate_hard(backend: BackendChoice, cases: &[String]) -> anyhow::Result<Exi
         "| case | steps | t | end state | max density error | leakage | perimeter drift | s |"
     );
     println!("|---|---|---|---|---|---|---|---|");
-    let rows = validate::hard(backend, None, cases)?;
+    let rows = validate::hard(backend, None, cases, set)?;
     let blown = rows
         .iter()
         .filter(|r| !r.end.starts_with("completed"))

@@ -86,14 +86,20 @@ pub fn hard_case_name(path: &str) -> &str {
 }
 
 /// Run each hard case (those named in `only`, by [`hard_case_name`]; all when
-/// empty) to `until` (its own end when `None`) on a backend.
-pub fn hard(backend: BackendChoice, until: Option<f64>, only: &[String]) -> Result<Vec<HardRow>> {
+/// empty) to `until` (its own end when `None`) on a backend, with the
+/// overrides `set` (`key=value`) in every case.
+pub fn hard(
+    backend: BackendChoice,
+    until: Option<f64>,
+    only: &[String],
+    set: &[String],
+) -> Result<Vec<HardRow>> {
     let mut out = Vec::new();
     for (path, text) in HARD {
         if !only.is_empty() && !only.iter().any(|c| c == hard_case_name(path)) {
             continue;
         }
-        let scene = Scene::from_str(text, path, &[])?;
+        let scene = Scene::from_str(text, path, set)?;
         let t0 = Instant::now();
         let opts = RunOptions {
             backend,

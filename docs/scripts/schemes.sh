@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The schemes beside each other (docs/schemes.md): every run of that page,
+# into runs/schemes/. About an hour on two cores; RBC=path to the binary.
+set -euo pipefail
+RBC=${RBC:-target/release/rbc-sph}
+OUT=${OUT:-runs/schemes}
+mkdir -p "$OUT"
+run() { local name=$1; shift; "$RBC" run "$@" --frames 0 --out "$OUT/$name" --force; }
+
+# Taylor-Green at Re = 100, 100 x 100: what each scheme costs and gets.
+"$RBC" sweep cases/taylor-green.toml --vary fluid.scheme=paper,transport-velocity,edac \
+  --backend cpu --out "$OUT/tg-sweep"
+run tg-edac-gpu cases/taylor-green.toml --backend gpu --set fluid.scheme=edac
+# The exact channel flows, steady, 40 across.
+for f in poiseuille couette; do
+  for s in paper edac; do run "$f-$s" "cases/$f.toml" --backend cpu --set fluid.scheme=$s; done
+done
+# The shear cell: the coarse twin and the default scene.
+for s in paper edac; do run "shear-coarse-$s" cases/shear-coarse.toml --backend cpu --set fluid.scheme=$s; done
+run shear-edac cases/shear.toml --backend cpu --set fluid.scheme=edac
+# Every hard case with EDAC.
+"$RBC" validate --hard --backend cpu --set fluid.scheme=edac | tee "$OUT/hard-edac.md"
