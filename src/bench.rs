@@ -37,6 +37,8 @@ pub struct BenchRow {
     /// Calls of `advance` done again sorting before every evaluation (the
     /// grid's skin outrun), included in `seconds`.
     pub redone: u64,
+    /// The `--set` overrides of the scene (`fluid.scheme=edac`, say).
+    pub set: Vec<String>,
     /// The crate version and git commit of the build.
     pub build: crate::BuildInfo,
 }
@@ -45,6 +47,11 @@ pub struct BenchRow {
 /// particles) scaled `s` times in each direction (one cell in the middle),
 /// sorting every `sort_every` evaluations (`None`: each backend's default).
 pub fn shear_scaled(s: u32, sort_every: Option<u32>) -> Result<Scene> {
+    shear_scaled_with(s, sort_every, &[])
+}
+
+/// [`shear_scaled`] with the overrides `set` (`key=value`) after its own.
+pub fn shear_scaled_with(s: u32, sort_every: Option<u32>, set: &[String]) -> Result<Scene> {
     let (l, h) = (8.0 * s as f64, 4.0 * s as f64);
     let mut ov = vec![
         crate::validate::SHEAR_PAPER_RESOLUTION[0].to_string(),
@@ -54,6 +61,7 @@ pub fn shear_scaled(s: u32, sort_every: Option<u32>) -> Result<Scene> {
         format!("cell.0.center=[{}, {}]", l / 2.0, h / 2.0),
     ];
     ov.extend(sort_every.map(|k| format!("resolution.sort_every={k}")));
+    ov.extend(set.iter().cloned());
     Scene::from_str(SHEAR, "cases/shear.toml", &ov)
 }
 
@@ -101,6 +109,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
         us_per_step: 1e6 * secs / steps as f64,
         sort_every,
         redone: b.redone(),
+        set: Vec::new(),
         build: crate::BuildInfo::this(),
     })
 }
@@ -111,12 +120,13 @@ pub fn steps_for(n: usize) -> u64 {
 }
 
 /// The throughput table: each scale at each `resolution.sort_every` (none
-/// given: each backend's default).
+/// given: each backend's default), the scene with the overrides `set`.
 pub fn throughput(
     scales: &[u32],
     sort_every: &[u32],
     cpu: bool,
     gpu: bool,
+    set: &[String],
 ) -> Result<Vec<BenchRow>> {
     let mut rows = Vec::new();
     for &s in scales {
@@ -126,16 +136,17 @@ pub fn throughput(
             sort_every.iter().map(|&k| Some(k)).collect()
         };
         for k in ks {
-            let scene = shear_scaled(s, k)?;
+            let scene = shear_scaled_with(s, k, set)?;
             let n = seed::seed(&scene).0.len();
             let steps = steps_for(n);
-            if cpu {
-                rows.push(time_backend(&scene, false, steps)?);
-                print_row(rows.last().unwrap_or_else(|| unreachable!()));
-            }
-            if gpu {
-                rows.push(time_backend(&scene, true, steps)?);
-                print_row(rows.last().unwrap_or_else(|| unreachable!()));
+            for on_gpu in [false, true] {
+                if (on_gpu && !gpu) || (!on_gpu && !cpu) {
+                    continue;
+                }
+                let mut row = time_backend(&scene, on_gpu, steps)?;
+                row.set = set.to_vec();
+                print_row(&row);
+                rows.push(row);
             }
         }
     }
@@ -151,8 +162,13 @@ fn print_row(r: &BenchRow) {
     } else {
         String::new()
     };
+    let set = if r.set.is_empty() {
+        String::new()
+    } else {
+        format!("  [{}]", r.set.join(" "))
+    };
     println!(
-        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step {:>10.3e} particle-steps/s  {}{sorting}",
+        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step {:>10.3e} particle-steps/s  {}{sorting}{set}",
         r.backend, r.particles, r.steps, r.us_per_step, r.particle_steps_per_second, r.adapter
     );
 }

@@ -100,6 +100,9 @@ enum Cmd {
         /// Instead: the Plan of each paper scene, dispatches per step and stage shares.
         #[arg(long)]
         plan: bool,
+        /// Override a key of the shear scene (`fluid.scheme=edac`: what a scheme costs); repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "plan")]
+        set: Vec<String>,
     },
     /// Run a grid of variants of a scene: error against wall time (sweep.csv, sweep.md, sweep.png).
     Sweep {
@@ -254,7 +257,8 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             sort_every,
             json,
             plan,
-        } => bench(backend, &scales, &sort_every, json, plan),
+            set,
+        } => bench(backend, &scales, &sort_every, json, plan, &set),
         Cmd::Validate { glance: true, .. } => {
             for (title, ids) in validate::GLANCE {
                 println!("| {title} | {} |", validate::glance_bounds(ids));
@@ -318,6 +322,7 @@ fn bench(
     sort_every: &[u32],
     json: Option<PathBuf>,
     plan: bool,
+    set: &[String],
 ) -> anyhow::Result<ExitCode> {
     let value = if plan {
         serde_json::to_value(rbc_sph::bench::plan_costs(
@@ -331,7 +336,7 @@ fn bench(
             BenchBackends::Gpu => (false, true),
             BenchBackends::Both => (true, true),
         };
-        serde_json::to_value(rbc_sph::bench::throughput(scales, sort_every, cpu, gpu)?)?
+        serde_json::to_value(rbc_sph::bench::throughput(scales, sort_every, cpu, gpu, set)?)?
     };
     if let Some(path) = json {
         rbc_sph::output::write_atomic(&path, serde_json::to_string_pretty(&value)?.as_bytes())?;

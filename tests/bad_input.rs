@@ -6,23 +6,28 @@ use std::process::Command;
 
 const GOOD: &str = include_str!("../cases/poiseuille.toml");
 
-/// The error message for the Poiseuille case with one override.
-fn message(ov: &str) -> String {
-    match Scene::from_str(GOOD, "cases/poiseuille.toml", &[ov.to_string()]) {
-        Ok(_) => panic!("`{ov}` was accepted"),
+/// The error message for the Poiseuille case with these overrides.
+fn messages(ov: &[&str]) -> String {
+    let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+    match Scene::from_str(GOOD, "cases/poiseuille.toml", &ov) {
+        Ok(_) => panic!("`{ov:?}` was accepted"),
         Err(e) => e.to_string(),
     }
 }
 
 fn assert_names(ov: &str, key: &str, why: &str) {
-    let m = message(ov);
+    assert_all_name(&[ov], key, why)
+}
+
+fn assert_all_name(ov: &[&str], key: &str, why: &str) {
+    let m = messages(ov);
     assert!(
         m.starts_with("cases/poiseuille.toml: "),
-        "{ov}: no file in `{m}`"
+        "{ov:?}: no file in `{m}`"
     );
-    assert!(m.contains(key), "{ov}: key `{key}` not named in `{m}`");
-    assert!(m.contains(why), "{ov}: reason `{why}` not in `{m}`");
-    assert!(!m.contains('\n'), "{ov}: message is not one line: `{m}`");
+    assert!(m.contains(key), "{ov:?}: key `{key}` not named in `{m}`");
+    assert!(m.contains(why), "{ov:?}: reason `{why}` not in `{m}`");
+    assert!(!m.contains('\n'), "{ov:?}: message is not one line: `{m}`");
 }
 
 #[test]
@@ -46,6 +51,35 @@ fn wrong_type() {
         "flow.body_force",
         "invalid type",
     );
+}
+
+#[test]
+fn scheme_keys_go_with_their_scheme() {
+    // Keys of one scheme in another, and two ways of moving the fluid off
+    // its velocity at once.
+    assert_names(
+        "fluid.transport_pressure=10",
+        "fluid.transport_pressure",
+        "needs a transport velocity",
+    );
+    assert_names("fluid.pressure_diffusion=0.5", "fluid.pressure_diffusion", "is EDAC's");
+    let edac = "fluid.scheme=\"edac\"";
+    assert_all_name(
+        &[edac, "fluid.shifting=4"],
+        "fluid.shifting",
+        "already moves the fluid off its velocity",
+    );
+    assert_all_name(
+        &[edac, "fluid.transport_pressure=-1"],
+        "fluid.transport_pressure",
+        "positive",
+    );
+    assert_all_name(
+        &[edac, "fluid.pressure_diffusion=-0.5"],
+        "fluid.pressure_diffusion",
+        "must be >= 0",
+    );
+    assert_names("fluid.scheme=\"sph2\"", "fluid.scheme", "unknown variant");
 }
 
 #[test]

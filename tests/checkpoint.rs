@@ -11,6 +11,11 @@ fn bin() -> Command {
 }
 
 fn run_args(backend: &str, until: &str, out: &Path) -> Vec<String> {
+    run_args_with(backend, until, out, &[])
+}
+
+/// [`run_args`] with `--set` overrides.
+fn run_args_with(backend: &str, until: &str, out: &Path, set: &[&str]) -> Vec<String> {
     [
         "run",
         "cases/shear-coarse.toml",
@@ -25,6 +30,7 @@ fn run_args(backend: &str, until: &str, out: &Path) -> Vec<String> {
     .iter()
     .map(|s| s.to_string())
     .chain([out.display().to_string()])
+    .chain(set.iter().flat_map(|s| ["--set".to_string(), s.to_string()]))
     .collect()
 }
 
@@ -35,9 +41,13 @@ fn checkpoint_time(dir: &Path) -> Option<f64> {
 }
 
 fn kill_and_resume(backend: &str, until: &str) {
+    kill_and_resume_with(backend, until, &[])
+}
+
+fn kill_and_resume_with(backend: &str, until: &str, set: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    let ok = bin().args(run_args(backend, until, &a)).output().unwrap();
+    let ok = bin().args(run_args_with(backend, until, &a, set)).output().unwrap();
     assert!(
         ok.status.success(),
         "{}",
@@ -45,7 +55,7 @@ fn kill_and_resume(backend: &str, until: &str) {
     );
 
     let mut child = bin()
-        .args(run_args(backend, until, &b))
+        .args(run_args_with(backend, until, &b, set))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -122,6 +132,13 @@ fn assert_same_outputs(a: &Path, b: &Path, at: f64) {
 #[test]
 fn killed_cpu_run_resumes_identically() {
     kill_and_resume("cpu", "0.6");
+}
+
+#[test]
+fn killed_edac_run_resumes_identically() {
+    // EDAC carries its pressure from step to step; everything else its
+    // midpoint step needs is made again within the step.
+    kill_and_resume_with("cpu", "0.4", &["fluid.scheme=\"edac\""]);
 }
 
 #[test]

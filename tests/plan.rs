@@ -59,6 +59,32 @@ fn stages_follow_the_effects() {
 }
 
 #[test]
+fn a_scheme_builds_only_its_own_stages() {
+    let shear = include_str!("../cases/shear-coarse.toml");
+    let count = |p: &Plan, s: Stage| p.stages.iter().filter(|&&x| x == s).count();
+    // The paper's scheme: neither the transport nor EDAC's pressure.
+    let paper = plan_of(shear, &[]);
+    assert!(!paper.transport && !paper.edac);
+    assert_eq!(count(&paper, Stage::Transport) + count(&paper, Stage::Edac), 0);
+    // The transport velocity in the paper's two-step scheme: once, before
+    // the pressure at r̃; the EOS kept; no artificial stress.
+    let tvf = plan_of(shear, &["fluid.scheme=\"transport-velocity\""]);
+    let at = |p: &Plan, s: Stage| p.stages.iter().position(|&x| x == s).unwrap();
+    assert_eq!(count(&tvf, Stage::Transport), 1);
+    assert_eq!(at(&tvf, Stage::Transport) + 1, at(&tvf, Stage::Pressure));
+    assert!(count(&tvf, Stage::Eos) == 1 && count(&tvf, Stage::Edac) == 0);
+    assert!(!tvf.artificial_stress);
+    // EDAC: the midpoint step evaluates every rate twice, with EDAC's
+    // pressure in place of the EOS.
+    let edac = plan_of(shear, &["fluid.scheme=\"edac\""]);
+    for s in [Stage::Viscosity, Stage::Skalak, Stage::Edac, Stage::Transport, Stage::Pressure] {
+        assert_eq!(count(&edac, s), 2, "{s:?} in each half of the midpoint step");
+    }
+    assert_eq!(count(&edac, Stage::Eos), 0);
+    assert_eq!(edac.stages.last(), Some(&Stage::Correct));
+}
+
+#[test]
 fn dt_is_the_smallest_limit_times_the_safety_factor() {
     let p = plan_of(
         include_str!("../cases/channel-coarse.toml"),

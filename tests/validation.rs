@@ -96,3 +96,23 @@ fn fluid_at_rest_stays_at_rest() {
     assert_eq!(m.mass[0], m.mass[1]);
     assert_eq!(m.wall_crossings, 0);
 }
+
+#[test]
+fn edac_keeps_the_taylor_green_vortex_that_the_paper_scheme_loses() {
+    // Re = 100 at 50 × 50 to t = 1 (about 3 s here). The paper's scheme
+    // breaks the vortex up by t ≈ 0.15 and misses the decay by 91 % at
+    // t = 1 (docs/validation.md); EDAC with its transport velocity measured
+    // 0.8 % and a largest velocity error of 6.3 % here (4.6 % at 100 × 100,
+    // docs/schemes.md). Bounds: the 2 % on the decay, and twice the
+    // 100 × 100 field bound of 5 % at half its resolution.
+    let o = run_case(
+        "taylor-green",
+        &["resolution.dx=0.02", "fluid.scheme=\"edac\""],
+        Cpu,
+    )
+    .unwrap();
+    let m = &o.summary.metrics;
+    let (decay, field) = (m.decay_error.unwrap(), m.linf_error.unwrap());
+    assert!(decay <= 0.02, "decay error {decay} at t = 1");
+    assert!(field <= 0.10, "largest velocity error {field} at t = 1");
+}

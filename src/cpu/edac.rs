@@ -15,10 +15,13 @@ use super::grid::Neighbors;
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
 use crate::state::{DVec2, Kind};
+use glam::{dvec3, DVec3};
 use rayon::prelude::*;
 
 /// `ṗ` into `p_rate` and the neighbourhood mean pressure into `p_avg`
-/// (walls: 0 and their own pressure).
+/// (walls: 0 and their own pressure). Each pair once
+/// ([`Neighbors::sweep`]): `v_ji·∇_j W_ji = v_ij·∇_i W_ij`, and the
+/// diffusion's pair term changes sign with `p_i - p_j`.
 #[allow(clippy::too_many_arguments)]
 pub fn edac(
     nb: &Neighbors,
@@ -34,33 +37,38 @@ pub fn edac(
     let wall = Kind::Wall as u32;
     let c2 = prm.c * prm.c;
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
-    let volume = |j: usize| prm.mass_of(kind[j]) / rho[j];
+    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
+    let m = |i: usize| mass[kind[i] as usize];
+    let v2: Vec<f64> = (0..rho.len())
+        .into_par_iter()
+        .map(|j| (m(j) / rho[j]).powi(2))
+        .collect();
+    // Per particle: (ṗ, Σ p_j, count) over its neighbours and itself.
+    let mut sums = vec![DVec3::ZERO; rho.len()];
+    nb.sweep(
+        pos,
+        &mut sums,
+        |i, _| dvec3(0.0, p[i], 1.0),
+        |i, j, q| {
+            let grad = q.dwdr / q.dist * q.r;
+            let flow = c2 * (vel[i] - vel[j]).dot(grad);
+            let eta = 2.0 * prm.pressure_diffusion * rho[i] * rho[j] / (rho[i] + rho[j]);
+            let lap = (v2[i] + v2[j]) * eta * (p[i] - p[j]) * q.dwdr * q.dist
+                / (q.dist * q.dist + eta2);
+            let on_i = rho[i] / rho[j] * m(j) * flow + lap / m(i);
+            let on_j = rho[j] / rho[i] * m(i) * flow - lap / m(j);
+            (dvec3(on_i, p[j], 1.0), dvec3(on_j, p[i], 1.0))
+        },
+    );
     p_rate
         .par_iter_mut()
         .zip(p_avg.par_iter_mut())
-        .with_min_len(256)
         .enumerate()
         .for_each(|(i, (rate, avg))| {
-            if kind[i] == wall {
-                (*rate, *avg) = (0.0, p[i]);
-                return;
-            }
-            let vi2 = volume(i) * volume(i);
-            let (mut div, mut lap, mut sum, mut count) = (0.0, 0.0, 0.0, 0.0);
-            nb.for_each(i, pos, |q| {
-                let j = q.j as usize;
-                sum += p[j];
-                count += 1.0;
-                if j == i {
-                    return;
-                }
-                let grad = q.dwdr / q.dist * q.r;
-                div += prm.mass_of(kind[j]) / rho[j] * (vel[i] - vel[j]).dot(grad);
-                let vj = volume(j);
-                let eta = 2.0 * prm.pressure_diffusion * rho[i] * rho[j] / (rho[i] + rho[j]);
-                lap += (vi2 + vj * vj) * eta * (p[i] - p[j]) * q.dwdr * q.dist / (q.dist * q.dist + eta2);
-            });
-            *rate = rho[i] * c2 * div + lap / prm.mass_of(kind[i]);
-            *avg = sum / count;
+            (*rate, *avg) = if kind[i] == wall {
+                (0.0, p[i])
+            } else {
+                (sums[i].x, sums[i].y / sums[i].z)
+            };
         });
 }

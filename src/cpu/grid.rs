@@ -664,8 +664,9 @@ pub fn third_law(a: DVec2, m_i: f64, m_j: f64, wall_i: bool, wall_j: bool) -> (D
     (on_i, on_j)
 }
 
-/// What [`Neighbors::sweep`] sums: a density (`f64`) or an acceleration
-/// (`DVec2`), added component by component.
+/// What [`Neighbors::sweep`] sums: a density (`f64`), an acceleration
+/// (`DVec2`) or three sums at once (`DVec3`), added component by component.
 pub trait Sum: Copy + Default + Send + Sync + std::ops::AddAssign {}
 impl Sum for f64 {}
 impl Sum for DVec2 {}
+impl Sum for glam::DVec3 {}

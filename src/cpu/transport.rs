@@ -20,7 +20,8 @@ use crate::state::{DVec2, Kind};
 use rayon::prelude::*;
 
 /// The background acceleration `a^b_i` of every fluid particle (zero for
-/// membrane nodes and walls).
+/// membrane nodes and walls). Each pair once ([`Neighbors::sweep`]): the
+/// pair's `(V_i² + V_j²) ∇_i W_ij` is `-(V_j² + V_i²) ∇_j W_ji`.
 pub fn transport(
     nb: &Neighbors,
     pos: &[DVec2],
@@ -30,24 +31,23 @@ pub fn transport(
     out: &mut [DVec2],
 ) {
     let fluid = |k: u32| k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32;
-    let volume = |j: usize| prm.mass_of(kind[j]) / rho[j];
-    out.par_iter_mut()
-        .with_min_len(256)
-        .enumerate()
-        .for_each(|(i, d)| {
-            *d = DVec2::ZERO;
-            if !fluid(kind[i]) {
-                return;
-            }
-            let vi2 = volume(i) * volume(i);
-            let mut s = DVec2::ZERO;
-            nb.for_each(i, pos, |q| {
-                if q.r2() == 0.0 {
-                    return;
-                }
-                let vj = volume(q.j as usize);
-                s += (vi2 + vj * vj) * q.dwdr / q.dist * q.r;
-            });
-            *d = -(prm.transport_pressure / prm.mass_of(kind[i])) * s;
-        });
+    let v2: Vec<f64> = (0..rho.len())
+        .into_par_iter()
+        .map(|j| {
+            let v = prm.mass_of(kind[j]) / rho[j];
+            v * v
+        })
+        .collect();
+    // -p_b/m of each kind, 0 for the kinds that do not move with the transport.
+    let push = [0u32, 1, 2, 3].map(|k| if fluid(k) { -prm.transport_pressure / prm.mass_of(k) } else { 0.0 });
+    out.fill(DVec2::ZERO);
+    nb.sweep(
+        pos,
+        out,
+        |_, _| DVec2::ZERO,
+        |i, j, q| {
+            let g = (v2[i] + v2[j]) * q.dwdr / q.dist * q.r;
+            (push[kind[i] as usize] * g, -push[kind[j] as usize] * g)
+        },
+    );
 }
