@@ -658,6 +658,29 @@ fn shifting_run_matches_cpu() {
 }
 
 #[test]
+fn scheme_runs_match_cpu() {
+    // 200 whole steps of the coarse shear scene in each modern scheme, the
+    // grid sorted every 16 evaluations on its skin (the CPU's default; the
+    // GPU's sorts every evaluation): the transport moves the fluid off the
+    // paper scheme's paths by more than the whole-run bound, and the GPU
+    // follows each scheme's to within it.
+    let steps = 200;
+    let (.., paper) = coarse_shear_on_cpu(&[], steps);
+    for scheme in ["transport-velocity", "edac"] {
+        let ov = [&format!("fluid.scheme=\"{scheme}\"")[..], "resolution.sort_every=16"];
+        let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&ov, steps);
+        let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
+        g.advance(steps).unwrap();
+        let g = g.state().by_id();
+        let dx = scene.dx();
+        let (gap, moved) = (largest_pos_gap(&geo, &g, &c), largest_pos_gap(&geo, &paper, &c));
+        eprintln!("{scheme}: off the paper's by {:.2e} dx, gpu vs cpu {:.2e} dx", moved / dx, gap / dx);
+        assert!(moved > 1e-3 * dx, "{scheme} moved particles by only {moved:e}");
+        assert!(gap < 1e-3 * dx, "{scheme}: gpu vs cpu {:.2e} dx", gap / dx);
+    }
+}
+
+#[test]
 fn shift_velocity_run_matches_cpu() {
     // The same 200 steps with the velocity correction too. It acts on the
     // velocities (it moves positions by under 1e-3 dx here, so they cannot
