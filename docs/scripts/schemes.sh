@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The schemes beside each other (docs/schemes.md): every run of that page,
-# into runs/schemes/. About an hour on two cores; RBC=path to the binary.
+# into runs/schemes/. About two hours on two cores; RBC=path to the binary.
 set -euo pipefail
 RBC=${RBC:-target/release/rbc-sph}
 OUT=${OUT:-runs/schemes}
@@ -10,6 +10,9 @@ run() { local name=$1; shift; "$RBC" run "$@" --frames 0 --out "$OUT/$name" --fo
 # Taylor-Green at Re = 100, 100 x 100: what each scheme costs and gets.
 "$RBC" sweep cases/taylor-green.toml --vary fluid.scheme=paper,transport-velocity,edac \
   --backend cpu --out "$OUT/tg-sweep"
+for s in paper transport-velocity edac; do
+  run "tg-$s" cases/taylor-green.toml --backend cpu --set fluid.scheme=$s
+done
 run tg-edac-gpu cases/taylor-green.toml --backend gpu --set fluid.scheme=edac
 # The exact channel flows, steady, 40 across.
 for f in poiseuille couette; do
@@ -17,6 +20,7 @@ for f in poiseuille couette; do
 done
 # The shear cell: the coarse twin and the default scene.
 for s in paper edac; do run "shear-coarse-$s" cases/shear-coarse.toml --backend cpu --set fluid.scheme=$s; done
+run shear-coarse-transport-velocity cases/shear-coarse.toml --backend cpu --set fluid.scheme=transport-velocity
 run shear-edac cases/shear.toml --backend cpu --set fluid.scheme=edac
 # Every hard case with EDAC.
 "$RBC" validate --hard --backend cpu --set fluid.scheme=edac | tee "$OUT/hard-edac.md"
