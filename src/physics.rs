@@ -135,6 +135,11 @@ pub mod dt_limit {
     pub fn viscous(rho0: f64, h: f64, mu_max: f64) -> f64 {
         0.125 * rho0 * h * h / mu_max
     }
+    /// EDAC's pressure diffusion, the viscous limit's form for `ν_p`:
+    /// `0.125 h² / ν_p` (`fluid.scheme = "edac"`).
+    pub fn pressure_diffusion(h: f64, nu_p: f64) -> f64 {
+        0.125 * h * h / nu_p
+    }
     /// Acoustic (CFL) limit `0.25 h / (c + |v|max)`.
     pub fn acoustic(h: f64, c: f64, v_max: f64) -> f64 {
         0.25 * h / (c + v_max)

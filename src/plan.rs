@@ -341,6 +341,13 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
             dt: dt_limit::acoustic(h, scene.sound_speed, v_max),
         },
     ];
+    let nu_p = crate::params::Params::new(scene).pressure_diffusion;
+    if nu_p > 0.0 {
+        out.push(Limit {
+            name: "pressure_diffusion",
+            dt: dt_limit::pressure_diffusion(h, nu_p),
+        });
+    }
     let g = (scene.body_force[0].powi(2) + scene.body_force[1].powi(2)).sqrt();
     if g > 0.0 {
         out.push(Limit {

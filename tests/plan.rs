@@ -82,6 +82,9 @@ fn a_scheme_builds_only_its_own_stages() {
     }
     assert_eq!(count(&edac, Stage::Eos), 0);
     assert_eq!(edac.stages.last(), Some(&Stage::Correct));
+    // Its pressure diffusion has a limit of its own, and only there.
+    assert!(names(&edac).contains(&"pressure_diffusion"));
+    assert!(!names(&paper).contains(&"pressure_diffusion") && !names(&tvf).contains(&"pressure_diffusion"));
 }
 
 #[test]
