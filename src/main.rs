@@ -336,7 +336,9 @@ fn bench(
             BenchBackends::Gpu => (false, true),
             BenchBackends::Both => (true, true),
         };
-        serde_json::to_value(rbc_sph::bench::throughput(scales, sort_every, cpu, gpu, set)?)?
+        serde_json::to_value(rbc_sph::bench::throughput(
+            scales, sort_every, cpu, gpu, set,
+        )?)?
     };
     if let Some(path) = json {
         rbc_sph::output::write_atomic(&path, serde_json::to_string_pretty(&value)?.as_bytes())?;

@@ -62,7 +62,11 @@ fn scheme_keys_go_with_their_scheme() {
         "fluid.transport_pressure",
         "needs a transport velocity",
     );
-    assert_names("fluid.pressure_diffusion=0.5", "fluid.pressure_diffusion", "is EDAC's");
+    assert_names(
+        "fluid.pressure_diffusion=0.5",
+        "fluid.pressure_diffusion",
+        "is EDAC's",
+    );
     let edac = "fluid.scheme=\"edac\"";
     assert_all_name(
         &[edac, "fluid.shifting=4"],

@@ -30,7 +30,10 @@ fn run_args_with(backend: &str, until: &str, out: &Path, set: &[&str]) -> Vec<St
     .iter()
     .map(|s| s.to_string())
     .chain([out.display().to_string()])
-    .chain(set.iter().flat_map(|s| ["--set".to_string(), s.to_string()]))
+    .chain(
+        set.iter()
+            .flat_map(|s| ["--set".to_string(), s.to_string()]),
+    )
     .collect()
 }
 
@@ -47,7 +50,10 @@ fn kill_and_resume(backend: &str, until: &str) {
 fn kill_and_resume_with(backend: &str, until: &str, set: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    let ok = bin().args(run_args_with(backend, until, &a, set)).output().unwrap();
+    let ok = bin()
+        .args(run_args_with(backend, until, &a, set))
+        .output()
+        .unwrap();
     assert!(
         ok.status.success(),
         "{}",

@@ -376,8 +376,28 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
     // the mean taken out in EDAC, added to what is in `a`), at the state's
     // own velocities, on the hostile input.
     for (scheme, stages) in [
-        ("transport-velocity", ["sort", "density", "eos", "wall_pressure", "transport", "pressure"]),
-        ("edac", ["sort", "density", "wall_pressure", "edac", "transport", "pressure"]),
+        (
+            "transport-velocity",
+            [
+                "sort",
+                "density",
+                "eos",
+                "wall_pressure",
+                "transport",
+                "pressure",
+            ],
+        ),
+        (
+            "edac",
+            [
+                "sort",
+                "density",
+                "wall_pressure",
+                "edac",
+                "transport",
+                "pressure",
+            ],
+        ),
     ] {
         let (scene, s0, rings) = transported_scene(scheme);
         let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
@@ -391,7 +411,9 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
         let n = s.len();
         let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
         if plan.edac {
-            edac::edac(&nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg);
+            edac::edac(
+                &nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg,
+            );
         }
         let mut ab = vec![DVec2::ZERO; n];
         transport::transport(&nb, &s.pos, &s.rho, &s.kind, &prm, &mut ab);
@@ -403,7 +425,18 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
         };
         let mut acc = vec![DVec2::ZERO; n];
         let bonds = rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion);
-        pressure::pressure(&nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, Some(t), &mut acc);
+        pressure::pressure(
+            &nb,
+            &s.pos,
+            &s.rho,
+            &s.p,
+            &s.kind,
+            &s.id,
+            &bonds,
+            &prm,
+            Some(t),
+            &mut acc,
+        );
         gpu.run_stages(&stages);
         let (gacc, gab, _, gp) = gpu.read_fields();
         let e = rel_err(&gp.iter().map(|&x| x as f64).collect::<Vec<_>>(), &s.p);
@@ -412,7 +445,10 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
         let e = rel_err(&flat2(&gab), &flat2d(&ab));
         assert!(e < 10.0 * TOL, "{scheme}: transport: {e:e}");
         let moved = |k: Kind| (0..n).any(|i| s.kind[i] == k as u32 && ab[i] != DVec2::ZERO);
-        assert!(moved(Kind::Plasma), "{scheme}: plasma round the hole must be pushed");
+        assert!(
+            moved(Kind::Plasma),
+            "{scheme}: plasma round the hole must be pushed"
+        );
         assert!(
             !moved(Kind::Membrane) && !moved(Kind::Wall),
             "{scheme}: membrane nodes and walls move with their own velocity"
@@ -444,7 +480,9 @@ fn midpoint_step_matches_its_cpu_twin() {
     wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
     let n = s.len();
     let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
-    edac::edac(&nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg);
+    edac::edac(
+        &nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg,
+    );
     let mut ab = vec![DVec2::ZERO; n];
     transport::transport(&nb, &s.pos, &s.rho, &s.kind, &prm, &mut ab);
     let mut ghost = vec![DVec2::ZERO; n];
@@ -458,16 +496,40 @@ fn midpoint_step_matches_its_cpu_twin() {
         p_avg: Some(&avg),
     };
     let bonds = rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion);
-    pressure::pressure(&nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, Some(t), &mut acc);
+    pressure::pressure(
+        &nb,
+        &s.pos,
+        &s.rho,
+        &s.p,
+        &s.kind,
+        &s.id,
+        &bonds,
+        &prm,
+        Some(t),
+        &mut acc,
+    );
     // One evaluation in the Plan's order (`transport` takes `ghost` over
     // from the wall velocities once `viscosity` has read them).
     let mut gpu = gpu;
-    let stages = ["sort", "density", "wall_velocity", "wall_pressure", "viscosity", "edac", "transport", "pressure"];
+    let stages = [
+        "sort",
+        "density",
+        "wall_velocity",
+        "wall_pressure",
+        "viscosity",
+        "edac",
+        "transport",
+        "pressure",
+    ];
     let at: Vec<usize> = stages
         .iter()
         .map(|n| plan.stages.iter().position(|s| s.name() == *n).unwrap())
         .collect();
-    assert!(at.windows(2).all(|w| w[0] < w[1]), "the Plan's order: {:?}", plan.stages);
+    assert!(
+        at.windows(2).all(|w| w[0] < w[1]),
+        "the Plan's order: {:?}",
+        plan.stages
+    );
     gpu.run_stages(&stages);
     let (gacc, _, _, _) = gpu.read_fields();
     let e = rel_err(&flat2(&gacc), &flat2d(&acc));
@@ -491,7 +553,10 @@ fn midpoint_step_matches_its_cpu_twin() {
         let worst = (0..n)
             .map(|i| geo.delta(st.pos[i], s.pos[i]).length())
             .fold(0.0, f64::max);
-        assert!(worst <= ulp, "{stage}: positions differ by {worst:e} (> {ulp:e})");
+        assert!(
+            worst <= ulp,
+            "{stage}: positions differ by {worst:e} (> {ulp:e})"
+        );
         let e = rel_err(&flat2d(&st.vel), &flat2d(&s.vel));
         assert!(e < TOL, "{stage}: velocities: {e:e}");
         let e = rel_err(&st.p, &s.p);
@@ -667,15 +732,28 @@ fn scheme_runs_match_cpu() {
     let steps = 200;
     let (.., paper) = coarse_shear_on_cpu(&[], steps);
     for scheme in ["transport-velocity", "edac"] {
-        let ov = [&format!("fluid.scheme=\"{scheme}\"")[..], "resolution.sort_every=16"];
+        let ov = [
+            &format!("fluid.scheme=\"{scheme}\"")[..],
+            "resolution.sort_every=16",
+        ];
         let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&ov, steps);
         let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
         g.advance(steps).unwrap();
         let g = g.state().by_id();
         let dx = scene.dx();
-        let (gap, moved) = (largest_pos_gap(&geo, &g, &c), largest_pos_gap(&geo, &paper, &c));
-        eprintln!("{scheme}: off the paper's by {:.2e} dx, gpu vs cpu {:.2e} dx", moved / dx, gap / dx);
-        assert!(moved > 1e-3 * dx, "{scheme} moved particles by only {moved:e}");
+        let (gap, moved) = (
+            largest_pos_gap(&geo, &g, &c),
+            largest_pos_gap(&geo, &paper, &c),
+        );
+        eprintln!(
+            "{scheme}: off the paper's by {:.2e} dx, gpu vs cpu {:.2e} dx",
+            moved / dx,
+            gap / dx
+        );
+        assert!(
+            moved > 1e-3 * dx,
+            "{scheme} moved particles by only {moved:e}"
+        );
         assert!(gap < 1e-3 * dx, "{scheme}: gpu vs cpu {:.2e} dx", gap / dx);
     }
 }

@@ -65,7 +65,10 @@ fn a_scheme_builds_only_its_own_stages() {
     // The paper's scheme: neither the transport nor EDAC's pressure.
     let paper = plan_of(shear, &[]);
     assert!(!paper.transport && !paper.edac);
-    assert_eq!(count(&paper, Stage::Transport) + count(&paper, Stage::Edac), 0);
+    assert_eq!(
+        count(&paper, Stage::Transport) + count(&paper, Stage::Edac),
+        0
+    );
     // The transport velocity in the paper's two-step scheme: once, before
     // the pressure at r̃; the EOS kept; no artificial stress.
     let tvf = plan_of(shear, &["fluid.scheme=\"transport-velocity\""]);
@@ -77,14 +80,27 @@ fn a_scheme_builds_only_its_own_stages() {
     // EDAC: the midpoint step evaluates every rate twice, with EDAC's
     // pressure in place of the EOS.
     let edac = plan_of(shear, &["fluid.scheme=\"edac\""]);
-    for s in [Stage::Viscosity, Stage::Skalak, Stage::Edac, Stage::Transport, Stage::Pressure] {
-        assert_eq!(count(&edac, s), 2, "{s:?} in each half of the midpoint step");
+    for s in [
+        Stage::Viscosity,
+        Stage::Skalak,
+        Stage::Edac,
+        Stage::Transport,
+        Stage::Pressure,
+    ] {
+        assert_eq!(
+            count(&edac, s),
+            2,
+            "{s:?} in each half of the midpoint step"
+        );
     }
     assert_eq!(count(&edac, Stage::Eos), 0);
     assert_eq!(edac.stages.last(), Some(&Stage::Correct));
     // Its pressure diffusion has a limit of its own, and only there.
     assert!(names(&edac).contains(&"pressure_diffusion"));
-    assert!(!names(&paper).contains(&"pressure_diffusion") && !names(&tvf).contains(&"pressure_diffusion"));
+    assert!(
+        !names(&paper).contains(&"pressure_diffusion")
+            && !names(&tvf).contains(&"pressure_diffusion")
+    );
 }
 
 #[test]

@@ -53,8 +53,8 @@ pub fn edac(
             let grad = q.dwdr / q.dist * q.r;
             let flow = c2 * (vel[i] - vel[j]).dot(grad);
             let eta = 2.0 * prm.pressure_diffusion * rho[i] * rho[j] / (rho[i] + rho[j]);
-            let lap = (v2[i] + v2[j]) * eta * (p[i] - p[j]) * q.dwdr * q.dist
-                / (q.dist * q.dist + eta2);
+            let lap =
+                (v2[i] + v2[j]) * eta * (p[i] - p[j]) * q.dwdr * q.dist / (q.dist * q.dist + eta2);
             let on_i = rho[i] / rho[j] * m(j) * flow + lap / m(i);
             let on_j = rho[j] / rho[i] * m(i) * flow - lap / m(j);
             (dvec3(on_i, p[j], 1.0), dvec3(on_j, p[i], 1.0))

@@ -279,7 +279,9 @@ impl CpuBackend {
             Stage::Edac => self.timed(stage, |b| {
                 let s = &b.s;
                 let (rate, avg) = (&mut b.p_rate, &mut b.p_avg);
-                edac::edac(&b.nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &b.prm, rate, avg);
+                edac::edac(
+                    &b.nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &b.prm, rate, avg,
+                );
             }),
             Stage::WallPressure => self.timed(stage, |b| {
                 wall::wall_pressure(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)

@@ -39,7 +39,13 @@ pub fn transport(
         })
         .collect();
     // -p_b/m of each kind, 0 for the kinds that do not move with the transport.
-    let push = [0u32, 1, 2, 3].map(|k| if fluid(k) { -prm.transport_pressure / prm.mass_of(k) } else { 0.0 });
+    let push = [0u32, 1, 2, 3].map(|k| {
+        if fluid(k) {
+            -prm.transport_pressure / prm.mass_of(k)
+        } else {
+            0.0
+        }
+    });
     out.fill(DVec2::ZERO);
     nb.sweep(
         pos,

@@ -853,7 +853,8 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
     let tvf = f.scheme.transports();
     if let Some(pb) = f.transport_pressure {
         if !tvf {
-            let m = "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
+            let m =
+                "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
             return Err(bad("fluid.transport_pressure", m.to_string()));
         }
         finite_positive(pb).map_err(|m| bad("fluid.transport_pressure", m))?;

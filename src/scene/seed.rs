@@ -461,7 +461,10 @@ fn initial_pressure(scene: &Scene, p: DVec2) -> f64 {
     match &scene.file.flow {
         Flow::TaylorGreen { amplitude } => {
             let rho0 = scene.file.fluid.density;
-            let (cx, cy) = ((4.0 * PI * p.x / d.length).cos(), (4.0 * PI * p.y / d.height).cos());
+            let (cx, cy) = (
+                (4.0 * PI * p.x / d.length).cos(),
+                (4.0 * PI * p.y / d.height).cos(),
+            );
             -0.25 * rho0 * amplitude * amplitude * (cx + cy)
         }
         _ => 0.0,
