@@ -232,21 +232,29 @@ struct On {
     shifting: bool,
 }
 
+/// `s` onto the stages when its effect `c` is on.
+fn when(st: &mut Vec<Stage>, c: bool, s: Stage) {
+    if c {
+        st.push(s)
+    }
+}
+
+/// The forces evaluated with the velocities: viscosity, then the body force
+/// and the membrane's where the scene has them.
+fn forces(st: &mut Vec<Stage>, on: On) {
+    st.push(Stage::Viscosity);
+    when(st, on.body, Stage::BodyForce);
+    when(st, on.membrane, Stage::Skalak);
+    when(st, on.bending, Stage::Bending);
+}
+
 /// The paper's two-step scheme (§2.4): viscosity, body force and membrane at
 /// `r(t)` → predictor, then density, EOS and pressure at `r̃` → corrector;
 /// with `transport`, the transport velocity's offset before the pressure.
 fn paper_stages(on: On, transport: bool) -> Vec<Stage> {
     let mut st = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
-    let when = |st: &mut Vec<Stage>, c: bool, s: Stage| {
-        if c {
-            st.push(s)
-        }
-    };
     when(&mut st, on.walls, Stage::WallVelocity);
-    st.push(Stage::Viscosity);
-    when(&mut st, on.body, Stage::BodyForce);
-    when(&mut st, on.membrane, Stage::Skalak);
-    when(&mut st, on.bending, Stage::Bending);
+    forces(&mut st, on);
     st.extend([
         Stage::Predict,
         Stage::Sort,
@@ -268,17 +276,9 @@ fn paper_stages(on: On, transport: bool) -> Vec<Stage> {
 /// the whole step from `t` with them (`correct`).
 fn midpoint_stages(on: On) -> Vec<Stage> {
     let mut eval = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
-    let when = |st: &mut Vec<Stage>, c: bool, s: Stage| {
-        if c {
-            st.push(s)
-        }
-    };
     when(&mut eval, on.walls, Stage::WallVelocity);
     when(&mut eval, on.walls, Stage::WallPressure);
-    eval.push(Stage::Viscosity);
-    when(&mut eval, on.body, Stage::BodyForce);
-    when(&mut eval, on.membrane, Stage::Skalak);
-    when(&mut eval, on.bending, Stage::Bending);
+    forces(&mut eval, on);
     eval.extend([Stage::Edac, Stage::Transport, Stage::Pressure]);
     let mut st = eval.clone();
     st.push(Stage::Predict);

@@ -39,10 +39,7 @@ pub fn edac(
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
     let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
     let m = |i: usize| mass[kind[i] as usize];
-    let v2: Vec<f64> = (0..rho.len())
-        .into_par_iter()
-        .map(|j| (m(j) / rho[j]).powi(2))
-        .collect();
+    let v2 = super::volumes_squared(rho, kind, prm);
     // Per particle: (ṗ, Σ p_j, count) over its neighbours and itself.
     let mut sums = vec![DVec3::ZERO; rho.len()];
     nb.sweep(

@@ -393,6 +393,16 @@ impl CpuBackend {
     }
 }
 
+/// Each particle's `V² = (m/ρ)²` (the transport-velocity and EDAC pair
+/// weights `V_i² + V_j²`).
+pub fn volumes_squared(rho: &[f64], kind: &[u32], prm: &Params) -> Vec<f64> {
+    use rayon::prelude::*;
+    (0..rho.len())
+        .into_par_iter()
+        .map(|j| (prm.mass_of(kind[j]) / rho[j]).powi(2))
+        .collect()
+}
+
 /// Per membrane id, the ids of the ring neighbours (`k` each side, 0-2) that
 /// exert no pressure on it (`u32::MAX` pads); `fluid.bond_exclusion`.
 pub fn bonds_of(rings: &[Ring], k: u32) -> Vec<[u32; 4]> {

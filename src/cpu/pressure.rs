@@ -104,7 +104,7 @@ pub fn pressure(
     }
     if let Some(t) = transported {
         let skip = |i: usize, j: usize| (kind[i] == wall && kind[j] == wall) || bonded(i, j);
-        return transport_form(nb, pos, rho, p, kind, &mass, t, skip, acc);
+        return transport_form(nb, pos, rho, p, kind, prm, t, skip, acc);
     }
     // Each particle's `p/ρ²` and `R`, once per particle instead of once per pair.
     let (pr, ar): (Vec<f64>, Vec<f64>) = p
@@ -139,20 +139,14 @@ fn transport_form(
     rho: &[f64],
     p: &[f64],
     kind: &[u32],
-    mass: &[f64; 4],
+    prm: &Params,
     t: Transported,
     skip: impl Fn(usize, usize) -> bool + Sync,
     acc: &mut [DVec2],
 ) {
     let wall = Kind::Wall as u32;
-    // Per particle: `V²`, `ρ v` and `v̂ - v`.
-    let v2: Vec<f64> = (0..rho.len())
-        .into_par_iter()
-        .map(|j| {
-            let v = mass[kind[j] as usize] / rho[j];
-            v * v
-        })
-        .collect();
+    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
+    let v2 = super::volumes_squared(rho, kind, prm);
     let half = 0.5 * t.dt;
     nb.sweep(
         pos,

@@ -17,7 +17,6 @@
 use super::grid::Neighbors;
 use crate::params::Params;
 use crate::state::{DVec2, Kind};
-use rayon::prelude::*;
 
 /// The background acceleration `a^b_i` of every fluid particle (zero for
 /// membrane nodes and walls). Each pair once ([`Neighbors::sweep`]): the
@@ -31,13 +30,7 @@ pub fn transport(
     out: &mut [DVec2],
 ) {
     let fluid = |k: u32| k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32;
-    let v2: Vec<f64> = (0..rho.len())
-        .into_par_iter()
-        .map(|j| {
-            let v = prm.mass_of(kind[j]) / rho[j];
-            v * v
-        })
-        .collect();
+    let v2 = super::volumes_squared(rho, kind, prm);
     // -p_b/m of each kind, 0 for the kinds that do not move with the transport.
     let push = [0u32, 1, 2, 3].map(|k| {
         if fluid(k) {

@@ -175,9 +175,6 @@ const B_SKIN_GUARD: usize = 30;
 const B_P_RATE: usize = 31;
 const B_P_AVG: usize = 32;
 
-/// The stages of each half of the step (docs/physics.md §3), in order: at r(t)
-/// up to the predictor, at r̃ up to the corrector, each after a sort. Only
-/// those the Plan has get a pipeline and a dispatch.
 /// The stage groups of a step: after each sort, and the two evaluations.
 /// The evaluations end with the next sort's cell keys (`…Keys`) when a sort
 /// follows them, else without (`resolution.sort_every > 1`).
@@ -620,7 +617,7 @@ impl GpuBackend {
         }
         self.steps_left.set(self.steps_left.get() - 1);
         if !self.plan.walls {
-            self.copy(enc, self.buffer(B_VEL), self.buffer(B_GHOST), None);
+            self.ghost_from_velocities(enc);
         }
         // Evaluation at r̃: density, pressure → corrector. With one sort per
         // evaluation, one sorts here too; else the next step's first may, and
@@ -633,14 +630,14 @@ impl GpuBackend {
             self.keys_fresh.set(true);
             self.encode_sort_with(enc, timed);
             if ghost_again {
-                self.copy(enc, self.buffer(B_VEL), self.buffer(B_GHOST), None);
+                self.ghost_from_velocities(enc);
             }
             self.group(enc, "rbc.corrector", Group::CorrectorKeys, timed);
             self.keys_fresh.set(true);
         } else {
             self.group(enc, "rbc.predictor", Group::Predictor, timed);
             if ghost_again {
-                self.copy(enc, self.buffer(B_VEL), self.buffer(B_GHOST), None);
+                self.ghost_from_velocities(enc);
             }
             if self.steps_left.get() == 0 || last {
                 self.group(enc, "rbc.corrector", Group::CorrectorKeys, timed);
@@ -649,6 +646,12 @@ impl GpuBackend {
                 self.group(enc, "rbc.corrector", Group::Corrector, timed);
             }
         }
+    }
+
+    /// Without walls the viscosity reads the velocities from `ghost`, as the
+    /// CPU's stage does: copy them there before an evaluation that has it.
+    fn ghost_from_velocities(&self, enc: &mut wgpu::CommandEncoder) {
+        self.copy(enc, self.buffer(B_VEL), self.buffer(B_GHOST), None);
     }
 
     /// A group's stages with their item counts, then the next sort's keys
