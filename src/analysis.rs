@@ -38,15 +38,17 @@ pub fn couette_exact(y: f64, t: f64, v0: f64, l: f64, nu: f64) -> f64 {
 /// The exact velocity of a validation flow at `(x, y, t)`, with its reference speed;
 /// `None` for flows without one.
 pub fn exact_velocity(scene: &Scene, p: DVec2, t: f64) -> Option<(DVec2, f64)> {
-    let l = scene.file.domain.height;
     let nu = scene.nu();
+    // The channel's walls: y = 0 and the height, or a drawn straight channel's.
+    let gap = scene.gap;
+    let (y0, l) = gap.map_or((0.0, 0.0), |[a, b]| (a, b - a));
     match scene.file.flow {
-        Flow::Poiseuille { body_force } => Some((
-            dvec2(poiseuille_exact(p[1], t, body_force, l, nu), 0.0),
+        Flow::Poiseuille { body_force } if gap.is_some() => Some((
+            dvec2(poiseuille_exact(p[1] - y0, t, body_force, l, nu), 0.0),
             body_force * l * l / (8.0 * nu),
         )),
-        Flow::Couette { wall_velocity } => Some((
-            dvec2(couette_exact(p[1], t, wall_velocity, l, nu), 0.0),
+        Flow::Couette { wall_velocity } if gap.is_some() => Some((
+            dvec2(couette_exact(p[1] - y0, t, wall_velocity, l, nu), 0.0),
             wall_velocity,
         )),
         Flow::TaylorGreen { amplitude } => {
@@ -62,7 +64,7 @@ pub fn exact_velocity(scene: &Scene, p: DVec2, t: f64) -> Option<(DVec2, f64)> {
 
 /// The viscous time `L²/ν` of a channel flow (the start-up profiles are sampled in it).
 pub fn viscous_time(scene: &Scene) -> f64 {
-    let l = scene.file.domain.height;
+    let l = scene.gap.map_or(scene.file.domain.height, |[a, b]| b - a);
     l * l / scene.nu()
 }
 
@@ -149,10 +151,7 @@ pub fn flow_metrics(scene: &Scene, geo: &Geometry, s: &State) -> FlowMetrics {
         let tol = WALL_PENETRATION_DX * scene.dx();
         let outside_y = !geo.periodic_y && (p[1] < -tol || p[1] > geo.height + tol);
         let outside_x = !geo.periodic_x && (p[0] < -tol || p[0] > geo.length + tol);
-        let in_block = scene.file.walls.block.iter().any(|b| {
-            p[0] > b.x0 + tol && p[0] < b.x1 - tol && p[1] > b.y0 + tol && p[1] < b.y1 - tol
-        });
-        if outside_x || outside_y || in_block {
+        if outside_x || outside_y || scene.solid.deep(p, tol) {
             m.wall_crossings += 1;
         }
         if let Some((ve, vref)) = exact_velocity(scene, p, s.time) {

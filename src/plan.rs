@@ -148,7 +148,7 @@ pub struct Plan {
 impl Plan {
     /// The Plan of a scene for its current state (Δt uses the current speed and strain).
     pub fn new(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> Plan {
-        let walls = scene.wall_layers > 0;
+        let walls = scene.has_walls();
         let g = scene.body_force;
         let body = g[0] != 0.0 || g[1] != 0.0;
         let membrane = !rings.is_empty();

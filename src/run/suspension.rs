@@ -167,7 +167,7 @@ pub fn measure(
     };
     let bins = file.suspension.as_ref().map_or(20, |s| s.profile_bins) as usize;
     SuspensionRow {
-        tube_hematocrit: areas.iter().sum::<f64>() / fluid_area(file),
+        tube_hematocrit: areas.iter().sum::<f64>() / fluid_area(file, scene.raster.as_ref()),
         discharge_hematocrit: areas.iter().zip(&u_cells).map(|(a, u)| a * u).sum::<f64>() / flux,
         flow_rate,
         relative_viscosity,

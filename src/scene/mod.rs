@@ -7,6 +7,7 @@
 
 pub mod seed;
 pub mod suspension;
+pub mod walls;
 
 use crate::error::{Error, Result};
 use crate::physics;
@@ -250,6 +251,15 @@ pub struct Walls {
     /// Extra solid rectangles inside the box, e.g. a contraction.
     #[serde(default)]
     pub block: Vec<Block>,
+    /// Solid polygons inside the box ([`walls::Polygon`]).
+    #[serde(default)]
+    pub polygon: Vec<walls::Polygon>,
+    /// A PNG laid over the fluid box, dark pixels solid (the path relative
+    /// to the scene file); its pixels `pixel` a wide, so that it covers
+    /// `domain.length × domain.height` exactly.
+    pub mask: Option<String>,
+    /// The mask's pixel size, in `a`.
+    pub pixel: Option<f64>,
 }
 
 /// An axis-aligned solid rectangle `[x0, x1] × [y0, y1]` in `a`.
@@ -431,6 +441,17 @@ pub struct Scene {
     pub wall_layers: u32,
     /// Membrane moduli `(E_S, E_D, E_B)` in reduced units, when there are cells.
     pub moduli: Option<Moduli>,
+    /// Where the solid is inside the box (blocks, polygons, the mask).
+    #[serde(skip)]
+    pub solid: walls::Solid,
+    /// The box's lattice sites open or solid, where the walls are drawn (a
+    /// mask or polygons).
+    #[serde(skip)]
+    pub raster: Option<walls::Raster>,
+    /// The channel's walls `[y0, y1]` that the exact flows are taken
+    /// between: `[0, height]`, or a drawn straight channel's; `None` where
+    /// drawn walls make no straight channel.
+    pub gap: Option<[f64; 2]>,
 }
 
 /// Membrane moduli in reduced units (docs/physics.md §1).
@@ -512,16 +533,26 @@ impl Scene {
             reason,
         };
         check_resolution(&file, &bad)?;
-        let file = suspension::place(file, source)?;
+        let h = file.resolution.h_over_dx * file.resolution.dx;
+        let solid = walls::Solid::new(&file, source)?;
+        let raster = solid.drawn().then(|| walls::Raster::new(&file, &solid));
+        if let Some(r) = &raster {
+            walls::check(r, h, &bad)?;
+        }
+        let gap = match &raster {
+            None => Some([0.0, file.domain.height]),
+            Some(r) => r.straight_gap(),
+        };
+        let file = suspension::place(file, source, &solid, raster.as_ref())?;
         let (r, f) = (&file.resolution, &file.fluid);
         check_fluid(f, &bad)?;
-        let h = r.h_over_dx * r.dx;
         let walls_needed = !file.domain.periodic_x || !file.domain.periodic_y;
         let wall_layers = check_walls(&file, h, walls_needed, &bad)?;
         let rho0 = f.density;
-        let velocity_scale = flow_scale(&file, &bad)?;
+        let velocity_scale = flow_scale(&file, solid.drawn(), &bad)?;
         let mu_plasma = plasma_viscosity(f, velocity_scale, &bad)?;
-        let (body_force, wall_velocity, velocity_max) = drive(&file, mu_plasma / rho0, &bad)?;
+        let (body_force, wall_velocity, velocity_max) =
+            drive(&file, raster.as_ref(), mu_plasma / rho0, &bad)?;
         let velocity_scale = if velocity_scale == 0.0 {
             velocity_max
         } else {
@@ -552,6 +583,9 @@ impl Scene {
             wall_layers: if walls_needed { wall_layers } else { 0 },
             moduli,
             file,
+            solid,
+            raster,
+            gap,
         };
         seed::check_cells(&scene)?;
         let mut scene = scene;
@@ -565,6 +599,12 @@ impl Scene {
             scene.membrane_mass = rho0 * scene.dx() * per / nodes;
         }
         Ok(scene)
+    }
+
+    /// Whether the scene has wall particles: the channel's own layers, or
+    /// drawn walls.
+    pub fn has_walls(&self) -> bool {
+        self.wall_layers > 0 || self.solid.drawn()
     }
 
     /// Mass of a particle of kind `k`.
@@ -907,7 +947,7 @@ fn check_walls(file: &SceneFile, h: f64, walls_needed: bool, bad: Bad) -> Result
 
 /// The flow's velocity scale `U` (0 where only the viscosity sets it:
 /// Poiseuille), with the walls its flow needs.
-fn flow_scale(file: &SceneFile, bad: Bad) -> Result<f64> {
+fn flow_scale(file: &SceneFile, drawn: bool, bad: Bad) -> Result<f64> {
     let d = &file.domain;
     let (velocity_scale, needs_walls) = match &file.flow {
         Flow::Shear { shear_rate, drift } => {
@@ -944,10 +984,10 @@ fn flow_scale(file: &SceneFile, bad: Bad) -> Result<f64> {
             (*velocity_scale, true)
         }
     };
-    if needs_walls && d.periodic_y {
+    if needs_walls && d.periodic_y && !drawn {
         return Err(bad(
             "domain.periodic_y",
-            "this flow needs top and bottom walls; set periodic_y = false".into(),
+            "this flow needs top and bottom walls; set periodic_y = false or draw them (walls.mask, walls.polygon)".into(),
         ));
     }
     if !(needs_walls || d.periodic_x && d.periodic_y) {
@@ -996,9 +1036,19 @@ fn plasma_viscosity(f: &Fluid, velocity_scale: f64, bad: Bad) -> Result<f64> {
 
 /// The flow's drive: body force, the walls' velocities (bottom, top) and
 /// the largest speed the flow reaches.
-fn drive(file: &SceneFile, nu: f64, bad: Bad) -> Result<([f64; 2], [f64; 2], f64)> {
+fn drive(
+    file: &SceneFile,
+    raster: Option<&walls::Raster>,
+    nu: f64,
+    bad: Bad,
+) -> Result<([f64; 2], [f64; 2], f64)> {
     let (d, r) = (&file.domain, &file.resolution);
     let hgap = d.height;
+    if let (Some(raster), Flow::Channel { mean_velocity }) = (raster, &file.flow) {
+        return drawn_channel(raster, *mean_velocity, nu, bad);
+    }
+    // Poiseuille's peak speed: in the widest open run where walls are drawn.
+    let open = raster.map_or(hgap, |r| r.widest_run());
     Ok(match &file.flow {
         Flow::Shear { shear_rate, drift } => {
             // U is the walls' speed relative to the flow's mean: the
@@ -1045,12 +1095,49 @@ fn drive(file: &SceneFile, nu: f64, bad: Bad) -> Result<([f64; 2], [f64; 2], f64
         Flow::Poiseuille { body_force } => (
             [*body_force, 0.0],
             [0.0, 0.0],
-            body_force * hgap * hgap / (8.0 * nu),
+            body_force * open * open / (8.0 * nu),
         ),
         Flow::Couette { wall_velocity } => ([0.0, 0.0], [0.0, *wall_velocity], *wall_velocity),
         Flow::TaylorGreen { amplitude } => ([0.0, 0.0], [0.0, 0.0], *amplitude),
         Flow::Rest { gravity, .. } => ([0.0, -gravity], [0.0, 0.0], 0.0),
     })
+}
+
+/// The drive of a channel flow through drawn walls, by lubrication: each
+/// column's open runs carry `Q = g Σ w³ / (12 ν)` together, so
+/// `g = 12 ν Q ⟨1 / Σ w³⟩` over the columns, with `Q = U_m W` (`U_m` the
+/// mean velocity where the columns are most open, `W` that open width); the
+/// largest speed `g w² / (8 ν)` in the widest run.
+fn drawn_channel(
+    raster: &walls::Raster,
+    mean_velocity: f64,
+    nu: f64,
+    bad: Bad,
+) -> Result<([f64; 2], [f64; 2], f64)> {
+    let dx = raster.dx;
+    let mut inv3 = 0.0;
+    let mut widest: f64 = 0.0;
+    for i in 0..raster.n[0] {
+        let widths: Vec<f64> = raster
+            .column_runs(i)
+            .iter()
+            .map(|&(a, b)| (b - a) as f64 * dx)
+            .collect();
+        let cubes: f64 = widths.iter().map(|w| w.powi(3)).sum();
+        if widths.iter().all(|&w| w <= 2.0 * dx) {
+            let x = (i as f64 + 0.5) * dx;
+            return Err(bad(
+                "walls",
+                format!("the channel is closed near x = {x:.3}"),
+            ));
+        }
+        inv3 += 1.0 / cubes;
+        widest = widest.max(widths.iter().sum());
+    }
+    inv3 /= raster.n[0] as f64;
+    let g = 12.0 * nu * mean_velocity * widest * inv3;
+    let run = raster.widest_run();
+    Ok(([g, 0.0], [0.0, 0.0], g * run * run / (8.0 * nu)))
 }
 
 /// The membrane groups, from `[membrane]` or `[si]`, and the moduli they give.

@@ -135,16 +135,6 @@ pub fn distance_to_polygon(poly: &[DVec2], p: DVec2) -> f64 {
     best
 }
 
-/// Whether a lattice point lies in a solid block.
-fn in_block(scene: &Scene, p: DVec2) -> bool {
-    scene
-        .file
-        .walls
-        .block
-        .iter()
-        .any(|b| p[0] > b.x0 && p[0] < b.x1 && p[1] > b.y0 && p[1] < b.y1)
-}
-
 /// Check that cells fit: inside the fluid, clear of walls, blocks and each other,
 /// and that the membrane spacing `l0` is within the kernel support.
 pub fn check_cells(scene: &Scene) -> Result<()> {
@@ -206,19 +196,10 @@ pub fn check_cells(scene: &Scene) -> Result<()> {
                 ));
             }
             let q = geo.wrap(*p);
-            let near_block = scene.file.walls.block.iter().any(|b| {
-                q[0] > b.x0 - margin
-                    && q[0] < b.x1 + margin
-                    && q[1] > b.y0 - margin
-                    && q[1] < b.y1 + margin
-            });
-            if near_block {
+            if scene.solid.near(q, margin) {
                 return Err(scene.error(
                     &key("center"),
-                    format!(
-                        "the cell overlaps a wall block at ({:.3}, {:.3})",
-                        q[0], q[1]
-                    ),
+                    format!("the cell overlaps a wall at ({:.3}, {:.3})", q[0], q[1]),
                 ));
             }
         }
@@ -358,8 +339,16 @@ fn lattice(
         for i in ix0..ix1 {
             let p = dvec2((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
             let in_fluid_box = (0..nx).contains(&i) && (0..ny).contains(&j);
-            if !in_fluid_box || in_block(scene, p) {
-                walls.push(p);
+            if !in_fluid_box || scene.solid.contains(p) {
+                // Drawn walls keep the sites within the kernel's reach of the fluid.
+                let reach = 2.0 * scene.h;
+                if scene
+                    .raster
+                    .as_ref()
+                    .is_none_or(|r| r.near_fluid(i, j, reach))
+                {
+                    walls.push(p);
+                }
                 continue;
             }
             let mut site = Site {
@@ -432,7 +421,7 @@ fn initial_velocity(scene: &Scene, p: DVec2, kind: u32) -> DVec2 {
     let [ub, ut] = scene.wall_velocity;
     let (DVec2 { x, y }, h) = (p, d.height);
     if kind == Kind::Wall as u32 {
-        return if in_block(scene, p) || (y > 0.0 && y < h) {
+        return if scene.solid.contains(p) || (y > 0.0 && y < h) {
             DVec2::ZERO
         } else if y < 0.0 {
             dvec2(ub, 0.0)

@@ -6,9 +6,10 @@
 //! per-cell metrics treat them as any other cells.
 
 use super::seed::{distance_to_polygon, inside, perimeter_area, ring_nodes};
+use super::walls::{Raster, Solid};
 use super::{one, CellSpec, SceneFile, Shape};
 use crate::error::{Error, Result};
-use crate::state::DVec2;
+use crate::state::{dvec2, DVec2};
 use rand::Rng;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -110,7 +111,12 @@ pub const MAX_HEMATOCRIT: f64 = 0.6;
 
 /// Place the suspension's cells into `file.cell` (a scene without
 /// `[suspension]` is returned as it is).
-pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
+pub fn place(
+    mut file: SceneFile,
+    source: &str,
+    solid: &Solid,
+    raster: Option<&Raster>,
+) -> Result<SceneFile> {
     let Some(s) = file.suspension.clone() else {
         return Ok(file);
     };
@@ -135,7 +141,7 @@ pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
         shear_scale: 1.0,
     };
     let cell_area = perimeter_area(&ring_nodes(&proto)).1;
-    let fluid_area = fluid_area(&file);
+    let fluid_area = fluid_area(&file, raster);
     let count = (s.hematocrit * fluid_area / cell_area).round() as usize;
     if count == 0 {
         let one = cell_area / fluid_area;
@@ -148,11 +154,11 @@ pub fn place(mut file: SceneFile, source: &str) -> Result<SceneFile> {
         ));
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed);
-    let box_ = Box2::of(&file);
+    let box_ = Box2::of(&file, solid);
     let mut placed = match s.placement {
-        Placement::Random => random(&s, &file, &box_, (&proto, count), &mut rng)
+        Placement::Random => random(&s, &box_, (&proto, count), &mut rng)
             .map_err(|n| packing(&s, n, count, cell_area / fluid_area, &bad))?,
-        Placement::Lattice => lattice(&s, &file, &box_, (&proto, count), &mut rng)
+        Placement::Lattice => lattice(&s, &box_, (&proto, count), &mut rng)
             .map_err(|n| packing(&s, n, count, cell_area / fluid_area, &bad))?,
     };
     for k in stiffened(&placed, s.stiff_fraction, file.domain.height) {
@@ -208,7 +214,6 @@ fn packing(
 /// Random sequential addition; `Err(placed)` when a cell finds no room.
 fn random(
     s: &Suspension,
-    file: &SceneFile,
     box_: &Box2,
     (proto, count): (&CellSpec, usize),
     rng: &mut impl Rng,
@@ -223,8 +228,7 @@ fn random(
             ];
             spec.angle_deg = (rng.random::<f64>() - 0.5) * s.angle_spread_deg;
             let nodes = ring_nodes(&spec);
-            box_.fits(file, &nodes, &placed, s.gap)
-                .then_some((spec, nodes))
+            box_.fits(&nodes, &placed, s.gap).then_some((spec, nodes))
         });
         placed.push(found.ok_or(placed.len())?);
     }
@@ -237,7 +241,6 @@ fn random(
 /// taken in a random order; `Err(sites)` when it has too few.
 fn lattice(
     s: &Suspension,
-    file: &SceneFile,
     box_: &Box2,
     (proto, count): (&CellSpec, usize),
     rng: &mut impl Rng,
@@ -290,7 +293,7 @@ fn lattice(
         let mut spec = at.clone();
         spec.center = [p.x.rem_euclid(box_.length), p.y];
         let nodes = ring_nodes(&spec);
-        if box_.fits(file, &nodes, &placed, s.gap) {
+        if box_.fits(&nodes, &placed, s.gap) {
             placed.push((spec, nodes));
         }
     }
@@ -344,8 +347,12 @@ fn check(s: &Suspension, file: &SceneFile, bad: &dyn Fn(&str, String) -> Error) 
     Ok(())
 }
 
-/// The fluid's area: the box less its blocks.
-pub fn fluid_area(file: &SceneFile) -> f64 {
+/// The fluid's area: the box less its blocks, or where the walls are drawn
+/// the open lattice sites' area.
+pub fn fluid_area(file: &SceneFile, raster: Option<&Raster>) -> f64 {
+    if let Some(r) = raster {
+        return r.open_sites() as f64 * r.dx * r.dx;
+    }
     let d = &file.domain;
     let blocks: f64 = file
         .walls
@@ -366,12 +373,14 @@ struct Box2 {
     periodic_x: bool,
     periodic_y: bool,
     dx: f64,
+    solid: Solid,
 }
 
 impl Box2 {
-    fn of(file: &SceneFile) -> Box2 {
+    fn of(file: &SceneFile, solid: &Solid) -> Box2 {
         let d = &file.domain;
         Box2 {
+            solid: solid.clone(),
             length: d.length,
             height: d.height,
             periodic_x: d.periodic_x,
@@ -395,13 +404,7 @@ impl Box2 {
     /// Whether a cell with these nodes keeps `gap` dx from the walls, the
     /// blocks and every placed cell (nodes against the other's contour,
     /// both ways, and neither inside the other).
-    fn fits(
-        &self,
-        file: &SceneFile,
-        nodes: &[DVec2],
-        placed: &[(CellSpec, Vec<DVec2>)],
-        gap: f64,
-    ) -> bool {
+    fn fits(&self, nodes: &[DVec2], placed: &[(CellSpec, Vec<DVec2>)], gap: f64) -> bool {
         let g = gap * self.dx;
         let clear_of_walls = nodes.iter().all(|p| {
             let ok_y = self.periodic_y || (p.y >= g && p.y <= self.height - g);
@@ -416,12 +419,7 @@ impl Box2 {
             } else {
                 p.y
             };
-            let in_block = file
-                .walls
-                .block
-                .iter()
-                .any(|b| x > b.x0 - g && x < b.x1 + g && y > b.y0 - g && y < b.y1 + g);
-            ok_y && ok_x && !in_block
+            ok_y && ok_x && !self.solid.near(dvec2(x, y), g)
         });
         clear_of_walls
             && placed.iter().all(|(spec, other)| {
