@@ -286,7 +286,7 @@ mod tests {
     /// column would otherwise drop its panel silently).
     #[test]
     fn plotted_columns_are_written() {
-        let head = crate::output::header(1, true, false);
+        let head = crate::output::header(1, true, false, &[]);
         for (column, _, _) in PANELS {
             assert!(head.iter().any(|h| h == column), "{column} not in {head:?}");
         }

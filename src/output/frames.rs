@@ -36,6 +36,50 @@ pub const KIND_COLORS: [[u8; 3]; 4] = [
 pub const MEMBRANE_COLOR: [u8; 3] = [150, 20, 20];
 /// The marker node.
 pub const MARKER_COLOR: [u8; 3] = [20, 160, 40];
+/// The walls' outline.
+pub const OUTLINE_COLOR: [u8; 3] = [30, 30, 30];
+/// Each cell's own colour where a scene has several (cell `k` takes
+/// `CELL_COLORS[k % 8]`): its membrane curve, and its cytoplasm half way to
+/// white.
+pub const CELL_COLORS: [[u8; 3]; 8] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [23, 190, 207],
+];
+
+/// Half way from `c` to white.
+fn pale(c: [u8; 3]) -> [u8; 3] {
+    c.map(|v| ((v as u16 + 255) / 2) as u8)
+}
+
+/// The cell each cytoplasm particle is inside (by its ring's polygon), for
+/// colouring the cells by their own index.
+fn cell_of_particles(geo: &Geometry, polys: &[Vec<DVec2>], s: &State) -> Vec<Option<usize>> {
+    let boxes: Vec<(DVec2, DVec2)> = polys
+        .iter()
+        .map(|p| {
+            p.iter()
+                .fold((p[0], p[0]), |(lo, hi), &q| (lo.min(q), hi.max(q)))
+        })
+        .collect();
+    (0..s.len())
+        .map(|i| {
+            if s.kind[i] != Kind::Cytoplasm as u32 {
+                return None;
+            }
+            polys.iter().zip(&boxes).position(|(poly, (lo, hi))| {
+                let c = 0.5 * (*lo + *hi);
+                let q = c + geo.delta(s.pos[i], c);
+                q.cmpge(*lo).all() && q.cmple(*hi).all() && crate::scene::seed::inside(poly, q)
+            })
+        })
+        .collect()
+}
 
 fn ramp(t: f64) -> [u8; 3] {
     // Blue → cyan → yellow → red.
@@ -117,14 +161,16 @@ pub fn auto_size(geo: &Geometry, color: ColorBy) -> (u32, u32) {
     (w, h.clamp(64.0, 4800.0) as u32)
 }
 
-/// Lay out one frame of the state.
+/// Lay out one frame of the state; `walls`: the outline of the walls drawn
+/// inside the box (`Solid::outline`), drawn over the particles. Several
+/// cells coloured by kind each take their own colour.
 pub fn layout(
     geo: &Geometry,
     rings: &[Ring],
     s: &State,
     size: (u32, u32),
-    color: ColorBy,
-    dx: f64,
+    (color, dx): (ColorBy, f64),
+    walls: &[[DVec2; 2]],
 ) -> Layout {
     let (w, h) = size;
     let bar = bar_width(color);
@@ -157,20 +203,42 @@ pub fn layout(
         });
     let mut shapes = Vec::with_capacity(s.len() + 128);
     let r = (0.45 * dx * scale).max(0.6);
+    let slots = s.slots();
+    let polys: Vec<Vec<DVec2>> = rings
+        .iter()
+        .map(|ring| ring_polygon(geo, ring, &slots, s))
+        .collect();
+    let own = color == ColorBy::Kind && rings.len() > 1;
+    let cell_of = if own {
+        cell_of_particles(geo, &polys, s)
+    } else {
+        Vec::new()
+    };
     for i in 0..s.len() {
         let k = s.kind[i] as usize;
-        let col = if field.is_empty() || !moving(i) {
-            KIND_COLORS[k.min(3)]
-        } else {
-            ramp((field[i] - fmin) / (fmax - fmin).max(1e-30))
+        let col = match cell_of.get(i).copied().flatten() {
+            Some(c) => pale(CELL_COLORS[c % 8]),
+            None if field.is_empty() || !moving(i) => KIND_COLORS[k.min(3)],
+            None => ramp((field[i] - fmin) / (fmax - fmin).max(1e-30)),
         };
         let c = px(s.pos[i]);
         shapes.push(Shape { a: c, b: c, r, col });
     }
-    let slots = s.slots();
-    for ring in rings {
-        let poly = ring_polygon(geo, ring, &slots, s);
+    for w in walls {
+        shapes.push(Shape {
+            a: px(w[0]),
+            b: px(w[1]),
+            r: (0.15 * dx * scale).max(0.6),
+            col: OUTLINE_COLOR,
+        });
+    }
+    for (index, poly) in polys.iter().enumerate() {
         let n = poly.len();
+        let membrane = if own {
+            CELL_COLORS[index % 8]
+        } else {
+            MEMBRANE_COLOR
+        };
         // Each copy the periodic box shows (a ring across the seam appears on both sides).
         let shifts: Vec<f64> = if geo.periodic_x {
             vec![-geo.length, 0.0, geo.length]
@@ -183,7 +251,7 @@ pub fn layout(
                     a: px(dvec2(poly[k][0] + sh, poly[k][1])),
                     b: px(dvec2(poly[(k + 1) % n][0] + sh, poly[(k + 1) % n][1])),
                     r: (0.25 * dx * scale).max(0.7),
-                    col: MEMBRANE_COLOR,
+                    col: membrane,
                 });
             }
             let m = px(dvec2(poly[0][0] + sh, poly[0][1]));
@@ -283,7 +351,7 @@ pub fn render(
     color: ColorBy,
     dx: f64,
 ) -> RgbImage {
-    let l = layout(geo, rings, s, size, color, dx);
+    let l = layout(geo, rings, s, size, (color, dx), &[]);
     let mut img = rasterise(&l);
     decorate(&mut img, &l);
     img

@@ -63,11 +63,13 @@ pub struct RunWriter {
     regions: bool,
     /// Whether the rows carry the suspension's columns (fixed at the first row).
     suspension: bool,
+    /// The scene's sections, whose columns follow (`section_<name>_*`).
+    sections: Vec<String>,
 }
 
 impl RunWriter {
     /// Create the directory and `metrics.csv`.
-    pub fn create(dir: &Path, force: bool) -> Result<RunWriter> {
+    pub fn create(dir: &Path, force: bool, sections: Vec<String>) -> Result<RunWriter> {
         check_out_dir(dir, force)?;
         fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let path = dir.join("metrics.csv");
@@ -78,12 +80,13 @@ impl RunWriter {
             header: false,
             regions: false,
             suspension: false,
+            sections,
         })
     }
 
     /// Reopen a run's directory to continue after `rows`: `metrics.csv` is
     /// rewritten (atomically) with exactly those rows, then appended to.
-    pub fn reopen(dir: &Path, rows: &[Row]) -> Result<RunWriter> {
+    pub fn reopen(dir: &Path, rows: &[Row], sections: Vec<String>) -> Result<RunWriter> {
         let path = dir.join("metrics.csv");
         let tmp = dir.join("metrics.csv.tmp");
         let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
@@ -93,6 +96,7 @@ impl RunWriter {
             header: false,
             regions: false,
             suspension: false,
+            sections,
         };
         for r in rows {
             w.row(r)?;
@@ -109,6 +113,7 @@ impl RunWriter {
             header: true,
             regions: w.regions,
             suspension: w.suspension,
+            sections: w.sections,
         })
     }
 
@@ -120,7 +125,12 @@ impl RunWriter {
             self.regions = r.density_regions.is_some();
             self.suspension = r.suspension.is_some();
             self.csv
-                .write_record(header(r.cells.len(), self.regions, self.suspension))
+                .write_record(header(
+                    r.cells.len(),
+                    self.regions,
+                    self.suspension,
+                    &self.sections,
+                ))
                 .map_err(err)?;
             self.header = true;
         }
@@ -214,6 +224,8 @@ pub enum Field {
     Sci(f64, usize),
     /// An integer.
     Int(u64),
+    /// A signed integer.
+    Signed(i64),
     /// `{:.6e}`, or empty.
     Opt(Option<f64>),
 }
@@ -223,6 +235,7 @@ impl Field {
         match *self {
             Field::Sci(v, d) => format!("{v:.d$e}"),
             Field::Int(n) => n.to_string(),
+            Field::Signed(n) => n.to_string(),
             Field::Opt(v) => v.map(|x| format!("{x:.6e}")).unwrap_or_default(),
         }
     }
@@ -294,9 +307,17 @@ pub const SUSPENSION_COLUMNS: [Column<SuspensionRow, Option<f64>>; 9] = [
     ("wall_distance_stiff", |s| s.wall_distance[1]),
 ];
 
+/// Each section's columns, named `section_<name>_<column>`, in order.
+pub const SECTION_COLUMNS: [Column<crate::run::sections::SectionRow, Field>; 3] = [
+    ("flux", |s| Field::Sci(s.flux, 6)),
+    ("cell_flux", |s| Field::Sci(s.cell_flux, 6)),
+    ("cells_crossed", |s| Field::Signed(s.cells_crossed)),
+];
+
 /// The header of `metrics.csv` for `cells` cells, with the regions' and
-/// the suspension's columns or without.
-pub fn header(cells: usize, regions: bool, suspension: bool) -> Vec<String> {
+/// the suspension's columns or without, and the columns of the sections
+/// named.
+pub fn header(cells: usize, regions: bool, suspension: bool, sections: &[String]) -> Vec<String> {
     let flow = FLOW_COLUMNS.iter().map(|c| c.0.to_string());
     let cell =
         (0..cells).flat_map(|i| CELL_COLUMNS.iter().map(move |c| format!("cell{i}_{}", c.0)));
@@ -308,7 +329,16 @@ pub fn header(cells: usize, regions: bool, suspension: bool) -> Vec<String> {
         .iter()
         .filter(|_| suspension)
         .map(|c| c.0.to_string());
-    flow.chain(cell).chain(region).chain(susp).collect()
+    let sect = sections.iter().flat_map(|name| {
+        SECTION_COLUMNS
+            .iter()
+            .map(move |c| format!("section_{name}_{}", c.0))
+    });
+    flow.chain(cell)
+        .chain(region)
+        .chain(susp)
+        .chain(sect)
+        .collect()
 }
 
 /// One row's fields, in [`header`]'s order.
@@ -332,6 +362,9 @@ fn fields(r: &Row, regions: bool, suspension: bool) -> Vec<String> {
                 .map(|v| format!("{v:.6e}"))
                 .unwrap_or_default()
         }));
+    }
+    for sec in &r.sections {
+        out.extend(SECTION_COLUMNS.iter().map(|k| k.1(sec).text()));
     }
     out
 }

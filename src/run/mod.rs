@@ -17,6 +17,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 pub mod observers;
+pub mod sections;
 pub mod suspension;
 
 /// Which backend to run on.
@@ -99,6 +100,9 @@ pub struct Row {
     /// The suspension's figures (scenes with `[suspension]`).
     #[serde(default)]
     pub suspension: Option<suspension::SuspensionRow>,
+    /// Each `[[observe.section]]`'s figures.
+    #[serde(default)]
+    pub sections: Vec<sections::SectionRow>,
 }
 
 /// Per-cell results in `summary.json` (`metrics.cells[i]`).
@@ -198,6 +202,11 @@ pub struct Metrics {
     /// Scenes with `[suspension]`: hematocrits, relative viscosity,
     /// cell-free layer and profile ([`suspension::SuspensionSummary`]).
     pub suspension: Option<suspension::SuspensionSummary>,
+    /// Each `[[observe.section]]` over the later half.
+    pub sections: Vec<sections::SectionSummary>,
+    /// The two sections of `[observe] split`: their shares of the flow and
+    /// of the cells.
+    pub split: Option<sections::SplitSummary>,
 }
 
 /// `summary.json`.
@@ -470,7 +479,7 @@ fn run_in_pool(scene: &Scene, opts: &RunOptions, from: Option<Checkpoint>) -> Re
         let steps = ((target - last.time) / dt).round().max(0.0) as u64;
         backend.advance(steps)?;
         last = backend.state();
-        let row = measure(&ctx, &last, dt);
+        let row = measure(&ctx, &last, dt, rows.last());
         // Stop before recording a bad observation: the files keep the good ones.
         crate::stability::check(scene, &plan, &rings, &row)?;
         rows.push(row);
@@ -552,7 +561,7 @@ fn announce(scene: &Scene, backend: &dyn Backend, plan: &Plan, start: &State, se
 
 /// One observation's row: the flow's figures, each cell's shape, the
 /// leakage and the density error by region.
-fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
+fn measure(ctx: &observers::RunContext, s: &State, dt: f64, prev: Option<&Row>) -> Row {
     let (scene, geo, rings) = (ctx.scene, &ctx.geo, ctx.rings);
     let flow = analysis::flow_metrics(scene, geo, s);
     let slots = s.slots();
@@ -575,6 +584,8 @@ fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
         .suspension
         .as_ref()
         .map(|_| suspension::measure(ctx, &polys, &cells, s));
+    let centroids: Vec<DVec2> = cells.iter().map(|c| c.centroid).collect();
+    let sections = sections::measure(scene, geo, s, (&centroids, prev));
     Row {
         time: s.time,
         step: s.step,
@@ -585,6 +596,7 @@ fn measure(ctx: &observers::RunContext, s: &State, dt: f64) -> Row {
         density_regions: analysis::density_error_regions(scene, geo, s),
         crossing: analysis::membrane_crossing(geo, &polys),
         suspension,
+        sections,
     }
 }
 
@@ -746,6 +758,8 @@ fn summarize(
             .suspension
             .as_ref()
             .map(|_| suspension::summarize(rows, &scene.file)),
+        sections: sections::summarize(scene, rows),
+        split: sections::split(scene, rows),
     };
     Summary {
         build: crate::BuildInfo::this(),

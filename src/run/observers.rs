@@ -89,6 +89,9 @@ struct Frames<'a> {
     color: output::frames::ColorBy,
     renderer: Option<crate::gpu::render::FrameRenderer>,
     seconds: f64,
+    /// The outline of the walls drawn inside the box (none for the
+    /// channel's own walls and blocks alone).
+    walls: Vec<[crate::state::DVec2; 2]>,
 }
 
 impl Frames<'_> {
@@ -98,7 +101,8 @@ impl Frames<'_> {
         }
         let t0 = Instant::now();
         let (c, dx) = (self.ctx, self.ctx.scene.dx());
-        let l = output::frames::layout(&c.geo, c.rings, s, self.size, self.color, dx);
+        let walls = &self.walls;
+        let l = output::frames::layout(&c.geo, c.rings, s, self.size, (self.color, dx), walls);
         let mut img = match &self.renderer {
             Some(r) => r.rasterise(&l)?,
             None => output::frames::rasterise(&l),
@@ -245,10 +249,18 @@ pub fn observers<'a>(
         ))));
         return Ok(list);
     };
+    let sections: Vec<String> = ctx
+        .scene
+        .file
+        .observe
+        .section
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
     list.push(Box::new(Metrics(if resumed.is_empty() {
-        output::RunWriter::create(dir, opts.force)?
+        output::RunWriter::create(dir, opts.force, sections)?
     } else {
-        output::RunWriter::reopen(dir, resumed)?
+        output::RunWriter::reopen(dir, resumed, sections)?
     })));
     list.push(Box::new(Progress(output::Progress::new(
         opts.verbose,
@@ -297,6 +309,11 @@ fn pictures<'a>(
             color: opts.color_by,
             renderer,
             seconds: 0.0,
+            walls: if ctx.scene.solid.drawn() {
+                ctx.scene.solid.outline()
+            } else {
+                Vec::new()
+            },
         }));
     }
     let vtk = every(opts.vtk, ctx.observations);

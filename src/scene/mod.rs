@@ -47,6 +47,36 @@ pub struct SceneFile {
     pub suspension: Option<suspension::Suspension>,
     /// Run length and time step.
     pub run: Run,
+    /// What the run measures beyond the defaults: cross-sections.
+    #[serde(default)]
+    pub observe: Observe,
+}
+
+/// `[observe]`: cross-sections through which the flux, the cells' flux and
+/// the cells crossing are measured (`crate::run::sections`).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Observe {
+    /// The sections.
+    #[serde(default)]
+    pub section: Vec<Section>,
+    /// Two sections' names whose shares of the flow and of the cells are
+    /// compared (the daughters of a bifurcation), the first the branch
+    /// the shares are of.
+    pub split: Option<[String; 2]>,
+}
+
+/// A cross-section: a line segment, in `a`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Section {
+    /// Its name (the `section_<name>_*` columns of `metrics.csv`).
+    pub name: String,
+    /// One end.
+    pub from: [f64; 2],
+    /// The other end; the flux counts along the direction turned clockwise
+    /// (a segment drawn upwards counts flow along `+x`).
+    pub to: [f64; 2],
 }
 
 /// The box of fluid.
@@ -566,6 +596,7 @@ impl Scene {
         let moduli = moduli(&file, mu_plasma, velocity_scale, &bad)?;
         let sound_speed = sound_speed(&file, (velocity_max, mu_plasma), body_force, &moduli, &bad)?;
         check_run(&file, &bad)?;
+        check_observe(&file.observe, &bad)?;
         let scene = Scene {
             source: source.to_string(),
             text: String::new(),
@@ -913,6 +944,49 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
             "fluid.shifting",
             "the transport-velocity scheme already moves the fluid off its velocity; set fluid.shifting = 0".to_string(),
         ));
+    }
+    Ok(())
+}
+
+/// Sections named once each (letters, digits, `-` and `_`), of positive
+/// length, and a split that names two of them.
+fn check_observe(o: &Observe, bad: Bad) -> Result<()> {
+    for (k, s) in o.section.iter().enumerate() {
+        let key = |f: &str| format!("observe.section[{k}].{f}");
+        let named = !s.name.is_empty()
+            && s.name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+        if !named {
+            return Err(bad(
+                &key("name"),
+                format!("{:?} must be letters, digits, '-' or '_'", s.name),
+            ));
+        }
+        if o.section[..k].iter().any(|t| t.name == s.name) {
+            return Err(bad(&key("name"), format!("{:?} is used twice", s.name)));
+        }
+        let d = [s.to[0] - s.from[0], s.to[1] - s.from[1]];
+        let finite = s.from.iter().chain(&s.to).all(|v| v.is_finite());
+        if !(finite && d[0].hypot(d[1]) > 0.0) {
+            return Err(bad(
+                &key("to"),
+                "the section needs two distinct finite ends".into(),
+            ));
+        }
+    }
+    if let Some(split) = &o.split {
+        for name in split {
+            if !o.section.iter().any(|s| &s.name == name) {
+                return Err(bad(
+                    "observe.split",
+                    format!("no section is named {name:?}"),
+                ));
+            }
+        }
+        if split[0] == split[1] {
+            return Err(bad("observe.split", "needs two different sections".into()));
+        }
     }
     Ok(())
 }

@@ -390,40 +390,41 @@ impl Raster {
         }
     }
 
-    /// The first place where a solid between two open sites is thinner than
-    /// `2h` along an axis or a diagonal (the kernel would reach through it),
-    /// as the solid site where that run starts.
+    /// A piece of drawn solid nowhere `2h` thick, as one of its sites: each
+    /// piece (solid sites joined along the axes, across periodic seams) needs
+    /// a site at least `h` from every open site, so that somewhere the
+    /// kernel cannot reach through it. Pieces that touch a non-periodic edge
+    /// of the box join the channel's own walls and pass. A thin fin on a
+    /// thick piece is not seen; a round or pointed end of a thick one is
+    /// allowed, as it must be.
     pub fn thin_wall(&self, h: f64) -> Option<DVec2> {
-        let dirs: [(i64, i64, f64); 4] = [
-            (1, 0, 1.0),
-            (0, 1, 1.0),
-            (1, 1, 2f64.sqrt()),
-            (1, -1, 2f64.sqrt()),
-        ];
         let (nx, ny) = (self.n[0] as i64, self.n[1] as i64);
-        for j in 0..ny {
-            for i in 0..nx {
-                if self.open(i, j) {
-                    continue;
-                }
-                for &(di, dj, len) in &dirs {
-                    if !self.open(i - di, j - dj) {
-                        continue;
-                    }
-                    // A solid run starts here: walk it.
-                    let mut k = 0i64;
-                    while !self.open(i + k * di, j + k * dj)
-                        && self.index(i + k * di, j + k * dj).is_some()
-                        && (k as f64) * len * self.dx < 2.0 * h - 1e-9
-                    {
-                        k += 1;
-                    }
-                    let thin = (k as f64) * len * self.dx < 2.0 * h - 1e-9
-                        && self.open(i + k * di, j + k * dj);
-                    if thin {
-                        return Some(Raster::site(self.dx, i, j));
+        let mut seen = vec![false; self.open.len()];
+        for start in 0..self.open.len() {
+            if self.open[start] || seen[start] {
+                continue;
+            }
+            let (mut thick, mut edge) = (false, false);
+            let mut stack = vec![start];
+            seen[start] = true;
+            while let Some(k) = stack.pop() {
+                let (i, j) = ((k as i64) % nx, (k as i64) / nx);
+                thick |= !self.near_fluid(i, j, h - 1e-9 * self.dx);
+                for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                    match self.index(i + di, j + dj) {
+                        None => edge = true,
+                        Some(m) if !self.open[m] && !seen[m] => {
+                            seen[m] = true;
+                            stack.push(m);
+                        }
+                        _ => {}
                     }
                 }
+            }
+            let _ = ny;
+            if !(thick || edge) {
+                let (i, j) = ((start as i64) % nx, (start as i64) / nx);
+                return Some(Raster::site(self.dx, i, j));
             }
         }
         None
