@@ -431,7 +431,10 @@ fn initial_velocity(scene: &Scene, p: DVec2, kind: u32) -> DVec2 {
     }
     match &scene.file.flow {
         Flow::Shear { .. } => dvec2(ub + (ut - ub) * y / h, 0.0),
-        Flow::Channel { mean_velocity } => dvec2(6.0 * mean_velocity * y * (h - y) / (h * h), 0.0),
+        Flow::Channel { mean_velocity } => match &scene.raster {
+            Some(r) => dvec2(r.lubrication_velocity(p, *mean_velocity), 0.0),
+            None => dvec2(6.0 * mean_velocity * y * (h - y) / (h * h), 0.0),
+        },
         Flow::TaylorGreen { amplitude } => {
             let (sx, cx) = (2.0 * PI * x / d.length).sin_cos();
             let (sy, cy) = (2.0 * PI * y / d.height).sin_cos();

@@ -371,6 +371,35 @@ impl Raster {
         runs
     }
 
+    /// The channel flow's starting velocity at `p` through drawn walls, by
+    /// lubrication: every column carries the same flux `Q = U_m W` (`W` the
+    /// widest column's open width, as in the drive), shared among its open
+    /// runs as `w³`, each run a parabola, `u = 6 Q (y - a)(b - y) / Σ w³`.
+    pub fn lubrication_velocity(&self, p: DVec2, mean_velocity: f64) -> f64 {
+        let widest = (0..self.n[0])
+            .map(|i| {
+                self.column_runs(i)
+                    .iter()
+                    .map(|&(a, b)| (b - a) as f64)
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max)
+            * self.dx;
+        let i = ((p.x / self.dx).floor() as i64).rem_euclid(self.n[0] as i64) as usize;
+        let runs = self.column_runs(i);
+        let cubes: f64 = runs
+            .iter()
+            .map(|&(a, b)| ((b - a) as f64 * self.dx).powi(3))
+            .sum();
+        let y = p.y;
+        runs.iter()
+            .map(|&(a, b)| (a as f64 * self.dx, b as f64 * self.dx))
+            .find(|&(a, b)| y >= a && y <= b)
+            .map_or(0.0, |(a, b)| {
+                6.0 * mean_velocity * widest * (y - a) * (b - y) / cubes
+            })
+    }
+
     /// The widest open run of any column, in `a`.
     pub fn widest_run(&self) -> f64 {
         (0..self.n[0])
