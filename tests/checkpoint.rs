@@ -16,9 +16,14 @@ fn run_args(backend: &str, until: &str, out: &Path) -> Vec<String> {
 
 /// [`run_args`] with `--set` overrides.
 fn run_args_with(backend: &str, until: &str, out: &Path, set: &[&str]) -> Vec<String> {
+    run_args_of("cases/shear-coarse.toml", backend, until, out, set)
+}
+
+/// [`run_args_with`] for another scene.
+fn run_args_of(scene: &str, backend: &str, until: &str, out: &Path, set: &[&str]) -> Vec<String> {
     [
         "run",
-        "cases/shear-coarse.toml",
+        scene,
         "--backend",
         backend,
         "--until",
@@ -48,10 +53,14 @@ fn kill_and_resume(backend: &str, until: &str) {
 }
 
 fn kill_and_resume_with(backend: &str, until: &str, set: &[&str]) {
+    kill_and_resume_of("cases/shear-coarse.toml", backend, until, set)
+}
+
+fn kill_and_resume_of(scene: &str, backend: &str, until: &str, set: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     let ok = bin()
-        .args(run_args_with(backend, until, &a, set))
+        .args(run_args_of(scene, backend, until, &a, set))
         .output()
         .unwrap();
     assert!(
@@ -61,7 +70,7 @@ fn kill_and_resume_with(backend: &str, until: &str, set: &[&str]) {
     );
 
     let mut child = bin()
-        .args(run_args_with(backend, until, &b, set))
+        .args(run_args_of(scene, backend, until, &b, set))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -145,6 +154,19 @@ fn killed_edac_run_resumes_identically() {
     // EDAC carries its pressure from step to step; everything else its
     // midpoint step needs is made again within the step.
     kill_and_resume_with("cpu", "0.4", &["fluid.scheme=\"edac\""]);
+}
+
+#[test]
+fn killed_run_through_drawn_walls_resumes_identically() {
+    // The coarse asymmetric loop: walls from a mask, cells at a hematocrit,
+    // and sections whose cells-crossed counts run on from the rows the
+    // checkpoint carries.
+    kill_and_resume_of(
+        "cases/network/loop-asymmetric-coarse.toml",
+        "cpu",
+        "2.0",
+        &["run.observe_every=0.02"],
+    );
 }
 
 #[test]

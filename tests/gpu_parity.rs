@@ -759,6 +759,39 @@ fn scheme_runs_match_cpu() {
 }
 
 #[test]
+fn drawn_walls_run_matches_cpu() {
+    // 200 steps of the coarse stenosis, its walls from a mask on a box
+    // periodic in both directions, with a cell: the wall stages read the
+    // drawn walls' particles as they read the channel's own.
+    let steps = 200;
+    let scene = Scene::load(
+        std::path::Path::new("cases/network/stenosis-coarse.toml"),
+        &[],
+    )
+    .unwrap();
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let prm = Params::new(&scene);
+    let mut cpu = rbc_sph::cpu::CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
+    cpu.advance(steps).unwrap();
+    let c = cpu.state().by_id();
+    let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
+    g.advance(steps).unwrap();
+    let g = g.state().by_id();
+    let moved = largest_pos_gap(&geo, &s0.by_id(), &c);
+    let gap = largest_pos_gap(&geo, &g, &c);
+    let dx = scene.dx();
+    eprintln!(
+        "moved {:.2e} dx, gpu vs cpu {:.2e} dx",
+        moved / dx,
+        gap / dx
+    );
+    assert!(moved > 1e-2 * dx, "the flow moved particles by {moved:e}");
+    assert!(gap < 1e-3 * dx, "gpu vs cpu {:.2e} dx", gap / dx);
+}
+
+#[test]
 fn shift_velocity_run_matches_cpu() {
     // The same 200 steps with the velocity correction too. It acts on the
     // velocities (it moves positions by under 1e-3 dx here, so they cannot

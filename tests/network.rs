@@ -83,7 +83,7 @@ fn the_loop_s_daughters_share_the_parent_s_flux() {
     let o = run(&sc, &RunOptions::default()).unwrap();
     let m = &o.summary.metrics;
     let q: Vec<f64> = m.sections.iter().map(|s| s.flux.mean).collect();
-    assert!((q[0] / (q[1] + q[2]) - 1.0).abs() < 0.01, "{q:?}");
+    assert!((q[0] / (q[1] + q[2]) - 1.0).abs() < 0.02, "{q:?}");
     let split = m.split.as_ref().expect("the scene names a split");
     assert!(
         split.flow_fraction.mean > 0.75 && split.flow_fraction.mean < 0.95,

@@ -86,7 +86,14 @@ fn cpu_and_gpu_frames_of_one_run_agree() {
     let renderer = FrameRenderer::new((600, 300)).unwrap();
     for color in [ColorBy::Kind, ColorBy::Speed] {
         let a = render(&geo, &rings, &cpu.state(), (600, 300), color, scene.dx());
-        let l = layout(&geo, &rings, &gpu.state(), (600, 300), color, scene.dx());
+        let l = layout(
+            &geo,
+            &rings,
+            &gpu.state(),
+            (600, 300),
+            (color, scene.dx()),
+            &[],
+        );
         let mut b = renderer.rasterise(&l).unwrap();
         decorate(&mut b, &l);
         // Measure: the share of pixels whose colour differs by more than 8 in any channel.
@@ -247,7 +254,7 @@ fn gpu_render_pass_fills_the_same_pixels_as_the_cpu_rasteriser() {
     let geo = seed::geometry(&scene);
     let (s0, rings) = seed::seed(&scene);
     for (size, color) in [((800, 400), ColorBy::Kind), ((517, 263), ColorBy::Pressure)] {
-        let l = layout(&geo, &rings, &s0, size, color, scene.dx());
+        let l = layout(&geo, &rings, &s0, size, (color, scene.dx()), &[]);
         let a = rasterise(&l);
         let b = FrameRenderer::new(size).unwrap().rasterise(&l).unwrap();
         assert_eq!(b.dimensions(), size);

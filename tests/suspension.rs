@@ -22,10 +22,10 @@ fn lattice_placement_reaches_the_hematocrit_with_the_gap() {
     let (state, rings) = seed::seed(&sc);
     let geo = seed::geometry(&sc);
     let cell_area = rings[0].area0;
-    let h_t = rings.iter().map(|r| r.area0).sum::<f64>() / fluid_area(&sc.file);
+    let h_t = rings.iter().map(|r| r.area0).sum::<f64>() / fluid_area(&sc.file, sc.raster.as_ref());
     assert_eq!(rings.len(), 25, "round(0.3 × 72 / {cell_area:.4})");
     assert!(
-        (h_t - 0.3).abs() <= cell_area / fluid_area(&sc.file),
+        (h_t - 0.3).abs() <= cell_area / fluid_area(&sc.file, sc.raster.as_ref()),
         "H_T = {h_t}"
     );
     let slots = state.slots();
@@ -180,7 +180,8 @@ fn the_coarse_suspension_runs_without_leakage() {
     // cannot reach a wall in 0.3 a/U.
     let s = o.summary.metrics.suspension.expect("a suspension scene");
     let (_, rings) = seed::seed(&sc);
-    let seeded = rings.iter().map(|r| r.area0).sum::<f64>() / fluid_area(&sc.file);
+    let seeded =
+        rings.iter().map(|r| r.area0).sum::<f64>() / fluid_area(&sc.file, sc.raster.as_ref());
     assert!((s.tube_hematocrit.mean - seeded).abs() < 0.02, "{s:?}");
     for layer in s.cell_free_layer {
         assert!(layer.mean > 0.1 && layer.mean < 1.0, "{s:?}");

@@ -524,3 +524,77 @@ pub fn check(raster: &Raster, h: f64, bad: &dyn Fn(&str, String) -> Error) -> Re
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A mask from rows of text (`#` dark), top row first.
+    fn mask(rows: &[&str], pixel: f64) -> Mask {
+        Mask {
+            width: rows[0].len() as u32,
+            height: rows.len() as u32,
+            pixel,
+            solid: rows
+                .iter()
+                .flat_map(|r| r.bytes().map(|c| c == b'#'))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn the_image_s_top_row_is_the_box_s_top() {
+        let m = mask(&["#.", ".."], 0.5);
+        assert!(m.contains(dvec2(0.25, 0.75)));
+        assert!(!m.contains(dvec2(0.25, 0.25)));
+        assert!(!m.contains(dvec2(0.75, 0.75)));
+    }
+
+    #[test]
+    fn one_dark_pixel_has_four_edges() {
+        let m = mask(&["...", ".#.", "..."], 1.0);
+        let mut edges = m.outline();
+        edges.sort_by(|a, b| {
+            (a[0].x + a[0].y, a[1].x)
+                .partial_cmp(&(b[0].x + b[0].y, b[1].x))
+                .unwrap()
+        });
+        assert_eq!(edges.len(), 4);
+        let length: f64 = edges.iter().map(|e| (e[1] - e[0]).length()).sum();
+        assert_eq!(length, 4.0);
+        for e in &edges {
+            for p in e {
+                assert!(
+                    (1.0..=2.0).contains(&p.x) && (1.0..=2.0).contains(&p.y),
+                    "{e:?}"
+                );
+            }
+        }
+    }
+
+    /// The starting profile carries the same flux `U_m W` through every
+    /// column, however its open runs are cut: here a column of one run 1 a
+    /// wide and one of two runs, 0.3 and 0.5 a, whose parabolas share it as
+    /// their widths cubed. Summed over the sites (the midpoint rule on a
+    /// parabola falls short by `w dx² / 6` times its curvature) it is exact
+    /// to `dx²`.
+    #[test]
+    fn the_lubrication_start_carries_one_flux_through_every_column() {
+        let dx = 0.01;
+        let open: Vec<bool> = (0..100)
+            .flat_map(|j| [true, !(30..50).contains(&j)])
+            .collect();
+        let r = Raster {
+            n: [2, 100],
+            dx,
+            periodic: [true, true],
+            open,
+        };
+        for i in 0..2 {
+            let q: f64 = (0..100)
+                .map(|j| r.lubrication_velocity(Raster::site(dx, i, j), 1.0) * dx)
+                .sum();
+            assert!((q - 1.0).abs() < 1e-3, "column {i}: {q}");
+        }
+    }
+}

@@ -636,6 +636,7 @@ mod tests {
             density_regions: None,
             crossing: None,
             suspension: None,
+            sections: Vec::new(),
         };
         let rows = [row(1.0, 9.0), row(2.0, 9.0), row(3.0, 1.0), row(4.0, 3.0)];
         let m = later_half_means(&rows);
