@@ -31,6 +31,27 @@ pub fn pries_1990_ratio(d: f64, h_d: f64) -> f64 {
     h_d + (1.0 - h_d) * (1.0 + 1.7 * (-0.415 * d).exp() - 0.6 * (-0.011 * d).exp())
 }
 
+/// The share of the cells that enter daughter `α` of a bifurcation that
+/// takes the share `fq_b` of the blood flow: Pries et al. 1990's
+/// phase-separation law in the form of Pries & Secomb 2005, for daughters
+/// `d_alpha`, `d_beta` and parent `d_parent` µm wide and the parent's
+/// discharge hematocrit `h_d` (`../shared/BLOOD.md`).
+pub fn pries_phase_separation(fq_b: f64, [d_alpha, d_beta, d_parent]: [f64; 3], h_d: f64) -> f64 {
+    let r2 = (d_alpha / d_beta).powi(2);
+    let a = -13.29 * (r2 - 1.0) / (r2 + 1.0) * (1.0 - h_d) / d_parent;
+    let b = 1.0 + 6.98 * (1.0 - h_d) / d_parent;
+    let x0 = 0.964 * (1.0 - h_d) / d_parent;
+    if fq_b <= x0 {
+        return 0.0;
+    }
+    if fq_b >= 1.0 - x0 {
+        return 1.0;
+    }
+    let logit = |x: f64| (x / (1.0 - x)).ln();
+    let z = a + b * logit((fq_b - x0) / (1.0 - 2.0 * x0));
+    1.0 / (1.0 + (-z).exp())
+}
+
 /// Slit flow at `H_D` = 0.30 (Deng, Barnes & Wang 1989): `(gap µm, H_slit/H_D)`,
 /// the two values the paper's text gives.
 pub const DENG_1989: [(f64, f64); 2] = [(4.1, 0.83), (7.0, 0.66)];
@@ -222,6 +243,27 @@ fn figure(runs: &[(f64, f64, &SweepRow)]) -> std::result::Result<image::RgbImage
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The phase-separation law conserves cells (the daughters' shares sum
+    /// to 1 when their roles swap), splits a symmetric bifurcation evenly
+    /// at an even flow split, gives the branch with more flow more than its
+    /// share of cells, and sends no cells below `X0`.
+    #[test]
+    fn the_phase_separation_law_skims_plasma() {
+        let (d, h) = ([10.0, 5.0, 12.0], 0.3);
+        for fq in [0.2, 0.5, 0.7, 0.9] {
+            let (a, b) = (
+                pries_phase_separation(fq, d, h),
+                pries_phase_separation(1.0 - fq, [d[1], d[0], d[2]], h),
+            );
+            assert!((a + b - 1.0).abs() < 1e-12, "{fq}: {a} + {b}");
+        }
+        let sym = [8.0, 8.0, 10.0];
+        assert!((pries_phase_separation(0.5, sym, h) - 0.5).abs() < 1e-12);
+        assert!(pries_phase_separation(0.7, sym, h) > 0.7);
+        assert!(pries_phase_separation(0.3, sym, h) < 0.3);
+        assert_eq!(pries_phase_separation(0.05, sym, h), 0.0);
+    }
 
     /// The two fits give the table of values the study's references list
     /// (docs/suspension.md, from the papers), to its two decimals.

@@ -97,12 +97,79 @@ pub fn figures(dir: &Path) -> Result<Vec<PathBuf>> {
         save(&plot::panels(&panels, x_label).map_err(|e| io(&p, e))?, &p)?;
         out.push(p);
     }
+    if let Some(p) = split_figure(dir, &summary)? {
+        out.push(p);
+    }
     if dir.join("profiles.csv").exists() {
         let p = dir.join("profiles.png");
         save(&plot_profiles(&dir.join("profiles.csv"), &p)?, &p)?;
         out.push(p);
     }
     Ok(out)
+}
+
+/// `split.png` for a run with `[observe] split` and `parent`: the first
+/// daughter's share of the cells against its share of the flow, measured
+/// (with its standard error), beside Pries et al. 1990's phase-separation
+/// law for the run's widths and parent hematocrit, and the diagonal of no
+/// separation.
+fn split_figure(dir: &Path, summary: &serde_json::Value) -> Result<Option<PathBuf>> {
+    let split = &summary["metrics"]["split"];
+    let Some(at) = split["pries_at"].as_array() else {
+        return Ok(None);
+    };
+    let widths: Vec<f64> = at[0]
+        .as_array()
+        .map(|w| w.iter().filter_map(|v| v.as_f64()).collect())
+        .unwrap_or_default();
+    let (Ok(d), Some(h_d)) = (<[f64; 3]>::try_from(widths), at[1].as_f64()) else {
+        return Ok(None);
+    };
+    let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    let (fq, fe, se) = (
+        num(&split["flow_fraction"]["mean"]),
+        num(&split["cell_fraction"]["mean"]),
+        num(&split["cell_fraction"]["standard_error"]),
+    );
+    let name = split["sections"][0].as_str().unwrap_or("first");
+    let law: Vec<(f64, f64, f64)> = (0..=200)
+        .map(|k| {
+            let x = k as f64 / 200.0;
+            (x, crate::blood::pries_phase_separation(x, d, h_d), 0.0)
+        })
+        .collect();
+    let curves = vec![
+        plot::Curve {
+            name: format!(
+                "Pries 1990: {:.1}, {:.1} µm daughters of {:.1} µm, H_D {:.2}",
+                d[0], d[1], d[2], h_d
+            ),
+            points: law,
+            colour: 1,
+            style: plot::CurveStyle::Reference,
+        },
+        plot::Curve {
+            name: "no separation".into(),
+            points: vec![(0.0, 0.0, 0.0), (1.0, 1.0, 0.0)],
+            colour: 2,
+            style: plot::CurveStyle::Reference,
+        },
+        plot::Curve {
+            name: format!("measured ({})", summary["scene"].as_str().unwrap_or("")),
+            points: vec![(fq, fe, if se.is_finite() { se } else { 0.0 })],
+            colour: 0,
+            style: plot::CurveStyle::Measured,
+        },
+    ];
+    let panel = plot::StudyPanel {
+        label: format!("cell fraction into {name}"),
+        curves,
+    };
+    let p = dir.join("split.png");
+    let img =
+        plot::study(&[panel], &format!("flow fraction into {name}")).map_err(|e| io(&p, e))?;
+    save(&img, &p)?;
+    Ok(Some(p))
 }
 
 /// The frames nearest the paper's times, stacked (frame k shows observation k; 0 is the start).

@@ -1,4 +1,4 @@
-//! Every scene in `cases/` loads, and steps a few times without a blow-up
+//! Every scene in `cases/` and `cases/network/` loads, and steps a few times without a blow-up
 //! ("cases are data": a broken case fails here, not in a user's hands).
 
 use rbc_sph::run::{run, BackendChoice, RunOptions};
@@ -7,10 +7,12 @@ use rbc_sph::Scene;
 #[test]
 fn every_case_loads_and_steps() {
     let mut names = Vec::new();
-    for entry in std::fs::read_dir("cases").unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
-            names.push(path);
+    for dir in ["cases", "cases/network"] {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                names.push(path);
+            }
         }
     }
     names.sort();

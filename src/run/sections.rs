@@ -149,6 +149,9 @@ pub struct SectionSummary {
     pub discharge_hematocrit: Mean,
     /// Cells' centroids through it over the whole run.
     pub cells_crossed: i64,
+    /// The length of the segment outside the solid (the vessel's width
+    /// across a section drawn from wall to wall), in `a`.
+    pub open_length: f64,
 }
 
 /// How two sections (`[observe] split`, e.g. the daughters of a
@@ -164,8 +167,24 @@ pub struct SplitSummary {
     /// `cell_fraction / flow_fraction`: above 1 where the first branch
     /// takes more than its share of the cells.
     pub ratio: Mean,
-    /// The first's share of the cells crossed through both.
+    /// The first's share of the cells crossed through both over the run.
     pub cells_crossed_fraction: f64,
+    /// The cells crossed through each over the later half.
+    pub later_cells_crossed: [i64; 2],
+    /// How far the first's share of the later half's crossings lies above
+    /// its flow fraction `F` in binomial standard errors,
+    /// `(k/n - F) / √(F (1 - F) / n)`: as if each crossing chose its branch
+    /// in proportion to the flow, independently (the same cells come round
+    /// again, so this is a guide, not a test).
+    pub crossing_z: f64,
+    /// With `[observe] parent`: the phase-separation law's cell fraction
+    /// (Pries et al. 1990, `blood::pries_phase_separation`) at the measured
+    /// flow fraction, for the sections' open widths in µm (`a` = 3.9 µm)
+    /// and the parent's discharge hematocrit.
+    pub pries_cell_fraction: Option<f64>,
+    /// The widths (daughters, then parent) and hematocrit the law was
+    /// taken at.
+    pub pries_at: Option<([f64; 3], f64)>,
 }
 
 /// The ratio of sums `Σ a / Σ b` of the pairs `(a, b)`, with the standard
@@ -191,6 +210,22 @@ fn batch_ratio(series: &[(f64, f64)]) -> Mean {
         mean: whole,
         standard_error: mean(&batches).standard_error,
     }
+}
+
+/// The length of a section outside the solid, sampled every `dx / 8`.
+fn open_length(scene: &Scene, sec: &Section) -> f64 {
+    let (t, _, len) = frame(sec);
+    let step = scene.dx() / 8.0;
+    let n = (len / step).ceil() as usize;
+    let from = DVec2::from(sec.from);
+    let open = (0..n)
+        .filter(|&k| {
+            !scene
+                .solid
+                .contains(from + t * ((k as f64 + 0.5) * len / n as f64))
+        })
+        .count();
+    open as f64 * len / n as f64
 }
 
 /// The later half's rows (time ≥ half the last row's).
@@ -223,6 +258,7 @@ pub fn summarize(scene: &Scene, rows: &[Row]) -> Vec<SectionSummary> {
                 cell_flux: of(|s| s.cell_flux),
                 discharge_hematocrit: batch_ratio(&pairs),
                 cells_crossed: last.map_or(0, |r| r.sections[k].cells_crossed),
+                open_length: open_length(scene, sec),
             }
         })
         .collect()
@@ -272,14 +308,49 @@ pub fn split(scene: &Scene, rows: &[Row]) -> Option<SplitSummary> {
             standard_error: mean(&batches).standard_error,
         }
     };
+    let flow_fraction = batch_ratio(&flow);
+    let pries_at = scene.file.observe.parent.as_ref().and_then(|p| {
+        let k = scene
+            .file
+            .observe
+            .section
+            .iter()
+            .position(|s| &s.name == p)?;
+        let sections = &scene.file.observe.section;
+        let um = |s: &Section| open_length(scene, s) * crate::blood::A_MICRONS;
+        let pairs: Vec<(f64, f64)> = late
+            .iter()
+            .map(|r| (r.sections[k].cell_flux, r.sections[k].flux))
+            .collect();
+        let h_d = batch_ratio(&pairs).mean;
+        Some(([um(&sections[a]), um(&sections[b]), um(&sections[k])], h_d))
+    });
+    let pries_cell_fraction =
+        pries_at.map(|(d, h)| crate::blood::pries_phase_separation(flow_fraction.mean, d, h));
     let crossed = rows.last().map_or([0, 0], |r| {
         [r.sections[a].cells_crossed, r.sections[b].cells_crossed]
     });
+    // The later half's crossings: from the row before its first on.
+    let first = rows.len() - late.len();
+    let before = first.checked_sub(1).map_or([0, 0], |k| {
+        [
+            rows[k].sections[a].cells_crossed,
+            rows[k].sections[b].cells_crossed,
+        ]
+    });
+    let later_cells_crossed = [crossed[0] - before[0], crossed[1] - before[1]];
+    let n = (later_cells_crossed[0] + later_cells_crossed[1]) as f64;
+    let f = flow_fraction.mean;
+    let crossing_z = (later_cells_crossed[0] as f64 / n - f) / (f * (1.0 - f) / n).sqrt();
     Some(SplitSummary {
         sections: names,
-        flow_fraction: batch_ratio(&flow),
+        flow_fraction,
         cell_fraction: batch_ratio(&cells),
         ratio,
         cells_crossed_fraction: crossed[0] as f64 / (crossed[0] + crossed[1]) as f64,
+        later_cells_crossed,
+        crossing_z,
+        pries_cell_fraction,
+        pries_at,
     })
 }

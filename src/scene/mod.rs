@@ -64,6 +64,10 @@ pub struct Observe {
     /// compared (the daughters of a bifurcation), the first the branch
     /// the shares are of.
     pub split: Option<[String; 2]>,
+    /// The section across the parent vessel of the split: its open width
+    /// and discharge hematocrit set the phase-separation law the split is
+    /// compared with (Pries et al. 1990).
+    pub parent: Option<String>,
 }
 
 /// A cross-section: a line segment, in `a`.
@@ -986,6 +990,14 @@ fn check_observe(o: &Observe, bad: Bad) -> Result<()> {
         }
         if split[0] == split[1] {
             return Err(bad("observe.split", "needs two different sections".into()));
+        }
+    }
+    if let Some(name) = &o.parent {
+        if !o.section.iter().any(|s| &s.name == name) || o.split.is_none() {
+            return Err(bad(
+                "observe.parent",
+                format!("needs observe.split and a section named {name:?}"),
+            ));
         }
     }
     Ok(())
