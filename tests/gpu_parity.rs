@@ -681,14 +681,21 @@ fn coarse_shear_on_cpu(
         &ov,
     )
     .unwrap();
-    let geo = seed::geometry(&scene);
-    let (s0, rings) = seed::seed(&scene);
-    let plan = Plan::new(&scene, &rings, &s0, &geo);
-    let prm = Params::new(&scene);
+    let (geo, s0, rings, plan, prm, c) = on_cpu(&scene, steps);
+    (scene, geo, s0, rings, plan, prm, c)
+}
+
+/// A scene seeded and `steps` steps of it on the CPU: its box, initial
+/// state, rings, Plan, parameters and the state reached (by id).
+fn on_cpu(scene: &Scene, steps: u64) -> (Geometry, State, Vec<Ring>, Plan, Params, State) {
+    let geo = seed::geometry(scene);
+    let (s0, rings) = seed::seed(scene);
+    let plan = Plan::new(scene, &rings, &s0, &geo);
+    let prm = Params::new(scene);
     let mut cpu = rbc_sph::cpu::CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
     cpu.advance(steps).unwrap();
     let c = cpu.state().by_id();
-    (scene, geo, s0, rings, plan, prm, c)
+    (geo, s0, rings, plan, prm, c)
 }
 
 #[test]
@@ -769,13 +776,7 @@ fn drawn_walls_run_matches_cpu() {
         &[],
     )
     .unwrap();
-    let geo = seed::geometry(&scene);
-    let (s0, rings) = seed::seed(&scene);
-    let plan = Plan::new(&scene, &rings, &s0, &geo);
-    let prm = Params::new(&scene);
-    let mut cpu = rbc_sph::cpu::CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
-    cpu.advance(steps).unwrap();
-    let c = cpu.state().by_id();
+    let (geo, s0, rings, plan, prm, c) = on_cpu(&scene, steps);
     let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
     g.advance(steps).unwrap();
     let g = g.state().by_id();

@@ -51,7 +51,8 @@ pub const DARK: u8 = 128;
 
 impl Mask {
     /// Read a PNG mask whose pixels are `pixel` a wide, for a box of
-    /// `length × height`; `key`'s errors name the file and what is wrong.
+    /// `length × height`; an error says what is wrong with the file, in one
+    /// line.
     pub fn load(path: &Path, pixel: f64, extent: [f64; 2]) -> std::result::Result<Mask, String> {
         let shown = path.display();
         let bytes = std::fs::read(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
@@ -427,7 +428,7 @@ impl Raster {
     /// thick piece is not seen; a round or pointed end of a thick one is
     /// allowed, as it must be.
     pub fn thin_wall(&self, h: f64) -> Option<DVec2> {
-        let (nx, ny) = (self.n[0] as i64, self.n[1] as i64);
+        let nx = self.n[0] as i64;
         let mut seen = vec![false; self.open.len()];
         for start in 0..self.open.len() {
             if self.open[start] || seen[start] {
@@ -450,7 +451,6 @@ impl Raster {
                     }
                 }
             }
-            let _ = ny;
             if !(thick || edge) {
                 let (i, j) = ((start as i64) % nx, (start as i64) / nx);
                 return Some(Raster::site(self.dx, i, j));
@@ -462,7 +462,7 @@ impl Raster {
     /// The open sites' connected parts (four neighbours, across periodic
     /// seams): how many there are, and a site of the second one.
     pub fn parts(&self) -> (usize, Option<DVec2>) {
-        let (nx, ny) = (self.n[0] as i64, self.n[1] as i64);
+        let nx = self.n[0] as i64;
         let mut label = vec![usize::MAX; self.open.len()];
         let mut parts = 0;
         let mut second = None;
@@ -489,7 +489,6 @@ impl Raster {
             }
             parts += 1;
         }
-        let _ = ny;
         (parts, second)
     }
 }
