@@ -9,9 +9,10 @@
 //!   mask twin of `cases/poiseuille.toml`;
 //! - `stenosis.png`: a channel 2.5 a wide narrowed by half over 4 a (a
 //!   cosine bump from each wall);
-//! - `loop-symmetric.png`, `loop-asymmetric.png`: a parent vessel 3 a wide
-//!   that splits round an island into two daughters (widths 1:1 and 2:1) that
-//!   merge again, on a box periodic in `x`.
+//! - `loop-symmetric.png`, `loop-asymmetric.png`: a parent vessel 3.2 a
+//!   wide that splits round an island into two daughters (1.92 a each, or
+//!   2.56 a and 1.28 a: 1:1 and 2:1) that merge again, on a box periodic in
+//!   `x`.
 
 use image::{GrayImage, Luma};
 use std::f64::consts::PI;
@@ -57,18 +58,21 @@ fn stenosis() -> GrayImage {
     })
 }
 
-/// The loop: a 24 a × 5.6 a box with bands 0.4 a; the parent 3 a wide,
-/// centred, widens over 2 a to the branch section 4.8 a wide (x = 6 to 18),
-/// where an island 0.8 a thick with round ends splits it into daughters
-/// `lower` and `4 a - lower` wide.
+/// The loop: a 24 a × 5.76 a box with bands 0.48 a; the parent 3.2 a
+/// wide, centred, widens over 2 a to the branch section 4.8 a wide (x = 6
+/// to 18), where an island 0.96 a thick with round ends splits it into
+/// daughters `lower` and `3.84 a - lower` wide. Every width is a whole
+/// number of the loops' dx = 0.16, so the lattice keeps the daughters'
+/// ratio (pixels of 0.032 a, so that no site of the lattice falls on a
+/// pixel's edge).
 fn bifurcation(lower: f64) -> GrayImage {
-    let (band, parent, section) = (0.4, 3.0, 4.8);
+    let (band, parent, section) = (0.48, 3.2, 4.8);
     let (height, centre) = (section + 2.0 * band, band + 0.5 * section);
     let (x1, x2, taper) = (6.0, 18.0, 2.0);
-    let island = 0.8;
+    let island = 0.96;
     let (lo, hi) = (band + lower, band + lower + island);
     let mid = 0.5 * (lo + hi);
-    draw(24.0, height, 0.05, move |x, y| {
+    draw(24.0, height, 0.032, move |x, y| {
         let open = ramp((x - (x1 - taper)) / taper) * ramp(((x2 + taper) - x) / taper);
         let half = 0.5 * (parent + (section - parent) * open);
         let outside = (y - centre).abs() > half;
@@ -89,8 +93,8 @@ fn main() {
     let masks = [
         ("channel.png", channel()),
         ("stenosis.png", stenosis()),
-        ("loop-symmetric.png", bifurcation(2.0)),
-        ("loop-asymmetric.png", bifurcation(4.0 / 3.0)),
+        ("loop-symmetric.png", bifurcation(1.92)),
+        ("loop-asymmetric.png", bifurcation(1.28)),
     ];
     for (name, img) in masks {
         let path = dir.join(name);

@@ -12,6 +12,7 @@ run() { # name scene [args...]
   "$bin" run "$scene" --out "$out/$name" --force "$@"
   cp "$out/$name/summary.json" "$res/$name-summary.json"
   cp "$out/$name/metrics.csv" "$res/$name-metrics.csv"
+  case $name in loop-*) gzip -9 -f "$res/$name-metrics.csv" ;; esac
 }
 run poiseuille-mask cases/network/poiseuille-mask.toml
 run poiseuille cases/poiseuille.toml
@@ -23,6 +24,6 @@ for name in stenosis loop-asymmetric loop-symmetric; do
   "$bin" figure "$out/$name"
 done
 cp "$out/stenosis/figure.png" docs/network-stenosis.png
-cp "$out/loop-asymmetric/figure.png" docs/network-loop-asymmetric.png
+cp "$out/loop-asymmetric/frames/frame_002000.png" docs/network-loop-asymmetric.png
 cp "$out/loop-asymmetric/split.png" docs/network-split-asymmetric.png
 cp "$out/loop-symmetric/split.png" docs/network-split-symmetric.png
