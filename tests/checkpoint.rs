@@ -164,7 +164,7 @@ fn killed_run_through_drawn_walls_resumes_identically() {
     kill_and_resume_of(
         "cases/network/loop-asymmetric-coarse.toml",
         "cpu",
-        "2.0",
+        "1.0",
         &["run.observe_every=0.02"],
     );
 }

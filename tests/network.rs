@@ -43,13 +43,16 @@ fn a_channel_drawn_as_a_mask_gives_the_built_in_poiseuille_error() {
     assert_eq!(walls, 2 * 2 * 10);
 }
 
-/// A cell through the 50 % stenosis (coarse): its centroid crosses the
-/// throat's section once, no cytoplasm leaks, no particle goes into a wall,
-/// and the fluid's flux is the same through the inlet and the throat (the
-/// flow is incompressible to the EOS's 1 %).
+/// A cell through the 50 % stenosis (coarse), started 1 a before the
+/// narrowing (x = 5, the scene's 3) so that it is through by t = 3.5: its
+/// centroid crosses the throat's section once, no cytoplasm leaks, no
+/// particle goes into a wall, and the fluid's flux is the same through the
+/// inlet and the throat (the flow is incompressible to the EOS's 1 %;
+/// measured 0.13 %).
 #[test]
 fn a_cell_passes_the_stenosis_without_leakage() {
-    let sc = load("cases/network/stenosis-coarse.toml", &["run.until=6.5"]).unwrap();
+    let ov = ["cell.0.center=[5.0, 1.65]", "run.until=3.5"];
+    let sc = load("cases/network/stenosis-coarse.toml", &ov).unwrap();
     let o = run(&sc, &RunOptions::default()).unwrap();
     let m = &o.summary.metrics;
     assert_eq!(m.cells[0].max_leakage, 0);
