@@ -191,24 +191,28 @@ pub struct SplitSummary {
 /// error of the 8 consecutive batches' own ratios (the batch means of
 /// [`mean`], for a ratio of sums).
 fn batch_ratio(series: &[(f64, f64)]) -> Mean {
-    let ratio = |s: &[(f64, f64)]| {
-        let (a, b) = s.iter().fold((0.0, 0.0), |(a, b), x| (a + x.0, b + x.1));
-        a / b
+    batched(series.len(), |r| ratio_of_sums(&series[r]))
+}
+
+/// `Σ a / Σ b` over the pairs `(a, b)`.
+fn ratio_of_sums(s: &[(f64, f64)]) -> f64 {
+    let (a, b) = s.iter().fold((0.0, 0.0), |(a, b), x| (a + x.0, b + x.1));
+    a / b
+}
+
+/// `f` of the whole series of `len` observations, with the standard error
+/// of `f` over its 8 consecutive batches (NaN with fewer observations).
+fn batched(len: usize, f: impl Fn(std::ops::Range<usize>) -> f64) -> Mean {
+    let size = len / 8;
+    let standard_error = if size == 0 {
+        f64::NAN
+    } else {
+        let batches: Vec<f64> = (0..8).map(|b| f(b * size..(b + 1) * size)).collect();
+        mean(&batches).standard_error
     };
-    let whole = ratio(series);
-    let size = series.len() / 8;
-    if size == 0 {
-        return Mean {
-            mean: whole,
-            standard_error: f64::NAN,
-        };
-    }
-    let batches: Vec<f64> = (0..8)
-        .map(|b| ratio(&series[b * size..(b + 1) * size]))
-        .collect();
     Mean {
-        mean: whole,
-        standard_error: mean(&batches).standard_error,
+        mean: f(0..len),
+        standard_error,
     }
 }
 
@@ -287,27 +291,9 @@ pub fn split(scene: &Scene, rows: &[Row]) -> Option<SplitSummary> {
     };
     let (flow, cells) = (share(|s| s.flux), share(|s| s.cell_flux));
     // The ratio of the two fractions, batch by batch.
-    let fraction =
-        |s: &[(f64, f64)]| s.iter().map(|x| x.0).sum::<f64>() / s.iter().map(|x| x.1).sum::<f64>();
-    let size = late.len() / 8;
-    let whole = fraction(&cells) / fraction(&flow);
-    let ratio = if size == 0 {
-        Mean {
-            mean: whole,
-            standard_error: f64::NAN,
-        }
-    } else {
-        let batches: Vec<f64> = (0..8)
-            .map(|k| {
-                let r = k * size..(k + 1) * size;
-                fraction(&cells[r.clone()]) / fraction(&flow[r])
-            })
-            .collect();
-        Mean {
-            mean: whole,
-            standard_error: mean(&batches).standard_error,
-        }
-    };
+    let ratio = batched(late.len(), |r| {
+        ratio_of_sums(&cells[r.clone()]) / ratio_of_sums(&flow[r])
+    });
     let flow_fraction = batch_ratio(&flow);
     let pries_at = scene.file.observe.parent.as_ref().and_then(|p| {
         let k = scene

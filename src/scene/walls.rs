@@ -291,6 +291,9 @@ pub struct Raster {
     pub dx: f64,
     periodic: [bool; 2],
     open: Vec<bool>,
+    /// The most open sites of any column, times `dx`: the widest column's
+    /// open width (what the channel drive and its starting flow call `W`).
+    widest_open: f64,
 }
 
 impl Raster {
@@ -308,11 +311,20 @@ impl Raster {
                 open.push(!solid.contains(Raster::site(dx, i as i64, j as i64)));
             }
         }
+        Raster::from_open(n, dx, [d.periodic_x, d.periodic_y], open)
+    }
+
+    /// The raster of sites `open` (row-major in `x`), `n` of them along each
+    /// axis.
+    fn from_open(n: [usize; 2], dx: f64, periodic: [bool; 2], open: Vec<bool>) -> Raster {
+        let column = |i: usize| (0..n[1]).filter(|&j| open[j * n[0] + i]).count();
+        let widest = (0..n[0]).map(column).max().unwrap_or(0);
         Raster {
             n,
             dx,
-            periodic: [d.periodic_x, d.periodic_y],
+            periodic,
             open,
+            widest_open: widest as f64 * dx,
         }
     }
 
@@ -377,15 +389,7 @@ impl Raster {
     /// widest column's open width, as in the drive), shared among its open
     /// runs as `w³`, each run a parabola, `u = 6 Q (y - a)(b - y) / Σ w³`.
     pub fn lubrication_velocity(&self, p: DVec2, mean_velocity: f64) -> f64 {
-        let widest = (0..self.n[0])
-            .map(|i| {
-                self.column_runs(i)
-                    .iter()
-                    .map(|&(a, b)| (b - a) as f64)
-                    .sum::<f64>()
-            })
-            .fold(0.0, f64::max)
-            * self.dx;
+        let widest = self.widest_open;
         let i = ((p.x / self.dx).floor() as i64).rem_euclid(self.n[0] as i64) as usize;
         let runs = self.column_runs(i);
         let cubes: f64 = runs
@@ -583,12 +587,7 @@ mod tests {
         let open: Vec<bool> = (0..100)
             .flat_map(|j| [true, !(30..50).contains(&j)])
             .collect();
-        let r = Raster {
-            n: [2, 100],
-            dx,
-            periodic: [true, true],
-            open,
-        };
+        let r = Raster::from_open([2, 100], dx, [true, true], open);
         for i in 0..2 {
             let q: f64 = (0..100)
                 .map(|j| r.lubrication_velocity(Raster::site(dx, i, j), 1.0) * dx)
