@@ -68,7 +68,7 @@ const KIND_MEMBRANE: u32 = 2u;
 const KIND_WALL: u32 = 3u;
 const SIGMA_2D: f32 = 0.45472840883398667; // 10 / (7π), eq. 2.13
 const ETA2_OVER_H2: f32 = 0.01;
-const SORT_BLOCK: u32 = 128u; // keys per radix-sort block (radix_sort.wgsl BLOCK)
+const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLOCK)
 
 @group(0) @binding(0) var<uniform> prm: Params;
 @group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;

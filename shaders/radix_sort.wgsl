@@ -1,18 +1,22 @@
 // radix_sort.wgsl: stage `sort`, the middle: a stable LSD radix sort of
 // (key, index) pairs, 4 bits per pass, with no subgroup operations so it
 // runs on every backend (llvmpipe included). The first pass's digit counts
-// per block of 128 come from `sort_keys` (sort_keys.wgsl), which adds each
-// key as it writes it; then per pass `sort_scan` turns the
-// digit-major counts into global offsets (and clears the other count
-// buffer), and `sort_scatter` ranks each element within its block and writes
-// it out: one invocation per digit walks the block in input order and
-// numbers the elements of its digit, which keeps equal digits in input
-// order (stability); on llvmpipe this measured cheaper than a workgroup scan
-// of packed counters (docs/performance.md, "The sort"). Where a pass follows, the scatter
-// also counts the next pass's digit of each element into the block it lands
-// in (integer atomics: the counts are exact in any order, so the sort stays
-// deterministic), so no pass has a histogram dispatch. Twin of
-// cpu::grid::sort, which gives the same order with a stable counting sort.
+// per block of 1,024 keys come from `sort_keys` (sort_keys.wgsl), which adds
+// each key as it writes it; then per pass `sort_scan` turns the digit-major
+// counts into global offsets (and clears the other count buffer), and
+// `sort_scatter` ranks each element within its block and writes it out.
+//
+// The scan is one workgroup walking the counts in tiles of 2,048, each
+// loaded and stored coalesced and scanned in workgroup memory; with 1,024
+// keys a block there are 16 counts per 1,024 keys (15,616 at 1M particles,
+// eight tiles). The scatter's 128 invocations hold 8 consecutive keys each;
+// a workgroup scan of their digit counts, in (digit, invocation) order,
+// gives every key its rank among the block's keys of its digit, in input
+// order (stability). Where a pass follows, the scatter also counts the next
+// pass's digit of each element into the block it lands in (integer atomics:
+// the counts are exact in any order, so the sort stays deterministic), so
+// no pass has a histogram dispatch. Twin of cpu::grid::sort, which gives the
+// same order with a stable counting sort.
 
 struct SortParams {
     n: u32,
@@ -23,78 +27,145 @@ struct SortParams {
 }
 
 @group(0) @binding(0) var<uniform> sp: SortParams;
-@group(0) @binding(1) var<storage, read_write> keys_in: array<u32>;
-@group(0) @binding(2) var<storage, read_write> vals_in: array<u32>;
+@group(0) @binding(1) var<storage, read> keys_in: array<u32>;
+@group(0) @binding(2) var<storage, read> vals_in: array<u32>;
 @group(0) @binding(3) var<storage, read_write> keys_out: array<u32>;
 @group(0) @binding(4) var<storage, read_write> vals_out: array<u32>;
 @group(0) @binding(5) var<storage, read_write> hist: array<u32>;
 // The next pass's counts (the two count buffers swap each pass).
 @group(0) @binding(6) var<storage, read_write> hist_next: array<atomic<u32>>;
 
-const BLOCK: u32 = 128u;
 const RADIX: u32 = 16u;
+const WG: u32 = 128u;            // scatter invocations
+const PER: u32 = 8u;             // keys per scatter invocation
+const BLOCK: u32 = 1024u;        // keys per block: WG × PER
+const SCAN_WG: u32 = 256u;       // scan invocations
+const SCAN_PER: u32 = 8u;        // counts per scan invocation and tile
+const TILE: u32 = 2048u;         // counts per scan tile: SCAN_WG × SCAN_PER
 
-var<workgroup> partial: array<u32, 256>;
-var<workgroup> digits: array<u32, 128>;
-var<workgroup> block_rank: array<u32, 128>;
+// The scan's tile, and the scatter's digit counts, RADIX × WG: [d WG + t].
+var<workgroup> counts: array<u32, 2048>;
+var<workgroup> block_keys: array<u32, 1024>;
+var<workgroup> sums: array<u32, 256>;
+
+// sums[0..width) made inclusive prefix sums in place, width a multiple of
+// 16: 16 invocations each scan a run of width / 16, one scans the runs'
+// totals, and every one adds its run's offset. Three barriers (a
+// Hillis-Steele scan takes two per doubling, and each costs a switch of
+// every invocation on the software adapters). Every invocation calls it.
+var<workgroup> run_total: array<u32, 16>;
+
+fn scan_sums(t: u32, width: u32) {
+    let g = width / 16u;
+    if (t < 16u) {
+        var acc = 0u;
+        for (var q = t * g; q < t * g + g; q++) {
+            acc += sums[q];
+            sums[q] = acc;
+        }
+        run_total[t] = acc;
+    }
+    workgroupBarrier();
+    if (t == 0u) {
+        var acc = 0u;
+        for (var q = 0u; q < 16u; q++) {
+            let x = run_total[q];
+            run_total[q] = acc;
+            acc += x;
+        }
+    }
+    workgroupBarrier();
+    if (t < width) { sums[t] += run_total[t / g]; }
+    workgroupBarrier();
+}
 
 // One workgroup: exclusive scan of the 16 × num_blocks counts, in place.
 @compute @workgroup_size(256)
 fn sort_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
+    let t = lid.x;
     let len = RADIX * sp.num_blocks;
-    let chunk = (len + 255u) / 256u;
-    let start = min(lid.x * chunk, len);
-    let end = min(start + chunk, len);
-    var s = 0u;
-    for (var i = start; i < end; i++) { s += hist[i]; }
-    partial[lid.x] = s;
-    workgroupBarrier();
-    for (var off = 1u; off < 256u; off = off << 1u) {
-        var v = 0u;
-        if (lid.x >= off) { v = partial[lid.x - off]; }
+    var carry = 0u;
+    for (var base = 0u; base < len; base += TILE) {
+        for (var e = 0u; e < SCAN_PER; e++) {
+            let i = base + e * SCAN_WG + t;
+            var h = 0u;
+            if (i < len) { h = hist[i]; }
+            counts[e * SCAN_WG + t] = h;
+        }
         workgroupBarrier();
-        partial[lid.x] += v;
+        var s = 0u;
+        for (var e = 0u; e < SCAN_PER; e++) { s += counts[t * SCAN_PER + e]; }
+        sums[t] = s;
         workgroupBarrier();
-    }
-    var run = partial[lid.x] - s;
-    for (var i = start; i < end; i++) {
-        let h = hist[i];
-        hist[i] = run;
-        run += h;
-        // This pass's scatter fills the next pass's counts from zero.
-        if (sp.count_next != 0u) { atomicStore(&hist_next[i], 0u); }
+        scan_sums(t, SCAN_WG);
+        var run = carry + sums[t] - s;
+        for (var e = 0u; e < SCAN_PER; e++) {
+            let h = counts[t * SCAN_PER + e];
+            counts[t * SCAN_PER + e] = run;
+            run += h;
+        }
+        carry += sums[SCAN_WG - 1u];
+        workgroupBarrier();
+        for (var e = 0u; e < SCAN_PER; e++) {
+            let i = base + e * SCAN_WG + t;
+            if (i < len) {
+                hist[i] = counts[e * SCAN_WG + t];
+                // This pass's scatter fills the next pass's counts from zero.
+                if (sp.count_next != 0u) { atomicStore(&hist_next[i], 0u); }
+            }
+        }
+        workgroupBarrier();
     }
 }
 
 @compute @workgroup_size(128)
 fn sort_scatter(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    let i = wid.x * BLOCK + lid.x;
-    var d = RADIX;
-    var key = 0u;
-    var val = 0u;
-    if (i < sp.n) {
-        key = keys_in[i];
-        val = vals_in[i];
-        d = (key >> sp.shift) & 15u;
+    let t = lid.x;
+    let base = wid.x * BLOCK;
+    // The block's keys into workgroup memory, coalesced.
+    for (var e = 0u; e < PER; e++) {
+        let i = base + e * WG + t;
+        var k = 0u;
+        if (i < sp.n) { k = keys_in[i]; }
+        block_keys[e * WG + t] = k;
     }
-    digits[lid.x] = d;
     workgroupBarrier();
-    // One invocation per digit walks the block in order: stable ranks.
-    if (lid.x < RADIX) {
+    // t's keys: block_keys[first, first + mine), in input order.
+    let first = t * PER;
+    let mine = u32(clamp(i32(sp.n) - i32(base + first), 0, i32(PER)));
+    for (var d = 0u; d < RADIX; d++) {
         var c = 0u;
-        for (var j = 0u; j < BLOCK; j++) {
-            if (digits[j] == lid.x) {
-                block_rank[j] = c;
-                c += 1u;
-            }
+        for (var e = 0u; e < mine; e++) {
+            if (((block_keys[first + e] >> sp.shift) & 15u) == d) { c += 1u; }
         }
+        counts[d * WG + t] = c;
     }
     workgroupBarrier();
-    if (i < sp.n) {
-        let rank = block_rank[lid.x];
+    // Exclusive scan in (digit, invocation) order: t takes counts[16t, 16t + 16).
+    var s = 0u;
+    for (var q = 0u; q < RADIX; q++) { s += counts[RADIX * t + q]; }
+    sums[t] = s;
+    workgroupBarrier();
+    scan_sums(t, WG);
+    var run = sums[t] - s;
+    for (var q = 0u; q < RADIX; q++) {
+        let c = counts[RADIX * t + q];
+        counts[RADIX * t + q] = run;
+        run += c;
+    }
+    workgroupBarrier();
+    // A key's rank: its digit's keys in the invocations before t, then in t's own before it.
+    for (var e = 0u; e < mine; e++) {
+        let key = block_keys[first + e];
+        let d = (key >> sp.shift) & 15u;
+        var before = 0u;
+        for (var q = 0u; q < e; q++) {
+            if (((block_keys[first + q] >> sp.shift) & 15u) == d) { before += 1u; }
+        }
+        let rank = counts[d * WG + t] - counts[d * WG] + before;
         let dest = hist[d * sp.num_blocks + wid.x] + rank;
         keys_out[dest] = key;
-        vals_out[dest] = val;
+        vals_out[dest] = vals_in[base + first + e];
         if (sp.count_next != 0u) {
             let dn = (key >> (sp.shift + 4u)) & 15u;
             atomicAdd(&hist_next[dn * sp.num_blocks + dest / BLOCK], 1u);

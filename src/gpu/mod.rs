@@ -21,7 +21,7 @@ use wgpu::util::DeviceExt;
 
 const WG: u32 = 64;
 /// Keys per radix-sort block (`BLOCK` in radix_sort.wgsl, `SORT_BLOCK` in common.wgsl).
-pub const SORT_BLOCK: u32 = 128;
+pub const SORT_BLOCK: u32 = 1024;
 /// Steps encoded into one command submission.
 const STEPS_PER_SUBMIT: u64 = 64;
 /// Timestamped passes one profiled step may hold (it uses at most 19: three
@@ -341,7 +341,7 @@ impl GpuBackend {
         let num_blocks = n.div_ceil(SORT_BLOCK);
         let bufs = Buffers::new(&ctx.device, state, &plan, &mem, (&gp, n_cells, num_blocks));
         let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, &mem)?;
-        let (sort_pipelines, sort_bgs) = sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks);
+        let (sort_pipelines, sort_bgs) = sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks)?;
         let timer = ctx.timestamps.then(|| Timer::new(&ctx));
         let mut backend = GpuBackend {
             ctx,
@@ -1152,11 +1152,13 @@ fn sort_pipelines(
     n: u32,
     n_cells: u32,
     num_blocks: u32,
-) -> ([wgpu::ComputePipeline; 2], Vec<wgpu::BindGroup>) {
+) -> Result<([wgpu::ComputePipeline; 2], Vec<wgpu::BindGroup>)> {
     // Radix sort: its own layout, one bind group per pass (shift, direction).
-    let sort_entries: Vec<wgpu::BindGroupLayoutEntry> = std::iter::once(uniform_entry())
-        .chain((1..=6).map(storage_entry))
-        .collect();
+    // The scatter uses every binding of the sort's layout, with the access
+    // its shader declares; the scan a part of them.
+    let sort_entries = reflect::layout_entries(
+        &reflect::bindings(layout::RADIX_SORT, "sort_scatter")?,
+    );
     let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("rbc.sort"),
         entries: &sort_entries,
@@ -1176,7 +1178,11 @@ fn sort_pipelines(
             layout: Some(&spl),
             module: &smod,
             entry_point: Some(entry),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                // Every workgroup variable is written before it is read.
+                zero_initialize_workgroup_memory: false,
+                ..Default::default()
+            },
             cache: None,
         })
     };
@@ -1232,7 +1238,7 @@ fn sort_pipelines(
         }));
     }
 
-    (sort_pipelines, sort_bgs)
+    Ok((sort_pipelines, sort_bgs))
 }
 
 /// Stage pipelines by name, and each one's two bind groups.
@@ -1240,34 +1246,6 @@ type StagePipelines = (
     HashMap<&'static str, wgpu::ComputePipeline>,
     HashMap<&'static str, [wgpu::BindGroup; 2]>,
 );
-
-/// The layout entry of `Params` (binding 0).
-fn uniform_entry() -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding: 0,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-/// The layout entry of a read-write storage buffer.
-fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: false },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
 
 /// The uniform parameters of every shader, in f32 where the shaders are.
 fn gpu_params(
