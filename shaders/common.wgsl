@@ -115,7 +115,7 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 // against its CPU twin"). Pair and ring geometry add the lo difference.
 @group(0) @binding(27) var<storage, read_write> pos_lo: array<vec2<f32>>;
 @group(0) @binding(28) var<storage, read_write> pos_lo_s: array<vec2<f32>>;
-// The first radix pass's digit counts, digit-major per block of 128 keys as
+// The first radix pass's digit counts, digit-major per block of 1,024 keys as
 // radix_sort.wgsl lays them out: `sort_keys` adds each key as it writes it,
 // so the sort needs no histogram dispatch of its own.
 @group(0) @binding(29) var<storage, read_write> first_counts: array<atomic<u32>>;

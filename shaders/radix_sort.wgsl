@@ -6,10 +6,12 @@
 // counts into global offsets (and clears the other count buffer), and
 // `sort_scatter` ranks each element within its block and writes it out.
 //
-// The scan is one workgroup walking the counts in tiles of 2,048, each
-// loaded and stored coalesced and scanned in workgroup memory; with 1,024
-// keys a block there are 16 counts per 1,024 keys (15,616 at 1M particles,
-// eight tiles). The scatter's 128 invocations hold 8 consecutive keys each;
+// The scan takes the counts in tiles of 2,048, each loaded and stored
+// coalesced and scanned in workgroup memory; with 1,024 keys a block there
+// are 16 counts per 1,024 keys. Up to one tile (131,072 keys) one workgroup
+// scans it (`sort_scan`); above, one workgroup a tile, in two dispatches
+// (`sort_reduce`, `sort_scan_tiles`: 15,536 counts, eight tiles, at 994,032
+// particles). The scatter's 128 invocations hold 8 consecutive keys each;
 // a workgroup scan of their digit counts, in (digit, invocation) order,
 // gives every key its rank among the block's keys of its digit, in input
 // order (stability). Where a pass follows, the scatter also counts the next
@@ -34,6 +36,8 @@ struct SortParams {
 @group(0) @binding(5) var<storage, read_write> hist: array<u32>;
 // The next pass's counts (the two count buffers swap each pass).
 @group(0) @binding(6) var<storage, read_write> hist_next: array<atomic<u32>>;
+// Each tile's total (`sort_reduce`), for the tiles' scans (`sort_scan_tiles`).
+@group(0) @binding(7) var<storage, read_write> tile_sums: array<u32>;
 
 const RADIX: u32 = 16u;
 const WG: u32 = 128u;            // scatter invocations
@@ -79,43 +83,82 @@ fn scan_sums(t: u32, width: u32) {
     workgroupBarrier();
 }
 
-// One workgroup: exclusive scan of the 16 × num_blocks counts, in place.
+// The counts hist[base, base + TILE) (of len) made exclusive prefix sums
+// plus `carry`, coalesced through workgroup memory; returns the tile's
+// total. Clears the next pass's counts there.
+fn scan_tile(t: u32, base: u32, len: u32, carry: u32) -> u32 {
+    for (var e = 0u; e < SCAN_PER; e++) {
+        let i = base + e * SCAN_WG + t;
+        var h = 0u;
+        if (i < len) { h = hist[i]; }
+        counts[e * SCAN_WG + t] = h;
+    }
+    workgroupBarrier();
+    var s = 0u;
+    for (var e = 0u; e < SCAN_PER; e++) { s += counts[t * SCAN_PER + e]; }
+    sums[t] = s;
+    workgroupBarrier();
+    scan_sums(t, SCAN_WG);
+    var run = carry + sums[t] - s;
+    for (var e = 0u; e < SCAN_PER; e++) {
+        let h = counts[t * SCAN_PER + e];
+        counts[t * SCAN_PER + e] = run;
+        run += h;
+    }
+    let total = sums[SCAN_WG - 1u];
+    workgroupBarrier();
+    for (var e = 0u; e < SCAN_PER; e++) {
+        let i = base + e * SCAN_WG + t;
+        if (i < len) {
+            hist[i] = counts[e * SCAN_WG + t];
+            // This pass's scatter fills the next pass's counts from zero.
+            if (sp.count_next != 0u) { atomicStore(&hist_next[i], 0u); }
+        }
+    }
+    workgroupBarrier();
+    return total;
+}
+
+// One workgroup: exclusive scan of the 16 × num_blocks counts, in place,
+// tile after tile (a sort of one tile: up to 128 blocks, 131,072 keys).
 @compute @workgroup_size(256)
 fn sort_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
-    let t = lid.x;
     let len = RADIX * sp.num_blocks;
     var carry = 0u;
     for (var base = 0u; base < len; base += TILE) {
-        for (var e = 0u; e < SCAN_PER; e++) {
-            let i = base + e * SCAN_WG + t;
-            var h = 0u;
-            if (i < len) { h = hist[i]; }
-            counts[e * SCAN_WG + t] = h;
-        }
-        workgroupBarrier();
-        var s = 0u;
-        for (var e = 0u; e < SCAN_PER; e++) { s += counts[t * SCAN_PER + e]; }
-        sums[t] = s;
-        workgroupBarrier();
-        scan_sums(t, SCAN_WG);
-        var run = carry + sums[t] - s;
-        for (var e = 0u; e < SCAN_PER; e++) {
-            let h = counts[t * SCAN_PER + e];
-            counts[t * SCAN_PER + e] = run;
-            run += h;
-        }
-        carry += sums[SCAN_WG - 1u];
-        workgroupBarrier();
-        for (var e = 0u; e < SCAN_PER; e++) {
-            let i = base + e * SCAN_WG + t;
-            if (i < len) {
-                hist[i] = counts[e * SCAN_WG + t];
-                // This pass's scatter fills the next pass's counts from zero.
-                if (sp.count_next != 0u) { atomicStore(&hist_next[i], 0u); }
-            }
-        }
-        workgroupBarrier();
+        carry += scan_tile(lid.x, base, len, carry);
     }
+}
+
+// Larger sorts, one workgroup a tile in two dispatches: each tile's total,
+// then each tile's scan from the totals of the tiles before it.
+@compute @workgroup_size(256)
+fn sort_reduce(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let t = lid.x;
+    let len = RADIX * sp.num_blocks;
+    var s = 0u;
+    for (var e = 0u; e < SCAN_PER; e++) {
+        let i = wid.x * TILE + e * SCAN_WG + t;
+        if (i < len) { s += hist[i]; }
+    }
+    sums[t] = s;
+    workgroupBarrier();
+    scan_sums(t, SCAN_WG);
+    if (t == 0u) { tile_sums[wid.x] = sums[SCAN_WG - 1u]; }
+}
+
+@compute @workgroup_size(256)
+fn sort_scan_tiles(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let t = lid.x;
+    // The totals of the tiles before this one (integers: exact in any order).
+    var s = 0u;
+    for (var k = t; k < wid.x; k += SCAN_WG) { s += tile_sums[k]; }
+    sums[t] = s;
+    workgroupBarrier();
+    scan_sums(t, SCAN_WG);
+    let carry = sums[SCAN_WG - 1u];
+    workgroupBarrier();
+    scan_tile(t, wid.x * TILE, RADIX * sp.num_blocks, carry);
 }
 
 @compute @workgroup_size(128)

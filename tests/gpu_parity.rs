@@ -1125,7 +1125,9 @@ fn fused_dispatches_match_their_parts_bitwise() {
 /// The radix sort at 1 to 5 passes, against the CPU's stable counting sort:
 /// the Poiseuille case (its channel narrowed to 16 cells or fewer, then as shipped) and
 /// the scaled shear scenes (2,275 cells take 3 passes, the result copied
-/// back from the ping-pong buffers; 8,710 take 4 and 172,575 take 5). The
+/// back from the ping-pong buffers; 8,710 take 4 and 172,575 take 5; the
+/// last, 994,032 keys, is the one whose scan takes several tiles, one
+/// workgroup each, where the others take one workgroup). The
 /// seeding order is not the cells' order (lattice rows cross many cells), so
 /// the sort moves most particles. The sorted keys and the order (which, for
 /// equal keys, must keep input order) equal exactly.
@@ -1157,6 +1159,13 @@ fn radix_sort_matches_the_cpu_at_every_pass_count() {
             passes,
             "{} cells",
             g.cells()
+        );
+        let tiles = rbc_sph::gpu::sort_tiles((s0.len() as u32).div_ceil(rbc_sph::gpu::SORT_BLOCK));
+        assert_eq!(
+            tiles > 1,
+            passes == 5,
+            "{tiles} scan tiles for {} keys",
+            s0.len()
         );
         let (keys, order) = grid::sort(&g, &s0.pos);
         let moved = order

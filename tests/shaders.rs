@@ -60,7 +60,12 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
         }
     }
     let m = module(layout::RADIX_SORT, "radix_sort");
-    for e in ["sort_scan", "sort_scatter"] {
+    for e in [
+        "sort_scan",
+        "sort_scatter",
+        "sort_reduce",
+        "sort_scan_tiles",
+    ] {
         assert!(
             m.entry_points.iter().any(|p| p.name == e),
             "radix_sort: no `{e}`"
@@ -79,6 +84,11 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
         u32_constant(&m, "BLOCK"),
         rbc_sph::gpu::SORT_BLOCK,
         "radix_sort's block and the host's (count buffer sizes, dispatches)"
+    );
+    assert_eq!(
+        u32_constant(&m, "TILE"),
+        rbc_sph::gpu::SORT_TILE,
+        "radix_sort's scan tile and the host's (which scan, how many workgroups)"
     );
 }
 

@@ -22,6 +22,22 @@ use wgpu::util::DeviceExt;
 const WG: u32 = 64;
 /// Keys per radix-sort block (`BLOCK` in radix_sort.wgsl, `SORT_BLOCK` in common.wgsl).
 pub const SORT_BLOCK: u32 = 1024;
+/// Digit counts per tile of the sort's scan (`TILE` in radix_sort.wgsl):
+/// above one tile the scan takes one workgroup a tile.
+pub const SORT_TILE: u32 = 2048;
+
+/// The radix sort's entry points, in the order of `sort_pipelines`.
+const SORT_ENTRIES: [&str; 4] = [
+    "sort_scan",
+    "sort_scatter",
+    "sort_reduce",
+    "sort_scan_tiles",
+];
+
+/// Tiles of the sort's scan for `num_blocks` blocks of keys.
+pub fn sort_tiles(num_blocks: u32) -> u32 {
+    (16 * num_blocks).div_ceil(SORT_TILE).max(1)
+}
 /// Steps encoded into one command submission.
 const STEPS_PER_SUBMIT: u64 = 64;
 /// Timestamped passes one profiled step may hold (it uses at most 19: three
@@ -138,6 +154,8 @@ struct Buffers {
     /// The odd radix passes' digit counts; the even passes' are
     /// `storage[B_COUNTS]`, which the cell keys fill for the first pass.
     hist_odd: wgpu::Buffer,
+    /// Each tile's total of the sort's scan, above one tile.
+    tile_sums: wgpu::Buffer,
     /// Copies of the [`CARRIED`] arrays, for an `advance` done again
     /// (only when sorting less than every evaluation).
     saved: Vec<wgpu::Buffer>,
@@ -271,7 +289,8 @@ pub struct GpuBackend {
     /// sort's output).
     swapped: Cell<bool>,
     pipelines: HashMap<&'static str, wgpu::ComputePipeline>,
-    sort_pipelines: [wgpu::ComputePipeline; 2],
+    /// `sort_scan`, `sort_scatter`, `sort_reduce`, `sort_scan_tiles`.
+    sort_pipelines: [wgpu::ComputePipeline; 4],
     sort_bgs: Vec<wgpu::BindGroup>,
     time: f64,
     step: u64,
@@ -341,7 +360,8 @@ impl GpuBackend {
         let num_blocks = n.div_ceil(SORT_BLOCK);
         let bufs = Buffers::new(&ctx.device, state, &plan, &mem, (&gp, n_cells, num_blocks));
         let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, &mem)?;
-        let (sort_pipelines, sort_bgs) = sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks)?;
+        let (sort_pipelines, sort_bgs) =
+            sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks)?;
         let timer = ctx.timestamps.then(|| Timer::new(&ctx));
         let mut backend = GpuBackend {
             ctx,
@@ -574,13 +594,21 @@ impl GpuBackend {
             }
             let blocks = self.groups(self.n, SORT_BLOCK);
             // Each pass's counts come from the keys or the scatter before it.
+            let tiles = sort_tiles(blocks);
             for bg in &self.sort_bgs {
                 pass.set_bind_group(0, bg, &[]);
-                pass.set_pipeline(&self.sort_pipelines[0]);
-                pass.dispatch_workgroups(1, 1, 1);
+                if tiles == 1 {
+                    pass.set_pipeline(&self.sort_pipelines[0]);
+                    pass.dispatch_workgroups(1, 1, 1);
+                } else {
+                    pass.set_pipeline(&self.sort_pipelines[2]);
+                    pass.dispatch_workgroups(tiles, 1, 1);
+                    pass.set_pipeline(&self.sort_pipelines[3]);
+                    pass.dispatch_workgroups(tiles, 1, 1);
+                }
                 pass.set_pipeline(&self.sort_pipelines[1]);
                 pass.dispatch_workgroups(blocks, 1, 1);
-                self.count(|o| o.dispatches += 2);
+                self.count(|o| o.dispatches += if tiles == 1 { 2 } else { 3 });
             }
         }
         if self.sort_bgs.len() % 2 == 1 {
@@ -1152,13 +1180,12 @@ fn sort_pipelines(
     n: u32,
     n_cells: u32,
     num_blocks: u32,
-) -> Result<([wgpu::ComputePipeline; 2], Vec<wgpu::BindGroup>)> {
+) -> Result<([wgpu::ComputePipeline; 4], Vec<wgpu::BindGroup>)> {
     // Radix sort: its own layout, one bind group per pass (shift, direction).
-    // The scatter uses every binding of the sort's layout, with the access
-    // its shader declares; the scan a part of them.
-    let sort_entries = reflect::layout_entries(
-        &reflect::bindings(layout::RADIX_SORT, "sort_scatter")?,
-    );
+    // One layout for the sort's entry points: the bindings any of them uses,
+    // with the access its shader declares.
+    let sort_entries =
+        reflect::layout_entries(&reflect::union_of(layout::RADIX_SORT, &SORT_ENTRIES)?);
     let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("rbc.sort"),
         entries: &sort_entries,
@@ -1186,7 +1213,7 @@ fn sort_pipelines(
             cache: None,
         })
     };
-    let sort_pipelines = [sp("sort_scan"), sp("sort_scatter")];
+    let sort_pipelines = SORT_ENTRIES.map(sp);
     let passes = sort_passes(n_cells);
     let mut sort_bgs = Vec::new();
     for pass in 0..passes {
@@ -1222,7 +1249,7 @@ fn sort_pipelines(
         } else {
             (odd, even)
         };
-        let res = [&ub, ki, vi, ko, vo, h, h_next];
+        let res = [&ub, ki, vi, ko, vo, h, h_next, &bufs.tile_sums];
         let e: Vec<wgpu::BindGroupEntry> = res
             .iter()
             .enumerate()
@@ -1411,6 +1438,7 @@ impl Buffers {
             keys_tmp: zeros("rbc.keys_tmp", nn * 4),
             order_tmp: zeros("rbc.order_tmp", nn * 4),
             hist_odd: zeros("rbc.hist_odd", counts_bytes),
+            tile_sums: zeros("rbc.tile_sums", 4 * sort_tiles(num_blocks) as u64),
             saved,
         }
     }

@@ -64,6 +64,22 @@ pub fn bindings(source: &str, entry: &str) -> Result<Vec<Binding>> {
     Ok(out)
 }
 
+/// The bindings any of `entries` uses (one layout shared by several entry
+/// points of a module): by binding number, written where any writes it.
+pub fn union_of(source: &str, entries: &[&str]) -> Result<Vec<Binding>> {
+    let mut out: Vec<Binding> = Vec::new();
+    for entry in entries {
+        for b in bindings(source, entry)? {
+            match out.iter_mut().find(|o| o.binding == b.binding) {
+                Some(o) => o.written |= b.written,
+                None => out.push(b),
+            }
+        }
+    }
+    out.sort_by_key(|b| b.binding);
+    Ok(out)
+}
+
 /// Storage buffers the entry point only reads.
 pub fn read_only_uses(bindings: &[Binding]) -> u32 {
     bindings.iter().filter(|b| !b.uniform && !b.written).count() as u32
