@@ -3,7 +3,7 @@
 
 fn main() {
     let gpu = rbc_sph::gpu::GpuContext::new().is_ok();
-    match rbc_sph::bench::throughput(&[1, 2], &[1], true, gpu, &[]) {
+    match rbc_sph::bench::throughput(&[1, 2], &[1], (true, gpu), &[], None) {
         Ok(rows) => println!(
             "{}",
             serde_json::to_string_pretty(&rows).unwrap_or_default()

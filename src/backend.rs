@@ -20,6 +20,11 @@ pub trait Backend {
     fn state(&mut self) -> State;
     /// Wall seconds spent in each stage so far, by stage name.
     fn stage_seconds(&self) -> Vec<(String, f64)>;
+    /// Device seconds of the steps advanced, where the backend keeps a
+    /// device clock (a GPU with timestamp queries, asked to).
+    fn device_seconds(&self) -> Option<f64> {
+        None
+    }
     /// Calls of `advance` done again with a sort before every evaluation
     /// because a particle outran the neighbour grid's skin
     /// (`resolution.sort_every > 1`).

@@ -26,8 +26,13 @@ pub struct BenchRow {
     pub particles: usize,
     /// Steps timed.
     pub steps: u64,
-    /// Seconds for those steps.
+    /// Seconds for those steps (host wall time).
     pub seconds: f64,
+    /// Device seconds for them, from timestamps round the batch (GPU
+    /// adapters with timestamp queries).
+    pub device_seconds: Option<f64>,
+    /// The GPU adapter's driver and version.
+    pub driver: Option<String>,
     /// Particle-steps per second.
     pub particle_steps_per_second: f64,
     /// Microseconds per step.
@@ -80,6 +85,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
     let plan = if gpu { plan.for_gpu(scene, &st) } else { plan };
     let sort_every = plan.sort_every;
     let n = st.len();
+    let mut driver = None;
     let mut b: Box<dyn Backend> = if gpu {
         let mut g = GpuBackend::new(
             GpuContext::new()?,
@@ -91,20 +97,26 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
         )?;
         // Throughput of plain steps: no timed step among them.
         g.disable_profiling();
+        g.enable_device_clock();
+        driver = Some(g.driver().to_string());
         Box::new(g)
     } else {
         Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, st))
     };
     b.advance(1)?;
+    let device0 = b.device_seconds();
     let t0 = Instant::now();
     b.advance(steps)?;
     let secs = t0.elapsed().as_secs_f64();
+    let device_seconds = b.device_seconds().zip(device0).map(|(a, z)| a - z);
     Ok(BenchRow {
         backend: b.name().into(),
         adapter: b.adapter(),
         particles: n,
         steps,
         seconds: secs,
+        device_seconds,
+        driver,
         particle_steps_per_second: n as f64 * steps as f64 / secs,
         us_per_step: 1e6 * secs / steps as f64,
         sort_every,
@@ -121,12 +133,13 @@ pub fn steps_for(n: usize) -> u64 {
 
 /// The throughput table: each scale at each `resolution.sort_every` (none
 /// given: each backend's default), the scene with the overrides `set`.
+/// `steps`: steps timed at each size (`None`: [`steps_for`] the size).
 pub fn throughput(
     scales: &[u32],
     sort_every: &[u32],
-    cpu: bool,
-    gpu: bool,
+    (cpu, gpu): (bool, bool),
     set: &[String],
+    steps: Option<u64>,
 ) -> Result<Vec<BenchRow>> {
     let mut rows = Vec::new();
     for &s in scales {
@@ -138,7 +151,7 @@ pub fn throughput(
         for k in ks {
             let scene = shear_scaled_with(s, k, set)?;
             let n = seed::seed(&scene).0.len();
-            let steps = steps_for(n);
+            let steps = steps.unwrap_or_else(|| steps_for(n));
             for on_gpu in [false, true] {
                 if (on_gpu && !gpu) || (!on_gpu && !cpu) {
                     continue;
@@ -167,8 +180,12 @@ fn print_row(r: &BenchRow) {
     } else {
         format!("  [{}]", r.set.join(" "))
     };
+    let device = r
+        .device_seconds
+        .map(|d| format!(" (device {:.0} µs/step)", 1e6 * d / r.steps as f64))
+        .unwrap_or_default();
     println!(
-        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step {:>10.3e} particle-steps/s  {}{sorting}{set}",
+        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step{device} {:>10.3e} particle-steps/s  {}{sorting}{set}",
         r.backend, r.particles, r.steps, r.us_per_step, r.particle_steps_per_second, r.adapter
     );
 }

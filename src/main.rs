@@ -103,6 +103,9 @@ enum Cmd {
         /// Override a key of the shear scene (`fluid.scheme=edac`: what a scheme costs); repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "plan")]
         set: Vec<String>,
+        /// Steps to time at each size (default: about 4e6 particle-steps, 3 to 200).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..), conflicts_with = "plan")]
+        steps: Option<u64>,
     },
     /// Run a grid of variants of a scene: error against wall time (sweep.csv, sweep.md, sweep.png).
     Sweep {
@@ -258,7 +261,8 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             plan,
             set,
-        } => bench(backend, &scales, &sort_every, json, plan, &set),
+            steps,
+        } => bench(backend, &scales, &sort_every, json, plan, (&set, steps)),
         Cmd::Validate { glance: true, .. } => {
             for (title, ids) in validate::GLANCE {
                 println!("| {title} | {} |", validate::glance_bounds(ids));
@@ -322,7 +326,7 @@ fn bench(
     sort_every: &[u32],
     json: Option<PathBuf>,
     plan: bool,
-    set: &[String],
+    (set, steps): (&[String], Option<u64>),
 ) -> anyhow::Result<ExitCode> {
     let value = if plan {
         serde_json::to_value(rbc_sph::bench::plan_costs(
@@ -337,7 +341,11 @@ fn bench(
             BenchBackends::Both => (true, true),
         };
         serde_json::to_value(rbc_sph::bench::throughput(
-            scales, sort_every, cpu, gpu, set,
+            scales,
+            sort_every,
+            (cpu, gpu),
+            set,
+            steps,
         )?)?
     };
     if let Some(path) = json {

@@ -1004,6 +1004,34 @@ fn two_backends(file: &str, text: &str) -> ([GpuBackend; 2], Plan, Vec<Ring>) {
     ([new(), new()], plan, rings)
 }
 
+/// `bench`'s device clock: timestamps round the timed batch. The device
+/// works between the submit and the wait that ends the batch, so its time
+/// is positive and no longer than the host's (1 % for the clocks' grain);
+/// an adapter without timestamp queries (GL) reports none.
+#[test]
+fn bench_device_time_is_within_the_host_time() {
+    let scene = Scene::from_str(
+        include_str!("../cases/poiseuille.toml"),
+        "poiseuille.toml",
+        &[],
+    )
+    .unwrap();
+    let row = rbc_sph::bench::time_backend(&scene, true, 20).unwrap();
+    let timestamps = GpuContext::new().unwrap().timestamps;
+    match row.device_seconds {
+        Some(d) => {
+            assert!(timestamps, "a device time without timestamp queries");
+            assert!(
+                d > 0.0 && d <= 1.01 * row.seconds,
+                "device {d} s against host {} s",
+                row.seconds
+            );
+        }
+        None => assert!(!timestamps, "no device time on {}", row.adapter),
+    }
+    assert!(row.driver.is_some_and(|d| !d.is_empty()), "no driver named");
+}
+
 #[test]
 fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
     // Stage timing splits one step per `advance` into a timed pass per stage.

@@ -2,6 +2,7 @@
 //! radix-sorted uniform grid. [`GpuBackend::encode_step`] reads like the
 //! algorithm; only the stages in the scene's Plan get a pipeline.
 
+pub mod clock;
 pub mod layout;
 pub mod reflect;
 pub mod render;
@@ -52,6 +53,8 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     /// Adapter name and backend, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)`.
     pub adapter: String,
+    /// The driver and its version, as the adapter reports them.
+    pub driver: String,
     /// Whether the adapter is a software rasteriser.
     pub software: bool,
     /// Whether the device was opened with timestamp queries.
@@ -138,6 +141,9 @@ impl GpuContext {
             queue,
             max_storage: storage,
             adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
             software: info.device_type == wgpu::DeviceType::Cpu,
             timestamps,
         })
@@ -298,6 +304,8 @@ pub struct GpuBackend {
     /// Steps advanced by this backend (the profile is scaled to them).
     steps_run: u64,
     timer: Option<Timer>,
+    /// Device time round each batch of steps, when asked for (`bench`).
+    clock: Option<clock::Clock>,
     /// Run the pairs of `layout::FUSED` as one dispatch each (on by default).
     fusion: bool,
     /// Each stage group's dispatches, worked out once.
@@ -364,6 +372,7 @@ impl GpuBackend {
             sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks)?;
         let timer = ctx.timestamps.then(|| Timer::new(&ctx));
         let mut backend = GpuBackend {
+            clock: None,
             ctx,
             plan,
             prm: gp,
@@ -711,6 +720,7 @@ impl GpuBackend {
             self.profiled_step(left == 1);
             left -= 1;
         }
+        let batch = left;
         while left > 0 {
             let k = left.min(STEPS_PER_SUBMIT);
             let mut enc = self
@@ -719,14 +729,23 @@ impl GpuBackend {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("rbc.steps"),
                 });
+            if let Some(c) = self.clock.as_ref().filter(|_| left == batch) {
+                c.start(&mut enc);
+            }
             for j in 0..k {
                 self.encode_step(&mut enc, j + 1 == left);
+            }
+            if let Some(c) = self.clock.as_ref().filter(|_| k == left) {
+                c.stop(&mut enc);
             }
             self.ctx.queue.submit(Some(enc.finish()));
             left -= k;
         }
         let _ = self.ctx.device.poll(wgpu::PollType::wait_indefinitely());
         self.seconds += t0.elapsed().as_secs_f64();
+        if let Some(c) = self.clock.as_mut().filter(|_| batch > 0) {
+            c.read(&self.ctx.device);
+        }
         if guarded {
             let bits = bytemuck::cast_slice::<u8, u32>(&self.read(&[B_SKIN_GUARD])[0])[0];
             let moved = (f32::from_bits(bits) as f64).sqrt();
@@ -818,6 +837,24 @@ impl GpuBackend {
     /// Dispatch every stage on its own (the parity test of the fused dispatches).
     pub fn disable_fusion(&mut self) {
         self.fusion = false;
+    }
+
+    /// Time each batch of steps on the device too (where the adapter has
+    /// timestamp queries): [`GpuBackend::device_seconds`].
+    pub fn enable_device_clock(&mut self) {
+        if self.ctx.timestamps {
+            self.clock = Some(clock::Clock::new(&self.ctx.device, &self.ctx.queue));
+        }
+    }
+
+    /// The adapter's driver and version.
+    pub fn driver(&self) -> &str {
+        &self.ctx.driver
+    }
+
+    /// Device seconds of the batches timed since [`GpuBackend::enable_device_clock`].
+    pub fn device_seconds(&self) -> Option<f64> {
+        self.clock.as_ref().map(|c| c.seconds)
     }
 
     /// Stop timing stages (the profiled step then runs like the others).
@@ -1007,6 +1044,9 @@ impl Backend for GpuBackend {
     }
     fn redone(&self) -> u64 {
         self.redone
+    }
+    fn device_seconds(&self) -> Option<f64> {
+        GpuBackend::device_seconds(self)
     }
     fn state(&mut self) -> State {
         let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_POS_LO]);
