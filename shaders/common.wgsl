@@ -71,7 +71,7 @@ const ETA2_OVER_H2: f32 = 0.01;
 const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLOCK)
 
 @group(0) @binding(0) var<uniform> prm: Params;
-@group(0) @binding(1) var<storage, read_write> pos: array<vec2<f32>>;
+@group(0) @binding(1) var<storage, read_write> pos: array<vec4<f32>>; // r: hi.xy, lo.zw (below)
 @group(0) @binding(2) var<storage, read_write> vel: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read_write> rho: array<f32>;
 @group(0) @binding(4) var<storage, read_write> prs: array<f32>;
@@ -88,9 +88,9 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 @group(0) @binding(15) var<storage, read_write> slots: array<u32>;
 @group(0) @binding(16) var<storage, read_write> mem: array<MemNode>;
 // Gather targets: the particle arrays in sorted order. The next stages see
-// them at bindings 1-8 (and 25, 27): the host binds each pair the other way
+// them at bindings 1-8 (and 25): the host binds each pair the other way
 // round after every sort (src/gpu/mod.rs, `GATHERED`), so nothing is copied.
-@group(0) @binding(17) var<storage, read_write> pos_s: array<vec2<f32>>;
+@group(0) @binding(17) var<storage, read_write> pos_s: array<vec4<f32>>;
 @group(0) @binding(18) var<storage, read_write> vel_s: array<vec2<f32>>;
 @group(0) @binding(19) var<storage, read_write> rho_s: array<f32>;
 @group(0) @binding(20) var<storage, read_write> prs_s: array<f32>;
@@ -107,30 +107,29 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 // whenever Δt changes).
 @group(0) @binding(25) var<storage, read_write> home: array<vec4<f32>>;
 @group(0) @binding(26) var<storage, read_write> home_s: array<vec4<f32>>;
-// Positions in two f32 words, pos (hi, what the grid and render stages
-// read) + pos_lo (the rounding error of hi). An f32 coordinate of order the
-// box rounds every step's displacement to ~5e-7 a, and that rounding,
+// Positions in two f32 words, pos.xy (hi, what the grid and render stages
+// read) + pos.zw (lo, the rounding error of hi). An f32 coordinate of order
+// the box rounds every step's displacement to ~5e-7 a, and that rounding,
 // step after step, parted the shear twin's L/B and θ from the f64 path by
 // ~0.6 % at kt = 10; with the lo word, by 0.003 % (README, "The GPU
 // against its CPU twin"). Pair and ring geometry add the lo difference.
-@group(0) @binding(27) var<storage, read_write> pos_lo: array<vec2<f32>>;
-@group(0) @binding(28) var<storage, read_write> pos_lo_s: array<vec2<f32>>;
+// One vec4 a particle, so a stage binds one buffer for both words.
 // The first radix pass's digit counts, digit-major per block of 1,024 keys as
 // radix_sort.wgsl lays them out: `sort_keys` adds each key as it writes it,
 // so the sort needs no histogram dispatch of its own.
-@group(0) @binding(29) var<storage, read_write> first_counts: array<atomic<u32>>;
+@group(0) @binding(27) var<storage, read_write> first_counts: array<atomic<u32>>;
 // Sorting less than every evaluation (prm.sort_every > 1): each slot's
 // position at the last sort, which `gather` writes, and the largest squared
 // displacement since then (f32 bits, whose order is the values' for
 // positive floats), which `predict` and `correct` raise and the host reads
 // after each call to check the grid's skin.
-@group(0) @binding(30) var<storage, read_write> pos_sorted: array<vec2<f32>>;
-@group(0) @binding(31) var<storage, read_write> skin_guard: array<atomic<u32>>;
+@group(0) @binding(28) var<storage, read_write> pos_sorted: array<vec2<f32>>;
+@group(0) @binding(29) var<storage, read_write> skin_guard: array<atomic<u32>>;
 // The EDAC scheme (prm.edac): each particle's ṗ and neighbourhood mean
 // pressure, which stage `edac` writes and `pressure`, `predict` and
 // `correct` read.
-@group(0) @binding(32) var<storage, read_write> p_rate: array<f32>;
-@group(0) @binding(33) var<storage, read_write> p_avg: array<f32>;
+@group(0) @binding(30) var<storage, read_write> p_rate: array<f32>;
+@group(0) @binding(31) var<storage, read_write> p_avg: array<f32>;
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -149,12 +148,15 @@ fn add_ds(hi: vec2<f32>, lo: vec2<f32>, d: vec2<f32>) -> vec4<f32> {
 // r_ij = r_i - (r_j + shift) of particle i (hi p, lo pl) and slot j: the hi
 // difference is exact for neighbours (Sterbenz), the lo words add the rest.
 fn pair_r(p: vec2<f32>, pl: vec2<f32>, j: u32, shift: vec2<f32>) -> vec2<f32> {
-    return ((p - shift) - pos[j]) + (pl - pos_lo[j]);
+    let q = pos[j];
+    return ((p - shift) - q.xy) + (pl - q.zw);
 }
 
 // Minimum-image r_j - r_i of ring neighbours by slot, with the lo words.
 fn ring_delta(j: u32, i: u32) -> vec2<f32> {
-    return min_image(pos[j], pos[i]) + (pos_lo[j] - pos_lo[i]);
+    let a = pos[j];
+    let b = pos[i];
+    return min_image(a.xy, b.xy) + (a.zw - b.zw);
 }
 
 // Cubic spline W(r, h), support 2h (eq. 2.13); twin of physics::kernel_w.
@@ -220,7 +222,7 @@ fn node_at_slot(i: u32) -> u32 {
 
 // Raise the skin guard to i's squared displacement since the last sort.
 fn guard_skin(i: u32) {
-    let d = pos[i] - pos_sorted[i];
+    let d = pos[i].xy - pos_sorted[i];
     atomicMax(&skin_guard[0], bitcast<u32>(dot(d, d)));
 }
 
@@ -328,8 +330,7 @@ fn move_wall(i: u32, steps: f32) {
     home[i] = hm;
     var w = wrap(hm.xy + (hm.z * prm.dt) * vel[i]);
     if (prm.sort_every > 1u) { w = nearest_image(w, pos_sorted[i]); }
-    pos[i] = w;
-    pos_lo[i] = vec2<f32>(0.0, 0.0);
+    pos[i] = vec4<f32>(w, 0.0, 0.0);
     if (prm.sort_every > 1u) { guard_skin(i); }
 }
 
@@ -348,7 +349,6 @@ fn midpoint(i: u32, tau: f32) {
     prs[i] = s0.z + tau * p_rate[i];
     let r0 = pos0[i];
     let q = add_ds(r0.xy, r0.zw, tau * (v + tau * ghost[i]));
-    pos[i] = q.xy;
-    pos_lo[i] = q.zw;
+    pos[i] = q;
     if (prm.sort_every > 1u) { guard_skin(i); }
 }

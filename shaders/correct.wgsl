@@ -28,7 +28,6 @@ fn correct_at(i: u32) {
     if (prm.transport_pressure > 0.0) { d += (0.5 * prm.dt * prm.dt) * ghost[i]; }
     let q = add_ds(r0.xy, r0.zw, d);
     // Wrapped by the next sort, as in `predict`.
-    pos[i] = q.xy;
-    pos_lo[i] = q.zw;
+    pos[i] = q;
     if (prm.sort_every > 1u) { guard_skin(i); }
 }

@@ -9,8 +9,8 @@ fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
 // One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
 fn density_at(i: u32) {
     if (i >= prm.n || kind[i] == KIND_WALL) { return; }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     var sum = 0.0;
     for (var b = 0u; b < 9u; b++) {

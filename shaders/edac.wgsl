@@ -15,8 +15,8 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
         p_avg[i] = prs[i];
         return;
     }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     let vel_i = vel[i];
     let rho_i = rho[i];

@@ -20,5 +20,5 @@ fn gather_at(s: u32) {
     kind_s[s] = kind[o];
     pid_s[s] = pid[o];
     slots[pid[o]] = s;
-    if (prm.sort_every > 1u) { pos_sorted[s] = pos[o]; }
+    if (prm.sort_every > 1u) { pos_sorted[s] = pos[o].xy; }
 }

@@ -20,8 +20,8 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         acc[i] = vec2<f32>(0.0, 0.0);
         return;
     }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     let pi = prs[i] / (rho[i] * rho[i]);
     // Bonded ring neighbours exert no pressure on a node (fluid.bond_exclusion).
@@ -65,8 +65,8 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
 // The transport-velocity form (above), for a particle that is not a wall;
 // `me`, `nbr`: its bonded ring neighbours, as in `pressure`.
 fn transported_pressure(i: u32, me: bool, nbr: vec4<u32>) {
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     let m_i = mass_of(kind[i]);
     let vol_i = m_i / rho[i];

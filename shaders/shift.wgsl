@@ -14,8 +14,8 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
         ghost[i] = vec2<f32>(0.0, 0.0);
         return;
     }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let vi = vel[i];
     let c = sorted_cell(i);
     var g = vec2<f32>(0.0, 0.0);

@@ -17,8 +17,9 @@ fn sort_keys_at(i: u32) {
     // The stages since the last sort left the positions unwrapped. Wrapping
     // shifts hi alone by a period: one rounding (≤ 5e-7 a) per crossing of
     // the seam, not one per step.
-    let p = wrap(pos[i]);
-    pos[i] = p;
+    let r = pos[i];
+    let p = wrap(r.xy);
+    pos[i] = vec4<f32>(p, r.zw);
     let c = cell_coords(p);
     let key = u32(c.y) * prm.cells_x + u32(c.x);
     keys[i] = key;

@@ -14,8 +14,8 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
         ghost[i] = vec2<f32>(0.0, 0.0);
         return;
     }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     let vi = mass_of(kind[i]) / rho[i];
     let vi2 = vi * vi;

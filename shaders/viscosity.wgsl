@@ -15,8 +15,8 @@ fn viscosity_at(i: u32) {
         acc[i] = vec2<f32>(0.0, 0.0);
         return;
     }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     let mu_i = mu_of(kind[i]);
     let vi = ghost[i];

@@ -6,5 +6,5 @@
 fn wall_clock(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= prm.n) { return; }
-    home[i] = vec4<f32>(pos[i], 0.0, 0.0);
+    home[i] = vec4<f32>(pos[i].xy, 0.0, 0.0);
 }

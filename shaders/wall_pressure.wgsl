@@ -7,8 +7,8 @@
 fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= prm.n || kind[i] != KIND_WALL) { return; }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     var sw = 0.0;
     var sp = 0.0;

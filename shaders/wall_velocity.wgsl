@@ -13,8 +13,8 @@ fn wall_velocity_at(i: u32) {
         ghost[i] = vel[i];
         return;
     }
-    let p = pos[i];
-    let pl = pos_lo[i];
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
     let c = sorted_cell(i);
     var sw = 0.0;
     var sv = vec2<f32>(0.0, 0.0);

@@ -92,6 +92,37 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
     );
 }
 
+/// The host finds each storage buffer by the name common.wgsl gives it at
+/// that binding (`gpu::layout::STORAGE`): a buffer renamed, moved or added
+/// in one place and not the other fails here, not as a wrong array bound.
+#[test]
+fn the_hosts_storage_names_are_the_shaders_bindings() {
+    let m = naga::front::wgsl::parse_str(layout::COMMON).unwrap();
+    let mut by_binding: Vec<(u32, String)> = m
+        .global_variables
+        .iter()
+        .filter(|(_, v)| matches!(v.space, naga::AddressSpace::Storage { .. }))
+        .map(|(_, v)| {
+            let b = v
+                .binding
+                .as_ref()
+                .expect("a storage buffer without a binding");
+            assert_eq!(b.group, 0);
+            (b.binding, v.name.clone().unwrap_or_default())
+        })
+        .collect();
+    by_binding.sort();
+    let host: Vec<(u32, String)> = layout::STORAGE
+        .iter()
+        .enumerate()
+        .map(|(k, n)| (k as u32 + 1, n.to_string()))
+        .collect();
+    assert_eq!(
+        by_binding, host,
+        "common.wgsl's storage bindings and gpu::layout::STORAGE"
+    );
+}
+
 /// A `const NAME: u32` of a module.
 fn u32_constant(m: &naga::Module, name: &str) -> u32 {
     let (_, c) = m

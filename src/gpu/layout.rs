@@ -287,9 +287,67 @@ pub fn fused_source(name: &str) -> Option<String> {
     Some(src)
 }
 
-/// The storage buffers bound by common.wgsl's bindings 1..=33 (each stage
+/// common.wgsl's storage buffers by name: binding `k + 1` is `STORAGE[k]`
+/// (`tests/shaders.rs` reads the names from the shader). The host finds
+/// each buffer by its name ([`storage_index`]), so no binding number is
+/// written twice.
+pub const STORAGE: [&str; 31] = [
+    "pos",
+    "vel",
+    "rho",
+    "prs",
+    "kind",
+    "pid",
+    "pos0",
+    "vel0",
+    "acc",
+    "ghost",
+    "keys",
+    "order",
+    "cell_start",
+    "cell_end",
+    "slots",
+    "mem",
+    "pos_s",
+    "vel_s",
+    "rho_s",
+    "prs_s",
+    "kind_s",
+    "pid_s",
+    "pos0_s",
+    "vel0_s",
+    "home",
+    "home_s",
+    "first_counts",
+    "pos_sorted",
+    "skin_guard",
+    "p_rate",
+    "p_avg",
+];
+
+/// The index in [`STORAGE`] (binding - 1) of the buffer `name`; a name that
+/// is not there fails the build where it is a constant.
+pub const fn storage_index(name: &str) -> usize {
+    let mut k = 0;
+    while k < STORAGE.len() {
+        let (a, b) = (STORAGE[k].as_bytes(), name.as_bytes());
+        if a.len() == b.len() {
+            let mut i = 0;
+            while i < a.len() && a[i] == b[i] {
+                i += 1;
+            }
+            if i == a.len() {
+                return k;
+            }
+        }
+        k += 1;
+    }
+    panic!("no such storage buffer in common.wgsl")
+}
+
+/// The storage buffers bound by common.wgsl's bindings 1..=31 (each stage
 /// binds the ones it uses, [`crate::gpu::reflect`]).
-pub const STAGE_STORAGE_BUFFERS: u32 = 33;
+pub const STAGE_STORAGE_BUFFERS: u32 = STORAGE.len() as u32;
 
 /// The largest number of storage buffers a stage binds (what an adapter
 /// must offer), and the largest a fused dispatch binds (what the device is

@@ -150,10 +150,10 @@ impl GpuContext {
     }
 }
 
-/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-29.
+/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-31.
 struct Buffers {
     params: wgpu::Buffer,
-    /// Bindings 1..=29, in order.
+    /// Bindings 1..=31, in order.
     storage: Vec<wgpu::Buffer>,
     keys_tmp: wgpu::Buffer,
     order_tmp: wgpu::Buffer,
@@ -168,36 +168,31 @@ struct Buffers {
 }
 
 /// The arrays one step hands the next: what an `advance` done again starts from.
-const CARRIED: [usize; 8] = [B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_HOME, B_POS_LO];
+const CARRIED: [usize; 7] = [B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_HOME];
 
-// Indices into `Buffers::storage` (binding - 1).
-const B_POS: usize = 0;
-const B_VEL: usize = 1;
-const B_RHO: usize = 2;
-const B_PRS: usize = 3;
-const B_KIND: usize = 4;
-const B_PID: usize = 5;
-const B_GHOST: usize = 9;
-const B_KEYS: usize = 10;
-const B_ORDER: usize = 11;
-const B_CELL_START: usize = 12;
-const B_CELL_END: usize = 13;
-const B_SLOTS: usize = 14;
-/// The gathered (sorted) copies: bindings 17..=24 mirror 1..=8.
-const B_SORTED: usize = 16;
-const B_HOME: usize = 24;
-const B_HOME_SORTED: usize = 25;
-const B_POS_LO: usize = 26;
-const B_POS_LO_SORTED: usize = 27;
+// Indices into `Buffers::storage` (binding - 1), by the shader's names.
+const B_POS: usize = layout::storage_index("pos");
+const B_VEL: usize = layout::storage_index("vel");
+const B_RHO: usize = layout::storage_index("rho");
+const B_PRS: usize = layout::storage_index("prs");
+const B_KIND: usize = layout::storage_index("kind");
+const B_PID: usize = layout::storage_index("pid");
+const B_GHOST: usize = layout::storage_index("ghost");
+const B_KEYS: usize = layout::storage_index("keys");
+const B_ORDER: usize = layout::storage_index("order");
+const B_CELL_START: usize = layout::storage_index("cell_start");
+const B_CELL_END: usize = layout::storage_index("cell_end");
+const B_SLOTS: usize = layout::storage_index("slots");
+const B_HOME: usize = layout::storage_index("home");
+const B_HOME_SORTED: usize = layout::storage_index("home_s");
 /// The first radix pass's digit counts (and every even pass's), which
 /// `sort_keys` fills as it writes the keys.
-const B_COUNTS: usize = 28;
-/// The skin guard (`resolution.sort_every > 1`); binding 30 before it holds
-/// the positions at the last sort.
-const B_SKIN_GUARD: usize = 30;
+const B_COUNTS: usize = layout::storage_index("first_counts");
+/// The skin guard (`resolution.sort_every > 1`).
+const B_SKIN_GUARD: usize = layout::storage_index("skin_guard");
 /// The EDAC scheme's `ṗ` and neighbourhood mean pressures (stage `edac`).
-const B_P_RATE: usize = 31;
-const B_P_AVG: usize = 32;
+const B_P_RATE: usize = layout::storage_index("p_rate");
+const B_P_AVG: usize = layout::storage_index("p_avg");
 
 /// The stage groups of a step: after each sort, and the two evaluations.
 /// The evaluations end with the next sort's cell keys (`…Keys`) when a sort
@@ -239,17 +234,22 @@ fn evaluations(plan: &Plan) -> [Vec<&'static str>; 2] {
 /// The arrays `gather` reorders, each with its gather target. The stages see
 /// them through one of two bind groups, the second with each pair swapped, and
 /// each sort switches to the other, so the sorted arrays are never copied back.
-const GATHERED: [(usize, usize); 10] = [
-    (0, B_SORTED),
-    (1, B_SORTED + 1),
-    (2, B_SORTED + 2),
-    (3, B_SORTED + 3),
-    (4, B_SORTED + 4),
-    (5, B_SORTED + 5),
-    (6, B_SORTED + 6),
-    (7, B_SORTED + 7),
+const GATHERED: [(usize, usize); 9] = [
+    (B_POS, layout::storage_index("pos_s")),
+    (B_VEL, layout::storage_index("vel_s")),
+    (B_RHO, layout::storage_index("rho_s")),
+    (B_PRS, layout::storage_index("prs_s")),
+    (B_KIND, layout::storage_index("kind_s")),
+    (B_PID, layout::storage_index("pid_s")),
+    (
+        layout::storage_index("pos0"),
+        layout::storage_index("pos0_s"),
+    ),
+    (
+        layout::storage_index("vel0"),
+        layout::storage_index("vel0_s"),
+    ),
     (B_HOME, B_HOME_SORTED),
-    (B_POS_LO, B_POS_LO_SORTED),
 ];
 
 /// The buffer bound at binding `k + 1` when the gathered pairs are swapped.
@@ -1049,15 +1049,18 @@ impl Backend for GpuBackend {
         GpuBackend::device_seconds(self)
     }
     fn state(&mut self) -> State {
-        let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID, B_POS_LO]);
+        let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID]);
         let v2 = |b: &[u8]| -> Vec<DVec2> {
             bytemuck::cast_slice::<u8, [f32; 2]>(b)
                 .iter()
                 .map(|a| dvec2(a[0] as f64, a[1] as f64))
                 .collect()
         };
-        let lo = v2(&r[6]);
-        let pos = v2(&r[0]).iter().zip(&lo).map(|(h, l)| *h + *l).collect();
+        // hi + lo, each coordinate's two words.
+        let pos = bytemuck::cast_slice::<u8, [f32; 4]>(&r[0])
+            .iter()
+            .map(|a| dvec2(a[0] as f64 + a[2] as f64, a[1] as f64 + a[3] as f64))
+            .collect();
         let f1 = |b: &[u8]| -> Vec<f64> {
             bytemuck::cast_slice::<u8, f32>(b)
                 .iter()
@@ -1384,13 +1387,16 @@ impl Buffers {
         let v2 = |v: &[DVec2]| -> Vec<[f32; 2]> {
             v.iter().map(|a| [a[0] as f32, a[1] as f32]).collect()
         };
-        // The rounding error of each f32 coordinate: the lo word of `pos_lo`.
-        let lo2 = |v: &[DVec2]| -> Vec<[f32; 2]> {
+        // Each coordinate in f32 (hi) and its rounding error (lo): hi.xy, lo.zw.
+        let hi_lo = |v: &[DVec2]| -> Vec<[f32; 4]> {
             v.iter()
                 .map(|a| {
+                    let hi = [a[0] as f32, a[1] as f32];
                     [
-                        (a[0] - a[0] as f32 as f64) as f32,
-                        (a[1] - a[1] as f32 as f64) as f32,
+                        hi[0],
+                        hi[1],
+                        (a[0] - hi[0] as f64) as f32,
+                        (a[1] - hi[1] as f64) as f32,
                     ]
                 })
                 .collect()
@@ -1419,46 +1425,35 @@ impl Buffers {
         } else {
             bytemuck::cast_slice(mem).to_vec()
         };
-        let storage = vec![
-            init("rbc.pos", bytemuck::cast_slice(&v2(&state.pos))),
-            init("rbc.vel", bytemuck::cast_slice(&v2(&state.vel))),
-            init("rbc.rho", bytemuck::cast_slice(&f1(&state.rho))),
-            init("rbc.prs", bytemuck::cast_slice(&f1(&state.p))),
-            init("rbc.kind", bytemuck::cast_slice(&state.kind)),
-            init("rbc.pid", bytemuck::cast_slice(&state.id)),
-            zeros("rbc.pos0", nn * 16),
-            zeros("rbc.vel0", nn * 16),
-            zeros("rbc.acc", nn * 8),
-            zeros("rbc.ghost", nn * 8),
-            zeros("rbc.keys", nn * 4),
-            zeros("rbc.order", nn * 4),
-            zeros("rbc.cell_start", n_cells as u64 * 4),
-            zeros("rbc.cell_end", n_cells as u64 * 4),
-            zeros("rbc.slots", nn * 4),
-            init("rbc.mem", &mem_bytes),
-            zeros("rbc.pos_s", nn * 8),
-            zeros("rbc.vel_s", nn * 8),
-            zeros("rbc.rho_s", nn * 4),
-            zeros("rbc.prs_s", nn * 4),
-            zeros("rbc.kind_s", nn * 4),
-            zeros("rbc.pid_s", nn * 4),
-            zeros("rbc.pos0_s", nn * 16),
-            zeros("rbc.vel0_s", nn * 16),
-            zeros("rbc.home", nn * 16),
-            zeros("rbc.home_s", nn * 16),
-            init("rbc.pos_lo", bytemuck::cast_slice(&lo2(&state.pos))),
-            zeros("rbc.pos_lo_s", nn * 8),
-            zeros("rbc.counts", counts_bytes),
-            // Only read when sorting less than every evaluation.
-            zeros(
-                "rbc.pos_sorted",
-                if plan.sort_every > 1 { nn * 8 } else { 8 },
-            ),
-            zeros("rbc.skin_guard", 4),
-            // Only written in the EDAC scheme.
-            zeros("rbc.p_rate", if plan.edac { nn * 4 } else { 4 }),
-            zeros("rbc.p_avg", if plan.edac { nn * 4 } else { 4 }),
-        ];
+        let particles = |bytes_each: u64| nn * bytes_each;
+        // Arrays only some scenes read stay a word long in the others.
+        let only = |used: bool, bytes: u64| if used { bytes } else { 16 };
+        let storage: Vec<wgpu::Buffer> = layout::STORAGE
+            .iter()
+            .map(|&name| {
+                let label = format!("rbc.{name}");
+                match name {
+                    "pos" => init(&label, bytemuck::cast_slice(&hi_lo(&state.pos))),
+                    "vel" => init(&label, bytemuck::cast_slice(&v2(&state.vel))),
+                    "rho" => init(&label, bytemuck::cast_slice(&f1(&state.rho))),
+                    "prs" => init(&label, bytemuck::cast_slice(&f1(&state.p))),
+                    "kind" => init(&label, bytemuck::cast_slice(&state.kind)),
+                    "pid" => init(&label, bytemuck::cast_slice(&state.id)),
+                    "mem" => init(&label, &mem_bytes),
+                    "pos_s" | "pos0" | "pos0_s" | "vel0" | "vel0_s" | "home" | "home_s" => {
+                        zeros(&label, particles(16))
+                    }
+                    "vel_s" | "acc" | "ghost" => zeros(&label, particles(8)),
+                    "cell_start" | "cell_end" => zeros(&label, n_cells as u64 * 4),
+                    "first_counts" => zeros(&label, counts_bytes),
+                    "pos_sorted" => zeros(&label, only(plan.sort_every > 1, particles(8))),
+                    "skin_guard" => zeros(&label, 4),
+                    "p_rate" | "p_avg" => zeros(&label, only(plan.edac, particles(4))),
+                    // rho_s, prs_s, kind_s, pid_s, keys, order, slots.
+                    _ => zeros(&label, particles(4)),
+                }
+            })
+            .collect();
         let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("rbc.params"),
             contents: &gp.bytes(),
