@@ -10,6 +10,6 @@ fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn cell_ranges_at(s: u32) {
     if (s >= prm.n) { return; }
     let k = keys[s];
-    if (s == 0u || keys[s - 1u] != k) { cell_start[k] = s; }
-    if (s + 1u == prm.n || keys[s + 1u] != k) { cell_end[k] = s + 1u; }
+    if (s == 0u || keys[s - 1u] != k) { cells[k].x = s; }
+    if (s + 1u == prm.n || keys[s + 1u] != k) { cells[k].y = s + 1u; }
 }

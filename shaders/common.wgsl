@@ -83,21 +83,21 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 @group(0) @binding(10) var<storage, read_write> ghost: array<vec2<f32>>;
 @group(0) @binding(11) var<storage, read_write> keys: array<u32>;
 @group(0) @binding(12) var<storage, read_write> order: array<u32>;
-@group(0) @binding(13) var<storage, read_write> cell_start: array<u32>;
-@group(0) @binding(14) var<storage, read_write> cell_end: array<u32>;
-@group(0) @binding(15) var<storage, read_write> slots: array<u32>;
-@group(0) @binding(16) var<storage, read_write> mem: array<MemNode>;
+// Each cell's run of sorted slots, start (x) and end (y); 0..0 when empty.
+@group(0) @binding(13) var<storage, read_write> cells: array<vec2<u32>>;
+@group(0) @binding(14) var<storage, read_write> slots: array<u32>;
+@group(0) @binding(15) var<storage, read_write> mem: array<MemNode>;
 // Gather targets: the particle arrays in sorted order. The next stages see
-// them at bindings 1-8 (and 25): the host binds each pair the other way
+// them at bindings 1-8 (and 24): the host binds each pair the other way
 // round after every sort (src/gpu/mod.rs, `GATHERED`), so nothing is copied.
-@group(0) @binding(17) var<storage, read_write> pos_s: array<vec4<f32>>;
-@group(0) @binding(18) var<storage, read_write> vel_s: array<vec2<f32>>;
-@group(0) @binding(19) var<storage, read_write> rho_s: array<f32>;
-@group(0) @binding(20) var<storage, read_write> prs_s: array<f32>;
-@group(0) @binding(21) var<storage, read_write> kind_s: array<u32>;
-@group(0) @binding(22) var<storage, read_write> pid_s: array<u32>;
-@group(0) @binding(23) var<storage, read_write> pos0_s: array<vec4<f32>>;
-@group(0) @binding(24) var<storage, read_write> vel0_s: array<vec4<f32>>;
+@group(0) @binding(16) var<storage, read_write> pos_s: array<vec4<f32>>;
+@group(0) @binding(17) var<storage, read_write> vel_s: array<vec2<f32>>;
+@group(0) @binding(18) var<storage, read_write> rho_s: array<f32>;
+@group(0) @binding(19) var<storage, read_write> prs_s: array<f32>;
+@group(0) @binding(20) var<storage, read_write> kind_s: array<u32>;
+@group(0) @binding(21) var<storage, read_write> pid_s: array<u32>;
+@group(0) @binding(22) var<storage, read_write> pos0_s: array<vec4<f32>>;
+@group(0) @binding(23) var<storage, read_write> vel0_s: array<vec4<f32>>;
 // Rigid wall motion without f32 drift: a wall adding Δt·v_w to a coordinate
 // of order the box every step drifts by ~1e-7 of the box per step (4e-3 dx
 // in 2,000 steps of the shear scene), and compensated sums do not survive
@@ -105,8 +105,8 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 // its position at the last rebase (xy) and the steps since (z, exact in f32
 // below 2^24), and sits at home + z Δt v_w (`wall_clock.wgsl` rebases
 // whenever Δt changes).
-@group(0) @binding(25) var<storage, read_write> home: array<vec4<f32>>;
-@group(0) @binding(26) var<storage, read_write> home_s: array<vec4<f32>>;
+@group(0) @binding(24) var<storage, read_write> home: array<vec4<f32>>;
+@group(0) @binding(25) var<storage, read_write> home_s: array<vec4<f32>>;
 // Positions in two f32 words, pos.xy (hi, what the grid and render stages
 // read) + pos.zw (lo, the rounding error of hi). An f32 coordinate of order
 // the box rounds every step's displacement to ~5e-7 a, and that rounding,
@@ -117,19 +117,18 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 // The first radix pass's digit counts, digit-major per block of 1,024 keys as
 // radix_sort.wgsl lays them out: `sort_keys` adds each key as it writes it,
 // so the sort needs no histogram dispatch of its own.
-@group(0) @binding(27) var<storage, read_write> first_counts: array<atomic<u32>>;
+@group(0) @binding(26) var<storage, read_write> first_counts: array<atomic<u32>>;
 // Sorting less than every evaluation (prm.sort_every > 1): each slot's
 // position at the last sort, which `gather` writes, and the largest squared
 // displacement since then (f32 bits, whose order is the values' for
 // positive floats), which `predict` and `correct` raise and the host reads
 // after each call to check the grid's skin.
-@group(0) @binding(28) var<storage, read_write> pos_sorted: array<vec2<f32>>;
-@group(0) @binding(29) var<storage, read_write> skin_guard: array<atomic<u32>>;
-// The EDAC scheme (prm.edac): each particle's ṗ and neighbourhood mean
-// pressure, which stage `edac` writes and `pressure`, `predict` and
+@group(0) @binding(27) var<storage, read_write> pos_sorted: array<vec2<f32>>;
+@group(0) @binding(28) var<storage, read_write> skin_guard: array<atomic<u32>>;
+// The EDAC scheme (prm.edac): each particle's ṗ (x) and neighbourhood mean
+// pressure (y), which stage `edac` writes and `pressure`, `predict` and
 // `correct` read.
-@group(0) @binding(30) var<storage, read_write> p_rate: array<f32>;
-@group(0) @binding(31) var<storage, read_write> p_avg: array<f32>;
+@group(0) @binding(29) var<storage, read_write> edac_p: array<vec2<f32>>;
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -283,7 +282,8 @@ fn neighbor_block(c: vec2<i32>, b: u32) -> NeighborBlock {
         return NeighborBlock(0u, 0u, vec2<f32>(0.0, 0.0));
     }
     let k = u32(ny.x) * prm.cells_x + u32(nx.x);
-    return NeighborBlock(cell_start[k], cell_end[k], vec2<f32>(nx.y, ny.y));
+    let run = cells[k];
+    return NeighborBlock(run.x, run.y, vec2<f32>(nx.y, ny.y));
 }
 
 // Minimum-image difference a - b; twin of state::Geometry::delta.
@@ -335,7 +335,7 @@ fn move_wall(i: u32, steps: f32) {
 }
 
 // A stretch τ of the EDAC scheme's midpoint step from r(t), v(t), p(t) in
-// pos0, vel0 with the rates in acc, ghost (a^b) and p_rate: v = v(t) + τ a,
+// pos0, vel0 with the rates in acc, ghost (a^b) and edac_p.x: v = v(t) + τ a,
 // p = p(t) + τ ṗ, r = r(t) + τ (v + τ a^b). Twin of cpu::integrate::midpoint.
 fn midpoint(i: u32, tau: f32) {
     if (kind[i] == KIND_WALL) {
@@ -346,7 +346,7 @@ fn midpoint(i: u32, tau: f32) {
     let s0 = vel0[i];
     let v = s0.xy + tau * acc[i];
     vel[i] = v;
-    prs[i] = s0.z + tau * p_rate[i];
+    prs[i] = s0.z + tau * edac_p[i].x;
     let r0 = pos0[i];
     let q = add_ds(r0.xy, r0.zw, tau * (v + tau * ghost[i]));
     pos[i] = q;

@@ -2,17 +2,16 @@
 // Puri 2019; not in the paper's scheme), in place of the EOS:
 // ṗ_i = Σ_j (ρ_i/ρ_j) c² m_j v_ij·∇_i W_ij
 //     + (1/m_i) Σ_j (V_i² + V_j²) η_ij (p_i - p_j) (r_ij·∇_i W_ij)/(r² + η²),
-// η_ij = 2 ν_p ρ_i ρ_j/(ρ_i + ρ_j), over every neighbour, into `p_rate`;
+// η_ij = 2 ν_p ρ_i ρ_j/(ρ_i + ρ_j), over every neighbour, into `edac_p.x`;
 // and the neighbourhood's mean pressure (Basa, Quinlan & Lastiwka 2009)
-// into `p_avg`. Walls get ṗ = 0 and their own pressure. Twin of
+// into `edac_p.y`. Walls get ṗ = 0 and their own pressure. Twin of
 // cpu::edac::edac.
 @compute @workgroup_size(64)
 fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= prm.n) { return; }
     if (kind[i] == KIND_WALL) {
-        p_rate[i] = 0.0;
-        p_avg[i] = prs[i];
+        edac_p[i] = vec2<f32>(0.0, prs[i]);
         return;
     }
     let p = pos[i].xy;
@@ -47,6 +46,5 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
         }
     }
-    p_rate[i] = rho_i * prm.c * prm.c * div + lap / mass_of(kind[i]);
-    p_avg[i] = sum / count;
+    edac_p[i] = vec2<f32>(rho_i * prm.c * prm.c * div + lap / mass_of(kind[i]), sum / count);
 }

@@ -73,7 +73,7 @@ fn transported_pressure(i: u32, me: bool, nbr: vec4<u32>) {
     let vi2 = vol_i * vol_i;
     let half = 0.5 * prm.dt;
     var pa_i = 0.0;
-    if (prm.edac != 0u) { pa_i = p_avg[i]; }
+    if (prm.edac != 0u) { pa_i = edac_p[i].y; }
     var s = vec2<f32>(0.0, 0.0);
     for (var b = 0u; b < 9u; b++) {
         let nc = neighbor_block(c, b);

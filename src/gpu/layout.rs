@@ -291,7 +291,7 @@ pub fn fused_source(name: &str) -> Option<String> {
 /// (`tests/shaders.rs` reads the names from the shader). The host finds
 /// each buffer by its name ([`storage_index`]), so no binding number is
 /// written twice.
-pub const STORAGE: [&str; 31] = [
+pub const STORAGE: [&str; 29] = [
     "pos",
     "vel",
     "rho",
@@ -304,8 +304,7 @@ pub const STORAGE: [&str; 31] = [
     "ghost",
     "keys",
     "order",
-    "cell_start",
-    "cell_end",
+    "cells",
     "slots",
     "mem",
     "pos_s",
@@ -321,8 +320,7 @@ pub const STORAGE: [&str; 31] = [
     "first_counts",
     "pos_sorted",
     "skin_guard",
-    "p_rate",
-    "p_avg",
+    "edac_p",
 ];
 
 /// The index in [`STORAGE`] (binding - 1) of the buffer `name`; a name that
@@ -345,7 +343,7 @@ pub const fn storage_index(name: &str) -> usize {
     panic!("no such storage buffer in common.wgsl")
 }
 
-/// The storage buffers bound by common.wgsl's bindings 1..=31 (each stage
+/// The storage buffers bound by common.wgsl's bindings 1..=29 (each stage
 /// binds the ones it uses, [`crate::gpu::reflect`]).
 pub const STAGE_STORAGE_BUFFERS: u32 = STORAGE.len() as u32;
 

@@ -180,9 +180,8 @@ const B_PID: usize = layout::storage_index("pid");
 const B_GHOST: usize = layout::storage_index("ghost");
 const B_KEYS: usize = layout::storage_index("keys");
 const B_ORDER: usize = layout::storage_index("order");
-const B_CELL_START: usize = layout::storage_index("cell_start");
-const B_CELL_END: usize = layout::storage_index("cell_end");
-const B_SLOTS: usize = layout::storage_index("slots");
+const B_CELLS: usize = layout::storage_index("cells");
+const B_ACC: usize = layout::storage_index("acc");
 const B_HOME: usize = layout::storage_index("home");
 const B_HOME_SORTED: usize = layout::storage_index("home_s");
 /// The first radix pass's digit counts (and every even pass's), which
@@ -190,9 +189,8 @@ const B_HOME_SORTED: usize = layout::storage_index("home_s");
 const B_COUNTS: usize = layout::storage_index("first_counts");
 /// The skin guard (`resolution.sort_every > 1`).
 const B_SKIN_GUARD: usize = layout::storage_index("skin_guard");
-/// The EDAC scheme's `ṗ` and neighbourhood mean pressures (stage `edac`).
-const B_P_RATE: usize = layout::storage_index("p_rate");
-const B_P_AVG: usize = layout::storage_index("p_avg");
+/// The EDAC scheme's `ṗ` and neighbourhood mean pressure (stage `edac`).
+const B_EDAC_P: usize = layout::storage_index("edac_p");
 
 /// The stage groups of a step: after each sort, and the two evaluations.
 /// The evaluations end with the next sort's cell keys (`…Keys`) when a sort
@@ -630,8 +628,7 @@ impl GpuBackend {
                 bytes,
             );
         }
-        self.clear(enc, self.buffer(B_CELL_START));
-        self.clear(enc, self.buffer(B_CELL_END));
+        self.clear(enc, self.buffer(B_CELLS));
         // The next keys count the next sort's first pass from zero.
         self.clear(enc, self.buffer(B_COUNTS));
         self.group(enc, "rbc.ranges", Group::Ranges, timed);
@@ -911,23 +908,27 @@ impl GpuBackend {
             .collect()
     }
 
-    /// Read one u32 buffer (for the parity tests): `"keys"`, `"order"`, `"cell_start"`, `"cell_end"`, `"slots"`.
+    /// Read a u32 buffer by its shader name (for the parity tests): `"keys"`,
+    /// `"order"`, `"slots"`, `"kind"`, `"pid"`, and `"cell_start"`,
+    /// `"cell_end"`, the two halves of `cells`. Panics on another name.
     pub fn read_u32(&self, name: &str) -> Vec<u32> {
-        let k = match name {
-            "keys" => B_KEYS,
-            "order" => B_ORDER,
-            "cell_start" => B_CELL_START,
-            "cell_end" => B_CELL_END,
-            "slots" => B_SLOTS,
-            "kind" => B_KIND,
-            _ => B_PID,
+        let (buffer, half) = match name {
+            "cell_start" => ("cells", Some(0)),
+            "cell_end" => ("cells", Some(1)),
+            other => (other, None),
         };
-        bytemuck::cast_slice::<u8, u32>(&self.read(&[k])[0]).to_vec()
+        let words =
+            bytemuck::cast_slice::<u8, u32>(&self.read(&[layout::storage_index(buffer)])[0])
+                .to_vec();
+        match half {
+            Some(h) => words.chunks(2).map(|c| c[h]).collect(),
+            None => words,
+        }
     }
 
     /// Read the accelerations, ghost velocities, densities and pressures (parity tests).
     pub fn read_fields(&self) -> Fields {
-        let r = self.read(&[8, B_GHOST, B_RHO, B_PRS]);
+        let r = self.read(&[B_ACC, B_GHOST, B_RHO, B_PRS]);
         (
             bytemuck::cast_slice(&r[0]).to_vec(),
             bytemuck::cast_slice(&r[1]).to_vec(),
@@ -938,10 +939,11 @@ impl GpuBackend {
 
     /// Read stage `edac`'s pressure rates and neighbourhood mean pressures (parity tests).
     pub fn read_pressure_rates(&self) -> (Vec<f32>, Vec<f32>) {
-        let r = self.read(&[B_P_RATE, B_P_AVG]);
+        let r = self.read(&[B_EDAC_P]);
+        let pairs = bytemuck::cast_slice::<u8, [f32; 2]>(&r[0]);
         (
-            bytemuck::cast_slice(&r[0]).to_vec(),
-            bytemuck::cast_slice(&r[1]).to_vec(),
+            pairs.iter().map(|p| p[0]).collect(),
+            pairs.iter().map(|p| p[1]).collect(),
         )
     }
 
@@ -1444,11 +1446,11 @@ impl Buffers {
                         zeros(&label, particles(16))
                     }
                     "vel_s" | "acc" | "ghost" => zeros(&label, particles(8)),
-                    "cell_start" | "cell_end" => zeros(&label, n_cells as u64 * 4),
+                    "cells" => zeros(&label, n_cells as u64 * 8),
                     "first_counts" => zeros(&label, counts_bytes),
                     "pos_sorted" => zeros(&label, only(plan.sort_every > 1, particles(8))),
                     "skin_guard" => zeros(&label, 4),
-                    "p_rate" | "p_avg" => zeros(&label, only(plan.edac, particles(4))),
+                    "edac_p" => zeros(&label, only(plan.edac, particles(8))),
                     // rho_s, prs_s, kind_s, pid_s, keys, order, slots.
                     _ => zeros(&label, particles(4)),
                 }
