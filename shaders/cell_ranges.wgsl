@@ -1,6 +1,7 @@
 // cell_ranges.wgsl: stage `cell_ranges`: where each cell's run of sorted keys
-// starts and ends (the buffers are cleared to 0 first, so empty cells are
-// 0..0); twin of cpu::grid::cell_ranges.
+// starts and ends, and 0..0 for the empty cells (each run's first slot
+// writes the empty cells before it, the last slot those after it, so the
+// buffer needs no clearing); twin of cpu::grid::cell_ranges.
 @compute @workgroup_size(64)
 fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
     cell_ranges_at(gid.x);
@@ -10,6 +11,16 @@ fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn cell_ranges_at(s: u32) {
     if (s >= prm.n) { return; }
     let k = keys[s];
-    if (s == 0u || keys[s - 1u] != k) { cells[k].x = s; }
-    if (s + 1u == prm.n || keys[s + 1u] != k) { cells[k].y = s + 1u; }
+    if (s == 0u || keys[s - 1u] != k) {
+        var empty = 0u;
+        if (s > 0u) { empty = keys[s - 1u] + 1u; }
+        for (var e = empty; e < k; e++) { cells[e] = vec2<u32>(0u, 0u); }
+        cells[k].x = s;
+    }
+    if (s + 1u == prm.n || keys[s + 1u] != k) {
+        cells[k].y = s + 1u;
+        if (s + 1u == prm.n) {
+            for (var e = k + 1u; e < prm.cells_x * prm.cells_y; e++) { cells[e] = vec2<u32>(0u, 0u); }
+        }
+    }
 }

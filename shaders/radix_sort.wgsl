@@ -111,8 +111,9 @@ fn scan_tile(t: u32, base: u32, len: u32, carry: u32) -> u32 {
         let i = base + e * SCAN_WG + t;
         if (i < len) {
             hist[i] = counts[e * SCAN_WG + t];
-            // This pass's scatter fills the next pass's counts from zero.
-            if (sp.count_next != 0u) { atomicStore(&hist_next[i], 0u); }
+            // This pass's scatter fills the next pass's counts from zero
+            // (after the last pass, the next sort's first counts).
+            atomicStore(&hist_next[i], 0u);
         }
     }
     workgroupBarrier();
@@ -214,4 +215,10 @@ fn sort_scatter(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup
             atomicAdd(&hist_next[dn * sp.num_blocks + dest / BLOCK], 1u);
         }
     }
+    // The last pass leaves its counts zero for the next sort (with the
+    // last scan's clearing of the other buffer, both are zero after a
+    // sort, so the next cell keys count from zero with nothing cleared):
+    // each block's 16 are read by its own workgroup only.
+    workgroupBarrier();
+    if (sp.count_next == 0u && t < RADIX) { hist[t * sp.num_blocks + wid.x] = 0u; }
 }

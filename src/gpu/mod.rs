@@ -180,7 +180,6 @@ const B_PID: usize = layout::storage_index("pid");
 const B_GHOST: usize = layout::storage_index("ghost");
 const B_KEYS: usize = layout::storage_index("keys");
 const B_ORDER: usize = layout::storage_index("order");
-const B_CELLS: usize = layout::storage_index("cells");
 const B_ACC: usize = layout::storage_index("acc");
 const B_HOME: usize = layout::storage_index("home");
 const B_HOME_SORTED: usize = layout::storage_index("home_s");
@@ -365,7 +364,7 @@ impl GpuBackend {
         let gp = gpu_params(&geo, &prm, &plan, &grid, n, mem.len() as u32);
         let num_blocks = n.div_ceil(SORT_BLOCK);
         let bufs = Buffers::new(&ctx.device, state, &plan, &mem, (&gp, n_cells, num_blocks));
-        let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, &mem)?;
+        let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, (&mem, n_cells))?;
         let (sort_pipelines, sort_bgs) =
             sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks)?;
         let timer = ctx.timestamps.then(|| Timer::new(&ctx));
@@ -618,19 +617,9 @@ impl GpuBackend {
                 self.count(|o| o.dispatches += if tiles == 1 { 2 } else { 3 });
             }
         }
-        if self.sort_bgs.len() % 2 == 1 {
-            let bytes = Some(4 * self.n as u64);
-            self.copy(enc, &self.bufs.keys_tmp, &self.bufs.storage[B_KEYS], bytes);
-            self.copy(
-                enc,
-                &self.bufs.order_tmp,
-                &self.bufs.storage[B_ORDER],
-                bytes,
-            );
-        }
-        self.clear(enc, self.buffer(B_CELLS));
-        // The next keys count the next sort's first pass from zero.
-        self.clear(enc, self.buffer(B_COUNTS));
+        // Nothing is cleared: `cell_ranges` writes every cell, empty ones
+        // too, and the last radix pass leaves the counts zero for the next
+        // cell keys.
         self.group(enc, "rbc.ranges", Group::Ranges, timed);
         // The gather targets now hold the particles: bind them as the arrays.
         self.swapped.set(!self.swapped.get());
@@ -974,9 +963,9 @@ impl GpuBackend {
     }
 }
 
-/// Radix passes for keys below `cells`: 4 bits each. After an odd count the
-/// result is in the ping-pong buffers and is copied back to `keys`/`order`
-/// (two copies cost less than a pass).
+/// Radix passes for keys below `cells`: 4 bits each. With an odd count the
+/// cell keys are written into the ping-pong buffers, so that the last pass
+/// writes `keys`/`order` (no copy, no extra pass).
 pub fn sort_passes(cells: u32) -> u32 {
     let bits = 32 - cells.saturating_sub(1).leading_zeros();
     bits.div_ceil(4).max(1)
@@ -1118,13 +1107,24 @@ fn stage_pipelines(
     ctx: &GpuContext,
     bufs: &Buffers,
     plan: &Plan,
-    mem: &[MemNode],
+    (mem, n_cells): (&[MemNode], u32),
 ) -> Result<StagePipelines> {
     let dev = &ctx.device;
     // Stage pipelines: each with a layout of the bindings its shader
     // uses (read by naga), and two bind groups, as laid out and with the
     // gathered pairs swapped.
-    let stage_bgs = |bgl: &wgpu::BindGroupLayout, used: &[reflect::Binding]| {
+    // After an odd number of radix passes the sorted keys land in the
+    // buffers the passes started from: so with an odd count the cell keys
+    // are written into the ping-pong pair (`keys_tmp`, `order_tmp`), and the
+    // sort ends in `keys`, `order` with nothing copied back.
+    let odd_passes = sort_passes(n_cells) % 2 == 1;
+    let stage_bgs = |bgl: &wgpu::BindGroupLayout, used: &[reflect::Binding], stem: &str| {
+        let into_tmp = odd_passes && layout::fused_stages(stem).contains(&"sort_keys");
+        let pick = |k: usize| match k {
+            B_KEYS if into_tmp => &bufs.keys_tmp,
+            B_ORDER if into_tmp => &bufs.order_tmp,
+            _ => &bufs.storage[k],
+        };
         let bg = |map: fn(usize) -> usize| {
             let entries: Vec<wgpu::BindGroupEntry> = used
                 .iter()
@@ -1133,7 +1133,7 @@ fn stage_pipelines(
                     resource: if b.uniform {
                         bufs.params.as_entire_binding()
                     } else {
-                        bufs.storage[map(b.binding as usize - 1)].as_entire_binding()
+                        pick(map(b.binding as usize - 1)).as_entire_binding()
                     },
                 })
                 .collect();
@@ -1211,7 +1211,7 @@ fn stage_pipelines(
             cache: None,
         });
         pipelines.insert(stem, p);
-        bind_groups.insert(stem, stage_bgs(&bgl, &used));
+        bind_groups.insert(stem, stage_bgs(&bgl, &used, stem));
     }
 
     Ok((pipelines, bind_groups))
@@ -1273,7 +1273,9 @@ fn sort_pipelines(
             contents: &spar.bytes(),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let (ki, vi, ko, vo) = if pass % 2 == 0 {
+        // With an odd count the first pass reads the ping-pong pair, which
+        // the cell keys were written into, so the last writes `keys`.
+        let (ki, vi, ko, vo) = if (pass % 2 == 0) != (passes % 2 == 1) {
             (
                 &bufs.storage[B_KEYS],
                 &bufs.storage[B_ORDER],
