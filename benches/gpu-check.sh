@@ -11,6 +11,8 @@
 #              every evaluation and every 4 and 16, twice
 #   plan       each paper scene's dependent GPU operations a step and
 #              device-time stage shares
+#   gap        the time of one of 1,000 dependent, empty dispatches (the
+#              floor under each dispatch of a step)
 #
 # Build first, where cargo works (`cargo build --release --bins --tests`),
 # then run from the repository root:
@@ -48,7 +50,7 @@ item() {
 if command -v nvidia-smi > /dev/null; then
     nvidia-smi > "$out/nvidia-smi.txt" 2>&1
 fi
-if ! item preflight 60 "$bin/rbc-sph" bench --backend gpu --scales 1 --sort-every 1 \
+if ! item preflight 30 "$bin/rbc-sph" bench --backend gpu --scales 1 --sort-every 1 \
         --json "$out/preflight.json"; then
     echo "]" >> "$summary"
     echo "gpu-check: no GPU backend runs here; stopping"
@@ -59,11 +61,12 @@ if grep -q 'Cpu)' "$out/preflight.json"; then
     echo "gpu-check: the adapter is a software one ($(grep -o '"adapter": *"[^"]*"' "$out/preflight.json" | head -n 1)); stopping"
     exit 2
 fi
-item parity 150 "$(newest gpu_parity)" --test-threads 1
-item skin 60 "$(newest skin)" --test-threads 1 sorting_every_eight
-item bench 150 "$bin/rbc-sph" bench --backend gpu --scales 1,9,1,9 --sort-every 1,4,16 \
+item parity 120 "$(newest gpu_parity)" --test-threads 1
+item skin 40 "$(newest skin)" --test-threads 1 sorting_every_eight
+item bench 120 "$bin/rbc-sph" bench --backend gpu --scales 1,9,1,9 --sort-every 1,4,16 \
     --json "$out/bench-gpu.json"
-item plan 60 "$bin/rbc-sph" bench --plan --sort-every 1 --json "$out/plan-gpu.json"
+item plan 40 "$bin/rbc-sph" bench --plan --sort-every 1 --json "$out/plan-gpu.json"
+item gap 10 "$bin/rbc-sph" bench --dispatch-gap --json "$out/dispatch-gap.json"
 echo "]" >> "$summary"
 cat "$out"/preflight.log
 exit $failed

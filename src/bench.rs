@@ -307,3 +307,51 @@ pub const PLAN_SCENES: [(&str, &str); 5] = [
         include_str!("../cases/taylor-green.toml"),
     ),
 ];
+
+/// What one dependent, empty GPU dispatch costs on the adapter: the floor
+/// under each of a step's dispatches (`rbc-sph bench --dispatch-gap`).
+#[derive(Debug, Clone, Serialize)]
+pub struct DispatchGap {
+    /// The GPU adapter.
+    pub adapter: String,
+    /// Its driver and version.
+    pub driver: String,
+    /// Dispatches in the chain.
+    pub dispatches: u32,
+    /// Host microseconds per dispatch (submission to completion).
+    pub host_us_each: f64,
+    /// Device microseconds per dispatch, where the adapter has timestamps.
+    pub device_us_each: Option<f64>,
+    /// The crate version and git commit of the build.
+    pub build: crate::BuildInfo,
+}
+
+/// Time a chain of `count` dependent, empty dispatches; an error if the
+/// counter they add to does not end at `count`.
+pub fn dispatch_gap(count: u32) -> Result<DispatchGap> {
+    let ctx = GpuContext::new()?;
+    let (host, device, value) = crate::gpu::clock::dispatch_gap(&ctx, count);
+    if value != count {
+        return Err(crate::error::Error::Backend(format!(
+            "{count} dependent dispatches left the counter at {value}"
+        )));
+    }
+    let each = |s: f64| 1e6 * s / count as f64;
+    let gap = DispatchGap {
+        adapter: ctx.adapter.clone(),
+        driver: ctx.driver.clone(),
+        dispatches: count,
+        host_us_each: each(host),
+        device_us_each: device.map(each),
+        build: crate::BuildInfo::this(),
+    };
+    let device = gap
+        .device_us_each
+        .map(|d| format!(", device {d:.2} µs"))
+        .unwrap_or_default();
+    println!(
+        "{count} dependent empty dispatches: host {:.2} µs each{device}  {}",
+        gap.host_us_each, gap.adapter
+    );
+    Ok(gap)
+}

@@ -103,6 +103,10 @@ enum Cmd {
         /// Override a key of the shear scene (`fluid.scheme=edac`: what a scheme costs); repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "plan")]
         set: Vec<String>,
+        /// Instead: the time of one of 1,000 dependent, empty GPU dispatches
+        /// (the floor under each dispatch of a step).
+        #[arg(long, conflicts_with_all = ["plan", "set", "steps"])]
+        dispatch_gap: bool,
         /// Steps to time at each size (default: about 4e6 particle-steps, 3 to 200).
         #[arg(long, value_parser = clap::value_parser!(u64).range(1..), conflicts_with = "plan")]
         steps: Option<u64>,
@@ -262,7 +266,15 @@ fn real_main(cli: Cli) -> anyhow::Result<ExitCode> {
             plan,
             set,
             steps,
-        } => bench(backend, &scales, &sort_every, json, plan, (&set, steps)),
+            dispatch_gap,
+        } => bench(
+            backend,
+            &scales,
+            &sort_every,
+            json,
+            (plan, dispatch_gap),
+            (&set, steps),
+        ),
         Cmd::Validate { glance: true, .. } => {
             for (title, ids) in validate::GLANCE {
                 println!("| {title} | {} |", validate::glance_bounds(ids));
@@ -325,10 +337,12 @@ fn bench(
     scales: &[u32],
     sort_every: &[u32],
     json: Option<PathBuf>,
-    plan: bool,
+    (plan, dispatch_gap): (bool, bool),
     (set, steps): (&[String], Option<u64>),
 ) -> anyhow::Result<ExitCode> {
-    let value = if plan {
+    let value = if dispatch_gap {
+        serde_json::to_value(rbc_sph::bench::dispatch_gap(1000)?)?
+    } else if plan {
         serde_json::to_value(rbc_sph::bench::plan_costs(
             &rbc_sph::bench::PLAN_SCENES,
             50,

@@ -1032,6 +1032,22 @@ fn bench_device_time_is_within_the_host_time() {
     assert!(row.driver.is_some_and(|d| !d.is_empty()), "no driver named");
 }
 
+/// `bench --dispatch-gap`: 1,000 dependent empty dispatches all run, in
+/// order (each adds 1 to what the one before wrote), and their device time
+/// is within their host time (1 % for the clocks' grain).
+#[test]
+fn dependent_dispatches_all_run_in_order() {
+    let gap = rbc_sph::bench::dispatch_gap(1000).unwrap();
+    assert!(gap.host_us_each > 0.0);
+    if let Some(d) = gap.device_us_each {
+        assert!(
+            d > 0.0 && d <= 1.01 * gap.host_us_each,
+            "device {d} µs against host {} µs",
+            gap.host_us_each
+        );
+    }
+}
+
 #[test]
 fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
     // Stage timing splits one step per `advance` into a timed pass per stage.

@@ -84,3 +84,82 @@ impl Clock {
         }
     }
 }
+
+/// The time of one dependent, empty dispatch: `count` dispatches in one
+/// pass, each adding 1 to the counter the one before wrote. Returns the
+/// host's seconds for the submission, the device's where it has timestamp
+/// queries, and the counter (which must be `count`: every dispatch ran, in
+/// order).
+pub fn dispatch_gap(ctx: &super::GpuContext, count: u32) -> (f64, Option<f64>, u32) {
+    use wgpu::util::DeviceExt;
+    let dev = &ctx.device;
+    let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("dispatch_gap"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/dispatch_gap.wgsl").into()),
+    });
+    let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("dispatch_gap"),
+        layout: None,
+        module: &module,
+        entry_point: Some("tick"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let counter = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("rbc.dispatch_gap"),
+        contents: &[0u8; 4],
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+    });
+    let read = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("rbc.dispatch_gap.read"),
+        size: 4,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("dispatch_gap"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: counter.as_entire_binding(),
+        }],
+    });
+    let mut clock = ctx.timestamps.then(|| Clock::new(dev, &ctx.queue));
+    let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("rbc.dispatch_gap"),
+    });
+    if let Some(c) = &clock {
+        c.start(&mut enc);
+    }
+    {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("dispatch_gap"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &group, &[]);
+        for _ in 0..count {
+            pass.dispatch_workgroups(1, 1, 1);
+        }
+    }
+    if let Some(c) = &clock {
+        c.stop(&mut enc);
+    }
+    enc.copy_buffer_to_buffer(&counter, 0, &read, 0, Some(4));
+    let t0 = std::time::Instant::now();
+    ctx.queue.submit(Some(enc.finish()));
+    let _ = dev.poll(wgpu::PollType::wait_indefinitely());
+    let host = t0.elapsed().as_secs_f64();
+    if let Some(c) = clock.as_mut() {
+        c.read(dev);
+    }
+    read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+    let _ = dev.poll(wgpu::PollType::wait_indefinitely());
+    let value = read
+        .slice(..)
+        .get_mapped_range()
+        .map(|m| bytemuck::cast_slice::<u8, u32>(&m)[0])
+        .unwrap_or(0);
+    read.unmap();
+    (host, clock.map(|c| c.seconds), value)
+}
