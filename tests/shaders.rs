@@ -256,13 +256,17 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
 /// read from the shader, `gpu::reflect`): every stage then fits Mesa's GL
 /// adapter (16 storage buffers per stage), where one group of all 31 did not.
 /// A fused dispatch above a device's limit runs as its parts, so only the
-/// stages are held to it. `wgpu::Limits::default()`'s 8 is not met yet: the
-/// counts are printed.
+/// stages are held to it. `wgpu::Limits::default()`'s 8 (WebGPU's) holds
+/// for every stage but the four named below, which bind more and would
+/// have to be split: no other stage may grow past it.
 #[test]
 fn every_stage_binds_only_what_it_uses_and_fits_gl() {
     use rbc_sph::gpu::reflect;
     const GL_STORAGE_BUFFERS: u32 = 16;
+    let webgpu = wgpu::Limits::default().max_storage_buffers_per_shader_stage;
+    const NOT_YET_WITHIN_WEBGPU: [&str; 4] = ["gather", "predict", "pressure", "correct"];
     let mut over = Vec::new();
+    let mut over_webgpu = Vec::new();
     for (stem, entry, _) in layout::STAGES {
         let src = layout::stage_source(stem).unwrap();
         let used = reflect::bindings(&src, entry).unwrap();
@@ -284,7 +288,14 @@ fn every_stage_binds_only_what_it_uses_and_fits_gl() {
         if n > GL_STORAGE_BUFFERS {
             over.push(format!("{stem}: {n}"));
         }
+        if n > webgpu && !NOT_YET_WITHIN_WEBGPU.contains(&stem) {
+            over_webgpu.push(format!("{stem}: {n}"));
+        }
     }
+    assert!(
+        over_webgpu.is_empty(),
+        "stages above wgpu::Limits::default()'s {webgpu} storage buffers: {over_webgpu:?}"
+    );
     assert!(
         over.is_empty(),
         "stages above GL's 16 storage buffers: {over:?}"

@@ -70,19 +70,23 @@ impl Clock {
 
     /// Add the batch just finished (the device idle after it) to `seconds`.
     pub fn read(&mut self, device: &wgpu::Device) {
-        self.read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-        let _ = device.poll(wgpu::PollType::wait_indefinitely());
-        let ticks: Vec<u64> = self
-            .read
-            .slice(..)
-            .get_mapped_range()
-            .map(|m| bytemuck::cast_slice::<u8, u64>(&m).to_vec())
-            .unwrap_or_default();
-        self.read.unmap();
-        if let [a, b] = ticks[..] {
+        if let [a, b] = read_ticks(device, &self.read)[..] {
             self.seconds += b.saturating_sub(a) as f64 * self.period_ns * 1e-9;
         }
     }
+}
+
+/// The timestamps copied into a mappable buffer, once the device is done.
+pub fn read_ticks(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Vec<u64> {
+    buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+    let _ = device.poll(wgpu::PollType::wait_indefinitely());
+    let ticks = buffer
+        .slice(..)
+        .get_mapped_range()
+        .map(|m| bytemuck::cast_slice::<u8, u64>(&m).to_vec())
+        .unwrap_or_default();
+    buffer.unmap();
+    ticks
 }
 
 /// The time of one dependent, empty dispatch: `count` dispatches in one

@@ -798,15 +798,7 @@ impl GpuBackend {
         enc.resolve_query_set(&t.set, 0..2 * passes, &t.resolve, 0);
         enc.copy_buffer_to_buffer(&t.resolve, 0, &t.read, 0, Some(16 * passes as u64));
         self.ctx.queue.submit(Some(enc.finish()));
-        t.read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-        let _ = dev.poll(wgpu::PollType::wait_indefinitely());
-        let ticks: Vec<u64> = t
-            .read
-            .slice(..)
-            .get_mapped_range()
-            .map(|m| bytemuck::cast_slice::<u8, u64>(&m).to_vec())
-            .unwrap_or_default();
-        t.read.unmap();
+        let ticks = clock::read_ticks(dev, &t.read);
         let labels = t.labels.borrow().clone();
         let t = self.timer.as_mut().expect("timer");
         for (k, st) in labels.iter().enumerate() {
