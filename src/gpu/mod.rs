@@ -395,7 +395,7 @@ impl GpuBackend {
             allowed_move: grid.allowed_move(prm.h),
             ops: Cell::new(Ops::default()),
         };
-        backend.schedule = backend.make_schedule();
+        backend.schedule = backend.make_schedule()?;
         backend.run_stages(&["wall_clock"]);
         Ok(backend)
     }
@@ -530,9 +530,10 @@ impl GpuBackend {
         }
     }
 
-    /// Each group's stages that run (built, and with items: no membrane
-    /// stage without cells), then the same with the fused pairs merged.
-    fn make_schedule(&self) -> Schedule {
+    /// Each group's stages that run (those with items: no membrane stage
+    /// without nodes), then the same with the fused pairs merged; an error
+    /// if one has no pipeline.
+    fn make_schedule(&self) -> Result<Schedule> {
         // The two halves of the gather and the cell ranges are independent;
         // the ranges go before the second half, with which they fuse.
         let ranges = vec![
@@ -551,11 +552,23 @@ impl GpuBackend {
             plain(&predictor),
             plain(&corrector),
         ];
-        let run = |s: &&(&str, u32)| s.1 > 0 && self.pipelines.contains_key(s.0);
+        // Every stage the Plan or the sort names has its pipeline (a missing
+        // one is an error, never a dispatch left out); one with no items
+        // (the node stages of a scene without nodes) does not run.
+        if let Some((stage, _)) = groups
+            .iter()
+            .flatten()
+            .find(|s| !self.pipelines.contains_key(s.0))
+        {
+            return Err(Error::Backend(format!(
+                "the GPU has no pipeline for stage {stage}, which the Plan runs"
+            )));
+        }
+        let run = |s: &&(&str, u32)| s.1 > 0;
         let apart = groups.map(|g| g.iter().filter(run).copied().collect::<Vec<_>>());
         // Twice: a fused dispatch may have another among its parts.
         let fused = apart.clone().map(|g| self.fuse(&self.fuse(&g)));
-        Schedule { apart, fused }
+        Ok(Schedule { apart, fused })
     }
 
     /// A group's dispatches with each pair of [`layout::FUSED`] that runs
