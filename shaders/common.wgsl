@@ -129,6 +129,10 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 // pressure (y), which stage `edac` writes and `pressure`, `predict` and
 // `correct` read.
 @group(0) @binding(29) var<storage, read_write> edac_p: array<vec2<f32>>;
+// The paper pressure's per-particle terms, p/ρ² (x) and the artificial
+// stress R (y), which `eos` (fluid, membrane) and `wall_pressure` (walls)
+// write once a particle so that `pressure` does not divide per pair.
+@group(0) @binding(30) var<storage, read_write> pterm: array<vec2<f32>>;
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -310,6 +314,20 @@ fn wrap(p: vec2<f32>) -> vec2<f32> {
         if (q.y >= prm.period_y) { q.y = q.y - prm.period_y; }
     }
     return q;
+}
+
+// Monaghan's (2000) artificial stress R_i = ε|p_i|/ρ_i² where p_i < 0, ε₊
+// p_i/ρ_i² where p_i > 0 (0 in the paper's scheme); eq. 2.17.
+fn artificial_r(p: f32, r: f32) -> f32 {
+    if (p < 0.0) { return prm.epsilon * (-p) / (r * r); }
+    return prm.epsilon_positive * p / (r * r);
+}
+
+// Particle i's pressure terms into `pterm`, from its pressure and density.
+fn set_pterm(i: u32) {
+    let p = prs[i];
+    let r = rho[i];
+    pterm[i] = vec2<f32>(p / (r * r), artificial_r(p, r));
 }
 
 fn mass_of(k: u32) -> f32 {

@@ -1,5 +1,5 @@
 // eos.wgsl: stage `eos`: Tait pressure of fluid and membrane particles
-// (eq. 2.9); twin of cpu::eos::eos.
+// (eq. 2.9), and the pressure stage's terms (`pterm`); twin of cpu::eos::eos.
 @compute @workgroup_size(64)
 fn eos(@builtin(global_invocation_id) gid: vec3<u32>) {
     eos_at(gid.x);
@@ -9,4 +9,5 @@ fn eos(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn eos_at(i: u32) {
     if (i >= prm.n || kind[i] == KIND_WALL) { return; }
     prs[i] = eos_pressure(rho[i]);
+    set_pterm(i);
 }

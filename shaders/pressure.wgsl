@@ -1,17 +1,27 @@
 // pressure.wgsl: stage `pressure`: pressure acceleration (eq. 2.14) with
 // Monaghan's (2000) artificial stress R_ij f_ij^4, f = W(r)/W(dx), R_i =
 // ε|p_i|/ρ_i² where p_i < 0 (eq. 2.17), ε₊ p_i/ρ_i² where p_i > 0 (0 in the
-// paper's scheme). In the transport-velocity and EDAC schemes
-// (prm.transport_pressure > 0) Adami et al.'s form instead: a_i = (1/m_i)
+// paper's scheme), p/ρ² and R taken from `pterm`. In the transport-velocity
+// and EDAC schemes Adami et al.'s form instead (entry point
+// `pressure_transported`): a_i = (1/m_i)
 // Σ_j (V_i² + V_j²) (½(A_i + A_j)·∇W - (p̃_ij - P_i) ∇W), p̃_ij = (ρ_j p_i +
 // ρ_i p_j)/(ρ_i + ρ_j), A = ρ v (v̂ - v) with v̂ - v = Δt/2 a^b from `ghost`,
 // and P_i EDAC's neighbourhood mean (0 otherwise), added to what the other
 // stages left in `acc` in the EDAC scheme. Twin of cpu::pressure::pressure.
-fn artificial_r(p: f32, r: f32) -> f32 {
-    if (p < 0.0) { return prm.epsilon * (-p) / (r * r); }
-    return prm.epsilon_positive * p / (r * r);
+
+// The bonded ring neighbours of slot i by id (none: 0xffffffff), which
+// exert no pressure on a membrane node (fluid.bond_exclusion).
+fn bonded_ids(i: u32) -> vec4<u32> {
+    var nbr = vec4<u32>(0xffffffffu);
+    if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) {
+        let m = mem[pid[i]];
+        nbr = vec4<u32>(m.prev, m.next, 0xffffffffu, 0xffffffffu);
+        if (prm.bond_exclusion > 1u) { nbr.z = m.prev2; nbr.w = m.next2; }
+    }
+    return nbr;
 }
 
+// The paper's form, from each particle's `pterm` (p/ρ², R).
 @compute @workgroup_size(64)
 fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -23,20 +33,9 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = pos[i].xy;
     let pl = pos[i].zw;
     let c = sorted_cell(i);
-    let pi = prs[i] / (rho[i] * rho[i]);
-    // Bonded ring neighbours exert no pressure on a node (fluid.bond_exclusion).
+    let ti = pterm[i];
     let me = kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u;
-    var nbr = vec4<u32>(0xffffffffu);
-    if (me) {
-        let m = mem[pid[i]];
-        nbr = vec4<u32>(m.prev, m.next, 0xffffffffu, 0xffffffffu);
-        if (prm.bond_exclusion > 1u) { nbr.z = m.prev2; nbr.w = m.next2; }
-    }
-    if (prm.transport_pressure > 0.0) {
-        transported_pressure(i, me, nbr);
-        return;
-    }
-    let ri = artificial_r(prs[i], rho[i]);
+    let nbr = bonded_ids(i);
     var s = vec2<f32>(0.0, 0.0);
     for (var b = 0u; b < 9u; b++) {
         let nc = neighbor_block(c, b);
@@ -49,17 +48,32 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
                 let rr = sqrt(r2);
-                var term = pi + prs[j] / (rho[j] * rho[j]);
+                let tj = pterm[j];
+                var term = ti.x + tj.x;
                 if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
                     let f = kernel_w(rr, prm.h) / prm.w_dx;
                     let f2 = f * f;
-                    term += (ri + artificial_r(prs[j], rho[j])) * f2 * f2;
+                    term += (ti.y + tj.y) * f2 * f2;
                 }
                 s -= mass_of(kind[j]) * term * kernel_dwdr(rr, prm.h) / rr * r;
             }
         }
     }
     acc[i] = s;
+}
+
+// The transport-velocity and EDAC schemes' form: the stage's pipeline in
+// those schemes (`gpu::layout::SCHEME_ENTRIES`).
+@compute @workgroup_size(64)
+fn pressure_transported(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= prm.n) { return; }
+    if (kind[i] == KIND_WALL) {
+        acc[i] = vec2<f32>(0.0, 0.0);
+        return;
+    }
+    let me = kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u;
+    transported_pressure(i, me, bonded_ids(i));
 }
 
 // The transport-velocity form (above), for a particle that is not a wall;

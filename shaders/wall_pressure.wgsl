@@ -37,4 +37,5 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         prs[i] = prm.background_pressure;
         rho[i] = prm.rho0;
     }
+    set_pterm(i);
 }

@@ -264,13 +264,19 @@ fn every_stage_binds_only_what_it_uses_and_fits_gl() {
     use rbc_sph::gpu::reflect;
     const GL_STORAGE_BUFFERS: u32 = 16;
     let webgpu = wgpu::Limits::default().max_storage_buffers_per_shader_stage;
-    const NOT_YET_WITHIN_WEBGPU: [&str; 4] = ["gather", "predict", "pressure", "correct"];
+    const NOT_YET_WITHIN_WEBGPU: [&str; 4] =
+        ["gather", "predict", "pressure_transported", "correct"];
     let mut over = Vec::new();
     let mut over_webgpu = Vec::new();
-    for (stem, entry, _) in layout::STAGES {
+    let entries = layout::STAGES
+        .iter()
+        .map(|s| (s.0, s.1))
+        .chain(layout::SCHEME_ENTRIES);
+    for (stem, entry) in entries {
         let src = layout::stage_source(stem).unwrap();
         let used = reflect::bindings(&src, entry).unwrap();
         let n = reflect::storage_count(&used);
+        let stem = entry;
         eprintln!(
             "{stem:>14}: {n:>2} storage buffers, {} of them only read",
             reflect::read_only_uses(&used)

@@ -287,11 +287,26 @@ pub fn fused_source(name: &str) -> Option<String> {
     Some(src)
 }
 
+/// Stages whose pipeline, in the transport-velocity and EDAC schemes, is
+/// another entry point of the same shader: (stage, entry point). Each entry
+/// point binds only what its form reads, so the paper's `pressure` fits 8
+/// storage buffers.
+pub const SCHEME_ENTRIES: [(&str, &str); 1] = [("pressure", "pressure_transported")];
+
+/// The entry point of stage `stem` (whose own is `entry`) in a scheme that
+/// transports the particles or not.
+pub fn entry_for(stem: &str, entry: &'static str, transports: bool) -> &'static str {
+    SCHEME_ENTRIES
+        .iter()
+        .find(|e| transports && e.0 == stem)
+        .map_or(entry, |e| e.1)
+}
+
 /// common.wgsl's storage buffers by name: binding `k + 1` is `STORAGE[k]`
 /// (`tests/shaders.rs` reads the names from the shader). The host finds
 /// each buffer by its name ([`storage_index`]), so no binding number is
 /// written twice.
-pub const STORAGE: [&str; 29] = [
+pub const STORAGE: [&str; 30] = [
     "pos",
     "vel",
     "rho",
@@ -321,6 +336,7 @@ pub const STORAGE: [&str; 29] = [
     "pos_sorted",
     "skin_guard",
     "edac_p",
+    "pterm",
 ];
 
 /// The index in [`STORAGE`] (binding - 1) of the buffer `name`; a name that
@@ -343,7 +359,7 @@ pub const fn storage_index(name: &str) -> usize {
     panic!("no such storage buffer in common.wgsl")
 }
 
-/// The storage buffers bound by common.wgsl's bindings 1..=29 (each stage
+/// The storage buffers bound by common.wgsl's bindings 1..=30 (each stage
 /// binds the ones it uses, [`crate::gpu::reflect`]).
 pub const STAGE_STORAGE_BUFFERS: u32 = STORAGE.len() as u32;
 
@@ -353,7 +369,8 @@ pub const STAGE_STORAGE_BUFFERS: u32 = STORAGE.len() as u32;
 pub fn storage_needs() -> crate::error::Result<(u32, u32)> {
     use crate::gpu::reflect;
     let mut stage = reflect::STORAGE_OF_SORT;
-    for (stem, entry, _) in STAGES {
+    let entries = STAGES.iter().map(|s| (s.0, s.1)).chain(SCHEME_ENTRIES);
+    for (stem, entry) in entries {
         let src = stage_source(stem).unwrap_or_default();
         stage = stage.max(reflect::storage_count(&reflect::bindings(&src, entry)?));
     }

@@ -1177,8 +1177,12 @@ fn stage_pipelines(
         })
         .map(|&(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
     let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
+    let transports = plan.stages.contains(&Stage::Transport);
     let sources: Vec<(&str, &str, String)> = stages
-        .map(|&(stem, entry, _)| (stem, entry, layout::stage_source(stem).unwrap_or_default()))
+        .map(|&(stem, entry, _)| {
+            let entry = layout::entry_for(stem, entry, transports);
+            (stem, entry, layout::stage_source(stem).unwrap_or_default())
+        })
         .chain(fused)
         .collect();
     let mut bind_groups = HashMap::new();
@@ -1458,6 +1462,7 @@ impl Buffers {
                     "pos_sorted" => zeros(&label, only(plan.sort_every > 1, particles(8))),
                     "skin_guard" => zeros(&label, 4),
                     "edac_p" => zeros(&label, only(plan.edac, particles(8))),
+                    "pterm" => zeros(&label, particles(8)),
                     // rho_s, prs_s, kind_s, pid_s, keys, order, slots.
                     _ => zeros(&label, particles(4)),
                 }
