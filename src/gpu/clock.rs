@@ -15,31 +15,46 @@ pub struct Clock {
     pub seconds: f64,
 }
 
+/// `count` timestamp queries and the two buffers their ticks go through
+/// (resolved into the first, copied into the second to be mapped).
+pub fn query_buffers(
+    device: &wgpu::Device,
+    label: &str,
+    count: u32,
+) -> (wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer) {
+    let buffer = |suffix: &str, usage| {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(&format!("{label}.{suffix}")),
+            size: 8 * count as u64,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    (
+        device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some(label),
+            ty: wgpu::QueryType::Timestamp,
+            count,
+        }),
+        buffer(
+            "resolve",
+            wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+        ),
+        buffer(
+            "read",
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        ),
+    )
+}
+
 impl Clock {
     /// A clock on `device` (which must have been opened with timestamp queries).
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Clock {
-        let buffer = |label, usage| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: 16,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
+        let (set, resolve, read) = query_buffers(device, "rbc.clock", 2);
         Clock {
-            set: device.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("rbc.clock"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2,
-            }),
-            resolve: buffer(
-                "rbc.clock.resolve",
-                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-            ),
-            read: buffer(
-                "rbc.clock.read",
-                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            ),
+            set,
+            resolve,
+            read,
             period_ns: queue.get_timestamp_period() as f64,
             seconds: 0.0,
         }

@@ -1497,29 +1497,12 @@ impl Timer {
     /// The query set and buffers of the device timestamps.
     fn new(ctx: &GpuContext) -> Timer {
         let dev = &ctx.device;
-        let bytes = 2 * MAX_TIMED_PASSES as u64 * 8;
-        let buffer = |label, usage| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: bytes,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
+        let (set, resolve, read) =
+            clock::query_buffers(dev, "rbc.timestamps", 2 * MAX_TIMED_PASSES);
         Timer {
-            set: dev.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("rbc.timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2 * MAX_TIMED_PASSES,
-            }),
-            resolve: buffer(
-                "rbc.timestamps.resolve",
-                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-            ),
-            read: buffer(
-                "rbc.timestamps.read",
-                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            ),
+            set,
+            resolve,
+            read,
             period_ns: ctx.queue.get_timestamp_period() as f64,
             labels: RefCell::new(Vec::new()),
             ns: Vec::new(),
