@@ -71,7 +71,14 @@ const ETA2_OVER_H2: f32 = 0.01;
 const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLOCK)
 
 @group(0) @binding(0) var<uniform> prm: Params;
-@group(0) @binding(1) var<storage, read_write> pos: array<vec4<f32>>; // r: hi.xy, lo.zw (below)
+// Positions in two f32 words, pos.xy (hi, what the grid and render stages
+// read) + pos.zw (lo, the rounding error of hi). An f32 coordinate of order
+// the box rounds every step's displacement to ~5e-7 a, and that rounding,
+// step after step, parted the shear twin's L/B and θ from the f64 path by
+// ~0.6 % at kt = 10; with the lo word, by 0.003 % (README, "The GPU
+// against its CPU twin"). Pair and ring geometry add the lo difference.
+// One vec4 a particle, so a stage binds one buffer for both words.
+@group(0) @binding(1) var<storage, read_write> pos: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> vel: array<vec2<f32>>;
 @group(0) @binding(3) var<storage, read_write> rho: array<f32>;
 @group(0) @binding(4) var<storage, read_write> prs: array<f32>;
@@ -107,13 +114,6 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 // whenever Δt changes).
 @group(0) @binding(24) var<storage, read_write> home: array<vec4<f32>>;
 @group(0) @binding(25) var<storage, read_write> home_s: array<vec4<f32>>;
-// Positions in two f32 words, pos.xy (hi, what the grid and render stages
-// read) + pos.zw (lo, the rounding error of hi). An f32 coordinate of order
-// the box rounds every step's displacement to ~5e-7 a, and that rounding,
-// step after step, parted the shear twin's L/B and θ from the f64 path by
-// ~0.6 % at kt = 10; with the lo word, by 0.003 % (README, "The GPU
-// against its CPU twin"). Pair and ring geometry add the lo difference.
-// One vec4 a particle, so a stage binds one buffer for both words.
 // The first radix pass's digit counts, digit-major per block of 1,024 keys as
 // radix_sort.wgsl lays them out: `sort_keys` adds each key as it writes it,
 // so the sort needs no histogram dispatch of its own.

@@ -9,32 +9,45 @@
 // and P_i EDAC's neighbourhood mean (0 otherwise), added to what the other
 // stages left in `acc` in the EDAC scheme. Twin of cpu::pressure::pressure.
 
-// The bonded ring neighbours of slot i by id (none: 0xffffffff), which
-// exert no pressure on a membrane node (fluid.bond_exclusion).
+const NO_ID: u32 = 0xffffffffu;
+
+// The bonded ring neighbours of slot i by id (none: NO_ID), which exert no
+// pressure on a membrane node (fluid.bond_exclusion).
 fn bonded_ids(i: u32) -> vec4<u32> {
-    var nbr = vec4<u32>(0xffffffffu);
+    var nbr = vec4<u32>(NO_ID);
     if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) {
         let m = mem[pid[i]];
-        nbr = vec4<u32>(m.prev, m.next, 0xffffffffu, 0xffffffffu);
+        nbr = vec4<u32>(m.prev, m.next, NO_ID, NO_ID);
         if (prm.bond_exclusion > 1u) { nbr.z = m.prev2; nbr.w = m.next2; }
     }
     return nbr;
+}
+
+// Whether slot j is one of the bonded neighbours `nbr` (of `bonded_ids`).
+fn is_bonded(nbr: vec4<u32>, j: u32) -> bool {
+    return nbr.x != NO_ID && kind[j] == KIND_MEMBRANE && any(nbr == vec4<u32>(pid[j]));
+}
+
+// Whether item i has no pressure to sum: past the end, or a wall (whose
+// acceleration is zero).
+fn passes_over(i: u32) -> bool {
+    if (i >= prm.n) { return true; }
+    if (kind[i] == KIND_WALL) {
+        acc[i] = vec2<f32>(0.0, 0.0);
+        return true;
+    }
+    return false;
 }
 
 // The paper's form, from each particle's `pterm` (p/ρ², R).
 @compute @workgroup_size(64)
 fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= prm.n) { return; }
-    if (kind[i] == KIND_WALL) {
-        acc[i] = vec2<f32>(0.0, 0.0);
-        return;
-    }
+    if (passes_over(i)) { return; }
     let p = pos[i].xy;
     let pl = pos[i].zw;
     let c = sorted_cell(i);
     let ti = pterm[i];
-    let me = kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u;
     let nbr = bonded_ids(i);
     var s = vec2<f32>(0.0, 0.0);
     for (var b = 0u; b < 9u; b++) {
@@ -42,11 +55,7 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            var bonded = false;
-            if (me && kind[j] == KIND_MEMBRANE) {
-                bonded = any(nbr == vec4<u32>(pid[j]));
-            }
-            if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
+            if (r2 < prm.support2 && r2 > 0.0 && !is_bonded(nbr, j)) {
                 let rr = sqrt(r2);
                 let tj = pterm[j];
                 var term = ti.x + tj.x;
@@ -67,18 +76,13 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn pressure_transported(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= prm.n) { return; }
-    if (kind[i] == KIND_WALL) {
-        acc[i] = vec2<f32>(0.0, 0.0);
-        return;
-    }
-    let me = kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u;
-    transported_pressure(i, me, bonded_ids(i));
+    if (passes_over(i)) { return; }
+    transported_pressure(i, bonded_ids(i));
 }
 
 // The transport-velocity form (above), for a particle that is not a wall;
-// `me`, `nbr`: its bonded ring neighbours, as in `pressure`.
-fn transported_pressure(i: u32, me: bool, nbr: vec4<u32>) {
+// `nbr`: its bonded ring neighbours, as in `pressure`.
+fn transported_pressure(i: u32, nbr: vec4<u32>) {
     let p = pos[i].xy;
     let pl = pos[i].zw;
     let c = sorted_cell(i);
@@ -94,11 +98,7 @@ fn transported_pressure(i: u32, me: bool, nbr: vec4<u32>) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            var bonded = false;
-            if (me && kind[j] == KIND_MEMBRANE) {
-                bonded = any(nbr == vec4<u32>(pid[j]));
-            }
-            if (r2 < prm.support2 && r2 > 0.0 && !bonded) {
+            if (r2 < prm.support2 && r2 > 0.0 && !is_bonded(nbr, j)) {
                 let d = sqrt(r2);
                 let grad = kernel_dwdr(d, prm.h) / d * r;
                 let pt = (rho[j] * prs[i] + rho[i] * prs[j]) / (rho[i] + rho[j]);

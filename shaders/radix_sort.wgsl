@@ -83,6 +83,26 @@ fn scan_sums(t: u32, width: u32) {
     workgroupBarrier();
 }
 
+// counts[0, per width) made exclusive prefix sums plus `carry`, each of the
+// `width` invocations taking the run counts[per t, per t + per); returns
+// their total. Every invocation calls it, after a barrier that follows the
+// last write to `counts`; a barrier must follow before any reads another's
+// run.
+fn scan_counts(t: u32, per: u32, width: u32, carry: u32) -> u32 {
+    var s = 0u;
+    for (var q = 0u; q < per; q++) { s += counts[per * t + q]; }
+    sums[t] = s;
+    workgroupBarrier();
+    scan_sums(t, width);
+    var run = carry + sums[t] - s;
+    for (var q = 0u; q < per; q++) {
+        let c = counts[per * t + q];
+        counts[per * t + q] = run;
+        run += c;
+    }
+    return sums[width - 1u];
+}
+
 // The counts hist[base, base + TILE) (of len) made exclusive prefix sums
 // plus `carry`, coalesced through workgroup memory; returns the tile's
 // total. Clears the next pass's counts there.
@@ -94,18 +114,7 @@ fn scan_tile(t: u32, base: u32, len: u32, carry: u32) -> u32 {
         counts[e * SCAN_WG + t] = h;
     }
     workgroupBarrier();
-    var s = 0u;
-    for (var e = 0u; e < SCAN_PER; e++) { s += counts[t * SCAN_PER + e]; }
-    sums[t] = s;
-    workgroupBarrier();
-    scan_sums(t, SCAN_WG);
-    var run = carry + sums[t] - s;
-    for (var e = 0u; e < SCAN_PER; e++) {
-        let h = counts[t * SCAN_PER + e];
-        counts[t * SCAN_PER + e] = run;
-        run += h;
-    }
-    let total = sums[SCAN_WG - 1u];
+    let total = scan_counts(t, SCAN_PER, SCAN_WG, carry);
     workgroupBarrier();
     for (var e = 0u; e < SCAN_PER; e++) {
         let i = base + e * SCAN_WG + t;
@@ -186,17 +195,7 @@ fn sort_scatter(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup
     }
     workgroupBarrier();
     // Exclusive scan in (digit, invocation) order: t takes counts[16t, 16t + 16).
-    var s = 0u;
-    for (var q = 0u; q < RADIX; q++) { s += counts[RADIX * t + q]; }
-    sums[t] = s;
-    workgroupBarrier();
-    scan_sums(t, WG);
-    var run = sums[t] - s;
-    for (var q = 0u; q < RADIX; q++) {
-        let c = counts[RADIX * t + q];
-        counts[RADIX * t + q] = run;
-        run += c;
-    }
+    scan_counts(t, RADIX, WG, 0u);
     workgroupBarrier();
     // A key's rank: its digit's keys in the invocations before t, then in t's own before it.
     for (var e = 0u; e < mine; e++) {

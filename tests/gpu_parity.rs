@@ -1007,7 +1007,7 @@ fn two_backends(file: &str, text: &str) -> ([GpuBackend; 2], Plan, Vec<Ring>) {
 /// `bench`'s device clock: timestamps round the timed batch. The device
 /// works between the submit and the wait that ends the batch, so its time
 /// is positive and no longer than the host's (1 % for the clocks' grain);
-/// an adapter without timestamp queries (GL) reports none.
+/// an adapter without timestamp queries reports none.
 #[test]
 fn bench_device_time_is_within_the_host_time() {
     let scene = Scene::from_str(

@@ -276,26 +276,25 @@ fn every_stage_binds_only_what_it_uses_and_fits_gl() {
         let src = layout::stage_source(stem).unwrap();
         let used = reflect::bindings(&src, entry).unwrap();
         let n = reflect::storage_count(&used);
-        let stem = entry;
         eprintln!(
-            "{stem:>14}: {n:>2} storage buffers, {} of them only read",
+            "{entry:>14}: {n:>2} storage buffers, {} of them only read",
             reflect::read_only_uses(&used)
         );
         // The uniform is binding 0 and every stage reads it.
         assert!(
             used.first().is_some_and(|b| b.binding == 0 && b.uniform),
-            "{stem}: no Params"
+            "{entry}: no Params"
         );
         assert!(
             used.iter()
                 .all(|b| b.binding <= layout::STAGE_STORAGE_BUFFERS),
-            "{stem}: a binding beyond common.wgsl's"
+            "{entry}: a binding beyond common.wgsl's"
         );
         if n > GL_STORAGE_BUFFERS {
-            over.push(format!("{stem}: {n}"));
+            over.push(format!("{entry}: {n}"));
         }
-        if n > webgpu && !NOT_YET_WITHIN_WEBGPU.contains(&stem) {
-            over_webgpu.push(format!("{stem}: {n}"));
+        if n > webgpu && !NOT_YET_WITHIN_WEBGPU.contains(&entry) {
+            over_webgpu.push(format!("{entry}: {n}"));
         }
     }
     assert!(

@@ -85,23 +85,24 @@ impl Clock {
 
     /// Add the batch just finished (the device idle after it) to `seconds`.
     pub fn read(&mut self, device: &wgpu::Device) {
-        if let [a, b] = read_ticks(device, &self.read)[..] {
+        if let [a, b] = read_back::<u64>(device, &self.read)[..] {
             self.seconds += b.saturating_sub(a) as f64 * self.period_ns * 1e-9;
         }
     }
 }
 
-/// The timestamps copied into a mappable buffer, once the device is done.
-pub fn read_ticks(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Vec<u64> {
+/// What was copied into a mappable buffer (timestamp ticks, a counter),
+/// once the device is done.
+pub fn read_back<T: bytemuck::Pod>(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Vec<T> {
     buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
     let _ = device.poll(wgpu::PollType::wait_indefinitely());
-    let ticks = buffer
+    let words = buffer
         .slice(..)
         .get_mapped_range()
-        .map(|m| bytemuck::cast_slice::<u8, u64>(&m).to_vec())
+        .map(|m| bytemuck::cast_slice::<u8, T>(&m).to_vec())
         .unwrap_or_default();
     buffer.unmap();
-    ticks
+    words
 }
 
 /// The time of one dependent, empty dispatch: `count` dispatches in one
@@ -172,13 +173,6 @@ pub fn dispatch_gap(ctx: &super::GpuContext, count: u32) -> (f64, Option<f64>, u
     if let Some(c) = clock.as_mut() {
         c.read(dev);
     }
-    read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-    let _ = dev.poll(wgpu::PollType::wait_indefinitely());
-    let value = read
-        .slice(..)
-        .get_mapped_range()
-        .map(|m| bytemuck::cast_slice::<u8, u32>(&m)[0])
-        .unwrap_or(0);
-    read.unmap();
+    let value = read_back::<u32>(dev, &read).first().copied().unwrap_or(0);
     (host, clock.map(|c| c.seconds), value)
 }

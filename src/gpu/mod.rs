@@ -27,7 +27,12 @@ pub const SORT_BLOCK: u32 = 1024;
 /// above one tile the scan takes one workgroup a tile.
 pub const SORT_TILE: u32 = 2048;
 
-/// The radix sort's entry points, in the order of `sort_pipelines`.
+/// The radix sort's entry points, in the order of `sort_pipelines`, and
+/// their indices there.
+const SCAN: usize = 0;
+const SCATTER: usize = 1;
+const REDUCE: usize = 2;
+const SCAN_TILES: usize = 3;
 const SORT_ENTRIES: [&str; 4] = [
     "sort_scan",
     "sort_scatter",
@@ -150,10 +155,10 @@ impl GpuContext {
     }
 }
 
-/// The particle arrays on the device, in the order of `shaders/common.wgsl` bindings 1-31.
+/// The particle arrays on the device, in the order of `shaders/common.wgsl`'s bindings.
 struct Buffers {
     params: wgpu::Buffer,
-    /// Bindings 1..=31, in order.
+    /// Bindings 1.., in order: [`layout::STORAGE`].
     storage: Vec<wgpu::Buffer>,
     keys_tmp: wgpu::Buffer,
     order_tmp: wgpu::Buffer,
@@ -617,15 +622,15 @@ impl GpuBackend {
             for bg in &self.sort_bgs {
                 pass.set_bind_group(0, bg, &[]);
                 if tiles == 1 {
-                    pass.set_pipeline(&self.sort_pipelines[0]);
+                    pass.set_pipeline(&self.sort_pipelines[SCAN]);
                     pass.dispatch_workgroups(1, 1, 1);
                 } else {
-                    pass.set_pipeline(&self.sort_pipelines[2]);
+                    pass.set_pipeline(&self.sort_pipelines[REDUCE]);
                     pass.dispatch_workgroups(tiles, 1, 1);
-                    pass.set_pipeline(&self.sort_pipelines[3]);
+                    pass.set_pipeline(&self.sort_pipelines[SCAN_TILES]);
                     pass.dispatch_workgroups(tiles, 1, 1);
                 }
-                pass.set_pipeline(&self.sort_pipelines[1]);
+                pass.set_pipeline(&self.sort_pipelines[SCATTER]);
                 pass.dispatch_workgroups(blocks, 1, 1);
                 self.count(|o| o.dispatches += if tiles == 1 { 2 } else { 3 });
             }
@@ -811,7 +816,7 @@ impl GpuBackend {
         enc.resolve_query_set(&t.set, 0..2 * passes, &t.resolve, 0);
         enc.copy_buffer_to_buffer(&t.resolve, 0, &t.read, 0, Some(16 * passes as u64));
         self.ctx.queue.submit(Some(enc.finish()));
-        let ticks = clock::read_ticks(dev, &t.read);
+        let ticks = clock::read_back::<u64>(dev, &t.read);
         let labels = t.labels.borrow().clone();
         let t = self.timer.as_mut().expect("timer");
         for (k, st) in labels.iter().enumerate() {
@@ -831,7 +836,7 @@ impl GpuBackend {
     }
 
     /// Time each batch of steps on the device too (where the adapter has
-    /// timestamp queries): [`GpuBackend::device_seconds`].
+    /// timestamp queries): [`Backend::device_seconds`].
     pub fn enable_device_clock(&mut self) {
         if self.ctx.timestamps {
             self.clock = Some(clock::Clock::new(&self.ctx.device, &self.ctx.queue));
@@ -841,11 +846,6 @@ impl GpuBackend {
     /// The adapter's driver and version.
     pub fn driver(&self) -> &str {
         &self.ctx.driver
-    }
-
-    /// Device seconds of the batches timed since [`GpuBackend::enable_device_clock`].
-    pub fn device_seconds(&self) -> Option<f64> {
-        self.clock.as_ref().map(|c| c.seconds)
     }
 
     /// Stop timing stages (the profiled step then runs like the others).
@@ -1041,8 +1041,9 @@ impl Backend for GpuBackend {
     fn redone(&self) -> u64 {
         self.redone
     }
+    /// Device seconds of the batches timed since [`GpuBackend::enable_device_clock`].
     fn device_seconds(&self) -> Option<f64> {
-        GpuBackend::device_seconds(self)
+        self.clock.as_ref().map(|c| c.seconds)
     }
     fn state(&mut self) -> State {
         let r = self.read(&[B_POS, B_VEL, B_RHO, B_PRS, B_KIND, B_PID]);
@@ -1463,8 +1464,10 @@ impl Buffers {
                     "skin_guard" => zeros(&label, 4),
                     "edac_p" => zeros(&label, only(plan.edac, particles(8))),
                     "pterm" => zeros(&label, particles(8)),
-                    // rho_s, prs_s, kind_s, pid_s, keys, order, slots.
-                    _ => zeros(&label, particles(4)),
+                    "rho_s" | "prs_s" | "kind_s" | "pid_s" | "keys" | "order" | "slots" => {
+                        zeros(&label, particles(4))
+                    }
+                    other => panic!("no size for common.wgsl's storage buffer {other}"),
                 }
             })
             .collect();
