@@ -133,6 +133,15 @@ const SORT_BLOCK: u32 = 1024u; // keys per radix-sort block (radix_sort.wgsl BLO
 // stress R (y), which `eos` (fluid, membrane) and `wall_pressure` (walls)
 // write once a particle so that `pressure` does not divide per pair.
 @group(0) @binding(30) var<storage, read_write> pterm: array<vec2<f32>>;
+// The transport-velocity and EDAC schemes' pressure reads each particle's
+// terms from these, written once a particle (`pressure_terms`,
+// `pressure_bonds`, pressure.wgsl) so that its pair sweep binds 8 storage
+// buffers: ρ, p, V² = (m/ρ)² and EDAC's mean pressure P̄ (0 otherwise); ρ v
+// and Δt/2 a^b; a membrane node's bonded ring neighbours by slot (NO_ID
+// where none).
+@group(0) @binding(31) var<storage, read_write> prs_terms: array<vec4<f32>>;
+@group(0) @binding(32) var<storage, read_write> stress_terms: array<vec4<f32>>;
+@group(0) @binding(33) var<storage, read_write> bonds: array<vec4<u32>>;
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -354,19 +363,17 @@ fn move_wall(i: u32, steps: f32) {
 
 // A stretch τ of the EDAC scheme's midpoint step from r(t), v(t), p(t) in
 // pos0, vel0 with the rates in acc, ghost (a^b) and edac_p.x: v = v(t) + τ a,
-// p = p(t) + τ ṗ, r = r(t) + τ (v + τ a^b). Twin of cpu::integrate::midpoint.
-fn midpoint(i: u32, tau: f32) {
-    if (kind[i] == KIND_WALL) {
-        // r(t) + τ v_w: half a step in `predict` (τ = Δt/2), half more in `correct`.
-        move_wall(i, 0.5);
-        return;
-    }
+// p = p(t) + τ ṗ (this part), then r = r(t) + τ (v + τ a^b)
+// (`midpoint_position`); walls move in `predict` and `correct`. Twin of
+// cpu::integrate::midpoint.
+fn midpoint_velocity(i: u32, tau: f32) {
     let s0 = vel0[i];
-    let v = s0.xy + tau * acc[i];
-    vel[i] = v;
+    vel[i] = s0.xy + tau * acc[i];
     prs[i] = s0.z + tau * edac_p[i].x;
+}
+
+fn midpoint_position(i: u32, tau: f32) {
     let r0 = pos0[i];
-    let q = add_ds(r0.xy, r0.zw, tau * (v + tau * ghost[i]));
-    pos[i] = q;
+    pos[i] = add_ds(r0.xy, r0.zw, tau * (vel[i] + tau * ghost[i]));
     if (prm.sort_every > 1u) { guard_skin(i); }
 }

@@ -2,32 +2,47 @@
 // r = r(t) + Δt/2 (v(t) + v) (eq. 2.18), in two words as in `predict`, plus
 // the particle shift `shift` left in `ghost` when the scene has one (or
 // Δt²/2 times the transport's a^b there). In the EDAC scheme the midpoint
-// step's whole step instead (`midpoint`, τ = Δt, predict.wgsl). Twin of
+// step's whole step instead (τ = Δt, predict.wgsl). Twin of
 // cpu::integrate::correct and midpoint.
-@compute @workgroup_size(64)
-fn correct(@builtin(global_invocation_id) gid: vec3<u32>) {
-    correct_at(gid.x);
+// Three parts of at most 8 storage buffers each (WebGPU's default per
+// stage), each reading only what its own item wrote in the part before:
+// `correct_velocity`, `correct_position`, and `correct_walls` (the walls'
+// second half step in the EDAC scheme; in the paper's scheme `predict`
+// moved them a whole step), run as one dispatch (`correct`,
+// gpu::layout::SPLIT) where the device has 12. Each part's entry point
+// runs its `<part>_at` (gpu::layout::stage_source).
+
+// v = ṽ + Δt a^p; in the EDAC scheme v and p of the midpoint's whole step.
+fn correct_velocity_at(i: u32) {
+    if (i >= prm.n || kind[i] == KIND_WALL) { return; }
+    if (prm.edac != 0u) {
+        midpoint_velocity(i, prm.dt);
+        return;
+    }
+    vel[i] = vel[i] + prm.dt * acc[i];
 }
 
-// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
-fn correct_at(i: u32) {
-    if (i >= prm.n) { return; }
+// r = r(t) + Δt/2 (v(t) + v) (+ the shift); in the EDAC scheme r of the
+// midpoint's whole step.
+fn correct_position_at(i: u32) {
+    if (i >= prm.n || kind[i] == KIND_WALL) { return; }
     if (prm.edac != 0u) {
-        midpoint(i, prm.dt);
+        midpoint_position(i, prm.dt);
         return;
     }
-    if (kind[i] == KIND_WALL) {
-        // r0 + Δt/2 (v_w + v_w) is where `predict` already put the wall.
-        return;
-    }
-    let v = vel[i] + prm.dt * acc[i];
-    vel[i] = v;
+    let v = vel[i];
     let r0 = pos0[i];
     var d = 0.5 * prm.dt * (vel0[i].xy + v);
     if (prm.shift_rate > 0.0) { d += ghost[i]; }
     if (prm.transport_pressure > 0.0) { d += (0.5 * prm.dt * prm.dt) * ghost[i]; }
-    let q = add_ds(r0.xy, r0.zw, d);
     // Wrapped by the next sort, as in `predict`.
-    pos[i] = q;
+    pos[i] = add_ds(r0.xy, r0.zw, d);
     if (prm.sort_every > 1u) { guard_skin(i); }
+}
+
+// The walls' second half step in the EDAC scheme (r0 + Δt/2 (v_w + v_w) is
+// where the paper's `predict` already put them).
+fn correct_walls_at(i: u32) {
+    if (i >= prm.n || kind[i] != KIND_WALL || prm.edac == 0u) { return; }
+    move_wall(i, 0.5);
 }

@@ -2,33 +2,47 @@
 // ṽ = v + Δt a and r̃ = r + Δt ṽ (walls move rigidly, r̃ = r + Δt v_w). Twin of
 // cpu::integrate::predict. r is kept in two words, pos.xy + pos.zw (common.wgsl).
 // Between sorts (prm.sort_every > 1) it raises the skin guard. In the EDAC
-// scheme (prm.edac) it is the midpoint step's first half instead, `midpoint`
-// with τ = Δt/2 from r(t), v(t), p(t) (cpu::integrate::midpoint).
-@compute @workgroup_size(64)
-fn predict(@builtin(global_invocation_id) gid: vec3<u32>) {
-    predict_at(gid.x);
-}
+// scheme (prm.edac) it is the midpoint step's first half instead, with
+// τ = Δt/2 from r(t), v(t), p(t) (cpu::integrate::midpoint).
+// Three parts of at most 8 storage buffers each (WebGPU's default per
+// stage), each reading only what its own item wrote in the part before:
+// `predict_save`, `predict_velocity`, `predict_position`, run as one
+// dispatch (`predict`, gpu::layout::SPLIT) where the device has 12. Each
+// part's entry point runs its `<part>_at` (gpu::layout::stage_source).
 
-// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
-fn predict_at(i: u32) {
+// r(t), v(t) and p(t), from which the corrector (or the midpoint step) starts.
+fn predict_save_at(i: u32) {
     if (i >= prm.n) { return; }
     pos0[i] = pos[i];
     vel0[i] = vec4<f32>(vel[i], prs[i], 0.0);
+}
+
+// ṽ = v + Δt a; in the EDAC scheme v and p of the midpoint's half step.
+fn predict_velocity_at(i: u32) {
+    if (i >= prm.n || kind[i] == KIND_WALL) { return; }
     if (prm.edac != 0u) {
-        midpoint(i, 0.5 * prm.dt);
+        midpoint_velocity(i, 0.5 * prm.dt);
         return;
     }
-    var v = vel[i];
-    if (kind[i] != KIND_WALL) {
-        v = v + prm.dt * acc[i];
-        vel[i] = v;
-        let r = pos[i];
-        let q = add_ds(r.xy, r.zw, prm.dt * v);
-        // Not wrapped here but by the next sort (`sort_keys`): between sorts
-        // a particle stays next to the cell it was sorted into.
-        pos[i] = q;
-        if (prm.sort_every > 1u) { guard_skin(i); }
+    vel[i] = vel[i] + prm.dt * acc[i];
+}
+
+// r̃ = r + Δt ṽ (walls: their rigid step); in the EDAC scheme r of the
+// midpoint's half step.
+fn predict_position_at(i: u32) {
+    if (i >= prm.n) { return; }
+    if (kind[i] == KIND_WALL) {
+        // In the EDAC scheme half a step here, half more in `correct`.
+        move_wall(i, select(1.0, 0.5, prm.edac != 0u));
         return;
     }
-    move_wall(i, 1.0);
+    if (prm.edac != 0u) {
+        midpoint_position(i, 0.5 * prm.dt);
+        return;
+    }
+    let r = pos[i];
+    // Not wrapped here but by the next sort (`sort_keys`): between sorts
+    // a particle stays next to the cell it was sorted into.
+    pos[i] = add_ds(r.xy, r.zw, prm.dt * vel[i]);
+    if (prm.sort_every > 1u) { guard_skin(i); }
 }

@@ -7,7 +7,10 @@
 // Σ_j (V_i² + V_j²) (½(A_i + A_j)·∇W - (p̃_ij - P_i) ∇W), p̃_ij = (ρ_j p_i +
 // ρ_i p_j)/(ρ_i + ρ_j), A = ρ v (v̂ - v) with v̂ - v = Δt/2 a^b from `ghost`,
 // and P_i EDAC's neighbourhood mean (0 otherwise), added to what the other
-// stages left in `acc` in the EDAC scheme. Twin of cpu::pressure::pressure.
+// stages left in `acc` in the EDAC scheme; each particle's terms are
+// written first (`pressure_terms`, `pressure_bonds`), so that the pair
+// sweep binds 8 storage buffers (WebGPU's default per stage). Twin of
+// cpu::pressure::pressure.
 
 const NO_ID: u32 = 0xffffffffu;
 
@@ -72,40 +75,68 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // The transport-velocity and EDAC schemes' form: the stage's pipeline in
-// those schemes (`gpu::layout::SCHEME_ENTRIES`).
+// those schemes (`gpu::layout::SCHEME_ENTRIES`), after `pressure_terms` and
+// `pressure_bonds` have written every particle's terms.
 @compute @workgroup_size(64)
 fn pressure_transported(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (passes_over(i)) { return; }
-    transported_pressure(i, bonded_ids(i));
+    transported_pressure(i);
 }
 
-// The transport-velocity form (above), for a particle that is not a wall;
-// `nbr`: its bonded ring neighbours, as in `pressure`.
-fn transported_pressure(i: u32, nbr: vec4<u32>) {
+// Particle i's terms of the transported form: (ρ, p, V², P̄) and
+// (ρ v, Δt/2 a^b), a^b from `ghost`.
+fn pressure_terms_at(i: u32) {
+    if (i >= prm.n) { return; }
+    let r = rho[i];
+    let vol = mass_of(kind[i]) / r;
+    var mean = 0.0;
+    if (prm.edac != 0u) { mean = edac_p[i].y; }
+    prs_terms[i] = vec4<f32>(r, prs[i], vol * vol, mean);
+    stress_terms[i] = vec4<f32>(r * vel[i], (0.5 * prm.dt) * ghost[i]);
+}
+
+// A membrane node's bonded ring neighbours by slot, as `bonded_ids` names
+// them by id (NO_ID for none, and for every other particle).
+fn pressure_bonds_at(i: u32) {
+    if (i >= prm.n) { return; }
+    var nbr = vec4<u32>(NO_ID);
+    if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) {
+        let m = mem[pid[i]];
+        nbr = vec4<u32>(slots[m.prev], slots[m.next], NO_ID, NO_ID);
+        if (prm.bond_exclusion > 1u) {
+            nbr.z = slots[m.prev2];
+            nbr.w = slots[m.next2];
+        }
+    }
+    bonds[i] = nbr;
+}
+
+// The transport-velocity form (above), for a particle that is not a wall.
+fn transported_pressure(i: u32) {
     let p = pos[i].xy;
     let pl = pos[i].zw;
     let c = sorted_cell(i);
     let m_i = mass_of(kind[i]);
-    let vol_i = m_i / rho[i];
-    let vi2 = vol_i * vol_i;
-    let half = 0.5 * prm.dt;
-    var pa_i = 0.0;
-    if (prm.edac != 0u) { pa_i = edac_p[i].y; }
+    let ti = prs_terms[i];
+    let si = stress_terms[i];
+    var nbr = vec4<u32>(NO_ID);
+    if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) { nbr = bonds[i]; }
     var s = vec2<f32>(0.0, 0.0);
     for (var b = 0u; b < 9u; b++) {
         let nc = neighbor_block(c, b);
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && r2 > 0.0 && !is_bonded(nbr, j)) {
+            if (r2 < prm.support2 && r2 > 0.0 && !any(nbr == vec4<u32>(j))) {
                 let d = sqrt(r2);
                 let grad = kernel_dwdr(d, prm.h) / d * r;
-                let pt = (rho[j] * prs[i] + rho[i] * prs[j]) / (rho[i] + rho[j]);
-                let ai = rho[i] * vel[i] * dot(half * ghost[i], grad);
-                let aj = rho[j] * vel[j] * dot(half * ghost[j], grad);
-                let vol_j = mass_of(kind[j]) / rho[j];
-                let f = (vi2 + vol_j * vol_j) * (0.5 * (ai + aj) - (pt - pa_i) * grad);
+                let tj = prs_terms[j];
+                let sj = stress_terms[j];
+                let pt = (tj.x * ti.y + ti.x * tj.y) / (ti.x + tj.x);
+                let ai = si.xy * dot(si.zw, grad);
+                let aj = sj.xy * dot(sj.zw, grad);
+                let f = (ti.z + tj.z) * (0.5 * (ai + aj) - (pt - ti.w) * grad);
                 s += f / m_i;
             }
         }

@@ -8,7 +8,11 @@
 // cpu::transport::transport.
 @compute @workgroup_size(64)
 fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    transport_at(gid.x);
+}
+
+// One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
+fn transport_at(i: u32) {
     if (i >= prm.n) { return; }
     if (kind[i] != KIND_PLASMA && kind[i] != KIND_CYTOPLASM) {
         ghost[i] = vec2<f32>(0.0, 0.0);

@@ -994,14 +994,21 @@ fn body_force_predict_and_correct_match() {
 }
 
 /// Two GPU backends on the same scene's initial state, with its Plan and rings.
-fn two_backends(file: &str, text: &str) -> ([GpuBackend; 2], Plan, Vec<Ring>) {
-    let scene = Scene::from_str(text, file, &[SORT_EACH_EVALUATION.into()]).unwrap();
+fn two_backends(file: &str, text: &str, set: &[&str]) -> ([GpuBackend; 2], Plan, Vec<Ring>) {
+    let scene = scene_with(file, text, set);
     let geo = seed::geometry(&scene);
     let (s0, rings) = seed::seed(&scene);
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     let prm = Params::new(&scene);
     let new = || gpu_backend(geo, prm, plan.clone(), &rings, &s0);
     ([new(), new()], plan, rings)
+}
+
+/// The scene sorting before each evaluation, with the settings `set`.
+fn scene_with(file: &str, text: &str, set: &[&str]) -> Scene {
+    let mut over = vec![SORT_EACH_EVALUATION.to_string()];
+    over.extend(set.iter().map(|s| s.to_string()));
+    Scene::from_str(text, file, &over).unwrap()
 }
 
 /// `bench`'s device clock: timestamps round the timed batch. The device
@@ -1063,7 +1070,7 @@ fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
             include_str!("../cases/taylor-green.toml"),
         ),
     ] {
-        let ([mut timed, mut plain], plan, rings) = two_backends(file, text);
+        let ([mut timed, mut plain], plan, rings) = two_backends(file, text, &[]);
         plain.disable_profiling();
         for _ in 0..20 {
             timed.advance(3).unwrap(); // the first of each 3 is timed
@@ -1115,55 +1122,95 @@ fn timestamp_profile_changes_nothing_and_names_the_plan_stages() {
 
 #[test]
 fn fused_dispatches_match_their_parts_bitwise() {
-    // A fused dispatch (`layout::FUSED`) runs its stages' per-item work in
-    // turn within one invocation; where the data flow allows that, the state
-    // after many steps must equal, to the bit, that of the stages dispatched
-    // one by one, and the step must save one dispatch per pair. The shear
-    // twin saves 8 a step (ranges and gather in both sorts, the keys with
-    // both moves, density with eos and with the wall velocities, the two
-    // membrane forces, and those with the viscosity); the channel twin 9
-    // (its body force joins the viscosity); Taylor-Green, with no cell, wall
-    // or body force, 5.
-    for (file, text, saved) in [
-        (
-            "shear-coarse.toml",
-            include_str!("../cases/shear-coarse.toml"),
-            8,
-        ),
+    // A composite dispatch (`layout::composites`) runs its stages' per-item
+    // work in turn within one invocation; where the data flow allows that,
+    // the state after many steps must equal, to the bit, that of the stages
+    // dispatched one by one, and the step must save one dispatch per part
+    // joined. The shear twin saves 14 a step (in both sorts the gather's
+    // three parts and the ranges, the keys with both moves, density with
+    // eos and with the wall velocities, the two membrane forces and those
+    // with the viscosity, and the three parts each of predict and correct);
+    // the channel twin 15 (its body force joins the viscosity);
+    // Taylor-Green, with no cell, wall or body force, 11; the shear twin in
+    // the EDAC scheme 20 (both sorts' 4, in each evaluation density with
+    // the wall velocities, the membrane forces and those with the
+    // viscosity, and the transport with the pressure's two per-particle
+    // terms: 5, and predict and correct with their keys 3 each). A device opened
+    // with wgpu::Limits::default()'s storage buffers (WebGPU's 8) builds
+    // every stage, runs the split ones as their parts, and gives the same
+    // bits too.
+    let webgpu = wgpu::Limits::default().max_storage_buffers_per_shader_stage;
+    let shear = include_str!("../cases/shear-coarse.toml");
+    for (file, text, set, saved) in [
+        ("shear-coarse.toml", shear, &[][..], 14),
         (
             "channel-coarse.toml",
             include_str!("../cases/channel-coarse.toml"),
-            9,
+            &[],
+            15,
         ),
         (
             "taylor-green.toml",
             include_str!("../cases/taylor-green.toml"),
-            5,
+            &[],
+            11,
         ),
+        ("shear-coarse.toml", shear, &["fluid.scheme=edac"], 20),
     ] {
-        let ([mut fused, mut apart], _, _) = two_backends(file, text);
-        fused.disable_profiling();
-        apart.disable_profiling();
+        let ([mut fused, mut apart], _, _) = two_backends(file, text, set);
+        let mut small = backend_within(file, text, set, webgpu);
+        for b in [&mut fused, &mut apart, &mut small] {
+            b.disable_profiling();
+        }
         apart.disable_fusion();
         // Counted as they are encoded, over two steps of each.
-        let (a, f) = (
+        let (a, f, w) = (
             apart.operations_per_step(2).unwrap(),
             fused.operations_per_step(2).unwrap(),
+            small.operations_per_step(2).unwrap(),
         );
         assert_eq!(
             a[0] - f[0],
             saved as f64,
-            "{file}: dispatches saved by fusion"
+            "{file} {set:?}: dispatches saved by fusion"
         );
         assert_eq!(a[1..], f[1..], "{file}: fusion changes no clear or copy");
-        fused.advance(60).unwrap();
-        apart.advance(60).unwrap();
-        let (a, b) = (fused.state(), apart.state());
+        assert!(
+            w[0] > f[0] && w[0] <= a[0],
+            "{file}: within {webgpu} buffers {} dispatches a step, fused {}, apart {}",
+            w[0],
+            f[0],
+            a[0]
+        );
+        for b in [&mut fused, &mut apart, &mut small] {
+            b.advance(60).unwrap();
+        }
+        let (a, b, c) = (fused.state(), apart.state(), small.state());
         assert!(
             a.pos == b.pos && a.vel == b.vel && a.rho == b.rho && a.p == b.p,
             "{file}: the fused dispatches changed the result"
         );
+        assert!(
+            a.pos == c.pos && a.vel == c.vel && a.rho == c.rho && a.p == c.p,
+            "{file}: the device with {webgpu} storage buffers changed the result"
+        );
     }
+}
+
+/// A GPU backend of the scene on a device opened with at most `storage`
+/// storage buffers per stage.
+fn backend_within(file: &str, text: &str, set: &[&str], storage: u32) -> GpuBackend {
+    let scene = scene_with(file, text, set);
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let ctx = GpuContext::with_storage_limit(Some(storage)).expect("a GPU adapter");
+    assert_eq!(
+        ctx.max_storage, storage,
+        "{file}: the device's storage buffers"
+    );
+    GpuBackend::new(ctx, geo, Params::new(&scene), plan, &rings, &s0)
+        .unwrap_or_else(|e| panic!("{file} within {storage} storage buffers: {e}"))
 }
 
 /// The radix sort at 1 to 5 passes, against the CPU's stable counting sort:

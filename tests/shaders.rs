@@ -36,16 +36,16 @@ fn wgsl_layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
 
 #[test]
 fn every_stage_shader_validates_and_names_its_entry_point() {
-    for (stem, entry, _) in layout::STAGES {
+    for (stem, file, _) in layout::STAGES {
         let src = layout::stage_source(stem).unwrap();
         let m = module(&src, stem);
         assert!(
-            m.entry_points.iter().any(|e| e.name == entry),
-            "{stem}: no entry point `{entry}`"
+            m.entry_points.iter().any(|e| e.name == stem),
+            "{stem}: no entry point `{stem}`"
         );
-        assert!(std::path::Path::new(&format!("shaders/{stem}.wgsl")).exists());
+        assert!(std::path::Path::new(&format!("shaders/{file}.wgsl")).exists());
     }
-    for (name, parts) in layout::FUSED {
+    for (name, parts) in layout::composites() {
         let m = module(&layout::fused_source(name).unwrap(), name);
         assert!(
             m.entry_points.iter().any(|e| e.name == name),
@@ -53,9 +53,8 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
         );
         for part in parts {
             assert!(
-                layout::STAGES.iter().any(|s| s.0 == part)
-                    || layout::FUSED.iter().any(|f| f.0 == part),
-                "{name}: {part} is no stage and no fused dispatch"
+                layout::STAGES.iter().any(|s| s.0 == *part) || layout::parts_of(part).is_some(),
+                "{name}: {part} is no stage and no composite dispatch"
             );
         }
     }
@@ -255,23 +254,20 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
 /// Each pipeline binds only the buffers its entry point uses (its layout is
 /// read from the shader, `gpu::reflect`): every stage then fits Mesa's GL
 /// adapter (16 storage buffers per stage), where one group of all 31 did not.
-/// A fused dispatch above a device's limit runs as its parts, so only the
-/// stages are held to it. `wgpu::Limits::default()`'s 8 (WebGPU's) holds
-/// for every stage but the four named below, which bind more and would
-/// have to be split: no other stage may grow past it.
+/// A composite dispatch above a device's limit runs as its parts (the
+/// split stages' too), so only the parts are held to it: each must fit
+/// `wgpu::Limits::default()`'s 8 (WebGPU's), and so within GL's 16.
 #[test]
-fn every_stage_binds_only_what_it_uses_and_fits_gl() {
+fn every_stage_binds_only_what_it_uses_within_webgpu_limits() {
     use rbc_sph::gpu::reflect;
     const GL_STORAGE_BUFFERS: u32 = 16;
     let webgpu = wgpu::Limits::default().max_storage_buffers_per_shader_stage;
-    const NOT_YET_WITHIN_WEBGPU: [&str; 4] =
-        ["gather", "predict", "pressure_transported", "correct"];
     let mut over = Vec::new();
     let mut over_webgpu = Vec::new();
     let entries = layout::STAGES
         .iter()
-        .map(|s| (s.0, s.1))
-        .chain(layout::SCHEME_ENTRIES);
+        .map(|s| (s.0, s.0))
+        .chain(layout::SCHEME_ENTRIES.iter().map(|e| (e.0, e.1)));
     for (stem, entry) in entries {
         let src = layout::stage_source(stem).unwrap();
         let used = reflect::bindings(&src, entry).unwrap();
@@ -293,7 +289,7 @@ fn every_stage_binds_only_what_it_uses_and_fits_gl() {
         if n > GL_STORAGE_BUFFERS {
             over.push(format!("{entry}: {n}"));
         }
-        if n > webgpu && !NOT_YET_WITHIN_WEBGPU.contains(&entry) {
+        if n > webgpu {
             over_webgpu.push(format!("{entry}: {n}"));
         }
     }
@@ -307,5 +303,5 @@ fn every_stage_binds_only_what_it_uses_and_fits_gl() {
     );
     let (stage, fused) = layout::storage_needs().unwrap();
     eprintln!("an adapter needs {stage}; the fused dispatches use up to {fused}");
-    assert!(stage <= GL_STORAGE_BUFFERS);
+    assert!(stage <= webgpu, "an adapter needs {stage} storage buffers");
 }

@@ -109,9 +109,10 @@ pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 /// The radix sort (its own bindings, no header).
 pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 
-/// Stage shaders: `(file stem, entry point, source)`. One file per stage; the
-/// entry point is named after the stage.
-pub const STAGES: [(&str, &str, &str); 19] = [
+/// Stage shaders: `(name, file stem, source)`, the entry point named after
+/// the stage. One file per stage of the Plan; a stage split into parts
+/// ([`SPLIT`]) has an entry point per part in its file.
+pub const STAGES: [(&str, &str, &str); 26] = [
     (
         "sort_keys",
         "sort_keys",
@@ -123,14 +124,19 @@ pub const STAGES: [(&str, &str, &str); 19] = [
         include_str!("../../shaders/cell_ranges.wgsl"),
     ),
     (
+        "gather_fields",
         "gather",
+        include_str!("../../shaders/gather.wgsl"),
+    ),
+    (
+        "gather_ids",
         "gather",
         include_str!("../../shaders/gather.wgsl"),
     ),
     (
         "gather_rest",
-        "gather_rest",
-        include_str!("../../shaders/gather_rest.wgsl"),
+        "gather",
+        include_str!("../../shaders/gather.wgsl"),
     ),
     (
         "density",
@@ -163,7 +169,17 @@ pub const STAGES: [(&str, &str, &str); 19] = [
         include_str!("../../shaders/bending.wgsl"),
     ),
     (
+        "predict_save",
         "predict",
+        include_str!("../../shaders/predict.wgsl"),
+    ),
+    (
+        "predict_velocity",
+        "predict",
+        include_str!("../../shaders/predict.wgsl"),
+    ),
+    (
+        "predict_position",
         "predict",
         include_str!("../../shaders/predict.wgsl"),
     ),
@@ -184,9 +200,29 @@ pub const STAGES: [(&str, &str, &str); 19] = [
         "pressure",
         include_str!("../../shaders/pressure.wgsl"),
     ),
+    (
+        "pressure_terms",
+        "pressure",
+        include_str!("../../shaders/pressure.wgsl"),
+    ),
+    (
+        "pressure_bonds",
+        "pressure",
+        include_str!("../../shaders/pressure.wgsl"),
+    ),
     ("shift", "shift", include_str!("../../shaders/shift.wgsl")),
     (
+        "correct_velocity",
         "correct",
+        include_str!("../../shaders/correct.wgsl"),
+    ),
+    (
+        "correct_position",
+        "correct",
+        include_str!("../../shaders/correct.wgsl"),
+    ),
+    (
+        "correct_walls",
         "correct",
         include_str!("../../shaders/correct.wgsl"),
     ),
@@ -197,54 +233,109 @@ pub const STAGES: [(&str, &str, &str); 19] = [
     ),
 ];
 
-/// The full source of a stage: the common header, then the stage.
+/// The full source of a stage: the common header, then the stage's file,
+/// and for a part of a file shared by several (its name is not the file's)
+/// its entry point, which runs the part's `<name>_at` on each item.
 pub fn stage_source(stem: &str) -> Option<String> {
-    STAGES
-        .iter()
-        .find(|s| s.0 == stem)
-        .map(|s| format!("{COMMON}\n{}", s.2))
+    let (name, file, src) = STAGES.iter().find(|s| s.0 == stem)?;
+    let entry = if name == file {
+        String::new()
+    } else {
+        item_entry(name, &format!("    {name}_at(gid.x);\n"))
+    };
+    Some(format!("{COMMON}\n{src}{entry}"))
 }
+
+/// An entry point `name` over one item per invocation, running `calls`.
+fn item_entry(name: &str, calls: &str) -> String {
+    format!(
+        "\n@compute @workgroup_size(64)\nfn {name}(@builtin(global_invocation_id) gid: vec3<u32>) {{\n{calls}}}\n"
+    )
+}
+
+/// Stages of the Plan whose shader is split into parts of at most 8
+/// storage buffers (WebGPU's default per stage), because together they
+/// bind more: `gather` moves each array from one buffer into another, and
+/// `predict` and `correct` read the saved state, the rates and the walls'
+/// rest positions. Each part reads only what earlier dispatches wrote or
+/// what its own item wrote in an earlier part, so the parts run apart give
+/// bitwise what the stage gives as one dispatch, which it is ([`composites`])
+/// wherever the device has the buffers. `(stage, parts)`.
+pub const SPLIT: [(&str, &[&str]); 3] = [
+    ("gather", &["gather_fields", "gather_ids"]),
+    (
+        "predict",
+        &["predict_save", "predict_velocity", "predict_position"],
+    ),
+    (
+        "correct",
+        &["correct_velocity", "correct_position", "correct_walls"],
+    ),
+];
 
 /// Stages run as one dispatch where the data flow allows: each part reads
 /// only what earlier dispatches wrote, or what its own item wrote in an
 /// earlier part (`eos` reads the `ρ_i` that `density` just wrote; `bending`
 /// adds to the `a_i` that `skalak` just added to, and `body_force` to the
 /// `a_i` that `viscosity` just wrote, in the same order as two dispatches;
-/// `cell_ranges` and either half of the gather are independent (the second
-/// half joins the ranges: 12 storage buffers, within GL's 16, where the
-/// first half's 15 with the ranges' would be 18), and so are `density` and
-/// `wall_velocity`, which reads velocities and positions, not densities;
-/// the next sort's `sort_keys` reads the position its item's `predict` or
-/// `correct` just wrote). A membrane node's forces join the viscous
-/// dispatch over particles in the invocation of the slot that holds the
-/// node (`node_at_slot`), after that slot's viscous (and body) acceleration,
-/// as the separate dispatches add them; they read ring neighbours'
-/// positions, which no part writes. So a fused dispatch gives bitwise the
-/// results of its parts run one after the other.
+/// `cell_ranges` and the last part of the gather are independent, and so
+/// are `density` and `wall_velocity`, which reads velocities and positions,
+/// not densities; `pressure_terms` reads the `a^b_i` that `transport` just
+/// wrote, and `pressure_bonds` nothing either writes; the next sort's `sort_keys` reads the position its item's
+/// `predict` or `correct` just wrote). A membrane node's forces join the
+/// viscous dispatch over particles in the invocation of the slot that holds
+/// the node (`node_at_slot`), after that slot's viscous (and body)
+/// acceleration, as the separate dispatches add them; they read ring
+/// neighbours' positions, which no part writes. So a fused dispatch gives
+/// bitwise the results of its parts run one after the other.
 /// `(name, parts)`, a part a stage or an earlier fused dispatch; the stages
 /// keep their own entry points for the parity tests and the per-stage timing.
-pub const FUSED: [(&str, [&str; 2]); 9] = [
-    ("ranges_gather_rest", ["cell_ranges", "gather_rest"]),
-    ("density_eos", ["density", "eos"]),
-    ("density_wall_velocity", ["density", "wall_velocity"]),
-    ("viscosity_body_force", ["viscosity", "body_force"]),
-    ("membrane_forces", ["skalak", "bending"]),
-    ("predict_keys", ["predict", "sort_keys"]),
-    ("correct_keys", ["correct", "sort_keys"]),
-    ("viscosity_membrane", ["viscosity", "membrane_forces"]),
+pub const FUSED: [(&str, &[&str]); 11] = [
+    ("ranges_gather_rest", &["cell_ranges", "gather_rest"]),
+    ("density_eos", &["density", "eos"]),
+    ("density_wall_velocity", &["density", "wall_velocity"]),
+    ("viscosity_body_force", &["viscosity", "body_force"]),
+    ("membrane_forces", &["skalak", "bending"]),
+    ("predict_keys", &["predict", "sort_keys"]),
+    ("correct_keys", &["correct", "sort_keys"]),
+    ("viscosity_membrane", &["viscosity", "membrane_forces"]),
     (
         "viscosity_body_force_membrane",
-        ["viscosity_body_force", "membrane_forces"],
+        &["viscosity_body_force", "membrane_forces"],
     ),
+    ("transport_terms", &["transport", "pressure_terms"]),
+    ("transport_bonds", &["transport_terms", "pressure_bonds"]),
 ];
 
-/// The stages a dispatch runs, in order: the stage itself, or a fused
+/// Every dispatch made of others: the split stages, then the fused ones.
+pub fn composites() -> impl Iterator<Item = (&'static str, &'static [&'static str])> {
+    SPLIT.into_iter().chain(FUSED)
+}
+
+/// The composite dispatch `name`'s parts, if it is one.
+pub fn parts_of(name: &str) -> Option<&'static [&'static str]> {
+    composites().find(|c| c.0 == name).map(|c| c.1)
+}
+
+/// The stages a dispatch runs, in order: the stage itself, or a composite
 /// dispatch's parts' stages.
 pub fn fused_stages(name: &str) -> Vec<&'static str> {
-    match FUSED.iter().find(|f| f.0 == name) {
-        Some((_, parts)) => parts.iter().flat_map(|p| fused_stages(p)).collect(),
+    match parts_of(name) {
+        Some(parts) => parts.iter().flat_map(|p| fused_stages(p)).collect(),
         None => STAGES.iter().filter(|s| s.0 == name).map(|s| s.0).collect(),
     }
+}
+
+/// The stage of the Plan a dispatch belongs to in the per-stage timing: a
+/// part's split stage, or the stage a scheme's dispatch goes before, else
+/// its own name.
+pub fn plan_stage_of(part: &'static str) -> &'static str {
+    let scheme = SCHEME_ENTRIES.iter().map(|e| (e.0, e.2));
+    SPLIT
+        .into_iter()
+        .chain(scheme)
+        .find(|s| s.1.contains(&part))
+        .map_or(part, |s| s.0)
 }
 
 /// Stages whose items are membrane nodes, not particles.
@@ -259,16 +350,22 @@ pub fn fuses_nodes_into_slots(name: &str) -> bool {
     st.iter().any(|s| per_node(s)) && st.iter().any(|s| !per_node(s))
 }
 
-/// The full source of a fused dispatch: the common header, its stages, and
-/// an entry point named after it that runs each stage's `<stage>_at` in
-/// turn (a node stage among particle stages on the node its slot holds).
+/// The full source of a composite dispatch: the common header, its stages'
+/// files (each once), and an entry point named after it that runs each
+/// stage's `<stage>_at` in turn (a node stage among particle stages on the
+/// node its slot holds).
 pub fn fused_source(name: &str) -> Option<String> {
-    FUSED.iter().find(|f| f.0 == name)?;
+    parts_of(name)?;
     let stages = fused_stages(name);
     let mut src = COMMON.to_string();
+    let mut files: Vec<&str> = Vec::new();
     for stage in &stages {
-        src.push('\n');
-        src.push_str(STAGES.iter().find(|s| s.0 == *stage)?.2);
+        let file = STAGES.iter().find(|s| s.0 == *stage)?.2;
+        if !files.contains(&file) {
+            files.push(file);
+            src.push('\n');
+            src.push_str(file);
+        }
     }
     let by_slot = fuses_nodes_into_slots(name);
     let calls: String = stages
@@ -281,32 +378,46 @@ pub fn fused_source(name: &str) -> Option<String> {
             }
         })
         .collect();
-    src.push_str(&format!(
-        "\n@compute @workgroup_size(64)\nfn {name}(@builtin(global_invocation_id) gid: vec3<u32>) {{\n{calls}}}\n"
-    ));
+    src.push_str(&item_entry(name, &calls));
     Some(src)
 }
 
 /// Stages whose pipeline, in the transport-velocity and EDAC schemes, is
-/// another entry point of the same shader: (stage, entry point). Each entry
-/// point binds only what its form reads, so the paper's `pressure` fits 8
-/// storage buffers.
-pub const SCHEME_ENTRIES: [(&str, &str); 1] = [("pressure", "pressure_transported")];
+/// another entry point of the same shader, and the dispatches that go
+/// before it there: (stage, entry point, before). Each entry point binds
+/// only what its form reads, so the paper's `pressure` fits 8 storage
+/// buffers, and the transported form's pair sweep does too, reading each
+/// particle's terms that `pressure_terms` and `pressure_bonds` write.
+pub const SCHEME_ENTRIES: [(&str, &str, &[&str]); 1] = [(
+    "pressure",
+    "pressure_transported",
+    &["pressure_terms", "pressure_bonds"],
+)];
 
-/// The entry point of stage `stem` (whose own is `entry`) in a scheme that
+/// The entry point of stage `stem` (its own name) in a scheme that
 /// transports the particles or not.
-pub fn entry_for(stem: &str, entry: &'static str, transports: bool) -> &'static str {
+pub fn entry_for(stem: &'static str, transports: bool) -> &'static str {
     SCHEME_ENTRIES
         .iter()
         .find(|e| transports && e.0 == stem)
-        .map_or(entry, |e| e.1)
+        .map_or(stem, |e| e.1)
+}
+
+/// The dispatches of stage `stem` in a scheme that transports the
+/// particles or not: those that go before it there, then its own.
+pub fn dispatches_of(stem: &str, transports: bool) -> Vec<&str> {
+    let before = SCHEME_ENTRIES
+        .iter()
+        .find(|e| transports && e.0 == stem)
+        .map_or(&[][..], |e| e.2);
+    before.iter().copied().chain([stem]).collect()
 }
 
 /// common.wgsl's storage buffers by name: binding `k + 1` is `STORAGE[k]`
 /// (`tests/shaders.rs` reads the names from the shader). The host finds
 /// each buffer by its name ([`storage_index`]), so no binding number is
 /// written twice.
-pub const STORAGE: [&str; 30] = [
+pub const STORAGE: [&str; 33] = [
     "pos",
     "vel",
     "rho",
@@ -337,6 +448,9 @@ pub const STORAGE: [&str; 30] = [
     "skin_guard",
     "edac_p",
     "pterm",
+    "prs_terms",
+    "stress_terms",
+    "bonds",
 ];
 
 /// The index in [`STORAGE`] (binding - 1) of the buffer `name`; a name that
@@ -359,7 +473,7 @@ pub const fn storage_index(name: &str) -> usize {
     panic!("no such storage buffer in common.wgsl")
 }
 
-/// The storage buffers bound by common.wgsl's bindings 1..=30 (each stage
+/// The storage buffers bound by common.wgsl's bindings 1.. (each stage
 /// binds the ones it uses, [`crate::gpu::reflect`]).
 pub const STAGE_STORAGE_BUFFERS: u32 = STORAGE.len() as u32;
 
@@ -369,13 +483,16 @@ pub const STAGE_STORAGE_BUFFERS: u32 = STORAGE.len() as u32;
 pub fn storage_needs() -> crate::error::Result<(u32, u32)> {
     use crate::gpu::reflect;
     let mut stage = reflect::STORAGE_OF_SORT;
-    let entries = STAGES.iter().map(|s| (s.0, s.1)).chain(SCHEME_ENTRIES);
+    let entries = STAGES
+        .iter()
+        .map(|s| (s.0, s.0))
+        .chain(SCHEME_ENTRIES.iter().map(|e| (e.0, e.1)));
     for (stem, entry) in entries {
         let src = stage_source(stem).unwrap_or_default();
         stage = stage.max(reflect::storage_count(&reflect::bindings(&src, entry)?));
     }
     let mut fused = stage;
-    for (name, _) in FUSED {
+    for (name, _) in composites() {
         let src = fused_source(name).unwrap_or_default();
         fused = fused.max(reflect::storage_count(&reflect::bindings(&src, name)?));
     }

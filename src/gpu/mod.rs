@@ -46,9 +46,10 @@ pub fn sort_tiles(num_blocks: u32) -> u32 {
 }
 /// Steps encoded into one command submission.
 const STEPS_PER_SUBMIT: u64 = 64;
-/// Timestamped passes one profiled step may hold (it uses at most 19: three
-/// a sort, one a physics stage).
-const MAX_TIMED_PASSES: u32 = 32;
+/// Timestamped passes one profiled step may hold: one a dispatch of the
+/// parts apart (40 in the EDAC scheme with walls and a cell: 5 a sort,
+/// 15 an evaluation).
+const MAX_TIMED_PASSES: u32 = 64;
 
 /// A device and queue on the best adapter there is.
 pub struct GpuContext {
@@ -69,8 +70,32 @@ pub struct GpuContext {
 }
 
 impl GpuContext {
-    /// Take the best hardware adapter, else the software one (Vulkan preferred).
+    /// Take the best hardware adapter, else the software one (Vulkan
+    /// preferred), opened with at most `RBC_SPH_GPU_STORAGE_BUFFERS` storage
+    /// buffers per stage where that is set (as `WGPU_BACKEND` picks the
+    /// backend): `=8` runs as a WebGPU-class device would.
     pub fn new() -> Result<GpuContext> {
+        const VAR: &str = "RBC_SPH_GPU_STORAGE_BUFFERS";
+        let limit =
+            match std::env::var(VAR) {
+                Ok(v) => Some(v.trim().parse::<u32>().ok().filter(|&n| n > 0).ok_or_else(
+                    || {
+                        Error::Backend(format!(
+                            "{VAR}={v}: expected a whole number of storage buffers above 0"
+                        ))
+                    },
+                )?),
+                Err(_) => None,
+            };
+        GpuContext::with_storage_limit(limit)
+    }
+
+    /// As [`GpuContext::new`], with the device opened for at most `limit`
+    /// storage buffers per stage where given (what a WebGPU-class device
+    /// offers: `wgpu::Limits::default()` has 8): the split stages then run
+    /// as their parts, and a stage above the limit is an error when the
+    /// backend is made.
+    pub fn with_storage_limit(limit: Option<u32>) -> Result<GpuContext> {
         // Mesa's Vulkan drivers probe for a Wayland display and complain on
         // stderr when XDG_RUNTIME_DIR is unset (headless machines, CI).
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
@@ -79,6 +104,10 @@ impl GpuContext {
         // Every backend wgpu has (Vulkan, Metal, DX12, GL): each stage binds
         // only the buffers its shader uses, at most `need` storage buffers.
         let (need, most) = layout::storage_needs()?;
+        let (need, most) = match limit {
+            Some(l) => (need.min(l), most.min(l)),
+            None => (need, most),
+        };
         let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         let backends = desc.backends;
         let instance = wgpu::Instance::new(desc);
@@ -209,25 +238,28 @@ enum Group {
 }
 
 /// Each [`Group`]'s dispatches as `(stage, items)`: `apart`, one per stage
-/// that runs; `fused`, the same with the pairs of `layout::FUSED` merged.
+/// (or part of a split stage) that runs; `fused`, the same with each
+/// composite's parts merged where it was built.
 #[derive(Default)]
 struct Schedule {
     apart: [Vec<(&'static str, u32)>; 5],
     fused: [Vec<(&'static str, u32)>; 5],
 }
 
-/// The Plan's stages of each evaluation, by shader name: up to and with
-/// `predict`, and after it (the sorts and cell ranges are encoded apart).
+/// The Plan's stages of each evaluation, by shader name (with the
+/// dispatches a scheme puts before one, `layout::dispatches_of`): up to and
+/// with `predict`, and after it (the sorts and cell ranges are encoded apart).
 fn evaluations(plan: &Plan) -> [Vec<&'static str>; 2] {
     let k = plan
         .stages
         .iter()
         .position(|s| *s == Stage::Predict)
         .map_or(plan.stages.len(), |k| k + 1);
+    let transports = plan.stages.contains(&Stage::Transport);
     let names = |st: &[Stage]| -> Vec<&'static str> {
         st.iter()
             .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
-            .map(|s| s.name())
+            .flat_map(|s| layout::dispatches_of(s.name(), transports))
             .collect()
     };
     [names(&plan.stages[..k]), names(&plan.stages[k..])]
@@ -308,7 +340,7 @@ pub struct GpuBackend {
     timer: Option<Timer>,
     /// Device time round each batch of steps, when asked for (`bench`).
     clock: Option<clock::Clock>,
-    /// Run the pairs of `layout::FUSED` as one dispatch each (on by default).
+    /// Run each composite ([`layout::composites`]) as one dispatch (on by default).
     fusion: bool,
     /// Each stage group's dispatches, worked out once.
     schedule: Schedule,
@@ -414,10 +446,11 @@ impl GpuBackend {
     /// Items a stage's dispatch covers: membrane nodes for the ring stages,
     /// else every particle.
     fn items(&self, stage: &str) -> u32 {
-        if matches!(stage, "skalak" | "bending" | "membrane_forces") {
-            self.prm.n_membrane
-        } else {
-            self.n
+        match stage {
+            "skalak" | "bending" | "membrane_forces" => self.prm.n_membrane,
+            // Only membrane nodes have bonds (the others' are never read).
+            "pressure_bonds" if self.prm.n_membrane == 0 => 0,
+            _ => self.n,
         }
     }
 
@@ -513,7 +546,11 @@ impl GpuBackend {
     fn group(&self, enc: &mut wgpu::CommandEncoder, label: &'static str, g: Group, timed: bool) {
         if timed && self.timer.is_some() {
             for &(st, count) in &self.schedule.apart[g as usize] {
-                let label = if st == "sort_keys" { "sort" } else { st };
+                let label = if st == "sort_keys" {
+                    "sort"
+                } else {
+                    layout::plan_stage_of(st)
+                };
                 let mut pass = self.pass(enc, label, true);
                 self.dispatch(&mut pass, st, count);
             }
@@ -549,6 +586,12 @@ impl GpuBackend {
         let plain = |stages: &[&'static str]| -> Vec<(&'static str, u32)> {
             stages.iter().map(|&s| (s, self.items(s))).collect()
         };
+        // A split stage runs as its parts, put back together by `fuse`.
+        let leaves = |g: Vec<(&'static str, u32)>| -> Vec<(&'static str, u32)> {
+            g.into_iter()
+                .flat_map(|(s, count)| layout::fused_stages(s).into_iter().map(move |p| (p, count)))
+                .collect()
+        };
         let [predictor, corrector] = evaluations(&self.plan);
         let groups = [
             ranges,
@@ -556,7 +599,8 @@ impl GpuBackend {
             self.with_keys(&corrector),
             plain(&predictor),
             plain(&corrector),
-        ];
+        ]
+        .map(leaves);
         // Every stage the Plan or the sort names has its pipeline (a missing
         // one is an error, never a dispatch left out); one with no items
         // (the node stages of a scene without nodes) does not run.
@@ -571,27 +615,29 @@ impl GpuBackend {
         }
         let run = |s: &&(&str, u32)| s.1 > 0;
         let apart = groups.map(|g| g.iter().filter(run).copied().collect::<Vec<_>>());
-        // Twice: a fused dispatch may have another among its parts.
-        let fused = apart.clone().map(|g| self.fuse(&self.fuse(&g)));
+        let fused = apart.clone().map(|g| self.fuse(&g));
         Ok(Schedule { apart, fused })
     }
 
-    /// A group's dispatches with each pair of [`layout::FUSED`] that runs
-    /// back to back replaced by its fused dispatch (bitwise the same results;
-    /// the timed profile runs the parts apart).
+    /// A group's dispatches with each run of a composite's parts (a split
+    /// stage's, or a fused dispatch's of [`layout::FUSED`]) replaced by the
+    /// composite where it was built (bitwise the same results; the timed
+    /// profile runs the parts apart). A composite may be a part of another.
     fn fuse(&self, stages: &[(&'static str, u32)]) -> Vec<(&'static str, u32)> {
         let mut out: Vec<(&'static str, u32)> = Vec::new();
-        for &(st, count) in stages {
-            let last = out.last().map(|l| l.0);
-            let fused = layout::FUSED.iter().find(|(name, parts)| {
-                Some(parts[0]) == last && parts[1] == st && self.pipelines.contains_key(name)
-            });
-            match fused {
-                Some(&(name, _)) => {
-                    let first = out.last_mut().expect("a first part");
-                    *first = (name, first.1.max(count));
-                }
-                None => out.push((st, count)),
+        for &d in stages {
+            out.push(d);
+            while let Some((name, parts)) = layout::composites().find(|(name, parts)| {
+                self.pipelines.contains_key(name)
+                    && out.len() >= parts.len()
+                    && out[out.len() - parts.len()..]
+                        .iter()
+                        .zip(parts.iter())
+                        .all(|(o, p)| o.0 == *p)
+            }) {
+                let tail = out.split_off(out.len() - parts.len());
+                let count = tail.iter().map(|t| t.1).max().unwrap_or(0);
+                out.push((name, count));
             }
         }
         out
@@ -955,12 +1001,25 @@ impl GpuBackend {
             } else {
                 // A stage run alone may move particles: the next sort keys them.
                 self.keys_fresh.set(false);
-                let count = self.items(st);
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some(st),
                     timestamp_writes: None,
                 });
-                self.dispatch(&mut pass, st, count);
+                // A scheme's dispatches before the stage too; a split stage
+                // the device could not build whole runs as its parts.
+                let transports = self.plan.stages.contains(&Stage::Transport);
+                for d in layout::dispatches_of(st, transports) {
+                    let count = self.items(d);
+                    if count == 0 {
+                        continue;
+                    } else if self.pipelines.contains_key(d) {
+                        self.dispatch(&mut pass, d, count);
+                    } else {
+                        for part in layout::fused_stages(d) {
+                            self.dispatch(&mut pass, part, count);
+                        }
+                    }
+                }
             }
         }
         self.ctx.queue.submit(Some(enc.finish()));
@@ -1151,37 +1210,39 @@ fn stage_pipelines(
         };
         [bg(|k| k), bg(swapped)]
     };
-    let mut wanted: Vec<&str> = vec![
+    let transports = plan.stages.contains(&Stage::Transport);
+    let wanted: Vec<&str> = [
         "sort_keys",
         "cell_ranges",
         "gather",
         "gather_rest",
         "wall_clock",
-    ];
-    for s in &plan.stages {
-        let name = s.name();
-        if !matches!(s, Stage::Sort | Stage::CellRanges) && !wanted.contains(&name) {
-            wanted.push(name);
-        }
-    }
+    ]
+    .into_iter()
+    .chain(
+        plan.stages
+            .iter()
+            .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
+            .flat_map(|s| layout::dispatches_of(s.name(), transports)),
+    )
+    .flat_map(layout::fused_stages)
+    .collect();
     let mut pipelines = HashMap::new();
     // Node stages run on the slot holding the node only where node m of
     // the table has id m (as every seeded scene has it).
     let nodes_by_id = mem.iter().enumerate().all(|(m, node)| node.id == m as u32);
-    let fused = layout::FUSED
-        .iter()
+    let fused = layout::composites()
         .filter(|(name, _)| {
             layout::fused_stages(name)
                 .iter()
                 .all(|p| wanted.contains(p))
                 && (nodes_by_id || !layout::fuses_nodes_into_slots(name))
         })
-        .map(|&(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
+        .map(|(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
     let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
-    let transports = plan.stages.contains(&Stage::Transport);
     let sources: Vec<(&str, &str, String)> = stages
-        .map(|&(stem, entry, _)| {
-            let entry = layout::entry_for(stem, entry, transports);
+        .map(|&(stem, _, _)| {
+            let entry = layout::entry_for(stem, transports);
             (stem, entry, layout::stage_source(stem).unwrap_or_default())
         })
         .chain(fused)
@@ -1191,7 +1252,7 @@ fn stage_pipelines(
         let used = reflect::bindings(&src, entry)?;
         let storage = reflect::storage_count(&used);
         if storage > ctx.max_storage {
-            if layout::FUSED.iter().any(|f| f.0 == stem) {
+            if layout::parts_of(stem).is_some() {
                 continue; // Its parts run apart.
             }
             return Err(Error::Backend(format!(
@@ -1442,6 +1503,7 @@ impl Buffers {
         let particles = |bytes_each: u64| nn * bytes_each;
         // Arrays only some scenes read stay a word long in the others.
         let only = |used: bool, bytes: u64| if used { bytes } else { 16 };
+        let transports = plan.stages.contains(&Stage::Transport);
         let storage: Vec<wgpu::Buffer> = layout::STORAGE
             .iter()
             .map(|&name| {
@@ -1464,6 +1526,9 @@ impl Buffers {
                     "skin_guard" => zeros(&label, 4),
                     "edac_p" => zeros(&label, only(plan.edac, particles(8))),
                     "pterm" => zeros(&label, particles(8)),
+                    "prs_terms" | "stress_terms" | "bonds" => {
+                        zeros(&label, only(transports, particles(16)))
+                    }
                     "rho_s" | "prs_s" | "kind_s" | "pid_s" | "keys" | "order" | "slots" => {
                         zeros(&label, particles(4))
                     }
