@@ -299,6 +299,29 @@ fn neighbor_block(c: vec2<i32>, b: u32) -> NeighborBlock {
     return NeighborBlock(run.x, run.y, vec2<f32>(nx.y, ny.y));
 }
 
+// The runs of sorted slots round cell c that the pair stages walk, in the
+// CPU's order: where no periodic seam runs between a row's three cells
+// they are one run of slots (`cell_ranges`), so the block is 3 runs, one a
+// row; else 9, one a cell (`neighbor_block`). The same pairs in the same
+// order either way, in fewer, longer loops.
+fn neighbor_runs(c: vec2<i32>) -> u32 {
+    if (prm.periodic_x == 1u && (c.x < 1 || c.x + 2 > i32(prm.cells_x))) { return 9u; }
+    return 3u;
+}
+
+// Run b of the `runs` round cell c (`neighbor_runs`).
+fn neighbor_run(c: vec2<i32>, b: u32, runs: u32) -> NeighborBlock {
+    if (runs == 9u) { return neighbor_block(c, b); }
+    let ny = neighbor_cell(1u, c.y, i32(b) - 1);
+    if (ny.x < 0.0) {
+        return NeighborBlock(0u, 0u, vec2<f32>(0.0, 0.0));
+    }
+    let row = u32(ny.x) * prm.cells_x;
+    let x0 = u32(max(c.x - 1, 0));
+    let x1 = u32(min(c.x + 1, i32(prm.cells_x) - 1));
+    return NeighborBlock(cells[row + x0].x, cells[row + x1].y, vec2<f32>(0.0, ny.y));
+}
+
 // Minimum-image difference a - b; twin of state::Geometry::delta.
 fn min_image(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
     var d = a - b;

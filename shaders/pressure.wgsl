@@ -53,8 +53,9 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ti = pterm[i];
     let nbr = bonded_ids(i);
     var s = vec2<f32>(0.0, 0.0);
-    for (var b = 0u; b < 9u; b++) {
-        let nc = neighbor_block(c, b);
+    let runs = neighbor_runs(c);
+    for (var b = 0u; b < runs; b++) {
+        let nc = neighbor_run(c, b, runs);
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
@@ -123,8 +124,9 @@ fn transported_pressure(i: u32) {
     var nbr = vec4<u32>(NO_ID);
     if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) { nbr = bonds[i]; }
     var s = vec2<f32>(0.0, 0.0);
-    for (var b = 0u; b < 9u; b++) {
-        let nc = neighbor_block(c, b);
+    let runs = neighbor_runs(c);
+    for (var b = 0u; b < runs; b++) {
+        let nc = neighbor_run(c, b, runs);
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);

@@ -21,8 +21,9 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     var g = vec2<f32>(0.0, 0.0);
     var gv = vec4<f32>(0.0); // G_xx, G_xy, G_yx, G_yy
     var m = vec3<f32>(0.0);  // M_xx, M_xy, M_yy
-    for (var b = 0u; b < 9u; b++) {
-        let nc = neighbor_block(c, b);
+    let runs = neighbor_runs(c);
+    for (var b = 0u; b < runs; b++) {
+        let nc = neighbor_run(c, b, runs);
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);

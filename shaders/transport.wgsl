@@ -24,8 +24,9 @@ fn transport_at(i: u32) {
     let vi = mass_of(kind[i]) / rho[i];
     let vi2 = vi * vi;
     var s = vec2<f32>(0.0, 0.0);
-    for (var b = 0u; b < 9u; b++) {
-        let nc = neighbor_block(c, b);
+    let runs = neighbor_runs(c);
+    for (var b = 0u; b < runs; b++) {
+        let nc = neighbor_run(c, b, runs);
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);

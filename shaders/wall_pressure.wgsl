@@ -13,8 +13,9 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     var sw = 0.0;
     var sp = 0.0;
     var srr = vec2<f32>(0.0, 0.0);
-    for (var b = 0u; b < 9u; b++) {
-        let nc = neighbor_block(c, b);
+    let runs = neighbor_runs(c);
+    for (var b = 0u; b < runs; b++) {
+        let nc = neighbor_run(c, b, runs);
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);

@@ -133,7 +133,8 @@ impl Grid {
     }
 }
 
-/// `start[k]..end[k]` is the sorted range of cell `k`.
+/// `start[k]..end[k]` is the sorted range of cell `k` (an empty cell's is
+/// empty, at the slot where the next cell's starts).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct CellRanges {
     /// First sorted index in each cell.
@@ -181,13 +182,15 @@ pub fn cell_ranges(grid: &Grid, sorted_keys: &[u32]) -> CellRanges {
         start: vec![0; grid.cells()],
         end: vec![0; grid.cells()],
     };
-    for (s, &k) in sorted_keys.iter().enumerate() {
-        if s == 0 || sorted_keys[s - 1] != k {
-            r.start[k as usize] = s as u32;
+    // An empty cell's range is empty where the next cell's starts, so that
+    // the cells of a row together are one range.
+    let mut s = 0;
+    for k in 0..grid.cells() {
+        r.start[k] = s as u32;
+        while s < sorted_keys.len() && sorted_keys[s] as usize == k {
+            s += 1;
         }
-        if s + 1 == sorted_keys.len() || sorted_keys[s + 1] != k {
-            r.end[k as usize] = s as u32 + 1;
-        }
+        r.end[k] = s as u32;
     }
     r
 }
