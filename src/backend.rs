@@ -31,4 +31,9 @@ pub trait Backend {
     fn redone(&self) -> u64 {
         0
     }
+    /// Dependent device operations (dispatches, clears, copies) encoded so
+    /// far, where the backend has a device.
+    fn dependent_operations(&self) -> Option<u64> {
+        None
+    }
 }

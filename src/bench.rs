@@ -42,6 +42,9 @@ pub struct BenchRow {
     /// Calls of `advance` done again sorting before every evaluation (the
     /// grid's skin outrun), included in `seconds`.
     pub redone: u64,
+    /// Dependent GPU operations (dispatches, clears, copies) a step over
+    /// the timed steps, the sort that starts them included (GPU rows).
+    pub gpu_operations_per_step: Option<f64>,
     /// The `--set` overrides of the scene (`fluid.scheme=edac`, say).
     pub set: Vec<String>,
     /// The crate version and git commit of the build.
@@ -82,7 +85,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
     let geo = seed::geometry(scene);
     let (st, rings) = seed::seed(scene);
     let plan = Plan::new(scene, &rings, &st, &geo);
-    let plan = if gpu { plan.for_gpu(scene, &st) } else { plan };
+    let plan = if gpu { plan.for_gpu(scene) } else { plan };
     let sort_every = plan.sort_every;
     let n = st.len();
     let mut driver = None;
@@ -104,11 +107,15 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
         Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, st))
     };
     b.advance(1)?;
-    let device0 = b.device_seconds();
+    let (device0, ops0) = (b.device_seconds(), b.dependent_operations());
     let t0 = Instant::now();
     b.advance(steps)?;
     let secs = t0.elapsed().as_secs_f64();
     let device_seconds = b.device_seconds().zip(device0).map(|(a, z)| a - z);
+    let gpu_operations_per_step = b
+        .dependent_operations()
+        .zip(ops0)
+        .map(|(a, z)| (a - z) as f64 / steps as f64);
     Ok(BenchRow {
         backend: b.name().into(),
         adapter: b.adapter(),
@@ -121,6 +128,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
         us_per_step: 1e6 * secs / steps as f64,
         sort_every,
         redone: b.redone(),
+        gpu_operations_per_step,
         set: Vec::new(),
         build: crate::BuildInfo::this(),
     })
@@ -184,8 +192,12 @@ fn print_row(r: &BenchRow) {
         .device_seconds
         .map(|d| format!(" (device {:.0} µs/step)", 1e6 * d / r.steps as f64))
         .unwrap_or_default();
+    let ops = r
+        .gpu_operations_per_step
+        .map(|o| format!("  {o:.1} dependent GPU operations/step"))
+        .unwrap_or_default();
     println!(
-        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step{device} {:>10.3e} particle-steps/s  {}{sorting}{set}",
+        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step{device} {:>10.3e} particle-steps/s  {}{sorting}{ops}{set}",
         r.backend, r.particles, r.steps, r.us_per_step, r.particle_steps_per_second, r.adapter
     );
 }
@@ -213,17 +225,26 @@ pub struct PlanCost {
 }
 
 /// The cost of each effect, per paper scene (CPU timing per stage).
-pub fn plan_costs(scenes: &[(&str, &str)], steps: u64, sort_every: u32) -> Result<Vec<PlanCost>> {
+/// Each scene sorts every `sort_every` evaluations (`None`: each backend's default).
+pub fn plan_costs(
+    scenes: &[(&str, &str)],
+    steps: u64,
+    sort_every: Option<u32>,
+) -> Result<Vec<PlanCost>> {
     let mut out = Vec::new();
+    let set: Vec<String> = sort_every
+        .map(|k| format!("resolution.sort_every={k}"))
+        .into_iter()
+        .collect();
     for (name, text) in scenes {
-        let scene = Scene::from_str(text, name, &[format!("resolution.sort_every={sort_every}")])?;
+        let scene = Scene::from_str(text, name, &set)?;
         let geo = seed::geometry(&scene);
         let (st, rings) = seed::seed(&scene);
         let plan = Plan::new(&scene, &rings, &st, &geo);
         let n = st.len();
         let (mut ops, mut gpu_adapter, mut gpu_stage_share) = (None, None, Vec::new());
         if let Ok(ctx) = GpuContext::new() {
-            let gplan = plan.clone().for_gpu(&scene, &st);
+            let gplan = plan.clone().for_gpu(&scene);
             let mut gpu = GpuBackend::new(ctx, geo, Params::new(&scene), gplan, &rings, &st)?;
             // Over one submission's worth of steps (or two sorts' worth,
             // if more): what a run's steps cost, the first sort of each

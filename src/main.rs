@@ -91,7 +91,8 @@ enum Cmd {
         scales: Vec<u32>,
         /// `resolution.sort_every` values to time each scale at (1: a sort
         /// before every evaluation; an even K: one every K/2 steps; none:
-        /// each backend's default); with `--plan`, the first (default 1).
+        /// each backend's default); with `--plan`, the first (none: each
+        /// backend's default).
         #[arg(long, value_delimiter = ',')]
         sort_every: Vec<u32>,
         /// Write the results as JSON here too.
@@ -346,7 +347,7 @@ fn bench(
         serde_json::to_value(rbc_sph::bench::plan_costs(
             &rbc_sph::bench::PLAN_SCENES,
             50,
-            sort_every.first().copied().unwrap_or(1),
+            sort_every.first().copied(),
         )?)?
     } else {
         let (cpu, gpu) = match backend {

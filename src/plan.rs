@@ -143,6 +143,11 @@ pub struct Plan {
     /// sorts, every pair within `2h` is still in the 3 × 3 cells round each
     /// particle's cell at its sort (0 when `sort_every` is 1). See [`skin`].
     pub skin: f64,
+    /// The speed the skin allows for: the flow's scale or the initial
+    /// state's fastest particle, whichever is larger (so that a resumed run
+    /// gets the skin of the run it continues).
+    #[serde(skip)]
+    pub speed_bound: f64,
 }
 
 impl Plan {
@@ -184,8 +189,9 @@ impl Plan {
             dt = fixed;
             dt_from = "fixed".into();
         }
-        let sort_every = scene.sort_every(false);
-        let skin = skin(sort_every, dt, speed_bound(scene, state), scene.h);
+        let sort_every = scene.sort_every();
+        let v_bound = speed_bound(scene, state);
+        let skin = skin(sort_every, dt, v_bound, scene.h);
         Plan {
             stages,
             limits,
@@ -202,14 +208,18 @@ impl Plan {
             edac,
             sort_every,
             skin,
+            speed_bound: v_bound,
         }
     }
 
     /// The Plan for the GPU path: the same, sorting as often as the scene
-    /// asks or, where it does not, as often as is fastest there.
-    pub fn for_gpu(mut self, scene: &Scene, state: &State) -> Plan {
-        self.sort_every = scene.sort_every(true);
-        self.skin = skin(self.sort_every, self.dt, speed_bound(scene, state), scene.h);
+    /// asks or, where it does not, as [`gpu_sort_every`] chooses.
+    pub fn for_gpu(mut self, scene: &Scene) -> Plan {
+        let v = self.speed_bound;
+        self.sort_every = scene
+            .sort_every_set()
+            .unwrap_or_else(|| gpu_sort_every(self.dt, v, scene.h));
+        self.skin = skin(self.sort_every, self.dt, v, scene.h);
         self
     }
 
@@ -313,6 +323,24 @@ pub fn skin(sort_every: u32, dt: f64, v_bound: f64, h: f64) -> f64 {
     }
     let steps = sort_every.div_ceil(2) as f64;
     (2.0 * 3.0 * steps * dt * v_bound).max(0.02 * h)
+}
+
+/// The largest skin the GPU path's default lets widen the cells by, as a
+/// share of their `2h`.
+pub const GPU_SKIN_MAX: f64 = 0.15;
+
+/// `resolution.sort_every` on the GPU path where a scene leaves it unset:
+/// the largest of 16, 8, 4 and 2 whose [`skin`] is at most
+/// [`GPU_SKIN_MAX`] of `2h`, else 1. A sort is a chain of dependent
+/// dispatches (14 of a shear step's 23 sorting before each evaluation),
+/// and the skin widens every pair loop by `(1 + skin/2h)²` in candidates;
+/// on lavapipe the fastest measured K had a skin of 7-14 % of `2h`, and K =
+/// 16 was slower than 1 where its skin was 41 % (`docs/performance.md`).
+pub fn gpu_sort_every(dt: f64, v_bound: f64, h: f64) -> u32 {
+    [16, 8, 4, 2]
+        .into_iter()
+        .find(|&k| skin(k, dt, v_bound, h) <= GPU_SKIN_MAX * 2.0 * h)
+        .unwrap_or(1)
 }
 
 /// Steps one sort of the grid serves at `sort_every` evaluations per sort

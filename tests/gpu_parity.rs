@@ -732,8 +732,8 @@ fn shifting_run_matches_cpu() {
 #[test]
 fn scheme_runs_match_cpu() {
     // 200 whole steps of the coarse shear scene in each modern scheme, the
-    // grid sorted every 16 evaluations on its skin (the CPU's default; the
-    // GPU's sorts every evaluation): the transport moves the fluid off the
+    // grid sorted every 16 evaluations on its skin (the CPU's default) on
+    // both backends: the transport moves the fluid off the
     // paper scheme's paths by more than the whole-run bound, and the GPU
     // follows each scheme's to within it.
     let steps = 200;

@@ -1101,6 +1101,9 @@ impl Backend for GpuBackend {
         self.redone
     }
     /// Device seconds of the batches timed since [`GpuBackend::enable_device_clock`].
+    fn dependent_operations(&self) -> Option<u64> {
+        Some(self.ops.get().total())
+    }
     fn device_seconds(&self) -> Option<f64> {
         self.clock.as_ref().map(|c| c.seconds)
     }

@@ -305,7 +305,7 @@ pub fn make_backend(
     };
     let gpu = |ctx, geo, plan: Plan, rings: Vec<Ring>, state: State| -> Result<Box<dyn Backend>> {
         let prm = Params::new(scene);
-        let plan = plan.for_gpu(scene, &state);
+        let plan = plan.for_gpu(scene);
         Ok(Box::new(GpuBackend::new(
             ctx, geo, prm, plan, &rings, &state,
         )?))

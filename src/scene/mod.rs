@@ -412,10 +412,8 @@ pub(crate) fn one() -> f64 {
 /// fastest of 1, 4, 8, 16 and 32 there (`docs/performance.md`).
 pub const DEFAULT_SORT_EVERY_CPU: u32 = 16;
 
-/// The same on the GPU path: sorting every 16 evaluations measured slower on
-/// lavapipe than sorting before each (the skin widens every neighbour loop;
-/// `docs/performance.md`).
-pub const DEFAULT_SORT_EVERY_GPU: u32 = 1;
+/// On the GPU path the Plan chooses it from the skin instead
+/// ([`crate::plan::gpu_sort_every`]).
 fn default_h_over_dx() -> f64 {
     1.2
 }
@@ -504,16 +502,15 @@ pub struct Moduli {
 }
 
 impl Scene {
+    /// `resolution.sort_every` where the scene gives it.
+    pub fn sort_every_set(&self) -> Option<u32> {
+        self.file.resolution.sort_every
+    }
+
     /// `resolution.sort_every`, or where the scene leaves it unset the
-    /// fastest measured on that path ([`DEFAULT_SORT_EVERY_CPU`],
-    /// [`DEFAULT_SORT_EVERY_GPU`]).
-    pub fn sort_every(&self, gpu: bool) -> u32 {
-        let default = if gpu {
-            DEFAULT_SORT_EVERY_GPU
-        } else {
-            DEFAULT_SORT_EVERY_CPU
-        };
-        self.file.resolution.sort_every.unwrap_or(default)
+    /// CPU path's default, the fastest measured there ([`DEFAULT_SORT_EVERY_CPU`]).
+    pub fn sort_every(&self) -> u32 {
+        self.sort_every_set().unwrap_or(DEFAULT_SORT_EVERY_CPU)
     }
 
     /// Read, override and validate a scene file.
