@@ -232,12 +232,6 @@ fn node_at_slot(i: u32) -> u32 {
     return prm.n_membrane;
 }
 
-// Raise the skin guard to i's squared displacement since the last sort.
-fn guard_skin(i: u32) {
-    let d = pos[i].xy - pos_sorted[i];
-    atomicMax(&skin_guard[0], bitcast<u32>(dot(d, d)));
-}
-
 // p moved by whole periods to the image nearest q (a wall's position next to
 // where it was at the last sort, across a seam it crossed since).
 fn nearest_image(p: vec2<f32>, q: vec2<f32>) -> vec2<f32> {
@@ -381,7 +375,6 @@ fn move_wall(i: u32, steps: f32) {
     var w = wrap(hm.xy + (hm.z * prm.dt) * vel[i]);
     if (prm.sort_every > 1u) { w = nearest_image(w, pos_sorted[i]); }
     pos[i] = vec4<f32>(w, 0.0, 0.0);
-    if (prm.sort_every > 1u) { guard_skin(i); }
 }
 
 // A stretch τ of the EDAC scheme's midpoint step from r(t), v(t), p(t) in
@@ -398,5 +391,4 @@ fn midpoint_velocity(i: u32, tau: f32) {
 fn midpoint_position(i: u32, tau: f32) {
     let r0 = pos0[i];
     pos[i] = add_ds(r0.xy, r0.zw, tau * (vel[i] + tau * ghost[i]));
-    if (prm.sort_every > 1u) { guard_skin(i); }
 }

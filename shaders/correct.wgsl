@@ -4,11 +4,11 @@
 // Δt²/2 times the transport's a^b there). In the EDAC scheme the midpoint
 // step's whole step instead (τ = Δt, predict.wgsl). Twin of
 // cpu::integrate::correct and midpoint.
-// Three parts of at most 8 storage buffers each (WebGPU's default per
+// Four parts of at most 8 storage buffers each (WebGPU's default per
 // stage), each reading only what its own item wrote in the part before:
-// `correct_velocity`, `correct_position`, and `correct_walls` (the walls'
+// `correct_velocity`, `correct_position`, `correct_walls` (the walls'
 // second half step in the EDAC scheme; in the paper's scheme `predict`
-// moved them a whole step), run as one dispatch (`correct`,
+// moved them a whole step) and `guard_skin`, run as one dispatch (`correct`,
 // gpu::layout::SPLIT) where the device has 12. Each part's entry point
 // runs its `<part>_at` (gpu::layout::stage_source).
 
@@ -37,7 +37,6 @@ fn correct_position_at(i: u32) {
     if (prm.transport_pressure > 0.0) { d += (0.5 * prm.dt * prm.dt) * ghost[i]; }
     // Wrapped by the next sort, as in `predict`.
     pos[i] = add_ds(r0.xy, r0.zw, d);
-    if (prm.sort_every > 1u) { guard_skin(i); }
 }
 
 // The walls' second half step in the EDAC scheme (r0 + Δt/2 (v_w + v_w) is

@@ -1,12 +1,13 @@
 // predict.wgsl: stage `predict` (§2.4 step 1): keep r(t), v(t); then
 // ṽ = v + Δt a and r̃ = r + Δt ṽ (walls move rigidly, r̃ = r + Δt v_w). Twin of
 // cpu::integrate::predict. r is kept in two words, pos.xy + pos.zw (common.wgsl).
-// Between sorts (prm.sort_every > 1) it raises the skin guard. In the EDAC
+// Between sorts (prm.sort_every > 1) its last part raises the skin guard
+// (guard_skin.wgsl). In the EDAC
 // scheme (prm.edac) it is the midpoint step's first half instead, with
 // τ = Δt/2 from r(t), v(t), p(t) (cpu::integrate::midpoint).
-// Three parts of at most 8 storage buffers each (WebGPU's default per
+// Four parts of at most 8 storage buffers each (WebGPU's default per
 // stage), each reading only what its own item wrote in the part before:
-// `predict_save`, `predict_velocity`, `predict_position`, run as one
+// `predict_save`, `predict_velocity`, `predict_position`, `guard_skin`, run as one
 // dispatch (`predict`, gpu::layout::SPLIT) where the device has 12. Each
 // part's entry point runs its `<part>_at` (gpu::layout::stage_source).
 
@@ -44,5 +45,4 @@ fn predict_position_at(i: u32) {
     // Not wrapped here but by the next sort (`sort_keys`): between sorts
     // a particle stays next to the cell it was sorted into.
     pos[i] = add_ds(r.xy, r.zw, prm.dt * vel[i]);
-    if (prm.sort_every > 1u) { guard_skin(i); }
 }

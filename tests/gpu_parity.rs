@@ -1126,36 +1126,36 @@ fn fused_dispatches_match_their_parts_bitwise() {
     // work in turn within one invocation; where the data flow allows that,
     // the state after many steps must equal, to the bit, that of the stages
     // dispatched one by one, and the step must save one dispatch per part
-    // joined. The shear twin saves 14 a step (in both sorts the gather's
+    // joined. The shear twin saves 16 a step (in both sorts the gather's
     // three parts and the ranges, the keys with both moves, density with
     // eos and with the wall velocities, the two membrane forces and those
-    // with the viscosity, and the three parts each of predict and correct);
-    // the channel twin 15 (its body force joins the viscosity);
-    // Taylor-Green, with no cell, wall or body force, 11; the shear twin in
-    // the EDAC scheme 20 (both sorts' 4, in each evaluation density with
+    // with the viscosity, and the four parts each of predict and correct);
+    // the channel twin 17 (its body force joins the viscosity);
+    // Taylor-Green, with no cell, wall or body force, 13; the shear twin in
+    // the EDAC scheme 22 (both sorts' 4, in each evaluation density with
     // the wall velocities, the membrane forces and those with the
     // viscosity, and the transport with the pressure's two per-particle
-    // terms: 5, and predict and correct with their keys 3 each). A device opened
+    // terms: 5, and predict and correct with their keys 4 each). A device opened
     // with wgpu::Limits::default()'s storage buffers (WebGPU's 8) builds
     // every stage, runs the split ones as their parts, and gives the same
     // bits too.
     let webgpu = wgpu::Limits::default().max_storage_buffers_per_shader_stage;
     let shear = include_str!("../cases/shear-coarse.toml");
     for (file, text, set, saved) in [
-        ("shear-coarse.toml", shear, &[][..], 14),
+        ("shear-coarse.toml", shear, &[][..], 16),
         (
             "channel-coarse.toml",
             include_str!("../cases/channel-coarse.toml"),
             &[],
-            15,
+            17,
         ),
         (
             "taylor-green.toml",
             include_str!("../cases/taylor-green.toml"),
             &[],
-            11,
+            13,
         ),
-        ("shear-coarse.toml", shear, &["fluid.scheme=edac"], 20),
+        ("shear-coarse.toml", shear, &["fluid.scheme=edac"], 22),
     ] {
         let ([mut fused, mut apart], _, _) = two_backends(file, text, set);
         let mut small = backend_within(file, text, set, webgpu);

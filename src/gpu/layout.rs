@@ -112,7 +112,7 @@ pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 /// Stage shaders: `(name, file stem, source)`, the entry point named after
 /// the stage. One file per stage of the Plan; a stage split into parts
 /// ([`SPLIT`]) has an entry point per part in its file.
-pub const STAGES: [(&str, &str, &str); 26] = [
+pub const STAGES: [(&str, &str, &str); 27] = [
     (
         "sort_keys",
         "sort_keys",
@@ -227,6 +227,11 @@ pub const STAGES: [(&str, &str, &str); 26] = [
         include_str!("../../shaders/correct.wgsl"),
     ),
     (
+        "guard_skin",
+        "guard_skin",
+        include_str!("../../shaders/guard_skin.wgsl"),
+    ),
+    (
         "wall_clock",
         "wall_clock",
         include_str!("../../shaders/wall_clock.wgsl"),
@@ -265,11 +270,21 @@ pub const SPLIT: [(&str, &[&str]); 3] = [
     ("gather", &["gather_fields", "gather_ids"]),
     (
         "predict",
-        &["predict_save", "predict_velocity", "predict_position"],
+        &[
+            "predict_save",
+            "predict_velocity",
+            "predict_position",
+            "guard_skin",
+        ],
     ),
     (
         "correct",
-        &["correct_velocity", "correct_position", "correct_walls"],
+        &[
+            "correct_velocity",
+            "correct_position",
+            "correct_walls",
+            "guard_skin",
+        ],
     ),
 ];
 
@@ -327,8 +342,8 @@ pub fn fused_stages(name: &str) -> Vec<&'static str> {
 }
 
 /// The stage of the Plan a dispatch belongs to in the per-stage timing: a
-/// part's split stage, or the stage a scheme's dispatch goes before, else
-/// its own name.
+/// part's split stage (the first, for a part of several: [`ends_several`]),
+/// or the stage a scheme's dispatch goes before, else its own name.
 pub fn plan_stage_of(part: &'static str) -> &'static str {
     let scheme = SCHEME_ENTRIES.iter().map(|e| (e.0, e.2));
     SPLIT
@@ -336,6 +351,12 @@ pub fn plan_stage_of(part: &'static str) -> &'static str {
         .chain(scheme)
         .find(|s| s.1.contains(&part))
         .map_or(part, |s| s.0)
+}
+
+/// Whether `part` is a part of more than one split stage (the skin guard,
+/// the last part of both `predict` and `correct`).
+pub fn ends_several(part: &str) -> bool {
+    SPLIT.iter().filter(|s| s.1.contains(&part)).count() > 1
 }
 
 /// Stages whose items are membrane nodes, not particles.

@@ -545,12 +545,15 @@ impl GpuBackend {
     /// per stage when profiling.
     fn group(&self, enc: &mut wgpu::CommandEncoder, label: &'static str, g: Group, timed: bool) {
         if timed && self.timer.is_some() {
+            let mut prev = "";
             for &(st, count) in &self.schedule.apart[g as usize] {
-                let label = if st == "sort_keys" {
-                    "sort"
-                } else {
-                    layout::plan_stage_of(st)
+                // A part several stages end with counts as the one it ends.
+                let label = match st {
+                    "sort_keys" => "sort",
+                    _ if layout::ends_several(st) => prev,
+                    _ => layout::plan_stage_of(st),
                 };
+                prev = label;
                 let mut pass = self.pass(enc, label, true);
                 self.dispatch(&mut pass, st, count);
             }
