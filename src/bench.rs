@@ -248,9 +248,13 @@ pub fn plan_costs(
             let mut gpu = GpuBackend::new(ctx, geo, Params::new(&scene), gplan, &rings, &st)?;
             // Over one submission's worth of steps (or two sorts' worth,
             // if more): what a run's steps cost, the first sort of each
-            // `advance` spread over them.
+            // `advance` spread over them, once the start is behind.
             let steps_per_sort = u64::from(crate::plan::steps_per_sort(gpu.plan().sort_every));
-            ops = Some(gpu.operations_per_step((2 * steps_per_sort).max(64))?);
+            let window = (2 * steps_per_sort).max(64);
+            // After a first window, which a seeded start that outruns the
+            // skin has done again sorting before every evaluation.
+            gpu.advance(window)?;
+            ops = Some(gpu.operations_per_step(window)?);
             gpu_adapter = Some(gpu.adapter());
             // One timed step per `advance`: sample a few.
             for _ in 0..5 {
