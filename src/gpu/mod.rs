@@ -76,17 +76,17 @@ impl GpuContext {
     /// backend): `=8` runs as a WebGPU-class device would.
     pub fn new() -> Result<GpuContext> {
         const VAR: &str = "RBC_SPH_GPU_STORAGE_BUFFERS";
-        let limit =
-            match std::env::var(VAR) {
-                Ok(v) => Some(v.trim().parse::<u32>().ok().filter(|&n| n > 0).ok_or_else(
-                    || {
-                        Error::Backend(format!(
-                            "{VAR}={v}: expected a whole number of storage buffers above 0"
-                        ))
-                    },
-                )?),
-                Err(_) => None,
-            };
+        let limit = match std::env::var(VAR) {
+            Ok(v) => match v.trim().parse::<u32>() {
+                Ok(n) if n > 0 => Some(n),
+                _ => {
+                    return Err(Error::Backend(format!(
+                        "{VAR}={v}: expected a whole number of storage buffers above 0"
+                    )))
+                }
+            },
+            Err(_) => None,
+        };
         GpuContext::with_storage_limit(limit)
     }
 
@@ -255,7 +255,7 @@ fn evaluations(plan: &Plan) -> [Vec<&'static str>; 2] {
         .iter()
         .position(|s| *s == Stage::Predict)
         .map_or(plan.stages.len(), |k| k + 1);
-    let transports = plan.stages.contains(&Stage::Transport);
+    let transports = plan.transport;
     let names = |st: &[Stage]| -> Vec<&'static str> {
         st.iter()
             .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
@@ -1010,7 +1010,7 @@ impl GpuBackend {
                 });
                 // A scheme's dispatches before the stage too; a split stage
                 // the device could not build whole runs as its parts.
-                let transports = self.plan.stages.contains(&Stage::Transport);
+                let transports = self.plan.transport;
                 for d in layout::dispatches_of(st, transports) {
                     let count = self.items(d);
                     if count == 0 {
@@ -1103,10 +1103,10 @@ impl Backend for GpuBackend {
     fn redone(&self) -> u64 {
         self.redone
     }
-    /// Device seconds of the batches timed since [`GpuBackend::enable_device_clock`].
     fn dependent_operations(&self) -> Option<u64> {
         Some(self.ops.get().total())
     }
+    /// Device seconds of the batches timed since [`GpuBackend::enable_device_clock`].
     fn device_seconds(&self) -> Option<f64> {
         self.clock.as_ref().map(|c| c.seconds)
     }
@@ -1216,7 +1216,7 @@ fn stage_pipelines(
         };
         [bg(|k| k), bg(swapped)]
     };
-    let transports = plan.stages.contains(&Stage::Transport);
+    let transports = plan.transport;
     let wanted: Vec<&str> = [
         "sort_keys",
         "cell_ranges",
@@ -1509,7 +1509,7 @@ impl Buffers {
         let particles = |bytes_each: u64| nn * bytes_each;
         // Arrays only some scenes read stay a word long in the others.
         let only = |used: bool, bytes: u64| if used { bytes } else { 16 };
-        let transports = plan.stages.contains(&Stage::Transport);
+        let transports = plan.transport;
         let storage: Vec<wgpu::Buffer> = layout::STORAGE
             .iter()
             .map(|&name| {
