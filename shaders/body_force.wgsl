@@ -1,5 +1,9 @@
 // body_force.wgsl: stage `body_force`: add g to fluid and membrane
 // accelerations; twin of cpu::body_force::body_force.
+#define_import_path rbc::stage::body_force
+#import rbc::params::{KIND_WALL, prm}
+#import rbc::buffers::{kind, acc}
+
 @compute @workgroup_size(64)
 fn body_force(@builtin(global_invocation_id) gid: vec3<u32>) {
     body_force_at(gid.x);

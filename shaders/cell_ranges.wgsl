@@ -4,6 +4,10 @@
 // the last slot those after it, so the buffer needs no clearing), so that
 // the cells of a row together are one run (`neighbor_run`). Twin of
 // cpu::grid::cell_ranges.
+#define_import_path rbc::stage::cell_ranges
+#import rbc::params::{prm}
+#import rbc::buffers::{keys, cells}
+
 @compute @workgroup_size(64)
 fn cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>) {
     cell_ranges_at(gid.x);

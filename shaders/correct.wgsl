@@ -11,6 +11,11 @@
 // moved them a whole step) and `guard_skin`, run as one dispatch (`correct`,
 // gpu::layout::SPLIT) where the device has 12. Each part's entry point
 // runs its `<part>_at` (gpu::layout::stage_source).
+#define_import_path rbc::stage::correct
+#import rbc::params::{KIND_WALL, prm}
+#import rbc::buffers::{pos, vel, kind, pos_t, vel_t, acc, ghost}
+#import rbc::particles::{add_ds, move_wall, midpoint_velocity, midpoint_position}
+
 
 // v = ṽ + Δt a^p; in the EDAC scheme v and p of the midpoint's whole step.
 fn correct_velocity_at(i: u32) {
@@ -31,8 +36,8 @@ fn correct_position_at(i: u32) {
         return;
     }
     let v = vel[i];
-    let r0 = pos0[i];
-    var d = 0.5 * prm.dt * (vel0[i].xy + v);
+    let r0 = pos_t[i];
+    var d = 0.5 * prm.dt * (vel_t[i].xy + v);
     if (prm.shift_rate > 0.0) { d += ghost[i]; }
     if (prm.transport_pressure > 0.0) { d += (0.5 * prm.dt * prm.dt) * ghost[i]; }
     // Wrapped by the next sort, as in `predict`.

@@ -1,6 +1,13 @@
 // density.wgsl: stage `density`: ρ_i = Σ_j m_j W_ij over every neighbour
 // (eq. 2.16); walls keep the density `wall_pressure` gave them. Twin of
 // cpu::density::density.
+#define_import_path rbc::stage::density
+#import rbc::params::{KIND_WALL, prm}
+#import rbc::buffers::{pos, rho, kind}
+#import rbc::kernel::{kernel_w}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r, mass_of}
+
 @compute @workgroup_size(64)
 fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
     density_at(gid.x);
@@ -19,7 +26,7 @@ fn density_at(i: u32) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2) {
+            if (r2 < prm.support_sq) {
                 sum += mass_of(kind[j]) * kernel_w(sqrt(r2), prm.h);
             }
         }

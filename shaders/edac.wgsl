@@ -6,6 +6,13 @@
 // and the neighbourhood's mean pressure (Basa, Quinlan & Lastiwka 2009)
 // into `edac_p.y`. Walls get ṗ = 0 and their own pressure. Twin of
 // cpu::edac::edac.
+#define_import_path rbc::stage::edac
+#import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
+#import rbc::buffers::{pos, vel, rho, prs, kind, edac_p}
+#import rbc::kernel::{kernel_dwdr}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r, mass_of}
+
 @compute @workgroup_size(64)
 fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -21,7 +28,7 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
     let rho_i = rho[i];
     let vol_i = mass_of(kind[i]) / rho_i;
     let vi2 = vol_i * vol_i;
-    let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+    let eta2 = ETA_SQ_OVER_H_SQ * prm.h * prm.h;
     var div = 0.0;
     var lap = 0.0;
     var sum = 0.0;
@@ -32,7 +39,7 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2) {
+            if (r2 < prm.support_sq) {
                 sum += prs[j];
                 count += 1.0;
                 if (r2 > 0.0) {

@@ -7,6 +7,10 @@
 // the device has 15, and `gather_rest` joins the cell ranges. Each part's
 // entry point runs its `<part>_at` (gpu::layout::stage_source). Together
 // the twin of cpu::grid::gather and of the table CpuBackend's sort keeps.
+#define_import_path rbc::stage::gather
+#import rbc::params::{prm}
+#import rbc::buffers::{pos, vel, rho, prs, kind, pid, pos_t, vel_t, order, slots, pos_s, vel_s, rho_s, prs_s, kind_s, pid_s, pos_t_s, vel_t_s, home, home_s, pos_sorted}
+
 
 // Position, velocity and density, which the pair stages read, and the
 // positions at the sort that the skin guard measures from.
@@ -34,7 +38,7 @@ fn gather_ids_at(s: u32) {
 fn gather_rest_at(s: u32) {
     if (s >= prm.n) { return; }
     let o = order[s];
-    pos0_s[s] = pos0[o];
-    vel0_s[s] = vel0[o];
+    pos_t_s[s] = pos_t[o];
+    vel_t_s[s] = vel_t[o];
     home_s[s] = home[o];
 }

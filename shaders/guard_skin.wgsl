@@ -4,6 +4,10 @@
 // `skin_guard` (the host reads it after each `advance`: a particle that
 // outran the skin has the call done again sorting before every
 // evaluation). Twin of the displacement check in cpu::CpuBackend::advance.
+#define_import_path rbc::stage::guard_skin
+#import rbc::params::{prm}
+#import rbc::buffers::{pos, pos_sorted, skin_guard}
+
 var<workgroup> guard_max: atomic<u32>;
 
 @compute @workgroup_size(64)

@@ -1,6 +1,6 @@
 // predict.wgsl: stage `predict` (§2.4 step 1): keep r(t), v(t); then
 // ṽ = v + Δt a and r̃ = r + Δt ṽ (walls move rigidly, r̃ = r + Δt v_w). Twin of
-// cpu::integrate::predict. r is kept in two words, pos.xy + pos.zw (common.wgsl).
+// cpu::integrate::predict. r is kept in two words, pos.xy + pos.zw (shaders/lib/buffers.wgsl).
 // Between sorts (prm.sort_every > 1) its last part raises the skin guard
 // (guard_skin.wgsl). In the EDAC
 // scheme (prm.edac) it is the midpoint step's first half instead, with
@@ -10,12 +10,17 @@
 // `predict_save`, `predict_velocity`, `predict_position`, `guard_skin`, run as one
 // dispatch (`predict`, gpu::layout::SPLIT) where the device has 12. Each
 // part's entry point runs its `<part>_at` (gpu::layout::stage_source).
+#define_import_path rbc::stage::predict
+#import rbc::params::{KIND_WALL, prm}
+#import rbc::buffers::{pos, vel, prs, kind, pos_t, vel_t, acc}
+#import rbc::particles::{add_ds, move_wall, midpoint_velocity, midpoint_position}
+
 
 // r(t), v(t) and p(t), from which the corrector (or the midpoint step) starts.
 fn predict_save_at(i: u32) {
     if (i >= prm.n) { return; }
-    pos0[i] = pos[i];
-    vel0[i] = vec4<f32>(vel[i], prs[i], 0.0);
+    pos_t[i] = pos[i];
+    vel_t[i] = vec4<f32>(vel[i], prs[i], 0.0);
 }
 
 // ṽ = v + Δt a; in the EDAC scheme v and p of the midpoint's half step.

@@ -11,6 +11,13 @@
 // written first (`pressure_terms`, `pressure_bonds`), so that the pair
 // sweep binds 8 storage buffers (WebGPU's default per stage). Twin of
 // cpu::pressure::pressure.
+#define_import_path rbc::stage::pressure
+#import rbc::params::{KIND_MEMBRANE, KIND_WALL, prm}
+#import rbc::buffers::{pos, vel, rho, prs, kind, pid, acc, ghost, slots, mem, edac_p, pterm, prs_terms, stress_terms, bonds}
+#import rbc::kernel::{kernel_w, kernel_dwdr}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r, mass_of}
+
 
 const NO_ID: u32 = 0xffffffffu;
 
@@ -21,7 +28,7 @@ fn bonded_ids(i: u32) -> vec4<u32> {
     if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) {
         let m = mem[pid[i]];
         nbr = vec4<u32>(m.prev, m.next, NO_ID, NO_ID);
-        if (prm.bond_exclusion > 1u) { nbr.z = m.prev2; nbr.w = m.next2; }
+        if (prm.bond_exclusion > 1u) { nbr.z = m.prev_second; nbr.w = m.next_second; }
     }
     return nbr;
 }
@@ -59,7 +66,7 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && r2 > 0.0 && !is_bonded(nbr, j)) {
+            if (r2 < prm.support_sq && r2 > 0.0 && !is_bonded(nbr, j)) {
                 let rr = sqrt(r2);
                 let tj = pterm[j];
                 var term = ti.x + tj.x;
@@ -106,8 +113,8 @@ fn pressure_bonds_at(i: u32) {
         let m = mem[pid[i]];
         nbr = vec4<u32>(slots[m.prev], slots[m.next], NO_ID, NO_ID);
         if (prm.bond_exclusion > 1u) {
-            nbr.z = slots[m.prev2];
-            nbr.w = slots[m.next2];
+            nbr.z = slots[m.prev_second];
+            nbr.w = slots[m.next_second];
         }
     }
     bonds[i] = nbr;
@@ -130,7 +137,7 @@ fn transported_pressure(i: u32) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && r2 > 0.0 && !any(nbr == vec4<u32>(j))) {
+            if (r2 < prm.support_sq && r2 > 0.0 && !any(nbr == vec4<u32>(j))) {
                 let d = sqrt(r2);
                 let grad = kernel_dwdr(d, prm.h) / d * r;
                 let tj = prs_terms[j];

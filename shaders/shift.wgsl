@@ -6,6 +6,13 @@
 // velocity is carried to the new place, δv_i = G_i M_i⁻¹ δr_i over the fluid
 // and membrane neighbours (G = Σ V_j (v_j - v_i) ⊗ ∇W, M = Σ V_j (r_j - r_i)
 // ⊗ ∇W), added to a_i as δv_i/Δt. Twin of cpu::shift::shift.
+#define_import_path rbc::stage::shift
+#import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, KIND_WALL, prm}
+#import rbc::buffers::{pos, vel, rho, kind, acc, ghost}
+#import rbc::kernel::{kernel_dwdr}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r, mass_of}
+
 @compute @workgroup_size(64)
 fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -27,7 +34,7 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && r2 > 0.0) {
+            if (r2 < prm.support_sq && r2 > 0.0) {
                 let d = sqrt(r2);
                 let w = mass_of(kind[j]) / rho[j] * kernel_dwdr(d, prm.h) / d * r;
                 g += w;

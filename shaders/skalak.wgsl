@@ -1,6 +1,11 @@
 // skalak.wgsl: stage `skalak`: Skalak tension T(λ) (eq. 2.4) of the two
 // segments at each membrane node, gathered per node; twin of
 // cpu::skalak::skalak and physics::skalak_tension.
+#define_import_path rbc::stage::skalak
+#import rbc::params::{prm}
+#import rbc::buffers::{acc, slots, mem}
+#import rbc::particles::{ring_delta}
+
 fn skalak_tension(lambda: f32, es: f32) -> f32 {
     let c = prm.c_skalak;
     let l2 = lambda * lambda;
@@ -23,9 +28,9 @@ fn skalak_at(m: u32) {
     var f = vec2<f32>(0.0, 0.0);
     let dn = ring_delta(slots[node.next], i);
     let ln = length(dn);
-    f += skalak_tension(ln / node.l0, node.es) * dn / ln;
+    f += skalak_tension(ln / node.rest_len, node.es) * dn / ln;
     let dp = ring_delta(slots[node.prev], i);
     let lp = length(dp);
-    f += skalak_tension(lp / node.l0_prev, node.es) * dp / lp;
+    f += skalak_tension(lp / node.rest_len_prev, node.es) * dp / lp;
     acc[i] += f / prm.mass_membrane;
 }

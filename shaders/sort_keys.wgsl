@@ -6,6 +6,11 @@
 // otherwise dispatch. In a step it runs fused into `predict` and `correct`,
 // the dispatches that move the particles (`gpu::layout::FUSED`), so the
 // sorts after them start at the radix passes.
+#define_import_path rbc::stage::sort_keys
+#import rbc::params::{SORT_BLOCK, prm}
+#import rbc::buffers::{pos, keys, order, first_counts}
+#import rbc::grid::{cell_coords, wrap}
+
 @compute @workgroup_size(64)
 fn sort_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     sort_keys_at(gid.x);

@@ -6,6 +6,13 @@
 // `wall_velocity` and `viscosity`, and read by `pressure` (v̂ - v = Δt/2 a^b)
 // and `correct` (or, in the EDAC scheme, `predict` and `correct`). Twin of
 // cpu::transport::transport.
+#define_import_path rbc::stage::transport
+#import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, prm}
+#import rbc::buffers::{pos, rho, kind, ghost}
+#import rbc::kernel::{kernel_dwdr}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r, mass_of}
+
 @compute @workgroup_size(64)
 fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     transport_at(gid.x);
@@ -30,7 +37,7 @@ fn transport_at(i: u32) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && r2 > 0.0) {
+            if (r2 < prm.support_sq && r2 > 0.0) {
                 let d = sqrt(r2);
                 let vj = mass_of(kind[j]) / rho[j];
                 s += (vi2 + vj * vj) * kernel_dwdr(d, prm.h) / d * r;

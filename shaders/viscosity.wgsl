@@ -3,6 +3,13 @@
 // walls at their ghost velocity. Writes acc,
 // which body_force, skalak and bending then add to. Twin of
 // cpu::viscosity::viscosity.
+#define_import_path rbc::stage::viscosity
+#import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
+#import rbc::buffers::{pos, rho, kind, acc, ghost}
+#import rbc::kernel::{kernel_dwdr}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r, mass_of, mu_of}
+
 @compute @workgroup_size(64)
 fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
     viscosity_at(gid.x);
@@ -20,7 +27,7 @@ fn viscosity_at(i: u32) {
     let c = sorted_cell(i);
     let mu_i = mu_of(kind[i]);
     let vi = ghost[i];
-    let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
+    let eta2 = ETA_SQ_OVER_H_SQ * prm.h * prm.h;
     var s = vec2<f32>(0.0, 0.0);
     let runs = neighbor_runs(c);
     for (var b = 0u; b < runs; b++) {
@@ -28,7 +35,7 @@ fn viscosity_at(i: u32) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && r2 > 0.0) {
+            if (r2 < prm.support_sq && r2 > 0.0) {
                 let rr = sqrt(r2);
                 let vij = vi - ghost[j];
                 let base = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) / (rho[i] * rho[j] * (r2 + eta2));

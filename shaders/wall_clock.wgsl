@@ -1,7 +1,11 @@
 // wall_clock.wgsl: bookkeeping of rigid wall motion (see `home` in
-// common.wgsl): when Δt changes, each wall particle's home becomes its
+// shaders/lib/buffers.wgsl): when Δt changes, each wall particle's home becomes its
 // current position and its step count restarts. The CPU path moves walls in
 // f64 and needs no twin.
+#define_import_path rbc::stage::wall_clock
+#import rbc::params::{prm}
+#import rbc::buffers::{pos, home}
+
 @compute @workgroup_size(64)
 fn wall_clock(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;

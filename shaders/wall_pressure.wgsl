@@ -3,6 +3,14 @@
 // (Adami et al. 2012, no penetration); in the EDAC scheme ρ0. Twin of
 // cpu::wall::wall_pressure.
 // Reads fluid rho/prs and writes only wall entries, so there is no race.
+#define_import_path rbc::stage::wall_pressure
+#import rbc::params::{KIND_WALL, prm}
+#import rbc::buffers::{pos, rho, prs, kind}
+#import rbc::kernel::{kernel_w}
+#import rbc::eos::{set_pterm}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r}
+
 @compute @workgroup_size(64)
 fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -19,7 +27,7 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && kind[j] != KIND_WALL) {
+            if (r2 < prm.support_sq && kind[j] != KIND_WALL) {
                 let w = kernel_w(sqrt(r2), prm.h);
                 sw += w;
                 sp += prs[j] * w;
@@ -29,14 +37,14 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (sw > 0.0) {
         let pw = (sp + prm.g_x * srr.x + prm.g_y * srr.y) / sw;
-        let p0 = prm.rho0 * prm.c * prm.c / 7.0;
+        let p0 = prm.rho_ref * prm.c * prm.c / 7.0;
         prs[i] = pw;
-        rho[i] = prm.rho0 * pow(max((pw - prm.background_pressure) / p0 + 1.0, 1e-6), 1.0 / 7.0);
+        rho[i] = prm.rho_ref * pow(max((pw - prm.background_pressure) / p0 + 1.0, 1e-6), 1.0 / 7.0);
         // EDAC: the pressure is not the density's; a wall keeps ρ0.
-        if (prm.edac != 0u) { rho[i] = prm.rho0; }
+        if (prm.edac != 0u) { rho[i] = prm.rho_ref; }
     } else {
         prs[i] = prm.background_pressure;
-        rho[i] = prm.rho0;
+        rho[i] = prm.rho_ref;
     }
     set_pterm(i);
 }

@@ -1,6 +1,13 @@
 // wall_velocity.wgsl: stage `wall_velocity`: ghost velocity of wall particles
 // 2 v_w - Σ v_f W / Σ W (Adami et al. 2012, no slip); other particles copy
 // their own. Twin of cpu::wall::wall_velocity.
+#define_import_path rbc::stage::wall_velocity
+#import rbc::params::{KIND_WALL, prm}
+#import rbc::buffers::{pos, vel, kind, ghost}
+#import rbc::kernel::{kernel_w}
+#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::particles::{pair_r}
+
 @compute @workgroup_size(64)
 fn wall_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
     wall_velocity_at(gid.x);
@@ -24,7 +31,7 @@ fn wall_velocity_at(i: u32) {
         for (var j = nc.start; j < nc.end; j++) {
             let r = pair_r(p, pl, j, nc.shift);
             let r2 = dot(r, r);
-            if (r2 < prm.support2 && kind[j] != KIND_WALL) {
+            if (r2 < prm.support_sq && kind[j] != KIND_WALL) {
                 let w = kernel_w(sqrt(r2), prm.h);
                 sw += w;
                 sv += vel[j] * w;

@@ -875,7 +875,7 @@ fn whole_run_matches_cpu_and_is_deterministic() {
         c.kind[at],
     );
     // The median particle far closer: positions are two f32 words on the
-    // GPU (common.wgsl, `pos_lo`); plain f32 coordinates of order the box
+    // GPU (shaders/lib/buffers.wgsl, `pos`); plain f32 coordinates of order the box
     // round every step's displacement to ~5e-7 a (5e-6 dx). Measured: 7e-7 dx
     // with the lo word, 4.8e-5 dx with it dropped.
     assert!(

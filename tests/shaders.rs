@@ -1,6 +1,7 @@
 //! Every shader parses and validates with naga (no GPU needed), and each
 //! struct shared with Rust has the same size and field offsets on both sides.
 
+use rbc_sph::gpu::compose;
 use rbc_sph::gpu::layout::{self, GpuParams, MemNode, SortParams};
 use std::mem::{offset_of, size_of};
 
@@ -75,7 +76,7 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
     // scatter keys to wrong offsets).
     let keys = module(&layout::stage_source("sort_keys").unwrap(), "sort_keys");
     assert_eq!(
-        u32_constant(&keys, "SORT_BLOCK"),
+        u32_constant(&keys, &compose::item("rbc::params", "SORT_BLOCK")),
         u32_constant(&m, "BLOCK"),
         "sort_keys and radix_sort block sizes"
     );
@@ -91,12 +92,12 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
     );
 }
 
-/// The host finds each storage buffer by the name common.wgsl gives it at
+/// The host finds each storage buffer by the name shaders/lib/buffers.wgsl gives it at
 /// that binding (`gpu::layout::STORAGE`): a buffer renamed, moved or added
 /// in one place and not the other fails here, not as a wrong array bound.
 #[test]
 fn the_hosts_storage_names_are_the_shaders_bindings() {
-    let m = naga::front::wgsl::parse_str(layout::COMMON).unwrap();
+    let m = naga::front::wgsl::parse_str(&compose::library_alone()).unwrap();
     let mut by_binding: Vec<(u32, String)> = m
         .global_variables
         .iter()
@@ -118,7 +119,7 @@ fn the_hosts_storage_names_are_the_shaders_bindings() {
         .collect();
     assert_eq!(
         by_binding, host,
-        "common.wgsl's storage bindings and gpu::layout::STORAGE"
+        "shaders/lib/buffers.wgsl's storage bindings and gpu::layout::STORAGE"
     );
 }
 
@@ -141,10 +142,10 @@ macro_rules! rust_offsets {
 
 #[test]
 fn shared_structs_match_rust() {
-    let common = module(&layout::stage_source("density").unwrap(), "common");
+    let common = module(&compose::library_alone(), "library");
     let (wgsl, wsize) = wgsl_layout(&common, "MemNode");
-    let rust = rust_offsets!(MemNode; id, prev, next, prev2, next2, _pad0, _pad1, _pad2, l0, l0_prev, eb,
-        kappa0_prev, kappa0, kappa0_next, es, _pad4);
+    let rust = rust_offsets!(MemNode; id, prev, next, prev_second, next_second, _pad_a, _pad_b, _pad_c, rest_len, rest_len_prev, eb,
+        rest_kappa_prev, rest_kappa, rest_kappa_next, es, _pad_d);
     assert_eq!(wgsl, rust, "MemNode: field names and offsets differ");
     assert_eq!(wsize, size_of::<MemNode>() as u32, "MemNode: sizes differ");
 }
@@ -154,7 +155,7 @@ fn shared_structs_match_rust() {
 /// own, the bytes at each WGSL member's offset read back as that field's.
 #[test]
 fn uniform_structs_land_where_the_shaders_read_them() {
-    let common = module(&layout::stage_source("density").unwrap(), "common");
+    let common = module(&compose::library_alone(), "library");
     let sort = module(layout::RADIX_SORT, "radix_sort");
     // Distinct values, each exact in f32 and in u32.
     let mut gp: serde_json::Value = serde_json::to_value(GpuParams::default()).unwrap();
@@ -226,9 +227,9 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         period_x: f("period_x"),
         period_y: f("period_y"),
         h: f("h"),
-        support2: f("support2"),
+        support_sq: f("support_sq"),
         mass: f("mass"),
-        rho0: f("rho0"),
+        rho_ref: f("rho_ref"),
         c: f("c"),
         background_pressure: f("background_pressure"),
         mu_plasma: f("mu_plasma"),
@@ -284,7 +285,7 @@ fn every_stage_binds_only_what_it_uses_within_webgpu_limits() {
         assert!(
             used.iter()
                 .all(|b| b.binding <= layout::STAGE_STORAGE_BUFFERS),
-            "{entry}: a binding beyond common.wgsl's"
+            "{entry}: a binding beyond shaders/lib/buffers.wgsl's"
         );
         if n > GL_STORAGE_BUFFERS {
             over.push(format!("{entry}: {n}"));
@@ -304,4 +305,28 @@ fn every_stage_binds_only_what_it_uses_within_webgpu_limits() {
     let (stage, fused) = layout::storage_needs().unwrap();
     eprintln!("an adapter needs {stage}; the fused dispatches use up to {fused}");
     assert!(stage <= webgpu, "an adapter needs {stage} storage buffers");
+}
+
+/// The buffers, the uniform and the structs shared with Rust are declared
+/// once, in the library (`shaders/lib/`): a stage file that declared a
+/// binding of its own would give two names to one binding number. Each
+/// stage file is a module of its own path, so the composer can import its
+/// items into the fused dispatches.
+#[test]
+fn bindings_live_in_the_library_and_stage_files_are_modules() {
+    for (_, file, src) in layout::STAGES {
+        assert!(
+            !src.contains("@group("),
+            "shaders/{file}.wgsl declares a binding; the library holds them"
+        );
+        let path = format!("#define_import_path {}", compose::stage_module(file));
+        assert!(
+            src.lines().any(|l| l == path),
+            "shaders/{file}.wgsl: no `{path}`"
+        );
+    }
+    for (module, src) in compose::LIBRARY {
+        let path = format!("#define_import_path rbc::{module}");
+        assert!(src.lines().any(|l| l == path), "shaders/lib/{module}.wgsl: no `{path}`");
+    }
 }

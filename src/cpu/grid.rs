@@ -45,7 +45,7 @@ impl Grid {
     }
 
     /// Cell coordinates of a position (clamped into the grid). Computed in f32
-    /// exactly as `cell_coords` in `shaders/common.wgsl` (a subtraction and a
+    /// exactly as `cell_coords` in `shaders/lib/grid.wgsl` (a subtraction and a
     /// multiplication, both correctly rounded in WGSL), so that CPU and GPU
     /// give the same keys for the same f32 positions.
     #[inline]

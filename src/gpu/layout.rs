@@ -1,10 +1,12 @@
-//! Structs shared with WGSL (`shaders/common.wgsl`, `shaders/radix_sort.wgsl`)
+//! Structs shared with WGSL (`shaders/lib/params.wgsl`, `shaders/radix_sort.wgsl`)
 //! and the shader sources. A test parses every shader with naga and checks
 //! each struct's size and field offsets against these.
 
+use super::compose;
+use crate::error::{Error, Result};
 use bytemuck::{Pod, Zeroable};
 
-/// `Params` in `shaders/common.wgsl`: the per-run constants of [`crate::params::Params`] in f32,
+/// `Params` in `shaders/lib/params.wgsl`: the per-run constants of [`crate::params::Params`] in f32,
 /// plus the grid and the time step. Written in WGSL's uniform layout by
 /// encase ([`GpuParams::bytes`]).
 #[derive(Debug, Clone, Copy, Default, encase::ShaderType, serde::Serialize)]
@@ -25,9 +27,9 @@ pub struct GpuParams {
     pub period_x: f32,
     pub period_y: f32,
     pub h: f32,
-    pub support2: f32,
+    pub support_sq: f32,
     pub mass: f32,
-    pub rho0: f32,
+    pub rho_ref: f32,
     pub c: f32,
     pub background_pressure: f32,
     pub mu_plasma: f32,
@@ -71,7 +73,7 @@ impl SortParams {
     }
 }
 
-/// `MemNode` in `shaders/common.wgsl`: one membrane node, its ring neighbours by id and rest geometry.
+/// `MemNode` in `shaders/lib/params.wgsl`: one membrane node, its ring neighbours by id and rest geometry.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
 #[allow(missing_docs)]
@@ -79,19 +81,19 @@ pub struct MemNode {
     pub id: u32,
     pub prev: u32,
     pub next: u32,
-    pub prev2: u32,
-    pub next2: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
-    pub l0: f32,
-    pub l0_prev: f32,
+    pub prev_second: u32,
+    pub next_second: u32,
+    pub _pad_a: u32,
+    pub _pad_b: u32,
+    pub _pad_c: u32,
+    pub rest_len: f32,
+    pub rest_len_prev: f32,
     pub eb: f32,
-    pub kappa0_prev: f32,
-    pub kappa0: f32,
-    pub kappa0_next: f32,
+    pub rest_kappa_prev: f32,
+    pub rest_kappa: f32,
+    pub rest_kappa_next: f32,
     pub es: f32,
-    pub _pad4: f32,
+    pub _pad_d: f32,
 }
 
 /// `SortParams` in `shaders/radix_sort.wgsl` (encase, [`SortParams::bytes`]).
@@ -104,8 +106,6 @@ pub struct SortParams {
     pub count_next: u32,
 }
 
-/// The shared header every stage shader is prefixed with.
-pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 /// The radix sort (its own bindings, no header).
 pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
 
@@ -238,17 +238,21 @@ pub const STAGES: [(&str, &str, &str); 27] = [
     ),
 ];
 
-/// The full source of a stage: the common header, then the stage's file,
-/// and for a part of a file shared by several (its name is not the file's)
-/// its entry point, which runs the part's `<name>_at` on each item.
-pub fn stage_source(stem: &str) -> Option<String> {
-    let (name, file, src) = STAGES.iter().find(|s| s.0 == stem)?;
-    let entry = if name == file {
-        String::new()
-    } else {
-        item_entry(name, &format!("    {name}_at(gid.x);\n"))
-    };
-    Some(format!("{COMMON}\n{src}{entry}"))
+/// The WGSL of stage `stem`'s pipeline: its file, composed with what it
+/// imports ([`compose`]); for a part of a file shared by several (its name
+/// is not the file's), an entry point that imports the part's `<name>_at`
+/// and runs it on each item.
+pub fn stage_source(stem: &str) -> Result<String> {
+    let (name, file, src) = STAGES
+        .iter()
+        .find(|s| s.0 == stem)
+        .ok_or_else(|| Error::Backend(format!("no stage shader `{stem}`")))?;
+    if name == file {
+        return compose::compose(src, &format!("shaders/{file}.wgsl"));
+    }
+    let import = format!("#import {}::{{{name}_at}}\n", compose::stage_module(file));
+    let entry = item_entry(name, &format!("    {name}_at(gid.x);\n"));
+    compose::compose(&format!("{import}{entry}"), name)
 }
 
 /// An entry point `name` over one item per invocation, running `calls`.
@@ -371,36 +375,36 @@ pub fn fuses_nodes_into_slots(name: &str) -> bool {
     st.iter().any(|s| per_node(s)) && st.iter().any(|s| !per_node(s))
 }
 
-/// The full source of a composite dispatch: the common header, its stages'
-/// files (each once), and an entry point named after it that runs each
-/// stage's `<stage>_at` in turn (a node stage among particle stages on the
-/// node its slot holds).
-pub fn fused_source(name: &str) -> Option<String> {
-    parts_of(name)?;
+/// The WGSL of a composite dispatch: an entry point named after it that
+/// imports each stage's `<stage>_at` from its file and runs them in turn (a
+/// node stage among particle stages on the node its slot holds).
+pub fn fused_source(name: &str) -> Result<String> {
+    parts_of(name).ok_or_else(|| Error::Backend(format!("no composite dispatch `{name}`")))?;
     let stages = fused_stages(name);
-    let mut src = COMMON.to_string();
-    let mut files: Vec<&str> = Vec::new();
+    let by_slot = fuses_nodes_into_slots(name);
+    let mut top = String::new();
+    let mut calls = String::new();
     for stage in &stages {
-        let file = STAGES.iter().find(|s| s.0 == *stage)?.2;
-        if !files.contains(&file) {
-            files.push(file);
-            src.push('\n');
-            src.push_str(file);
+        let file = STAGES
+            .iter()
+            .find(|s| s.0 == *stage)
+            .ok_or_else(|| Error::Backend(format!("{name}: no stage shader `{stage}`")))?
+            .1;
+        let import = format!("#import {}::{{{stage}_at}}\n", compose::stage_module(file));
+        if !top.contains(&import) {
+            top.push_str(&import);
+        }
+        if by_slot && per_node(stage) {
+            calls.push_str(&format!("    {stage}_at(node_at_slot(gid.x));\n"));
+        } else {
+            calls.push_str(&format!("    {stage}_at(gid.x);\n"));
         }
     }
-    let by_slot = fuses_nodes_into_slots(name);
-    let calls: String = stages
-        .iter()
-        .map(|p| {
-            if by_slot && per_node(p) {
-                format!("    {p}_at(node_at_slot(gid.x));\n")
-            } else {
-                format!("    {p}_at(gid.x);\n")
-            }
-        })
-        .collect();
-    src.push_str(&item_entry(name, &calls));
-    Some(src)
+    if by_slot {
+        top.push_str("#import rbc::particles::{node_at_slot}\n");
+    }
+    top.push_str(&item_entry(name, &calls));
+    compose::compose(&top, name)
 }
 
 /// Stages whose pipeline, in the transport-velocity and EDAC schemes, is
@@ -434,7 +438,7 @@ pub fn dispatches_of(stem: &str, transports: bool) -> Vec<&str> {
     before.iter().copied().chain([stem]).collect()
 }
 
-/// common.wgsl's storage buffers by name: binding `k + 1` is `STORAGE[k]`
+/// shaders/lib/buffers.wgsl's storage buffers by name: binding `k + 1` is `STORAGE[k]`
 /// (`tests/shaders.rs` reads the names from the shader). The host finds
 /// each buffer by its name ([`storage_index`]), so no binding number is
 /// written twice.
@@ -445,8 +449,8 @@ pub const STORAGE: [&str; 33] = [
     "prs",
     "kind",
     "pid",
-    "pos0",
-    "vel0",
+    "pos_t",
+    "vel_t",
     "acc",
     "ghost",
     "keys",
@@ -460,8 +464,8 @@ pub const STORAGE: [&str; 33] = [
     "prs_s",
     "kind_s",
     "pid_s",
-    "pos0_s",
-    "vel0_s",
+    "pos_t_s",
+    "vel_t_s",
     "home",
     "home_s",
     "first_counts",
@@ -491,10 +495,10 @@ pub const fn storage_index(name: &str) -> usize {
         }
         k += 1;
     }
-    panic!("no such storage buffer in common.wgsl")
+    panic!("no such storage buffer in shaders/lib/buffers.wgsl")
 }
 
-/// The storage buffers bound by common.wgsl's bindings 1.. (each stage
+/// The storage buffers bound by shaders/lib/buffers.wgsl's bindings 1.. (each stage
 /// binds the ones it uses, [`crate::gpu::reflect`]).
 pub const STAGE_STORAGE_BUFFERS: u32 = STORAGE.len() as u32;
 
@@ -509,12 +513,12 @@ pub fn storage_needs() -> crate::error::Result<(u32, u32)> {
         .map(|s| (s.0, s.0))
         .chain(SCHEME_ENTRIES.iter().map(|e| (e.0, e.1)));
     for (stem, entry) in entries {
-        let src = stage_source(stem).unwrap_or_default();
+        let src = stage_source(stem)?;
         stage = stage.max(reflect::storage_count(&reflect::bindings(&src, entry)?));
     }
     let mut fused = stage;
     for (name, _) in composites() {
-        let src = fused_source(name).unwrap_or_default();
+        let src = fused_source(name)?;
         fused = fused.max(reflect::storage_count(&reflect::bindings(&src, name)?));
     }
     Ok((stage, fused))

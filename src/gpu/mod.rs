@@ -3,6 +3,7 @@
 //! algorithm; only the stages in the scene's Plan get a pipeline.
 
 pub mod clock;
+pub mod compose;
 pub mod layout;
 pub mod reflect;
 pub mod render;
@@ -21,7 +22,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 const WG: u32 = 64;
-/// Keys per radix-sort block (`BLOCK` in radix_sort.wgsl, `SORT_BLOCK` in common.wgsl).
+/// Keys per radix-sort block (`BLOCK` in radix_sort.wgsl, `SORT_BLOCK` in shaders/lib/params.wgsl).
 pub const SORT_BLOCK: u32 = 1024;
 /// Digit counts per tile of the sort's scan (`TILE` in radix_sort.wgsl):
 /// above one tile the scan takes one workgroup a tile.
@@ -184,7 +185,7 @@ impl GpuContext {
     }
 }
 
-/// The particle arrays on the device, in the order of `shaders/common.wgsl`'s bindings.
+/// The particle arrays on the device, in the order of `shaders/lib/buffers.wgsl`'s bindings.
 struct Buffers {
     params: wgpu::Buffer,
     /// Bindings 1.., in order: [`layout::STORAGE`].
@@ -276,12 +277,12 @@ const GATHERED: [(usize, usize); 9] = [
     (B_KIND, layout::storage_index("kind_s")),
     (B_PID, layout::storage_index("pid_s")),
     (
-        layout::storage_index("pos0"),
-        layout::storage_index("pos0_s"),
+        layout::storage_index("pos_t"),
+        layout::storage_index("pos_t_s"),
     ),
     (
-        layout::storage_index("vel0"),
-        layout::storage_index("vel0_s"),
+        layout::storage_index("vel_t"),
+        layout::storage_index("vel_t_s"),
     ),
     (B_HOME, B_HOME_SORTED),
 ];
@@ -1050,15 +1051,15 @@ pub fn mem_nodes(rings: &[Ring], es: f64) -> Vec<MemNode> {
                 id: id(k),
                 prev: id(k + n - 1),
                 next: id(k + 1),
-                prev2: id(k + n - 2),
-                next2: id(k + 2),
-                l0: ring.l0[k] as f32,
-                l0_prev: ring.l0[(k + n - 1) % n] as f32,
+                prev_second: id(k + n - 2),
+                next_second: id(k + 2),
+                rest_len: ring.l0[k] as f32,
+                rest_len_prev: ring.l0[(k + n - 1) % n] as f32,
                 eb: ring.eb as f32,
                 es: (es * ring.shear_scale) as f32,
-                kappa0_prev: ring.kappa0[(k + n - 1) % n] as f32,
-                kappa0: ring.kappa0[k] as f32,
-                kappa0_next: ring.kappa0[(k + 1) % n] as f32,
+                rest_kappa_prev: ring.kappa0[(k + n - 1) % n] as f32,
+                rest_kappa: ring.kappa0[k] as f32,
+                rest_kappa_next: ring.kappa0[(k + 1) % n] as f32,
                 ..MemNode::default()
             });
         }
@@ -1244,15 +1245,15 @@ fn stage_pipelines(
                 .all(|p| wanted.contains(p))
                 && (nodes_by_id || !layout::fuses_nodes_into_slots(name))
         })
-        .map(|(name, _)| (name, name, layout::fused_source(name).unwrap_or_default()));
+        .map(|(name, _)| layout::fused_source(name).map(|src| (name, name, src)));
     let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
     let sources: Vec<(&str, &str, String)> = stages
         .map(|&(stem, _, _)| {
             let entry = layout::entry_for(stem, transports);
-            (stem, entry, layout::stage_source(stem).unwrap_or_default())
+            layout::stage_source(stem).map(|src| (stem, entry, src))
         })
         .chain(fused)
-        .collect();
+        .collect::<Result<_>>()?;
     let mut bind_groups = HashMap::new();
     for (stem, entry, src) in sources {
         let used = reflect::bindings(&src, entry)?;
@@ -1424,9 +1425,9 @@ fn gpu_params(
         period_x: geo.length as f32,
         period_y: geo.height as f32,
         h: prm.h as f32,
-        support2: prm.support2 as f32,
+        support_sq: prm.support2 as f32,
         mass: prm.mass as f32,
-        rho0: prm.rho0 as f32,
+        rho_ref: prm.rho0 as f32,
         c: prm.c as f32,
         background_pressure: prm.background_pressure as f32,
         mu_plasma: prm.mu_plasma as f32,
@@ -1522,7 +1523,7 @@ impl Buffers {
                     "kind" => init(&label, bytemuck::cast_slice(&state.kind)),
                     "pid" => init(&label, bytemuck::cast_slice(&state.id)),
                     "mem" => init(&label, &mem_bytes),
-                    "pos_s" | "pos0" | "pos0_s" | "vel0" | "vel0_s" | "home" | "home_s" => {
+                    "pos_s" | "pos_t" | "pos_t_s" | "vel_t" | "vel_t_s" | "home" | "home_s" => {
                         zeros(&label, particles(16))
                     }
                     "vel_s" | "acc" | "ghost" => zeros(&label, particles(8)),
@@ -1538,7 +1539,7 @@ impl Buffers {
                     "rho_s" | "prs_s" | "kind_s" | "pid_s" | "keys" | "order" | "slots" => {
                         zeros(&label, particles(4))
                     }
-                    other => panic!("no size for common.wgsl's storage buffer {other}"),
+                    other => panic!("no size for shaders/lib/buffers.wgsl's storage buffer {other}"),
                 }
             })
             .collect();

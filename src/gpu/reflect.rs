@@ -2,7 +2,7 @@
 //! entry point uses, with the access the shader declares. The pipeline's
 //! bind group layout is made from this, so a stage binds only what it uses
 //! and no binding number is written in two places. (Every array in
-//! `common.wgsl` is declared `read_write`, so the layouts are too; a stage
+//! `shaders/lib/buffers.wgsl` is declared `read_write`, so the layouts are too; a stage
 //! that only reads a buffer is counted by [`read_only_uses`].)
 
 use crate::error::{Error, Result};
