@@ -327,6 +327,9 @@ fn bindings_live_in_the_library_and_stage_files_are_modules() {
     }
     for (module, src) in compose::LIBRARY {
         let path = format!("#define_import_path rbc::{module}");
-        assert!(src.lines().any(|l| l == path), "shaders/lib/{module}.wgsl: no `{path}`");
+        assert!(
+            src.lines().any(|l| l == path),
+            "shaders/lib/{module}.wgsl: no `{path}`"
+        );
     }
 }

@@ -20,7 +20,6 @@ fn scene(ov: &[&str]) -> rbc_sph::Result<Scene> {
 fn lattice_placement_reaches_the_hematocrit_with_the_gap() {
     let sc = scene(&[]).unwrap();
     let (state, rings) = seed::seed(&sc);
-    let geo = seed::geometry(&sc);
     let cell_area = rings[0].area0;
     let h_t = rings.iter().map(|r| r.area0).sum::<f64>() / fluid_area(&sc.file, sc.raster.as_ref());
     assert_eq!(rings.len(), 25, "round(0.3 × 72 / {cell_area:.4})");
@@ -28,12 +27,27 @@ fn lattice_placement_reaches_the_hematocrit_with_the_gap() {
         (h_t - 0.3).abs() <= cell_area / fluid_area(&sc.file, sc.raster.as_ref()),
         "H_T = {h_t}"
     );
+    let polys = gaps_kept(&sc, &state, &rings, 2.0);
+    // The mass balance of the seeding holds for every cell.
+    let per = perimeter_area(&polys[0]).1;
+    assert!((per / cell_area - 1.0).abs() < 1e-9);
+}
+
+/// The seeded membranes as polygons, after checking that each keeps `gap`
+/// dx from the walls and from every other membrane.
+fn gaps_kept(
+    sc: &Scene,
+    state: &rbc_sph::state::State,
+    rings: &[rbc_sph::state::Ring],
+    gap: f64,
+) -> Vec<Vec<rbc_sph::state::DVec2>> {
+    let geo = seed::geometry(sc);
     let slots = state.slots();
     let polys: Vec<_> = rings
         .iter()
-        .map(|r| rbc_sph::analysis::ring_polygon(&geo, r, &slots, &state))
+        .map(|r| rbc_sph::analysis::ring_polygon(&geo, r, &slots, state))
         .collect();
-    let g = 2.0 * sc.dx();
+    let g = gap * sc.dx();
     for (i, a) in polys.iter().enumerate() {
         for p in a {
             assert!(p.y >= g * (1.0 - 1e-9) && p.y <= sc.file.domain.height - g * (1.0 - 1e-9));
@@ -52,9 +66,33 @@ fn lattice_placement_reaches_the_hematocrit_with_the_gap() {
             assert!(d >= g * (1.0 - 1e-9), "membranes {d:.4} apart, gap {g}");
         }
     }
-    // The mass balance of the seeding holds for every cell.
-    let per = perimeter_area(&polys[0]).1;
-    assert!((per / cell_area - 1.0).abs() < 1e-9);
+    polys
+}
+
+/// The nested lattice packs H = 0.45 in the study's 6a channel at its 1.5
+/// dx gaps, where the plain lattice reaches 0.37 (30 of 37 cells): a row's
+/// rims sit in the next row's dimples. Every membrane keeps the gap, which
+/// also holds cells about half a period apart, whose nodes a check node by
+/// node once split across two images.
+#[test]
+fn nested_lattice_packs_045_with_the_gap() {
+    let study = include_str!("../cases/suspension/study.toml");
+    let ov: Vec<String> = [
+        "domain.height=6",
+        "suspension.hematocrit=0.45",
+        "suspension.placement=\"nested\"",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let sc = Scene::from_str(study, "cases/suspension/study.toml", &ov).unwrap();
+    let (state, rings) = seed::seed(&sc);
+    let fluid = fluid_area(&sc.file, sc.raster.as_ref());
+    let h_t = rings.iter().map(|r| r.area0).sum::<f64>() / fluid;
+    assert!((h_t - 0.45).abs() <= rings[0].area0 / fluid, "H_T = {h_t}");
+    gaps_kept(&sc, &state, &rings, 1.5);
+    let plain = Scene::from_str(study, "cases/suspension/study.toml", &ov[..2]);
+    assert!(plain.is_err(), "the plain lattice packs 0.45 at 6a too");
 }
 
 /// A seed gives the same placement every time; another seed another one.

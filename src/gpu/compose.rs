@@ -25,7 +25,10 @@ pub const LIBRARY: [(&str, &str); 6] = [
     ("kernel", include_str!("../../shaders/lib/kernel.wgsl")),
     ("eos", include_str!("../../shaders/lib/eos.wgsl")),
     ("grid", include_str!("../../shaders/lib/grid.wgsl")),
-    ("particles", include_str!("../../shaders/lib/particles.wgsl")),
+    (
+        "particles",
+        include_str!("../../shaders/lib/particles.wgsl"),
+    ),
 ];
 
 /// The module path of stage file `file` (`rbc::stage::<file>`).
@@ -54,7 +57,9 @@ fn composer() -> std::result::Result<Composer, String> {
             files.push((file, src));
         }
     }
-    let library = LIBRARY.iter().map(|(m, s)| (format!("shaders/lib/{m}.wgsl"), *s));
+    let library = LIBRARY
+        .iter()
+        .map(|(m, s)| (format!("shaders/lib/{m}.wgsl"), *s));
     let stages = files.iter().map(|(f, s)| (format!("shaders/{f}.wgsl"), *s));
     for (path, source) in library.chain(stages) {
         let added = c.add_composable_module(ComposableModuleDescriptor {
@@ -94,8 +99,9 @@ pub fn compose(top: &str, path: &str) -> Result<String> {
     )
     .validate(&module)
     .map_err(|e| bad(format!("{e:?}")))?;
-    let wgsl = naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
-        .map_err(|e| bad(e.to_string()))?;
+    let wgsl =
+        naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+            .map_err(|e| bad(e.to_string()))?;
     COMPOSED
         .lock()
         .expect("cache")

@@ -1539,7 +1539,9 @@ impl Buffers {
                     "rho_s" | "prs_s" | "kind_s" | "pid_s" | "keys" | "order" | "slots" => {
                         zeros(&label, particles(4))
                     }
-                    other => panic!("no size for shaders/lib/buffers.wgsl's storage buffer {other}"),
+                    other => {
+                        panic!("no size for shaders/lib/buffers.wgsl's storage buffer {other}")
+                    }
                 }
             })
             .collect();

@@ -61,7 +61,9 @@ pub struct Suspension {
     /// and orientation (jams near H = 0.2 for biconcave cells in a narrow
     /// channel); `lattice`: the cells at `angle_deg` on a staggered lattice
     /// that fills the channel, `hematocrit`'s share of its sites chosen at
-    /// random (to about H = 0.4 at 2 dx gaps).
+    /// random (to about H = 0.4 at 2 dx gaps); `nested`: the same lattice
+    /// with its rows as close as the cells' shape allows, a row's rims in the
+    /// next row's dimples (to about H = 0.5 at 1.5 dx gaps).
     #[serde(default)]
     pub placement: Placement,
     /// The lattice's orientation of every cell, degrees from the flow.
@@ -81,6 +83,8 @@ pub enum Placement {
     Random,
     /// A staggered lattice, sites chosen at random.
     Lattice,
+    /// The staggered lattice with its rows nested as close as the gap allows.
+    Nested,
 }
 
 fn nodes() -> u32 {
@@ -158,7 +162,7 @@ pub fn place(
     let mut placed = match s.placement {
         Placement::Random => random(&s, &box_, (&proto, count), &mut rng)
             .map_err(|n| packing(&s, n, count, cell_area / fluid_area, &bad))?,
-        Placement::Lattice => lattice(&s, &box_, (&proto, count), &mut rng)
+        Placement::Lattice | Placement::Nested => lattice(&s, &box_, (&proto, count), &mut rng)
             .map_err(|n| packing(&s, n, count, cell_area / fluid_area, &bad))?,
     };
     for k in stiffened(&placed, s.stiff_fraction, file.domain.height) {
@@ -199,7 +203,7 @@ fn packing(
 ) -> Error {
     let how = match s.placement {
         Placement::Random => format!("in {} tries each", s.tries),
-        Placement::Lattice => "on the lattice".to_string(),
+        Placement::Lattice | Placement::Nested => "on the lattice".to_string(),
     };
     bad(
         "hematocrit",
@@ -237,8 +241,10 @@ fn random(
 
 /// The staggered lattice: rows across the channel, each row's cells a
 /// cell's extent plus the gap apart, odd rows shifted by half a pitch; the
-/// rows spread evenly between the walls' clearances. `count` of its sites
-/// taken in a random order; `Err(sites)` when it has too few.
+/// rows a cell's thickness plus the gap apart (`nested`: as close as
+/// [`nested_rows`] finds), spread evenly between the walls' clearances.
+/// `count` of its sites taken in a random order; `Err(sites)` when it has
+/// too few.
 fn lattice(
     s: &Suspension,
     box_: &Box2,
@@ -262,23 +268,35 @@ fn lattice(
         (1.0 + 1e-6) * s.gap * box_.dx,
     );
     let columns = ((box_.length / (w + g)).floor() as usize).max(1);
+    let pitch = box_.length / columns as f64;
+    let (row_shift, spacing) = match s.placement {
+        Placement::Nested => nested_rows(&nodes, pitch, h, g),
+        _ => (0.5 * pitch, h + g),
+    };
     let span = box_.height - 2.0 * g - h;
     let rows = if span < 0.0 {
         0
     } else {
-        (span / (h + g)).floor() as usize + 1
+        (span / spacing).floor() as usize + 1
     };
-    let pitch = box_.length / columns as f64;
     let mut sites: Vec<DVec2> = Vec::new();
     for r in 0..rows {
+        // Nested rows keep the spacing they were found at (it need not
+        // clear at a wider one), centred between the walls' clearances.
         let y = g
             + 0.5 * h
-            + if rows > 1 {
-                span * r as f64 / (rows - 1) as f64
-            } else {
-                0.5 * span
+            + match s.placement {
+                Placement::Nested => {
+                    0.5 * (span - (rows - 1) as f64 * spacing) + r as f64 * spacing
+                }
+                _ if rows > 1 => span * r as f64 / (rows - 1) as f64,
+                _ => 0.5 * span,
             };
-        let shift = if r % 2 == 1 { 0.5 * pitch } else { 0.0 };
+        let shift = match s.placement {
+            Placement::Nested => (r as f64 * row_shift).rem_euclid(pitch),
+            _ if r % 2 == 1 => 0.5 * pitch,
+            _ => 0.0,
+        };
         sites.extend((0..columns).map(|c| DVec2::new((c as f64 + 0.5) * pitch + shift, y)));
     }
     // A random order of the sites (Fisher-Yates from the seeded generator).
@@ -301,6 +319,49 @@ fn lattice(
         return Err(placed.len());
     }
     Ok(placed)
+}
+
+/// Nested rows for a cell of `nodes` (centred at the origin), `pitch`
+/// apart along its row, thickness `h`: the shift of each row along the one
+/// before and the least spacing of the rows, both found by search, at which
+/// the cells of the rows one to three apart keep `g` from it. The shift is
+/// tried at 24 steps up to half a pitch, the spacing found by bisection to
+/// 1e-4 of `h` between `(h + g) / 3` and the plain lattice's `h + g`.
+fn nested_rows(nodes: &[DVec2], pitch: f64, h: f64, g: f64) -> (f64, f64) {
+    let apart = |a: &[DVec2], b: &[DVec2]| {
+        a.iter()
+            .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
+    };
+    let clear = |shift: f64, d: f64| {
+        (1..=3).all(|k| {
+            (-2..=2).all(|m| {
+                let at = dvec2(k as f64 * shift + m as f64 * pitch, k as f64 * d);
+                let moved: Vec<DVec2> = nodes.iter().map(|&p| p + at).collect();
+                apart(nodes, &moved) && apart(&moved, nodes)
+            })
+        })
+    };
+    let spacing = |shift: f64| {
+        let (mut lo, mut hi) = ((h + g) / 3.0, h + g);
+        while hi - lo > 1e-4 * h {
+            let mid = 0.5 * (lo + hi);
+            if clear(shift, mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    };
+    (0..=24)
+        .map(|k| {
+            let shift = 0.5 * pitch * k as f64 / 24.0;
+            (shift, spacing(shift))
+        })
+        .fold(
+            (0.5 * pitch, h + g),
+            |best, t| if t.1 < best.1 { t } else { best },
+        )
 }
 
 /// The keys' ranges, and no `[[cell]]` beside the suspension.
@@ -423,10 +484,15 @@ impl Box2 {
         });
         clear_of_walls
             && placed.iter().all(|(spec, other)| {
+                // The new cell moved whole, by the periods that bring its
+                // centre nearest the placed one's: node by node, a cell about
+                // half a period away would be split across two images, and
+                // the edges between them would cross cells they are far from.
                 let c = DVec2::from(spec.center);
-                let local = |p: DVec2| c + self.delta(p, c);
-                let mine: Vec<DVec2> = nodes.iter().map(|&p| local(p)).collect();
-                let theirs: Vec<DVec2> = other.iter().map(|&p| local(p)).collect();
+                let mine_c = nodes.iter().copied().sum::<DVec2>() / nodes.len() as f64;
+                let off = c + self.delta(mine_c, c) - mine_c;
+                let mine: Vec<DVec2> = nodes.iter().map(|&p| p + off).collect();
+                let theirs: Vec<DVec2> = other.iter().map(|&p| c + self.delta(p, c)).collect();
                 let apart = |a: &[DVec2], b: &[DVec2]| {
                     a.iter()
                         .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
