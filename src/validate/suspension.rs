@@ -1,5 +1,5 @@
 //! `validate --group suspension`: the suspension study (channels 2a to 10a
-//! wide at H = 0.15 and 0.30, to t = 40 a/U) and the margination run, held
+//! wide at H = 0.15, 0.30 and 0.45, to t = 40 a/U) and the margination run, held
 //! to the trends measured blood shows. The same trend checks follow the
 //! study's table when `rbc-sph sweep` (or `--collect`) writes it.
 
@@ -10,8 +10,12 @@ use crate::run::suspension::SuspensionSummary;
 
 /// The study's widths, in `a`.
 pub const WIDTHS: [f64; 5] = [2.0, 4.0, 6.0, 8.0, 10.0];
-/// The study's hematocrits.
-pub const HEMATOCRITS: [f64; 2] = [0.15, 0.30];
+/// The study's hematocrits, each with its placement: the plain lattice
+/// packs to H = 0.37-0.41 at the study's gaps, so 0.45 takes the nested one.
+pub const HEMATOCRITS: [(f64, &str); 3] = [(0.15, "lattice"), (0.30, "lattice"), (0.45, "nested")];
+/// The runs the study cannot hold, `(width, hematocrit)`: a 2a channel
+/// has room for two rows of cells, H = 0.37 on either lattice.
+pub const UNPACKABLE: [(f64, f64); 1] = [(2.0, 0.45)];
 /// The study's end time, `a/U`.
 pub const UNTIL: f64 = 40.0;
 
@@ -24,10 +28,14 @@ pub(super) fn suspension(ctx: &mut Ctx) -> Result<()> {
     let mut secs = 0.0;
     let mut leakage = 0;
     for w in WIDTHS {
-        for h in HEMATOCRITS {
+        for (h, placement) in HEMATOCRITS {
+            if UNPACKABLE.contains(&(w, h)) {
+                continue;
+            }
             let ov = [
                 format!("domain.height={w}"),
                 format!("suspension.hematocrit={h}"),
+                format!("suspension.placement=\"{placement}\""),
                 format!("run.until={UNTIL}"),
             ];
             let ov: Vec<&str> = ov.iter().map(|s| s.as_str()).collect();
