@@ -279,18 +279,22 @@ fn lattice(
     } else {
         (span / spacing).floor() as usize + 1
     };
+    // Nested rows spread between the walls' clearances, as the plain
+    // lattice's are, where they clear at that wider spacing (they need not),
+    // else they keep the spacing they were found at, centred.
+    let spread = rows > 1
+        && (s.placement != Placement::Nested
+            || rows_clear(&nodes, pitch, g, row_shift, span / (rows - 1) as f64));
     let mut sites: Vec<DVec2> = Vec::new();
     for r in 0..rows {
-        // Nested rows keep the spacing they were found at (it need not
-        // clear at a wider one), centred between the walls' clearances.
         let y = g
             + 0.5 * h
-            + match s.placement {
-                Placement::Nested => {
-                    0.5 * (span - (rows - 1) as f64 * spacing) + r as f64 * spacing
-                }
-                _ if rows > 1 => span * r as f64 / (rows - 1) as f64,
-                _ => 0.5 * span,
+            + if spread {
+                span * r as f64 / (rows - 1) as f64
+            } else if s.placement == Placement::Nested {
+                0.5 * (span - (rows - 1) as f64 * spacing) + r as f64 * spacing
+            } else {
+                0.5 * span
             };
         let shift = match s.placement {
             Placement::Nested => (r as f64 * row_shift).rem_euclid(pitch),
@@ -328,19 +332,7 @@ fn lattice(
 /// tried at 24 steps up to half a pitch, the spacing found by bisection to
 /// 1e-4 of `h` between `(h + g) / 3` and the plain lattice's `h + g`.
 fn nested_rows(nodes: &[DVec2], pitch: f64, h: f64, g: f64) -> (f64, f64) {
-    let apart = |a: &[DVec2], b: &[DVec2]| {
-        a.iter()
-            .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
-    };
-    let clear = |shift: f64, d: f64| {
-        (1..=3).all(|k| {
-            (-2..=2).all(|m| {
-                let at = dvec2(k as f64 * shift + m as f64 * pitch, k as f64 * d);
-                let moved: Vec<DVec2> = nodes.iter().map(|&p| p + at).collect();
-                apart(nodes, &moved) && apart(&moved, nodes)
-            })
-        })
-    };
+    let clear = |shift: f64, d: f64| rows_clear(nodes, pitch, g, shift, d);
     let spacing = |shift: f64| {
         let (mut lo, mut hi) = ((h + g) / 3.0, h + g);
         while hi - lo > 1e-4 * h {
@@ -362,6 +354,25 @@ fn nested_rows(nodes: &[DVec2], pitch: f64, h: f64, g: f64) -> (f64, f64) {
             (0.5 * pitch, h + g),
             |best, t| if t.1 < best.1 { t } else { best },
         )
+}
+
+/// Whether rows of cells of `nodes` (centred at the origin), `pitch` apart
+/// along a row, each row shifted by `shift` along the last and `d` above
+/// it, keep `g` from the cell at the origin in the rows one to three above
+/// (the rows beyond, at least `(h + g) 4/3` above, clear it whatever their
+/// shift).
+fn rows_clear(nodes: &[DVec2], pitch: f64, g: f64, shift: f64, d: f64) -> bool {
+    let apart = |a: &[DVec2], b: &[DVec2]| {
+        a.iter()
+            .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
+    };
+    (1..=3).all(|k| {
+        (-2..=2).all(|m| {
+            let at = dvec2(k as f64 * shift + m as f64 * pitch, k as f64 * d);
+            let moved: Vec<DVec2> = nodes.iter().map(|&p| p + at).collect();
+            apart(nodes, &moved) && apart(&moved, nodes)
+        })
+    })
 }
 
 /// The keys' ranges, and no `[[cell]]` beside the suspension.
