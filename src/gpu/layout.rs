@@ -250,9 +250,13 @@ pub fn stage_source(stem: &str) -> Result<String> {
     if name == file {
         return compose::compose(src, &format!("shaders/{file}.wgsl"));
     }
-    let import = format!("#import {}::{{{name}_at}}\n", compose::stage_module(file));
     let entry = item_entry(name, &format!("    {name}_at(gid.x);\n"));
-    compose::compose(&format!("{import}{entry}"), name)
+    compose::compose(&format!("{}{entry}", import_at(file, name)), name)
+}
+
+/// The line that imports stage `stage`'s `<stage>_at` from its file `file`.
+fn import_at(file: &str, stage: &str) -> String {
+    format!("#import {}::{{{stage}_at}}\n", compose::stage_module(file))
 }
 
 /// An entry point `name` over one item per invocation, running `calls`.
@@ -390,7 +394,7 @@ pub fn fused_source(name: &str) -> Result<String> {
             .find(|s| s.0 == *stage)
             .ok_or_else(|| Error::Backend(format!("{name}: no stage shader `{stage}`")))?
             .1;
-        let import = format!("#import {}::{{{stage}_at}}\n", compose::stage_module(file));
+        let import = import_at(file, stage);
         if !top.contains(&import) {
             top.push_str(&import);
         }

@@ -409,11 +409,11 @@ pub(crate) fn one() -> f64 {
     1.0
 }
 /// `resolution.sort_every` on the CPU path when a scene does not give it: the
-/// fastest of 1, 4, 8, 16 and 32 there (`docs/performance.md`).
+/// fastest of 1, 4, 8, 16 and 32 there (`docs/performance.md`). On the GPU
+/// path the Plan chooses it from the skin instead
+/// ([`crate::plan::gpu_sort_every`]).
 pub const DEFAULT_SORT_EVERY_CPU: u32 = 16;
 
-/// On the GPU path the Plan chooses it from the skin instead
-/// ([`crate::plan::gpu_sort_every`]).
 fn default_h_over_dx() -> f64 {
     1.2
 }

@@ -63,7 +63,8 @@ pub struct Suspension {
     /// that fills the channel, `hematocrit`'s share of its sites chosen at
     /// random (to about H = 0.4 at 2 dx gaps); `nested`: the same lattice
     /// with its rows as close as the cells' shape allows, a row's rims in the
-    /// next row's dimples (to about H = 0.5 at 1.5 dx gaps).
+    /// next row's dimples (to about H = 0.5 at 1.5 dx gaps), then spread to
+    /// the walls' clearances where they clear at that spacing.
     #[serde(default)]
     pub placement: Placement,
     /// The lattice's orientation of every cell, degrees from the flow.
@@ -242,7 +243,8 @@ fn random(
 /// The staggered lattice: rows across the channel, each row's cells a
 /// cell's extent plus the gap apart, odd rows shifted by half a pitch; the
 /// rows a cell's thickness plus the gap apart (`nested`: as close as
-/// [`nested_rows`] finds), spread evenly between the walls' clearances.
+/// [`nested_rows`] finds), spread evenly between the walls' clearances
+/// (nested rows only where they clear at that spacing, else centred).
 /// `count` of its sites taken in a random order; `Err(sites)` when it has
 /// too few.
 fn lattice(
@@ -291,10 +293,9 @@ fn lattice(
             + 0.5 * h
             + if spread {
                 span * r as f64 / (rows - 1) as f64
-            } else if s.placement == Placement::Nested {
-                0.5 * (span - (rows - 1) as f64 * spacing) + r as f64 * spacing
             } else {
-                0.5 * span
+                // Centred (a single row at the middle).
+                0.5 * (span - (rows - 1) as f64 * spacing) + r as f64 * spacing
             };
         let shift = match s.placement {
             Placement::Nested => (r as f64 * row_shift).rem_euclid(pitch),
@@ -362,17 +363,19 @@ fn nested_rows(nodes: &[DVec2], pitch: f64, h: f64, g: f64) -> (f64, f64) {
 /// (the rows beyond, at least `(h + g) 4/3` above, clear it whatever their
 /// shift).
 fn rows_clear(nodes: &[DVec2], pitch: f64, g: f64, shift: f64, d: f64) -> bool {
-    let apart = |a: &[DVec2], b: &[DVec2]| {
-        a.iter()
-            .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
-    };
     (1..=3).all(|k| {
         (-2..=2).all(|m| {
             let at = dvec2(k as f64 * shift + m as f64 * pitch, k as f64 * d);
             let moved: Vec<DVec2> = nodes.iter().map(|&p| p + at).collect();
-            apart(nodes, &moved) && apart(&moved, nodes)
+            apart(nodes, &moved, g) && apart(&moved, nodes, g)
         })
     })
+}
+
+/// Whether no node of `a` is inside `b` or nearer its contour than `g`.
+fn apart(a: &[DVec2], b: &[DVec2], g: f64) -> bool {
+    a.iter()
+        .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
 }
 
 /// The keys' ranges, and no `[[cell]]` beside the suspension.
@@ -504,11 +507,7 @@ impl Box2 {
                 let off = c + self.delta(mine_c, c) - mine_c;
                 let mine: Vec<DVec2> = nodes.iter().map(|&p| p + off).collect();
                 let theirs: Vec<DVec2> = other.iter().map(|&p| c + self.delta(p, c)).collect();
-                let apart = |a: &[DVec2], b: &[DVec2]| {
-                    a.iter()
-                        .all(|&p| !inside(b, p) && distance_to_polygon(b, p) >= g)
-                };
-                apart(&mine, &theirs) && apart(&theirs, &mine)
+                apart(&mine, &theirs, g) && apart(&theirs, &mine, g)
             })
     }
 }
