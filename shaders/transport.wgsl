@@ -1,7 +1,10 @@
 // transport.wgsl: stage `transport`: the transport velocity's background
 // acceleration (Adami, Hu & Adams 2013; not in the paper's scheme),
-// a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W_ij, V = m/ρ, over every
+// a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W(r_ij, h_b), V = m/ρ, over every
 // neighbour, for plasma and cytoplasm; membrane nodes and walls get 0.
+// h_b = prm.transport_h (fluid.transport_kernel × h: 0.75 h in EDAC, a
+// narrower kernel after Zhang, Hu & Adams 2017; h in the transport-velocity
+// scheme).
 // Written into `ghost`, which holds wall ghost velocities only between
 // `wall_velocity` and `viscosity`, and read by `pressure` (v̂ - v = Δt/2 a^b)
 // and `correct` (or, in the EDAC scheme, `predict` and `correct`). Twin of
@@ -40,7 +43,7 @@ fn transport_at(i: u32) {
             if (r2 < prm.support_sq && r2 > 0.0) {
                 let d = sqrt(r2);
                 let vj = mass_of(kind[j]) / rho[j];
-                s += (vi2 + vj * vj) * kernel_dwdr(d, prm.h) / d * r;
+                s += (vi2 + vj * vj) * kernel_dwdr(d, prm.transport_h) / d * r;
             }
         }
     }

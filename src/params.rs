@@ -7,6 +7,23 @@ use crate::state::Kind;
 /// EDAC's default pressure diffusion `α` (Ramachandran & Puri 2019).
 pub const EDAC_ALPHA: f64 = 0.5;
 
+/// The EDAC scheme's default background-push kernel, `h_b / h`: narrower
+/// than the pairs' `h`, after Zhang, Hu & Adams (2017), who take `h/2`;
+/// chosen among 0.5-1 by the channel flows at three resolutions and
+/// Taylor-Green (docs/schemes.md).
+pub const EDAC_TRANSPORT_KERNEL: f64 = 0.75;
+
+/// `h_b / h` of a scene's transport velocity: its `fluid.transport_kernel`,
+/// else [`EDAC_TRANSPORT_KERNEL`] in EDAC and 1 elsewhere.
+pub fn transport_kernel(f: &crate::scene::Fluid) -> f64 {
+    let default = if f.scheme == crate::scene::Scheme::Edac {
+        EDAC_TRANSPORT_KERNEL
+    } else {
+        1.0
+    };
+    f.transport_kernel.unwrap_or(default)
+}
+
 /// Constants of the step (reduced units).
 #[derive(Debug, Clone, Copy)]
 pub struct Params {
@@ -44,6 +61,9 @@ pub struct Params {
     /// scheme (particles move with their velocity). Stages `transport` and
     /// `pressure` (`fluid.scheme = "transport-velocity"`).
     pub transport_pressure: f64,
+    /// The background push's smoothing length `h_b` (stage `transport`):
+    /// `fluid.transport_kernel` times `h`; `h` outside the transporting schemes.
+    pub transport_h: f64,
     /// The EDAC scheme: the pressure evolved (stage `edac`), not the density's.
     pub edac: bool,
     /// EDAC's pressure diffusivity `ν_p = α h c / 8`; 0 outside the EDAC scheme.
@@ -94,6 +114,7 @@ impl Params {
             } else {
                 0.0
             },
+            transport_h: h * transport_kernel(&scene.file.fluid),
             edac: scheme == crate::scene::Scheme::Edac,
             pressure_diffusion: if scheme == crate::scene::Scheme::Edac {
                 let alpha = scene.file.fluid.pressure_diffusion.unwrap_or(EDAC_ALPHA);

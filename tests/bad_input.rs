@@ -78,6 +78,18 @@ fn scheme_keys_go_with_their_scheme() {
         "fluid.transport_pressure",
         "positive",
     );
+    assert_names(
+        "fluid.transport_kernel=0.5",
+        "fluid.transport_kernel",
+        "needs a transport velocity",
+    );
+    for k in ["0", "1.5", "nan"] {
+        assert_all_name(
+            &[edac, &format!("fluid.transport_kernel={k}")],
+            "fluid.transport_kernel",
+            "must be in (0, 1]",
+        );
+    }
     assert_all_name(
         &[edac, "fluid.pressure_diffusion=-0.5"],
         "fluid.pressure_diffusion",

@@ -403,6 +403,9 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
         let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
         let plan = Plan::new(&scene, &rings, &s0, &geo);
         assert!(plan.transport && prm.transport_pressure > 0.0 && prm.epsilon == 0.0);
+        // Both forms of the push: Adami's kernel (h) and EDAC's narrower one.
+        let hb = if plan.edac { 0.75 } else { 1.0 };
+        assert_eq!(prm.transport_h, hb * prm.h, "{scheme}: the push's h_b");
         let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
         if !plan.edac {
             eos::eos(&s.rho, &s.kind, &prm, &mut s.p);

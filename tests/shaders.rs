@@ -247,6 +247,7 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         shift_velocity: u("shift_velocity"),
         sort_every: u("sort_every"),
         transport_pressure: f("transport_pressure"),
+        transport_h: f("transport_h"),
         pressure_diffusion: f("pressure_diffusion"),
         edac: u("edac"),
     }

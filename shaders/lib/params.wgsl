@@ -39,6 +39,7 @@ struct Params {
     shift_velocity: u32,    // 1: correct shifted velocities, δv = (∇v) δr (fluid.shift_velocity)
     sort_every: u32,        // evaluations per sort of the grid (resolution.sort_every)
     transport_pressure: f32, // the transport velocity's p_b (0: the paper's scheme; stage `transport`)
+    transport_h: f32,        // the background push's smoothing length h_b (fluid.transport_kernel × h)
     pressure_diffusion: f32, // EDAC's ν_p = α h c / 8 (stage `edac`)
     edac: u32,               // 1: the EDAC scheme (evolved pressure, midpoint step)
 }

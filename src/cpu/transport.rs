@@ -3,8 +3,13 @@
 //! "transport-velocity"`). Each fluid particle moves with `v̂_i = v_i + δv̂_i`,
 //! `δv̂_i = (Δt/2) a^b_i`, where a background pressure `p_b` pushes it away
 //! from where the particles crowd:
-//! `a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W_ij`, `V = m/ρ`, over every
-//! neighbour (fluid, membrane, walls). The half step is the kick of Adami et
+//! `a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W(r_ij, h_b)`, `V = m/ρ`, over
+//! every neighbour (fluid, membrane, walls). The push's smoothing length
+//! `h_b` is `h` in Adami et al.'s form; the EDAC scheme takes `0.75 h` by
+//! default, a narrower kernel after Zhang, Hu & Adams's (2017) generalised
+//! transport velocity (they take `h/2`), which weighs the nearest
+//! neighbours that a pairing particle crowds (`fluid.transport_kernel`,
+//! docs/schemes.md). The half step is the kick of Adami et
 //! al.'s integrator. The stage gives `a^b`: in the paper's two-step scheme
 //! (`fluid.scheme = "transport-velocity"`) it is evaluated at r̃ and the
 //! corrector adds `δr_i = Δt δv̂_i` to the positions (eq. 2.18); in the EDAC
@@ -16,6 +21,7 @@
 
 use super::grid::Neighbors;
 use crate::params::Params;
+use crate::physics::kernel_dwdr;
 use crate::state::{DVec2, Kind};
 
 /// The background acceleration `a^b_i` of every fluid particle (zero for
@@ -39,13 +45,18 @@ pub fn transport(
             0.0
         }
     });
+    // Adami's `h_b = h` takes the pair's kernel as it is; another `h_b`
+    // makes its own (within `2 h_b`, inside the pair's `2h`).
+    let hb = prm.transport_h;
+    let own = hb != prm.h;
     out.fill(DVec2::ZERO);
     nb.sweep(
         pos,
         out,
         |_, _| DVec2::ZERO,
         |i, j, q| {
-            let g = (v2[i] + v2[j]) * q.dwdr / q.dist * q.r;
+            let dwdr = if own { kernel_dwdr(q.dist, hb) } else { q.dwdr };
+            let g = (v2[i] + v2[j]) * dwdr / q.dist * q.r;
             (push[kind[i] as usize] * g, -push[kind[j] as usize] * g)
         },
     );

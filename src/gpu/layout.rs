@@ -47,6 +47,7 @@ pub struct GpuParams {
     pub shift_velocity: u32,
     pub sort_every: u32,
     pub transport_pressure: f32,
+    pub transport_h: f32,
     pub pressure_diffusion: f32,
     pub edac: u32,
 }

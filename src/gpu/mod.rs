@@ -1439,6 +1439,7 @@ fn gpu_params(
         shift_rate: prm.shift_rate as f32,
         shift_velocity: prm.shift_velocity as u32,
         transport_pressure: prm.transport_pressure as f32,
+        transport_h: prm.transport_h as f32,
         pressure_diffusion: prm.pressure_diffusion as f32,
         edac: prm.edac as u32,
         w_dx: prm.w_dx as f32,

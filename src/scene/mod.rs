@@ -180,6 +180,12 @@ pub struct Fluid {
     /// The transport velocity's background pressure `p_b` (unset: `ρ0 c²`,
     /// Adami, Hu & Adams 2013). Only with the schemes that have one.
     pub transport_pressure: Option<f64>,
+    /// The background push's smoothing length over `h` (unset: 0.75 in the
+    /// EDAC scheme, a narrower kernel after Zhang, Hu & Adams's 2017
+    /// generalised transport velocity; 1 in the transport-velocity scheme,
+    /// Adami, Hu & Adams 2013). In (0, 1]. Only with the schemes that have
+    /// a transport velocity (docs/schemes.md).
+    pub transport_kernel: Option<f64>,
     /// EDAC's pressure diffusion `α`, `ν_p = α h c / 8` (Ramachandran &
     /// Puri 2019 use 0.5). Only with `scheme = "edac"`.
     pub pressure_diffusion: Option<f64>,
@@ -930,6 +936,19 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
             return Err(bad("fluid.transport_pressure", m.to_string()));
         }
         finite_positive(pb).map_err(|m| bad("fluid.transport_pressure", m))?;
+    }
+    if let Some(k) = f.transport_kernel {
+        if !tvf {
+            let m =
+                "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
+            return Err(bad("fluid.transport_kernel", m.to_string()));
+        }
+        if !(k.is_finite() && k > 0.0 && k <= 1.0) {
+            return Err(bad(
+                "fluid.transport_kernel",
+                format!("{k} must be in (0, 1]"),
+            ));
+        }
     }
     if let Some(a) = f.pressure_diffusion {
         if f.scheme != Scheme::Edac {
