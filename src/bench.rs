@@ -76,17 +76,35 @@ pub fn shear_scaled_with(s: u32, sort_every: Option<u32>, set: &[String]) -> Res
 /// Scale factors giving about 12k, 50k, 200k and 1M particles.
 pub const SCALES: [u32; 4] = [1, 2, 4, 9];
 
-/// Time `steps` steps of a scene on a backend (after one warm-up step).
-pub fn time_backend(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
+/// How many steps a bench times.
+#[derive(Debug, Clone, Copy)]
+pub enum Steps {
+    /// Exactly these (`bench --steps N`).
+    Exactly(u64),
+    /// At least these, rounded up to whole intervals between sorts, so that
+    /// the timed steps carry the sorts a run's steps do, no more.
+    WholeSorts(u64),
+}
+
+/// Time steps of a scene on a backend (after one warm-up step); each call
+/// of `advance` starts from a sort.
+pub fn time_backend(scene: &Scene, gpu: bool, steps: Steps) -> Result<BenchRow> {
     crate::cpu::in_pool(|| time_backend_in_pool(scene, gpu, steps))
 }
 
-fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow> {
+fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: Steps) -> Result<BenchRow> {
     let geo = seed::geometry(scene);
     let (st, rings) = seed::seed(scene);
     let plan = Plan::new(scene, &rings, &st, &geo);
     let plan = if gpu { plan.for_gpu(scene) } else { plan };
     let sort_every = plan.sort_every;
+    let steps = match steps {
+        Steps::Exactly(n) => n,
+        Steps::WholeSorts(n) => {
+            let per_sort = u64::from(crate::plan::steps_per_sort(sort_every));
+            n.div_ceil(per_sort) * per_sort
+        }
+    };
     let n = st.len();
     let mut driver = None;
     let mut b: Box<dyn Backend> = if gpu {
@@ -134,14 +152,16 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: u64) -> Result<BenchRow
     })
 }
 
-/// Steps to time at `n` particles: about 4e6 particle-steps, 3 to 200 steps.
+/// Steps to time at `n` particles: about 4e6 particle-steps, 3 to 200 steps
+/// (before [`Steps::WholeSorts`] rounds them up).
 pub fn steps_for(n: usize) -> u64 {
     (4e6 / n as f64).clamp(3.0, 200.0) as u64
 }
 
 /// The throughput table: each scale at each `resolution.sort_every` (none
 /// given: each backend's default), the scene with the overrides `set`.
-/// `steps`: steps timed at each size (`None`: [`steps_for`] the size).
+/// `steps`: steps timed at each size (`None`: [`steps_for`] the size, in
+/// whole intervals between sorts).
 pub fn throughput(
     scales: &[u32],
     sort_every: &[u32],
@@ -159,7 +179,7 @@ pub fn throughput(
         for k in ks {
             let scene = shear_scaled_with(s, k, set)?;
             let n = seed::seed(&scene).0.len();
-            let steps = steps.unwrap_or_else(|| steps_for(n));
+            let steps = steps.map_or(Steps::WholeSorts(steps_for(n)), Steps::Exactly);
             for on_gpu in [false, true] {
                 if (on_gpu && !gpu) || (!on_gpu && !cpu) {
                     continue;

@@ -1026,7 +1026,8 @@ fn bench_device_time_is_within_the_host_time() {
         &[],
     )
     .unwrap();
-    let row = rbc_sph::bench::time_backend(&scene, true, 20).unwrap();
+    let row =
+        rbc_sph::bench::time_backend(&scene, true, rbc_sph::bench::Steps::Exactly(20)).unwrap();
     let timestamps = GpuContext::new().unwrap().timestamps;
     match row.device_seconds {
         Some(d) => {
