@@ -22,5 +22,8 @@ done
 for s in paper edac; do run "shear-coarse-$s" cases/shear-coarse.toml --backend cpu --set fluid.scheme=$s; done
 run shear-coarse-transport-velocity cases/shear-coarse.toml --backend cpu --set fluid.scheme=transport-velocity
 run shear-edac cases/shear.toml --backend cpu --set fluid.scheme=edac
+# The circular ring's coarse twin (the default resolution takes hours here).
+run ring-coarse-edac cases/ring-circle.toml --backend cpu --set resolution.dx=0.2 \
+  --set cell.0.nodes=32 --set fluid.scheme=edac
 # Every hard case with EDAC.
 "$RBC" validate --hard --backend cpu --set fluid.scheme=edac | tee "$OUT/hard-edac.md"
