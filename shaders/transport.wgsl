@@ -1,7 +1,10 @@
 // transport.wgsl: stage `transport`: the transport velocity's background
 // acceleration (Adami, Hu & Adams 2013; not in the paper's scheme),
-// a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W(r_ij, h_b), V = m/ρ, over every
+// a^b_i = -(p_b/m_i) Σ_j (V_i² + V_j²) ∇_i W(r_ij, h_b), over every
 // neighbour, for plasma and cytoplasm; membrane nodes and walls get 0.
+// V = m/ρ (Adami's, the transport-velocity scheme's) or the rest volume
+// m/ρ0 where prm.transport_rest_volume is 1 (fluid.transport_volume; EDAC's
+// default), which pushes down smooth gradients of the number density too.
 // h_b = prm.transport_h (fluid.transport_kernel × h: 0.75 h in EDAC, a
 // narrower kernel after Zhang, Hu & Adams 2017; h in the transport-velocity
 // scheme).
@@ -21,6 +24,12 @@ fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
     transport_at(gid.x);
 }
 
+// The volume that weighs particle `i` in the push: m/ρ0 or m/ρ.
+fn push_volume(i: u32) -> f32 {
+    let rest = prm.transport_rest_volume == 1u;
+    return mass_of(kind[i]) / select(rho[i], prm.rho_ref, rest);
+}
+
 // One item's work; the fused dispatches (`gpu::layout::FUSED`) call it too.
 fn transport_at(i: u32) {
     if (i >= prm.n) { return; }
@@ -31,7 +40,7 @@ fn transport_at(i: u32) {
     let p = pos[i].xy;
     let pl = pos[i].zw;
     let c = sorted_cell(i);
-    let vi = mass_of(kind[i]) / rho[i];
+    let vi = push_volume(i);
     let vi2 = vi * vi;
     var s = vec2<f32>(0.0, 0.0);
     let runs = neighbor_runs(c);
@@ -42,7 +51,7 @@ fn transport_at(i: u32) {
             let r2 = dot(r, r);
             if (r2 < prm.support_sq && r2 > 0.0) {
                 let d = sqrt(r2);
-                let vj = mass_of(kind[j]) / rho[j];
+                let vj = push_volume(j);
                 s += (vi2 + vj * vj) * kernel_dwdr(d, prm.transport_h) / d * r;
             }
         }

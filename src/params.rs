@@ -24,6 +24,19 @@ pub fn transport_kernel(f: &crate::scene::Fluid) -> f64 {
     f.transport_kernel.unwrap_or(default)
 }
 
+/// The volumes of a scene's background push: its `fluid.transport_volume`,
+/// else the rest volumes `m/ρ0` in EDAC (without an EOS nothing else undoes
+/// a smooth compression, docs/schemes.md) and the summed `m/ρ` elsewhere.
+pub fn transport_volume(f: &crate::scene::Fluid) -> crate::scene::TransportVolume {
+    use crate::scene::{Scheme, TransportVolume};
+    let default = if f.scheme == Scheme::Edac {
+        TransportVolume::Rest
+    } else {
+        TransportVolume::Summed
+    };
+    f.transport_volume.unwrap_or(default)
+}
+
 /// Constants of the step (reduced units).
 #[derive(Debug, Clone, Copy)]
 pub struct Params {
@@ -64,6 +77,9 @@ pub struct Params {
     /// The background push's smoothing length `h_b` (stage `transport`):
     /// `fluid.transport_kernel` times `h`; `h` outside the transporting schemes.
     pub transport_h: f64,
+    /// The background push weighs its pairs by the rest volumes `m/ρ0`
+    /// (`fluid.transport_volume = "rest"`), not the summed `m/ρ`.
+    pub transport_rest_volume: bool,
     /// The EDAC scheme: the pressure evolved (stage `edac`), not the density's.
     pub edac: bool,
     /// EDAC's pressure diffusivity `ν_p = α h c / 8`; 0 outside the EDAC scheme.
@@ -115,6 +131,8 @@ impl Params {
                 0.0
             },
             transport_h: h * transport_kernel(&scene.file.fluid),
+            transport_rest_volume: transport_volume(&scene.file.fluid)
+                == crate::scene::TransportVolume::Rest,
             edac: scheme == crate::scene::Scheme::Edac,
             pressure_diffusion: if scheme == crate::scene::Scheme::Edac {
                 let alpha = scene.file.fluid.pressure_diffusion.unwrap_or(EDAC_ALPHA);

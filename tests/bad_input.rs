@@ -90,6 +90,16 @@ fn scheme_keys_go_with_their_scheme() {
             "must be in (0, 1]",
         );
     }
+    assert_names(
+        "fluid.transport_volume=\"rest\"",
+        "fluid.transport_volume",
+        "needs a transport velocity",
+    );
+    assert_all_name(
+        &[edac, "fluid.transport_volume=\"mean\""],
+        "fluid.transport_volume",
+        "unknown variant",
+    );
     assert_all_name(
         &[edac, "fluid.pressure_diffusion=-0.5"],
         "fluid.pressure_diffusion",

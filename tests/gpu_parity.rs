@@ -406,6 +406,12 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
         // Both forms of the push: Adami's kernel (h) and EDAC's narrower one.
         let hb = if plan.edac { 0.75 } else { 1.0 };
         assert_eq!(prm.transport_h, hb * prm.h, "{scheme}: the push's h_b");
+        // Both volumes of the push: Adami's summed m/ρ and EDAC's rest m/ρ0
+        // (the hostile input's densities are far from ρ0, so they differ).
+        assert_eq!(
+            prm.transport_rest_volume, plan.edac,
+            "{scheme}: the push's volumes"
+        );
         let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
         if !plan.edac {
             eos::eos(&s.rho, &s.kind, &prm, &mut s.p);

@@ -248,6 +248,7 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         sort_every: u("sort_every"),
         transport_pressure: f("transport_pressure"),
         transport_h: f("transport_h"),
+        transport_rest_volume: u("transport_rest_volume"),
         pressure_diffusion: f("pressure_diffusion"),
         edac: u("edac"),
     }

@@ -102,10 +102,10 @@ fn edac_keeps_the_taylor_green_vortex_that_the_paper_scheme_loses() {
     // Re = 100 at 50 × 50 to t = 1 (about 3 s here). The paper's scheme
     // breaks the vortex up by t ≈ 0.15 and misses the decay by 91 % at
     // t = 1 (docs/validation.md); EDAC with its transport velocity measured
-    // a decay error of 0.5 % and a largest velocity error of 1.9 % here
-    // (6.1 % with Adami's push kernel, 1.2 % at 100 × 100, docs/schemes.md).
-    // Bounds: the issue's 2 % on the decay, and twice the 100 × 100 field
-    // bound of 5 % at half its resolution.
+    // a decay error of 0.7 % and a largest velocity error of 1.5 % here
+    // (0.8 % at 100 × 100, docs/schemes.md). Bounds: the issue's 2 % on the
+    // decay, and twice the 100 × 100 field bound of 5 % at half its
+    // resolution.
     let o = run_case(
         "taylor-green",
         &["resolution.dx=0.02", "fluid.scheme=\"edac\""],
@@ -116,15 +116,21 @@ fn edac_keeps_the_taylor_green_vortex_that_the_paper_scheme_loses() {
     let (decay, field) = (m.decay_error.unwrap(), m.linf_error.unwrap());
     assert!(decay <= 0.02, "decay error {decay} at t = 1");
     assert!(field <= 0.10, "largest velocity error {field} at t = 1");
+    // Without an EOS nothing but the push's rest volumes undoes a slow
+    // compression (docs/schemes.md, "The push's volumes"): at t = 1 the
+    // root-mean-square density error measured 0.77 % here (2.44 % with the
+    // summed volumes m/ρ, which leave it). Bound: the issue's 1 %.
+    let rms = o.rows.last().unwrap().flow.rms_density_error;
+    assert!(rms <= 0.01, "root-mean-square density error {rms} at t = 1");
 }
 
 #[test]
 fn edac_channel_flows_no_worse_than_the_paper_scheme() {
     // The steady errors at 40 across (about 15 s here): the issue asks the
     // modern scheme to be no worse than the paper's. Measured: Poiseuille
-    // 0.519 % with EDAC's push kernel of 0.75 h, 0.574 % with the paper's
-    // scheme (0.824 % with Adami's push kernel h); Couette 0.195 % and
-    // 0.236 % (docs/schemes.md).
+    // 0.542 % with EDAC's push (kernel 0.75 h, rest volumes), 0.574 % with
+    // the paper's scheme (0.824 % with Adami's push kernel h); Couette
+    // 0.197 % and 0.236 % (docs/schemes.md).
     for flow in ["poiseuille", "couette"] {
         let paper = steady(flow, &[]);
         let edac = steady(flow, &["fluid.scheme=\"edac\""]);

@@ -40,6 +40,7 @@ struct Params {
     sort_every: u32,        // evaluations per sort of the grid (resolution.sort_every)
     transport_pressure: f32, // the transport velocity's p_b (0: the paper's scheme; stage `transport`)
     transport_h: f32,        // the background push's smoothing length h_b (fluid.transport_kernel × h)
+    transport_rest_volume: u32, // 1: the push weighs its pairs by m/ρ0, not m/ρ (fluid.transport_volume)
     pressure_diffusion: f32, // EDAC's ν_p = α h c / 8 (stage `edac`)
     edac: u32,               // 1: the EDAC scheme (evolved pressure, midpoint step)
 }

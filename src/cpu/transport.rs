@@ -9,7 +9,13 @@
 //! default, a narrower kernel after Zhang, Hu & Adams's (2017) generalised
 //! transport velocity (they take `h/2`), which weighs the nearest
 //! neighbours that a pairing particle crowds (`fluid.transport_kernel`,
-//! docs/schemes.md). The half step is the kick of Adami et
+//! docs/schemes.md). The volumes are the summed `m/ρ` in Adami et al.'s
+//! form and the rest volumes `m/ρ0` in the EDAC scheme by default
+//! (`fluid.transport_volume`): with `m/ρ` a smooth gradient of the
+//! particles' number density cancels out of the sum at first order, so
+//! without an EOS a slow compression stays; with `m/ρ0` the push is
+//! `-(2 p_b V0²/m) Σ_j ∇W_ij`, down that gradient, as Lind et al.'s (2012)
+//! Fickian shifting pushes. The half step is the kick of Adami et
 //! al.'s integrator. The stage gives `a^b`: in the paper's two-step scheme
 //! (`fluid.scheme = "transport-velocity"`) it is evaluated at r̃ and the
 //! corrector adds `δr_i = Δt δv̂_i` to the positions (eq. 2.18); in the EDAC
@@ -36,7 +42,13 @@ pub fn transport(
     out: &mut [DVec2],
 ) {
     let fluid = |k: u32| k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32;
-    let v2 = super::volumes_squared(rho, kind, prm);
+    let v2 = if prm.transport_rest_volume {
+        kind.iter()
+            .map(|&k| (prm.mass_of(k) / prm.rho0).powi(2))
+            .collect()
+    } else {
+        super::volumes_squared(rho, kind, prm)
+    };
     // -p_b/m of each kind, 0 for the kinds that do not move with the transport.
     let push = [0u32, 1, 2, 3].map(|k| {
         if fluid(k) {

@@ -48,6 +48,7 @@ pub struct GpuParams {
     pub sort_every: u32,
     pub transport_pressure: f32,
     pub transport_h: f32,
+    pub transport_rest_volume: u32,
     pub pressure_diffusion: f32,
     pub edac: u32,
 }

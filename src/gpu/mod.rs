@@ -1440,6 +1440,7 @@ fn gpu_params(
         shift_velocity: prm.shift_velocity as u32,
         transport_pressure: prm.transport_pressure as f32,
         transport_h: prm.transport_h as f32,
+        transport_rest_volume: prm.transport_rest_volume as u32,
         pressure_diffusion: prm.pressure_diffusion as f32,
         edac: prm.edac as u32,
         w_dx: prm.w_dx as f32,

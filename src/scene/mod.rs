@@ -186,9 +186,31 @@ pub struct Fluid {
     /// Adami, Hu & Adams 2013). In (0, 1]. Only with the schemes that have
     /// a transport velocity (docs/schemes.md).
     pub transport_kernel: Option<f64>,
+    /// The volumes that weigh the background push's pairs (unset: `rest`,
+    /// `m/ρ0`, in the EDAC scheme; `summed`, `m/ρ`, Adami, Hu & Adams's,
+    /// in the transport-velocity scheme). Only with the schemes that have a
+    /// transport velocity (docs/schemes.md, "The push's volumes").
+    pub transport_volume: Option<TransportVolume>,
     /// EDAC's pressure diffusion `α`, `ν_p = α h c / 8` (Ramachandran &
     /// Puri 2019 use 0.5). Only with `scheme = "edac"`.
     pub pressure_diffusion: Option<f64>,
+}
+
+/// The volumes `V` in the background push's pair weight `V_i² + V_j²`
+/// (`fluid.transport_volume`, stage `transport`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TransportVolume {
+    /// `m/ρ0`: the push is then `-(2 p_b V0²/m) Σ_j ∇W_ij`, down the
+    /// gradient of the particles' number density, smooth gradients too, as
+    /// in the Fickian shifting of Lind et al. (2012), whose concentration
+    /// sums fixed volumes.
+    Rest,
+    /// `m/ρ`, with `ρ` the summed density (Adami, Hu & Adams 2013): it evens
+    /// the particles out locally, but a smooth gradient of their number
+    /// density cancels out of the push at first order, so a slow
+    /// compression stays where nothing else (an EOS) undoes it.
+    Summed,
 }
 
 /// The SPH scheme (`fluid.scheme`).
@@ -949,6 +971,10 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
                 format!("{k} must be in (0, 1]"),
             ));
         }
+    }
+    if f.transport_volume.is_some() && !tvf {
+        let m = "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
+        return Err(bad("fluid.transport_volume", m.to_string()));
     }
     if let Some(a) = f.pressure_diffusion {
         if f.scheme != Scheme::Edac {
