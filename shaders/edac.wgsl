@@ -4,7 +4,9 @@
 //     + (1/m_i) Σ_j (V_i² + V_j²) η_ij (p_i - p_j) (r_ij·∇_i W_ij)/(r² + η²),
 // η_ij = 2 ν_p ρ_i ρ_j/(ρ_i + ρ_j), over every neighbour, into `edac_p.x`;
 // and the neighbourhood's mean pressure (Basa, Quinlan & Lastiwka 2009)
-// into `edac_p.y`. Walls get ṗ = 0 and their own pressure. Twin of
+// into `edac_p.y`. Walls get ṗ = 0 and their own pressure. Where
+// prm.pressure_diffusion_across is 0 the diffusion term skips pairs of
+// unlike kinds but for walls (fluid.pressure_diffusion_across). Twin of
 // cpu::edac::edac.
 #define_import_path rbc::stage::edac
 #import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
@@ -49,7 +51,10 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
                     div += mass_of(kind[j]) / rho[j] * dot(vel_i - vel[j], grad);
                     let vj = mass_of(kind[j]) / rho[j];
                     let eta = 2.0 * prm.pressure_diffusion * rho_i * rho[j] / (rho_i + rho[j]);
-                    lap += (vi2 + vj * vj) * eta * (prs[i] - prs[j]) * dw * d / (d * d + eta2);
+                    let like = kind[j] == kind[i] || kind[j] == KIND_WALL;
+                    if (prm.pressure_diffusion_across == 1u || like) {
+                        lap += (vi2 + vj * vj) * eta * (prs[i] - prs[j]) * dw * d / (d * d + eta2);
+                    }
                 }
             }
         }

@@ -100,6 +100,11 @@ fn scheme_keys_go_with_their_scheme() {
         "fluid.transport_volume",
         "unknown variant",
     );
+    assert_names(
+        "fluid.pressure_diffusion_across=false",
+        "fluid.pressure_diffusion_across",
+        "is EDAC's",
+    );
     assert_all_name(
         &[edac, "fluid.pressure_diffusion=-0.5"],
         "fluid.pressure_diffusion",

@@ -359,6 +359,46 @@ fn background_pressure_matches_its_cpu_twin() {
     assert!(e < 10.0 * TOL, "pressure with p_b: {e:e}");
 }
 
+/// EDAC's pressure diffusion kept within kinds (`fluid.pressure_diffusion_across
+/// = false`): ṗ on the GPU matches its CPU twin, and the hostile input's
+/// membrane, cytoplasm and plasma sit close enough that the choice changes
+/// it (a shader that ignored the flag would fail the first check).
+#[test]
+fn edac_diffusion_within_kinds_matches_its_cpu_twin() {
+    let (scene, mut s0, rings) = hostile_scene_with(&[
+        "fluid.scheme=\"edac\"",
+        "fluid.pressure_diffusion_across=false",
+    ]);
+    for (i, p) in s0.p.iter_mut().enumerate() {
+        *p = (0.4 * (0.9 * i as f64).sin() + 0.1) as f32 as f64;
+    }
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+    assert!(prm.edac && !prm.pressure_diffusion_across);
+    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
+    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    let n = s.len();
+    let rate_with = |prm: &Params| {
+        let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
+        edac::edac(
+            &nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, prm, &mut rate, &mut avg,
+        );
+        rate
+    };
+    let within = rate_with(&prm);
+    let across = rate_with(&Params {
+        pressure_diffusion_across: true,
+        ..prm
+    });
+    gpu.run_stages(&["sort", "density", "wall_pressure", "edac"]);
+    let (grate, _) = gpu.read_pressure_rates();
+    let grate: Vec<f64> = grate.iter().map(|&x| x as f64).collect();
+    let e = rel_err(&grate, &within);
+    assert!(e < 10.0 * TOL, "edac ṗ within kinds: {e:e}");
+    // The pairs across the membrane carry part of ṗ: well above the parity bound.
+    let d = rel_err(&across, &within);
+    assert!(d > 100.0 * TOL, "the flag changes ṗ by only {d:e}");
+}
+
 /// The hostile input for a scheme with a transport velocity: the pressure
 /// of both signs (EDAC carries it from step to step; the EOS recomputes it).
 fn transported_scene(scheme: &str) -> (Scene, State, Vec<Ring>) {

@@ -250,6 +250,7 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         transport_h: f("transport_h"),
         transport_rest_volume: u("transport_rest_volume"),
         pressure_diffusion: f("pressure_diffusion"),
+        pressure_diffusion_across: u("pressure_diffusion_across"),
         edac: u("edac"),
     }
 }

@@ -42,6 +42,7 @@ struct Params {
     transport_h: f32,        // the background push's smoothing length h_b (fluid.transport_kernel × h)
     transport_rest_volume: u32, // 1: the push weighs its pairs by m/ρ0, not m/ρ (fluid.transport_volume)
     pressure_diffusion: f32, // EDAC's ν_p = α h c / 8 (stage `edac`)
+    pressure_diffusion_across: u32, // 0: that diffusion only between like kinds and with walls
     edac: u32,               // 1: the EDAC scheme (evolved pressure, midpoint step)
 }
 

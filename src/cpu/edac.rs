@@ -9,7 +9,10 @@
 //! model gave them). The midpoint step (`predict`, `correct`) integrates
 //! `ṗ` as it does the accelerations; walls get `ṗ = 0`. The same pass takes
 //! each particle's neighbourhood mean pressure (Basa, Quinlan & Lastiwka
-//! 2009), which stage `pressure` takes out of its pair pressures.
+//! 2009), which stage `pressure` takes out of its pair pressures. With
+//! `fluid.pressure_diffusion_across = false` the diffusion term skips pairs
+//! of unlike kinds but for walls, so that it does not carry a cell's
+//! pressure excess across its membrane.
 
 use super::grid::Neighbors;
 use crate::params::Params;
@@ -50,8 +53,12 @@ pub fn edac(
             let grad = q.dwdr / q.dist * q.r;
             let flow = c2 * (vel[i] - vel[j]).dot(grad);
             let eta = 2.0 * prm.pressure_diffusion * rho[i] * rho[j] / (rho[i] + rho[j]);
-            let lap =
-                (v2[i] + v2[j]) * eta * (p[i] - p[j]) * q.dwdr * q.dist / (q.dist * q.dist + eta2);
+            let like = kind[i] == kind[j] || kind[i] == wall || kind[j] == wall;
+            let lap = if prm.pressure_diffusion_across || like {
+                (v2[i] + v2[j]) * eta * (p[i] - p[j]) * q.dwdr * q.dist / (q.dist * q.dist + eta2)
+            } else {
+                0.0
+            };
             let on_i = rho[i] / rho[j] * m(j) * flow + lap / m(i);
             let on_j = rho[j] / rho[i] * m(i) * flow - lap / m(j);
             (dvec3(on_i, p[j], 1.0), dvec3(on_j, p[i], 1.0))

@@ -50,6 +50,7 @@ pub struct GpuParams {
     pub transport_h: f32,
     pub transport_rest_volume: u32,
     pub pressure_diffusion: f32,
+    pub pressure_diffusion_across: u32,
     pub edac: u32,
 }
 

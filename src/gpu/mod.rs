@@ -1442,6 +1442,7 @@ fn gpu_params(
         transport_h: prm.transport_h as f32,
         transport_rest_volume: prm.transport_rest_volume as u32,
         pressure_diffusion: prm.pressure_diffusion as f32,
+        pressure_diffusion_across: prm.pressure_diffusion_across as u32,
         edac: prm.edac as u32,
         w_dx: prm.w_dx as f32,
         g_x: prm.g[0] as f32,

@@ -194,6 +194,13 @@ pub struct Fluid {
     /// EDAC's pressure diffusion `α`, `ν_p = α h c / 8` (Ramachandran &
     /// Puri 2019 use 0.5). Only with `scheme = "edac"`.
     pub pressure_diffusion: Option<f64>,
+    /// Whether EDAC's pressure diffusion acts between particles of unlike
+    /// kinds too (unset: true, Ramachandran & Puri's, over every
+    /// neighbour); false keeps it within plasma, within cytoplasm, within
+    /// the membrane and between fluid and walls, so that it does not carry
+    /// a cell's pressure excess across its membrane (docs/schemes.md).
+    /// Only with `scheme = "edac"`.
+    pub pressure_diffusion_across: Option<bool>,
 }
 
 /// The volumes `V` in the background push's pair weight `V_i² + V_j²`
@@ -975,6 +982,10 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
     if f.transport_volume.is_some() && !tvf {
         let m = "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
         return Err(bad("fluid.transport_volume", m.to_string()));
+    }
+    if f.pressure_diffusion_across.is_some() && f.scheme != Scheme::Edac {
+        let m = "is EDAC's; set fluid.scheme = \"edac\"";
+        return Err(bad("fluid.pressure_diffusion_across", m.to_string()));
     }
     if let Some(a) = f.pressure_diffusion {
         if f.scheme != Scheme::Edac {
