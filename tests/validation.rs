@@ -118,7 +118,7 @@ fn edac_keeps_the_taylor_green_vortex_that_the_paper_scheme_loses() {
     assert!(field <= 0.10, "largest velocity error {field} at t = 1");
     // Without an EOS nothing but the push's rest volumes undoes a slow
     // compression (docs/schemes.md, "The push's volumes"): at t = 1 the
-    // root-mean-square density error measured 0.77 % here (2.44 % with the
+    // root-mean-square density error measured 0.75 % here (2.45 % with the
     // summed volumes m/ρ, which leave it). Bound: the 1 %.
     let rms = o.rows.last().unwrap().flow.rms_density_error;
     assert!(rms <= 0.01, "root-mean-square density error {rms} at t = 1");

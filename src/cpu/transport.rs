@@ -42,13 +42,11 @@ pub fn transport(
     out: &mut [DVec2],
 ) {
     let fluid = |k: u32| k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32;
-    let v2 = if prm.transport_rest_volume {
-        kind.iter()
-            .map(|&k| (prm.mass_of(k) / prm.rho0).powi(2))
-            .collect()
-    } else {
-        super::volumes_squared(rho, kind, prm)
-    };
+    // V² of each particle: the rest volumes are one per kind, the summed
+    // ones one per particle.
+    let rest = [0u32, 1, 2, 3].map(|k| (prm.mass_of(k) / prm.rho0).powi(2));
+    let summed = (!prm.transport_rest_volume).then(|| super::volumes_squared(rho, kind, prm));
+    let v2 = |i: usize| summed.as_ref().map_or(rest[kind[i] as usize], |s| s[i]);
     // -p_b/m of each kind, 0 for the kinds that do not move with the transport.
     let push = [0u32, 1, 2, 3].map(|k| {
         if fluid(k) {
@@ -68,7 +66,7 @@ pub fn transport(
         |_, _| DVec2::ZERO,
         |i, j, q| {
             let dwdr = if own { kernel_dwdr(q.dist, hb) } else { q.dwdr };
-            let g = (v2[i] + v2[j]) * dwdr / q.dist * q.r;
+            let g = (v2(i) + v2(j)) * dwdr / q.dist * q.r;
             (push[kind[i] as usize] * g, -push[kind[j] as usize] * g)
         },
     );

@@ -956,21 +956,23 @@ fn check_fluid(f: &Fluid, bad: Bad) -> Result<()> {
 }
 
 /// `fluid.scheme` and the keys that go with it.
+/// What a key of the transport velocity's says without one.
+const NEEDS_TRANSPORT: &str =
+    "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
+/// What a key of EDAC's says in another scheme.
+const EDAC_ONLY: &str = "is EDAC's; set fluid.scheme = \"edac\"";
+
 fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
     let tvf = f.scheme.transports();
     if let Some(pb) = f.transport_pressure {
         if !tvf {
-            let m =
-                "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
-            return Err(bad("fluid.transport_pressure", m.to_string()));
+            return Err(bad("fluid.transport_pressure", NEEDS_TRANSPORT.to_string()));
         }
         finite_positive(pb).map_err(|m| bad("fluid.transport_pressure", m))?;
     }
     if let Some(k) = f.transport_kernel {
         if !tvf {
-            let m =
-                "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
-            return Err(bad("fluid.transport_kernel", m.to_string()));
+            return Err(bad("fluid.transport_kernel", NEEDS_TRANSPORT.to_string()));
         }
         if !(k.is_finite() && k > 0.0 && k <= 1.0) {
             return Err(bad(
@@ -980,17 +982,17 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
         }
     }
     if f.transport_volume.is_some() && !tvf {
-        let m = "needs a transport velocity; set fluid.scheme = \"transport-velocity\" or \"edac\"";
-        return Err(bad("fluid.transport_volume", m.to_string()));
+        return Err(bad("fluid.transport_volume", NEEDS_TRANSPORT.to_string()));
     }
     if f.pressure_diffusion_across.is_some() && f.scheme != Scheme::Edac {
-        let m = "is EDAC's; set fluid.scheme = \"edac\"";
-        return Err(bad("fluid.pressure_diffusion_across", m.to_string()));
+        return Err(bad(
+            "fluid.pressure_diffusion_across",
+            EDAC_ONLY.to_string(),
+        ));
     }
     if let Some(a) = f.pressure_diffusion {
         if f.scheme != Scheme::Edac {
-            let m = "is EDAC's; set fluid.scheme = \"edac\"";
-            return Err(bad("fluid.pressure_diffusion", m.to_string()));
+            return Err(bad("fluid.pressure_diffusion", EDAC_ONLY.to_string()));
         }
         if !(a.is_finite() && a >= 0.0) {
             return Err(bad("fluid.pressure_diffusion", format!("{a} must be >= 0")));
