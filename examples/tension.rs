@@ -17,6 +17,7 @@
 
 mod common;
 
+use rbc_sph::cpu::Scratch;
 use rbc_sph::cpu::{bending, density, eos, pressure, skalak, viscosity, wall};
 use rbc_sph::physics::{skalak_tension, ETA2_OVER_H2};
 use rbc_sph::state::Kind;
@@ -58,7 +59,15 @@ fn budget(x: &common::Sample) -> Vec<[f64; 19]> {
     let n = s.len();
     density::density(&nb, &s.pos, &s.kind, prm, &mut s.rho);
     eos::eos(&s.rho, &s.kind, prm, &mut s.p);
-    wall::wall_pressure(&nb, &s.pos, &s.kind, prm, &mut s.rho, &mut s.p);
+    wall::wall_pressure(
+        &nb,
+        &s.pos,
+        &s.kind,
+        prm,
+        &mut Scratch::default(),
+        &mut s.rho,
+        &mut s.p,
+    );
     let mut a_sk = vec![DVec2::ZERO; n];
     skalak::skalak(geo, rings, &slots, &s.pos, prm, &mut a_sk);
     let mut a_b = vec![DVec2::ZERO; n];

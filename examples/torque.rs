@@ -10,6 +10,7 @@
 
 mod common;
 
+use rbc_sph::cpu::Scratch;
 use rbc_sph::cpu::{bending, pressure, skalak, viscosity};
 use rbc_sph::params::Params;
 use rbc_sph::physics::ETA2_OVER_H2;
@@ -44,7 +45,17 @@ fn budget(
     let mut a_p = vec![DVec2::ZERO; n];
     let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
     pressure::pressure(
-        &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, None, &mut a_p,
+        &nb,
+        &s.pos,
+        &s.rho,
+        &s.p,
+        &s.kind,
+        &s.id,
+        &bonds,
+        prm,
+        None,
+        &mut Scratch::default(),
+        &mut a_p,
     );
     let p_mean = common::mean_pressure(&s);
     let mut out = Vec::new();

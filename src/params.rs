@@ -85,7 +85,7 @@ pub struct Params {
     /// EDAC's pressure diffusivity `ν_p = α h c / 8`; 0 outside the EDAC scheme.
     pub pressure_diffusion: f64,
     /// EDAC's pressure diffusion between particles of unlike kinds (walls
-    /// excepted) too (`fluid.pressure_diffusion_across`, true unless set).
+    /// excepted) too (`fluid.pressure_diffusion_across`, false unless set).
     pub pressure_diffusion_across: bool,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
     pub w_dx: f64,
@@ -137,7 +137,7 @@ impl Params {
             transport_rest_volume: transport_volume(&scene.file.fluid)
                 == crate::scene::TransportVolume::Rest,
             edac: scheme == crate::scene::Scheme::Edac,
-            pressure_diffusion_across: scene.file.fluid.pressure_diffusion_across.unwrap_or(true),
+            pressure_diffusion_across: scene.file.fluid.pressure_diffusion_across.unwrap_or(false),
             pressure_diffusion: if scheme == crate::scene::Scheme::Edac {
                 let alpha = scene.file.fluid.pressure_diffusion.unwrap_or(EDAC_ALPHA);
                 alpha * h * scene.sound_speed / 8.0

@@ -7,6 +7,7 @@
 
 use rbc_sph::backend::Backend;
 use rbc_sph::cpu::grid::Neighbors;
+use rbc_sph::cpu::Scratch;
 use rbc_sph::cpu::{
     bending, body_force, density, edac, eos, grid, integrate, pressure, shift, skalak, transport,
     viscosity, wall,
@@ -262,7 +263,15 @@ fn every_stage_matches_its_cpu_twin() {
     let mut p = vec![0.0; pos.len()];
     eos::eos(&rho, &kind, &prm, &mut p);
     let mut rho_w = rho.clone();
-    wall::wall_pressure(&nb, &pos, &kind, &prm, &mut rho_w, &mut p);
+    wall::wall_pressure(
+        &nb,
+        &pos,
+        &kind,
+        &prm,
+        &mut Scratch::default(),
+        &mut rho_w,
+        &mut p,
+    );
     gpu.run_stages(&["eos", "wall_pressure"]);
     let (_, _, grho2, gp) = gpu.read_fields();
     let e = rel_err(&gp.iter().map(|&x| x as f64).collect::<Vec<_>>(), &p);
@@ -280,6 +289,7 @@ fn every_stage_matches_its_cpu_twin() {
         &rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion),
         &prm,
         None,
+        &mut Scratch::default(),
         &mut accp,
     );
     gpu.run_stages(&["pressure"]);
@@ -328,7 +338,15 @@ fn background_pressure_matches_its_cpu_twin() {
     assert!(prm.background_pressure == -20.0);
     let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
     eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
-    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    wall::wall_pressure(
+        &nb,
+        &s.pos,
+        &s.kind,
+        &prm,
+        &mut Scratch::default(),
+        &mut s.rho,
+        &mut s.p,
+    );
     assert!(
         s.p.iter().any(|&p| p < 0.0),
         "p_b = -20 must leave negative pressures for the artificial stress"
@@ -344,6 +362,7 @@ fn background_pressure_matches_its_cpu_twin() {
         &rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion),
         &prm,
         None,
+        &mut Scratch::default(),
         &mut acc,
     );
     gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "pressure"]);
@@ -359,41 +378,60 @@ fn background_pressure_matches_its_cpu_twin() {
     assert!(e < 10.0 * TOL, "pressure with p_b: {e:e}");
 }
 
-/// EDAC's pressure diffusion kept within kinds (`fluid.pressure_diffusion_across
-/// = false`): ṗ on the GPU matches its CPU twin, and the hostile input's
-/// membrane, cytoplasm and plasma sit close enough that the choice changes
-/// it (a shader that ignored the flag would fail the first check).
+/// EDAC's pressure diffusion over every neighbour, unlike kinds too
+/// (`fluid.pressure_diffusion_across = true`; within kinds is the default,
+/// which `transport_edac_and_their_pressure_match_their_cpu_twins` checks):
+/// ṗ on the GPU matches its CPU twin, and the hostile input's membrane,
+/// cytoplasm and plasma sit close enough that the choice changes it (a
+/// shader that ignored the flag would fail the first check).
 #[test]
-fn edac_diffusion_within_kinds_matches_its_cpu_twin() {
+fn edac_diffusion_across_kinds_matches_its_cpu_twin() {
     let (scene, mut s0, rings) = hostile_scene_with(&[
         "fluid.scheme=\"edac\"",
-        "fluid.pressure_diffusion_across=false",
+        "fluid.pressure_diffusion_across=true",
     ]);
     for (i, p) in s0.p.iter_mut().enumerate() {
         *p = (0.4 * (0.9 * i as f64).sin() + 0.1) as f32 as f64;
     }
     let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
-    assert!(prm.edac && !prm.pressure_diffusion_across);
+    assert!(prm.edac && prm.pressure_diffusion_across);
     let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
-    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    wall::wall_pressure(
+        &nb,
+        &s.pos,
+        &s.kind,
+        &prm,
+        &mut Scratch::default(),
+        &mut s.rho,
+        &mut s.p,
+    );
     let n = s.len();
     let rate_with = |prm: &Params| {
         let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
         edac::edac(
-            &nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, prm, &mut rate, &mut avg,
+            &nb,
+            &s.pos,
+            &s.vel,
+            &s.rho,
+            &s.p,
+            &s.kind,
+            prm,
+            &mut Scratch::default(),
+            &mut rate,
+            &mut avg,
         );
         rate
     };
-    let within = rate_with(&prm);
-    let across = rate_with(&Params {
-        pressure_diffusion_across: true,
+    let across = rate_with(&prm);
+    let within = rate_with(&Params {
+        pressure_diffusion_across: false,
         ..prm
     });
     gpu.run_stages(&["sort", "density", "wall_pressure", "edac"]);
     let (grate, _) = gpu.read_pressure_rates();
     let grate: Vec<f64> = grate.iter().map(|&x| x as f64).collect();
-    let e = rel_err(&grate, &within);
-    assert!(e < 10.0 * TOL, "edac ṗ within kinds: {e:e}");
+    let e = rel_err(&grate, &across);
+    assert!(e < 10.0 * TOL, "edac ṗ across kinds: {e:e}");
     // The pairs across the membrane carry part of ṗ: well above the parity bound.
     let d = rel_err(&across, &within);
     assert!(d > 100.0 * TOL, "the flag changes ṗ by only {d:e}");
@@ -456,16 +494,41 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
         if !plan.edac {
             eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
         }
-        wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+        wall::wall_pressure(
+            &nb,
+            &s.pos,
+            &s.kind,
+            &prm,
+            &mut Scratch::default(),
+            &mut s.rho,
+            &mut s.p,
+        );
         let n = s.len();
         let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
         if plan.edac {
             edac::edac(
-                &nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg,
+                &nb,
+                &s.pos,
+                &s.vel,
+                &s.rho,
+                &s.p,
+                &s.kind,
+                &prm,
+                &mut Scratch::default(),
+                &mut rate,
+                &mut avg,
             );
         }
         let mut ab = vec![DVec2::ZERO; n];
-        transport::transport(&nb, &s.pos, &s.rho, &s.kind, &prm, &mut ab);
+        transport::transport(
+            &nb,
+            &s.pos,
+            &s.rho,
+            &s.kind,
+            &prm,
+            &mut Scratch::default(),
+            &mut ab,
+        );
         let t = pressure::Transported {
             vel: &s.vel,
             background: &ab,
@@ -484,6 +547,7 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
             &bonds,
             &prm,
             Some(t),
+            &mut Scratch::default(),
             &mut acc,
         );
         gpu.run_stages(&stages);
@@ -526,14 +590,39 @@ fn midpoint_step_matches_its_cpu_twin() {
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     let dt = plan.dt;
     let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
-    wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+    wall::wall_pressure(
+        &nb,
+        &s.pos,
+        &s.kind,
+        &prm,
+        &mut Scratch::default(),
+        &mut s.rho,
+        &mut s.p,
+    );
     let n = s.len();
     let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
     edac::edac(
-        &nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &prm, &mut rate, &mut avg,
+        &nb,
+        &s.pos,
+        &s.vel,
+        &s.rho,
+        &s.p,
+        &s.kind,
+        &prm,
+        &mut Scratch::default(),
+        &mut rate,
+        &mut avg,
     );
     let mut ab = vec![DVec2::ZERO; n];
-    transport::transport(&nb, &s.pos, &s.rho, &s.kind, &prm, &mut ab);
+    transport::transport(
+        &nb,
+        &s.pos,
+        &s.rho,
+        &s.kind,
+        &prm,
+        &mut Scratch::default(),
+        &mut ab,
+    );
     let mut ghost = vec![DVec2::ZERO; n];
     wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
     let mut acc = vec![DVec2::ZERO; n];
@@ -555,6 +644,7 @@ fn midpoint_step_matches_its_cpu_twin() {
         &bonds,
         &prm,
         Some(t),
+        &mut Scratch::default(),
         &mut acc,
     );
     // One evaluation in the Plan's order (`transport` takes `ghost` over
@@ -625,7 +715,15 @@ fn cpu_shift(
 ) -> (State, Vec<DVec2>, Vec<DVec2>) {
     let (mut s, nb) = sorted_with_density(geo, prm, s0);
     eos::eos(&s.rho, &s.kind, prm, &mut s.p);
-    wall::wall_pressure(&nb, &s.pos, &s.kind, prm, &mut s.rho, &mut s.p);
+    wall::wall_pressure(
+        &nb,
+        &s.pos,
+        &s.kind,
+        prm,
+        &mut Scratch::default(),
+        &mut s.rho,
+        &mut s.p,
+    );
     let mut d = vec![DVec2::ZERO; s.len()];
     let mut a = vec![DVec2::ZERO; s.len()];
     shift::shift(

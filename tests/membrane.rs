@@ -2,6 +2,7 @@
 //! bending group exerts zero net force and torque, a displaced node is
 //! pushed back, and the seeded ring has the Evans-Fung geometry.
 
+use rbc_sph::cpu::Scratch;
 use rbc_sph::cpu::{bending::bending, skalak::skalak};
 use rbc_sph::params::Params;
 use rbc_sph::scene::seed::{perimeter_area, rest_ring, ring_nodes};
@@ -306,6 +307,7 @@ fn bonded_neighbours_exert_no_pressure_and_so_do_not_prestretch_the_ring() {
             &bonds_of(std::slice::from_ref(&ring), k),
             &prm,
             None,
+            &mut Scratch::default(),
             &mut acc,
         );
         let f: Vec<f64> = (0..pos.len())
@@ -382,7 +384,17 @@ fn in_fluid_the_bonded_pairs_balance_a_uniform_pressure_that_their_exclusion_lea
         let mut acc = vec![DVec2::ZERO; n];
         let bonds = bonds_of(&rings, k);
         pressure(
-            &nb, &s.pos, &rho, &p, &s.kind, &s.id, &bonds, &prm, None, &mut acc,
+            &nb,
+            &s.pos,
+            &rho,
+            &p,
+            &s.kind,
+            &s.id,
+            &bonds,
+            &prm,
+            None,
+            &mut Scratch::default(),
+            &mut acc,
         );
         let virial: f64 = poly
             .iter()

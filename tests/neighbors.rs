@@ -6,6 +6,7 @@
 //! of threads.
 
 use rbc_sph::cpu::grid::{self, Grid, Neighbors};
+use rbc_sph::cpu::Scratch;
 use rbc_sph::cpu::{density, eos, pressure, viscosity, wall};
 use rbc_sph::params::Params;
 use rbc_sph::physics::{kernel_dwdr, kernel_w, ETA2_OVER_H2};
@@ -76,7 +77,15 @@ fn stages(s: &Sample) -> Sums {
     let mut p = vec![0.0; n];
     eos::eos(&rho, &s.kind, &s.prm, &mut p);
     let rho_fluid = rho.clone();
-    wall::wall_pressure(&s.nb, &s.pos, &s.kind, &s.prm, &mut rho, &mut p);
+    wall::wall_pressure(
+        &s.nb,
+        &s.pos,
+        &s.kind,
+        &s.prm,
+        &mut Scratch::default(),
+        &mut rho,
+        &mut p,
+    );
     // Both signs of pressure, so the artificial stress's R enters too.
     for (k, v) in p.iter_mut().enumerate() {
         *v += if k % 3 == 0 { -0.5 } else { 0.2 };
@@ -92,6 +101,7 @@ fn stages(s: &Sample) -> Sums {
         &[],
         &s.prm,
         None,
+        &mut Scratch::default(),
         &mut acc,
     );
     (rho_fluid, visc, rho, p, acc)

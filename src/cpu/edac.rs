@@ -9,12 +9,14 @@
 //! model gave them). The midpoint step (`predict`, `correct`) integrates
 //! `ṗ` as it does the accelerations; walls get `ṗ = 0`. The same pass takes
 //! each particle's neighbourhood mean pressure (Basa, Quinlan & Lastiwka
-//! 2009), which stage `pressure` takes out of its pair pressures. With
-//! `fluid.pressure_diffusion_across = false` the diffusion term skips pairs
-//! of unlike kinds but for walls, so that it does not carry a cell's
-//! pressure excess across its membrane.
+//! 2009), which stage `pressure` takes out of its pair pressures. By
+//! default (`fluid.pressure_diffusion_across = false`) the diffusion term
+//! skips pairs of unlike kinds but for walls, so that it does not carry a
+//! cell's pressure excess across its membrane, which the membrane's tension
+//! holds; `true` diffuses over every neighbour, as Ramachandran & Puri do.
 
 use super::grid::Neighbors;
+use super::Scratch;
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
 use crate::state::{DVec2, Kind};
@@ -24,7 +26,8 @@ use rayon::prelude::*;
 /// `ṗ` into `p_rate` and the neighbourhood mean pressure into `p_avg`
 /// (walls: 0 and their own pressure). Each pair once
 /// ([`Neighbors::sweep`]): `v_ji·∇_j W_ji = v_ij·∇_i W_ij`, and the
-/// diffusion's pair term changes sign with `p_i - p_j`.
+/// diffusion's pair term changes sign with `p_i - p_j`. `scratch`: memory
+/// for each particle's `V²` and sums.
 #[allow(clippy::too_many_arguments)]
 pub fn edac(
     nb: &Neighbors,
@@ -34,6 +37,7 @@ pub fn edac(
     p: &[f64],
     kind: &[u32],
     prm: &Params,
+    scratch: &mut Scratch,
     p_rate: &mut [f64],
     p_avg: &mut [f64],
 ) {
@@ -42,12 +46,14 @@ pub fn edac(
     let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
     let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
     let m = |i: usize| mass[kind[i] as usize];
-    let v2 = super::volumes_squared(rho, kind, prm);
+    super::volumes_squared(&mut scratch.v2, rho, kind, prm);
+    let (v2, sums) = (&scratch.v2, &mut scratch.sums);
     // Per particle: (ṗ, Σ p_j, count) over its neighbours and itself.
-    let mut sums = vec![DVec3::ZERO; rho.len()];
+    sums.clear();
+    sums.resize(rho.len(), DVec3::ZERO);
     nb.sweep(
         pos,
-        &mut sums,
+        sums,
         |i, _| dvec3(0.0, p[i], 1.0),
         |i, j, q| {
             let grad = q.dwdr / q.dist * q.r;

@@ -155,33 +155,91 @@ pub fn wrap_all(geo: &Geometry, pos: &mut [DVec2]) {
 /// Stage `sort`: keys of all particles and the stable order by key.
 /// Returns `(sorted keys, order)` where `order[s]` is the old index of sorted slot `s`.
 pub fn sort(grid: &Grid, pos: &[DVec2]) -> (Vec<u32>, Vec<u32>) {
-    let keys: Vec<u32> = pos.iter().map(|&p| grid.key(p)).collect();
-    // Stable counting sort: the order a stable LSD radix sort produces.
-    let mut count = vec![0u32; grid.cells() + 1];
-    for &k in &keys {
-        count[k as usize + 1] += 1;
+    let mut sorter = Sorter::default();
+    sorter.sort(grid, pos);
+    (sorter.keys, sorter.order)
+}
+
+/// Stage `sort` and its memory, kept from sort to sort so that a step
+/// sorts without allocating.
+#[derive(Debug, Clone, Default)]
+pub struct Sorter {
+    /// The sorted keys: each slot's cell.
+    pub keys: Vec<u32>,
+    /// `order[s]`: the old index of sorted slot `s`.
+    pub order: Vec<u32>,
+    unsorted: Vec<u32>,
+    count: Vec<u32>,
+    vec2s: Vec<DVec2>,
+    floats: Vec<f64>,
+    ints: Vec<u32>,
+}
+
+impl Sorter {
+    /// The keys of the particles at `pos` and their stable order by key.
+    pub fn sort(&mut self, grid: &Grid, pos: &[DVec2]) {
+        let n = pos.len();
+        self.unsorted.clear();
+        self.unsorted.extend(pos.iter().map(|&p| grid.key(p)));
+        // Stable counting sort: the order a stable LSD radix sort produces.
+        self.count.clear();
+        self.count.resize(grid.cells() + 1, 0);
+        for &k in &self.unsorted {
+            self.count[k as usize + 1] += 1;
+        }
+        for k in 0..grid.cells() {
+            self.count[k + 1] += self.count[k];
+        }
+        self.order.resize(n, 0);
+        self.keys.resize(n, 0);
+        for (i, &k) in self.unsorted.iter().enumerate() {
+            let s = self.count[k as usize] as usize;
+            self.count[k as usize] += 1;
+            self.order[s] = i as u32;
+            self.keys[s] = k;
+        }
     }
-    for k in 0..grid.cells() {
-        count[k + 1] += count[k];
+
+    /// Gather every per-particle array of a state into the sorted order.
+    pub fn gather_state(&mut self, s: &mut State) {
+        self.gather_vec2s(&mut s.pos);
+        self.gather_vec2s(&mut s.vel);
+        self.gather_floats(&mut s.rho);
+        self.gather_floats(&mut s.p);
+        gather_into(&self.order, &mut s.kind, &mut self.ints);
+        gather_into(&self.order, &mut s.id, &mut self.ints);
     }
-    let mut order = vec![0u32; keys.len()];
-    let mut sorted = vec![0u32; keys.len()];
-    for (i, &k) in keys.iter().enumerate() {
-        let s = count[k as usize] as usize;
-        count[k as usize] += 1;
-        order[s] = i as u32;
-        sorted[s] = k;
+
+    /// Gather a vector array into the sorted order.
+    pub fn gather_vec2s(&mut self, v: &mut Vec<DVec2>) {
+        gather_into(&self.order, v, &mut self.vec2s);
     }
-    (sorted, order)
+
+    /// Gather a scalar array into the sorted order.
+    pub fn gather_floats(&mut self, v: &mut Vec<f64>) {
+        gather_into(&self.order, v, &mut self.floats);
+    }
+}
+
+/// `v` gathered into `order`, through `tmp` (which takes `v`'s old memory).
+fn gather_into<T: Copy>(order: &[u32], v: &mut Vec<T>, tmp: &mut Vec<T>) {
+    tmp.clear();
+    tmp.extend(order.iter().map(|&i| v[i as usize]));
+    std::mem::swap(v, tmp);
 }
 
 /// Stage `cell_ranges`: where each cell's run of sorted keys starts and ends
-/// (empty cells get `start = end = 0`).
+/// (an empty cell's run is empty, at the slot where the next cell's starts).
 pub fn cell_ranges(grid: &Grid, sorted_keys: &[u32]) -> CellRanges {
-    let mut r = CellRanges {
-        start: vec![0; grid.cells()],
-        end: vec![0; grid.cells()],
-    };
+    let mut r = CellRanges::default();
+    fill_cell_ranges(grid, sorted_keys, &mut r);
+    r
+}
+
+/// [`cell_ranges`] into `r`, reusing its memory.
+pub fn fill_cell_ranges(grid: &Grid, sorted_keys: &[u32], r: &mut CellRanges) {
+    r.start.resize(grid.cells(), 0);
+    r.end.resize(grid.cells(), 0);
     // An empty cell's range is empty where the next cell's starts, so that
     // the cells of a row together are one range.
     let mut s = 0;
@@ -192,7 +250,6 @@ pub fn cell_ranges(grid: &Grid, sorted_keys: &[u32]) -> CellRanges {
         }
         r.end[k] = s as u32;
     }
-    r
 }
 
 /// Gather an array into sorted order.
@@ -202,12 +259,11 @@ pub fn gather<T: Copy>(order: &[u32], v: &[T]) -> Vec<T> {
 
 /// Gather every per-particle array of a state into sorted order.
 pub fn gather_state(order: &[u32], s: &mut State) {
-    s.pos = gather(order, &s.pos);
-    s.vel = gather(order, &s.vel);
-    s.rho = gather(order, &s.rho);
-    s.p = gather(order, &s.p);
-    s.kind = gather(order, &s.kind);
-    s.id = gather(order, &s.id);
+    let mut sorter = Sorter {
+        order: order.to_vec(),
+        ..Sorter::default()
+    };
+    sorter.gather_state(s);
 }
 
 /// Stages `sort` and `cell_ranges` on a whole state, outside a backend's
@@ -272,6 +328,9 @@ pub struct Neighbors {
     /// Where each row of cells (at the sort) starts in sorted order, and one
     /// past the last slot: the slabs of [`Neighbors::sweep`].
     rows: Vec<usize>,
+    /// The rows with a particle whose later neighbour lies beyond the next
+    /// row (across a periodic seam in `y`), in order.
+    late_rows: Vec<usize>,
 }
 
 /// Slots a candidate's packed index can hold (the shift code takes the top 4 bits).
@@ -532,6 +591,27 @@ impl Neighbors {
                 &mut |j, _, _, code| cand.push(j as u32 | code << 28),
             );
         });
+        self.find_late_rows();
+    }
+
+    /// [`Neighbors::late_rows`] from the candidates.
+    fn find_late_rows(&mut self) {
+        let slabs = self.slabs();
+        self.late_rows.clear();
+        for row in 0..slabs {
+            let hi = self.rows[(row + 2).min(slabs)];
+            let late = (self.rows[row]..self.rows[row + 1]).any(|i| {
+                let blk = &self.blocks[i / BLOCK];
+                let a = blk.start[i % BLOCK] as usize;
+                let later = &blk.cand[a..a + blk.later[i % BLOCK] as usize];
+                later
+                    .iter()
+                    .any(|&c| (c & (CANDIDATE_SLOTS as u32 - 1)) as usize >= hi)
+            });
+            if late {
+                self.late_rows.push(row);
+            }
+        }
     }
 
     /// Candidates kept (pairs within the reach at the last rebuild).
@@ -606,53 +686,79 @@ impl Neighbors {
         self_part: impl Fn(usize, &Pair) -> T + Sync,
         f: impl Fn(usize, usize, &Pair) -> (T, T) + Sync,
     ) {
-        use rayon::prelude::*;
-        let rows = &self.rows;
-        let slabs = rows.len().saturating_sub(1);
-        let mut late: Vec<Vec<(usize, T)>> = (0..slabs).map(|_| Vec::new()).collect();
+        let slabs = self.slabs();
         for parity in 0..2 {
-            // Windows of two rows, `parity` the first: disjoint in `out`.
-            let mut windows = Vec::new();
-            let mut rest = &mut out[rows[parity.min(slabs)]..];
-            let mut at = rows[parity.min(slabs)];
-            let mut row = parity;
-            while row < slabs {
-                let end = rows[(row + 2).min(slabs)];
-                let (w, tail) = rest.split_at_mut(end - at);
-                windows.push((row, at, w));
-                rest = tail;
-                at = end;
-                row += 2;
-            }
-            let mut lates: Vec<&mut Vec<(usize, T)>> =
-                late.iter_mut().skip(parity).step_by(2).collect();
-            windows
-                .par_iter_mut()
-                .zip(lates.par_iter_mut())
-                .for_each(|((row, lo, win), late)| {
-                    let (lo, hi) = (*lo, *lo + win.len());
-                    for i in rows[*row]..rows[*row + 1] {
-                        let mut sum = T::default();
-                        self.visit(i, true, pos, |q| {
-                            let j = q.j as usize;
-                            if j == i {
-                                win[i - lo] += self_part(i, q);
-                                return;
-                            }
-                            let (pi, pj) = f(i, j, q);
-                            sum += pi;
-                            if j < hi {
-                                win[j - lo] += pj;
-                            } else {
-                                late.push((j, pj));
-                            }
-                        });
-                        win[i - lo] += sum;
+            // The windows of two rows from row `parity` on, every other row:
+            // disjoint in `out`, and together its tail from that row.
+            let first = parity.min(slabs);
+            let at = self.rows[first];
+            let count = (slabs - first).div_ceil(2);
+            self.sweep_windows(first, count, &mut out[at..], pos, &self_part, &f);
+        }
+        // The pairs whose later neighbour lies beyond its window, their part
+        // on `j` made again (`f` is a function of its arguments alone), in
+        // slot order, as a list of them kept during the sweep would add them.
+        for &row in &self.late_rows {
+            let hi = self.rows[(row + 2).min(slabs)];
+            for i in self.rows[row]..self.rows[row + 1] {
+                self.visit(i, true, pos, |q| {
+                    let j = q.j as usize;
+                    if j >= hi {
+                        out[j] += f(i, j, q).1;
                     }
                 });
+            }
         }
-        for (j, part) in late.into_iter().flatten() {
-            out[j] += part;
+    }
+
+    /// Rows of cells at the sort ([`Neighbors::sweep`]'s slabs).
+    fn slabs(&self) -> usize {
+        self.rows.len().saturating_sub(1)
+    }
+
+    /// `count` windows of [`Neighbors::sweep`] from row `first` on, every
+    /// other row, halved recursively on rayon's threads (no list of them is
+    /// made); `win` is `out` from the first window's first slot on.
+    fn sweep_windows<T: Sum>(
+        &self,
+        first: usize,
+        count: usize,
+        win: &mut [T],
+        pos: &[DVec2],
+        self_part: &(impl Fn(usize, &Pair) -> T + Sync),
+        f: &(impl Fn(usize, usize, &Pair) -> (T, T) + Sync),
+    ) {
+        if count == 0 {
+            return;
+        }
+        if count > 1 {
+            let mid = first + 2 * (count / 2);
+            let (a, b) = win.split_at_mut(self.rows[mid] - self.rows[first]);
+            rayon::join(
+                || self.sweep_windows(first, count / 2, a, pos, self_part, f),
+                || self.sweep_windows(mid, count - count / 2, b, pos, self_part, f),
+            );
+            return;
+        }
+        // One window: the particles of row `first`, their later neighbours in
+        // it or the next row (the rest are added after the sweep).
+        let lo = self.rows[first];
+        let hi = self.rows[(first + 2).min(self.slabs())];
+        for i in lo..self.rows[first + 1] {
+            let mut sum = T::default();
+            self.visit(i, true, pos, |q| {
+                let j = q.j as usize;
+                if j == i {
+                    win[i - lo] += self_part(i, q);
+                    return;
+                }
+                let (pi, pj) = f(i, j, q);
+                sum += pi;
+                if j < hi {
+                    win[j - lo] += pj;
+                }
+            });
+            win[i - lo] += sum;
         }
     }
 }

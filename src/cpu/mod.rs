@@ -58,13 +58,15 @@ pub struct CpuBackend {
     p_rate: Vec<f64>,
     p_avg: Vec<f64>,
     p0: Vec<f64>,
+    /// The stages' per-particle temporaries.
+    scratch: Scratch,
     seconds: Vec<f64>,
     /// Wall seconds building the neighbour table (the CPU's grid walk).
     nb_seconds: f64,
     /// Per membrane id, the ids of its ring neighbours whose pressure pair is excluded.
     bonds: Vec<[u32; 4]>,
-    /// Each slot's cell at the last sort (the sorted keys).
-    keys: Vec<u32>,
+    /// Stage `sort`'s memory; its keys: each slot's cell at the last sort.
+    sorter: grid::Sorter,
     /// Evaluations per sort in this `advance`: the Plan's, or 1 when it is
     /// done again after the grid outran its skin.
     sort_every: u32,
@@ -108,10 +110,11 @@ impl CpuBackend {
             p_rate: vec![0.0; edac_n],
             p_avg: vec![0.0; edac_n],
             p0: vec![0.0; edac_n],
+            scratch: Scratch::default(),
             seconds: vec![0.0; Stage::ALL.len()],
             nb_seconds: 0.0,
             bonds: bonds_of(&rings_for_bonds, prm.bond_exclusion),
-            keys: Vec::new(),
+            sorter: grid::Sorter::default(),
             sort_every: 1,
             steps_left: 0,
             redone: 0,
@@ -163,7 +166,7 @@ impl CpuBackend {
         self.nb.rebuild_at_cells(
             &self.grid,
             &self.ranges,
-            &self.keys,
+            &self.sorter.keys,
             &self.s.pos,
             Some(&self.s.kind),
             self.prm.h,
@@ -185,19 +188,19 @@ impl CpuBackend {
     fn sort(&mut self, carry_old: bool) {
         self.timed(Stage::Sort, |b| {
             grid::wrap_all(&b.geo, &mut b.s.pos);
-            let (keys, order) = grid::sort(&b.grid, &b.s.pos);
-            grid::gather_state(&order, &mut b.s);
+            let sorter = &mut b.sorter;
+            sorter.sort(&b.grid, &b.s.pos);
+            sorter.gather_state(&mut b.s);
             if carry_old {
-                b.pos0 = grid::gather(&order, &b.pos0);
-                b.vel0 = grid::gather(&order, &b.vel0);
+                sorter.gather_vec2s(&mut b.pos0);
+                sorter.gather_vec2s(&mut b.vel0);
                 if b.plan.edac {
-                    b.p0 = grid::gather(&order, &b.p0);
+                    sorter.gather_floats(&mut b.p0);
                 }
             }
             for (slot, &id) in b.s.id.iter().enumerate() {
                 b.slots[id as usize] = slot as u32;
             }
-            b.keys = keys;
         });
         if self.sort_every > 1 {
             self.pos_sorted.clone_from(&self.s.pos);
@@ -234,7 +237,7 @@ impl CpuBackend {
             Stage::CellRanges => {
                 if *sorting {
                     self.timed(Stage::CellRanges, |b| {
-                        b.ranges = grid::cell_ranges(&b.grid, &b.keys);
+                        grid::fill_cell_ranges(&b.grid, &b.sorter.keys, &mut b.ranges);
                     });
                     self.rebuild_pairs();
                 }
@@ -280,15 +283,29 @@ impl CpuBackend {
                 let s = &b.s;
                 let (rate, avg) = (&mut b.p_rate, &mut b.p_avg);
                 edac::edac(
-                    &b.nb, &s.pos, &s.vel, &s.rho, &s.p, &s.kind, &b.prm, rate, avg,
+                    &b.nb,
+                    &s.pos,
+                    &s.vel,
+                    &s.rho,
+                    &s.p,
+                    &s.kind,
+                    &b.prm,
+                    &mut b.scratch,
+                    rate,
+                    avg,
                 );
             }),
             Stage::WallPressure => self.timed(stage, |b| {
-                wall::wall_pressure(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho, &mut b.s.p)
+                let s = &mut b.s;
+                let scratch = &mut b.scratch;
+                wall::wall_pressure(
+                    &b.nb, &s.pos, &s.kind, &b.prm, scratch, &mut s.rho, &mut s.p,
+                )
             }),
             Stage::Transport => self.timed(stage, |b| {
                 let s = &b.s;
-                transport::transport(&b.nb, &s.pos, &s.rho, &s.kind, &b.prm, &mut b.shift)
+                let (scratch, out) = (&mut b.scratch, &mut b.shift);
+                transport::transport(&b.nb, &s.pos, &s.rho, &s.kind, &b.prm, scratch, out)
             }),
             Stage::Pressure => self.timed(stage, |b| {
                 let s = &b.s;
@@ -308,6 +325,7 @@ impl CpuBackend {
                     &b.bonds,
                     &b.prm,
                     transported,
+                    &mut b.scratch,
                     &mut b.acc,
                 )
             }),
@@ -393,14 +411,27 @@ impl CpuBackend {
     }
 }
 
+/// The per-particle temporaries of the stages that need them (`pressure`,
+/// `wall_pressure`, `edac`, `transport`), their memory kept from call to
+/// call so that a step allocates nothing; each stage sets what it reads.
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    /// Two numbers a particle (`pressure`'s `p/ρ²` and `R`; `wall_pressure`'s `p` and `ρ`).
+    pub pairs: Vec<[f64; 2]>,
+    /// `V² = (m/ρ)²` a particle ([`volumes_squared`]).
+    pub v2: Vec<f64>,
+    /// Three sums a particle (`edac`'s `ṗ`, `Σ p_j` and count).
+    pub sums: Vec<glam::DVec3>,
+}
+
 /// Each particle's `V² = (m/ρ)²` (the transport-velocity and EDAC pair
-/// weights `V_i² + V_j²`).
-pub fn volumes_squared(rho: &[f64], kind: &[u32], prm: &Params) -> Vec<f64> {
+/// weights `V_i² + V_j²`) into `v2`.
+pub fn volumes_squared(v2: &mut Vec<f64>, rho: &[f64], kind: &[u32], prm: &Params) {
     use rayon::prelude::*;
-    (0..rho.len())
-        .into_par_iter()
-        .map(|j| (prm.mass_of(kind[j]) / rho[j]).powi(2))
-        .collect()
+    v2.resize(rho.len(), 0.0);
+    v2.par_iter_mut()
+        .enumerate()
+        .for_each(|(j, v)| *v = (prm.mass_of(kind[j]) / rho[j]).powi(2));
 }
 
 /// Per membrane id, the ids of the ring neighbours (`k` each side, 0-2) that

@@ -14,6 +14,7 @@
 //! pressure then exerts nothing however disordered the particles.
 
 use super::grid::{third_law, Neighbors};
+use super::Scratch;
 use crate::params::Params;
 use crate::state::DVec2;
 use crate::state::Kind;
@@ -76,7 +77,8 @@ pub struct Transported<'a> {
 /// pair once ([`Neighbors::sweep`]): the pair term is symmetric and
 /// `∇_j W_ji = -∇_i W_ij`, so `j`'s part is `i`'s with `m_i` for `m_j` and
 /// the sign turned. Bonded exclusion (`fluid.bond_exclusion`) is symmetric
-/// too: ring neighbours are each other's.
+/// too: ring neighbours are each other's. `scratch`: memory for each
+/// particle's `p/ρ²` and `R` (or `V²`).
 #[allow(clippy::too_many_arguments)]
 pub fn pressure(
     nb: &Neighbors,
@@ -88,6 +90,7 @@ pub fn pressure(
     bonds: &[[u32; 4]],
     prm: &Params,
     transported: Option<Transported>,
+    scratch: &mut Scratch,
     acc: &mut [DVec2],
 ) {
     let (mem, wall) = (Kind::Membrane as u32, Kind::Wall as u32);
@@ -104,14 +107,17 @@ pub fn pressure(
     }
     if let Some(t) = transported {
         let skip = |i: usize, j: usize| (kind[i] == wall && kind[j] == wall) || bonded(i, j);
-        return transport_form(nb, pos, rho, p, kind, prm, t, skip, acc);
+        super::volumes_squared(&mut scratch.v2, rho, kind, prm);
+        return transport_form(nb, pos, rho, p, kind, prm, t, &scratch.v2, skip, acc);
     }
     // Each particle's `p/ρ²` and `R`, once per particle instead of once per pair.
-    let (pr, ar): (Vec<f64>, Vec<f64>) = p
-        .par_iter()
-        .zip(rho)
-        .map(|(&pj, &rhoj)| (pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)))
-        .unzip();
+    scratch.pairs.resize(p.len(), [0.0; 2]);
+    scratch
+        .pairs
+        .par_iter_mut()
+        .zip(p.par_iter().zip(rho))
+        .for_each(|(t, (&pj, &rhoj))| *t = [pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)]);
+    let terms = &scratch.pairs;
     nb.sweep(
         pos,
         acc,
@@ -121,7 +127,8 @@ pub fn pressure(
             if (wall_i && wall_j) || bonded(i, j) {
                 return (DVec2::ZERO, DVec2::ZERO);
             }
-            let term = pair_term(pr[i], ar[i], pr[j], ar[j], q.w, prm);
+            let ([pi, ri], [pj, rj]) = (terms[i], terms[j]);
+            let term = pair_term(pi, ri, pj, rj, q.w, prm);
             let g = term * q.dwdr / q.dist;
             let a = -(g * q.r);
             let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
@@ -130,8 +137,9 @@ pub fn pressure(
     );
 }
 
-/// The transport-velocity form (module docs), each pair once; `skip(i, j)`:
-/// the pairs that exert nothing (wall-wall, bonded ring neighbours).
+/// The transport-velocity form (module docs), each pair once, with each
+/// particle's `V²`; `skip(i, j)`: the pairs that exert nothing (wall-wall,
+/// bonded ring neighbours).
 #[allow(clippy::too_many_arguments)]
 fn transport_form(
     nb: &Neighbors,
@@ -141,12 +149,12 @@ fn transport_form(
     kind: &[u32],
     prm: &Params,
     t: Transported,
+    v2: &[f64],
     skip: impl Fn(usize, usize) -> bool + Sync,
     acc: &mut [DVec2],
 ) {
     let wall = Kind::Wall as u32;
     let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
-    let v2 = super::volumes_squared(rho, kind, prm);
     let half = 0.5 * t.dt;
     nb.sweep(
         pos,

@@ -26,6 +26,7 @@
 //! velocity (`a^b = 0`).
 
 use super::grid::Neighbors;
+use super::Scratch;
 use crate::params::Params;
 use crate::physics::kernel_dwdr;
 use crate::state::{DVec2, Kind};
@@ -33,20 +34,25 @@ use crate::state::{DVec2, Kind};
 /// The background acceleration `a^b_i` of every fluid particle (zero for
 /// membrane nodes and walls). Each pair once ([`Neighbors::sweep`]): the
 /// pair's `(V_i² + V_j²) ∇_i W_ij` is `-(V_j² + V_i²) ∇_j W_ji`.
+/// `scratch`: memory for the summed volumes.
 pub fn transport(
     nb: &Neighbors,
     pos: &[DVec2],
     rho: &[f64],
     kind: &[u32],
     prm: &Params,
+    scratch: &mut Scratch,
     out: &mut [DVec2],
 ) {
     let fluid = |k: u32| k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32;
     // V² of each particle: the rest volumes are one per kind, the summed
     // ones one per particle.
     let rest = [0u32, 1, 2, 3].map(|k| (prm.mass_of(k) / prm.rho0).powi(2));
-    let summed = (!prm.transport_rest_volume).then(|| super::volumes_squared(rho, kind, prm));
-    let v2 = |i: usize| summed.as_ref().map_or(rest[kind[i] as usize], |s| s[i]);
+    if !prm.transport_rest_volume {
+        super::volumes_squared(&mut scratch.v2, rho, kind, prm);
+    }
+    let summed = (!prm.transport_rest_volume).then_some(&scratch.v2);
+    let v2 = |i: usize| summed.map_or(rest[kind[i] as usize], |s| s[i]);
     // -p_b/m of each kind, 0 for the kinds that do not move with the transport.
     let push = [0u32, 1, 2, 3].map(|k| {
         if fluid(k) {

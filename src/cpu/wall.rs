@@ -5,6 +5,7 @@
 //! with the density the EOS gives for that pressure.
 
 use super::grid::Neighbors;
+use super::Scratch;
 use crate::params::Params;
 use crate::physics::eos_density;
 use crate::state::Kind;
@@ -47,22 +48,27 @@ pub fn wall_velocity(
 
 /// Wall pressure and density from the fluid, in place (walls only). In the
 /// EDAC scheme, where the pressure is not the density's, a wall particle
-/// keeps `ρ0` (its volume `dx²` on the wall's lattice).
+/// keeps `ρ0` (its volume `dx²` on the wall's lattice). `scratch`: memory
+/// for the new values, which are made from the old ones.
 pub fn wall_pressure(
     nb: &Neighbors,
     pos: &[DVec2],
     kind: &[u32],
     prm: &Params,
+    scratch: &mut Scratch,
     rho: &mut [f64],
     p: &mut [f64],
 ) {
-    let rho_in: &[f64] = rho;
-    let p_in: &[f64] = p;
-    let out: Vec<Option<(f64, f64)>> = (0..kind.len())
-        .into_par_iter()
-        .map(|i| {
+    let (rho_in, p_in): (&[f64], &[f64]) = (rho, p);
+    scratch.pairs.resize(kind.len(), [0.0; 2]);
+    scratch
+        .pairs
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(i, out)| {
             if kind[i] != Kind::Wall as u32 {
-                return None;
+                *out = [p_in[i], rho_in[i]];
+                return;
             }
             let (mut sw, mut sp, mut srr) = (0.0, 0.0, [0.0, 0.0]);
             nb.for_each(i, pos, |q| {
@@ -75,23 +81,20 @@ pub fn wall_pressure(
                     srr[1] += rho_in[j] * q.r[1] * w;
                 }
             });
-            if sw > 0.0 {
+            *out = if sw > 0.0 {
                 let pw = (sp + prm.g[0] * srr[0] + prm.g[1] * srr[1]) / sw;
                 let rw = if prm.edac {
                     prm.rho0
                 } else {
                     eos_density(pw, prm.rho0, prm.c, prm.background_pressure)
                 };
-                Some((pw, rw))
+                [pw, rw]
             } else {
-                Some((prm.background_pressure, prm.rho0))
-            }
-        })
-        .collect();
-    for (i, o) in out.into_iter().enumerate() {
-        if let Some((pw, rw)) = o {
-            p[i] = pw;
-            rho[i] = rw;
-        }
+                [prm.background_pressure, prm.rho0]
+            };
+        });
+    for (i, &[pw, rw]) in scratch.pairs.iter().enumerate() {
+        p[i] = pw;
+        rho[i] = rw;
     }
 }

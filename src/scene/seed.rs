@@ -2,6 +2,7 @@
 //! the initial velocity field (docs/physics.md §2, §4, §5).
 
 use super::{CellSpec, Flow, Scene, Shape};
+use crate::cpu::Scratch;
 use crate::error::Result;
 use crate::physics::{evans_fung_point, three_point_curvature};
 use crate::state::{dvec2, DVec2};
@@ -507,10 +508,28 @@ fn relax(
         density::density(&nb, &s.pos, &s.kind, &prm, &mut s.rho);
         eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
         if walls {
-            wall::wall_pressure(&nb, &s.pos, &s.kind, &prm, &mut s.rho, &mut s.p);
+            wall::wall_pressure(
+                &nb,
+                &s.pos,
+                &s.kind,
+                &prm,
+                &mut Scratch::default(),
+                &mut s.rho,
+                &mut s.p,
+            );
         }
         pressure::pressure(
-            &nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, &prm, None, &mut acc,
+            &nb,
+            &s.pos,
+            &s.rho,
+            &s.p,
+            &s.kind,
+            &s.id,
+            &bonds,
+            &prm,
+            None,
+            &mut Scratch::default(),
+            &mut acc,
         );
         for ((q, a), &k) in s.pos.iter_mut().zip(&acc).zip(&s.kind) {
             if k == Kind::Plasma as u32 || k == Kind::Cytoplasm as u32 {
