@@ -195,10 +195,10 @@ pub struct Fluid {
     /// Puri 2019 use 0.5). Only with `scheme = "edac"`.
     pub pressure_diffusion: Option<f64>,
     /// Whether EDAC's pressure diffusion acts between particles of unlike
-    /// kinds too (unset: true, Ramachandran & Puri's, over every
-    /// neighbour); false keeps it within plasma, within cytoplasm, within
-    /// the membrane and between fluid and walls, so that it does not carry
-    /// a cell's pressure excess across its membrane (docs/schemes.md).
+    /// kinds too (true: Ramachandran & Puri's, over every neighbour);
+    /// false (unset) keeps it within plasma, within cytoplasm, within the
+    /// membrane and between fluid and walls, so that it does not carry a
+    /// cell's pressure excess across its membrane (docs/schemes.md).
     /// Only with `scheme = "edac"`.
     pub pressure_diffusion_across: Option<bool>,
 }

@@ -499,6 +499,7 @@ fn relax(
     };
     let mut nb = grid::Neighbors::default();
     let mut acc = vec![DVec2::ZERO; n];
+    let mut scratch = Scratch::default();
     for _ in 0..steps {
         // Sorted from id order each time, so that each cell's particles are
         // summed in id order (the order the seeding gives them).
@@ -513,7 +514,7 @@ fn relax(
                 &s.pos,
                 &s.kind,
                 &prm,
-                &mut Scratch::default(),
+                &mut scratch,
                 &mut s.rho,
                 &mut s.p,
             );
@@ -528,7 +529,7 @@ fn relax(
             &bonds,
             &prm,
             None,
-            &mut Scratch::default(),
+            &mut scratch,
             &mut acc,
         );
         for ((q, a), &k) in s.pos.iter_mut().zip(&acc).zip(&s.kind) {
