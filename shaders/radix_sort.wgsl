@@ -1,6 +1,8 @@
 // radix_sort.wgsl: stage `sort`, the middle: a stable LSD radix sort of
-// (key, index) pairs, 4 bits per pass, with no subgroup operations so it
-// runs on every backend (llvmpipe included). The first pass's digit counts
+// (key, index) pairs, 4 bits per pass. Composed with the shader def
+// SUBGROUPS where the device has subgroup operations, its workgroup scans
+// take them; without, it has none, so it runs on every backend (llvmpipe
+// through GL included). The two give the same integers. The first pass's digit counts
 // per block of 1,024 keys come from `sort_keys` (sort_keys.wgsl), which adds
 // each key as it writes it; then per pass `sort_scan` turns the digit-major
 // counts into global offsets (and clears the other count buffer), and
@@ -52,6 +54,54 @@ var<workgroup> counts: array<u32, 2048>;
 var<workgroup> block_keys: array<u32, 1024>;
 var<workgroup> sums: array<u32, 256>;
 
+#ifdef SUBGROUPS
+// Each invocation's subgroup, which every entry point sets first.
+var<private> lane: u32;
+var<private> lanes: u32;
+var<private> subgroup: u32;
+
+fn set_subgroup(sg_lane: u32, sg_size: u32, sg_id: u32) {
+    lane = sg_lane;
+    lanes = sg_size;
+    subgroup = sg_id;
+}
+
+// Each subgroup's total (subgroups of 4 lanes and more: 64 in a workgroup
+// of 256 at most).
+var<workgroup> run_total: array<u32, 64>;
+
+// sums[0..width) made inclusive prefix sums in place, width the
+// workgroup's size (a multiple of the subgroups' size, so they are full):
+// each subgroup scans the `lanes` sums from subgroup × lanes in its lanes'
+// order, the first subgroup (or one invocation, where there are more
+// subgroups than lanes) scans their totals, and every one adds its
+// subgroup's offset. Integers: the same sums as the portable scan's.
+fn scan_sums(t: u32, width: u32) {
+    let i = subgroup * lanes + lane;
+    let inc = subgroupInclusiveAdd(sums[i]);
+    let n = width / lanes;
+    if (lane == lanes - 1u) { run_total[subgroup] = inc; }
+    workgroupBarrier();
+    if (n <= lanes) {
+        if (subgroup == 0u) {
+            var v = 0u;
+            if (lane < n) { v = run_total[lane]; }
+            let before = subgroupExclusiveAdd(v);
+            if (lane < n) { run_total[lane] = before; }
+        }
+    } else if (t == 0u) {
+        var acc = 0u;
+        for (var q = 0u; q < n; q++) {
+            let x = run_total[q];
+            run_total[q] = acc;
+            acc += x;
+        }
+    }
+    workgroupBarrier();
+    sums[i] = inc + run_total[subgroup];
+    workgroupBarrier();
+}
+#else
 // sums[0..width) made inclusive prefix sums in place, width a multiple of
 // 16: 16 invocations each scan a run of width / 16, one scans the runs'
 // totals, and every one adds its run's offset. Three barriers (a
@@ -82,6 +132,7 @@ fn scan_sums(t: u32, width: u32) {
     if (t < width) { sums[t] += run_total[t / g]; }
     workgroupBarrier();
 }
+#endif
 
 // counts[0, per width) made exclusive prefix sums plus `carry`, each of the
 // `width` invocations taking the run counts[per t, per t + per); returns
@@ -132,7 +183,17 @@ fn scan_tile(t: u32, base: u32, len: u32, carry: u32) -> u32 {
 // One workgroup: exclusive scan of the 16 × num_blocks counts, in place,
 // tile after tile (a sort of one tile: up to 128 blocks, 131,072 keys).
 @compute @workgroup_size(256)
-fn sort_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
+fn sort_scan(
+    @builtin(local_invocation_id) lid: vec3<u32>,
+#ifdef SUBGROUPS
+    @builtin(subgroup_invocation_id) sg_lane: u32,
+    @builtin(subgroup_size) sg_size: u32,
+    @builtin(subgroup_id) sg_id: u32,
+#endif
+) {
+#ifdef SUBGROUPS
+    set_subgroup(sg_lane, sg_size, sg_id);
+#endif
     let len = RADIX * sp.num_blocks;
     var carry = 0u;
     for (var base = 0u; base < len; base += TILE) {
@@ -143,7 +204,18 @@ fn sort_scan(@builtin(local_invocation_id) lid: vec3<u32>) {
 // Larger sorts, one workgroup a tile in two dispatches: each tile's total,
 // then each tile's scan from the totals of the tiles before it.
 @compute @workgroup_size(256)
-fn sort_reduce(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+fn sort_reduce(
+    @builtin(local_invocation_id) lid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+#ifdef SUBGROUPS
+    @builtin(subgroup_invocation_id) sg_lane: u32,
+    @builtin(subgroup_size) sg_size: u32,
+    @builtin(subgroup_id) sg_id: u32,
+#endif
+) {
+#ifdef SUBGROUPS
+    set_subgroup(sg_lane, sg_size, sg_id);
+#endif
     let t = lid.x;
     let len = RADIX * sp.num_blocks;
     var s = 0u;
@@ -158,7 +230,18 @@ fn sort_reduce(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_
 }
 
 @compute @workgroup_size(256)
-fn sort_scan_tiles(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+fn sort_scan_tiles(
+    @builtin(local_invocation_id) lid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+#ifdef SUBGROUPS
+    @builtin(subgroup_invocation_id) sg_lane: u32,
+    @builtin(subgroup_size) sg_size: u32,
+    @builtin(subgroup_id) sg_id: u32,
+#endif
+) {
+#ifdef SUBGROUPS
+    set_subgroup(sg_lane, sg_size, sg_id);
+#endif
     let t = lid.x;
     // The totals of the tiles before this one (integers: exact in any order).
     var s = 0u;
@@ -172,7 +255,18 @@ fn sort_scan_tiles(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgr
 }
 
 @compute @workgroup_size(128)
-fn sort_scatter(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+fn sort_scatter(
+    @builtin(local_invocation_id) lid: vec3<u32>,
+    @builtin(workgroup_id) wid: vec3<u32>,
+#ifdef SUBGROUPS
+    @builtin(subgroup_invocation_id) sg_lane: u32,
+    @builtin(subgroup_size) sg_size: u32,
+    @builtin(subgroup_id) sg_id: u32,
+#endif
+) {
+#ifdef SUBGROUPS
+    set_subgroup(sg_lane, sg_size, sg_id);
+#endif
     let t = lid.x;
     let base = wid.x * BLOCK;
     // The block's keys into workgroup memory, coalesced.

@@ -1369,9 +1369,21 @@ fn backend_within(file: &str, text: &str, set: &[&str], storage: u32) -> GpuBack
 /// workgroup each, where the others take one workgroup). The
 /// seeding order is not the cells' order (lattice rows cross many cells), so
 /// the sort moves most particles. The sorted keys and the order (which, for
-/// equal keys, must keep input order) equal exactly.
+/// equal keys, must keep input order) equal exactly, with the device's
+/// subgroup operations where it has them and with the portable scans.
 #[test]
 fn radix_sort_matches_the_cpu_at_every_pass_count() {
+    let mut paths = Vec::new();
+    for subgroups in [true, false] {
+        let ctx = GpuContext::with_options(None, subgroups).expect("a GPU adapter");
+        assert!(subgroups || !ctx.subgroups, "subgroups taken where refused");
+        paths.push(ctx.subgroups);
+        radix_sort_matches_the_cpu_on(subgroups);
+    }
+    eprintln!("radix sort checked with subgroups: {paths:?}");
+}
+
+fn radix_sort_matches_the_cpu_on(subgroups: bool) {
     let poiseuille = |ov: &[&str]| {
         let mut ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
         ov.push(SORT_EACH_EVALUATION.into());
@@ -1391,7 +1403,11 @@ fn radix_sort_matches_the_cpu_at_every_pass_count() {
     ];
     for (scene, passes) in scenes {
         let (s0, rings) = seed::seed(&scene);
-        let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+        let geo = seed::geometry(&scene);
+        let prm = Params::new(&scene);
+        let plan = Plan::new(&scene, &rings, &s0, &geo);
+        let ctx = GpuContext::with_options(None, subgroups).expect("a GPU adapter");
+        let gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
         let g = grid::Grid::new(&geo, 2.0 * prm.h);
         assert_eq!(
             rbc_sph::gpu::sort_passes(g.cells() as u32),
@@ -1414,11 +1430,15 @@ fn radix_sort_matches_the_cpu_at_every_pass_count() {
             .count();
         assert!(2 * moved > order.len(), "{moved} of {} moved", order.len());
         gpu.run_stages(&["sort"]);
-        assert_eq!(gpu.read_u32("keys"), keys, "sorted keys, {passes} passes");
+        assert_eq!(
+            gpu.read_u32("keys"),
+            keys,
+            "sorted keys, {passes} passes, subgroups {subgroups}"
+        );
         assert_eq!(
             gpu.read_u32("order"),
             order,
-            "sorted order, {passes} passes"
+            "sorted order, {passes} passes, subgroups {subgroups}"
         );
     }
 }

@@ -59,7 +59,24 @@ fn every_stage_shader_validates_and_names_its_entry_point() {
             );
         }
     }
-    let m = module(layout::RADIX_SORT, "radix_sort");
+    // The subgroup variant is valid with the capability; it has the same
+    // entry points and constants.
+    let sg = layout::radix_sort(true).unwrap();
+    let sg = naga::front::wgsl::parse_str(&sg).unwrap();
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::SUBGROUP,
+    )
+    .validate(&sg)
+    .unwrap_or_else(|e| panic!("radix_sort with subgroups: {e:?}"));
+    let m = module(&layout::radix_sort(false).unwrap(), "radix_sort");
+    assert_eq!(
+        sg.entry_points.iter().map(|e| &e.name).collect::<Vec<_>>(),
+        m.entry_points.iter().map(|e| &e.name).collect::<Vec<_>>(),
+        "radix_sort's entry points with and without subgroups"
+    );
+    assert_eq!(u32_constant(&sg, "BLOCK"), u32_constant(&m, "BLOCK"));
+    assert_eq!(u32_constant(&sg, "TILE"), u32_constant(&m, "TILE"));
     for e in [
         "sort_scan",
         "sort_scatter",
@@ -156,7 +173,7 @@ fn shared_structs_match_rust() {
 #[test]
 fn uniform_structs_land_where_the_shaders_read_them() {
     let common = module(&compose::library_alone(), "library");
-    let sort = module(layout::RADIX_SORT, "radix_sort");
+    let sort = module(&layout::radix_sort(false).unwrap(), "radix_sort");
     // Distinct values, each exact in f32 and in u32.
     let mut gp: serde_json::Value = serde_json::to_value(GpuParams::default()).unwrap();
     for (k, (_, v)) in gp.as_object_mut().unwrap().iter_mut().enumerate() {

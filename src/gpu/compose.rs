@@ -12,7 +12,8 @@
 
 use crate::error::{Error, Result};
 use naga_oil::compose::{
-    ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType,
+    ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
+    ShaderType,
 };
 use std::collections::HashMap;
 use std::sync::{LazyLock, Mutex};
@@ -50,7 +51,9 @@ static COMPOSER: LazyLock<Mutex<std::result::Result<Composer, String>>> =
 static COMPOSED: LazyLock<Mutex<HashMap<String, String>>> = LazyLock::new(Default::default);
 
 fn composer() -> std::result::Result<Composer, String> {
-    let mut c = Composer::default();
+    // Capabilities beyond WebGPU's base (subgroups) are the device's to
+    // refuse; the composer accepts every one.
+    let mut c = Composer::default().with_capabilities(naga::valid::Capabilities::all());
     let mut files: Vec<(&str, &str)> = Vec::new();
     for (_, file, src) in super::layout::STAGES {
         if !files.iter().any(|f| f.0 == file) {
@@ -78,7 +81,14 @@ fn composer() -> std::result::Result<Composer, String> {
 /// The WGSL of the shader whose top-level source is `top` (a stage file, or
 /// an entry point that imports its parts), `path` naming it in errors.
 pub fn compose(top: &str, path: &str) -> Result<String> {
-    if let Some(done) = COMPOSED.lock().expect("cache").get(top) {
+    compose_with(top, path, &[])
+}
+
+/// As [`compose`], with the shader defs `defs` set (`#ifdef NAME` in the
+/// sources).
+pub fn compose_with(top: &str, path: &str, defs: &[&str]) -> Result<String> {
+    let key = format!("{defs:?}\n{top}");
+    if let Some(done) = COMPOSED.lock().expect("cache").get(&key) {
         return Ok(done.clone());
     }
     let bad = |e: String| Error::Backend(format!("composing {path}: {e}"));
@@ -89,6 +99,10 @@ pub fn compose(top: &str, path: &str) -> Result<String> {
             source: top,
             file_path: path,
             shader_type: ShaderType::Wgsl,
+            shader_defs: defs
+                .iter()
+                .map(|d| (d.to_string(), ShaderDefValue::Bool(true)))
+                .collect(),
             ..Default::default()
         });
         made.map_err(|e| bad(e.emit_to_string(c)))?
@@ -102,10 +116,7 @@ pub fn compose(top: &str, path: &str) -> Result<String> {
     let wgsl =
         naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
             .map_err(|e| bad(e.to_string()))?;
-    COMPOSED
-        .lock()
-        .expect("cache")
-        .insert(top.to_string(), wgsl.clone());
+    COMPOSED.lock().expect("cache").insert(key, wgsl.clone());
     Ok(wgsl)
 }
 

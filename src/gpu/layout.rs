@@ -109,8 +109,16 @@ pub struct SortParams {
     pub count_next: u32,
 }
 
-/// The radix sort (its own bindings, no header).
-pub const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
+/// The radix sort's file (its own bindings, no header).
+const RADIX_SORT: &str = include_str!("../../shaders/radix_sort.wgsl");
+
+/// The radix sort's WGSL: with `subgroups`, its workgroup scans take the
+/// device's subgroup operations (shader def `SUBGROUPS`); without, it has
+/// none. Both give the same integers.
+pub fn radix_sort(subgroups: bool) -> Result<String> {
+    let defs: &[&str] = if subgroups { &["SUBGROUPS"] } else { &[] };
+    compose::compose_with(RADIX_SORT, "shaders/radix_sort.wgsl", defs)
+}
 
 /// Stage shaders: `(name, file stem, source)`, the entry point named after
 /// the stage. One file per stage of the Plan; a stage split into parts

@@ -68,14 +68,29 @@ pub struct GpuContext {
     pub timestamps: bool,
     /// Storage buffers a pipeline may bind on this device.
     pub max_storage: u32,
+    /// Whether the device was opened with subgroup operations, which the
+    /// radix sort's scans then take.
+    pub subgroups: bool,
 }
 
 impl GpuContext {
     /// Take the best hardware adapter, else the software one (Vulkan
     /// preferred), opened with at most `RBC_SPH_GPU_STORAGE_BUFFERS` storage
     /// buffers per stage where that is set (as `WGPU_BACKEND` picks the
-    /// backend): `=8` runs as a WebGPU-class device would.
+    /// backend): `=8` runs as a WebGPU-class device would. Subgroup
+    /// operations are taken where the adapter has them, unless
+    /// `RBC_SPH_GPU_SUBGROUPS=0`.
     pub fn new() -> Result<GpuContext> {
+        const SG: &str = "RBC_SPH_GPU_SUBGROUPS";
+        let subgroups = match std::env::var(SG).as_deref().map(str::trim) {
+            Err(_) | Ok("1") => true,
+            Ok("0") => false,
+            Ok(v) => {
+                return Err(Error::Backend(format!(
+                    "{SG}={v}: expected 0 (no subgroup operations) or 1"
+                )))
+            }
+        };
         const VAR: &str = "RBC_SPH_GPU_STORAGE_BUFFERS";
         let limit = match std::env::var(VAR) {
             Ok(v) => match v.trim().parse::<u32>() {
@@ -88,7 +103,7 @@ impl GpuContext {
             },
             Err(_) => None,
         };
-        GpuContext::with_storage_limit(limit)
+        GpuContext::with_options(limit, subgroups)
     }
 
     /// As [`GpuContext::new`], with the device opened for at most `limit`
@@ -97,6 +112,13 @@ impl GpuContext {
     /// as their parts, and a stage above the limit is an error when the
     /// backend is made.
     pub fn with_storage_limit(limit: Option<u32>) -> Result<GpuContext> {
+        GpuContext::with_options(limit, true)
+    }
+
+    /// As [`GpuContext::with_storage_limit`]; `subgroups`: take subgroup
+    /// operations where the adapter has them (subgroups of 4 to 128 lanes),
+    /// else the portable scans everywhere.
+    pub fn with_options(limit: Option<u32>, subgroups: bool) -> Result<GpuContext> {
         // Mesa's Vulkan drivers probe for a Wayland display and complain on
         // stderr when XDG_RUNTIME_DIR is unset (headless machines, CI).
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
@@ -159,11 +181,17 @@ impl GpuContext {
         };
         // Timestamp queries time each stage's pass on the device (cost per effect).
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let features = if timestamps {
-            wgpu::Features::TIMESTAMP_QUERY
-        } else {
-            wgpu::Features::empty()
-        };
+        let mut features = wgpu::Features::empty();
+        if timestamps {
+            features |= wgpu::Features::TIMESTAMP_QUERY;
+        }
+        let subgroups = subgroups
+            && adapter.features().contains(wgpu::Features::SUBGROUP)
+            && info.subgroup_min_size >= 4
+            && info.subgroup_max_size <= 128;
+        if subgroups {
+            features |= wgpu::Features::SUBGROUP;
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("rbc.device"),
             required_features: features,
@@ -181,6 +209,7 @@ impl GpuContext {
                 .to_string(),
             software: info.device_type == wgpu::DeviceType::Cpu,
             timestamps,
+            subgroups,
         })
     }
 }
@@ -404,7 +433,7 @@ impl GpuBackend {
         let bufs = Buffers::new(&ctx.device, state, &plan, &mem, (&gp, n_cells, num_blocks));
         let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, (&mem, n_cells))?;
         let (sort_pipelines, sort_bgs) =
-            sort_pipelines(&ctx.device, &bufs, n, n_cells, num_blocks)?;
+            sort_pipelines(&ctx.device, ctx.subgroups, &bufs, n, n_cells, num_blocks)?;
         let timer = ctx.timestamps.then(|| Timer::new(&ctx));
         let mut backend = GpuBackend {
             clock: None,
@@ -1072,7 +1101,12 @@ impl Backend for GpuBackend {
         "gpu"
     }
     fn adapter(&self) -> String {
-        self.ctx.adapter.clone()
+        let sg = if self.ctx.subgroups {
+            ", subgroups"
+        } else {
+            ""
+        };
+        format!("{}{sg}", self.ctx.adapter)
     }
     fn plan(&self) -> &Plan {
         &self.plan
@@ -1299,6 +1333,7 @@ fn stage_pipelines(
 /// pass (shift, direction).
 fn sort_pipelines(
     dev: &wgpu::Device,
+    subgroups: bool,
     bufs: &Buffers,
     n: u32,
     n_cells: u32,
@@ -1307,8 +1342,8 @@ fn sort_pipelines(
     // Radix sort: its own layout, one bind group per pass (shift, direction).
     // One layout for the sort's entry points: the bindings any of them uses,
     // with the access its shader declares.
-    let sort_entries =
-        reflect::layout_entries(&reflect::union_of(layout::RADIX_SORT, &SORT_ENTRIES)?);
+    let source = layout::radix_sort(subgroups)?;
+    let sort_entries = reflect::layout_entries(&reflect::union_of(&source, &SORT_ENTRIES)?);
     let sbgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("rbc.sort"),
         entries: &sort_entries,
@@ -1320,7 +1355,7 @@ fn sort_pipelines(
     });
     let smod = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("radix_sort"),
-        source: wgpu::ShaderSource::Wgsl(layout::RADIX_SORT.into()),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
     });
     let sp = |entry: &str| {
         dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
