@@ -55,15 +55,22 @@ var<workgroup> block_keys: array<u32, 1024>;
 var<workgroup> sums: array<u32, 256>;
 
 #ifdef SUBGROUPS
-// Each invocation's subgroup, which every entry point sets first.
+// An invocation's place in its subgroup, which every entry point takes and
+// sets first.
+struct Subgroup {
+    @builtin(subgroup_invocation_id) lane: u32,
+    @builtin(subgroup_size) size: u32,
+    @builtin(subgroup_id) id: u32,
+}
+
 var<private> lane: u32;
 var<private> lanes: u32;
 var<private> subgroup: u32;
 
-fn set_subgroup(sg_lane: u32, sg_size: u32, sg_id: u32) {
-    lane = sg_lane;
-    lanes = sg_size;
-    subgroup = sg_id;
+fn set_subgroup(sg: Subgroup) {
+    lane = sg.lane;
+    lanes = sg.size;
+    subgroup = sg.id;
 }
 
 // Each subgroup's total (subgroups of 4 lanes and more: 64 in a workgroup
@@ -186,13 +193,11 @@ fn scan_tile(t: u32, base: u32, len: u32, carry: u32) -> u32 {
 fn sort_scan(
     @builtin(local_invocation_id) lid: vec3<u32>,
 #ifdef SUBGROUPS
-    @builtin(subgroup_invocation_id) sg_lane: u32,
-    @builtin(subgroup_size) sg_size: u32,
-    @builtin(subgroup_id) sg_id: u32,
+    sg: Subgroup,
 #endif
 ) {
 #ifdef SUBGROUPS
-    set_subgroup(sg_lane, sg_size, sg_id);
+    set_subgroup(sg);
 #endif
     let len = RADIX * sp.num_blocks;
     var carry = 0u;
@@ -208,13 +213,11 @@ fn sort_reduce(
     @builtin(local_invocation_id) lid: vec3<u32>,
     @builtin(workgroup_id) wid: vec3<u32>,
 #ifdef SUBGROUPS
-    @builtin(subgroup_invocation_id) sg_lane: u32,
-    @builtin(subgroup_size) sg_size: u32,
-    @builtin(subgroup_id) sg_id: u32,
+    sg: Subgroup,
 #endif
 ) {
 #ifdef SUBGROUPS
-    set_subgroup(sg_lane, sg_size, sg_id);
+    set_subgroup(sg);
 #endif
     let t = lid.x;
     let len = RADIX * sp.num_blocks;
@@ -234,13 +237,11 @@ fn sort_scan_tiles(
     @builtin(local_invocation_id) lid: vec3<u32>,
     @builtin(workgroup_id) wid: vec3<u32>,
 #ifdef SUBGROUPS
-    @builtin(subgroup_invocation_id) sg_lane: u32,
-    @builtin(subgroup_size) sg_size: u32,
-    @builtin(subgroup_id) sg_id: u32,
+    sg: Subgroup,
 #endif
 ) {
 #ifdef SUBGROUPS
-    set_subgroup(sg_lane, sg_size, sg_id);
+    set_subgroup(sg);
 #endif
     let t = lid.x;
     // The totals of the tiles before this one (integers: exact in any order).
@@ -259,13 +260,11 @@ fn sort_scatter(
     @builtin(local_invocation_id) lid: vec3<u32>,
     @builtin(workgroup_id) wid: vec3<u32>,
 #ifdef SUBGROUPS
-    @builtin(subgroup_invocation_id) sg_lane: u32,
-    @builtin(subgroup_size) sg_size: u32,
-    @builtin(subgroup_id) sg_id: u32,
+    sg: Subgroup,
 #endif
 ) {
 #ifdef SUBGROUPS
-    set_subgroup(sg_lane, sg_size, sg_id);
+    set_subgroup(sg);
 #endif
     let t = lid.x;
     let base = wid.x * BLOCK;

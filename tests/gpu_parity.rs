@@ -1373,17 +1373,18 @@ fn backend_within(file: &str, text: &str, set: &[&str], storage: u32) -> GpuBack
 /// subgroup operations where it has them and with the portable scans.
 #[test]
 fn radix_sort_matches_the_cpu_at_every_pass_count() {
-    let mut paths = Vec::new();
-    for subgroups in [true, false] {
-        let ctx = GpuContext::with_options(None, subgroups).expect("a GPU adapter");
-        assert!(subgroups || !ctx.subgroups, "subgroups taken where refused");
-        paths.push(ctx.subgroups);
-        radix_sort_matches_the_cpu_on(subgroups);
-    }
-    eprintln!("radix sort checked with subgroups: {paths:?}");
+    let taken = radix_sort_matches_the_cpu_on(true);
+    assert!(
+        !radix_sort_matches_the_cpu_on(false),
+        "subgroups taken where refused"
+    );
+    eprintln!("radix sort checked with subgroups: {taken}, and without");
 }
 
-fn radix_sort_matches_the_cpu_on(subgroups: bool) {
+/// The sort's check on a device opened with or without `subgroups`;
+/// returns whether the device took them.
+fn radix_sort_matches_the_cpu_on(subgroups: bool) -> bool {
+    let mut taken = false;
     let poiseuille = |ov: &[&str]| {
         let mut ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
         ov.push(SORT_EACH_EVALUATION.into());
@@ -1407,6 +1408,7 @@ fn radix_sort_matches_the_cpu_on(subgroups: bool) {
         let prm = Params::new(&scene);
         let plan = Plan::new(&scene, &rings, &s0, &geo);
         let ctx = GpuContext::with_options(None, subgroups).expect("a GPU adapter");
+        taken = ctx.subgroups;
         let gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
         let g = grid::Grid::new(&geo, 2.0 * prm.h);
         assert_eq!(
@@ -1441,4 +1443,5 @@ fn radix_sort_matches_the_cpu_on(subgroups: bool) {
             "sorted order, {passes} passes, subgroups {subgroups}"
         );
     }
+    taken
 }
