@@ -20,7 +20,7 @@ fn gather_fields_at(s: u32) {
     pos_s[s] = pos[o];
     vel_s[s] = vel[o];
     rho_s[s] = rho[o];
-    if (prm.sort_every > 1u) { pos_sorted[s] = pos[o].xy; }
+    if (prm.sort_every > 1u) { pos_sorted[s] = vec4<f32>(pos[o].xy, 0.0, 0.0); }
 }
 
 // Pressure, kind and id, and the id → slot table (pressure rides here to

@@ -23,6 +23,7 @@ pub mod plan;
 pub mod plot;
 pub mod run;
 pub mod scene;
+pub mod skin;
 pub mod stability;
 pub mod state;
 pub mod sweep;

@@ -143,11 +143,11 @@ pub struct Plan {
     /// sorts, every pair within `2h` is still in the 3 × 3 cells round each
     /// particle's cell at its sort (0 when `sort_every` is 1). See [`skin`].
     pub skin: f64,
-    /// The speed the skin allows for: the flow's scale or the initial
-    /// state's fastest particle, whichever is larger (so that a resumed run
-    /// gets the skin of the run it continues).
+    /// The speeds the skin allows for: [`speed_bound`] and [`band_speed`]
+    /// (taken from the initial state too, so that a resumed run gets the
+    /// skin of the run it continues).
     #[serde(skip)]
-    pub speed_bound: f64,
+    pub speeds: [f64; 2],
 }
 
 impl Plan {
@@ -191,7 +191,9 @@ impl Plan {
         }
         let sort_every = scene.sort_every();
         let v_bound = speed_bound(scene, state);
-        let skin = skin(sort_every, dt, v_bound, scene.h);
+        let v_band = band_speed(scene, rings, state, geo);
+        let speeds = [v_bound, v_band];
+        let skin = skin(sort_every, dt, speeds, scene.h);
         Plan {
             stages,
             limits,
@@ -208,14 +210,14 @@ impl Plan {
             edac,
             sort_every,
             skin,
-            speed_bound: v_bound,
+            speeds,
         }
     }
 
     /// The Plan for the GPU path: the same, sorting as often as the scene
     /// asks or, where it does not, as [`gpu_sort_every`] chooses.
     pub fn for_gpu(mut self, scene: &Scene) -> Plan {
-        let v = self.speed_bound;
+        let v = self.speeds;
         self.sort_every = scene
             .sort_every_set()
             .unwrap_or_else(|| gpu_sort_every(self.dt, v, scene.h));
@@ -308,21 +310,50 @@ fn speed_bound(scene: &Scene, state: &State) -> f64 {
     v_max
 }
 
-/// The grid's skin for `sort_every = K` evaluations per sort. Between two
-/// sorts a particle moves at most `⌈K/2⌉` steps' worth (the predictor's
-/// evaluation is a whole step ahead of the one before it), and a pair within
-/// `2h` now was within `2h + d_i + d_j` at the sort, so cells of side
-/// `2h + skin` find it while each `d ≤ skin/2`. The skin allows three times
-/// the displacement at `v_bound` (the seeded start moves fluid at twice the
-/// shear scene's wall speed) and at least `0.02 h` (scenes at rest); the
-/// backends check the real displacement at every evaluation, and a call of
-/// `advance` where it was exceeded is done again sorting before each.
-pub fn skin(sort_every: u32, dt: f64, v_bound: f64, h: f64) -> f64 {
+/// How fast particles may part within a band of two rows of cells
+/// (`crate::skin`): the flow's largest shear rate across the larger of two
+/// rows and a cell's extent (half its rest perimeter, its longest chord at
+/// most), or the initial state's own spread by bands, whichever is larger.
+/// In a straight channel the shear rate is the walls' (`ΔU/W`) plus a body
+/// force's at the wall (`|g| W/2ν`); elsewhere `4 U_max/H`, plane
+/// Poiseuille's at the wall for the box's height.
+fn band_speed(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> f64 {
+    let rate = match scene.gap {
+        Some([y0, y1]) => {
+            let w = y1 - y0;
+            let nu = scene.mu_plasma / scene.file.fluid.density;
+            let g = scene.body_force[0].hypot(scene.body_force[1]);
+            (scene.wall_velocity[1] - scene.wall_velocity[0]).abs() / w + g * w / (2.0 * nu)
+        }
+        None => 4.0 * scene.velocity_max / scene.file.domain.height,
+    };
+    let rows = 4.0 * scene.h * (1.0 + GPU_SKIN_MAX);
+    let cell = rings.iter().map(|r| 0.5 * r.perimeter0).fold(0.0, f64::max);
+    let grid = crate::cpu::grid::Grid::new(geo, 0.5 * rows);
+    let mut spread = crate::skin::Spread::new(grid.n[1] as usize, 1.0);
+    for (p, v) in state.pos.iter().zip(&state.vel) {
+        spread.add(grid.coords(*p)[1] as usize, *v, 1.0);
+    }
+    (rate * rows.max(cell)).max(spread.band_need(grid.periodic[1]))
+}
+
+/// The grid's skin for `sort_every = K` evaluations per sort, for the
+/// `speeds` [`speed_bound`] and [`band_speed`]. Between two sorts a
+/// particle moves at most `⌈K/2⌉` steps' worth (the predictor's evaluation
+/// is a whole step ahead of the one before it), and the guard's tests
+/// (`crate::skin`) need `2 max |d|` (absolute) or the bands' spread of `d`
+/// as room beyond `2h`: the skin allows three times either's growth at
+/// these speeds, the smaller of the two, and at least `0.02 h` (scenes at
+/// rest). The seeded start moves fluid faster than the flow will; the
+/// backends check the real displacements at every evaluation, and a call of
+/// `advance` where the room was exceeded is done again sorting before each.
+pub fn skin(sort_every: u32, dt: f64, speeds: [f64; 2], h: f64) -> f64 {
     if sort_every <= 1 {
         return 0.0;
     }
     let steps = sort_every.div_ceil(2) as f64;
-    (2.0 * 3.0 * steps * dt * v_bound).max(0.02 * h)
+    let [v_bound, v_band] = speeds;
+    (3.0 * steps * dt * (2.0 * v_bound).min(v_band)).max(0.02 * h)
 }
 
 /// The largest skin the GPU path's default lets widen the cells by, as a
@@ -330,16 +361,16 @@ pub fn skin(sort_every: u32, dt: f64, v_bound: f64, h: f64) -> f64 {
 pub const GPU_SKIN_MAX: f64 = 0.15;
 
 /// `resolution.sort_every` on the GPU path where a scene leaves it unset:
-/// the largest of 16, 8, 4 and 2 whose [`skin`] is at most
+/// the largest of 64, 32, 16, 8, 4 and 2 whose [`skin`] is at most
 /// [`GPU_SKIN_MAX`] of `2h`, else 1. A sort is a chain of dependent
 /// dispatches (14 of a shear step's 23 sorting before each evaluation),
 /// and the skin widens every pair loop by `(1 + skin/2h)²` in candidates;
 /// on lavapipe the fastest measured K had a skin of 7-14 % of `2h`, and K =
 /// 16 was slower than 1 where its skin was 41 % (`docs/performance.md`).
-pub fn gpu_sort_every(dt: f64, v_bound: f64, h: f64) -> u32 {
-    [16, 8, 4, 2]
+pub fn gpu_sort_every(dt: f64, speeds: [f64; 2], h: f64) -> u32 {
+    [64, 32, 16, 8, 4, 2]
         .into_iter()
-        .find(|&k| skin(k, dt, v_bound, h) <= GPU_SKIN_MAX * 2.0 * h)
+        .find(|&k| skin(k, dt, speeds, h) <= GPU_SKIN_MAX * 2.0 * h)
         .unwrap_or(1)
 }
 

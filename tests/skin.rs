@@ -144,6 +144,148 @@ fn pairs_between_sorts_are_all_found_while_the_skin_holds() {
     assert!(missing > 0, "beyond the skin some pair must be missed");
 }
 
+#[test]
+fn pairs_are_all_found_while_the_band_test_holds() {
+    // The flow carries every row along x by its own amount (a shear of
+    // strength `rate`, far beyond what the absolute test allows at the top
+    // and bottom), each particle nudged a little besides: the band test of
+    // `rbc_sph::skin` passes, and then every pair within 2h is among the
+    // sort's candidates and in its 3 × 3 cells, on a periodic seam too.
+    let scene = coarse_shear(&[]);
+    let (st, _) = seed::seed(&scene);
+    let geo = seed::geometry(&scene);
+    let h = Params::new(&scene).h;
+    let g = grid::Grid::new(&geo, 2.0 * h + 0.2 * h);
+    let mut pos = st.pos.clone();
+    grid::wrap_all(&geo, &mut pos);
+    let (keys, order) = grid::sort(&g, &pos);
+    let pos = grid::gather(&order, &pos);
+    let ranges = grid::cell_ranges(&g, &keys);
+    let room = 2.0 * g.allowed_move(h);
+    let mid = 0.5 * (geo.lo[1] + geo.hi[1]);
+    let moved_by = |rate: f64| -> (Vec<DVec2>, rbc_sph::skin::Spread) {
+        let mut spread = rbc_sph::skin::Spread::new(g.n[1] as usize, 1.0);
+        let moved = pos
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let d = dvec2(rate * (p[1] - mid), 0.0) + nudge(i, 0.05 * room);
+                spread.add((keys[i] / g.n[0]) as usize, d, 1.0);
+                *p + d
+            })
+            .collect();
+        (moved, spread)
+    };
+    let mut kept = Neighbors::default();
+    kept.rebuild_at_cells(&g, &ranges, &keys, &pos, None, h, 2.0 * h + room);
+    let missing = |moved: &[DVec2]| -> [usize; 2] {
+        let want = brute_pairs(&geo, moved, h);
+        let mut walked = Neighbors::default();
+        walked.rebuild_at_cells(&g, &ranges, &keys, moved, None, h, 2.0 * h);
+        [&kept, &walked].map(|nb| {
+            (0..moved.len())
+                .map(|i| {
+                    let mut got = BTreeSet::new();
+                    nb.for_each(i, moved, |q| {
+                        got.insert(q.j);
+                    });
+                    want[i].difference(&got).count()
+                })
+                .sum()
+        })
+    };
+    // The largest shear the band test passes, found by halving.
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..30 {
+        let rate = 0.5 * (lo + hi);
+        if moved_by(rate).1.holds(room, g.periodic[1]) {
+            lo = rate;
+        } else {
+            hi = rate;
+        }
+    }
+    let (moved, spread) = moved_by(lo);
+    let carried = spread.moved2.sqrt();
+    eprintln!("shear {lo:.4e}: moved {:.2} of the room", carried / room);
+    assert!(
+        carried > 2.0 * room,
+        "the shear must carry particles well beyond the absolute test ({:.2} of the room)",
+        carried / room
+    );
+    assert_eq!(
+        missing(&moved),
+        [0, 0],
+        "pairs lost while the band test holds"
+    );
+    // Ten times that shear fails the band test, and the candidates lose
+    // pairs. (A shear moves a pair apart along x by what their y gap
+    // allows, so the 3 × 3 cells may still hold them: the test above shows
+    // pairs leaving the cells when particles move beyond the room.)
+    let (far, spread) = moved_by(10.0 * lo);
+    assert!(!spread.holds(room, g.periodic[1]));
+    let lost = missing(&far);
+    eprintln!("at ten times: {lost:?} pairs lost (candidates, cells)");
+    assert!(
+        lost[0] > 0,
+        "beyond the room some candidate pair must be missed"
+    );
+}
+
+#[test]
+fn the_gpu_guard_keeps_the_cpu_twins_spread() {
+    // After the seeded start (200 steps, which outrun the skin and are done
+    // again), one call of 40 steps sorting every 16 evaluations (five
+    // sorts) on each backend: the guard's largest displacement and the bands' room
+    // agree to the f32 state's round-off (a particle near a row's edge may
+    // sit in the next row on the other backend, which moves a band's range
+    // by a particle's, so 1 % is allowed there).
+    let scene = coarse_shear(&["resolution.sort_every=16"]);
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let prm = Params::new(&scene);
+    let periodic_y = geo.periodic_y;
+    let mut cpu = CpuBackend::new(
+        geo,
+        prm,
+        plan.clone(),
+        rings.clone(),
+        s0.clone(),
+    );
+    cpu.advance(200).unwrap();
+    let start = cpu.redone();
+    cpu.advance(40).unwrap();
+    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
+    let mut gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
+    gpu.disable_profiling();
+    gpu.advance(200).unwrap();
+    assert_eq!(
+        gpu.redone(),
+        start,
+        "the start is done again on both or neither"
+    );
+    gpu.advance(40).unwrap();
+    assert!(
+        cpu.redone() == start && gpu.redone() == start,
+        "the call after the start must hold"
+    );
+    let (c, g) = (cpu.skin_spread().clone(), gpu.skin_spread(40));
+    let moved = (c.moved2.sqrt(), g.moved2.sqrt());
+    let band = (c.band_need(periodic_y), g.band_need(periodic_y));
+    eprintln!(
+        "moved cpu {:.6e} gpu {:.6e}; band room cpu {:.6e} gpu {:.6e}",
+        moved.0, moved.1, band.0, band.1
+    );
+    assert!(moved.0 > 0.0 && band.0 > 0.0, "the guard saw nothing move");
+    assert!(
+        (moved.1 / moved.0 - 1.0).abs() < 1e-4,
+        "largest displacement {moved:?}"
+    );
+    assert!((band.1 / band.0 - 1.0).abs() < 1e-2, "bands' room {band:?}");
+    let held = |s: &rbc_sph::skin::Spread| s.rows.iter().filter(|r| r[0] <= r[1]).count();
+    assert_eq!(held(&c), held(&g), "rows holding particles");
+}
+
 /// The seeded lattice's density error (35 % at the membrane) relaxes by
 /// pushing fluid about; at 2.4 times the scene's sound speed (41.3) it moves faster
 /// than three times the walls' speed, which the skin is sized for.

@@ -53,11 +53,12 @@
 // so the sort needs no histogram dispatch of its own.
 @group(0) @binding(26) var<storage, read_write> first_counts: array<atomic<u32>>;
 // Sorting less than every evaluation (prm.sort_every > 1): each slot's
-// position at the last sort, which `gather` writes, and the largest squared
-// displacement since then (f32 bits, whose order is the values' for
-// positive floats), which `predict` and `correct` raise and the host reads
-// after each call to check the grid's skin.
-@group(0) @binding(27) var<storage, read_write> pos_sorted: array<vec2<f32>>;
+// position at the last sort (xy), which `gather` writes, with the skin's
+// checks of it since (z), and the displacements since the sort as the
+// skin's test keeps them (guard_skin.wgsl: the largest |d|², then each
+// row's ranges of d/τ), which `predict` and `correct` raise and the host
+// reads after each call to check the grid's skin.
+@group(0) @binding(27) var<storage, read_write> pos_sorted: array<vec4<f32>>;
 @group(0) @binding(28) var<storage, read_write> skin_guard: array<atomic<u32>>;
 // The EDAC scheme (prm.edac): each particle's ṗ (x) and neighbourhood mean
 // pressure (y), which stage `edac` writes and `pressure`, `predict` and

@@ -59,7 +59,7 @@ fn move_wall(i: u32, steps: f32) {
     hm.z = hm.z + steps;
     home[i] = hm;
     var w = wrap(hm.xy + (hm.z * prm.dt) * vel[i]);
-    if (prm.sort_every > 1u) { w = nearest_image(w, pos_sorted[i]); }
+    if (prm.sort_every > 1u) { w = nearest_image(w, pos_sorted[i].xy); }
     pos[i] = vec4<f32>(w, 0.0, 0.0);
 }
 

@@ -19,6 +19,7 @@ use crate::backend::Backend;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plan::{Plan, Stage};
+use crate::skin::Spread;
 use crate::state::DVec2;
 use crate::state::{Geometry, Ring, State};
 use grid::{CellRanges, Grid, Neighbors};
@@ -76,6 +77,10 @@ pub struct CpuBackend {
     redone: u64,
     /// Positions at the last sort (only when sorting less than every evaluation).
     pos_sorted: Vec<DVec2>,
+    /// The displacements since the sorts of this call, by row of the grid.
+    spread: Spread,
+    /// The skin's checks since the last sort.
+    checks_since_sort: u32,
 }
 
 impl CpuBackend {
@@ -119,36 +124,51 @@ impl CpuBackend {
             steps_left: 0,
             redone: 0,
             pos_sorted: Vec::new(),
+            spread: Spread::new(0, 1.0),
+            checks_since_sort: 0,
         }
     }
 
-    /// Sorting less than every evaluation: that no particle has moved
-    /// farther than the grid allows since the sort, checked after each
-    /// `predict` and `correct` as the GPU's `guard_skin` does (the last
+    /// Sorting less than every evaluation: that every pair within `2h` is
+    /// still among the sort's candidates (`crate::skin`), from the
+    /// displacements since the sort gathered over the call, checked after
+    /// each `predict` and `correct` as the GPU's `guard_skin` does (the last
     /// `correct` before a sort too, which is one evaluation more than the
     /// pairs need).
-    fn check_skin(&self) -> Result<()> {
+    fn check_skin(&mut self) -> Result<()> {
         if self.sort_every <= 1 {
             return Ok(());
         }
-        let moved2 = self
+        let nx = self.grid.n[0];
+        self.checks_since_sort += 1;
+        let tau = crate::skin::steps_since_sort(self.checks_since_sort, self.plan.edac);
+        let spread = &mut self.spread;
+        for ((p, q), &key) in self
             .s
             .pos
             .iter()
             .zip(&self.pos_sorted)
-            .map(|(p, q)| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2))
-            .fold(0.0, f64::max);
+            .zip(&self.sorter.keys)
+        {
+            spread.add((key / nx) as usize, *p - *q, tau);
+        }
         let allowed = self.grid.allowed_move(self.prm.h);
-        if moved2 > allowed * allowed {
+        if !spread.holds(2.0 * allowed, self.grid.periodic[1]) {
             return Err(Error::Skin {
                 sort_every: self.sort_every,
-                moved: moved2.sqrt(),
+                moved: spread.moved2.sqrt(),
                 allowed,
                 step: self.s.step,
                 time: self.s.time,
             });
         }
         Ok(())
+    }
+
+    /// The skin guard's spread over the last call of `advance` sorting less
+    /// than every evaluation (`crate::skin`).
+    pub fn skin_spread(&self) -> &Spread {
+        &self.spread
     }
 
     /// Stage `sort`'s neighbour lists: each particle's candidates from the
@@ -204,6 +224,7 @@ impl CpuBackend {
         });
         if self.sort_every > 1 {
             self.pos_sorted.clone_from(&self.s.pos);
+            self.checks_since_sort = 0;
         }
     }
 
@@ -405,6 +426,8 @@ impl CpuBackend {
     fn advance_sorting(&mut self, steps: u64, sort_every: u32) -> Result<()> {
         self.sort_every = sort_every;
         self.steps_left = 0;
+        let tau_max = steps.clamp(1, u64::from(crate::plan::steps_per_sort(sort_every)));
+        self.spread.reset(self.grid.n[1] as usize, tau_max as f64);
         let out = (0..steps).try_for_each(|_| self.step());
         grid::wrap_all(&self.geo, &mut self.s.pos);
         out

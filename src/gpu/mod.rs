@@ -13,6 +13,7 @@ use crate::cpu::grid::Grid;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plan::{Plan, Stage};
+use crate::skin::Spread;
 use crate::state::{dvec2, DVec2};
 use crate::state::{Geometry, Ring, State};
 use layout::{GpuParams, MemNode, SortParams};
@@ -388,6 +389,10 @@ pub struct GpuBackend {
     saved_swapped: Cell<bool>,
     /// How far a particle may move between sorts (half the cells' room beyond 2h).
     allowed_move: f64,
+    /// The grid's rows, whose displacement ranges the skin guard keeps, and
+    /// whether they wrap (`crate::skin`).
+    guard_rows: u32,
+    periodic_y: bool,
     /// Dependent GPU operations encoded so far: dispatches, buffer clears,
     /// buffer copies ([`GpuBackend::operations_per_step`]).
     ops: Cell<Ops>,
@@ -460,6 +465,8 @@ impl GpuBackend {
             redone: 0,
             saved_swapped: Cell::new(false),
             allowed_move: grid.allowed_move(prm.h),
+            guard_rows: grid.n[1],
+            periodic_y: grid.periodic[1],
             ops: Cell::new(Ops::default()),
         };
         backend.schedule = backend.make_schedule()?;
@@ -794,9 +801,10 @@ impl GpuBackend {
         self.steps_left.set(0);
         let guarded = sort_every > 1;
         if guarded {
+            let words = 1 + 4 * self.guard_rows as usize;
             self.ctx
                 .queue
-                .write_buffer(&self.bufs.storage[B_SKIN_GUARD], 0, &[0u8; 4]);
+                .write_buffer(&self.bufs.storage[B_SKIN_GUARD], 0, &vec![0u8; 4 * words]);
         }
         let mut left = steps;
         if left > 0 && self.timer.is_some() {
@@ -830,12 +838,11 @@ impl GpuBackend {
             c.read(&self.ctx.device);
         }
         if guarded {
-            let bits = bytemuck::cast_slice::<u8, u32>(&self.read(&[B_SKIN_GUARD])[0])[0];
-            let moved = (f32::from_bits(bits) as f64).sqrt();
-            if moved > self.allowed_move {
+            let spread = self.skin_spread(steps);
+            if !spread.holds(2.0 * self.allowed_move, self.periodic_y) {
                 return Err(crate::error::Error::Skin {
                     sort_every,
-                    moved,
+                    moved: spread.moved2.sqrt(),
                     allowed: self.allowed_move,
                     step: self.step + steps,
                     time: self.time + steps as f64 * self.prm.dt as f64,
@@ -979,6 +986,15 @@ impl GpuBackend {
                 v
             })
             .collect()
+    }
+
+    /// The skin guard's spread after a call of `steps` steps sorting less
+    /// than every evaluation (`crate::skin`).
+    pub fn skin_spread(&self, steps: u64) -> Spread {
+        let per = crate::plan::steps_per_sort(self.sort_every.get());
+        let tau_max = steps.clamp(1, u64::from(per));
+        let words = self.read(&[B_SKIN_GUARD]);
+        Spread::from_words(bytemuck::cast_slice::<u8, u32>(&words[0]), tau_max as f64)
     }
 
     /// Read a u32 buffer by its shader name (for the parity tests): `"keys"`,
@@ -1567,8 +1583,8 @@ impl Buffers {
                     "vel_s" | "acc" | "ghost" => zeros(&label, particles(8)),
                     "cells" => zeros(&label, n_cells as u64 * 8),
                     "first_counts" => zeros(&label, counts_bytes),
-                    "pos_sorted" => zeros(&label, only(plan.sort_every > 1, particles(8))),
-                    "skin_guard" => zeros(&label, 4),
+                    "pos_sorted" => zeros(&label, only(plan.sort_every > 1, particles(16))),
+                    "skin_guard" => zeros(&label, 4 * (1 + 4 * gp.cells_y as u64)),
                     "edac_p" => zeros(&label, only(plan.edac, particles(8))),
                     "pterm" => zeros(&label, particles(8)),
                     "prs_terms" | "stress_terms" | "bonds" => {
