@@ -86,8 +86,8 @@ pub enum Steps {
     WholeSorts(u64),
 }
 
-/// Time steps of a scene on a backend (after one warm-up step); each call
-/// of `advance` starts from a sort.
+/// Time steps of a scene on a backend (after one warm-up interval between
+/// sorts); each call of `advance` starts from a sort.
 pub fn time_backend(scene: &Scene, gpu: bool, steps: Steps) -> Result<BenchRow> {
     crate::cpu::in_pool(|| time_backend_in_pool(scene, gpu, steps))
 }
@@ -124,7 +124,11 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: Steps) -> Result<BenchR
     } else {
         Box::new(CpuBackend::new(geo, Params::new(scene), plan, rings, st))
     };
-    b.advance(1)?;
+    // The seeded start pushes fluid about faster than the flow will (its
+    // density error relaxing): one interval between sorts first, so that
+    // the timed steps are the flow's, not a start done again.
+    b.advance(u64::from(crate::plan::steps_per_sort(sort_every)))?;
+    let redone0 = b.redone();
     let (device0, ops0) = (b.device_seconds(), b.dependent_operations());
     let t0 = Instant::now();
     b.advance(steps)?;
@@ -145,7 +149,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: Steps) -> Result<BenchR
         particle_steps_per_second: n as f64 * steps as f64 / secs,
         us_per_step: 1e6 * secs / steps as f64,
         sort_every,
-        redone: b.redone(),
+        redone: b.redone() - redone0,
         gpu_operations_per_step,
         set: Vec::new(),
         build: crate::BuildInfo::this(),

@@ -327,7 +327,7 @@ fn band_speed(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> f
         }
         None => 4.0 * scene.velocity_max / scene.file.domain.height,
     };
-    let rows = 4.0 * scene.h * (1.0 + GPU_SKIN_MAX);
+    let rows = 4.0 * scene.h * (1.0 + CHEAP_SKIN);
     let cell = rings.iter().map(|r| 0.5 * r.perimeter0).fold(0.0, f64::max);
     let grid = crate::cpu::grid::Grid::new(geo, 0.5 * rows);
     let mut spread = crate::skin::Spread::new(grid.n[1] as usize, 1.0);
@@ -343,9 +343,12 @@ fn band_speed(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> f
 /// is a whole step ahead of the one before it), and the guard's tests
 /// (`crate::skin`) need `2 max |d|` (absolute) or the bands' spread of `d`
 /// as room beyond `2h`: the skin allows three times either's growth at
-/// these speeds, the smaller of the two, and at least `0.02 h` (scenes at
-/// rest). The seeded start moves fluid faster than the flow will; the
-/// backends check the real displacements at every evaluation, and a call of
+/// these speeds, the smaller of the two; but no thinner than
+/// [`CHEAP_SKIN`] of `2h` where the absolute test's is thicker than that
+/// (that much room costs little, and it covers more of a seeded start,
+/// whose density error pushes neighbours apart several times faster than
+/// the flow will), and at least `0.02 h` (scenes at rest). The backends
+/// check the real displacements at every evaluation, and a call of
 /// `advance` where the room was exceeded is done again sorting before each.
 pub fn skin(sort_every: u32, dt: f64, speeds: [f64; 2], h: f64) -> f64 {
     if sort_every <= 1 {
@@ -353,24 +356,25 @@ pub fn skin(sort_every: u32, dt: f64, speeds: [f64; 2], h: f64) -> f64 {
     }
     let steps = sort_every.div_ceil(2) as f64;
     let [v_bound, v_band] = speeds;
-    (3.0 * steps * dt * (2.0 * v_bound).min(v_band)).max(0.02 * h)
+    let absolute = 3.0 * steps * dt * 2.0 * v_bound;
+    let band = 3.0 * steps * dt * v_band;
+    absolute.min(band.max(CHEAP_SKIN * 2.0 * h)).max(0.02 * h)
 }
 
-/// The largest skin the GPU path's default lets widen the cells by, as a
-/// share of their `2h`.
-pub const GPU_SKIN_MAX: f64 = 0.15;
+/// The skin that widens the cells by little, as a share of their `2h`:
+/// on lavapipe the fastest measured K had a skin of 7-14 % of `2h`, and K =
+/// 16 was slower than 1 where its skin was 41 % (`docs/performance.md`).
+pub const CHEAP_SKIN: f64 = 0.15;
 
 /// `resolution.sort_every` on the GPU path where a scene leaves it unset:
 /// the largest of 64, 32, 16, 8, 4 and 2 whose [`skin`] is at most
-/// [`GPU_SKIN_MAX`] of `2h`, else 1. A sort is a chain of dependent
+/// [`CHEAP_SKIN`] of `2h`, else 1. A sort is a chain of dependent
 /// dispatches (14 of a shear step's 23 sorting before each evaluation),
-/// and the skin widens every pair loop by `(1 + skin/2h)²` in candidates;
-/// on lavapipe the fastest measured K had a skin of 7-14 % of `2h`, and K =
-/// 16 was slower than 1 where its skin was 41 % (`docs/performance.md`).
+/// and the skin widens every pair loop by `(1 + skin/2h)²` in candidates.
 pub fn gpu_sort_every(dt: f64, speeds: [f64; 2], h: f64) -> u32 {
     [64, 32, 16, 8, 4, 2]
         .into_iter()
-        .find(|&k| skin(k, dt, speeds, h) <= GPU_SKIN_MAX * 2.0 * h)
+        .find(|&k| skin(k, dt, speeds, h) <= CHEAP_SKIN * 2.0 * h)
         .unwrap_or(1)
 }
 
