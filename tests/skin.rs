@@ -245,13 +245,7 @@ fn the_gpu_guard_keeps_the_cpu_twins_spread() {
     let plan = Plan::new(&scene, &rings, &s0, &geo);
     let prm = Params::new(&scene);
     let periodic_y = geo.periodic_y;
-    let mut cpu = CpuBackend::new(
-        geo,
-        prm,
-        plan.clone(),
-        rings.clone(),
-        s0.clone(),
-    );
+    let mut cpu = CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
     cpu.advance(200).unwrap();
     let start = cpu.redone();
     cpu.advance(40).unwrap();
