@@ -37,16 +37,18 @@ pub enum Error {
         /// The Δt limit that was likely violated.
         limit: String,
     },
-    /// Between two sorts of the neighbour grid a particle moved farther than
-    /// the grid's skin allows (`resolution.sort_every`).
-    #[error("step {step}, t = {time:.6}: a particle moved {moved:.4e} since the last sort of the neighbour grid, more than the {allowed:.4e} its cells allow: lower resolution.sort_every ({sort_every})")]
+    /// Between two sorts of the neighbour grid the particles outran both
+    /// of the skin guard's tests (`crate::skin`; `resolution.sort_every`).
+    #[error("step {step}, t = {time:.6}: since the last sort of the neighbour grid a particle moved {moved:.4e}, more than the {allowed:.4e} its cells allow, and neighbours parted by up to {parted:.4e} in a band of rows, more than twice that: lower resolution.sort_every ({sort_every})")]
     Skin {
         /// `resolution.sort_every`.
         sort_every: u32,
         /// The largest displacement since the sort.
         moved: f64,
-        /// What the grid allows.
+        /// What the grid allows a particle (half the cells' room beyond `2h`).
         allowed: f64,
+        /// The room the band test needed (`crate::skin::Spread::band_need`).
+        parted: f64,
         /// Step number.
         step: u64,
         /// Simulated time.

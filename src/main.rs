@@ -428,7 +428,7 @@ fn print_result(summary: &rbc_sph::run::Summary) {
     }
     if summary.plan.sort_every > 1 {
         println!(
-            "neighbour grid sorted every {} evaluations; {} observation intervals done again with a sort before every evaluation (a particle outran the skin)",
+            "neighbour grid sorted every {} evaluations; {} observation intervals done again with a sort before every evaluation (the particles outran the skin)",
             summary.plan.sort_every, summary.skin_redone
         );
     }

@@ -158,6 +158,7 @@ impl CpuBackend {
                 sort_every: self.sort_every,
                 moved: spread.moved2.sqrt(),
                 allowed,
+                parted: spread.band_need(self.grid.periodic[1]),
                 step: self.s.step,
                 time: self.s.time,
             });

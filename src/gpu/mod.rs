@@ -794,7 +794,7 @@ impl GpuBackend {
     /// from a sort and ends with wrapped positions (the last step's keys), as
     /// on the CPU, so a run read back between calls goes on as one that was
     /// not. Sorting less than every evaluation, the skin guard is read at the
-    /// end: a particle that outran the skin is an `Error::Skin`.
+    /// end: particles that outran both of its tests are an `Error::Skin`.
     fn advance_sorting(&mut self, steps: u64, sort_every: u32) -> Result<()> {
         let t0 = Instant::now();
         self.sort_every.set(sort_every);
@@ -844,6 +844,7 @@ impl GpuBackend {
                     sort_every,
                     moved: spread.moved2.sqrt(),
                     allowed: self.allowed_move,
+                    parted: spread.band_need(self.periodic_y),
                     step: self.step + steps,
                     time: self.time + steps as f64 * self.prm.dt as f64,
                 });
