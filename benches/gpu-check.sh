@@ -10,7 +10,7 @@
 #   bench      the GPU at ~13k and ~1M particles (scales 1 and 9), sorting
 #              every evaluation and every 4 and 16, twice
 #   plan       each paper scene's dependent GPU operations a step and
-#              device-time stage shares
+#              device-time stage shares, at each scene's default K
 #   gap        the time of one of 1,000 dependent, empty dispatches (the
 #              floor under each dispatch of a step)
 #
@@ -65,7 +65,7 @@ item parity 120 "$(newest gpu_parity)" --test-threads 1
 item skin 40 "$(newest skin)" --test-threads 1 sorting_every_eight
 item bench 120 "$bin/rbc-sph" bench --backend gpu --scales 1,9,1,9 --sort-every 1,4,16 \
     --json "$out/bench-gpu.json"
-item plan 40 "$bin/rbc-sph" bench --plan --sort-every 1 --json "$out/plan-gpu.json"
+item plan 40 "$bin/rbc-sph" bench --plan --json "$out/plan-gpu.json"
 item gap 10 "$bin/rbc-sph" bench --dispatch-gap --json "$out/dispatch-gap.json"
 echo "]" >> "$summary"
 cat "$out"/preflight.log
