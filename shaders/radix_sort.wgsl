@@ -187,6 +187,16 @@ fn scan_tile(t: u32, base: u32, len: u32, carry: u32) -> u32 {
     return total;
 }
 
+// The sum of every invocation's `s` (`sums` is free again when it returns).
+fn workgroup_total(t: u32, s: u32) -> u32 {
+    sums[t] = s;
+    workgroupBarrier();
+    scan_sums(t, SCAN_WG);
+    let total = sums[SCAN_WG - 1u];
+    workgroupBarrier();
+    return total;
+}
+
 // One workgroup: exclusive scan of the 16 × num_blocks counts, in place,
 // tile after tile (a sort of one tile: up to 128 blocks, 131,072 keys).
 @compute @workgroup_size(256)
@@ -226,10 +236,8 @@ fn sort_reduce(
         let i = wid.x * TILE + e * SCAN_WG + t;
         if (i < len) { s += hist[i]; }
     }
-    sums[t] = s;
-    workgroupBarrier();
-    scan_sums(t, SCAN_WG);
-    if (t == 0u) { tile_sums[wid.x] = sums[SCAN_WG - 1u]; }
+    let total = workgroup_total(t, s);
+    if (t == 0u) { tile_sums[wid.x] = total; }
 }
 
 @compute @workgroup_size(256)
@@ -247,12 +255,7 @@ fn sort_scan_tiles(
     // The totals of the tiles before this one (integers: exact in any order).
     var s = 0u;
     for (var k = t; k < wid.x; k += SCAN_WG) { s += tile_sums[k]; }
-    sums[t] = s;
-    workgroupBarrier();
-    scan_sums(t, SCAN_WG);
-    let carry = sums[SCAN_WG - 1u];
-    workgroupBarrier();
-    scan_tile(t, wid.x * TILE, RADIX * sp.num_blocks, carry);
+    scan_tile(t, wid.x * TILE, RADIX * sp.num_blocks, workgroup_total(t, s));
 }
 
 @compute @workgroup_size(128)

@@ -177,6 +177,13 @@ pub fn steps_since_sort(evaluations: u32, midpoint: bool) -> f64 {
     }
 }
 
+/// `τ_max` of a call of `steps` steps sorting every `sort_every`
+/// evaluations: the most steps one sort serves in it (each call starts
+/// from a sort).
+pub fn tau_max(steps: u64, sort_every: u32) -> f64 {
+    steps.clamp(1, u64::from(crate::plan::steps_per_sort(sort_every))) as f64
+}
+
 /// An f32's bits mapped to a `u32` whose unsigned order is the floats' order
 /// (negatives flipped whole, positives with the sign bit set), so that
 /// `atomicMax` on the GPU takes a maximum of floats; `!ordered(x)` takes a

@@ -235,49 +235,61 @@ fn pairs_are_all_found_while_the_band_test_holds() {
 fn the_gpu_guard_keeps_the_cpu_twins_spread() {
     // After the seeded start (200 steps, which outrun the skin and are done
     // again), one call of 40 steps sorting every 16 evaluations (five
-    // sorts) on each backend: the guard's largest displacement and the bands' room
-    // agree to the f32 state's round-off (a particle near a row's edge may
-    // sit in the next row on the other backend, which moves a band's range
-    // by a particle's, so 1 % is allowed there).
-    let scene = coarse_shear(&["resolution.sort_every=16"]);
-    let geo = seed::geometry(&scene);
-    let (s0, rings) = seed::seed(&scene);
-    let plan = Plan::new(&scene, &rings, &s0, &geo);
-    let prm = Params::new(&scene);
-    let periodic_y = geo.periodic_y;
-    let mut cpu = CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
-    cpu.advance(200).unwrap();
-    let start = cpu.redone();
-    cpu.advance(40).unwrap();
-    let ctx = GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
-    let mut gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
-    gpu.disable_profiling();
-    gpu.advance(200).unwrap();
-    assert_eq!(
-        gpu.redone(),
-        start,
-        "the start is done again on both or neither"
-    );
-    gpu.advance(40).unwrap();
-    assert!(
-        cpu.redone() == start && gpu.redone() == start,
-        "the call after the start must hold"
-    );
-    let (c, g) = (cpu.skin_spread().clone(), gpu.skin_spread(40));
-    let moved = (c.moved2.sqrt(), g.moved2.sqrt());
-    let band = (c.band_need(periodic_y), g.band_need(periodic_y));
-    eprintln!(
-        "moved cpu {:.6e} gpu {:.6e}; band room cpu {:.6e} gpu {:.6e}",
-        moved.0, moved.1, band.0, band.1
-    );
-    assert!(moved.0 > 0.0 && band.0 > 0.0, "the guard saw nothing move");
-    assert!(
-        (moved.1 / moved.0 - 1.0).abs() < 1e-4,
-        "largest displacement {moved:?}"
-    );
-    assert!((band.1 / band.0 - 1.0).abs() < 1e-2, "bands' room {band:?}");
-    let held = |s: &rbc_sph::skin::Spread| s.rows.iter().filter(|r| r[0] <= r[1]).count();
-    assert_eq!(held(&c), held(&g), "rows holding particles");
+    // sorts) on each backend, in the paper's scheme (τ: whole steps at both
+    // checks) and in EDAC's (half a step at the midpoint's): the guard's
+    // largest displacement and the bands' room agree to the f32 state's
+    // round-off (a particle near a row's edge may sit in the next row on
+    // the other backend, which moves a band's range by a particle's, so 1 %
+    // is allowed there).
+    for scheme in ["paper", "edac"] {
+        let set = format!("fluid.scheme=\"{scheme}\"");
+        let scene = coarse_shear(&["resolution.sort_every=16", &set]);
+        let geo = seed::geometry(&scene);
+        let (s0, rings) = seed::seed(&scene);
+        let plan = Plan::new(&scene, &rings, &s0, &geo);
+        let prm = Params::new(&scene);
+        let periodic_y = geo.periodic_y;
+        let mut cpu = CpuBackend::new(geo, prm, plan.clone(), rings.clone(), s0.clone());
+        cpu.advance(200).unwrap();
+        let start = cpu.redone();
+        cpu.advance(40).unwrap();
+        let ctx =
+            GpuContext::new().expect("CI must have a GPU adapter (the software one at least)");
+        let mut gpu = GpuBackend::new(ctx, geo, prm, plan, &rings, &s0).unwrap();
+        gpu.disable_profiling();
+        gpu.advance(200).unwrap();
+        assert_eq!(
+            gpu.redone(),
+            start,
+            "{scheme}: the start is done again on both or neither"
+        );
+        gpu.advance(40).unwrap();
+        assert!(
+            cpu.redone() == start && gpu.redone() == start,
+            "{scheme}: the call after the start must hold"
+        );
+        let (c, g) = (cpu.skin_spread().clone(), gpu.skin_spread(40));
+        let moved = (c.moved2.sqrt(), g.moved2.sqrt());
+        let band = (c.band_need(periodic_y), g.band_need(periodic_y));
+        eprintln!(
+            "{scheme}: moved cpu {:.6e} gpu {:.6e}; band room cpu {:.6e} gpu {:.6e}",
+            moved.0, moved.1, band.0, band.1
+        );
+        assert!(
+            moved.0 > 0.0 && band.0 > 0.0,
+            "{scheme}: the guard saw nothing move"
+        );
+        assert!(
+            (moved.1 / moved.0 - 1.0).abs() < 1e-4,
+            "{scheme}: largest displacement {moved:?}"
+        );
+        assert!(
+            (band.1 / band.0 - 1.0).abs() < 1e-2,
+            "{scheme}: bands' room {band:?}"
+        );
+        let held = |s: &rbc_sph::skin::Spread| s.rows.iter().filter(|r| r[0] <= r[1]).count();
+        assert_eq!(held(&c), held(&g), "{scheme}: rows holding particles");
+    }
 }
 
 /// The seeded lattice's density error (35 % at the membrane) relaxes by

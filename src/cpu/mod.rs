@@ -427,8 +427,8 @@ impl CpuBackend {
     fn advance_sorting(&mut self, steps: u64, sort_every: u32) -> Result<()> {
         self.sort_every = sort_every;
         self.steps_left = 0;
-        let tau_max = steps.clamp(1, u64::from(crate::plan::steps_per_sort(sort_every)));
-        self.spread.reset(self.grid.n[1] as usize, tau_max as f64);
+        let tau_max = crate::skin::tau_max(steps, sort_every);
+        self.spread.reset(self.grid.n[1] as usize, tau_max);
         let out = (0..steps).try_for_each(|_| self.step());
         grid::wrap_all(&self.geo, &mut self.s.pos);
         out

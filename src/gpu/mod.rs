@@ -389,10 +389,6 @@ pub struct GpuBackend {
     saved_swapped: Cell<bool>,
     /// How far a particle may move between sorts (half the cells' room beyond 2h).
     allowed_move: f64,
-    /// The grid's rows, whose displacement ranges the skin guard keeps, and
-    /// whether they wrap (`crate::skin`).
-    guard_rows: u32,
-    periodic_y: bool,
     /// Dependent GPU operations encoded so far: dispatches, buffer clears,
     /// buffer copies ([`GpuBackend::operations_per_step`]).
     ops: Cell<Ops>,
@@ -465,8 +461,6 @@ impl GpuBackend {
             redone: 0,
             saved_swapped: Cell::new(false),
             allowed_move: grid.allowed_move(prm.h),
-            guard_rows: grid.n[1],
-            periodic_y: grid.periodic[1],
             ops: Cell::new(Ops::default()),
         };
         backend.schedule = backend.make_schedule()?;
@@ -801,7 +795,8 @@ impl GpuBackend {
         self.steps_left.set(0);
         let guarded = sort_every > 1;
         if guarded {
-            let words = 1 + 4 * self.guard_rows as usize;
+            // The largest |d|², then four words a row of cells (`crate::skin`).
+            let words = 1 + 4 * self.prm.cells_y as usize;
             self.ctx
                 .queue
                 .write_buffer(&self.bufs.storage[B_SKIN_GUARD], 0, &vec![0u8; 4 * words]);
@@ -839,12 +834,13 @@ impl GpuBackend {
         }
         if guarded {
             let spread = self.skin_spread(steps);
-            if !spread.holds(2.0 * self.allowed_move, self.periodic_y) {
+            let periodic_y = self.prm.periodic_y != 0;
+            if !spread.holds(2.0 * self.allowed_move, periodic_y) {
                 return Err(crate::error::Error::Skin {
                     sort_every,
                     moved: spread.moved2.sqrt(),
                     allowed: self.allowed_move,
-                    parted: spread.band_need(self.periodic_y),
+                    parted: spread.band_need(periodic_y),
                     step: self.step + steps,
                     time: self.time + steps as f64 * self.prm.dt as f64,
                 });
@@ -992,10 +988,9 @@ impl GpuBackend {
     /// The skin guard's spread after a call of `steps` steps sorting less
     /// than every evaluation (`crate::skin`).
     pub fn skin_spread(&self, steps: u64) -> Spread {
-        let per = crate::plan::steps_per_sort(self.sort_every.get());
-        let tau_max = steps.clamp(1, u64::from(per));
+        let tau_max = crate::skin::tau_max(steps, self.sort_every.get());
         let words = self.read(&[B_SKIN_GUARD]);
-        Spread::from_words(bytemuck::cast_slice::<u8, u32>(&words[0]), tau_max as f64)
+        Spread::from_words(bytemuck::cast_slice::<u8, u32>(&words[0]), tau_max)
     }
 
     /// Read a u32 buffer by its shader name (for the parity tests): `"keys"`,
