@@ -13,7 +13,7 @@
 //! `p̃_ij - P_j` on `j` (Basa, Quinlan & Lastiwka 2009): a constant
 //! pressure then exerts nothing however disordered the particles.
 
-use super::grid::{third_law, Neighbors};
+use super::grid::{third_law, Neighbors, Pair};
 use super::Scratch;
 use crate::params::Params;
 use crate::state::DVec2;
@@ -117,24 +117,54 @@ pub fn pressure(
         .par_iter_mut()
         .zip(p.par_iter().zip(rho))
         .for_each(|(t, (&pj, &rhoj))| *t = [pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)]);
-    let terms = &scratch.pairs;
-    nb.sweep(
-        pos,
-        acc,
-        |_, _| DVec2::ZERO,
-        |i, j, q| {
-            let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
-            if (wall_i && wall_j) || bonded(i, j) {
-                return (DVec2::ZERO, DVec2::ZERO);
-            }
-            let ([pi, ri], [pj, rj]) = (terms[i], terms[j]);
-            let term = pair_term(pi, ri, pj, rj, q.w, prm);
-            let g = term * q.dwdr / q.dist;
-            let a = -(g * q.r);
-            let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
-            third_law(a, m_i, m_j, wall_i, wall_j)
-        },
-    );
+    let pair = PaperPair {
+        terms: &scratch.pairs,
+        kind,
+        id,
+        bonds,
+        mass,
+        prm,
+    };
+    nb.sweep(pos, acc, |_, _| DVec2::ZERO, |i, j, q| pair.parts(i, j, q));
+}
+
+/// What the paper's pair term reads: each particle's `p/ρ²` and `R`, its
+/// kind and id, the bonds, the mass of each kind.
+struct PaperPair<'a> {
+    terms: &'a [[f64; 2]],
+    kind: &'a [u32],
+    id: &'a [u32],
+    bonds: &'a [[u32; 4]],
+    mass: [f64; 4],
+    prm: &'a Params,
+}
+
+impl PaperPair<'_> {
+    /// The pair's parts on `i` and on `j` (none between walls or bonded
+    /// ring neighbours). Always inlined into the sweep: a call per pair
+    /// measured slower.
+    #[inline(always)]
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (DVec2, DVec2) {
+        let (kind, wall, mem) = (self.kind, Kind::Wall as u32, Kind::Membrane as u32);
+        let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
+        let bonded = || {
+            kind[i] == mem
+                && kind[j] == mem
+                && self
+                    .bonds
+                    .get(self.id[i] as usize)
+                    .is_some_and(|b| b.contains(&self.id[j]))
+        };
+        if (wall_i && wall_j) || bonded() {
+            return (DVec2::ZERO, DVec2::ZERO);
+        }
+        let ([pi, ri], [pj, rj]) = (self.terms[i], self.terms[j]);
+        let term = pair_term(pi, ri, pj, rj, q.w, self.prm);
+        let g = term * q.dwdr / q.dist;
+        let a = -(g * q.r);
+        let (m_i, m_j) = (self.mass[kind[i] as usize], self.mass[kind[j] as usize]);
+        third_law(a, m_i, m_j, wall_i, wall_j)
+    }
 }
 
 /// The transport-velocity form (module docs), each pair once, with each

@@ -9,7 +9,7 @@
 //! incompressible flow the same `∇²v`, but pairs exert no torque, so angular
 //! momentum is conserved.
 
-use super::grid::{third_law, Neighbors};
+use super::grid::{third_law, Neighbors, Pair};
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
 use crate::state::DVec2;
@@ -57,26 +57,44 @@ pub fn viscosity(
     // Mass and viscosity of each kind (indexed by the `Kind` value), looked
     // up per pair without a branch.
     let by_kind = [0u32, 1, 2, 3].map(|k| [prm.mass_of(k), prm.mu(k)]);
-    let wall = Kind::Wall as u32;
+    let pair = MorrisPair {
+        ghost_vel,
+        rho,
+        kind,
+        by_kind,
+        eta2,
+        central: prm.viscosity_central,
+    };
     acc.fill(DVec2::ZERO);
-    nb.sweep(
-        pos,
-        acc,
-        |_, _| DVec2::ZERO,
-        |i, j, q| {
-            let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
-            if wall_i && wall_j {
-                return (DVec2::ZERO, DVec2::ZERO);
-            }
-            let [m_i, mu_i] = by_kind[kind[i] as usize];
-            let [m_j, mu_j] = by_kind[kind[j] as usize];
-            let vi = ghost_vel[i];
-            let vj = ghost_vel[j];
-            let vij = vi - vj;
-            let r2 = q.r2();
-            let common = (mu_i + mu_j) / (rho[i] * rho[j] * (r2 + eta2));
-            let a = pair_acceleration(common, q.r, q.dist, q.dwdr, vij, prm.viscosity_central);
-            third_law(a, m_i, m_j, wall_i, wall_j)
-        },
-    );
+    nb.sweep(pos, acc, |_, _| DVec2::ZERO, |i, j, q| pair.parts(i, j, q));
+}
+
+/// What a pair's viscous term reads: the (ghost) velocities, densities and
+/// kinds, the mass and viscosity of each kind, `0.01h²`, the form.
+struct MorrisPair<'a> {
+    ghost_vel: &'a [DVec2],
+    rho: &'a [f64],
+    kind: &'a [u32],
+    by_kind: [[f64; 2]; 4],
+    eta2: f64,
+    central: bool,
+}
+
+impl MorrisPair<'_> {
+    /// The pair's parts on `i` and on `j` (none between walls). Always
+    /// inlined into the sweep: a call per pair measured slower.
+    #[inline(always)]
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (DVec2, DVec2) {
+        let wall = Kind::Wall as u32;
+        let (wall_i, wall_j) = (self.kind[i] == wall, self.kind[j] == wall);
+        if wall_i && wall_j {
+            return (DVec2::ZERO, DVec2::ZERO);
+        }
+        let [m_i, mu_i] = self.by_kind[self.kind[i] as usize];
+        let [m_j, mu_j] = self.by_kind[self.kind[j] as usize];
+        let vij = self.ghost_vel[i] - self.ghost_vel[j];
+        let common = (mu_i + mu_j) / (self.rho[i] * self.rho[j] * (q.r2() + self.eta2));
+        let a = pair_acceleration(common, q.r, q.dist, q.dwdr, vij, self.central);
+        third_law(a, m_i, m_j, wall_i, wall_j)
+    }
 }
