@@ -5,7 +5,7 @@
 #import rbc::params::{KIND_WALL, prm}
 #import rbc::buffers::{pos, rho, kind}
 #import rbc::kernel::{kernel_w}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r, mass_of}
 
 @compute @workgroup_size(64)
@@ -18,17 +18,15 @@ fn density_at(i: u32) {
     if (i >= prm.n || kind[i] == KIND_WALL) { return; }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     var sum = 0.0;
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq) {
-                sum += mass_of(kind[j]) * kernel_w(sqrt(r2), prm.h);
-            }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq) {
+            sum += mass_of(kind[j]) * kernel_w(sqrt(r2), prm.h);
         }
     }
     rho[i] = sum;

@@ -12,7 +12,7 @@
 #import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
 #import rbc::buffers::{pos, vel, rho, prs, kind, edac_p}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r, mass_of}
 
 @compute @workgroup_size(64)
@@ -25,7 +25,6 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     let vel_i = vel[i];
     let rho_i = rho[i];
     let vol_i = mass_of(kind[i]) / rho_i;
@@ -35,26 +34,25 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
     var lap = 0.0;
     var sum = 0.0;
     var count = 0.0;
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq) {
-                sum += prs[j];
-                count += 1.0;
-                if (r2 > 0.0) {
-                    let d = sqrt(r2);
-                    let dw = kernel_dwdr(d, prm.h);
-                    let grad = dw / d * r;
-                    div += mass_of(kind[j]) / rho[j] * dot(vel_i - vel[j], grad);
-                    let vj = mass_of(kind[j]) / rho[j];
-                    let eta = 2.0 * prm.pressure_diffusion * rho_i * rho[j] / (rho_i + rho[j]);
-                    let like = kind[j] == kind[i] || kind[j] == KIND_WALL;
-                    if (prm.pressure_diffusion_across == 1u || like) {
-                        lap += (vi2 + vj * vj) * eta * (prs[i] - prs[j]) * dw * d / (d * d + eta2);
-                    }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq) {
+            sum += prs[j];
+            count += 1.0;
+            if (r2 > 0.0) {
+                let d = sqrt(r2);
+                let dw = kernel_dwdr(d, prm.h);
+                let grad = dw / d * r;
+                div += mass_of(kind[j]) / rho[j] * dot(vel_i - vel[j], grad);
+                let vj = mass_of(kind[j]) / rho[j];
+                let eta = 2.0 * prm.pressure_diffusion * rho_i * rho[j] / (rho_i + rho[j]);
+                let like = kind[j] == kind[i] || kind[j] == KIND_WALL;
+                if (prm.pressure_diffusion_across == 1u || like) {
+                    lap += (vi2 + vj * vj) * eta * (prs[i] - prs[j]) * dw * d / (d * d + eta2);
                 }
             }
         }

@@ -15,7 +15,7 @@
 #import rbc::params::{KIND_MEMBRANE, KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, rho, prs, kind, pid, acc, ghost, slots, mem, edac_p, pterm, prs_terms, stress_terms, bonds}
 #import rbc::kernel::{kernel_w, kernel_dwdr}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r, mass_of}
 
 
@@ -56,27 +56,25 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (passes_over(i)) { return; }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     let ti = pterm[i];
     let nbr = bonded_ids(i);
     var s = vec2<f32>(0.0, 0.0);
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq && r2 > 0.0 && !is_bonded(nbr, j)) {
-                let rr = sqrt(r2);
-                let tj = pterm[j];
-                var term = ti.x + tj.x;
-                if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
-                    let f = kernel_w(rr, prm.h) / prm.w_dx;
-                    let f2 = f * f;
-                    term += (ti.y + tj.y) * f2 * f2;
-                }
-                s -= mass_of(kind[j]) * term * kernel_dwdr(rr, prm.h) / rr * r;
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq && r2 > 0.0 && !is_bonded(nbr, j)) {
+            let rr = sqrt(r2);
+            let tj = pterm[j];
+            var term = ti.x + tj.x;
+            if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
+                let f = kernel_w(rr, prm.h) / prm.w_dx;
+                let f2 = f * f;
+                term += (ti.y + tj.y) * f2 * f2;
             }
+            s -= mass_of(kind[j]) * term * kernel_dwdr(rr, prm.h) / rr * r;
         }
     }
     acc[i] = s;
@@ -124,30 +122,28 @@ fn pressure_bonds_at(i: u32) {
 fn transported_pressure(i: u32) {
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     let m_i = mass_of(kind[i]);
     let ti = prs_terms[i];
     let si = stress_terms[i];
     var nbr = vec4<u32>(NO_ID);
     if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) { nbr = bonds[i]; }
     var s = vec2<f32>(0.0, 0.0);
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq && r2 > 0.0 && !any(nbr == vec4<u32>(j))) {
-                let d = sqrt(r2);
-                let grad = kernel_dwdr(d, prm.h) / d * r;
-                let tj = prs_terms[j];
-                let sj = stress_terms[j];
-                let pt = (tj.x * ti.y + ti.x * tj.y) / (ti.x + tj.x);
-                let ai = si.xy * dot(si.zw, grad);
-                let aj = sj.xy * dot(sj.zw, grad);
-                let f = (ti.z + tj.z) * (0.5 * (ai + aj) - (pt - ti.w) * grad);
-                s += f / m_i;
-            }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq && r2 > 0.0 && !any(nbr == vec4<u32>(j))) {
+            let d = sqrt(r2);
+            let grad = kernel_dwdr(d, prm.h) / d * r;
+            let tj = prs_terms[j];
+            let sj = stress_terms[j];
+            let pt = (tj.x * ti.y + ti.x * tj.y) / (ti.x + tj.x);
+            let ai = si.xy * dot(si.zw, grad);
+            let aj = sj.xy * dot(sj.zw, grad);
+            let f = (ti.z + tj.z) * (0.5 * (ai + aj) - (pt - ti.w) * grad);
+            s += f / m_i;
         }
     }
     if (prm.edac != 0u) {

@@ -10,7 +10,7 @@
 #import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, rho, kind, acc, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r, mass_of}
 
 @compute @workgroup_size(64)
@@ -24,25 +24,23 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = pos[i].xy;
     let pl = pos[i].zw;
     let vi = vel[i];
-    let c = sorted_cell(i);
     var g = vec2<f32>(0.0, 0.0);
     var gv = vec4<f32>(0.0); // G_xx, G_xy, G_yx, G_yy
     var m = vec3<f32>(0.0);  // M_xx, M_xy, M_yy
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq && r2 > 0.0) {
-                let d = sqrt(r2);
-                let w = mass_of(kind[j]) / rho[j] * kernel_dwdr(d, prm.h) / d * r;
-                g += w;
-                if (prm.shift_velocity != 0u && kind[j] != KIND_WALL) {
-                    let dv = vel[j] - vi;
-                    gv += vec4<f32>(dv.x * w.x, dv.x * w.y, dv.y * w.x, dv.y * w.y);
-                    m -= vec3<f32>(r.x * w.x, r.x * w.y, r.y * w.y);
-                }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq && r2 > 0.0) {
+            let d = sqrt(r2);
+            let w = mass_of(kind[j]) / rho[j] * kernel_dwdr(d, prm.h) / d * r;
+            g += w;
+            if (prm.shift_velocity != 0u && kind[j] != KIND_WALL) {
+                let dv = vel[j] - vi;
+                gv += vec4<f32>(dv.x * w.x, dv.x * w.y, dv.y * w.x, dv.y * w.y);
+                m -= vec3<f32>(r.x * w.x, r.x * w.y, r.y * w.y);
             }
         }
     }

@@ -16,7 +16,7 @@
 #import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, prm}
 #import rbc::buffers::{pos, rho, kind, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r, mass_of}
 
 @compute @workgroup_size(64)
@@ -39,21 +39,19 @@ fn transport_at(i: u32) {
     }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     let vi = push_volume(i);
     let vi2 = vi * vi;
     var s = vec2<f32>(0.0, 0.0);
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq && r2 > 0.0) {
-                let d = sqrt(r2);
-                let vj = push_volume(j);
-                s += (vi2 + vj * vj) * kernel_dwdr(d, prm.transport_h) / d * r;
-            }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq && r2 > 0.0) {
+            let d = sqrt(r2);
+            let vj = push_volume(j);
+            s += (vi2 + vj * vj) * kernel_dwdr(d, prm.transport_h) / d * r;
         }
     }
     ghost[i] = -(prm.transport_pressure / mass_of(kind[i])) * s;

@@ -7,7 +7,7 @@
 #import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
 #import rbc::buffers::{pos, rho, kind, acc, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r, mass_of, mu_of}
 
 @compute @workgroup_size(64)
@@ -24,27 +24,25 @@ fn viscosity_at(i: u32) {
     }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     let mu_i = mu_of(kind[i]);
     let vi = ghost[i];
     let eta2 = ETA_SQ_OVER_H_SQ * prm.h * prm.h;
     var s = vec2<f32>(0.0, 0.0);
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq && r2 > 0.0) {
-                let rr = sqrt(r2);
-                let vij = vi - ghost[j];
-                let base = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) / (rho[i] * rho[j] * (r2 + eta2));
-                if (prm.viscosity_central != 0u) {
-                    // Central form: along r_ij, no torque (fluid.viscosity_form).
-                    s += 4.0 * base * dot(vij, r) * kernel_dwdr(rr, prm.h) / rr * r;
-                } else {
-                    s += base * rr * kernel_dwdr(rr, prm.h) * vij;
-                }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq && r2 > 0.0) {
+            let rr = sqrt(r2);
+            let vij = vi - ghost[j];
+            let base = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) / (rho[i] * rho[j] * (r2 + eta2));
+            if (prm.viscosity_central != 0u) {
+                // Central form: along r_ij, no torque (fluid.viscosity_form).
+                s += 4.0 * base * dot(vij, r) * kernel_dwdr(rr, prm.h) / rr * r;
+            } else {
+                s += base * rr * kernel_dwdr(rr, prm.h) * vij;
             }
         }
     }

@@ -8,7 +8,7 @@
 #import rbc::buffers::{pos, rho, prs, kind}
 #import rbc::kernel::{kernel_w}
 #import rbc::eos::{set_pterm}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r}
 
 @compute @workgroup_size(64)
@@ -17,22 +17,20 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= prm.n || kind[i] != KIND_WALL) { return; }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     var sw = 0.0;
     var sp = 0.0;
     var srr = vec2<f32>(0.0, 0.0);
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq && kind[j] != KIND_WALL) {
-                let w = kernel_w(sqrt(r2), prm.h);
-                sw += w;
-                sp += prs[j] * w;
-                srr += rho[j] * r * w;
-            }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq && kind[j] != KIND_WALL) {
+            let w = kernel_w(sqrt(r2), prm.h);
+            sw += w;
+            sp += prs[j] * w;
+            srr += rho[j] * r * w;
         }
     }
     if (sw > 0.0) {

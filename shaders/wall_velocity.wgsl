@@ -5,7 +5,7 @@
 #import rbc::params::{KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, kind, ghost}
 #import rbc::kernel::{kernel_w}
-#import rbc::grid::{sorted_cell, neighbor_runs, neighbor_run}
+#import rbc::grid::{candidate_count, candidate}
 #import rbc::particles::{pair_r}
 
 @compute @workgroup_size(64)
@@ -22,20 +22,18 @@ fn wall_velocity_at(i: u32) {
     }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let c = sorted_cell(i);
     var sw = 0.0;
     var sv = vec2<f32>(0.0, 0.0);
-    let runs = neighbor_runs(c);
-    for (var b = 0u; b < runs; b++) {
-        let nc = neighbor_run(c, b, runs);
-        for (var j = nc.start; j < nc.end; j++) {
-            let r = pair_r(p, pl, j, nc.shift);
-            let r2 = dot(r, r);
-            if (r2 < prm.support_sq && kind[j] != KIND_WALL) {
-                let w = kernel_w(sqrt(r2), prm.h);
-                sw += w;
-                sv += vel[j] * w;
-            }
+    let nk = candidate_count(i);
+    for (var k = 0u; k < nk; k++) {
+        let nc = candidate(i, k);
+        let j = nc.j;
+        let r = pair_r(p, pl, j, nc.shift);
+        let r2 = dot(r, r);
+        if (r2 < prm.support_sq && kind[j] != KIND_WALL) {
+            let w = kernel_w(sqrt(r2), prm.h);
+            sw += w;
+            sv += vel[j] * w;
         }
     }
     if (sw > 0.0) {

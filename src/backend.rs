@@ -36,4 +36,9 @@ pub trait Backend {
     fn dependent_operations(&self) -> Option<u64> {
         None
     }
+    /// The most neighbour candidates a particle had in a call so far, and
+    /// how many a list holds, where the backend keeps fixed lists (the GPU).
+    fn candidate_room(&self) -> Option<(u32, u32)> {
+        None
+    }
 }

@@ -45,6 +45,9 @@ pub struct BenchRow {
     /// Dependent GPU operations (dispatches, clears, copies) a step over
     /// the timed steps, the sort that starts them included (GPU rows).
     pub gpu_operations_per_step: Option<f64>,
+    /// The most neighbour candidates a particle had, and the depth of the
+    /// GPU's lists (GPU rows).
+    pub gpu_candidates: Option<(u32, u32)>,
     /// The `--set` overrides of the scene (`fluid.scheme=edac`, say).
     pub set: Vec<String>,
     /// The crate version and git commit of the build.
@@ -151,6 +154,7 @@ fn time_backend_in_pool(scene: &Scene, gpu: bool, steps: Steps) -> Result<BenchR
         sort_every,
         redone: b.redone() - redone0,
         gpu_operations_per_step,
+        gpu_candidates: b.candidate_room(),
         set: Vec::new(),
         build: crate::BuildInfo::this(),
     })
@@ -220,8 +224,12 @@ fn print_row(r: &BenchRow) {
         .gpu_operations_per_step
         .map(|o| format!("  {o:.1} dependent GPU operations/step"))
         .unwrap_or_default();
+    let cand = r
+        .gpu_candidates
+        .map(|(most, depth)| format!(", at most {most} neighbour candidates of {depth}"))
+        .unwrap_or_default();
     println!(
-        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step{device} {:>10.3e} particle-steps/s  {}{sorting}{ops}{set}",
+        "{:>4} {:>9} particles {:>5} steps {:>9.0} µs/step{device} {:>10.3e} particle-steps/s  {}{sorting}{ops}{cand}{set}",
         r.backend, r.particles, r.steps, r.us_per_step, r.particle_steps_per_second, r.adapter
     );
 }

@@ -171,6 +171,22 @@ fn every_stage_matches_its_cpu_twin() {
         slots[i as usize] = k as u32;
     }
     assert_eq!(gpu.read_u32("slots"), slots, "id → slot table");
+    // Each slot's neighbour candidates (`candidates`, which the pair stages
+    // walk): the CPU's, as a set (the CPU puts the later neighbours first
+    // for its sweep of each pair once, the GPU keeps its walk's order).
+    let mut cpu_nb = Neighbors::default();
+    cpu_nb.rebuild(&g, &ranges, &pos, Some(&kind), prm.h);
+    let cand = [gpu.read_u32("cand"), gpu.read_u32("cand_more")].concat();
+    let n = pos.len();
+    for i in 0..n {
+        let mut got: Vec<u32> = (0..cand[i] as usize)
+            .map(|k| cand[(k + 1) * n + i])
+            .collect();
+        let mut want = cpu_nb.candidates_of(i).to_vec();
+        got.sort_unstable();
+        want.sort_unstable();
+        assert_eq!(got, want, "slot {i}'s neighbour candidates");
+    }
 
     // --- float stages, in step order, each against the same input.
     let mut rho = grid::gather(&order, &s0.rho);
@@ -991,10 +1007,17 @@ fn whole_run_matches_cpu_and_is_deterministic() {
     let run_gpu = || {
         let mut g = gpu_backend(geo, prm, plan.clone(), &rings, &s0);
         g.advance(steps).unwrap();
-        g.state().by_id()
+        (g.state().by_id(), g.candidate_room())
     };
-    let g1 = run_gpu();
-    let g2 = run_gpu();
+    let (g1, (most, depth)) = run_gpu();
+    let (g2, _) = run_gpu();
+    // The pair stages' candidate lists hold what the sheared cell needs with
+    // room to spare: a run that came within a quarter of the depth would be
+    // near the error a fuller one raises (`check_candidates`).
+    assert!(
+        most > 0 && 4 * most <= 3 * depth,
+        "most neighbour candidates {most}, the list's depth {depth}"
+    );
     // Bitwise identical on one device: no float atomics, fixed order.
     assert!(
         g1.pos == g2.pos && g1.vel == g2.vel && g1.rho == g2.rho,

@@ -269,6 +269,9 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         pressure_diffusion: f("pressure_diffusion"),
         pressure_diffusion_across: u("pressure_diffusion_across"),
         edac: u("edac"),
+        cand_depth: u("cand_depth"),
+        cand_rows: u("cand_rows"),
+        cand_reach_sq: f("cand_reach_sq"),
     }
 }
 

@@ -77,3 +77,17 @@
 @group(0) @binding(31) var<storage, read_write> prs_terms: array<vec4<f32>>;
 @group(0) @binding(32) var<storage, read_write> stress_terms: array<vec4<f32>>;
 @group(0) @binding(33) var<storage, read_write> bonds: array<vec4<u32>>;
+// Each slot's neighbour candidates at the last sort (`candidates`): the
+// particles within the grid's reach of it (its walk of the 3 × 3 cells
+// round its cell, wall pairs of walls left out), which the pair stages walk
+// instead of the cells. Row 0 holds each slot's count, row k + 1 its k-th
+// candidate (slot | shift code << 28, `candidate`), slot i at i in each
+// row, so that a workgroup's reads of one row are contiguous. The rows are
+// split between two buffers (`prm.cand_rows` in the first), which doubles
+// the particles a list fits on a device whose storage buffers bind at
+// most 128 MiB (WebGPU's default, Mesa's drivers).
+@group(0) @binding(34) var<storage, read_write> cand: array<u32>;
+@group(0) @binding(36) var<storage, read_write> cand_more: array<u32>;
+// The largest count `candidates` found since the host cleared it: the host
+// checks it against the list's depth after each call.
+@group(0) @binding(35) var<storage, read_write> cand_max: array<atomic<u32>>;

@@ -2,7 +2,7 @@
 // slots round a cell that every pair stage walks; twin of src/cpu/grid.rs.
 #define_import_path rbc::grid
 #import rbc::params::{prm}
-#import rbc::buffers::{keys, cells}
+#import rbc::buffers::{keys, cells, cand, cand_more}
 
 // Grid coordinates of a position, clamped; twin of cpu::grid::Grid::coords
 // (the same f32 arithmetic, so keys agree exactly).
@@ -102,6 +102,56 @@ fn neighbor_run(c: vec2<i32>, b: u32, runs: u32) -> NeighborBlock {
     let x0 = u32(max(c.x - 1, 0));
     let x1 = u32(min(c.x + 1, i32(prm.cells_x) - 1));
     return NeighborBlock(cells[row + x0].x, cells[row + x1].y, vec2<f32>(0.0, ny.y));
+}
+
+// A run's shift as a candidate keeps it: 3 (y + 1) + (x + 1) for shifts
+// of -1, 0, +1 periods along each axis; twin of cpu::grid::shift_code.
+fn shift_code(shift: vec2<f32>) -> u32 {
+    return 3u * u32(sign(shift.y) + 1.0) + u32(sign(shift.x) + 1.0);
+}
+
+// The shift of a candidate's code: exactly the ±period or 0 its run had.
+fn shift_of_code(code: u32) -> vec2<f32> {
+    return vec2<f32>(side_shift(code % 3u, prm.period_x), side_shift(code / 3u, prm.period_y));
+}
+
+fn side_shift(side: u32, period: f32) -> f32 {
+    if (side == 0u) { return -period; }
+    if (side == 2u) { return period; }
+    return 0.0;
+}
+
+// Slot i's neighbour candidates at the last sort (`candidates`), in the
+// order of its walk of the cells: every pair stage loops over them.
+fn candidate_count(i: u32) -> u32 {
+    return cand[i];
+}
+
+// Slot i's k-th candidate: the neighbour's slot and the shift that brings it
+// next to i across a periodic seam.
+struct Candidate {
+    j: u32,
+    shift: vec2<f32>,
+}
+
+fn candidate(i: u32, k: u32) -> Candidate {
+    let c = candidate_word(i, k + 1u);
+    return Candidate(c & 0x0fffffffu, shift_of_code(c >> 28u));
+}
+
+// Row `row` of the lists at slot i (`cand`, then `cand_more`).
+fn candidate_word(i: u32, row: u32) -> u32 {
+    if (row < prm.cand_rows) { return cand[row * prm.n + i]; }
+    return cand_more[(row - prm.cand_rows) * prm.n + i];
+}
+
+// Write row `row` of the lists at slot i.
+fn set_candidate_word(i: u32, row: u32, c: u32) {
+    if (row < prm.cand_rows) {
+        cand[row * prm.n + i] = c;
+    } else {
+        cand_more[(row - prm.cand_rows) * prm.n + i] = c;
+    }
 }
 
 // Minimum-image difference a - b; twin of state::Geometry::delta.

@@ -44,6 +44,9 @@ struct Params {
     pressure_diffusion: f32, // EDAC's ν_p = α h c / 8 (stage `edac`)
     pressure_diffusion_across: u32, // 0: that diffusion only between like kinds and with walls
     edac: u32,               // 1: the EDAC scheme (evolved pressure, midpoint step)
+    cand_depth: u32,         // candidates a slot's list holds (`candidates`)
+    cand_rows: u32,          // rows of the lists in `cand` (the rest in `cand_more`)
+    cand_reach_sq: f32,      // their reach²: the cells' side² beyond a skin, else (2h)²
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

@@ -619,6 +619,15 @@ impl Neighbors {
         self.blocks.iter().map(|b| b.cand.len()).sum()
     }
 
+    /// Particle `i`'s candidates, each `j | shift code << 28`, the later
+    /// neighbours first (the twin of the GPU's list, `candidates.wgsl`,
+    /// which keeps its walk's order).
+    pub fn candidates_of(&self, i: usize) -> &[u32] {
+        let blk = &self.blocks[i / BLOCK];
+        let k = i % BLOCK;
+        &blk.cand[blk.start[k] as usize..blk.start[k + 1] as usize]
+    }
+
     /// Visit the pairs within `2h` of particle `i` at positions `pos`, in the
     /// order of its candidates (the later neighbours first), with their
     /// kernel values, made here for each visit (a table of them, written at

@@ -52,6 +52,9 @@ pub struct GpuParams {
     pub pressure_diffusion: f32,
     pub pressure_diffusion_across: u32,
     pub edac: u32,
+    pub cand_depth: u32,
+    pub cand_rows: u32,
+    pub cand_reach_sq: f32,
 }
 
 /// A uniform struct's bytes in WGSL's uniform layout (encase).
@@ -123,7 +126,7 @@ pub fn radix_sort(subgroups: bool) -> Result<String> {
 /// Stage shaders: `(name, file stem, source)`, the entry point named after
 /// the stage. One file per stage of the Plan; a stage split into parts
 /// ([`SPLIT`]) has an entry point per part in its file.
-pub const STAGES: [(&str, &str, &str); 27] = [
+pub const STAGES: [(&str, &str, &str); 28] = [
     (
         "sort_keys",
         "sort_keys",
@@ -133,6 +136,11 @@ pub const STAGES: [(&str, &str, &str); 27] = [
         "cell_ranges",
         "cell_ranges",
         include_str!("../../shaders/cell_ranges.wgsl"),
+    ),
+    (
+        "candidates",
+        "candidates",
+        include_str!("../../shaders/candidates.wgsl"),
     ),
     (
         "gather_fields",
@@ -457,7 +465,7 @@ pub fn dispatches_of(stem: &str, transports: bool) -> Vec<&str> {
 /// (`tests/shaders.rs` reads the names from the shader). The host finds
 /// each buffer by its name ([`storage_index`]), so no binding number is
 /// written twice.
-pub const STORAGE: [&str; 33] = [
+pub const STORAGE: [&str; 36] = [
     "pos",
     "vel",
     "rho",
@@ -491,6 +499,9 @@ pub const STORAGE: [&str; 33] = [
     "prs_terms",
     "stress_terms",
     "bonds",
+    "cand",
+    "cand_max",
+    "cand_more",
 ];
 
 /// The index in [`STORAGE`] (binding - 1) of the buffer `name`; a name that

@@ -69,6 +69,8 @@ pub struct GpuContext {
     pub timestamps: bool,
     /// Storage buffers a pipeline may bind on this device.
     pub max_storage: u32,
+    /// The device's largest storage buffer binding, in bytes.
+    pub max_binding: u64,
     /// Whether the device was opened with subgroup operations, which the
     /// radix sort's scans then take.
     pub subgroups: bool,
@@ -204,6 +206,7 @@ impl GpuContext {
             device,
             queue,
             max_storage: storage,
+            max_binding: lim.max_storage_buffer_binding_size,
             adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
             driver: format!("{} {}", info.driver, info.driver_info)
                 .trim()
@@ -255,6 +258,8 @@ const B_COUNTS: usize = layout::storage_index("first_counts");
 const B_SKIN_GUARD: usize = layout::storage_index("skin_guard");
 /// The EDAC scheme's `ṗ` and neighbourhood mean pressure (stage `edac`).
 const B_EDAC_P: usize = layout::storage_index("edac_p");
+/// The largest count of neighbour candidates (stage `cell_ranges`'s `candidates`).
+const B_CAND_MAX: usize = layout::storage_index("cand_max");
 
 /// The stage groups of a step: after each sort, and the two evaluations.
 /// The evaluations end with the next sort's cell keys (`…Keys`) when a sort
@@ -266,6 +271,7 @@ enum Group {
     CorrectorKeys = 2,
     Predictor = 3,
     Corrector = 4,
+    Candidates = 5,
 }
 
 /// Each [`Group`]'s dispatches as `(stage, items)`: `apart`, one per stage
@@ -273,8 +279,8 @@ enum Group {
 /// composite's parts merged where it was built.
 #[derive(Default)]
 struct Schedule {
-    apart: [Vec<(&'static str, u32)>; 5],
-    fused: [Vec<(&'static str, u32)>; 5],
+    apart: [Vec<(&'static str, u32)>; 6],
+    fused: [Vec<(&'static str, u32)>; 6],
 }
 
 /// The Plan's stages of each evaluation, by shader name (with the
@@ -389,6 +395,8 @@ pub struct GpuBackend {
     saved_swapped: Cell<bool>,
     /// How far a particle may move between sorts (half the cells' room beyond 2h).
     allowed_move: f64,
+    /// The most neighbour candidates a slot had in a call ([`GpuBackend::candidate_room`]).
+    most_candidates: Cell<u32>,
     /// Dependent GPU operations encoded so far: dispatches, buffer clears,
     /// buffer copies ([`GpuBackend::operations_per_step`]).
     ops: Cell<Ops>,
@@ -429,7 +437,8 @@ impl GpuBackend {
         let grid = Grid::new(&geo, 2.0 * prm.h + plan.skin);
         let n_cells = grid.n[0] * grid.n[1];
         let mem = mem_nodes(rings, prm.es);
-        let gp = gpu_params(&geo, &prm, &plan, &grid, n, mem.len() as u32);
+        let mut gp = gpu_params(&geo, &prm, &plan, &grid, n, mem.len() as u32);
+        (gp.cand_depth, gp.cand_rows) = candidate_depth(&gp, &geo, ctx.max_binding)?;
         let num_blocks = n.div_ceil(SORT_BLOCK);
         let bufs = Buffers::new(&ctx.device, state, &plan, &mem, (&gp, n_cells, num_blocks));
         let (pipelines, bind_groups) = stage_pipelines(&ctx, &bufs, &plan, (&mem, n_cells))?;
@@ -462,6 +471,7 @@ impl GpuBackend {
             saved_swapped: Cell::new(false),
             allowed_move: grid.allowed_move(prm.h),
             ops: Cell::new(Ops::default()),
+            most_candidates: Cell::new(0),
         };
         backend.schedule = backend.make_schedule()?;
         backend.run_stages(&["wall_clock"]);
@@ -633,6 +643,7 @@ impl GpuBackend {
             self.with_keys(&corrector),
             plain(&predictor),
             plain(&corrector),
+            vec![("candidates", self.n)],
         ]
         .map(leaves);
         // Every stage the Plan or the sort names has its pipeline (a missing
@@ -721,6 +732,8 @@ impl GpuBackend {
         self.group(enc, "rbc.ranges", Group::Ranges, timed);
         // The gather targets now hold the particles: bind them as the arrays.
         self.swapped.set(!self.swapped.get());
+        // Each slot's neighbour candidates, from the sorted positions.
+        self.group(enc, "rbc.candidates", Group::Candidates, timed);
     }
 
     /// One step of the two-step scheme (docs/physics.md §3), as the CPU's `step`.
@@ -794,6 +807,9 @@ impl GpuBackend {
         self.sort_every.set(sort_every);
         self.steps_left.set(0);
         let guarded = sort_every > 1;
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.storage[B_CAND_MAX], 0, &[0u8; 4]);
         if guarded {
             // The largest |d|², then four words a row of cells (`crate::skin`).
             let words = 1 + 4 * self.prm.cells_y as usize;
@@ -832,6 +848,7 @@ impl GpuBackend {
         if let Some(c) = self.clock.as_mut().filter(|_| batch > 0) {
             c.read(&self.ctx.device);
         }
+        self.check_candidates()?;
         if guarded {
             let spread = self.skin_spread(steps);
             let periodic_y = self.prm.periodic_y != 0;
@@ -850,6 +867,29 @@ impl GpuBackend {
         self.step += steps;
         self.steps_run += steps;
         Ok(())
+    }
+
+    /// That no slot had more neighbour candidates in the last call than its
+    /// list holds (the pair stages would have missed the rest).
+    fn check_candidates(&self) -> Result<()> {
+        let most = bytemuck::cast_slice::<u8, u32>(&self.read(&[B_CAND_MAX])[0])[0];
+        self.most_candidates
+            .set(self.most_candidates.get().max(most));
+        if most > self.prm.cand_depth {
+            return Err(Error::Backend(format!(
+                "a particle had {most} neighbour candidates at step {}, more than the GPU's list holds ({}; the device binds at most {} MiB a storage buffer)",
+                self.step,
+                self.prm.cand_depth,
+                self.ctx.max_binding >> 20,
+            )));
+        }
+        Ok(())
+    }
+
+    /// The most neighbour candidates a slot had in any call so far, and how
+    /// many its list holds.
+    pub fn candidate_room(&self) -> (u32, u32) {
+        (self.most_candidates.get(), self.prm.cand_depth)
     }
 
     /// Copy the arrays a step carries to the next (the current set of the
@@ -1150,6 +1190,9 @@ impl Backend for GpuBackend {
     fn redone(&self) -> u64 {
         self.redone
     }
+    fn candidate_room(&self) -> Option<(u32, u32)> {
+        Some(GpuBackend::candidate_room(self))
+    }
     fn dependent_operations(&self) -> Option<u64> {
         Some(self.ops.get().total())
     }
@@ -1267,6 +1310,7 @@ fn stage_pipelines(
     let wanted: Vec<&str> = [
         "sort_keys",
         "cell_ranges",
+        "candidates",
         "gather",
         "gather_rest",
         "wall_clock",
@@ -1447,6 +1491,43 @@ type StagePipelines = (
 );
 
 /// The uniform parameters of every shader, in f32 where the shaders are.
+/// The reach of the neighbour candidates (`candidates.wgsl`): the cells'
+/// side when sorting less than every evaluation, as on the CPU, with a
+/// margin of 1e-5 of it for the f32 arithmetic (a candidate more is
+/// harmless, one less would lose a pair); else `2h`, tested in the same
+/// arithmetic as the pair stages test it.
+fn candidate_reach(prm: &Params, plan: &Plan, grid: &Grid) -> f64 {
+    if plan.sort_every > 1 {
+        grid.side[0].min(grid.side[1]) * (1.0 + 1e-5)
+    } else {
+        2.0 * prm.h
+    }
+}
+
+/// Candidates each slot's list holds, and the rows of the lists (a count,
+/// then the candidates) in the first of their two buffers: twice the mean
+/// count a disc of the reach holds at the start's mean particle density,
+/// and 16 more (a compressed region, a membrane's nodes on the fluid's
+/// lattice; the bench's busiest particle has 1.1 times the mean), within
+/// two of the device's largest storage bindings. A call whose particles
+/// outgrow it is an error that names both figures; a device that cannot
+/// hold 1.5 times the mean is one when the backend is made.
+fn candidate_depth(gp: &GpuParams, geo: &Geometry, max_binding: u64) -> Result<(u32, u32)> {
+    let area = (geo.hi[0] - geo.lo[0]) * (geo.hi[1] - geo.lo[1]);
+    let mean = gp.n as f64 / area * std::f64::consts::PI * gp.cand_reach_sq as f64;
+    let want = (2.0 * mean).ceil() as u64 + 16;
+    let rows_fit = max_binding / (4 * gp.n.max(1) as u64);
+    let depth = want.min((2 * rows_fit).saturating_sub(1));
+    if (depth as f64) < 1.5 * mean {
+        return Err(Error::Backend(format!(
+            "{} particles need about {mean:.0} neighbour candidates each; the device's storage buffers ({} MiB each) hold {depth} a particle: use fewer particles or --backend cpu",
+            gp.n,
+            max_binding >> 20
+        )));
+    }
+    Ok((depth as u32, (depth + 1).min(rows_fit) as u32))
+}
+
 fn gpu_params(
     geo: &Geometry,
     prm: &Params,
@@ -1491,6 +1572,10 @@ fn gpu_params(
         pressure_diffusion: prm.pressure_diffusion as f32,
         pressure_diffusion_across: prm.pressure_diffusion_across as u32,
         edac: prm.edac as u32,
+        // Set with the list's buffer (`candidate_depth`).
+        cand_depth: 0,
+        cand_rows: 0,
+        cand_reach_sq: candidate_reach(prm, plan, grid).powi(2) as f32,
         w_dx: prm.w_dx as f32,
         g_x: prm.g[0] as f32,
         g_y: prm.g[1] as f32,
@@ -1582,6 +1667,12 @@ impl Buffers {
                     "pos_sorted" => zeros(&label, only(plan.sort_every > 1, particles(16))),
                     "skin_guard" => zeros(&label, 4 * (1 + 4 * gp.cells_y as u64)),
                     "edac_p" => zeros(&label, only(plan.edac, particles(8))),
+                    "cand" => zeros(&label, particles(4 * gp.cand_rows as u64)),
+                    "cand_more" => {
+                        let rows = gp.cand_depth + 1 - gp.cand_rows;
+                        zeros(&label, particles(4 * rows as u64))
+                    }
+                    "cand_max" => zeros(&label, 4),
                     "pterm" => zeros(&label, particles(8)),
                     "prs_terms" | "stress_terms" | "bonds" => {
                         zeros(&label, only(transports, particles(16)))
