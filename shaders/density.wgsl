@@ -5,8 +5,8 @@
 #import rbc::params::{KIND_WALL, prm}
 #import rbc::buffers::{pos, rho, kind}
 #import rbc::kernel::{kernel_w}
-#import rbc::grid::{candidate_count, candidate}
-#import rbc::particles::{pair_r, mass_of}
+#import rbc::grid::{candidate_count}
+#import rbc::particles::{neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -21,12 +21,9 @@ fn density_at(i: u32) {
     var sum = 0.0;
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq) {
-            sum += mass_of(kind[j]) * kernel_w(sqrt(r2), prm.h);
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq) {
+            sum += mass_of(kind[q.j]) * kernel_w(sqrt(q.r_sq), prm.h);
         }
     }
     rho[i] = sum;

@@ -12,8 +12,8 @@
 #import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
 #import rbc::buffers::{pos, vel, rho, prs, kind, edac_p}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count, candidate}
-#import rbc::particles::{pair_r, mass_of}
+#import rbc::grid::{candidate_count}
+#import rbc::particles::{neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -36,23 +36,20 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
     var count = 0.0;
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq) {
-            sum += prs[j];
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq) {
+            sum += prs[q.j];
             count += 1.0;
-            if (r2 > 0.0) {
-                let d = sqrt(r2);
+            if (q.r_sq > 0.0) {
+                let d = sqrt(q.r_sq);
                 let dw = kernel_dwdr(d, prm.h);
-                let grad = dw / d * r;
-                div += mass_of(kind[j]) / rho[j] * dot(vel_i - vel[j], grad);
-                let vj = mass_of(kind[j]) / rho[j];
-                let eta = 2.0 * prm.pressure_diffusion * rho_i * rho[j] / (rho_i + rho[j]);
-                let like = kind[j] == kind[i] || kind[j] == KIND_WALL;
+                let grad = dw / d * q.r;
+                div += mass_of(kind[q.j]) / rho[q.j] * dot(vel_i - vel[q.j], grad);
+                let vj = mass_of(kind[q.j]) / rho[q.j];
+                let eta = 2.0 * prm.pressure_diffusion * rho_i * rho[q.j] / (rho_i + rho[q.j]);
+                let like = kind[q.j] == kind[i] || kind[q.j] == KIND_WALL;
                 if (prm.pressure_diffusion_across == 1u || like) {
-                    lap += (vi2 + vj * vj) * eta * (prs[i] - prs[j]) * dw * d / (d * d + eta2);
+                    lap += (vi2 + vj * vj) * eta * (prs[i] - prs[q.j]) * dw * d / (d * d + eta2);
                 }
             }
         }

@@ -15,8 +15,8 @@
 #import rbc::params::{KIND_MEMBRANE, KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, rho, prs, kind, pid, acc, ghost, slots, mem, edac_p, pterm, prs_terms, stress_terms, bonds}
 #import rbc::kernel::{kernel_w, kernel_dwdr}
-#import rbc::grid::{candidate_count, candidate}
-#import rbc::particles::{pair_r, mass_of}
+#import rbc::grid::{candidate_count}
+#import rbc::particles::{neighbor, mass_of}
 
 
 const NO_ID: u32 = 0xffffffffu;
@@ -61,20 +61,17 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     var s = vec2<f32>(0.0, 0.0);
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq && r2 > 0.0 && !is_bonded(nbr, j)) {
-            let rr = sqrt(r2);
-            let tj = pterm[j];
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !is_bonded(nbr, q.j)) {
+            let rr = sqrt(q.r_sq);
+            let tj = pterm[q.j];
             var term = ti.x + tj.x;
             if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
                 let f = kernel_w(rr, prm.h) / prm.w_dx;
                 let f2 = f * f;
                 term += (ti.y + tj.y) * f2 * f2;
             }
-            s -= mass_of(kind[j]) * term * kernel_dwdr(rr, prm.h) / rr * r;
+            s -= mass_of(kind[q.j]) * term * kernel_dwdr(rr, prm.h) / rr * q.r;
         }
     }
     acc[i] = s;
@@ -130,15 +127,12 @@ fn transported_pressure(i: u32) {
     var s = vec2<f32>(0.0, 0.0);
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq && r2 > 0.0 && !any(nbr == vec4<u32>(j))) {
-            let d = sqrt(r2);
-            let grad = kernel_dwdr(d, prm.h) / d * r;
-            let tj = prs_terms[j];
-            let sj = stress_terms[j];
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !any(nbr == vec4<u32>(q.j))) {
+            let d = sqrt(q.r_sq);
+            let grad = kernel_dwdr(d, prm.h) / d * q.r;
+            let tj = prs_terms[q.j];
+            let sj = stress_terms[q.j];
             let pt = (tj.x * ti.y + ti.x * tj.y) / (ti.x + tj.x);
             let ai = si.xy * dot(si.zw, grad);
             let aj = sj.xy * dot(sj.zw, grad);

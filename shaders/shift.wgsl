@@ -10,8 +10,8 @@
 #import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, rho, kind, acc, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count, candidate}
-#import rbc::particles::{pair_r, mass_of}
+#import rbc::grid::{candidate_count}
+#import rbc::particles::{neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -29,18 +29,15 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     var m = vec3<f32>(0.0);  // M_xx, M_xy, M_yy
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq && r2 > 0.0) {
-            let d = sqrt(r2);
-            let w = mass_of(kind[j]) / rho[j] * kernel_dwdr(d, prm.h) / d * r;
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq && q.r_sq > 0.0) {
+            let d = sqrt(q.r_sq);
+            let w = mass_of(kind[q.j]) / rho[q.j] * kernel_dwdr(d, prm.h) / d * q.r;
             g += w;
-            if (prm.shift_velocity != 0u && kind[j] != KIND_WALL) {
-                let dv = vel[j] - vi;
+            if (prm.shift_velocity != 0u && kind[q.j] != KIND_WALL) {
+                let dv = vel[q.j] - vi;
                 gv += vec4<f32>(dv.x * w.x, dv.x * w.y, dv.y * w.x, dv.y * w.y);
-                m -= vec3<f32>(r.x * w.x, r.x * w.y, r.y * w.y);
+                m -= vec3<f32>(q.r.x * w.x, q.r.x * w.y, q.r.y * w.y);
             }
         }
     }

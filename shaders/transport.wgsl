@@ -16,8 +16,8 @@
 #import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, prm}
 #import rbc::buffers::{pos, rho, kind, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count, candidate}
-#import rbc::particles::{pair_r, mass_of}
+#import rbc::grid::{candidate_count}
+#import rbc::particles::{neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -44,14 +44,11 @@ fn transport_at(i: u32) {
     var s = vec2<f32>(0.0, 0.0);
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq && r2 > 0.0) {
-            let d = sqrt(r2);
-            let vj = push_volume(j);
-            s += (vi2 + vj * vj) * kernel_dwdr(d, prm.transport_h) / d * r;
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq && q.r_sq > 0.0) {
+            let d = sqrt(q.r_sq);
+            let vj = push_volume(q.j);
+            s += (vi2 + vj * vj) * kernel_dwdr(d, prm.transport_h) / d * q.r;
         }
     }
     ghost[i] = -(prm.transport_pressure / mass_of(kind[i])) * s;

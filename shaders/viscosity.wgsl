@@ -7,8 +7,8 @@
 #import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
 #import rbc::buffers::{pos, rho, kind, acc, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count, candidate}
-#import rbc::particles::{pair_r, mass_of, mu_of}
+#import rbc::grid::{candidate_count}
+#import rbc::particles::{neighbor, mass_of, mu_of}
 
 @compute @workgroup_size(64)
 fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -30,17 +30,14 @@ fn viscosity_at(i: u32) {
     var s = vec2<f32>(0.0, 0.0);
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq && r2 > 0.0) {
-            let rr = sqrt(r2);
-            let vij = vi - ghost[j];
-            let base = mass_of(kind[j]) * (mu_i + mu_of(kind[j])) / (rho[i] * rho[j] * (r2 + eta2));
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq && q.r_sq > 0.0) {
+            let rr = sqrt(q.r_sq);
+            let vij = vi - ghost[q.j];
+            let base = mass_of(kind[q.j]) * (mu_i + mu_of(kind[q.j])) / (rho[i] * rho[q.j] * (q.r_sq + eta2));
             if (prm.viscosity_central != 0u) {
                 // Central form: along r_ij, no torque (fluid.viscosity_form).
-                s += 4.0 * base * dot(vij, r) * kernel_dwdr(rr, prm.h) / rr * r;
+                s += 4.0 * base * dot(vij, q.r) * kernel_dwdr(rr, prm.h) / rr * q.r;
             } else {
                 s += base * rr * kernel_dwdr(rr, prm.h) * vij;
             }

@@ -5,8 +5,8 @@
 #import rbc::params::{KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, kind, ghost}
 #import rbc::kernel::{kernel_w}
-#import rbc::grid::{candidate_count, candidate}
-#import rbc::particles::{pair_r}
+#import rbc::grid::{candidate_count}
+#import rbc::particles::{neighbor}
 
 @compute @workgroup_size(64)
 fn wall_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -26,14 +26,11 @@ fn wall_velocity_at(i: u32) {
     var sv = vec2<f32>(0.0, 0.0);
     let nk = candidate_count(i);
     for (var k = 0u; k < nk; k++) {
-        let nc = candidate(i, k);
-        let j = nc.j;
-        let r = pair_r(p, pl, j, nc.shift);
-        let r2 = dot(r, r);
-        if (r2 < prm.support_sq && kind[j] != KIND_WALL) {
-            let w = kernel_w(sqrt(r2), prm.h);
+        let q = neighbor(i, k, p, pl);
+        if (q.r_sq < prm.support_sq && kind[q.j] != KIND_WALL) {
+            let w = kernel_w(sqrt(q.r_sq), prm.h);
             sw += w;
-            sv += vel[j] * w;
+            sv += vel[q.j] * w;
         }
     }
     if (sw > 0.0) {

@@ -3,7 +3,7 @@
 #define_import_path rbc::particles
 #import rbc::params::{KIND_CYTOPLASM, KIND_MEMBRANE, prm}
 #import rbc::buffers::{pos, vel, prs, pid, pos_t, vel_t, acc, ghost, home, pos_sorted, edac_p}
-#import rbc::grid::{nearest_image, min_image, wrap}
+#import rbc::grid::{nearest_image, min_image, wrap, candidate}
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -24,6 +24,22 @@ fn add_ds(hi: vec2<f32>, lo: vec2<f32>, d: vec2<f32>) -> vec4<f32> {
 fn pair_r(p: vec2<f32>, pl: vec2<f32>, j: u32, shift: vec2<f32>) -> vec2<f32> {
     let q = pos[j];
     return ((p - shift) - q.xy) + (pl - q.zw);
+}
+
+// Slot i's k-th neighbour candidate as a pair: the neighbour's slot j,
+// r_ij and |r_ij|² (i at p, pl). Every pair stage's loop is
+// `for (var k = 0u; k < candidate_count(i); k++) { let q = neighbor(...); ... }`
+// over these, then tests q.r_sq against its support.
+struct Neighbor {
+    j: u32,
+    r: vec2<f32>,
+    r_sq: f32,
+}
+
+fn neighbor(i: u32, k: u32, p: vec2<f32>, pl: vec2<f32>) -> Neighbor {
+    let c = candidate(i, k);
+    let r = pair_r(p, pl, c.j, c.shift);
+    return Neighbor(c.j, r, dot(r, r));
 }
 
 // Minimum-image r_j - r_i of ring neighbours by slot, with the lo words.
