@@ -5,8 +5,7 @@
 #import rbc::params::{KIND_WALL, prm}
 #import rbc::buffers::{pos, rho, kind}
 #import rbc::kernel::{kernel_w}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor, mass_of}
+#import rbc::particles::{neighbors_of, next_neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn density(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -19,9 +18,9 @@ fn density_at(i: u32) {
     let p = pos[i].xy;
     let pl = pos[i].zw;
     var sum = 0.0;
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq) {
             sum += mass_of(kind[q.j]) * kernel_w(sqrt(q.r_sq), prm.h);
         }

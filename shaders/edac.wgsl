@@ -12,8 +12,7 @@
 #import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
 #import rbc::buffers::{pos, vel, rho, prs, kind, edac_p}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor, mass_of}
+#import rbc::particles::{neighbors_of, next_neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -34,9 +33,9 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
     var lap = 0.0;
     var sum = 0.0;
     var count = 0.0;
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq) {
             sum += prs[q.j];
             count += 1.0;

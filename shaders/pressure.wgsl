@@ -15,8 +15,7 @@
 #import rbc::params::{KIND_MEMBRANE, KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, rho, prs, kind, pid, acc, ghost, slots, mem, edac_p, pterm, prs_terms, stress_terms, bonds}
 #import rbc::kernel::{kernel_w, kernel_dwdr}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor, mass_of}
+#import rbc::particles::{neighbors_of, next_neighbor, mass_of}
 
 
 const NO_ID: u32 = 0xffffffffu;
@@ -59,9 +58,9 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ti = pterm[i];
     let nbr = bonded_ids(i);
     var s = vec2<f32>(0.0, 0.0);
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !is_bonded(nbr, q.j)) {
             let rr = sqrt(q.r_sq);
             let tj = pterm[q.j];
@@ -125,9 +124,9 @@ fn transported_pressure(i: u32) {
     var nbr = vec4<u32>(NO_ID);
     if (kind[i] == KIND_MEMBRANE && prm.bond_exclusion > 0u) { nbr = bonds[i]; }
     var s = vec2<f32>(0.0, 0.0);
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !any(nbr == vec4<u32>(q.j))) {
             let d = sqrt(q.r_sq);
             let grad = kernel_dwdr(d, prm.h) / d * q.r;

@@ -10,8 +10,7 @@
 #import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, rho, kind, acc, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor, mass_of}
+#import rbc::particles::{neighbors_of, next_neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -27,9 +26,9 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     var g = vec2<f32>(0.0, 0.0);
     var gv = vec4<f32>(0.0); // G_xx, G_xy, G_yx, G_yy
     var m = vec3<f32>(0.0);  // M_xx, M_xy, M_yy
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0) {
             let d = sqrt(q.r_sq);
             let w = mass_of(kind[q.j]) / rho[q.j] * kernel_dwdr(d, prm.h) / d * q.r;

@@ -16,8 +16,7 @@
 #import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, prm}
 #import rbc::buffers::{pos, rho, kind, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor, mass_of}
+#import rbc::particles::{neighbors_of, next_neighbor, mass_of}
 
 @compute @workgroup_size(64)
 fn transport(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -42,9 +41,9 @@ fn transport_at(i: u32) {
     let vi = push_volume(i);
     let vi2 = vi * vi;
     var s = vec2<f32>(0.0, 0.0);
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0) {
             let d = sqrt(q.r_sq);
             let vj = push_volume(q.j);

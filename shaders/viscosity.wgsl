@@ -7,8 +7,7 @@
 #import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
 #import rbc::buffers::{pos, rho, kind, acc, ghost}
 #import rbc::kernel::{kernel_dwdr}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor, mass_of, mu_of}
+#import rbc::particles::{neighbors_of, next_neighbor, mass_of, mu_of}
 
 @compute @workgroup_size(64)
 fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -28,9 +27,9 @@ fn viscosity_at(i: u32) {
     let vi = ghost[i];
     let eta2 = ETA_SQ_OVER_H_SQ * prm.h * prm.h;
     var s = vec2<f32>(0.0, 0.0);
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0) {
             let rr = sqrt(q.r_sq);
             let vij = vi - ghost[q.j];

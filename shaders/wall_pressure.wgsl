@@ -8,8 +8,7 @@
 #import rbc::buffers::{pos, rho, prs, kind}
 #import rbc::kernel::{kernel_w}
 #import rbc::eos::{set_pterm}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor}
+#import rbc::particles::{neighbors_of, next_neighbor}
 
 @compute @workgroup_size(64)
 fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -20,9 +19,9 @@ fn wall_pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     var sw = 0.0;
     var sp = 0.0;
     var srr = vec2<f32>(0.0, 0.0);
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq && kind[q.j] != KIND_WALL) {
             let w = kernel_w(sqrt(q.r_sq), prm.h);
             sw += w;

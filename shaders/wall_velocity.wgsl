@@ -5,8 +5,7 @@
 #import rbc::params::{KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, kind, ghost}
 #import rbc::kernel::{kernel_w}
-#import rbc::grid::{candidate_count}
-#import rbc::particles::{neighbor}
+#import rbc::particles::{neighbors_of, next_neighbor}
 
 @compute @workgroup_size(64)
 fn wall_velocity(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -24,9 +23,9 @@ fn wall_velocity_at(i: u32) {
     let pl = pos[i].zw;
     var sw = 0.0;
     var sv = vec2<f32>(0.0, 0.0);
-    let nk = candidate_count(i);
-    for (var k = 0u; k < nk; k++) {
-        let q = neighbor(i, k, p, pl);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
         if (q.r_sq < prm.support_sq && kind[q.j] != KIND_WALL) {
             let w = kernel_w(sqrt(q.r_sq), prm.h);
             sw += w;

@@ -3,7 +3,7 @@
 #define_import_path rbc::particles
 #import rbc::params::{KIND_CYTOPLASM, KIND_MEMBRANE, prm}
 #import rbc::buffers::{pos, vel, prs, pid, pos_t, vel_t, acc, ghost, home, pos_sorted, edac_p}
-#import rbc::grid::{nearest_image, min_image, wrap, candidate}
+#import rbc::grid::{nearest_image, min_image, wrap, candidate, candidate_count}
 
 // x, hidden from the compiler's algebra (prm.zero is 0 at run time but not
 // known to it), so that `add_ds`'s error term is not simplified away (on
@@ -26,20 +26,39 @@ fn pair_r(p: vec2<f32>, pl: vec2<f32>, j: u32, shift: vec2<f32>) -> vec2<f32> {
     return ((p - shift) - q.xy) + (pl - q.zw);
 }
 
-// Slot i's k-th neighbour candidate as a pair: the neighbour's slot j,
-// r_ij and |r_ij|² (i at p, pl). Every pair stage's loop is
-// `for (var k = 0u; k < candidate_count(i); k++) { let q = neighbor(...); ... }`
-// over these, then tests q.r_sq against its support.
+// The pair loop of every pair stage, written once:
+//     var it = neighbors_of(i, p, pl);
+//     while (next_neighbor(&it)) { let q = it.q; ... }
+// visits slot i's neighbour candidates (i at p, pl) in their order, each as
+// a pair: the neighbour's slot j, r_ij and |r_ij|²; each stage then tests
+// q.r_sq against its support.
 struct Neighbor {
     j: u32,
     r: vec2<f32>,
     r_sq: f32,
 }
 
-fn neighbor(i: u32, k: u32, p: vec2<f32>, pl: vec2<f32>) -> Neighbor {
-    let c = candidate(i, k);
-    let r = pair_r(p, pl, c.j, c.shift);
-    return Neighbor(c.j, r, dot(r, r));
+struct Neighbors {
+    i: u32,
+    k: u32,
+    count: u32,
+    p: vec2<f32>,
+    pl: vec2<f32>,
+    q: Neighbor,
+}
+
+fn neighbors_of(i: u32, p: vec2<f32>, pl: vec2<f32>) -> Neighbors {
+    return Neighbors(i, 0u, candidate_count(i), p, pl, Neighbor(0u, vec2<f32>(0.0, 0.0), 0.0));
+}
+
+// The next candidate into it.q; false after the last.
+fn next_neighbor(it: ptr<function, Neighbors>) -> bool {
+    if ((*it).k >= (*it).count) { return false; }
+    let c = candidate((*it).i, (*it).k);
+    let r = pair_r((*it).p, (*it).pl, c.j, c.shift);
+    (*it).q = Neighbor(c.j, r, dot(r, r));
+    (*it).k += 1u;
+    return true;
 }
 
 // Minimum-image r_j - r_i of ring neighbours by slot, with the lo words.
