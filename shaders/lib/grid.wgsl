@@ -12,9 +12,9 @@ fn cell_coords(p: vec2<f32>) -> vec2<i32> {
     return vec2<i32>(cx, cy);
 }
 
-// The cell slot i was sorted into (its sorted key): between sorts the pair
-// stages walk the 3 × 3 cells round it, not round where i is now; at a sort
-// it is cell_coords(pos[i]). Twin of cpu::grid::Grid::cell_of_key.
+// The cell slot i was sorted into (its sorted key): `candidates` walks the
+// 3 × 3 cells round it; at a sort it is cell_coords(pos[i]). Twin of
+// cpu::grid::Grid::cell_of_key.
 fn sorted_cell(i: u32) -> vec2<i32> {
     let k = keys[i];
     return vec2<i32>(i32(k % prm.cells_x), i32(k / prm.cells_x));
