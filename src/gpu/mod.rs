@@ -877,7 +877,7 @@ impl GpuBackend {
             .set(self.most_candidates.get().max(most));
         if most > self.prm.cand_depth {
             return Err(Error::Backend(format!(
-                "a particle had {most} neighbour candidates at step {}, more than the GPU's list holds ({}; the device binds at most {} MiB a storage buffer)",
+                "a particle had {most} neighbour candidates in the steps from step {}, more than the GPU's list holds ({}; the device binds at most {} MiB a storage buffer)",
                 self.step,
                 self.prm.cand_depth,
                 self.ctx.max_binding >> 20,
