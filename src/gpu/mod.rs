@@ -1728,3 +1728,58 @@ impl Timer {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A million particles in a unit box with the bench's mean of 24.5
+    /// candidates a disc of the reach.
+    fn million() -> (GpuParams, Geometry) {
+        let n = 1_000_000u32;
+        let gp = GpuParams {
+            n,
+            cand_reach_sq: (24.5 / (std::f64::consts::PI * n as f64)) as f32,
+            ..Default::default()
+        };
+        let geo = Geometry {
+            length: 1.0,
+            height: 1.0,
+            periodic_x: true,
+            periodic_y: true,
+            lo: [0.0, 0.0],
+            hi: [1.0, 1.0],
+        };
+        (gp, geo)
+    }
+
+    /// On 128 MiB bindings (Mesa's, WebGPU's default) the lists of a million
+    /// particles hold twice the mean and 16 more, split over the two
+    /// buffers, each within the binding.
+    #[test]
+    fn a_million_particles_lists_fit_two_128_mib_bindings() {
+        let (gp, geo) = million();
+        let binding = 128u64 << 20;
+        let (depth, rows) = candidate_depth(&gp, &geo, binding).unwrap();
+        assert!(
+            depth >= 64,
+            "depth {depth}: twice the mean and 16 more is 65"
+        );
+        let bytes = |rows: u32| 4 * rows as u64 * gp.n as u64;
+        assert!(bytes(rows) <= binding && bytes(depth + 1 - rows) <= binding);
+    }
+
+    /// A device whose bindings cannot hold 1.5 times the mean is refused
+    /// when the backend is made, with both figures, not part-way through a run.
+    #[test]
+    fn bindings_too_small_for_the_lists_are_refused() {
+        let (gp, geo) = million();
+        let err = candidate_depth(&gp, &geo, 64 << 20)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("need about 25 neighbour candidates") && err.contains("64 MiB"),
+            "{err}"
+        );
+    }
+}
