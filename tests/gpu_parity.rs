@@ -1368,6 +1368,68 @@ fn fused_dispatches_match_their_parts_bitwise() {
     }
 }
 
+/// The candidate lists split over their two buffers, as on a device that
+/// binds 128 MiB a buffer at a million particles, give bitwise the run the
+/// lists in one buffer give: the coarse shear at its default sort interval
+/// (candidates within the cells' side), 200 steps, the busier lists running
+/// on from `cand` into `cand_more`.
+#[test]
+fn candidate_lists_split_over_two_buffers_give_the_same_run() {
+    let scene = Scene::from_str(
+        include_str!("../cases/shear-coarse.toml"),
+        "shear-coarse.toml",
+        &[],
+    )
+    .unwrap();
+    let geo = seed::geometry(&scene);
+    let (s0, rings) = seed::seed(&scene);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    assert!(
+        plan.sort_every > 1,
+        "the scene sorts less than every evaluation"
+    );
+    let run = |max_binding: Option<u64>| {
+        let mut ctx = GpuContext::new().expect("a GPU adapter");
+        if let Some(b) = max_binding {
+            ctx.max_binding = b;
+        }
+        let mut g =
+            GpuBackend::new(ctx, geo, Params::new(&scene), plan.clone(), &rings, &s0).unwrap();
+        g.advance(200).unwrap();
+        let (most, depth) = g.candidate_room();
+        (
+            g.state().by_id(),
+            most,
+            depth,
+            g.read_u32("cand_more").len(),
+        )
+    };
+    let (whole, most, depth, more_words) = run(None);
+    assert!(
+        more_words <= 4,
+        "one buffer holds every row: cand_more {more_words} words"
+    );
+    // Buffers that bind about 3/4 of a mean list's rows (the least the
+    // backend takes: lists of 1.5 times the mean over two of them), so that
+    // the busier lists run on into the second.
+    let mean = (depth - 16) as u64 / 2;
+    let rows = 3 * mean / 4 + 2;
+    let (split, most_split, depth_split, more_words) = run(Some(4 * s0.len() as u64 * rows));
+    assert!(
+        rows < most as u64 && depth_split >= most,
+        "the busiest list ({most}) runs past the first buffer's {rows} rows into a list of {depth_split}"
+    );
+    assert!(
+        more_words >= s0.len() * (depth_split as usize + 1 - rows as usize),
+        "cand_more holds the rows past the first {rows}: {more_words} words"
+    );
+    assert_eq!(most_split, most);
+    assert!(
+        whole.pos == split.pos && whole.vel == split.vel && whole.rho == split.rho,
+        "the split lists changed the run"
+    );
+}
+
 /// A GPU backend of the scene on a device opened with at most `storage`
 /// storage buffers per stage.
 fn backend_within(file: &str, text: &str, set: &[&str], storage: u32) -> GpuBackend {

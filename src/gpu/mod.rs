@@ -1490,7 +1490,6 @@ type StagePipelines = (
     HashMap<&'static str, [wgpu::BindGroup; 2]>,
 );
 
-/// The uniform parameters of every shader, in f32 where the shaders are.
 /// The reach of the neighbour candidates (`candidates.wgsl`): the cells'
 /// side when sorting less than every evaluation, as on the CPU, with a
 /// margin of 1e-5 of it for the f32 arithmetic (a candidate more is
@@ -1528,6 +1527,7 @@ fn candidate_depth(gp: &GpuParams, geo: &Geometry, max_binding: u64) -> Result<(
     Ok((depth as u32, (depth + 1).min(rows_fit) as u32))
 }
 
+/// The uniform parameters of every shader, in f32 where the shaders are.
 fn gpu_params(
     geo: &Geometry,
     prm: &Params,
