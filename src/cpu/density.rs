@@ -2,7 +2,7 @@
 //! membrane and wall neighbours (eq. 2.16). Wall densities are left to
 //! `wall_pressure`.
 
-use super::grid::Neighbors;
+use super::grid::{Neighbors, Pair, PairTerm};
 use crate::params::Params;
 use crate::state::DVec2;
 use crate::state::Kind;
@@ -12,21 +12,46 @@ use rayon::prelude::*;
 /// `wall_pressure` sets).
 pub fn density(nb: &Neighbors, pos: &[DVec2], kind: &[u32], prm: &Params, rho: &mut [f64]) {
     let wall = Kind::Wall as u32;
-    // Mass of each kind (indexed by the `Kind` value), looked up per pair
-    // without a branch.
-    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
-    let m = |i: usize| mass[kind[i] as usize];
-    // A wall's part is zero, so its density is left as it was.
-    let part = |i: usize, on: usize, w: f64| if kind[on] == wall { 0.0 } else { m(i) * w };
     rho.par_iter_mut().zip(kind).for_each(|(rho_i, &k)| {
         if k != wall {
             *rho_i = 0.0;
         }
     });
-    nb.sweep(
-        pos,
-        rho,
-        |i, q| part(i, i, q.w),
-        |i, j, q| (part(j, i, q.w), part(i, j, q.w)),
-    );
+    let term = Summation {
+        kind,
+        mass: [0u32, 1, 2, 3].map(|k| prm.mass_of(k)),
+    };
+    nb.sweep_term(pos, rho, &term);
+}
+
+/// What a pair's part of the sum reads: the kinds and the mass of each kind
+/// (indexed by the `Kind` value, looked up per pair without a branch).
+struct Summation<'a> {
+    kind: &'a [u32],
+    mass: [f64; 4],
+}
+
+impl Summation<'_> {
+    /// `m_from W` on particle `on`; zero on a wall, whose density is left
+    /// as it was.
+    #[inline(always)]
+    fn part(&self, from: usize, on: usize, w: f64) -> f64 {
+        if self.kind[on] == Kind::Wall as u32 {
+            0.0
+        } else {
+            self.mass[self.kind[from] as usize] * w
+        }
+    }
+}
+
+impl PairTerm for Summation<'_> {
+    type Out = f64;
+    #[inline(always)]
+    fn self_part(&self, i: usize, q: &Pair) -> f64 {
+        self.part(i, i, q.w)
+    }
+    #[inline(always)]
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (f64, f64) {
+        (self.part(j, i, q.w), self.part(i, j, q.w))
+    }
 }

@@ -695,6 +695,13 @@ impl Neighbors {
         self_part: impl Fn(usize, &Pair) -> T + Sync,
         f: impl Fn(usize, usize, &Pair) -> (T, T) + Sync,
     ) {
+        self.sweep_term(pos, out, &Closures { self_part, f })
+    }
+
+    /// [`Neighbors::sweep`] with a stage's pair term as a [`PairTerm`],
+    /// whose methods are inlined into the loop over the candidates (a
+    /// closure is a call per pair where the compiler chooses).
+    pub fn sweep_term<P: PairTerm>(&self, pos: &[DVec2], out: &mut [P::Out], term: &P) {
         let slabs = self.slabs();
         for parity in 0..2 {
             // The windows of two rows from row `parity` on, every other row:
@@ -702,10 +709,10 @@ impl Neighbors {
             let first = parity.min(slabs);
             let at = self.rows[first];
             let count = (slabs - first).div_ceil(2);
-            self.sweep_windows(first, count, &mut out[at..], pos, &self_part, &f);
+            self.sweep_windows(first, count, &mut out[at..], pos, term);
         }
         // The pairs whose later neighbour lies beyond its window, their part
-        // on `j` made again (`f` is a function of its arguments alone), in
+        // on `j` made again (a term is a function of its arguments alone), in
         // slot order, as a list of them kept during the sweep would add them.
         for &row in &self.late_rows {
             let hi = self.rows[(row + 2).min(slabs)];
@@ -713,7 +720,7 @@ impl Neighbors {
                 self.visit(i, true, pos, |q| {
                     let j = q.j as usize;
                     if j >= hi {
-                        out[j] += f(i, j, q).1;
+                        out[j] += term.parts(i, j, q).1;
                     }
                 });
             }
@@ -728,14 +735,13 @@ impl Neighbors {
     /// `count` windows of [`Neighbors::sweep`] from row `first` on, every
     /// other row, halved recursively on rayon's threads (no list of them is
     /// made); `win` is `out` from the first window's first slot on.
-    fn sweep_windows<T: Sum>(
+    fn sweep_windows<P: PairTerm>(
         &self,
         first: usize,
         count: usize,
-        win: &mut [T],
+        win: &mut [P::Out],
         pos: &[DVec2],
-        self_part: &(impl Fn(usize, &Pair) -> T + Sync),
-        f: &(impl Fn(usize, usize, &Pair) -> (T, T) + Sync),
+        term: &P,
     ) {
         if count == 0 {
             return;
@@ -744,8 +750,8 @@ impl Neighbors {
             let mid = first + 2 * (count / 2);
             let (a, b) = win.split_at_mut(self.rows[mid] - self.rows[first]);
             rayon::join(
-                || self.sweep_windows(first, count / 2, a, pos, self_part, f),
-                || self.sweep_windows(mid, count - count / 2, b, pos, self_part, f),
+                || self.sweep_windows(first, count / 2, a, pos, term),
+                || self.sweep_windows(mid, count - count / 2, b, pos, term),
             );
             return;
         }
@@ -754,14 +760,14 @@ impl Neighbors {
         let lo = self.rows[first];
         let hi = self.rows[(first + 2).min(self.slabs())];
         for i in lo..self.rows[first + 1] {
-            let mut sum = T::default();
+            let mut sum = P::Out::default();
             self.visit(i, true, pos, |q| {
                 let j = q.j as usize;
                 if j == i {
-                    win[i - lo] += self_part(i, q);
+                    win[i - lo] += term.self_part(i, q);
                     return;
                 }
-                let (pi, pj) = f(i, j, q);
+                let (pi, pj) = term.parts(i, j, q);
                 sum += pi;
                 if j < hi {
                     win[j - lo] += pj;
@@ -780,6 +786,44 @@ pub fn third_law(a: DVec2, m_i: f64, m_j: f64, wall_i: bool, wall_j: bool) -> (D
     let on_i = if wall_i { DVec2::ZERO } else { m_j * a };
     let on_j = if wall_j { DVec2::ZERO } else { -m_i * a };
     (on_i, on_j)
+}
+
+/// A stage's pair term for [`Neighbors::sweep_term`]: each pair's parts on
+/// `i` and on `j` (`q.r` is `r_ij`), and the self pair's part on `i`. The
+/// stages implement it with `#[inline(always)]` methods, so that the sweep's
+/// loop has no call per pair.
+pub trait PairTerm: Sync {
+    /// What is summed a particle.
+    type Out: Sum;
+    /// The self pair's part on `i` (`r = 0`); none unless a stage says.
+    #[inline(always)]
+    fn self_part(&self, _i: usize, _q: &Pair) -> Self::Out {
+        Self::Out::default()
+    }
+    /// The pair's parts on `i` and on `j`.
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (Self::Out, Self::Out);
+}
+
+/// A pair term from two closures ([`Neighbors::sweep`]).
+struct Closures<S, F> {
+    self_part: S,
+    f: F,
+}
+
+impl<T: Sum, S, F> PairTerm for Closures<S, F>
+where
+    S: Fn(usize, &Pair) -> T + Sync,
+    F: Fn(usize, usize, &Pair) -> (T, T) + Sync,
+{
+    type Out = T;
+    #[inline(always)]
+    fn self_part(&self, i: usize, q: &Pair) -> T {
+        (self.self_part)(i, q)
+    }
+    #[inline(always)]
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (T, T) {
+        (self.f)(i, j, q)
+    }
 }
 
 /// What [`Neighbors::sweep`] sums: a density (`f64`), an acceleration

@@ -13,7 +13,7 @@
 //! `p̃_ij - P_j` on `j` (Basa, Quinlan & Lastiwka 2009): a constant
 //! pressure then exerts nothing however disordered the particles.
 
-use super::grid::{third_law, Neighbors, Pair};
+use super::grid::{third_law, Neighbors, Pair, PairTerm};
 use super::Scratch;
 use crate::params::Params;
 use crate::state::DVec2;
@@ -125,7 +125,7 @@ pub fn pressure(
         mass,
         prm,
     };
-    nb.sweep(pos, acc, |_, _| DVec2::ZERO, |i, j, q| pair.parts(i, j, q));
+    nb.sweep_term(pos, acc, &pair);
 }
 
 /// What the paper's pair term reads: each particle's `p/ρ²` and `R`, its
@@ -139,10 +139,10 @@ struct PaperPair<'a> {
     prm: &'a Params,
 }
 
-impl PaperPair<'_> {
+impl PairTerm for PaperPair<'_> {
+    type Out = DVec2;
     /// The pair's parts on `i` and on `j` (none between walls or bonded
-    /// ring neighbours). Always inlined into the sweep: a call per pair
-    /// measured slower.
+    /// ring neighbours).
     #[inline(always)]
     fn parts(&self, i: usize, j: usize, q: &Pair) -> (DVec2, DVec2) {
         let (kind, wall, mem) = (self.kind, Kind::Wall as u32, Kind::Membrane as u32);

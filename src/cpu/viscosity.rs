@@ -9,7 +9,7 @@
 //! incompressible flow the same `∇²v`, but pairs exert no torque, so angular
 //! momentum is conserved.
 
-use super::grid::{third_law, Neighbors, Pair};
+use super::grid::{third_law, Neighbors, Pair, PairTerm};
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
 use crate::state::DVec2;
@@ -66,7 +66,7 @@ pub fn viscosity(
         central: prm.viscosity_central,
     };
     acc.fill(DVec2::ZERO);
-    nb.sweep(pos, acc, |_, _| DVec2::ZERO, |i, j, q| pair.parts(i, j, q));
+    nb.sweep_term(pos, acc, &pair);
 }
 
 /// What a pair's viscous term reads: the (ghost) velocities, densities and
@@ -80,9 +80,9 @@ struct MorrisPair<'a> {
     central: bool,
 }
 
-impl MorrisPair<'_> {
-    /// The pair's parts on `i` and on `j` (none between walls). Always
-    /// inlined into the sweep: a call per pair measured slower.
+impl PairTerm for MorrisPair<'_> {
+    type Out = DVec2;
+    /// The pair's parts on `i` and on `j` (none between walls).
     #[inline(always)]
     fn parts(&self, i: usize, j: usize, q: &Pair) -> (DVec2, DVec2) {
         let wall = Kind::Wall as u32;
