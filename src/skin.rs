@@ -76,16 +76,39 @@ impl Spread {
         self.tau_max = tau_max;
     }
 
+    /// The particles of one row at the sort have moved by `d` in `tau`
+    /// steps: what [`Spread::add`] of each gives, as that row's range and the
+    /// largest squared displacement (min and max do not depend on the order,
+    /// so rows can be taken in parallel and merged by [`Spread::merge`]).
+    pub fn of_row(d: impl Iterator<Item = DVec2>, tau: f64) -> (f64, [f64; 4]) {
+        let (mut moved2, mut range) = (0.0f64, EMPTY);
+        for d in d {
+            moved2 = moved2.max(d.x * d.x + d.y * d.y);
+            let w = d / tau;
+            range = [
+                range[0].min(w.x),
+                range[1].max(w.x),
+                range[2].min(w.y),
+                range[3].max(w.y),
+            ];
+        }
+        (moved2, range)
+    }
+
+    /// Take in row `row`'s part from [`Spread::of_row`].
+    pub fn merge(&mut self, row: usize, (moved2, range): (f64, [f64; 4])) {
+        self.moved2 = self.moved2.max(moved2);
+        let r = &mut self.rows[row];
+        r[0] = r[0].min(range[0]);
+        r[1] = r[1].max(range[1]);
+        r[2] = r[2].min(range[2]);
+        r[3] = r[3].max(range[3]);
+    }
+
     /// A particle of row `row` at the sort has moved by `d` in `tau` steps.
     #[inline]
     pub fn add(&mut self, row: usize, d: DVec2, tau: f64) {
-        self.moved2 = self.moved2.max(d.x * d.x + d.y * d.y);
-        let w = d / tau;
-        let r = &mut self.rows[row];
-        r[0] = r[0].min(w.x);
-        r[1] = r[1].max(w.x);
-        r[2] = r[2].min(w.y);
-        r[3] = r[3].max(w.y);
+        self.merge(row, Spread::of_row(std::iter::once(d), tau));
     }
 
     /// The GPU's guard: word 0 the largest `|d|²`'s f32 bits, then per row

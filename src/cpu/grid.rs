@@ -614,6 +614,13 @@ impl Neighbors {
         }
     }
 
+    /// The first slot of each row of cells at the sort that holds a
+    /// particle, then the number of particles: row `k`'s particles are
+    /// slots `row_starts()[k]..row_starts()[k + 1]`.
+    pub fn row_starts(&self) -> &[usize] {
+        &self.rows
+    }
+
     /// Candidates kept (pairs within the reach at the last rebuild).
     pub fn candidates(&self) -> usize {
         self.blocks.iter().map(|b| b.cand.len()).sum()

@@ -23,6 +23,7 @@ use crate::skin::Spread;
 use crate::state::DVec2;
 use crate::state::{Geometry, Ring, State};
 use grid::{CellRanges, Grid, Neighbors};
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Run `f` on one of rayon's worker threads. The CPU stages' parallel loops
@@ -81,6 +82,8 @@ pub struct CpuBackend {
     spread: Spread,
     /// The skin's checks since the last sort.
     checks_since_sort: u32,
+    /// Each row's part of the spread at a check ([`Spread::of_row`]).
+    row_parts: Vec<(u32, (f64, [f64; 4]))>,
 }
 
 impl CpuBackend {
@@ -126,6 +129,7 @@ impl CpuBackend {
             pos_sorted: Vec::new(),
             spread: Spread::new(0, 1.0),
             checks_since_sort: 0,
+            row_parts: Vec::new(),
         }
     }
 
@@ -142,15 +146,20 @@ impl CpuBackend {
         let nx = self.grid.n[0];
         self.checks_since_sort += 1;
         let tau = crate::skin::steps_since_sort(self.checks_since_sort, self.plan.edac);
+        // Row by row in parallel: the particles of a row of cells at the
+        // sort are a run of slots.
+        let (pos, at_sort, keys) = (&self.s.pos, &self.pos_sorted, &self.sorter.keys);
+        self.nb
+            .row_starts()
+            .par_windows(2)
+            .map(|w| {
+                let d = (w[0]..w[1]).map(|i| pos[i] - at_sort[i]);
+                (keys[w[0]] / nx, Spread::of_row(d, tau))
+            })
+            .collect_into_vec(&mut self.row_parts);
         let spread = &mut self.spread;
-        for ((p, q), &key) in self
-            .s
-            .pos
-            .iter()
-            .zip(&self.pos_sorted)
-            .zip(&self.sorter.keys)
-        {
-            spread.add((key / nx) as usize, *p - *q, tau);
+        for &(row, part) in &self.row_parts {
+            spread.merge(row as usize, part);
         }
         let allowed = self.grid.allowed_move(self.prm.h);
         if !spread.holds(2.0 * allowed, self.grid.periodic[1]) {
