@@ -21,7 +21,7 @@ pub fn density(nb: &Neighbors, pos: &[DVec2], kind: &[u32], prm: &Params, rho: &
         kind,
         mass: [0u32, 1, 2, 3].map(|k| prm.mass_of(k)),
     };
-    nb.sweep_term(pos, rho, &term);
+    nb.sweep(pos, rho, &term);
 }
 
 /// What a pair's part of the sum reads: the kinds and the mass of each kind

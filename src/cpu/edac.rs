@@ -15,7 +15,7 @@
 //! cell's pressure excess across its membrane, which the membrane's tension
 //! holds; `true` diffuses over every neighbour, as Ramachandran & Puri do.
 
-use super::grid::Neighbors;
+use super::grid::{Neighbors, Pair, PairTerm};
 use super::Scratch;
 use crate::params::Params;
 use crate::physics::ETA2_OVER_H2;
@@ -42,34 +42,24 @@ pub fn edac(
     p_avg: &mut [f64],
 ) {
     let wall = Kind::Wall as u32;
-    let c2 = prm.c * prm.c;
-    let eta2 = ETA2_OVER_H2 * prm.h * prm.h;
-    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
-    let m = |i: usize| mass[kind[i] as usize];
     super::volumes_squared(&mut scratch.v2, rho, kind, prm);
-    let (v2, sums) = (&scratch.v2, &mut scratch.sums);
+    let term = EdacPair {
+        vel,
+        rho,
+        p,
+        kind,
+        v2: &scratch.v2,
+        mass: [0u32, 1, 2, 3].map(|k| prm.mass_of(k)),
+        c2: prm.c * prm.c,
+        eta2: ETA2_OVER_H2 * prm.h * prm.h,
+        alpha: prm.pressure_diffusion,
+        across: prm.pressure_diffusion_across,
+    };
     // Per particle: (ṗ, Σ p_j, count) over its neighbours and itself.
+    let sums = &mut scratch.sums;
     sums.clear();
     sums.resize(rho.len(), DVec3::ZERO);
-    nb.sweep(
-        pos,
-        sums,
-        |i, _| dvec3(0.0, p[i], 1.0),
-        |i, j, q| {
-            let grad = q.dwdr / q.dist * q.r;
-            let flow = c2 * (vel[i] - vel[j]).dot(grad);
-            let eta = 2.0 * prm.pressure_diffusion * rho[i] * rho[j] / (rho[i] + rho[j]);
-            let like = kind[i] == kind[j] || kind[i] == wall || kind[j] == wall;
-            let lap = if prm.pressure_diffusion_across || like {
-                (v2[i] + v2[j]) * eta * (p[i] - p[j]) * q.dwdr * q.dist / (q.dist * q.dist + eta2)
-            } else {
-                0.0
-            };
-            let on_i = rho[i] / rho[j] * m(j) * flow + lap / m(i);
-            let on_j = rho[j] / rho[i] * m(i) * flow - lap / m(j);
-            (dvec3(on_i, p[j], 1.0), dvec3(on_j, p[i], 1.0))
-        },
-    );
+    nb.sweep(pos, sums, &term);
     p_rate
         .par_iter_mut()
         .zip(p_avg.par_iter_mut())
@@ -81,4 +71,46 @@ pub fn edac(
                 (sums[i].x, sums[i].y / sums[i].z)
             };
         });
+}
+
+/// What a pair's part of `ṗ` and of the mean pressure reads: velocities,
+/// densities, pressures, kinds, `V²`, the mass of each kind, `c²`, `0.01h²`,
+/// the diffusion's `α` and whether it crosses kinds.
+struct EdacPair<'a> {
+    vel: &'a [DVec2],
+    rho: &'a [f64],
+    p: &'a [f64],
+    kind: &'a [u32],
+    v2: &'a [f64],
+    mass: [f64; 4],
+    c2: f64,
+    eta2: f64,
+    alpha: f64,
+    across: bool,
+}
+
+impl PairTerm for EdacPair<'_> {
+    type Out = DVec3;
+    #[inline(always)]
+    fn self_part(&self, i: usize, _q: &Pair) -> DVec3 {
+        dvec3(0.0, self.p[i], 1.0)
+    }
+    #[inline(always)]
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (DVec3, DVec3) {
+        let (rho, p, kind, v2) = (self.rho, self.p, self.kind, self.v2);
+        let wall = Kind::Wall as u32;
+        let m = |k: usize| self.mass[kind[k] as usize];
+        let grad = q.dwdr / q.dist * q.r;
+        let flow = self.c2 * (self.vel[i] - self.vel[j]).dot(grad);
+        let eta = 2.0 * self.alpha * rho[i] * rho[j] / (rho[i] + rho[j]);
+        let like = kind[i] == kind[j] || kind[i] == wall || kind[j] == wall;
+        let lap = if self.across || like {
+            (v2[i] + v2[j]) * eta * (p[i] - p[j]) * q.dwdr * q.dist / (q.dist * q.dist + self.eta2)
+        } else {
+            0.0
+        };
+        let on_i = rho[i] / rho[j] * m(j) * flow + lap / m(i);
+        let on_j = rho[j] / rho[i] * m(i) * flow - lap / m(j);
+        (dvec3(on_i, p[j], 1.0), dvec3(on_j, p[i], 1.0))
+    }
 }

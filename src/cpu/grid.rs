@@ -681,11 +681,12 @@ impl Neighbors {
         }
     }
 
-    /// Each pair within `2h` once: `f(i, j, pair)` gives the pair's parts on
-    /// `i` and on `j` (`pair.r` is `r_ij`), which are added to `out` (the
-    /// caller sets its start: zeros for a sum);
-    /// `self_part(i, pair)` gives the self pair's part on `i` (`r = 0`).
-    /// Each pair's kernel is made once, where the CPU stages used to make it
+    /// Each pair within `2h` once: the stage's [`PairTerm`] gives the pair's
+    /// parts on `i` and on `j` (`pair.r` is `r_ij`), which are added to `out`
+    /// (the caller sets its start: zeros for a sum), and the self pair's part
+    /// on `i` (`r = 0`). Its methods are inlined into the loop over the
+    /// candidates: a closure there stayed a call per pair, which cost a
+    /// third of the sweep (docs/performance.md). Each pair's kernel is made once, where the CPU stages used to make it
     /// for each side. Each particle's sum is taken in an order that the sort
     /// fixes (its row, its slot, its candidates' order), so it is the same
     /// whatever the number of threads.
@@ -695,20 +696,7 @@ impl Neighbors {
     /// row after each run in parallel, then the odd rows. The few pairs
     /// whose later neighbour is elsewhere (across a periodic seam in `y`)
     /// are added after both, in slot order.
-    pub fn sweep<T: Sum>(
-        &self,
-        pos: &[DVec2],
-        out: &mut [T],
-        self_part: impl Fn(usize, &Pair) -> T + Sync,
-        f: impl Fn(usize, usize, &Pair) -> (T, T) + Sync,
-    ) {
-        self.sweep_term(pos, out, &Closures { self_part, f })
-    }
-
-    /// [`Neighbors::sweep`] with a stage's pair term as a [`PairTerm`],
-    /// whose methods are inlined into the loop over the candidates (a
-    /// closure is a call per pair where the compiler chooses).
-    pub fn sweep_term<P: PairTerm>(&self, pos: &[DVec2], out: &mut [P::Out], term: &P) {
+    pub fn sweep<P: PairTerm>(&self, pos: &[DVec2], out: &mut [P::Out], term: &P) {
         let slabs = self.slabs();
         for parity in 0..2 {
             // The windows of two rows from row `parity` on, every other row:
@@ -795,7 +783,7 @@ pub fn third_law(a: DVec2, m_i: f64, m_j: f64, wall_i: bool, wall_j: bool) -> (D
     (on_i, on_j)
 }
 
-/// A stage's pair term for [`Neighbors::sweep_term`]: each pair's parts on
+/// A stage's pair term for [`Neighbors::sweep`]: each pair's parts on
 /// `i` and on `j` (`q.r` is `r_ij`), and the self pair's part on `i`. The
 /// stages implement it with `#[inline(always)]` methods, so that the sweep's
 /// loop has no call per pair.
@@ -809,28 +797,6 @@ pub trait PairTerm: Sync {
     }
     /// The pair's parts on `i` and on `j`.
     fn parts(&self, i: usize, j: usize, q: &Pair) -> (Self::Out, Self::Out);
-}
-
-/// A pair term from two closures ([`Neighbors::sweep`]).
-struct Closures<S, F> {
-    self_part: S,
-    f: F,
-}
-
-impl<T: Sum, S, F> PairTerm for Closures<S, F>
-where
-    S: Fn(usize, &Pair) -> T + Sync,
-    F: Fn(usize, usize, &Pair) -> (T, T) + Sync,
-{
-    type Out = T;
-    #[inline(always)]
-    fn self_part(&self, i: usize, q: &Pair) -> T {
-        (self.self_part)(i, q)
-    }
-    #[inline(always)]
-    fn parts(&self, i: usize, j: usize, q: &Pair) -> (T, T) {
-        (self.f)(i, j, q)
-    }
 }
 
 /// What [`Neighbors::sweep`] sums: a density (`f64`), an acceleration

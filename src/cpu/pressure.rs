@@ -125,7 +125,7 @@ pub fn pressure(
         mass,
         prm,
     };
-    nb.sweep_term(pos, acc, &pair);
+    nb.sweep(pos, acc, &pair);
 }
 
 /// What the paper's pair term reads: each particle's `p/ρ²` and `R`, its
@@ -171,7 +171,7 @@ impl PairTerm for PaperPair<'_> {
 /// particle's `V²`; `skip(i, j)`: the pairs that exert nothing (wall-wall,
 /// bonded ring neighbours).
 #[allow(clippy::too_many_arguments)]
-fn transport_form(
+fn transport_form<S: Fn(usize, usize) -> bool + Sync>(
     nb: &Neighbors,
     pos: &[DVec2],
     rho: &[f64],
@@ -180,35 +180,59 @@ fn transport_form(
     prm: &Params,
     t: Transported,
     v2: &[f64],
-    skip: impl Fn(usize, usize) -> bool + Sync,
+    skip: S,
     acc: &mut [DVec2],
 ) {
-    let wall = Kind::Wall as u32;
-    let mass = [0u32, 1, 2, 3].map(|k| prm.mass_of(k));
-    let half = 0.5 * t.dt;
-    nb.sweep(
-        pos,
-        acc,
-        |_, _| DVec2::ZERO,
-        |i, j, q| {
-            let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
-            if skip(i, j) {
-                return (DVec2::ZERO, DVec2::ZERO);
-            }
-            let grad = q.dwdr / q.dist * q.r;
-            let pt = (rho[j] * p[i] + rho[i] * p[j]) / (rho[i] + rho[j]);
-            // ½(A_i + A_j)·∇W, A·∇W = ρ v ((v̂ - v)·∇W).
-            let ai = rho[i] * t.vel[i] * (half * t.background[i]).dot(grad);
-            let aj = rho[j] * t.vel[j] * (half * t.background[j]).dot(grad);
-            let (pa_i, pa_j) = t.p_avg.map_or((0.0, 0.0), |a| (a[i], a[j]));
-            let vv = v2[i] + v2[j];
-            let stress = 0.5 * (ai + aj);
-            let f_i = vv * (stress - (pt - pa_i) * grad);
-            let f_j = vv * (stress - (pt - pa_j) * grad);
-            let (m_i, m_j) = (mass[kind[i] as usize], mass[kind[j] as usize]);
-            let on_i = if wall_i { DVec2::ZERO } else { f_i / m_i };
-            let on_j = if wall_j { DVec2::ZERO } else { -f_j / m_j };
-            (on_i, on_j)
-        },
-    );
+    let term = TransportPair {
+        rho,
+        p,
+        kind,
+        t,
+        v2,
+        skip,
+        mass: [0u32, 1, 2, 3].map(|k| prm.mass_of(k)),
+        half: 0.5 * t.dt,
+    };
+    nb.sweep(pos, acc, &term);
+}
+
+/// What the transport-velocity pair force reads (module docs): densities,
+/// pressures, kinds, the transported velocities, `V²`, the pairs skipped,
+/// the mass of each kind, `Δt/2`.
+struct TransportPair<'a, S> {
+    rho: &'a [f64],
+    p: &'a [f64],
+    kind: &'a [u32],
+    t: Transported<'a>,
+    v2: &'a [f64],
+    skip: S,
+    mass: [f64; 4],
+    half: f64,
+}
+
+impl<S: Fn(usize, usize) -> bool + Sync> PairTerm for TransportPair<'_, S> {
+    type Out = DVec2;
+    #[inline(always)]
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (DVec2, DVec2) {
+        let (rho, p, kind, t, v2) = (self.rho, self.p, self.kind, self.t, self.v2);
+        let wall = Kind::Wall as u32;
+        let (wall_i, wall_j) = (kind[i] == wall, kind[j] == wall);
+        if (self.skip)(i, j) {
+            return (DVec2::ZERO, DVec2::ZERO);
+        }
+        let grad = q.dwdr / q.dist * q.r;
+        let pt = (rho[j] * p[i] + rho[i] * p[j]) / (rho[i] + rho[j]);
+        // ½(A_i + A_j)·∇W, A·∇W = ρ v ((v̂ - v)·∇W).
+        let ai = rho[i] * t.vel[i] * (self.half * t.background[i]).dot(grad);
+        let aj = rho[j] * t.vel[j] * (self.half * t.background[j]).dot(grad);
+        let (pa_i, pa_j) = t.p_avg.map_or((0.0, 0.0), |a| (a[i], a[j]));
+        let vv = v2[i] + v2[j];
+        let stress = 0.5 * (ai + aj);
+        let f_i = vv * (stress - (pt - pa_i) * grad);
+        let f_j = vv * (stress - (pt - pa_j) * grad);
+        let (m_i, m_j) = (self.mass[kind[i] as usize], self.mass[kind[j] as usize]);
+        let on_i = if wall_i { DVec2::ZERO } else { f_i / m_i };
+        let on_j = if wall_j { DVec2::ZERO } else { -f_j / m_j };
+        (on_i, on_j)
+    }
 }

@@ -25,7 +25,7 @@
 //! evaluation. Membrane nodes and walls are material and move with their own
 //! velocity (`a^b = 0`).
 
-use super::grid::Neighbors;
+use super::grid::{Neighbors, Pair, PairTerm};
 use super::Scratch;
 use crate::params::Params;
 use crate::physics::kernel_dwdr;
@@ -52,7 +52,6 @@ pub fn transport(
         super::volumes_squared(&mut scratch.v2, rho, kind, prm);
     }
     let summed = (!prm.transport_rest_volume).then_some(&scratch.v2);
-    let v2 = |i: usize| summed.map_or(rest[kind[i] as usize], |s| s[i]);
     // -p_b/m of each kind, 0 for the kinds that do not move with the transport.
     let push = [0u32, 1, 2, 3].map(|k| {
         if fluid(k) {
@@ -61,19 +60,47 @@ pub fn transport(
             0.0
         }
     });
-    // Adami's `h_b = h` takes the pair's kernel as it is; another `h_b`
-    // makes its own (within `2 h_b`, inside the pair's `2h`).
-    let hb = prm.transport_h;
-    let own = hb != prm.h;
+    let term = Push {
+        kind,
+        summed: summed.map(|v| &v[..]),
+        rest,
+        push,
+        hb: prm.transport_h,
+        // Adami's `h_b = h` takes the pair's kernel as it is; another `h_b`
+        // makes its own (within `2 h_b`, inside the pair's `2h`).
+        own: prm.transport_h != prm.h,
+    };
     out.fill(DVec2::ZERO);
-    nb.sweep(
-        pos,
-        out,
-        |_, _| DVec2::ZERO,
-        |i, j, q| {
-            let dwdr = if own { kernel_dwdr(q.dist, hb) } else { q.dwdr };
-            let g = (v2(i) + v2(j)) * dwdr / q.dist * q.r;
-            (push[kind[i] as usize] * g, -push[kind[j] as usize] * g)
-        },
-    );
+    nb.sweep(pos, out, &term);
+}
+
+/// What a pair's push reads: the kinds, the summed volumes (or none: the
+/// rest volume of each kind), `-p_b/m` of each kind, `h_b` and whether the
+/// push makes its own kernel.
+struct Push<'a> {
+    kind: &'a [u32],
+    summed: Option<&'a [f64]>,
+    rest: [f64; 4],
+    push: [f64; 4],
+    hb: f64,
+    own: bool,
+}
+
+impl PairTerm for Push<'_> {
+    type Out = DVec2;
+    #[inline(always)]
+    fn parts(&self, i: usize, j: usize, q: &Pair) -> (DVec2, DVec2) {
+        let kind = self.kind;
+        let v2 = |i: usize| self.summed.map_or(self.rest[kind[i] as usize], |s| s[i]);
+        let dwdr = if self.own {
+            kernel_dwdr(q.dist, self.hb)
+        } else {
+            q.dwdr
+        };
+        let g = (v2(i) + v2(j)) * dwdr / q.dist * q.r;
+        (
+            self.push[kind[i] as usize] * g,
+            -self.push[kind[j] as usize] * g,
+        )
+    }
 }

@@ -66,7 +66,7 @@ pub fn viscosity(
         central: prm.viscosity_central,
     };
     acc.fill(DVec2::ZERO);
-    nb.sweep_term(pos, acc, &pair);
+    nb.sweep(pos, acc, &pair);
 }
 
 /// What a pair's viscous term reads: the (ghost) velocities, densities and
