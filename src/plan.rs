@@ -189,10 +189,12 @@ impl Plan {
             dt = fixed;
             dt_from = "fixed".into();
         }
-        let sort_every = scene.sort_every();
         let v_bound = speed_bound(scene, state);
         let v_band = band_speed(scene, rings, state, geo);
         let speeds = [v_bound, v_band];
+        let sort_every = scene
+            .sort_every_set()
+            .unwrap_or_else(|| cpu_sort_every(dt, speeds, scene.h));
         let skin = skin(sort_every, dt, speeds, scene.h);
         Plan {
             stages,
@@ -375,6 +377,27 @@ pub fn gpu_sort_every(dt: f64, speeds: [f64; 2], h: f64) -> u32 {
     [64, 32, 16, 8, 4, 2]
         .into_iter()
         .find(|&k| skin(k, dt, speeds, h) <= CHEAP_SKIN * 2.0 * h)
+        .unwrap_or(1)
+}
+
+/// The widest skin the CPU path takes to sort less often, as a share of
+/// `2h`. On the CPU a sort and its candidate lists cost about two pair
+/// sweeps, and the skin widens every sweep by `(1 + skin/2h)²` in
+/// candidates: on Taylor-Green at 40,000 particles (skin 55 % of `2h` at
+/// K = 16, 27 % at 8, 14 % at 4) K = 4 ran 1.2-1.8 times K = 16, while
+/// the shear scenes (5-15 % at K = 16) run fastest at 16
+/// (`docs/performance.md`).
+pub const CPU_CHEAP_SKIN: f64 = 0.2;
+
+/// `resolution.sort_every` on the CPU path where a scene leaves it unset:
+/// the largest of 16, 8, 4 and 2 whose [`skin`] is at most
+/// [`CPU_CHEAP_SKIN`] of `2h`, else 1 (the GPU's rule, [`gpu_sort_every`],
+/// with the CPU's costs: sorting less often than 16 measured no faster
+/// there).
+pub fn cpu_sort_every(dt: f64, speeds: [f64; 2], h: f64) -> u32 {
+    [16, 8, 4, 2]
+        .into_iter()
+        .find(|&k| skin(k, dt, speeds, h) <= CPU_CHEAP_SKIN * 2.0 * h)
         .unwrap_or(1)
 }
 

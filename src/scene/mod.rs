@@ -443,11 +443,6 @@ fn yes() -> bool {
 pub(crate) fn one() -> f64 {
     1.0
 }
-/// `resolution.sort_every` on the CPU path when a scene does not give it: the
-/// fastest of 1, 4, 8, 16 and 32 there (`docs/performance.md`). On the GPU
-/// path the Plan chooses it from the skin instead
-/// ([`crate::plan::gpu_sort_every`]).
-pub const DEFAULT_SORT_EVERY_CPU: u32 = 16;
 
 fn default_h_over_dx() -> f64 {
     1.2
@@ -540,12 +535,6 @@ impl Scene {
     /// `resolution.sort_every` where the scene gives it.
     pub fn sort_every_set(&self) -> Option<u32> {
         self.file.resolution.sort_every
-    }
-
-    /// `resolution.sort_every`, or where the scene leaves it unset the
-    /// CPU path's default, the fastest measured there ([`DEFAULT_SORT_EVERY_CPU`]).
-    pub fn sort_every(&self) -> u32 {
-        self.sort_every_set().unwrap_or(DEFAULT_SORT_EVERY_CPU)
     }
 
     /// Read, override and validate a scene file.
@@ -832,6 +821,20 @@ fn apply_override(root: &mut toml::Value, ov: &str) -> std::result::Result<(), (
 /// How `resolve` names a bad key: the error for the scene's file.
 type Bad<'a> = &'a dyn Fn(&str, String) -> Error;
 
+/// `resolution.sort_every` where a scene gives it (unset, each backend's
+/// Plan chooses it: `plan::cpu_sort_every`, `plan::gpu_sort_every`).
+fn check_sort_every(k: u32) -> std::result::Result<(), String> {
+    if !(1..=1000).contains(&k) {
+        return Err(format!("{k} is outside 1-1000 evaluations"));
+    }
+    if k > 1 && k % 2 == 1 {
+        return Err(format!(
+            "{k} is odd: the grid is sorted before a step's first evaluation, so it is 1 or even"
+        ));
+    }
+    Ok(())
+}
+
 /// `[resolution]` and `[domain]`: spacing, kernel, sorting, and a box a
 /// whole number of spacings long that the neighbour grid can cover.
 fn check_resolution(file: &SceneFile, bad: Bad) -> Result<()> {
@@ -843,20 +846,8 @@ fn check_resolution(file: &SceneFile, bad: Bad) -> Result<()> {
             format!("{} is outside the sane range 0.8-2.0", r.h_over_dx),
         ));
     }
-    let k = r.sort_every.unwrap_or(DEFAULT_SORT_EVERY_CPU);
-    if !(1..=1000).contains(&k) {
-        return Err(bad(
-            "resolution.sort_every",
-            format!("{k} is outside 1-1000 evaluations"),
-        ));
-    }
-    if k > 1 && k % 2 == 1 {
-        return Err(bad(
-            "resolution.sort_every",
-            format!(
-                "{k} is odd: the grid is sorted before a step's first evaluation, so it is 1 or even"
-            ),
-        ));
+    if let Some(k) = r.sort_every {
+        check_sort_every(k).map_err(|m| bad("resolution.sort_every", m))?;
     }
     if r.relax_steps > 100_000 {
         return Err(bad(
