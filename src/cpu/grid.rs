@@ -363,12 +363,14 @@ fn shifts_of(grid: &Grid) -> [DVec2; 9] {
     std::array::from_fn(|code| dvec2(s(code as u32 % 3, 0), s(code as u32 / 3, 1)))
 }
 
-/// Visit the particles within `sqrt(cut2)` of a particle at `p` whose cell at
-/// the sort is `c`: the same cells, in the same order, as
-/// [`Grid::for_each_neighbor`], with the three cells of a row (contiguous in
-/// sorted order) as one run of slots where no periodic seam cuts the row;
-/// neighbours `j` with `keep(j)` false are passed over. `f` gets `j`, `r_ij`,
-/// `|r_ij|²` and the run's [`shift_code`].
+/// The candidates within `sqrt(cut2)` of a particle at `p` whose cell at
+/// the sort is `c`, each `j | shift code << 28` pushed onto `out`: the same
+/// cells, in the same order, as [`Grid::for_each_neighbor`], with the three
+/// cells of a row (contiguous in sorted order) as one run of slots where no
+/// periodic seam cuts the row; neighbours `j` with `keep(j)` false are
+/// passed over. Without a branch a particle: each is written and the list
+/// grows only by those kept (about a third of the particles in the cells
+/// are, as good as at random, so a branch would mispredict often).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn walk_cells(
@@ -379,18 +381,19 @@ fn walk_cells(
     c: [u32; 2],
     cut2: f64,
     keep: impl Fn(usize) -> bool,
-    f: &mut impl FnMut(usize, DVec2, f64, u32),
+    out: &mut Vec<u32>,
 ) {
     let mut visit = |a: usize, z: usize, sx: f64, sy: f64| {
-        let code = shift_code(sx, sy);
+        let code = shift_code(sx, sy) << 28;
+        let mut n = out.len();
+        out.resize(n + (z - a), 0);
         for (o, q) in pos[a..z].iter().enumerate() {
             let r = p - (*q + dvec2(sx, sy));
             let r2 = r.x * r.x + r.y * r.y;
-            if r2 >= cut2 || !keep(a + o) {
-                continue;
-            }
-            f(a + o, r, r2, code);
+            out[n] = (a + o) as u32 | code;
+            n += usize::from((r2 < cut2) & keep(a + o));
         }
+        out.truncate(n);
     };
     let nx = grid.n[0] as i32;
     for dy in -1i32..=1 {
@@ -588,7 +591,7 @@ impl Neighbors {
                 grid.cell_of_key(cells[i]),
                 reach * reach,
                 |j| !(wall_i && wall(j)),
-                &mut |j, _, _, code| cand.push(j as u32 | code << 28),
+                cand,
             );
         });
         self.find_late_rows();
