@@ -374,9 +374,15 @@ pub const CHEAP_SKIN: f64 = 0.15;
 /// dispatches (14 of a shear step's 23 sorting before each evaluation),
 /// and the skin widens every pair loop by `(1 + skin/2h)²` in candidates.
 pub fn gpu_sort_every(dt: f64, speeds: [f64; 2], h: f64) -> u32 {
-    [64, 32, 16, 8, 4, 2]
-        .into_iter()
-        .find(|&k| skin(k, dt, speeds, h) <= CHEAP_SKIN * 2.0 * h)
+    fewest_sorts(&[64, 32, 16, 8, 4, 2], CHEAP_SKIN, dt, speeds, h)
+}
+
+/// The first of `ks` (largest first) whose [`skin`] is at most `share` of
+/// `2h`, else 1: the rule of [`gpu_sort_every`] and [`cpu_sort_every`].
+fn fewest_sorts(ks: &[u32], share: f64, dt: f64, speeds: [f64; 2], h: f64) -> u32 {
+    ks.iter()
+        .copied()
+        .find(|&k| skin(k, dt, speeds, h) <= share * 2.0 * h)
         .unwrap_or(1)
 }
 
@@ -395,10 +401,7 @@ pub const CPU_CHEAP_SKIN: f64 = 0.2;
 /// with the CPU's costs: sorting less often than 16 measured no faster
 /// there).
 pub fn cpu_sort_every(dt: f64, speeds: [f64; 2], h: f64) -> u32 {
-    [16, 8, 4, 2]
-        .into_iter()
-        .find(|&k| skin(k, dt, speeds, h) <= CPU_CHEAP_SKIN * 2.0 * h)
-        .unwrap_or(1)
+    fewest_sorts(&[16, 8, 4, 2], CPU_CHEAP_SKIN, dt, speeds, h)
 }
 
 /// Steps one sort of the grid serves at `sort_every` evaluations per sort

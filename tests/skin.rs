@@ -433,3 +433,37 @@ fn a_resumed_run_sorting_less_often_goes_on_identically() {
     assert_eq!(plan(&a), 8);
     assert_eq!(plan(&b), 8, "the resumed run keeps the setting");
 }
+
+#[test]
+fn the_cpu_sorts_as_seldom_as_a_thin_skin_allows() {
+    // Unset, `resolution.sort_every` on the CPU is the largest of 16, 8, 4,
+    // 2 whose skin is at most 20 % of 2h: the shear twin's slow flow keeps
+    // 16; Taylor-Green's, which spans every band of rows, needs 4 (its skin
+    // at 16 is about 55 % of 2h, at 8 about 27 %).
+    let plan_of = |text: &str, name: &str| {
+        let scene = Scene::from_str(text, name, &[]).unwrap();
+        let geo = seed::geometry(&scene);
+        let (s0, rings) = seed::seed(&scene);
+        (Plan::new(&scene, &rings, &s0, &geo), scene.h)
+    };
+    let (shear, h) = plan_of(
+        include_str!("../cases/shear-coarse.toml"),
+        "shear-coarse.toml",
+    );
+    assert_eq!(
+        shear.sort_every,
+        16,
+        "skin {:.3} of 2h",
+        shear.skin / (2.0 * h)
+    );
+    let (tg, h) = plan_of(
+        include_str!("../cases/taylor-green.toml"),
+        "taylor-green.toml",
+    );
+    assert_eq!(tg.sort_every, 4, "skin {:.3} of 2h", tg.skin / (2.0 * h));
+    assert!(
+        tg.skin <= 0.2 * 2.0 * h,
+        "the chosen skin {:.3} of 2h is within the 20 % bound",
+        tg.skin / (2.0 * h)
+    );
+}

@@ -688,9 +688,9 @@ impl Neighbors {
     /// parts on `i` and on `j` (`pair.r` is `r_ij`), which are added to `out`
     /// (the caller sets its start: zeros for a sum), and the self pair's part
     /// on `i` (`r = 0`). Its methods are inlined into the loop over the
-    /// candidates: a closure there stayed a call per pair, which cost a
-    /// third of the sweep (docs/performance.md). Each pair's kernel is made once, where the CPU stages used to make it
-    /// for each side. Each particle's sum is taken in an order that the sort
+    /// candidates (a closure there stayed a call per pair:
+    /// docs/performance.md). Each pair's kernel is made once, where the CPU
+    /// stages used to make it for each side. Each particle's sum is taken in an order that the sort
     /// fixes (its row, its slot, its candidates' order), so it is the same
     /// whatever the number of threads.
     ///
