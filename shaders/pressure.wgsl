@@ -6,8 +6,9 @@
 // `pressure_transported`): a_i = (1/m_i)
 // Σ_j (V_i² + V_j²) (½(A_i + A_j)·∇W - (p̃_ij - P_i) ∇W), p̃_ij = (ρ_j p_i +
 // ρ_i p_j)/(ρ_i + ρ_j), A = ρ v (v̂ - v) with v̂ - v = Δt/2 a^b from `ghost`,
-// and P_i EDAC's neighbourhood mean (0 otherwise), added to what the other
-// stages left in `acc` in the EDAC scheme; each particle's terms are
+// and P_i EDAC's neighbourhood mean (0 otherwise), with the positive-pressure
+// artificial stress where a scene sets ε₊ (none for tension), added to what
+// the other stages left in `acc` in the EDAC scheme; each particle's terms are
 // written first (`pressure_terms`, `pressure_bonds`), so that the pair
 // sweep binds 8 storage buffers (WebGPU's default per stage). Twin of
 // cpu::pressure::pressure.
@@ -137,6 +138,14 @@ fn transported_pressure(i: u32) {
             let aj = sj.xy * dot(sj.zw, grad);
             let f = (ti.z + tj.z) * (0.5 * (ai + aj) - (pt - ti.w) * grad);
             s += f / m_i;
+            if (prm.epsilon_positive > 0.0) {
+                // The positive-pressure artificial stress, R = ε₊ p/ρ² where p > 0.
+                let w = kernel_w(d, prm.h) / prm.w_dx;
+                let w2 = w * w;
+                let ri = prm.epsilon_positive * max(ti.y, 0.0) / (ti.x * ti.x);
+                let rj = prm.epsilon_positive * max(tj.y, 0.0) / (tj.x * tj.x);
+                s -= mass_of(kind[q.j]) * (ri + rj) * w2 * w2 * grad;
+            }
         }
     }
     if (prm.edac != 0u) {

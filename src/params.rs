@@ -116,10 +116,12 @@ impl Params {
             c: scene.sound_speed,
             mu_plasma: scene.mu_plasma,
             mu_cytoplasm: scene.mu_cytoplasm,
-            // The transport-velocity scheme has no artificial stress: its
-            // background pressure keeps the arrangement even instead.
+            // The schemes with a transport velocity have no artificial stress
+            // for tension: their background pressure keeps the arrangement
+            // even instead. The positive-pressure term, which a scene sets to
+            // hold the cytoplasm in, every scheme takes.
             epsilon: paper * scene.file.fluid.artificial_stress,
-            epsilon_positive: paper * scene.file.fluid.artificial_stress_positive,
+            epsilon_positive: scene.file.fluid.artificial_stress_positive,
             bond_exclusion: scene.file.fluid.bond_exclusion,
             viscosity_central: scene.file.fluid.viscosity_form
                 == crate::scene::ViscosityForm::Central,

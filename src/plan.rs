@@ -161,9 +161,8 @@ impl Plan {
         let scheme = scene.file.fluid.scheme;
         let transport = scheme.transports();
         let edac = scheme == crate::scene::Scheme::Edac;
-        let artificial_stress = !transport
-            && (scene.file.fluid.artificial_stress > 0.0
-                || scene.file.fluid.artificial_stress_positive > 0.0);
+        let artificial_stress = (!transport && scene.file.fluid.artificial_stress > 0.0)
+            || scene.file.fluid.artificial_stress_positive > 0.0;
         let viscosity_contrast = membrane && scene.mu_cytoplasm != scene.mu_plasma;
         let shifting = scene.file.fluid.shifting > 0.0 && scene.velocity_max > 0.0;
         let on = On {

@@ -584,6 +584,35 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
         );
         let e = rel_err(&flat2(&gacc), &flat2d(&acc));
         assert!(e < 10.0 * TOL, "{scheme}: pressure: {e:e}");
+        // The hostile scene sets ε₊, which these schemes take too: without
+        // it the CPU's pressure moves well beyond the parity bound, so a
+        // shader that left the term out would fail the check above.
+        assert!(
+            prm.epsilon_positive > 0.0,
+            "{scheme}: ε₊ of the hostile scene"
+        );
+        let mut without = vec![DVec2::ZERO; n];
+        pressure::pressure(
+            &nb,
+            &s.pos,
+            &s.rho,
+            &s.p,
+            &s.kind,
+            &s.id,
+            &bonds,
+            &Params {
+                epsilon_positive: 0.0,
+                ..prm
+            },
+            Some(t),
+            &mut Scratch::default(),
+            &mut without,
+        );
+        let d = rel_err(&flat2d(&without), &flat2d(&acc));
+        assert!(
+            d > 100.0 * TOL,
+            "{scheme}: ε₊ changes the pressure by only {d:e}"
+        );
         if plan.edac {
             let (grate, gavg) = gpu.read_pressure_rates();
             let f = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<_>>();

@@ -8,7 +8,11 @@
 //! is `F_ij = (V_i² + V_j²) (-p̃_ij ∇_i W_ij + ½(A_i + A_j)·∇_i W_ij)`,
 //! `V = m/ρ`, `p̃_ij = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j)`, `A = ρ v ⊗ (v̂ - v)`
 //! with `v̂ - v` from stage `transport`; `a_i = Σ_j F_ij / m_i`, without the
-//! artificial stress. In the EDAC scheme each side takes its neighbourhood's
+//! artificial stress for tension (the background pressure keeps the
+//! arrangement even instead) but with the positive-pressure term where a
+//! scene sets `ε₊`, added as in the paper's form, `-Σ_j m_j R_ij f_ij⁴ ∇_i W_ij`:
+//! it is what holds the cytoplasm inside the membrane in the contraction
+//! (`docs/schemes.md`). In the EDAC scheme each side takes its neighbourhood's
 //! mean pressure `P` out of the pair pressure, `p̃_ij - P_i` on `i` and
 //! `p̃_ij - P_j` on `j` (Basa, Quinlan & Lastiwka 2009): a constant
 //! pressure then exerts nothing however disordered the particles.
@@ -192,13 +196,14 @@ fn transport_form<S: Fn(usize, usize) -> bool + Sync>(
         skip,
         mass: [0u32, 1, 2, 3].map(|k| prm.mass_of(k)),
         half: 0.5 * t.dt,
+        prm,
     };
     nb.sweep(pos, acc, &term);
 }
 
 /// What the transport-velocity pair force reads (module docs): densities,
 /// pressures, kinds, the transported velocities, `V²`, the pairs skipped,
-/// the mass of each kind, `Δt/2`.
+/// the mass of each kind, `Δt/2`, the parameters (for `ε₊`).
 struct TransportPair<'a, S> {
     rho: &'a [f64],
     p: &'a [f64],
@@ -208,6 +213,7 @@ struct TransportPair<'a, S> {
     skip: S,
     mass: [f64; 4],
     half: f64,
+    prm: &'a Params,
 }
 
 impl<S: Fn(usize, usize) -> bool + Sync> PairTerm for TransportPair<'_, S> {
@@ -231,8 +237,18 @@ impl<S: Fn(usize, usize) -> bool + Sync> PairTerm for TransportPair<'_, S> {
         let f_i = vv * (stress - (pt - pa_i) * grad);
         let f_j = vv * (stress - (pt - pa_j) * grad);
         let (m_i, m_j) = (self.mass[kind[i] as usize], self.mass[kind[j] as usize]);
-        let on_i = if wall_i { DVec2::ZERO } else { f_i / m_i };
-        let on_j = if wall_j { DVec2::ZERO } else { -f_j / m_j };
-        (on_i, on_j)
+        let (mut on_i, mut on_j) = (f_i / m_i, -f_j / m_j);
+        if self.prm.epsilon_positive > 0.0 {
+            // The positive-pressure artificial stress (ε is 0 in these schemes).
+            let ri = artificial_r(p[i], rho[i], self.prm);
+            let rj = artificial_r(p[j], rho[j], self.prm);
+            let a = -(artificial_term(ri, rj, q.w, self.prm) * grad);
+            on_i += m_j * a;
+            on_j -= m_i * a;
+        }
+        (
+            if wall_i { DVec2::ZERO } else { on_i },
+            if wall_j { DVec2::ZERO } else { on_j },
+        )
     }
 }

@@ -1,0 +1,42 @@
+//! The modern schemes with a membrane: what the paper's scheme keeps, they
+//! keep too (docs/schemes.md, "The other scenes").
+
+use rbc_sph::run::{run, RunOptions};
+use rbc_sph::scene::Scene;
+
+/// The coarse contraction with EDAC to U_m t/a = 2.7, past the throat: the
+/// largest leakage and the area change of its cell, with `ε₊` as given.
+fn edac_contraction(epsilon_positive: &str) -> (usize, f64) {
+    let ov = vec![
+        "fluid.scheme=\"edac\"".to_string(),
+        format!("fluid.artificial_stress_positive={epsilon_positive}"),
+        "run.until=2.7".to_string(),
+    ];
+    let scene = Scene::from_str(
+        include_str!("../cases/contraction-coarse.toml"),
+        "contraction-coarse.toml",
+        &ov,
+    )
+    .unwrap();
+    let o = run(&scene, &RunOptions::default()).unwrap();
+    let c = &o.summary.metrics.cells[0];
+    (c.max_leakage, c.area_change)
+}
+
+/// The scene's positive-pressure artificial stress (`ε₊ = 0.2`), which holds
+/// the cytoplasm in with the paper's scheme, holds it in with EDAC too.
+/// Measured to 2.7: none out with it (area -9.3 %), 7 without it (area
+/// -30.2 %; to 4: none and 35 out, -12.5 % and -54.1 %). Bound: no particle
+/// out, as the paper's scheme keeps them all.
+#[test]
+fn edac_keeps_the_coarse_contractions_cytoplasm_in() {
+    let (with, without) = (edac_contraction("0.2"), edac_contraction("0"));
+    eprintln!("with ε₊: {with:?}; without: {without:?}");
+    assert_eq!(with.0, 0, "EDAC with ε₊ leaked: {with:?}");
+    // The control: without the term this scene leaks, so the check above
+    // is the term's doing.
+    assert!(
+        without.0 > 0,
+        "EDAC without ε₊ no longer leaks: {without:?}"
+    );
+}
