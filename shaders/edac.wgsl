@@ -6,10 +6,12 @@
 // and the neighbourhood's mean pressure (Basa, Quinlan & Lastiwka 2009)
 // into `edac_p.y`. Walls get ṗ = 0 and their own pressure. Where
 // prm.pressure_diffusion_across is 0 the diffusion term skips pairs of
-// unlike kinds but for walls (fluid.pressure_diffusion_across). Twin of
+// unlike kinds but for walls (fluid.pressure_diffusion_across). Where
+// prm.edac_relaxation_rate is not 0 a cytoplasm particle's rate takes
+// (c² (ρ - ρ0) - p) times it too (fluid.edac_relaxation). Twin of
 // cpu::edac::edac.
 #define_import_path rbc::stage::edac
-#import rbc::params::{KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
+#import rbc::params::{KIND_CYTOPLASM, KIND_WALL, ETA_SQ_OVER_H_SQ, prm}
 #import rbc::buffers::{pos, vel, rho, prs, kind, edac_p}
 #import rbc::kernel::{kernel_dwdr}
 #import rbc::particles::{neighbors_of, next_neighbor, mass_of}
@@ -53,5 +55,9 @@ fn edac(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
         }
     }
-    edac_p[i] = vec2<f32>(rho_i * prm.c * prm.c * div + lap / mass_of(kind[i]), sum / count);
+    var rate = rho_i * prm.c * prm.c * div + lap / mass_of(kind[i]);
+    if (prm.edac_relaxation_rate > 0.0 && kind[i] == KIND_CYTOPLASM) {
+        rate += prm.edac_relaxation_rate * (prm.c * prm.c * (rho_i - prm.rho_ref) - prs[i]);
+    }
+    edac_p[i] = vec2<f32>(rate, sum / count);
 }

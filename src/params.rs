@@ -87,6 +87,9 @@ pub struct Params {
     /// EDAC's pressure diffusion between particles of unlike kinds (walls
     /// excepted) too (`fluid.pressure_diffusion_across`, false unless set).
     pub pressure_diffusion_across: bool,
+    /// `1/τ` of EDAC's pull of the cytoplasm's pressure to `c² (ρ - ρ0)`
+    /// (`fluid.edac_relaxation`; 0: none).
+    pub edac_relaxation_rate: f64,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
     pub w_dx: f64,
     /// `1/W(dx)`: the CPU path multiplies by it (a division per pair would
@@ -140,6 +143,11 @@ impl Params {
                 == crate::scene::TransportVolume::Rest,
             edac: scheme == crate::scene::Scheme::Edac,
             pressure_diffusion_across: scene.file.fluid.pressure_diffusion_across.unwrap_or(false),
+            edac_relaxation_rate: scene
+                .file
+                .fluid
+                .edac_relaxation
+                .map_or(0.0, |tau| 1.0 / tau),
             pressure_diffusion: if scheme == crate::scene::Scheme::Edac {
                 let alpha = scene.file.fluid.pressure_diffusion.unwrap_or(EDAC_ALPHA);
                 alpha * h * scene.sound_speed / 8.0

@@ -140,6 +140,12 @@ pub mod dt_limit {
     pub fn pressure_diffusion(h: f64, nu_p: f64) -> f64 {
         0.125 * h * h / nu_p
     }
+    /// EDAC's pull of the cytoplasm's pressure to its EOS over `τ`
+    /// (`fluid.edac_relaxation`): `0.25 τ`, well inside the midpoint
+    /// step's bound of `2 τ` for `ṗ = -p/τ`.
+    pub fn edac_relaxation(tau: f64) -> f64 {
+        0.25 * tau
+    }
     /// Acoustic (CFL) limit `0.25 h / (c + |v|max)`.
     pub fn acoustic(h: f64, c: f64, v_max: f64) -> f64 {
         0.25 * h / (c + v_max)

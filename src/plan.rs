@@ -436,6 +436,12 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
             dt: dt_limit::pressure_diffusion(h, nu_p),
         });
     }
+    if let (Some(tau), false) = (scene.file.fluid.edac_relaxation, rings.is_empty()) {
+        out.push(Limit {
+            name: "edac_relaxation",
+            dt: dt_limit::edac_relaxation(tau),
+        });
+    }
     let g = (scene.body_force[0].powi(2) + scene.body_force[1].powi(2)).sqrt();
     if g > 0.0 {
         out.push(Limit {

@@ -110,6 +110,18 @@ fn scheme_keys_go_with_their_scheme() {
         "fluid.pressure_diffusion",
         "must be >= 0",
     );
+    assert_names(
+        "fluid.edac_relaxation=0.1",
+        "fluid.edac_relaxation",
+        "is EDAC's",
+    );
+    for tau in ["0", "-0.1", "inf"] {
+        assert_all_name(
+            &[edac, &format!("fluid.edac_relaxation={tau}")],
+            "fluid.edac_relaxation",
+            "positive",
+        );
+    }
     assert_names("fluid.scheme=\"sph2\"", "fluid.scheme", "unknown variant");
 }
 

@@ -456,7 +456,13 @@ fn edac_diffusion_across_kinds_matches_its_cpu_twin() {
 /// The hostile input for a scheme with a transport velocity: the pressure
 /// of both signs (EDAC carries it from step to step; the EOS recomputes it).
 fn transported_scene(scheme: &str) -> (Scene, State, Vec<Ring>) {
-    let (scene, mut s0, rings) = hostile_scene_with(&[&format!("fluid.scheme=\"{scheme}\"")]);
+    let key = format!("fluid.scheme=\"{scheme}\"");
+    // EDAC with its pull of the cytoplasm's pressure to the EOS too.
+    let mut keys = vec![key.as_str()];
+    if scheme == "edac" {
+        keys.push("fluid.edac_relaxation=0.05");
+    }
+    let (scene, mut s0, rings) = hostile_scene_with(&keys);
     for (i, p) in s0.p.iter_mut().enumerate() {
         *p = (0.4 * (0.9 * i as f64).sin() + 0.1) as f32 as f64;
     }
@@ -619,6 +625,27 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
             // ṗ is c² times a divergence: the same cancellation as the pressure sum.
             let e = rel_err(&f(&grate), &rate);
             assert!(e < 10.0 * TOL, "edac ṗ: {e:e}");
+            // The pull of the cytoplasm's pressure moves ṗ well beyond the
+            // parity bound, so a shader without it would fail the check above.
+            assert!(prm.edac_relaxation_rate > 0.0);
+            let (mut unpulled, mut avg0) = (vec![0.0; n], vec![0.0; n]);
+            edac::edac(
+                &nb,
+                &s.pos,
+                &s.vel,
+                &s.rho,
+                &s.p,
+                &s.kind,
+                &Params {
+                    edac_relaxation_rate: 0.0,
+                    ..prm
+                },
+                &mut Scratch::default(),
+                &mut unpulled,
+                &mut avg0,
+            );
+            let d = rel_err(&unpulled, &rate);
+            assert!(d > 100.0 * TOL, "the pull changes ṗ by only {d:e}");
             let e = rel_err(&f(&gavg), &avg);
             assert!(e < TOL, "edac mean pressure: {e:e}");
         }

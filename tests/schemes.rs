@@ -40,3 +40,37 @@ fn edac_keeps_the_coarse_contractions_cytoplasm_in() {
         "EDAC without ε₊ no longer leaks: {without:?}"
     );
 }
+
+/// The coarse channel's cell with EDAC to U_m t/a = 1: its area change,
+/// with the pull of the cytoplasm's pressure to its EOS over `τ` or without.
+fn edac_channel_area(tau: Option<&str>) -> f64 {
+    let mut ov = vec![
+        "fluid.scheme=\"edac\"".to_string(),
+        "run.until=1".to_string(),
+    ];
+    if let Some(t) = tau {
+        ov.push(format!("fluid.edac_relaxation={t}"));
+    }
+    let scene = Scene::from_str(
+        include_str!("../cases/channel-coarse.toml"),
+        "channel-coarse.toml",
+        &ov,
+    )
+    .unwrap();
+    let o = run(&scene, &RunOptions::default()).unwrap();
+    o.summary.metrics.cells[0].area_change
+}
+
+/// EDAC's pressure alone lets the cell's cytoplasm compress; pulled to
+/// the EOS of its summed density over τ = 0.1 it holds the area as the
+/// paper's scheme does. Measured at U_m t/a = 1: -1.53 % with the pull,
+/// -3.58 % without (-8.36 % at 4, where the pull keeps -1.52 %), the
+/// paper's scheme -0.93 %. Bound: 2 %, between the two.
+#[test]
+fn edac_with_the_pull_holds_the_channel_cells_area() {
+    let (pulled, free) = (edac_channel_area(Some("0.1")), edac_channel_area(None));
+    eprintln!("area change with the pull {pulled:.4}, without {free:.4}");
+    assert!(pulled.abs() <= 0.02, "area change {pulled} with the pull");
+    // The control: without the pull the area falls beyond the bound.
+    assert!(free.abs() > 0.02, "area change {free} without the pull");
+}

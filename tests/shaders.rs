@@ -272,6 +272,7 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         cand_depth: u("cand_depth"),
         cand_rows: u("cand_rows"),
         cand_reach_sq: f("cand_reach_sq"),
+        edac_relaxation_rate: f("edac_relaxation_rate"),
     }
 }
 

@@ -47,6 +47,7 @@ struct Params {
     cand_depth: u32,         // candidates a slot's list holds (`candidates`)
     cand_rows: u32,          // rows of the lists in `cand` (the rest in `cand_more`)
     cand_reach_sq: f32,      // their reach²: the cells' side² beyond a skin, else (2h)²
+    edac_relaxation_rate: f32, // 1/τ of EDAC's pull of the cytoplasm's p to c²(ρ - ρ0) (0: none)
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

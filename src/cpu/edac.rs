@@ -14,6 +14,11 @@
 //! skips pairs of unlike kinds but for walls, so that it does not carry a
 //! cell's pressure excess across its membrane, which the membrane's tension
 //! holds; `true` diffuses over every neighbour, as Ramachandran & Puri do.
+//! With `fluid.edac_relaxation = τ` each cytoplasm particle's rate takes
+//! `(c² (ρ_i - ρ0) - p_i)/τ` too, a pull to the linear EOS of its summed
+//! density: EDAC's pressure follows the discrete divergence of `v`, whose
+//! sum over a cell is not the change of the area its membrane encloses,
+//! so without the pull a cell's cytoplasm drifts in volume.
 
 use super::grid::{Neighbors, Pair, PairTerm};
 use super::Scratch;
@@ -55,6 +60,16 @@ pub fn edac(
         alpha: prm.pressure_diffusion,
         across: prm.pressure_diffusion_across,
     };
+    // The cytoplasm's pull to the linear EOS of its summed density
+    // (`fluid.edac_relaxation`), none elsewhere.
+    let c2 = prm.c * prm.c;
+    let pull = |i: usize| {
+        if prm.edac_relaxation_rate > 0.0 && kind[i] == Kind::Cytoplasm as u32 {
+            prm.edac_relaxation_rate * (c2 * (rho[i] - prm.rho0) - p[i])
+        } else {
+            0.0
+        }
+    };
     // Per particle: (ṗ, Σ p_j, count) over its neighbours and itself.
     let sums = &mut scratch.sums;
     sums.clear();
@@ -68,7 +83,7 @@ pub fn edac(
             (*rate, *avg) = if kind[i] == wall {
                 (0.0, p[i])
             } else {
-                (sums[i].x, sums[i].y / sums[i].z)
+                (sums[i].x + pull(i), sums[i].y / sums[i].z)
             };
         });
 }

@@ -55,6 +55,7 @@ pub struct GpuParams {
     pub cand_depth: u32,
     pub cand_rows: u32,
     pub cand_reach_sq: f32,
+    pub edac_relaxation_rate: f32,
 }
 
 /// A uniform struct's bytes in WGSL's uniform layout (encase).

@@ -201,6 +201,12 @@ pub struct Fluid {
     /// cell's pressure excess across its membrane (docs/schemes.md).
     /// Only with `scheme = "edac"`.
     pub pressure_diffusion_across: Option<bool>,
+    /// The time `τ` over which EDAC pulls the cytoplasm's pressure to the
+    /// linear EOS of its summed density, `ṗ += (c² (ρ - ρ0) - p)/τ`, so
+    /// that a cell's area holds (unset: no pull; EDAC's pressure alone
+    /// lets a cell's cytoplasm compress, docs/schemes.md). Positive. Only
+    /// with `scheme = "edac"`.
+    pub edac_relaxation: Option<f64>,
 }
 
 /// The volumes `V` in the background push's pair weight `V_i² + V_j²`
@@ -988,6 +994,12 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
         if !(a.is_finite() && a >= 0.0) {
             return Err(bad("fluid.pressure_diffusion", format!("{a} must be >= 0")));
         }
+    }
+    if let Some(tau) = f.edac_relaxation {
+        if f.scheme != Scheme::Edac {
+            return Err(bad("fluid.edac_relaxation", EDAC_ONLY.to_string()));
+        }
+        finite_positive(tau).map_err(|m| bad("fluid.edac_relaxation", m))?;
     }
     if tvf && f.shifting > 0.0 {
         return Err(bad(
