@@ -526,8 +526,9 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
             &mut s.p,
         );
         let n = s.len();
-        let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
-        if plan.edac {
+        // EDAC's ṗ and mean pressure with the parameters given.
+        let edac_with = |prm: &Params| {
+            let (mut rate, mut avg) = (vec![0.0; n], vec![0.0; n]);
             edac::edac(
                 &nb,
                 &s.pos,
@@ -535,12 +536,18 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
                 &s.rho,
                 &s.p,
                 &s.kind,
-                &prm,
+                prm,
                 &mut Scratch::default(),
                 &mut rate,
                 &mut avg,
             );
-        }
+            (rate, avg)
+        };
+        let (rate, avg) = if plan.edac {
+            edac_with(&prm)
+        } else {
+            (vec![0.0; n], vec![0.0; n])
+        };
         let mut ab = vec![DVec2::ZERO; n];
         transport::transport(
             &nb,
@@ -557,21 +564,26 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
             dt: plan.dt,
             p_avg: plan.edac.then_some(&avg[..]),
         };
-        let mut acc = vec![DVec2::ZERO; n];
         let bonds = rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion);
-        pressure::pressure(
-            &nb,
-            &s.pos,
-            &s.rho,
-            &s.p,
-            &s.kind,
-            &s.id,
-            &bonds,
-            &prm,
-            Some(t),
-            &mut Scratch::default(),
-            &mut acc,
-        );
+        // The pressure stage's transported form with the parameters given.
+        let pressure_with = |prm: &Params| {
+            let mut acc = vec![DVec2::ZERO; n];
+            pressure::pressure(
+                &nb,
+                &s.pos,
+                &s.rho,
+                &s.p,
+                &s.kind,
+                &s.id,
+                &bonds,
+                prm,
+                Some(t),
+                &mut Scratch::default(),
+                &mut acc,
+            );
+            acc
+        };
+        let acc = pressure_with(&prm);
         gpu.run_stages(&stages);
         let (gacc, gab, _, gp) = gpu.read_fields();
         let e = rel_err(&gp.iter().map(|&x| x as f64).collect::<Vec<_>>(), &s.p);
@@ -597,23 +609,10 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
             prm.epsilon_positive > 0.0,
             "{scheme}: ε₊ of the hostile scene"
         );
-        let mut without = vec![DVec2::ZERO; n];
-        pressure::pressure(
-            &nb,
-            &s.pos,
-            &s.rho,
-            &s.p,
-            &s.kind,
-            &s.id,
-            &bonds,
-            &Params {
-                epsilon_positive: 0.0,
-                ..prm
-            },
-            Some(t),
-            &mut Scratch::default(),
-            &mut without,
-        );
+        let without = pressure_with(&Params {
+            epsilon_positive: 0.0,
+            ..prm
+        });
         let d = rel_err(&flat2d(&without), &flat2d(&acc));
         assert!(
             d > 100.0 * TOL,
@@ -628,22 +627,10 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
             // The pull of the cytoplasm's pressure moves ṗ well beyond the
             // parity bound, so a shader without it would fail the check above.
             assert!(prm.edac_relaxation_rate > 0.0);
-            let (mut unpulled, mut avg0) = (vec![0.0; n], vec![0.0; n]);
-            edac::edac(
-                &nb,
-                &s.pos,
-                &s.vel,
-                &s.rho,
-                &s.p,
-                &s.kind,
-                &Params {
-                    edac_relaxation_rate: 0.0,
-                    ..prm
-                },
-                &mut Scratch::default(),
-                &mut unpulled,
-                &mut avg0,
-            );
+            let (unpulled, _) = edac_with(&Params {
+                edac_relaxation_rate: 0.0,
+                ..prm
+            });
             let d = rel_err(&unpulled, &rate);
             assert!(d > 100.0 * TOL, "the pull changes ṗ by only {d:e}");
             let e = rel_err(&f(&gavg), &avg);

@@ -4,23 +4,28 @@
 use rbc_sph::run::{run, RunOptions};
 use rbc_sph::scene::Scene;
 
-/// The coarse contraction with EDAC to U_m t/a = 2.7, past the throat: the
-/// largest leakage and the area change of its cell, with `ε₊` as given.
-fn edac_contraction(epsilon_positive: &str) -> (usize, f64) {
-    let ov = vec![
-        "fluid.scheme=\"edac\"".to_string(),
-        format!("fluid.artificial_stress_positive={epsilon_positive}"),
-        "run.until=2.7".to_string(),
-    ];
-    let scene = Scene::from_str(
-        include_str!("../cases/contraction-coarse.toml"),
-        "contraction-coarse.toml",
-        &ov,
-    )
-    .unwrap();
+/// The first cell's largest leakage and area change at the end of a run of
+/// `text` (scene file `file`) with EDAC and the overrides `ov`.
+fn edac_cell(text: &str, file: &str, ov: &[String]) -> (usize, f64) {
+    let mut ov = ov.to_vec();
+    ov.push("fluid.scheme=\"edac\"".to_string());
+    let scene = Scene::from_str(text, file, &ov).unwrap();
     let o = run(&scene, &RunOptions::default()).unwrap();
     let c = &o.summary.metrics.cells[0];
     (c.max_leakage, c.area_change)
+}
+
+/// The coarse contraction with EDAC to U_m t/a = 2.7, past the throat: the
+/// largest leakage and the area change of its cell, with `ε₊` as given.
+fn edac_contraction(epsilon_positive: &str) -> (usize, f64) {
+    edac_cell(
+        include_str!("../cases/contraction-coarse.toml"),
+        "contraction-coarse.toml",
+        &[
+            format!("fluid.artificial_stress_positive={epsilon_positive}"),
+            "run.until=2.7".to_string(),
+        ],
+    )
 }
 
 /// The scene's positive-pressure artificial stress (`ε₊ = 0.2`), which holds
@@ -44,21 +49,12 @@ fn edac_keeps_the_coarse_contractions_cytoplasm_in() {
 /// The coarse channel's cell with EDAC to U_m t/a = 1: its area change,
 /// with the pull of the cytoplasm's pressure to its EOS over `τ` or without.
 fn edac_channel_area(tau: Option<&str>) -> f64 {
-    let mut ov = vec![
-        "fluid.scheme=\"edac\"".to_string(),
-        "run.until=1".to_string(),
-    ];
+    let mut ov = vec!["run.until=1".to_string()];
     if let Some(t) = tau {
         ov.push(format!("fluid.edac_relaxation={t}"));
     }
-    let scene = Scene::from_str(
-        include_str!("../cases/channel-coarse.toml"),
-        "channel-coarse.toml",
-        &ov,
-    )
-    .unwrap();
-    let o = run(&scene, &RunOptions::default()).unwrap();
-    o.summary.metrics.cells[0].area_change
+    let text = include_str!("../cases/channel-coarse.toml");
+    edac_cell(text, "channel-coarse.toml", &ov).1
 }
 
 /// EDAC's pressure alone lets the cell's cytoplasm compress; pulled to
