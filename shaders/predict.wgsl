@@ -12,15 +12,16 @@
 // part's entry point runs its `<part>_at` (gpu::layout::stage_source).
 #define_import_path rbc::stage::predict
 #import rbc::params::{KIND_WALL, prm}
-#import rbc::buffers::{pos, vel, prs, kind, pos_t, vel_t, acc}
+#import rbc::buffers::{pos, vel, rho, prs, kind, pos_t, vel_t, acc}
 #import rbc::particles::{add_ds, move_wall, midpoint_velocity, midpoint_position}
 
 
-// r(t), v(t) and p(t), from which the corrector (or the midpoint step) starts.
+// r(t), v(t), p(t) and ρ(t), from which the corrector (or the midpoint
+// step, or δ-SPH's density) starts.
 fn predict_save_at(i: u32) {
     if (i >= prm.n) { return; }
     pos_t[i] = pos[i];
-    vel_t[i] = vec4<f32>(vel[i], prs[i], 0.0);
+    vel_t[i] = vec4<f32>(vel[i], prs[i], rho[i]);
 }
 
 // ṽ = v + Δt a; in the EDAC scheme v and p of the midpoint's half step.

@@ -7,6 +7,10 @@ use crate::state::Kind;
 /// EDAC's default pressure diffusion `α` (Ramachandran & Puri 2019).
 pub const EDAC_ALPHA: f64 = 0.5;
 
+/// δ-SPH's default density diffusion `δ` (Marrone et al. 2011; Antuono et
+/// al. 2010 take 0.1 too).
+pub const DELTA_SPH_DELTA: f64 = 0.1;
+
 /// The EDAC scheme's default background-push kernel, `h_b / h`: narrower
 /// than the pairs' `h`, after Zhang, Hu & Adams (2017), who take `h/2`;
 /// chosen among 0.5-1 by the channel flows at three resolutions and
@@ -90,6 +94,8 @@ pub struct Params {
     /// `1/τ` of EDAC's pull of the cytoplasm's pressure to `c² (ρ - ρ0)`
     /// (`fluid.edac_relaxation`; 0: none).
     pub edac_relaxation_rate: f64,
+    /// δ-SPH's density diffusion `δ` (stage `continuity`; 0 outside that scheme).
+    pub density_diffusion: f64,
     /// `W(dx)`, the denominator of Monaghan's `f_ij` (eq. 2.17).
     pub w_dx: f64,
     /// `1/W(dx)`: the CPU path multiplies by it (a division per pair would
@@ -151,6 +157,15 @@ impl Params {
             pressure_diffusion: if scheme == crate::scene::Scheme::Edac {
                 let alpha = scene.file.fluid.pressure_diffusion.unwrap_or(EDAC_ALPHA);
                 alpha * h * scene.sound_speed / 8.0
+            } else {
+                0.0
+            },
+            density_diffusion: if scheme == crate::scene::Scheme::DeltaSph {
+                scene
+                    .file
+                    .fluid
+                    .density_diffusion
+                    .unwrap_or(DELTA_SPH_DELTA)
             } else {
                 0.0
             },

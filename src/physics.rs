@@ -137,6 +137,7 @@ pub mod dt_limit {
     }
     /// EDAC's pressure diffusion, the viscous limit's form for `ν_p`:
     /// `0.125 h² / ν_p` (`fluid.scheme = "edac"`).
+    /// (EDAC's `ν_p`; δ-SPH's density diffusion too, `ν = δ h c`).
     pub fn pressure_diffusion(h: f64, nu_p: f64) -> f64 {
         0.125 * h * h / nu_p
     }

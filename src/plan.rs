@@ -19,6 +19,10 @@ pub enum Stage {
     CellRanges,
     /// Density summation (eq. 2.16).
     Density,
+    /// δ-SPH's density, evolved by the continuity equation with a diffusive
+    /// term, in place of the summation (not in the paper;
+    /// `fluid.scheme = "delta-sph"`): `ρ̃` at `r̃` with `ṽ`, for the pressure.
+    Continuity,
     /// Wall ghost velocities extrapolated from the fluid (Adami et al. 2012).
     WallVelocity,
     /// Morris viscous acceleration (eq. 2.15).
@@ -48,14 +52,20 @@ pub enum Stage {
     Shift,
     /// Corrector `v = ṽ + Δt a^p` (eq. 2.17 with its Δt) and positions (eq. 2.18).
     Correct,
+    /// δ-SPH's density at the end of the step, `ρ(t + Δt)`, from `ρ(t)` with
+    /// the rate at the corrected positions and each particle's mean velocity
+    /// over the step, so that the density follows the positions the step
+    /// takes (not in the paper; `fluid.scheme = "delta-sph"`).
+    ContinuityStep,
 }
 
 impl Stage {
     /// Every stage, in the order of a step (for per-stage tables).
-    pub const ALL: [Stage; 16] = [
+    pub const ALL: [Stage; 18] = [
         Stage::Sort,
         Stage::CellRanges,
         Stage::Density,
+        Stage::Continuity,
         Stage::WallVelocity,
         Stage::Viscosity,
         Stage::BodyForce,
@@ -69,6 +79,7 @@ impl Stage {
         Stage::Pressure,
         Stage::Shift,
         Stage::Correct,
+        Stage::ContinuityStep,
     ];
 
     /// The stage's name, as in `shaders/` and `cpu/`.
@@ -77,6 +88,7 @@ impl Stage {
             Stage::Sort => "sort",
             Stage::CellRanges => "cell_ranges",
             Stage::Density => "density",
+            Stage::Continuity => "continuity",
             Stage::WallVelocity => "wall_velocity",
             Stage::Viscosity => "viscosity",
             Stage::BodyForce => "body_force",
@@ -90,6 +102,7 @@ impl Stage {
             Stage::Pressure => "pressure",
             Stage::Shift => "shift",
             Stage::Correct => "correct",
+            Stage::ContinuityStep => "continuity_step",
         }
     }
 }
@@ -135,6 +148,9 @@ pub struct Plan {
     pub transport: bool,
     /// EDAC's pressure evolution in place of the EOS (`fluid.scheme = "edac"`).
     pub edac: bool,
+    /// δ-SPH's density evolved in place of the summation (`fluid.scheme =
+    /// "delta-sph"`, stage `continuity`).
+    pub continuity: bool,
     /// Evaluations (two a step) between neighbour-grid sorts
     /// (`resolution.sort_every`, or the CPU path's default; 1: a sort before
     /// each; [`Plan::for_gpu`] gives the GPU path's).
@@ -161,6 +177,7 @@ impl Plan {
         let scheme = scene.file.fluid.scheme;
         let transport = scheme.transports();
         let edac = scheme == crate::scene::Scheme::Edac;
+        let continuity = scheme == crate::scene::Scheme::DeltaSph;
         let artificial_stress = (!transport && scene.file.fluid.artificial_stress > 0.0)
             || scene.file.fluid.artificial_stress_positive > 0.0;
         let viscosity_contrast = membrane && scene.mu_cytoplasm != scene.mu_plasma;
@@ -175,7 +192,7 @@ impl Plan {
         let stages = if edac {
             midpoint_stages(on)
         } else {
-            paper_stages(on, transport)
+            paper_stages(on, transport, continuity)
         };
 
         let limits = limits(scene, rings, state, geo);
@@ -209,6 +226,7 @@ impl Plan {
             shifting,
             transport,
             edac,
+            continuity,
             sort_every,
             skin,
             speeds,
@@ -263,23 +281,28 @@ fn forces(st: &mut Vec<Stage>, on: On) {
 
 /// The paper's two-step scheme (§2.4): viscosity, body force and membrane at
 /// `r(t)` → predictor, then density, EOS and pressure at `r̃` → corrector;
-/// with `transport`, the transport velocity's offset before the pressure.
-fn paper_stages(on: On, transport: bool) -> Vec<Stage> {
-    let mut st = vec![Stage::Sort, Stage::CellRanges, Stage::Density];
+/// with `transport`, the transport velocity's offset before the pressure;
+/// with `continuity` (δ-SPH), the density at `r(t)` is the state's, that at
+/// `r̃` is evolved from it instead of summed, and the step's own is evolved
+/// from it again after the corrector.
+fn paper_stages(on: On, transport: bool, continuity: bool) -> Vec<Stage> {
+    let mut st = vec![Stage::Sort, Stage::CellRanges];
+    when(&mut st, !continuity, Stage::Density);
     when(&mut st, on.walls, Stage::WallVelocity);
     forces(&mut st, on);
-    st.extend([
-        Stage::Predict,
-        Stage::Sort,
-        Stage::CellRanges,
-        Stage::Density,
-        Stage::Eos,
-    ]);
+    st.extend([Stage::Predict, Stage::Sort, Stage::CellRanges]);
+    st.push(if continuity {
+        Stage::Continuity
+    } else {
+        Stage::Density
+    });
+    st.push(Stage::Eos);
     when(&mut st, on.walls, Stage::WallPressure);
     when(&mut st, transport, Stage::Transport);
     st.push(Stage::Pressure);
     when(&mut st, on.shifting, Stage::Shift);
     st.push(Stage::Correct);
+    when(&mut st, continuity, Stage::ContinuityStep);
     st
 }
 
@@ -434,6 +457,14 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
         out.push(Limit {
             name: "pressure_diffusion",
             dt: dt_limit::pressure_diffusion(h, nu_p),
+        });
+    }
+    let delta = crate::params::Params::new(scene).density_diffusion;
+    if delta > 0.0 {
+        // δ-SPH's diffusion, a Laplacian of ρ with diffusivity δ h c.
+        out.push(Limit {
+            name: "density_diffusion",
+            dt: dt_limit::pressure_diffusion(h, delta * h * scene.sound_speed),
         });
     }
     if let (Some(tau), false) = (scene.file.fluid.edac_relaxation, rings.is_empty()) {

@@ -122,6 +122,21 @@ fn scheme_keys_go_with_their_scheme() {
             "positive",
         );
     }
+    assert_names(
+        "fluid.density_diffusion=0.1",
+        "fluid.density_diffusion",
+        "is δ-SPH's",
+    );
+    for d in ["-0.1", "nan"] {
+        assert_all_name(
+            &[
+                "fluid.scheme=\"delta-sph\"",
+                &format!("fluid.density_diffusion={d}"),
+            ],
+            "fluid.density_diffusion",
+            "must be >= 0",
+        );
+    }
     assert_names("fluid.scheme=\"sph2\"", "fluid.scheme", "unknown variant");
 }
 

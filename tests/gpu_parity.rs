@@ -9,8 +9,8 @@ use rbc_sph::backend::Backend;
 use rbc_sph::cpu::grid::Neighbors;
 use rbc_sph::cpu::Scratch;
 use rbc_sph::cpu::{
-    bending, body_force, density, edac, eos, grid, integrate, pressure, shift, skalak, transport,
-    viscosity, wall,
+    bending, body_force, continuity, density, edac, eos, grid, integrate, pressure, shift, skalak,
+    transport, viscosity, wall,
 };
 use rbc_sph::gpu::{GpuBackend, GpuContext};
 use rbc_sph::params::Params;
@@ -451,6 +451,90 @@ fn edac_diffusion_across_kinds_matches_its_cpu_twin() {
     // The pairs across the membrane carry part of ṗ: well above the parity bound.
     let d = rel_err(&across, &within);
     assert!(d > 100.0 * TOL, "the flag changes ṗ by only {d:e}");
+}
+
+#[test]
+fn continuity_and_its_step_match_their_cpu_twins() {
+    // δ-SPH's density from ρ(t), the summed density (uneven next to the
+    // membrane, the hole and the walls, so the diffusion has work): after
+    // the viscous predictor, at the same positions with each particle's mean
+    // velocity over the step (`continuity_step`) and with ṽ (`continuity`).
+    // Δt is made large so that the change stands well above f32's rounding
+    // of ρ; the rates (ρ - ρ(t))/Δt are compared.
+    let (scene, mut s0, rings) = hostile_scene_with(&["fluid.scheme=\"delta-sph\"", "run.dt=0.02"]);
+    let geo = seed::geometry(&scene);
+    let prm = Params::new(&scene);
+    assert!(prm.density_diffusion > 0.0);
+    // ρ(t): the summed density, in f32 as the GPU holds it.
+    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
+    for (k, r) in s.rho.iter_mut().enumerate() {
+        *r = *r as f32 as f64;
+        s0.rho[s.id[k] as usize] = *r;
+    }
+    let (_, _, gpu) = gpu_of(&scene, &s0, &rings);
+    let dt = Plan::new(&scene, &rings, &s0, &geo).dt;
+    let n = s.len();
+    let mut ghost = vec![DVec2::ZERO; n];
+    wall::wall_velocity(&nb, &s.pos, &s.vel, &s.kind, &mut ghost);
+    let mut acc = vec![DVec2::ZERO; n];
+    viscosity::viscosity(&nb, &s.pos, &ghost, &s.rho, &s.kind, &prm, &mut acc);
+    let mut v_tilde = s.vel.clone();
+    let mut moved = s.pos.clone();
+    integrate::predict(&s.kind, &acc, dt, &mut moved, &mut v_tilde);
+    let mut mean = vec![DVec2::ZERO; n];
+    integrate::mean_velocity(&s.vel, &v_tilde, None, dt, &mut mean);
+    let rate = |prm: &Params, vel: &[DVec2]| -> Vec<f64> {
+        let mut rho = s.rho.clone();
+        let mut memory = Vec::new();
+        continuity::continuity(
+            &nb,
+            &s.pos,
+            vel,
+            &s.kind,
+            prm,
+            dt,
+            &mut memory,
+            &s.rho,
+            &mut rho,
+        );
+        rho.iter().zip(&s.rho).map(|(a, b)| (a - b) / dt).collect()
+    };
+    let gpu_rho = || -> Vec<f64> { gpu.read_fields().2.iter().map(|&x| x as f64).collect() };
+    gpu.run_stages(&["sort"]);
+    let rho_t = gpu_rho();
+    let gpu_rate =
+        |rho: Vec<f64>| -> Vec<f64> { rho.iter().zip(&rho_t).map(|(a, b)| (a - b) / dt).collect() };
+    gpu.run_stages(&[
+        "wall_velocity",
+        "viscosity",
+        "predict_save",
+        "predict_velocity",
+        "continuity_step",
+    ]);
+    let step = gpu_rate(gpu_rho());
+    gpu.run_stages(&["continuity"]);
+    let predicted = gpu_rate(gpu_rho());
+    let (want_step, want_predicted) = (rate(&prm, &mean), rate(&prm, &v_tilde));
+    let e = rel_err(&step, &want_step);
+    assert!(e < 10.0 * TOL, "continuity_step: {e:e}");
+    let e = rel_err(&predicted, &want_predicted);
+    assert!(e < 10.0 * TOL, "continuity: {e:e}");
+    // Each input carries part of the rate, well above the parity bound: the
+    // diffusion, and the mean velocity against ṽ.
+    let plain = Params {
+        density_diffusion: 0.0,
+        ..prm
+    };
+    let d = rel_err(&want_predicted, &rate(&plain, &v_tilde));
+    assert!(
+        d > 100.0 * TOL,
+        "the diffusion changes the rate by only {d:e}"
+    );
+    let d = rel_err(&want_step, &want_predicted);
+    assert!(
+        d > 100.0 * TOL,
+        "the mean velocity changes the rate by only {d:e}"
+    );
 }
 
 /// The hostile input for a scheme with a transport velocity: the pressure
@@ -944,7 +1028,7 @@ fn scheme_runs_match_cpu() {
     // follows each scheme's to within it.
     let steps = 200;
     let (.., paper) = coarse_shear_on_cpu(&[], steps);
-    for scheme in ["transport-velocity", "edac"] {
+    for scheme in ["transport-velocity", "edac", "delta-sph"] {
         let ov = [
             &format!("fluid.scheme=\"{scheme}\"")[..],
             "resolution.sort_every=16",

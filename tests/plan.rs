@@ -95,6 +95,20 @@ fn a_scheme_builds_only_its_own_stages() {
     }
     assert_eq!(count(&edac, Stage::Eos), 0);
     assert_eq!(edac.stages.last(), Some(&Stage::Correct));
+    // δ-SPH: the paper's step with no summation; the density evolved at r̃
+    // for the pressure and again after the corrector for the step's own.
+    let delta = plan_of(shear, &["fluid.scheme=\"delta-sph\""]);
+    assert!(delta.continuity && !delta.transport && !delta.edac);
+    assert_eq!(count(&delta, Stage::Density), 0);
+    assert_eq!(count(&delta, Stage::Continuity), 1);
+    assert_eq!(at(&delta, Stage::Continuity) + 1, at(&delta, Stage::Eos));
+    assert_eq!(delta.stages.last(), Some(&Stage::ContinuityStep));
+    assert!(names(&delta).contains(&"density_diffusion"));
+    assert_eq!(
+        count(&paper, Stage::Continuity) + count(&paper, Stage::ContinuityStep),
+        0
+    );
+    assert!(!paper.continuity && !names(&paper).contains(&"density_diffusion"));
     // Its pressure diffusion has a limit of its own, and only there.
     assert!(names(&edac).contains(&"pressure_diffusion"));
     assert!(

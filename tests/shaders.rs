@@ -273,6 +273,7 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         cand_rows: u("cand_rows"),
         cand_reach_sq: f("cand_reach_sq"),
         edac_relaxation_rate: f("edac_relaxation_rate"),
+        density_diffusion: f("density_diffusion"),
     }
 }
 

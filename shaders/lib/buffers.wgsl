@@ -18,7 +18,7 @@
 @group(0) @binding(5) var<storage, read_write> kind: array<u32>;
 @group(0) @binding(6) var<storage, read_write> pid: array<u32>;
 @group(0) @binding(7) var<storage, read_write> pos_t: array<vec4<f32>>; // r(t): hi.xy, lo.zw
-@group(0) @binding(8) var<storage, read_write> vel_t: array<vec4<f32>>; // v(t).xy, p(t), 0
+@group(0) @binding(8) var<storage, read_write> vel_t: array<vec4<f32>>; // v(t).xy, p(t), ρ(t)
 @group(0) @binding(9) var<storage, read_write> acc: array<vec2<f32>>;
 @group(0) @binding(10) var<storage, read_write> ghost: array<vec2<f32>>;
 @group(0) @binding(11) var<storage, read_write> keys: array<u32>;

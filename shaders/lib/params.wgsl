@@ -48,6 +48,7 @@ struct Params {
     cand_rows: u32,          // rows of the lists in `cand` (the rest in `cand_more`)
     cand_reach_sq: f32,      // their reach²: the cells' side² beyond a skin, else (2h)²
     edac_relaxation_rate: f32, // 1/τ of EDAC's pull of the cytoplasm's p to c²(ρ - ρ0) (0: none)
+    density_diffusion: f32,  // δ-SPH's δ (stages `continuity`, `continuity_step`; 0 in other schemes)
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

@@ -99,3 +99,21 @@ pub fn correct(
             *r = pos0[i] + d;
         });
 }
+
+/// δ-SPH's mean velocity of each particle over the step, `(v(t) + v)/2`,
+/// plus `δr/Δt` of stage `shift` when the scene has one: `(r(t + Δt) -
+/// r(t))/Δt` of the positions `correct` gave (walls: their own velocity).
+pub fn mean_velocity(
+    vel0: &[DVec2],
+    vel: &[DVec2],
+    shift: Option<&[DVec2]>,
+    dt: f64,
+    out: &mut [DVec2],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, m)| {
+        *m = 0.5 * (vel0[i] + vel[i]);
+        if let Some(s) = shift {
+            *m += s[i] / dt;
+        }
+    });
+}

@@ -3,6 +3,7 @@
 
 pub mod bending;
 pub mod body_force;
+pub mod continuity;
 pub mod density;
 pub mod edac;
 pub mod eos;
@@ -60,6 +61,10 @@ pub struct CpuBackend {
     p_rate: Vec<f64>,
     p_avg: Vec<f64>,
     p0: Vec<f64>,
+    /// δ-SPH's `ρ(t)` during a step and each particle's mean velocity over
+    /// it (empty unless the Plan has `continuity`).
+    rho0: Vec<f64>,
+    vel_mean: Vec<DVec2>,
     /// The stages' per-particle temporaries.
     scratch: Scratch,
     seconds: Vec<f64>,
@@ -99,6 +104,7 @@ impl CpuBackend {
         let grid = Grid::new(&geo, 2.0 * prm.h + plan.skin);
         let rings_for_bonds = rings.clone();
         let edac_n = if plan.edac { n } else { 0 };
+        let delta_n = if plan.continuity { n } else { 0 };
         CpuBackend {
             geo,
             grid,
@@ -118,6 +124,8 @@ impl CpuBackend {
             p_rate: vec![0.0; edac_n],
             p_avg: vec![0.0; edac_n],
             p0: vec![0.0; edac_n],
+            rho0: vec![0.0; delta_n],
+            vel_mean: vec![DVec2::ZERO; delta_n],
             scratch: Scratch::default(),
             seconds: vec![0.0; Stage::ALL.len()],
             nb_seconds: 0.0,
@@ -276,6 +284,13 @@ impl CpuBackend {
             Stage::Density => self.timed(stage, |b| {
                 density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
             }),
+            Stage::Continuity => self.timed(stage, |b| {
+                let s = &mut b.s;
+                b.rho0.copy_from_slice(&s.rho);
+                let rate = &mut b.scratch.rates;
+                let (pos, vel, kind) = (&s.pos, &s.vel, &s.kind);
+                continuity::continuity(&b.nb, pos, vel, kind, &b.prm, dt, rate, &b.rho0, &mut s.rho)
+            }),
             Stage::WallVelocity => self.timed(stage, |b| {
                 wall::wall_velocity(&b.nb, &b.s.pos, &b.s.vel, &b.s.kind, &mut b.ghost)
             }),
@@ -393,6 +408,17 @@ impl CpuBackend {
                 self.s.step += 1;
                 self.check_skin()?;
             }
+            Stage::ContinuityStep => self.timed(stage, |b| {
+                let s = &mut b.s;
+                let shift = b.plan.shifting.then_some(&b.shift[..]);
+                integrate::mean_velocity(&b.vel0, &s.vel, shift, dt, &mut b.vel_mean);
+                let rate = &mut b.scratch.rates;
+                let (pos, kind) = (&s.pos, &s.kind);
+                let mean = &b.vel_mean;
+                continuity::continuity(
+                    &b.nb, pos, mean, kind, &b.prm, dt, rate, &b.rho0, &mut s.rho,
+                )
+            }),
         }
         Ok(())
     }
@@ -445,7 +471,7 @@ impl CpuBackend {
 }
 
 /// The per-particle temporaries of the stages that need them (`pressure`,
-/// `wall_pressure`, `edac`, `transport`), their memory kept from call to
+/// `wall_pressure`, `edac`, `transport`, `continuity`), their memory kept from call to
 /// call so that a step allocates nothing; each stage sets what it reads.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
@@ -455,6 +481,8 @@ pub struct Scratch {
     pub v2: Vec<f64>,
     /// Three sums a particle (`edac`'s `ṗ`, `Σ p_j` and count).
     pub sums: Vec<glam::DVec3>,
+    /// One rate a particle (`continuity`'s `dρ/dt`).
+    pub rates: Vec<f64>,
 }
 
 /// Each particle's `V² = (m/ρ)²` (the transport-velocity and EDAC pair

@@ -56,6 +56,7 @@ pub struct GpuParams {
     pub cand_rows: u32,
     pub cand_reach_sq: f32,
     pub edac_relaxation_rate: f32,
+    pub density_diffusion: f32,
 }
 
 /// A uniform struct's bytes in WGSL's uniform layout (encase).
@@ -127,7 +128,7 @@ pub fn radix_sort(subgroups: bool) -> Result<String> {
 /// Stage shaders: `(name, file stem, source)`, the entry point named after
 /// the stage. One file per stage of the Plan; a stage split into parts
 /// ([`SPLIT`]) has an entry point per part in its file.
-pub const STAGES: [(&str, &str, &str); 28] = [
+pub const STAGES: [(&str, &str, &str); 30] = [
     (
         "sort_keys",
         "sort_keys",
@@ -162,6 +163,16 @@ pub const STAGES: [(&str, &str, &str); 28] = [
         "density",
         "density",
         include_str!("../../shaders/density.wgsl"),
+    ),
+    (
+        "continuity",
+        "continuity",
+        include_str!("../../shaders/continuity.wgsl"),
+    ),
+    (
+        "continuity_step",
+        "continuity",
+        include_str!("../../shaders/continuity.wgsl"),
     ),
     (
         "wall_velocity",

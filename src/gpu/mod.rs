@@ -1573,6 +1573,7 @@ fn gpu_params(
         pressure_diffusion_across: prm.pressure_diffusion_across as u32,
         edac: prm.edac as u32,
         edac_relaxation_rate: prm.edac_relaxation_rate as f32,
+        density_diffusion: prm.density_diffusion as f32,
         // Set with the list's buffer (`candidate_depth`).
         cand_depth: 0,
         cand_rows: 0,

@@ -207,6 +207,9 @@ pub struct Fluid {
     /// lets a cell's cytoplasm compress, docs/schemes.md). Positive. Only
     /// with `scheme = "edac"`.
     pub edac_relaxation: Option<f64>,
+    /// δ-SPH's density diffusion `δ`, `δ h c` its diffusivity (unset: 0.1,
+    /// Marrone et al. 2011). Only with `scheme = "delta-sph"`.
+    pub density_diffusion: Option<f64>,
 }
 
 /// The volumes `V` in the background push's pair weight `V_i² + V_j²`
@@ -246,12 +249,17 @@ pub enum Scheme {
     /// instead of the EOS, and the neighbourhood's mean pressure taken out
     /// of the pressure gradient (Basa, Quinlan & Lastiwka 2009).
     Edac,
+    /// δ-SPH (Antuono et al. 2010; Marrone et al. 2011): the paper's step
+    /// with the density evolved by the continuity equation and a diffusive
+    /// term (stage `continuity`) instead of summed; with `fluid.shifting`,
+    /// Sun et al. (2017)'s δ+-SPH.
+    DeltaSph,
 }
 
 impl Scheme {
     /// Whether the fluid moves with a transport velocity.
     pub fn transports(self) -> bool {
-        self != Scheme::Paper
+        matches!(self, Scheme::TransportVelocity | Scheme::Edac)
     }
 }
 
@@ -1000,6 +1008,17 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
             return Err(bad("fluid.edac_relaxation", EDAC_ONLY.to_string()));
         }
         finite_positive(tau).map_err(|m| bad("fluid.edac_relaxation", m))?;
+    }
+    if let Some(d) = f.density_diffusion {
+        if f.scheme != Scheme::DeltaSph {
+            return Err(bad(
+                "fluid.density_diffusion",
+                "is δ-SPH's; set fluid.scheme = \"delta-sph\"".to_string(),
+            ));
+        }
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(bad("fluid.density_diffusion", format!("{d} must be >= 0")));
+        }
     }
     if tvf && f.shifting > 0.0 {
         return Err(bad(
