@@ -72,14 +72,10 @@ fn edac_with_the_pull_holds_the_channel_cells_area() {
     assert!(free.abs() > 0.02, "area change {free} without the pull");
 }
 
-/// The coarse shear twin to kt = 4 with the scheme `scheme` and the
-/// positive-pressure artificial stress `ε₊ = 0.2`: the largest density
-/// error over the run and the cell's largest leakage.
-fn shear_with_epsilon_positive(scheme: &str) -> (f64, usize) {
-    let ov = [
-        format!("fluid.scheme=\"{scheme}\""),
-        "fluid.artificial_stress_positive=0.2".to_string(),
-    ];
+/// The coarse shear twin to kt = 4 with the overrides `ov`: the largest
+/// density error over the run and the cell's largest leakage.
+fn coarse_shear(ov: &[&str]) -> (f64, usize) {
+    let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
     let text = include_str!("../cases/shear-coarse.toml");
     let scene = Scene::from_str(text, "shear-coarse.toml", &ov).unwrap();
     let o = run(&scene, &RunOptions::default()).unwrap();
@@ -89,24 +85,18 @@ fn shear_with_epsilon_positive(scheme: &str) -> (f64, usize) {
 
 /// δ-SPH's density, evolved from ρ0 with its diffusion, keeps the shear
 /// cell's largest density error within the 1 % asked of a modern scheme,
-/// and with ε₊ (which δ-SPH needs to keep the cytoplasm in: one particle
-/// out here without it, four on the default scene) no particle leaks.
-/// Measured: 0.69 %, none out; the paper's scheme with the same ε₊ 2.61 %
-/// (3.37 % without). Bound: the 1 % asked.
+/// and with its default positive-pressure artificial stress (ε₊ = 0.2; one
+/// particle out here without it, four on the default scene) no particle
+/// leaks. Measured: 0.69 %, none out; the paper's scheme with the same ε₊
+/// 2.61 % (3.37 % without). Bound: the 1 % asked.
 #[test]
 fn delta_sph_holds_the_shear_cells_density_within_one_percent() {
-    let (delta, paper) = (
-        shear_with_epsilon_positive("delta-sph"),
-        shear_with_epsilon_positive("paper"),
-    );
+    let delta = coarse_shear(&["fluid.scheme=\"delta-sph\""]);
+    let paper = coarse_shear(&["fluid.artificial_stress_positive=0.2"]);
     eprintln!("δ-SPH {delta:?}; the paper's scheme {paper:?}");
     assert!(delta.0 <= 0.01, "δ-SPH's largest density error {}", delta.0);
-    assert_eq!(delta.1, 0, "δ-SPH with ε₊ leaked {} particles", delta.1);
+    assert_eq!(delta.1, 0, "δ-SPH leaked {} particles", delta.1);
     // The control: the summed density of the same scene, with the same ε₊,
     // is beyond the bound, so the check above is δ-SPH's doing.
-    assert!(
-        paper.0 > 0.01,
-        "the paper's scheme's density error {}",
-        paper.0
-    );
+    assert!(paper.0 > 0.01, "the paper's scheme's density error {}", paper.0);
 }

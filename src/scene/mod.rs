@@ -145,9 +145,11 @@ pub struct Fluid {
     pub artificial_stress: f64,
     /// Artificial-stress coefficient for positive pressures, `R_i = ε₊ p_i/ρ_i²`
     /// where `p_i > 0` (Gray, Monaghan & Swift 2001); 0, the paper's scheme,
-    /// applies the correction to tension only.
-    #[serde(default)]
-    pub artificial_stress_positive: f64,
+    /// applies the correction to tension only. Unset: 0, but
+    /// [`DELTA_SPH_EPSILON_POSITIVE`] in δ-SPH, whose diffusion otherwise
+    /// lets cytoplasm through the membrane (read it by
+    /// [`Fluid::epsilon_positive`]).
+    pub artificial_stress_positive: Option<f64>,
     /// Background pressure added to the EOS (0: the paper's scheme). Any
     /// sign: a negative one lowers the mean pressure level, which an
     /// incompressible flow does not see but the SPH pair sums do.
@@ -210,6 +212,25 @@ pub struct Fluid {
     /// δ-SPH's density diffusion `δ`, `δ h c` its diffusivity (unset: 0.1,
     /// Marrone et al. 2011). Only with `scheme = "delta-sph"`.
     pub density_diffusion: Option<f64>,
+}
+
+/// δ-SPH's positive-pressure artificial stress `ε₊` where the scene sets
+/// none: its density diffusion drains the compression of a particle pressed
+/// against the membrane into its own kind, so without a repulsion of its own
+/// cytoplasm leaks (4 particles on the default shear scene, none with it;
+/// docs/schemes.md, "δ-SPH"); 0.2, what the paper's contraction scenes set.
+pub const DELTA_SPH_EPSILON_POSITIVE: f64 = 0.2;
+
+impl Fluid {
+    /// `ε₊`: the scene's, else the scheme's default.
+    pub fn epsilon_positive(&self) -> f64 {
+        let default = if self.scheme == Scheme::DeltaSph {
+            DELTA_SPH_EPSILON_POSITIVE
+        } else {
+            0.0
+        };
+        self.artificial_stress_positive.unwrap_or(default)
+    }
 }
 
 /// The volumes `V` in the background push's pair weight `V_i² + V_j²`
@@ -932,10 +953,11 @@ fn check_fluid(f: &Fluid, bad: Bad) -> Result<()> {
             format!("{} is outside [0, 1)", f.artificial_stress),
         ));
     }
-    if !(f.artificial_stress_positive >= 0.0 && f.artificial_stress_positive < 1.0) {
+    let eps = f.epsilon_positive();
+    if !(eps >= 0.0 && eps < 1.0) {
         return Err(bad(
             "fluid.artificial_stress_positive",
-            format!("{} is outside [0, 1)", f.artificial_stress_positive),
+            format!("{eps} is outside [0, 1)"),
         ));
     }
     if !(f.shifting.is_finite() && f.shifting >= 0.0) {
