@@ -130,7 +130,7 @@ impl Params {
             // even instead. The positive-pressure term, which a scene sets to
             // hold the cytoplasm in, every scheme takes.
             epsilon: paper * scene.file.fluid.artificial_stress,
-            epsilon_positive: scene.file.fluid.epsilon_positive(),
+            epsilon_positive: scene.epsilon_positive(),
             bond_exclusion: scene.file.fluid.bond_exclusion,
             viscosity_central: scene.file.fluid.viscosity_form
                 == crate::scene::ViscosityForm::Central,

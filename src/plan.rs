@@ -179,7 +179,7 @@ impl Plan {
         let edac = scheme == crate::scene::Scheme::Edac;
         let continuity = scheme == crate::scene::Scheme::DeltaSph;
         let artificial_stress = (!transport && scene.file.fluid.artificial_stress > 0.0)
-            || scene.file.fluid.epsilon_positive() > 0.0;
+            || scene.epsilon_positive() > 0.0;
         let viscosity_contrast = membrane && scene.mu_cytoplasm != scene.mu_plasma;
         let shifting = scene.file.fluid.shifting > 0.0 && scene.velocity_max > 0.0;
         let on = On {

@@ -169,3 +169,26 @@ fn stage_all_is_the_enums_order() {
         assert_eq!(*s as usize, k, "{} is listed out of order", s.name());
     }
 }
+
+/// δ-SPH takes the positive-pressure artificial stress `ε₊ = 0.2` where a
+/// scene with cells sets none (its diffusion lets cytoplasm through the
+/// membrane without it), and nowhere else: a fluid alone keeps 0, another
+/// scheme keeps 0, and a scene's own value wins.
+#[test]
+fn delta_sph_takes_its_epsilon_positive_only_with_cells() {
+    let eps = |text: &str, ov: &[&str]| {
+        let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        let s = Scene::from_str(text, "case.toml", &ov).unwrap();
+        rbc_sph::params::Params::new(&s).epsilon_positive
+    };
+    let shear = include_str!("../cases/shear-coarse.toml");
+    let channel = include_str!("../cases/poiseuille.toml");
+    let delta = "fluid.scheme=\"delta-sph\"";
+    assert_eq!(eps(shear, &[delta]), 0.2);
+    assert_eq!(
+        eps(shear, &[delta, "fluid.artificial_stress_positive=0.05"]),
+        0.05
+    );
+    assert_eq!(eps(shear, &[]), 0.0);
+    assert_eq!(eps(channel, &[delta]), 0.0);
+}

@@ -98,5 +98,9 @@ fn delta_sph_holds_the_shear_cells_density_within_one_percent() {
     assert_eq!(delta.1, 0, "δ-SPH leaked {} particles", delta.1);
     // The control: the summed density of the same scene, with the same ε₊,
     // is beyond the bound, so the check above is δ-SPH's doing.
-    assert!(paper.0 > 0.01, "the paper's scheme's density error {}", paper.0);
+    assert!(
+        paper.0 > 0.01,
+        "the paper's scheme's density error {}",
+        paper.0
+    );
 }

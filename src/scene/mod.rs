@@ -146,9 +146,9 @@ pub struct Fluid {
     /// Artificial-stress coefficient for positive pressures, `R_i = ε₊ p_i/ρ_i²`
     /// where `p_i > 0` (Gray, Monaghan & Swift 2001); 0, the paper's scheme,
     /// applies the correction to tension only. Unset: 0, but
-    /// [`DELTA_SPH_EPSILON_POSITIVE`] in δ-SPH, whose diffusion otherwise
-    /// lets cytoplasm through the membrane (read it by
-    /// [`Fluid::epsilon_positive`]).
+    /// [`DELTA_SPH_EPSILON_POSITIVE`] in δ-SPH with cells, whose diffusion
+    /// otherwise lets cytoplasm through the membrane (read it by
+    /// [`Scene::epsilon_positive`]).
     pub artificial_stress_positive: Option<f64>,
     /// Background pressure added to the EOS (0: the paper's scheme). Any
     /// sign: a negative one lowers the mean pressure level, which an
@@ -219,12 +219,14 @@ pub struct Fluid {
 /// against the membrane into its own kind, so without a repulsion of its own
 /// cytoplasm leaks (4 particles on the default shear scene, none with it;
 /// docs/schemes.md, "δ-SPH"); 0.2, what the paper's contraction scenes set.
+/// Only in scenes with cells: a fluid alone has no membrane to hold.
 pub const DELTA_SPH_EPSILON_POSITIVE: f64 = 0.2;
 
 impl Fluid {
-    /// `ε₊`: the scene's, else the scheme's default.
-    pub fn epsilon_positive(&self) -> f64 {
-        let default = if self.scheme == Scheme::DeltaSph {
+    /// `ε₊`: the scene's, else the scheme's default in a scene with cells
+    /// (`cells`), else 0.
+    pub fn epsilon_positive(&self, cells: bool) -> f64 {
+        let default = if self.scheme == Scheme::DeltaSph && cells {
             DELTA_SPH_EPSILON_POSITIVE
         } else {
             0.0
@@ -692,6 +694,13 @@ impl Scene {
         Ok(scene)
     }
 
+    /// `ε₊`: the scene's, else the scheme's default where the scene has
+    /// cells ([`DELTA_SPH_EPSILON_POSITIVE`] in δ-SPH), else 0.
+    pub fn epsilon_positive(&self) -> f64 {
+        let cells = !self.file.cell.is_empty() || self.file.suspension.is_some();
+        self.file.fluid.epsilon_positive(cells)
+    }
+
     /// Whether the scene has wall particles: the channel's own layers, or
     /// drawn walls.
     pub fn has_walls(&self) -> bool {
@@ -953,7 +962,7 @@ fn check_fluid(f: &Fluid, bad: Bad) -> Result<()> {
             format!("{} is outside [0, 1)", f.artificial_stress),
         ));
     }
-    let eps = f.epsilon_positive();
+    let eps = f.epsilon_positive(true);
     if !(eps >= 0.0 && eps < 1.0) {
         return Err(bad(
             "fluid.artificial_stress_positive",
