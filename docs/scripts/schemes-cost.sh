@@ -5,7 +5,7 @@
 set -euo pipefail
 RBC=${RBC:-target/release/rbc-sph}
 for round in 1 2; do
-  for s in paper transport-velocity edac; do
+  for s in paper transport-velocity edac delta-sph; do
     "$RBC" bench --backend both --scales 1 --set fluid.scheme=$s
   done
 done

@@ -27,3 +27,17 @@ run ring-coarse-edac cases/ring-circle.toml --backend cpu --set resolution.dx=0.
   --set cell.0.nodes=32 --set fluid.scheme=edac
 # Every hard case with EDAC.
 "$RBC" validate --hard --backend cpu --set fluid.scheme=edac | tee "$OUT/hard-edac.md"
+# δ-SPH (docs/schemes.md, "δ-SPH"): the shear cell with its default ε₊ and
+# without, the exact flows, Taylor-Green (and δ+-SPH), the ring's coarse
+# twin, every hard case.
+run shear-delta cases/shear.toml --backend cpu --set fluid.scheme=delta-sph
+run shear-delta-eps0 cases/shear.toml --backend cpu --set fluid.scheme=delta-sph \
+  --set fluid.artificial_stress_positive=0
+for f in poiseuille couette taylor-green; do
+  run "$f-delta" "cases/$f.toml" --backend cpu --set fluid.scheme=delta-sph
+done
+run tg-delta-shift4 cases/taylor-green.toml --backend cpu --set fluid.scheme=delta-sph \
+  --set fluid.shifting=4
+run ring-coarse-delta cases/ring-circle.toml --backend cpu --set resolution.dx=0.2 \
+  --set cell.0.nodes=32 --set fluid.scheme=delta-sph
+"$RBC" validate --hard --backend cpu --set fluid.scheme=delta-sph | tee "$OUT/hard-delta.md"
