@@ -1433,7 +1433,10 @@ fn fused_dispatches_match_their_parts_bitwise() {
     // the EDAC scheme 22 (both sorts' 4, in each evaluation density with
     // the wall velocities, the membrane forces and those with the
     // viscosity, and the transport with the pressure's two per-particle
-    // terms: 5, and predict and correct with their keys 4 each). A device opened
+    // terms: 5, and predict and correct with their keys 4 each); in δ-SPH
+    // 14 (no density to join the wall velocities, `continuity` with eos
+    // instead of density, and the corrector's keys apart after
+    // `continuity_step`, which reads the positions they wrap). A device opened
     // with wgpu::Limits::default()'s storage buffers (WebGPU's 8) builds
     // every stage, runs the split ones as their parts, and gives the same
     // bits too.
@@ -1454,6 +1457,12 @@ fn fused_dispatches_match_their_parts_bitwise() {
             13,
         ),
         ("shear-coarse.toml", shear, &["fluid.scheme=edac"], 22),
+        (
+            "shear-coarse.toml",
+            shear,
+            &["fluid.scheme=\"delta-sph\""],
+            14,
+        ),
     ] {
         let ([mut fused, mut apart], _, _) = two_backends(file, text, set);
         let mut small = backend_within(file, text, set, webgpu);

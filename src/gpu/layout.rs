@@ -329,14 +329,16 @@ pub const SPLIT: [(&str, &[&str]); 3] = [
 
 /// Stages run as one dispatch where the data flow allows: each part reads
 /// only what earlier dispatches wrote, or what its own item wrote in an
-/// earlier part (`eos` reads the `ρ_i` that `density` just wrote; `bending`
+/// earlier part (`eos` reads the `ρ_i` that `density`, or δ-SPH's
+/// `continuity`, just wrote; `bending`
 /// adds to the `a_i` that `skalak` just added to, and `body_force` to the
 /// `a_i` that `viscosity` just wrote, in the same order as two dispatches;
 /// `cell_ranges` and the last part of the gather are independent, and so
 /// are `density` and `wall_velocity`, which reads velocities and positions,
 /// not densities; `pressure_terms` reads the `a^b_i` that `transport` just
 /// wrote, and `pressure_bonds` nothing either writes; the next sort's `sort_keys` reads the position its item's
-/// `predict` or `correct` just wrote). A membrane node's forces join the
+/// `predict` or `correct` just wrote; not after δ-SPH's `continuity_step`,
+/// which reads its neighbours' positions that `sort_keys` wraps). A membrane node's forces join the
 /// viscous dispatch over particles in the invocation of the slot that holds
 /// the node (`node_at_slot`), after that slot's viscous (and body)
 /// acceleration, as the separate dispatches add them; they read ring
@@ -344,9 +346,10 @@ pub const SPLIT: [(&str, &[&str]); 3] = [
 /// bitwise the results of its parts run one after the other.
 /// `(name, parts)`, a part a stage or an earlier fused dispatch; the stages
 /// keep their own entry points for the parity tests and the per-stage timing.
-pub const FUSED: [(&str, &[&str]); 11] = [
+pub const FUSED: [(&str, &[&str]); 12] = [
     ("ranges_gather_rest", &["cell_ranges", "gather_rest"]),
     ("density_eos", &["density", "eos"]),
+    ("continuity_eos", &["continuity", "eos"]),
     ("density_wall_velocity", &["density", "wall_velocity"]),
     ("viscosity_body_force", &["viscosity", "body_force"]),
     ("membrane_forces", &["skalak", "bending"]),
