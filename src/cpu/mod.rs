@@ -284,13 +284,7 @@ impl CpuBackend {
             Stage::Density => self.timed(stage, |b| {
                 density::density(&b.nb, &b.s.pos, &b.s.kind, &b.prm, &mut b.s.rho)
             }),
-            Stage::Continuity => self.timed(stage, |b| {
-                let s = &mut b.s;
-                b.rho0.copy_from_slice(&s.rho);
-                let rate = &mut b.scratch.rates;
-                let (pos, vel, kind) = (&s.pos, &s.vel, &s.kind);
-                continuity::continuity(&b.nb, pos, vel, kind, &b.prm, dt, rate, &b.rho0, &mut s.rho)
-            }),
+            Stage::Continuity | Stage::ContinuityStep => self.evolve_density(stage),
             Stage::WallVelocity => self.timed(stage, |b| {
                 wall::wall_velocity(&b.nb, &b.s.pos, &b.s.vel, &b.s.kind, &mut b.ghost)
             }),
@@ -408,19 +402,29 @@ impl CpuBackend {
                 self.s.step += 1;
                 self.check_skin()?;
             }
-            Stage::ContinuityStep => self.timed(stage, |b| {
-                let s = &mut b.s;
-                let shift = b.plan.shifting.then_some(&b.shift[..]);
-                integrate::mean_velocity(&b.vel0, &s.vel, shift, dt, &mut b.vel_mean);
-                let rate = &mut b.scratch.rates;
-                let (pos, kind) = (&s.pos, &s.kind);
-                let mean = &b.vel_mean;
-                continuity::continuity(
-                    &b.nb, pos, mean, kind, &b.prm, dt, rate, &b.rho0, &mut s.rho,
-                )
-            }),
         }
         Ok(())
+    }
+
+    /// δ-SPH's density from `ρ(t)`: stage `continuity` (at `r̃` with `ṽ`,
+    /// keeping `ρ(t)` first) or `continuity_step` (after the corrector, with
+    /// each particle's mean velocity over the step).
+    fn evolve_density(&mut self, stage: Stage) {
+        let dt = self.dt;
+        self.timed(stage, |b| {
+            let s = &mut b.s;
+            let vel = if stage == Stage::Continuity {
+                b.rho0.copy_from_slice(&s.rho);
+                &s.vel
+            } else {
+                let shift = b.plan.shifting.then_some(&b.shift[..]);
+                integrate::mean_velocity(&b.vel0, &s.vel, shift, dt, &mut b.vel_mean);
+                &b.vel_mean
+            };
+            let rate = &mut b.scratch.rates;
+            let (nb, prm) = (&b.nb, &b.prm);
+            continuity::continuity(nb, &s.pos, vel, &s.kind, prm, dt, rate, &b.rho0, &mut s.rho)
+        })
     }
 
     /// A stretch `tau` of the EDAC scheme's midpoint step from its start
