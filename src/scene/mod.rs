@@ -963,7 +963,7 @@ fn check_fluid(f: &Fluid, bad: Bad) -> Result<()> {
         ));
     }
     let eps = f.epsilon_positive(true);
-    if !(eps >= 0.0 && eps < 1.0) {
+    if !(0.0..1.0).contains(&eps) {
         return Err(bad(
             "fluid.artificial_stress_positive",
             format!("{eps} is outside [0, 1)"),
