@@ -157,6 +157,13 @@ fn killed_edac_run_resumes_identically() {
 }
 
 #[test]
+fn killed_delta_sph_run_resumes_identically() {
+    // δ-SPH carries its density from step to step; ρ(t) and the mean
+    // velocities are made again within the step.
+    kill_and_resume_with("cpu", "0.4", &["fluid.scheme=\"delta-sph\""]);
+}
+
+#[test]
 fn killed_run_through_drawn_walls_resumes_identically() {
     // The coarse asymmetric loop: walls from a mask, cells at a hematocrit,
     // and sections whose cells-crossed counts run on from the rows the
