@@ -991,32 +991,46 @@ fn on_cpu(scene: &Scene, steps: u64) -> (Geometry, State, Vec<Ring>, Plan, Param
 #[test]
 fn shifting_run_matches_cpu() {
     // 200 whole steps of the coarse shear scene with shifting: the shift
-    // reaches the positions through `correct` on both backends alike.
+    // reaches the positions through `correct` on both backends alike, and
+    // in δ-SPH (δ+-SPH) the density through `continuity_step`'s mean
+    // velocities too.
     let steps = 200;
-    let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&["fluid.shifting=5"], steps);
-    let (.., p) = coarse_shear_on_cpu(&[], steps);
-    let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
-    g.advance(steps).unwrap();
-    let g = g.state().by_id();
-    let dx = scene.dx();
-    let gap = largest_pos_gap(&geo, &g, &c);
-    let shifted = largest_pos_gap(&geo, &p, &c);
-    // The shift must have moved particles by more than the whole-run bound,
-    // 1e-3 dx, and the GPU must follow it to within that bound.
-    eprintln!(
-        "shifted {:.2e} dx, gpu vs cpu {:.2e} dx",
-        shifted / dx,
-        gap / dx
-    );
-    assert!(
-        shifted > 1e-3 * dx,
-        "shifting moved particles by only {shifted:e}"
-    );
-    assert!(
-        gap < 1e-3 * dx,
-        "gpu vs cpu with shifting: {:.2e} dx",
-        gap / dx
-    );
+    for scheme in ["paper", "delta-sph"] {
+        let key = format!("fluid.scheme=\"{scheme}\"");
+        let on = [key.as_str(), "fluid.shifting=5"];
+        let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&on, steps);
+        let (.., p) = coarse_shear_on_cpu(&on[..1], steps);
+        let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
+        g.advance(steps).unwrap();
+        let g = g.state().by_id();
+        let dx = scene.dx();
+        let gap = largest_pos_gap(&geo, &g, &c);
+        let shifted = largest_pos_gap(&geo, &p, &c);
+        let rho_gap = g
+            .rho
+            .iter()
+            .zip(&c.rho)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        // The shift must have moved particles by more than the whole-run
+        // bound, 1e-3 dx, and the GPU must follow it to within that bound
+        // (and the densities to within 1e-5 ρ0, f32's rounding of a sum).
+        eprintln!(
+            "{scheme}: shifted {:.2e} dx, gpu vs cpu {:.2e} dx, density {rho_gap:.2e}",
+            shifted / dx,
+            gap / dx
+        );
+        assert!(
+            shifted > 1e-3 * dx,
+            "{scheme}: shifting moved particles by only {shifted:e}"
+        );
+        assert!(
+            gap < 1e-3 * dx,
+            "{scheme}: gpu vs cpu with shifting: {:.2e} dx",
+            gap / dx
+        );
+        assert!(rho_gap < 1e-5, "{scheme}: densities apart by {rho_gap:e}");
+    }
 }
 
 #[test]
