@@ -452,14 +452,15 @@ pub fn limits(scene: &Scene, rings: &[Ring], state: &State, geo: &Geometry) -> V
             dt: dt_limit::acoustic(h, scene.sound_speed, v_max),
         },
     ];
-    let nu_p = crate::params::Params::new(scene).pressure_diffusion;
+    let prm = crate::params::Params::new(scene);
+    let nu_p = prm.pressure_diffusion;
     if nu_p > 0.0 {
         out.push(Limit {
             name: "pressure_diffusion",
             dt: dt_limit::pressure_diffusion(h, nu_p),
         });
     }
-    let delta = crate::params::Params::new(scene).density_diffusion;
+    let delta = prm.density_diffusion;
     if delta > 0.0 {
         // δ-SPH's diffusion, a Laplacian of ρ with diffusivity δ h c.
         out.push(Limit {

@@ -327,6 +327,25 @@ fn sorted_with_density(geo: &Geometry, prm: &Params, s0: &State) -> (State, Neig
     (s, nb)
 }
 
+/// The CPU's pressure stage on the sorted state `s` (its positions,
+/// densities, pressures, kinds and ids) with the rings' bonds, into `acc`
+/// as the stage leaves it (EDAC's transported form adds to it).
+fn cpu_pressure(
+    nb: &Neighbors,
+    s: &State,
+    rings: &[Ring],
+    prm: &Params,
+    transported: Option<pressure::Transported>,
+    acc: &mut [DVec2],
+) {
+    let bonds = rbc_sph::cpu::bonds_of(rings, prm.bond_exclusion);
+    let scratch = &mut Scratch::default();
+    let t = transported;
+    pressure::pressure(
+        nb, &s.pos, &s.rho, &s.p, &s.kind, &s.id, &bonds, prm, t, scratch, acc,
+    );
+}
+
 #[test]
 fn central_viscosity_matches_its_cpu_twin() {
     // fluid.viscosity_form = "central": the same hostile input, viscosity stage.
@@ -368,19 +387,7 @@ fn background_pressure_matches_its_cpu_twin() {
         "p_b = -20 must leave negative pressures for the artificial stress"
     );
     let mut acc = vec![DVec2::ZERO; s.len()];
-    pressure::pressure(
-        &nb,
-        &s.pos,
-        &s.rho,
-        &s.p,
-        &s.kind,
-        &s.id,
-        &rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion),
-        &prm,
-        None,
-        &mut Scratch::default(),
-        &mut acc,
-    );
+    cpu_pressure(&nb, &s, &rings, &prm, None, &mut acc);
     gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "pressure"]);
     let (gacc, _, grho, gp) = gpu.read_fields();
     let e = rel_err(&gp.iter().map(|&x| x as f64).collect::<Vec<_>>(), &s.p);
@@ -648,23 +655,10 @@ fn transport_edac_and_their_pressure_match_their_cpu_twins() {
             dt: plan.dt,
             p_avg: plan.edac.then_some(&avg[..]),
         };
-        let bonds = rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion);
         // The pressure stage's transported form with the parameters given.
         let pressure_with = |prm: &Params| {
             let mut acc = vec![DVec2::ZERO; n];
-            pressure::pressure(
-                &nb,
-                &s.pos,
-                &s.rho,
-                &s.p,
-                &s.kind,
-                &s.id,
-                &bonds,
-                prm,
-                Some(t),
-                &mut Scratch::default(),
-                &mut acc,
-            );
+            cpu_pressure(&nb, &s, &rings, prm, Some(t), &mut acc);
             acc
         };
         let acc = pressure_with(&prm);
@@ -776,20 +770,7 @@ fn midpoint_step_matches_its_cpu_twin() {
         dt,
         p_avg: Some(&avg),
     };
-    let bonds = rbc_sph::cpu::bonds_of(&rings, prm.bond_exclusion);
-    pressure::pressure(
-        &nb,
-        &s.pos,
-        &s.rho,
-        &s.p,
-        &s.kind,
-        &s.id,
-        &bonds,
-        &prm,
-        Some(t),
-        &mut Scratch::default(),
-        &mut acc,
-    );
+    cpu_pressure(&nb, &s, &rings, &prm, Some(t), &mut acc);
     // One evaluation in the Plan's order (`transport` takes `ghost` over
     // from the wall velocities once `viscosity` has read them).
     let mut gpu = gpu;

@@ -222,19 +222,6 @@ pub struct Fluid {
 /// Only in scenes with cells: a fluid alone has no membrane to hold.
 pub const DELTA_SPH_EPSILON_POSITIVE: f64 = 0.2;
 
-impl Fluid {
-    /// `ε₊`: the scene's, else the scheme's default in a scene with cells
-    /// (`cells`), else 0.
-    pub fn epsilon_positive(&self, cells: bool) -> f64 {
-        let default = if self.scheme == Scheme::DeltaSph && cells {
-            DELTA_SPH_EPSILON_POSITIVE
-        } else {
-            0.0
-        };
-        self.artificial_stress_positive.unwrap_or(default)
-    }
-}
-
 /// The volumes `V` in the background push's pair weight `V_i² + V_j²`
 /// (`fluid.transport_volume`, stage `transport`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
@@ -697,8 +684,14 @@ impl Scene {
     /// `ε₊`: the scene's, else the scheme's default where the scene has
     /// cells ([`DELTA_SPH_EPSILON_POSITIVE`] in δ-SPH), else 0.
     pub fn epsilon_positive(&self) -> f64 {
+        let f = &self.file.fluid;
         let cells = !self.file.cell.is_empty() || self.file.suspension.is_some();
-        self.file.fluid.epsilon_positive(cells)
+        let default = if f.scheme == Scheme::DeltaSph && cells {
+            DELTA_SPH_EPSILON_POSITIVE
+        } else {
+            0.0
+        };
+        f.artificial_stress_positive.unwrap_or(default)
     }
 
     /// Whether the scene has wall particles: the channel's own layers, or
@@ -962,12 +955,13 @@ fn check_fluid(f: &Fluid, bad: Bad) -> Result<()> {
             format!("{} is outside [0, 1)", f.artificial_stress),
         ));
     }
-    let eps = f.epsilon_positive(true);
-    if !(0.0..1.0).contains(&eps) {
-        return Err(bad(
-            "fluid.artificial_stress_positive",
-            format!("{eps} is outside [0, 1)"),
-        ));
+    if let Some(eps) = f.artificial_stress_positive {
+        if !(0.0..1.0).contains(&eps) {
+            return Err(bad(
+                "fluid.artificial_stress_positive",
+                format!("{eps} is outside [0, 1)"),
+            ));
+        }
     }
     if !(f.shifting.is_finite() && f.shifting >= 0.0) {
         return Err(bad(
