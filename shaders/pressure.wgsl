@@ -1,7 +1,9 @@
 // pressure.wgsl: stage `pressure`: pressure acceleration (eq. 2.14) with
 // Monaghan's (2000) artificial stress R_ij f_ij^4, f = W(r)/W(dx), R_i =
 // ε|p_i|/ρ_i² where p_i < 0 (eq. 2.17), ε₊ p_i/ρ_i² where p_i > 0 (0 in the
-// paper's scheme), p/ρ² and R taken from `pterm`. In the transport-velocity
+// paper's scheme), p/ρ² and R taken from `pterm`; with Sun et al.'s
+// tensile-instability control a particle with p_i < 0 takes (p_j - p_i)/(ρ_i
+// ρ_j) + R_ij f_ij^4 instead (ε is 0 then). In the transport-velocity
 // and EDAC schemes Adami et al.'s form instead (entry point
 // `pressure_transported`): a_i = (1/m_i)
 // Σ_j (V_i² + V_j²) (½(A_i + A_j)·∇W - (p̃_ij - P_i) ∇W), p̃_ij = (ρ_j p_i +
@@ -65,12 +67,51 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !is_bonded(nbr, q.j)) {
             let rr = sqrt(q.r_sq);
             let tj = pterm[q.j];
-            var term = ti.x + tj.x;
-            if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
-                let f = kernel_w(rr, prm.h) / prm.w_dx;
-                let f2 = f * f;
-                term += (ti.y + tj.y) * f2 * f2;
-            }
+            let term = ti.x + tj.x + artificial_part(ti.y, tj.y, rr);
+            s -= mass_of(kind[q.j]) * term * kernel_dwdr(rr, prm.h) / rr * q.r;
+        }
+    }
+    acc[i] = s;
+}
+
+// The artificial stress's part of a pair term, R_ij f_ij^4, from each side's R.
+fn artificial_part(ri: f32, rj: f32, rr: f32) -> f32 {
+    if (prm.epsilon > 0.0 || prm.epsilon_positive > 0.0) {
+        let f = kernel_w(rr, prm.h) / prm.w_dx;
+        let f2 = f * f;
+        return (ri + rj) * f2 * f2;
+    }
+    return 0.0;
+}
+
+// Particle i's terms for tensile control, (p/ρ², R, p, ρ), into `prs_terms`.
+fn tension_terms_at(i: u32) {
+    if (i >= prm.n) { return; }
+    prs_terms[i] = vec4<f32>(pterm[i], prs[i], rho[i]);
+}
+
+// The paper's form with Sun et al.'s tensile-instability control (entry
+// point of stage `pressure` where fluid.tensile_control is set): where
+// p_i < 0, i's side of each pair is (p_j - p_i)/(ρ_i ρ_j) + R_ij f_ij^4, from
+// the terms `tension_terms` wrote; the paper's pair term elsewhere.
+@compute @workgroup_size(64)
+fn pressure_tension(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (passes_over(i)) { return; }
+    let p = pos[i].xy;
+    let pl = pos[i].zw;
+    let ti = prs_terms[i];
+    let nbr = bonded_ids(i);
+    var s = vec2<f32>(0.0, 0.0);
+    var it = neighbors_of(i, p, pl);
+    while (next_neighbor(&it)) {
+        let q = it.q;
+        if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !is_bonded(nbr, q.j)) {
+            let rr = sqrt(q.r_sq);
+            let tj = prs_terms[q.j];
+            let art = artificial_part(ti.y, tj.y, rr);
+            var term = ti.x + tj.x + art;
+            if (ti.z < 0.0) { term = (tj.z - ti.z) / (ti.w * tj.w) + art; }
             s -= mass_of(kind[q.j]) * term * kernel_dwdr(rr, prm.h) / rr * q.r;
         }
     }

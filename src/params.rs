@@ -66,6 +66,10 @@ pub struct Params {
     pub mu_cytoplasm: f64,
     /// Artificial-stress coefficient `ε` for negative pressures (0 = off).
     pub epsilon: f64,
+    /// Sun et al. (2017)'s tensile-instability control (`fluid.tensile_control`):
+    /// a particle with `p_i < 0` takes `(p_j - p_i)/(ρ_i ρ_j)` for its side
+    /// of the pressure pair term.
+    pub tensile_control: bool,
     /// Artificial-stress coefficient `ε₊` for positive pressures (0 = off).
     pub epsilon_positive: f64,
     /// Particle shifting's `A h U` (0 = off): `δr = -A h U Δt ∇C` (stage `shift`).
@@ -129,7 +133,14 @@ impl Params {
             // for tension: their background pressure keeps the arrangement
             // even instead. The positive-pressure term, which a scene sets to
             // hold the cytoplasm in, every scheme takes.
-            epsilon: paper * scene.file.fluid.artificial_stress,
+            // Sun et al.'s tensile-instability control replaces the
+            // artificial stress for tension.
+            epsilon: if scene.file.fluid.tensile_control {
+                0.0
+            } else {
+                paper * scene.file.fluid.artificial_stress
+            },
+            tensile_control: scene.file.fluid.tensile_control,
             epsilon_positive: scene.epsilon_positive(),
             bond_exclusion: scene.file.fluid.bond_exclusion,
             viscosity_central: scene.file.fluid.viscosity_form

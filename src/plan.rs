@@ -151,6 +151,9 @@ pub struct Plan {
     /// δ-SPH's density evolved in place of the summation (`fluid.scheme =
     /// "delta-sph"`, stage `continuity`).
     pub continuity: bool,
+    /// Sun et al.'s tensile-instability control in stage `pressure`
+    /// (`fluid.tensile_control`), in place of the artificial stress for tension.
+    pub tensile_control: bool,
     /// Evaluations (two a step) between neighbour-grid sorts
     /// (`resolution.sort_every`, or the CPU path's default; 1: a sort before
     /// each; [`Plan::for_gpu`] gives the GPU path's).
@@ -178,8 +181,10 @@ impl Plan {
         let transport = scheme.transports();
         let edac = scheme == crate::scene::Scheme::Edac;
         let continuity = scheme == crate::scene::Scheme::DeltaSph;
-        let artificial_stress = (!transport && scene.file.fluid.artificial_stress > 0.0)
-            || scene.epsilon_positive() > 0.0;
+        let tensile_control = scene.file.fluid.tensile_control;
+        let artificial_stress =
+            (!transport && !tensile_control && scene.file.fluid.artificial_stress > 0.0)
+                || scene.epsilon_positive() > 0.0;
         let viscosity_contrast = membrane && scene.mu_cytoplasm != scene.mu_plasma;
         let shifting = scene.file.fluid.shifting > 0.0 && scene.velocity_max > 0.0;
         let on = On {
@@ -227,6 +232,7 @@ impl Plan {
             transport,
             edac,
             continuity,
+            tensile_control,
             sort_every,
             skin,
             speeds,

@@ -137,6 +137,11 @@ fn scheme_keys_go_with_their_scheme() {
             "must be >= 0",
         );
     }
+    assert_all_name(
+        &[edac, "fluid.tensile_control=true"],
+        "fluid.tensile_control",
+        "the transport-velocity schemes have their own",
+    );
     assert_names("fluid.scheme=\"sph2\"", "fluid.scheme", "unknown variant");
 }
 

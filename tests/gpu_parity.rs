@@ -401,6 +401,56 @@ fn background_pressure_matches_its_cpu_twin() {
     assert!(e < 10.0 * TOL, "pressure with p_b: {e:e}");
 }
 
+/// Sun et al.'s tensile-instability control (`fluid.tensile_control`), with a
+/// negative background pressure so that most particles are in tension: the
+/// GPU's `pressure_tension` matches its CPU twin, and the control changes the
+/// acceleration by far more than the parity bound (a shader that ignored it,
+/// or the CPU's form without it, would fail).
+#[test]
+fn tensile_control_matches_its_cpu_twin() {
+    let (scene, s0, rings) = hostile_scene_with(&[
+        "fluid.background_pressure=-20",
+        "fluid.tensile_control=true",
+    ]);
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+    assert!(prm.tensile_control && prm.epsilon == 0.0);
+    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
+    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
+    wall::wall_pressure(
+        &nb,
+        &s.pos,
+        &s.kind,
+        &prm,
+        &mut Scratch::default(),
+        &mut s.rho,
+        &mut s.p,
+    );
+    let tension = s.p.iter().filter(|&&p| p < 0.0).count();
+    assert!(
+        tension > s.len() / 2,
+        "only {tension} of {} particles in tension",
+        s.len()
+    );
+    let mut acc = vec![DVec2::ZERO; s.len()];
+    cpu_pressure(&nb, &s, &rings, &prm, None, &mut acc);
+    gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "pressure"]);
+    let (gacc, ..) = gpu.read_fields();
+    let e = rel_err(&flat2(&gacc), &flat2d(&acc));
+    eprintln!("tensile control: gpu vs cpu {e:e}");
+    assert!(e < 10.0 * TOL, "pressure with tensile control: {e:e}");
+    let plain = Params {
+        tensile_control: false,
+        ..prm
+    };
+    let mut without = vec![DVec2::ZERO; s.len()];
+    cpu_pressure(&nb, &s, &rings, &plain, None, &mut without);
+    let d = rel_err(&flat2d(&without), &flat2d(&acc));
+    assert!(
+        d > 100.0 * TOL,
+        "the control changes the pressure by only {d:e}"
+    );
+}
+
 /// EDAC's pressure diffusion over every neighbour, unlike kinds too
 /// (`fluid.pressure_diffusion_across = true`; within kinds is the default,
 /// which `transport_edac_and_their_pressure_match_their_cpu_twins` checks):
@@ -1016,18 +1066,24 @@ fn shifting_run_matches_cpu() {
 
 #[test]
 fn scheme_runs_match_cpu() {
-    // 200 whole steps of the coarse shear scene in each modern scheme, the
-    // grid sorted every 16 evaluations on its skin (the CPU's default) on
-    // both backends: the transport moves the fluid off the
-    // paper scheme's paths by more than the whole-run bound, and the GPU
-    // follows each scheme's to within it.
+    // 200 whole steps of the coarse shear scene in each modern scheme (and
+    // δ-SPH with tensile control), the grid sorted every 16 evaluations on
+    // its skin (the CPU's default) on both backends: each scheme moves the
+    // fluid off the paper scheme's paths by more than the whole-run bound,
+    // and the GPU follows each scheme's to within it.
     let steps = 200;
     let (.., paper) = coarse_shear_on_cpu(&[], steps);
-    for scheme in ["transport-velocity", "edac", "delta-sph"] {
-        let ov = [
-            &format!("fluid.scheme=\"{scheme}\"")[..],
-            "resolution.sort_every=16",
-        ];
+    for (scheme, extra) in [
+        ("transport-velocity", ""),
+        ("edac", ""),
+        ("delta-sph", ""),
+        ("delta-sph", "fluid.tensile_control=true"),
+    ] {
+        let scheme_key = format!("fluid.scheme=\"{scheme}\"");
+        let ov: Vec<&str> = [&scheme_key[..], "resolution.sort_every=16", extra]
+            .into_iter()
+            .filter(|s| !s.is_empty())
+            .collect();
         let (scene, geo, s0, rings, plan, prm, c) = coarse_shear_on_cpu(&ov, steps);
         let mut g = gpu_backend(geo, prm, plan, &rings, &s0);
         g.advance(steps).unwrap();
@@ -1038,7 +1094,7 @@ fn scheme_runs_match_cpu() {
             largest_pos_gap(&geo, &paper, &c),
         );
         eprintln!(
-            "{scheme}: off the paper's by {:.2e} dx, gpu vs cpu {:.2e} dx",
+            "{scheme} {extra}: off the paper's by {:.2e} dx, gpu vs cpu {:.2e} dx",
             moved / dx,
             gap / dx
         );

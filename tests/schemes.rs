@@ -104,3 +104,38 @@ fn delta_sph_holds_the_shear_cells_density_within_one_percent() {
         paper.0
     );
 }
+
+/// δ-SPH's density is a state variable, so a flow that starts with a
+/// pressure (Taylor-Green) is seeded with the EOS's density for it: the
+/// first evaluation then finds the exact field (Tait round trip, 1e-9 of
+/// its amplitude ρ0 U²/2 allowed for), where a uniform ρ0 would give 0 and
+/// launch sound waves. The paper's scheme sums its density from the lattice,
+/// so its seeded density stays ρ0.
+#[test]
+fn delta_sph_starts_taylor_green_at_its_exact_pressure() {
+    use rbc_sph::physics::eos_pressure;
+    use rbc_sph::scene::seed;
+    let text = include_str!("../cases/taylor-green.toml");
+    let seeded_gap = |ov: &[&str]| {
+        let ov: Vec<String> = ov.iter().map(|s| s.to_string()).collect();
+        let scene = Scene::from_str(text, "taylor-green.toml", &ov).unwrap();
+        let (s, _) = seed::seed(&scene);
+        let f = &scene.file.fluid;
+        let eos = |r: f64| eos_pressure(r, f.density, scene.sound_speed, f.background_pressure);
+        let amplitude = s.p.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+        let gap = s
+            .rho
+            .iter()
+            .zip(&s.p)
+            .fold(0.0f64, |m, (&r, &p)| m.max((eos(r) - p).abs()));
+        (gap, amplitude)
+    };
+    let (delta, amplitude) = seeded_gap(&["fluid.scheme=\"delta-sph\""]);
+    assert!(amplitude > 0.49, "the exact field's amplitude {amplitude}");
+    assert!(
+        delta < 1e-9 * amplitude,
+        "δ-SPH's seeded density misses the exact pressure by {delta:e}"
+    );
+    let (paper, _) = seeded_gap(&[]);
+    assert!(paper > 0.49, "the paper's seeded density gives {paper}");
+}

@@ -274,6 +274,7 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         cand_reach_sq: f("cand_reach_sq"),
         edac_relaxation_rate: f("edac_relaxation_rate"),
         density_diffusion: f("density_diffusion"),
+        tensile_control: u("tensile_control"),
     }
 }
 
@@ -293,7 +294,7 @@ fn every_stage_binds_only_what_it_uses_within_webgpu_limits() {
     let entries = layout::STAGES
         .iter()
         .map(|s| (s.0, s.0))
-        .chain(layout::SCHEME_ENTRIES.iter().map(|e| (e.0, e.1)));
+        .chain(layout::SCHEME_ENTRIES.iter().map(|e| (e.stage, e.entry)));
     for (stem, entry) in entries {
         let src = layout::stage_source(stem).unwrap();
         let used = reflect::bindings(&src, entry).unwrap();

@@ -49,6 +49,7 @@ struct Params {
     cand_reach_sq: f32,      // their reach²: the cells' side² beyond a skin, else (2h)²
     edac_relaxation_rate: f32, // 1/τ of EDAC's pull of the cytoplasm's p to c²(ρ - ρ0) (0: none)
     density_diffusion: f32,  // δ-SPH's δ (stages `continuity`, `continuity_step`; 0 in other schemes)
+    tensile_control: u32,    // 1: Sun et al.'s tensile-instability control in stage `pressure` (fluid.tensile_control)
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

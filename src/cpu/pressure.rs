@@ -4,6 +4,12 @@
 //! `f_ij = W(r_ij)/W(dx)`, `R_i = ε |p_i| / ρ_i²` where `p_i < 0`, and
 //! `R_i = ε₊ p_i / ρ_i²` where `p_i > 0` (0 in the paper's scheme).
 //!
+//! With Sun et al. (2017)'s tensile-instability control
+//! (`fluid.tensile_control`) a particle with `p_i < 0` takes
+//! `(p_j - p_i)/(ρ_i ρ_j) + R_ij f_ij⁴` for its side of the pair term (`ε = 0`
+//! then, so `R` is the positive-pressure term's alone): a uniform tension
+//! then exerts nothing, and the pair's two sides differ.
+//!
 //! In the transport-velocity scheme (Adami, Hu & Adams 2013) the pair force
 //! is `F_ij = (V_i² + V_j²) (-p̃_ij ∇_i W_ij + ½(A_i + A_j)·∇_i W_ij)`,
 //! `V = m/ρ`, `p̃_ij = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j)`, `A = ρ v ⊗ (v̂ - v)`
@@ -122,6 +128,7 @@ pub fn pressure(
         .zip(p.par_iter().zip(rho))
         .for_each(|(t, (&pj, &rhoj))| *t = [pj / (rhoj * rhoj), artificial_r(pj, rhoj, prm)]);
     let pair = PaperPair {
+        tension: prm.tensile_control.then_some((p, rho)),
         terms: &scratch.pairs,
         kind,
         id,
@@ -135,6 +142,8 @@ pub fn pressure(
 /// What the paper's pair term reads: each particle's `p/ρ²` and `R`, its
 /// kind and id, the bonds, the mass of each kind.
 struct PaperPair<'a> {
+    /// With tensile control, each particle's `p` and `ρ`.
+    tension: Option<(&'a [f64], &'a [f64])>,
     terms: &'a [[f64; 2]],
     kind: &'a [u32],
     id: &'a [u32],
@@ -163,10 +172,32 @@ impl PairTerm for PaperPair<'_> {
             return (DVec2::ZERO, DVec2::ZERO);
         }
         let ([pi, ri], [pj, rj]) = (self.terms[i], self.terms[j]);
+        let (m_i, m_j) = (self.mass[kind[i] as usize], self.mass[kind[j] as usize]);
+        if let Some((p, rho)) = self.tension.filter(|(p, _)| p[i] < 0.0 || p[j] < 0.0) {
+            // Tensile control: each side its own term (module docs).
+            let art = if has_artificial_stress(self.prm) {
+                artificial_term(ri, rj, q.w, self.prm)
+            } else {
+                0.0
+            };
+            let rr = rho[i] * rho[j];
+            let side = |a: usize, b: usize| {
+                if p[a] < 0.0 {
+                    (p[b] - p[a]) / rr + art
+                } else {
+                    pi + pj + art
+                }
+            };
+            let a_i = -((side(i, j) * q.dwdr / q.dist) * q.r);
+            let a_j = -((side(j, i) * q.dwdr / q.dist) * q.r);
+            return (
+                if wall_i { DVec2::ZERO } else { m_j * a_i },
+                if wall_j { DVec2::ZERO } else { -m_i * a_j },
+            );
+        }
         let term = pair_term(pi, ri, pj, rj, q.w, self.prm);
         let g = term * q.dwdr / q.dist;
         let a = -(g * q.r);
-        let (m_i, m_j) = (self.mass[kind[i] as usize], self.mass[kind[j] as usize]);
         third_law(a, m_i, m_j, wall_i, wall_j)
     }
 }

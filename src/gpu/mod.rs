@@ -292,11 +292,11 @@ fn evaluations(plan: &Plan) -> [Vec<&'static str>; 2] {
         .iter()
         .position(|s| *s == Stage::Predict)
         .map_or(plan.stages.len(), |k| k + 1);
-    let transports = plan.transport;
+    let form = layout::Form::of(plan);
     let names = |st: &[Stage]| -> Vec<&'static str> {
         st.iter()
             .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
-            .flat_map(|s| layout::dispatches_of(s.name(), transports))
+            .flat_map(|s| layout::dispatches_of(s.name(), form))
             .collect()
     };
     [names(&plan.stages[..k]), names(&plan.stages[k..])]
@@ -1092,8 +1092,8 @@ impl GpuBackend {
                 });
                 // A scheme's dispatches before the stage too; a split stage
                 // the device could not build whole runs as its parts.
-                let transports = self.plan.transport;
-                for d in layout::dispatches_of(st, transports) {
+                let form = layout::Form::of(&self.plan);
+                for d in layout::dispatches_of(st, form) {
                     let count = self.items(d);
                     if count == 0 {
                         continue;
@@ -1306,7 +1306,7 @@ fn stage_pipelines(
         };
         [bg(|k| k), bg(swapped)]
     };
-    let transports = plan.transport;
+    let form = layout::Form::of(plan);
     let wanted: Vec<&str> = [
         "sort_keys",
         "cell_ranges",
@@ -1320,7 +1320,7 @@ fn stage_pipelines(
         plan.stages
             .iter()
             .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
-            .flat_map(|s| layout::dispatches_of(s.name(), transports)),
+            .flat_map(|s| layout::dispatches_of(s.name(), form)),
     )
     .flat_map(layout::fused_stages)
     .collect();
@@ -1339,7 +1339,7 @@ fn stage_pipelines(
     let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
     let sources: Vec<(&str, &str, String)> = stages
         .map(|&(stem, _, _)| {
-            let entry = layout::entry_for(stem, transports);
+            let entry = layout::entry_for(stem, form);
             layout::stage_source(stem).map(|src| (stem, entry, src))
         })
         .chain(fused)
@@ -1574,6 +1574,7 @@ fn gpu_params(
         edac: prm.edac as u32,
         edac_relaxation_rate: prm.edac_relaxation_rate as f32,
         density_diffusion: prm.density_diffusion as f32,
+        tensile_control: prm.tensile_control as u32,
         // Set with the list's buffer (`candidate_depth`).
         cand_depth: 0,
         cand_rows: 0,
@@ -1676,9 +1677,11 @@ impl Buffers {
                     }
                     "cand_max" => zeros(&label, 4),
                     "pterm" => zeros(&label, particles(8)),
-                    "prs_terms" | "stress_terms" | "bonds" => {
-                        zeros(&label, only(transports, particles(16)))
-                    }
+                    "prs_terms" => zeros(
+                        &label,
+                        only(layout::Form::of(plan) != layout::Form::Paper, particles(16)),
+                    ),
+                    "stress_terms" | "bonds" => zeros(&label, only(transports, particles(16))),
                     "rho_s" | "prs_s" | "kind_s" | "pid_s" | "keys" | "order" | "slots" => {
                         zeros(&label, particles(4))
                     }

@@ -165,6 +165,13 @@ pub struct Fluid {
     /// default: particles then carry their velocity unchanged.
     #[serde(default)]
     pub shift_velocity: bool,
+    /// Sun et al. (2017)'s tensile-instability control: where a particle's
+    /// pressure is negative, its side of the pressure pair takes `p_j - p_i`
+    /// in place of `p_i + p_j` (a gradient that a uniform tension does not
+    /// clump), and Monaghan's artificial stress for tension is off. The
+    /// paper's and δ-SPH's pressure form only. Off by default.
+    #[serde(default)]
+    pub tensile_control: bool,
     /// Ring neighbours on each side of a membrane node that exert no SPH
     /// pressure on it (0, 1 or 2): a spring already sets their spacing, and
     /// their pairwise pressure would pre-stretch the membrane (docs/architecture.md).
@@ -1044,6 +1051,12 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
         if !(d.is_finite() && d >= 0.0) {
             return Err(bad("fluid.density_diffusion", format!("{d} must be >= 0")));
         }
+    }
+    if f.tensile_control && f.scheme.transports() {
+        return Err(bad(
+            "fluid.tensile_control",
+            "is for the paper's and δ-SPH's pressure form; the transport-velocity schemes have their own".to_string(),
+        ));
     }
     if tvf && f.shifting > 0.0 {
         return Err(bad(

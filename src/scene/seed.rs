@@ -292,11 +292,12 @@ pub fn seed(scene: &Scene) -> (State, Vec<Ring>) {
     let vel = (0..n)
         .map(|i| initial_velocity(scene, pos[i], kind[i]))
         .collect();
-    let p = (0..n).map(|i| initial_pressure(scene, pos[i])).collect();
+    let p: Vec<f64> = (0..n).map(|i| initial_pressure(scene, pos[i])).collect();
+    let rho = initial_density(scene, &p);
     let state = State {
         pos,
         vel,
-        rho: vec![scene.file.fluid.density; n],
+        rho,
         p,
         kind,
         id: (0..n as u32).collect(),
@@ -462,6 +463,23 @@ fn initial_pressure(scene: &Scene, p: DVec2) -> f64 {
         }
         _ => 0.0,
     }
+}
+
+/// The density a particle starts with: `ρ0`, except where the scheme evolves
+/// the density (δ-SPH) and the flow starts with a pressure (Taylor-Green),
+/// where it is the EOS's density for that pressure, so that the first
+/// evaluation finds the exact pressure instead of a uniform one that would
+/// launch sound waves.
+fn initial_density(scene: &Scene, p: &[f64]) -> Vec<f64> {
+    let f = &scene.file.fluid;
+    if f.scheme != super::Scheme::DeltaSph {
+        return vec![f.density; p.len()];
+    }
+    p.iter()
+        .map(|&p| {
+            crate::physics::eos_density(p, f.density, scene.sound_speed, f.background_pressure)
+        })
+        .collect()
 }
 
 /// `resolution.relax_steps`: the seeded plasma and cytoplasm moved toward
