@@ -84,23 +84,21 @@ fn artificial_part(ri: f32, rj: f32, rr: f32) -> f32 {
     return 0.0;
 }
 
-// Particle i's terms for tensile control, (p/ρ², R, p, ρ), into `prs_terms`.
-fn tension_terms_at(i: u32) {
-    if (i >= prm.n) { return; }
-    prs_terms[i] = vec4<f32>(pterm[i], prs[i], rho[i]);
-}
-
 // The paper's form with Sun et al.'s tensile-instability control (entry
 // point of stage `pressure` where fluid.tensile_control is set): where
-// p_i < 0, i's side of each pair is (p_j - p_i)/(ρ_i ρ_j) + R_ij f_ij^4, from
-// the terms `tension_terms` wrote; the paper's pair term elsewhere.
+// p_i < 0, i's side of each pair is (p_j - p_i)/(ρ_i ρ_j) + R_ij f_ij^4 =
+// (p_j/ρ_j)(1/ρ_i) - (p_i/ρ_i)(1/ρ_j) + R_ij f_ij^4, the paper's pair term
+// elsewhere, all from each particle's (p/ρ, 1/ρ) in `pterm` (`set_pterm`):
+// p/ρ² is their product and R = ε₊ max(p/ρ², 0), ε being 0.
 @compute @workgroup_size(64)
 fn pressure_tension(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (passes_over(i)) { return; }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let ti = prs_terms[i];
+    let ti = pterm[i];
+    let ai = ti.x * ti.y;
+    let ri = prm.epsilon_positive * max(ai, 0.0);
     let nbr = bonded_ids(i);
     var s = vec2<f32>(0.0, 0.0);
     var it = neighbors_of(i, p, pl);
@@ -108,10 +106,11 @@ fn pressure_tension(@builtin(global_invocation_id) gid: vec3<u32>) {
         let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !is_bonded(nbr, q.j)) {
             let rr = sqrt(q.r_sq);
-            let tj = prs_terms[q.j];
-            let art = artificial_part(ti.y, tj.y, rr);
-            var term = ti.x + tj.x + art;
-            if (ti.z < 0.0) { term = (tj.z - ti.z) / (ti.w * tj.w) + art; }
+            let tj = pterm[q.j];
+            let aj = tj.x * tj.y;
+            let art = artificial_part(ri, prm.epsilon_positive * max(aj, 0.0), rr);
+            var term = ai + aj + art;
+            if (ti.x < 0.0) { term = tj.x * ti.y - ti.x * tj.y + art; }
             s -= mass_of(kind[q.j]) * term * kernel_dwdr(rr, prm.h) / rr * q.r;
         }
     }

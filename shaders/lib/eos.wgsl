@@ -21,9 +21,15 @@ fn artificial_r(p: f32, r: f32) -> f32 {
     return prm.epsilon_positive * p / (r * r);
 }
 
-// Particle i's pressure terms into `pterm`, from its pressure and density.
+// Particle i's pressure terms into `pterm`, from its pressure and density:
+// (p/ρ², R), or with the tensile-instability control (p/ρ, 1/ρ), from which
+// `pressure_tension` makes p/ρ², R (ε is 0 there) and (p_j - p_i)/(ρ_i ρ_j).
 fn set_pterm(i: u32) {
     let p = prs[i];
     let r = rho[i];
+    if (prm.tensile_control != 0u) {
+        pterm[i] = vec2<f32>(p / r, 1.0 / r);
+        return;
+    }
     pterm[i] = vec2<f32>(p / (r * r), artificial_r(p, r));
 }

@@ -129,7 +129,7 @@ pub fn radix_sort(subgroups: bool) -> Result<String> {
 /// Stage shaders: `(name, file stem, source)`, the entry point named after
 /// the stage. One file per stage of the Plan; a stage split into parts
 /// ([`SPLIT`]) has an entry point per part in its file.
-pub const STAGES: [(&str, &str, &str); 31] = [
+pub const STAGES: [(&str, &str, &str); 30] = [
     (
         "sort_keys",
         "sort_keys",
@@ -239,11 +239,6 @@ pub const STAGES: [(&str, &str, &str); 31] = [
     ),
     (
         "pressure_bonds",
-        "pressure",
-        include_str!("../../shaders/pressure.wgsl"),
-    ),
-    (
-        "tension_terms",
         "pressure",
         include_str!("../../shaders/pressure.wgsl"),
     ),
@@ -468,7 +463,7 @@ pub const SCHEME_ENTRIES: [SchemeEntry; 2] = [
         form: Form::Tension,
         stage: "pressure",
         entry: "pressure_tension",
-        before: &["tension_terms"],
+        before: &[],
     },
 ];
 
@@ -490,8 +485,9 @@ pub enum Form {
     /// The paper's pair term (δ-SPH's too).
     Paper,
     /// The paper's with Sun et al.'s tensile-instability control, whose
-    /// pair sweep reads each particle's `(p/ρ², R, p, ρ)` from `prs_terms`
-    /// (`tension_terms`), so that it binds no more than the paper's.
+    /// pair sweep reads each particle's `(p/ρ, 1/ρ)`, which `set_pterm`
+    /// writes into `pterm` in that form, so that it binds and reads no more
+    /// than the paper's.
     Tension,
     /// Adami et al.'s (the transport-velocity and EDAC schemes).
     Transported,

@@ -1677,11 +1677,9 @@ impl Buffers {
                     }
                     "cand_max" => zeros(&label, 4),
                     "pterm" => zeros(&label, particles(8)),
-                    "prs_terms" => zeros(
-                        &label,
-                        only(layout::Form::of(plan) != layout::Form::Paper, particles(16)),
-                    ),
-                    "stress_terms" | "bonds" => zeros(&label, only(transports, particles(16))),
+                    "prs_terms" | "stress_terms" | "bonds" => {
+                        zeros(&label, only(transports, particles(16)))
+                    }
                     "rho_s" | "prs_s" | "kind_s" | "pid_s" | "keys" | "order" | "slots" => {
                         zeros(&label, particles(4))
                     }
