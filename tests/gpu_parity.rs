@@ -327,6 +327,16 @@ fn sorted_with_density(geo: &Geometry, prm: &Params, s0: &State) -> (State, Neig
     (s, nb)
 }
 
+/// [`sorted_with_density`], then the EOS and the walls' pressure, as the
+/// GPU's `eos` and `wall_pressure` leave the state.
+fn sorted_with_pressure(geo: &Geometry, prm: &Params, s0: &State) -> (State, Neighbors) {
+    let (mut s, nb) = sorted_with_density(geo, prm, s0);
+    eos::eos(&s.rho, &s.kind, prm, &mut s.p);
+    let scratch = &mut Scratch::default();
+    wall::wall_pressure(&nb, &s.pos, &s.kind, prm, scratch, &mut s.rho, &mut s.p);
+    (s, nb)
+}
+
 /// The CPU's pressure stage on the sorted state `s` (its positions,
 /// densities, pressures, kinds and ids) with the rings' bonds, into `acc`
 /// as the stage leaves it (EDAC's transported form adds to it).
@@ -371,17 +381,7 @@ fn background_pressure_matches_its_cpu_twin() {
     let (scene, s0, rings) = hostile_scene_with(&["fluid.background_pressure=-20"]);
     let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
     assert!(prm.background_pressure == -20.0);
-    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
-    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
-    wall::wall_pressure(
-        &nb,
-        &s.pos,
-        &s.kind,
-        &prm,
-        &mut Scratch::default(),
-        &mut s.rho,
-        &mut s.p,
-    );
+    let (s, nb) = sorted_with_pressure(&geo, &prm, &s0);
     assert!(
         s.p.iter().any(|&p| p < 0.0),
         "p_b = -20 must leave negative pressures for the artificial stress"
@@ -414,17 +414,7 @@ fn tensile_control_matches_its_cpu_twin() {
     ]);
     let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
     assert!(prm.tensile_control && prm.epsilon == 0.0);
-    let (mut s, nb) = sorted_with_density(&geo, &prm, &s0);
-    eos::eos(&s.rho, &s.kind, &prm, &mut s.p);
-    wall::wall_pressure(
-        &nb,
-        &s.pos,
-        &s.kind,
-        &prm,
-        &mut Scratch::default(),
-        &mut s.rho,
-        &mut s.p,
-    );
+    let (s, nb) = sorted_with_pressure(&geo, &prm, &s0);
     let tension = s.p.iter().filter(|&&p| p < 0.0).count();
     assert!(
         tension > s.len() / 2,
