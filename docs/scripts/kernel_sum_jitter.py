@@ -1,14 +1,17 @@
 #!/usr/bin/env python3
 """The cubic spline's summed density over a periodic square lattice of unit
 spacing, exact and jittered (Gaussian, sigma in units of dx), at h/dx =
-1.2, the scenes' (docs/schemes.md, "δ-SPH"): nothing is compressed, so every
-departure from rho0 = 1 is the arrangement's. Needs numpy and scipy.
-    python3 docs/scripts/kernel_sum_jitter.py
+1.2, the scenes' (docs/schemes.md, "δ-SPH"), or the h/dx given: nothing is
+compressed, so every departure from rho0 = 1 is the arrangement's. Needs
+numpy and scipy.
+    python3 docs/scripts/kernel_sum_jitter.py [H_OVER_DX]
 """
+import sys
+
 import numpy as np
 from scipy.spatial import cKDTree
 
-N, H = 60, 1.2
+N, H = 60, float(sys.argv[1]) if len(sys.argv) > 1 else 1.2
 
 
 def w(r, h):
