@@ -1,13 +1,15 @@
 // shift.wgsl: stage `shift`: particle shifting (not in the paper's scheme;
 // fluid.shifting): δr_i = -A h U Δt ∇C_i, ∇C_i = Σ_j (m_j/ρ_j) ∇_i W_ij, for
-// plasma and cytoplasm; membrane nodes and walls get 0. Written into `ghost`,
+// plasma and cytoplasm; membrane nodes and walls get 0, and with
+// fluid.shift_near_membrane = false so does fluid with a membrane node within
+// 2h. Written into `ghost`,
 // which holds wall ghost velocities only between `wall_velocity` and
 // `viscosity` at r(t), and read by `correct`. With fluid.shift_velocity the
 // velocity is carried to the new place, δv_i = G_i M_i⁻¹ δr_i over the fluid
 // and membrane neighbours (G = Σ V_j (v_j - v_i) ⊗ ∇W, M = Σ V_j (r_j - r_i)
 // ⊗ ∇W), added to a_i as δv_i/Δt. Twin of cpu::shift::shift.
 #define_import_path rbc::stage::shift
-#import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, KIND_WALL, prm}
+#import rbc::params::{KIND_PLASMA, KIND_CYTOPLASM, KIND_MEMBRANE, KIND_WALL, prm}
 #import rbc::buffers::{pos, vel, rho, kind, acc, ghost}
 #import rbc::kernel::{kernel_dwdr}
 #import rbc::particles::{neighbors_of, next_neighbor, mass_of}
@@ -26,11 +28,13 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
     var g = vec2<f32>(0.0, 0.0);
     var gv = vec4<f32>(0.0); // G_xx, G_xy, G_yx, G_yy
     var m = vec3<f32>(0.0);  // M_xx, M_xy, M_yy
+    var membrane = false;
     var it = neighbors_of(i, p, pl);
     while (next_neighbor(&it)) {
         let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0) {
             let d = sqrt(q.r_sq);
+            membrane = membrane || kind[q.j] == KIND_MEMBRANE;
             let w = mass_of(kind[q.j]) / rho[q.j] * kernel_dwdr(d, prm.h) / d * q.r;
             g += w;
             if (prm.shift_velocity != 0u && kind[q.j] != KIND_WALL) {
@@ -39,6 +43,10 @@ fn shift(@builtin(global_invocation_id) gid: vec3<u32>) {
                 m -= vec3<f32>(q.r.x * w.x, q.r.x * w.y, q.r.y * w.y);
             }
         }
+    }
+    if (membrane && prm.shift_near_membrane == 0u) {
+        ghost[i] = vec2<f32>(0.0, 0.0);
+        return;
     }
     let dr = -prm.shift_rate * prm.dt * g;
     ghost[i] = dr;

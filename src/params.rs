@@ -76,6 +76,8 @@ pub struct Params {
     pub shift_rate: f64,
     /// Correct shifted particles' velocities, `δv = (δr·∇)v` (`fluid.shift_velocity`).
     pub shift_velocity: bool,
+    /// Shift fluid particles with a membrane neighbour too (`fluid.shift_near_membrane`).
+    pub shift_near_membrane: bool,
     /// Background pressure `p_b` added to the EOS (0 in the paper's scheme).
     pub background_pressure: f64,
     /// The transport velocity's background pressure `p_b`; 0: the paper's
@@ -148,6 +150,7 @@ impl Params {
             background_pressure: scene.file.fluid.background_pressure,
             shift_rate: scene.file.fluid.shifting * h * scene.velocity_max,
             shift_velocity: scene.file.fluid.shift_velocity,
+            shift_near_membrane: scene.file.fluid.shift_near_membrane,
             transport_pressure: if scheme.transports() {
                 let f = &scene.file.fluid;
                 let c = scene.sound_speed;

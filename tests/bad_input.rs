@@ -137,6 +137,11 @@ fn scheme_keys_go_with_their_scheme() {
             "must be >= 0",
         );
     }
+    assert_names(
+        "fluid.shift_near_membrane=false",
+        "fluid.shift_near_membrane",
+        "needs fluid.shifting > 0",
+    );
     assert_all_name(
         &[edac, "fluid.tensile_control=true"],
         "fluid.tensile_control",

@@ -877,17 +877,7 @@ fn cpu_shift(
     plan: &Plan,
     s0: &State,
 ) -> (State, Vec<DVec2>, Vec<DVec2>) {
-    let (mut s, nb) = sorted_with_density(geo, prm, s0);
-    eos::eos(&s.rho, &s.kind, prm, &mut s.p);
-    wall::wall_pressure(
-        &nb,
-        &s.pos,
-        &s.kind,
-        prm,
-        &mut Scratch::default(),
-        &mut s.rho,
-        &mut s.p,
-    );
+    let (s, nb) = sorted_with_pressure(geo, prm, s0);
     let mut d = vec![DVec2::ZERO; s.len()];
     let mut a = vec![DVec2::ZERO; s.len()];
     shift::shift(
@@ -918,6 +908,56 @@ fn shift_matches_its_cpu_twin_and_moves_only_fluid() {
     assert!(
         !moved(Kind::Membrane) && !moved(Kind::Wall),
         "membrane nodes and walls are material and must not shift"
+    );
+}
+
+/// `fluid.shift_near_membrane = false`: no fluid particle with a membrane
+/// node within `2h` shifts, on either backend, and every other particle
+/// shifts as with the default; the default does shift some of those the
+/// key holds (else the check would be empty).
+#[test]
+fn shift_away_from_the_membrane_matches_its_cpu_twin() {
+    let (scene, s0, rings) =
+        hostile_scene_with(&["fluid.shifting=5", "fluid.shift_near_membrane=false"]);
+    let (geo, prm, gpu) = gpu_of(&scene, &s0, &rings);
+    assert!(!prm.shift_near_membrane);
+    let plan = Plan::new(&scene, &rings, &s0, &geo);
+    let (s, d, _) = cpu_shift(&geo, &prm, &plan, &s0);
+    let everywhere = Params {
+        shift_near_membrane: true,
+        ..prm
+    };
+    let (_, d_all, _) = cpu_shift(&geo, &everywhere, &plan, &s0);
+    gpu.run_stages(&["sort", "density", "eos", "wall_pressure", "shift"]);
+    let (_, gd, _, _) = gpu.read_fields();
+    let e = rel_err(&flat2(&gd), &flat2d(&d));
+    assert!(e < 10.0 * TOL, "shift away from the membrane: {e:e}");
+    let (_, nb) = sorted_with_pressure(&geo, &prm, &s0);
+    let membrane = Kind::Membrane as u32;
+    let near = |i: usize| {
+        let mut any = false;
+        nb.for_each(i, &s.pos, |q| {
+            any |= q.r2() < prm.support2 && q.r2() > 0.0 && s.kind[q.j as usize] == membrane;
+        });
+        any
+    };
+    let fluid = |i: usize| s.kind[i] == Kind::Plasma as u32 || s.kind[i] == Kind::Cytoplasm as u32;
+    let mut held = 0;
+    for i in (0..s.len()).filter(|&i| fluid(i)) {
+        if near(i) {
+            assert_eq!(
+                d[i],
+                DVec2::ZERO,
+                "particle {i} next to the membrane shifted"
+            );
+            held += usize::from(d_all[i] != DVec2::ZERO);
+        } else {
+            assert_eq!(d[i], d_all[i], "particle {i} away from the membrane");
+        }
+    }
+    assert!(
+        held > 0,
+        "the default shifts none of the particles next to the membrane"
     );
 }
 

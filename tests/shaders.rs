@@ -275,6 +275,7 @@ fn params_from(v: &serde_json::Value) -> GpuParams {
         edac_relaxation_rate: f("edac_relaxation_rate"),
         density_diffusion: f("density_diffusion"),
         tensile_control: u("tensile_control"),
+        shift_near_membrane: u("shift_near_membrane"),
     }
 }
 

@@ -30,6 +30,10 @@ shear-coarse-delta-tic|shear-coarse|$D $T
 shear-coarse-delta-shift|shear-coarse|$D $S
 shear-coarse-delta-shift-tic|shear-coarse|$D $S $T
 shear-coarse-delta-shift-tic-1.6|shear-coarse|$D $S $T $(hd 1.6)
+shear-coarse-delta-shift-tic-away|shear-coarse|$D $S $T --set fluid.shift_near_membrane=false
+shear-coarse-delta-shift-tic-away-1.6|shear-coarse|$D $S $T --set fluid.shift_near_membrane=false $(hd 1.6)
+shear-coarse-delta-1.6|shear-coarse|$D $(hd 1.6)
+shear-coarse-paper-1.6|shear-coarse|$(hd 1.6)
 "
 for h in 1.2 1.3 1.4 1.5 1.6; do
   for f in poiseuille couette; do

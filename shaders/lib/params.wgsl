@@ -50,6 +50,7 @@ struct Params {
     edac_relaxation_rate: f32, // 1/τ of EDAC's pull of the cytoplasm's p to c²(ρ - ρ0) (0: none)
     density_diffusion: f32,  // δ-SPH's δ (stages `continuity`, `continuity_step`; 0 in other schemes)
     tensile_control: u32,    // 1: Sun et al.'s tensile-instability control in stage `pressure` (fluid.tensile_control)
+    shift_near_membrane: u32, // 0: no shift for a fluid particle with a membrane node within 2h (fluid.shift_near_membrane)
 }
 
 // One membrane node: its ring neighbours by id and its rest geometry.

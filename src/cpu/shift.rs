@@ -5,7 +5,9 @@
 //! 2017 is this with A = 4), U the flow's largest velocity. It evens out the
 //! particle arrangement that shear disorders, whose pressure noise brakes a
 //! turning ring (docs/cell.md, "The exact answers"). Membrane nodes and
-//! walls are material and do not shift. Evaluated at r̃ with its densities
+//! walls are material and do not shift, and with `fluid.shift_near_membrane
+//! = false` neither does a fluid particle with a membrane node within `2h`.
+//! Evaluated at r̃ with its densities
 //! and added to the corrector's positions (eq. 2.18).
 //!
 //! Velocities are left as they are unless `fluid.shift_velocity` is set. Then
@@ -72,6 +74,7 @@ pub fn shift(
             }
             // ∇C_i = Σ_j (m_j/ρ_j) ∇_i W_ij; G_i and M_i as above.
             let mut gc = DVec2::ZERO;
+            let mut membrane = false;
             let (mut gv, mut m) = ([0.0; 4], [0.0; 3]);
             nb.for_each(i, pos, |q| {
                 let r2 = q.r2();
@@ -79,6 +82,7 @@ pub fn shift(
                     return;
                 }
                 let j = q.j as usize;
+                membrane |= kind[j] == Kind::Membrane as u32;
                 let f = prm.mass_of(kind[j]) / rho[j] * q.dwdr / r2.sqrt();
                 gc += f * q.r;
                 if prm.shift_velocity && kind[j] != Kind::Wall as u32 {
@@ -94,6 +98,9 @@ pub fn shift(
                     m[2] -= q.r[1] * w[1];
                 }
             });
+            if membrane && !prm.shift_near_membrane {
+                return;
+            }
             let s = -prm.shift_rate * dt;
             *d = s * gc;
             if prm.shift_velocity {

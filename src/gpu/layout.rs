@@ -58,6 +58,7 @@ pub struct GpuParams {
     pub edac_relaxation_rate: f32,
     pub density_diffusion: f32,
     pub tensile_control: u32,
+    pub shift_near_membrane: u32,
 }
 
 /// A uniform struct's bytes in WGSL's uniform layout (encase).

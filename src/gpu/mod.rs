@@ -1566,6 +1566,7 @@ fn gpu_params(
         // 0 unless the Plan has `shift` (A = 0, or a flow at rest).
         shift_rate: prm.shift_rate as f32,
         shift_velocity: prm.shift_velocity as u32,
+        shift_near_membrane: prm.shift_near_membrane as u32,
         transport_pressure: prm.transport_pressure as f32,
         transport_h: prm.transport_h as f32,
         transport_rest_volume: prm.transport_rest_volume as u32,

@@ -172,6 +172,13 @@ pub struct Fluid {
     /// paper's and δ-SPH's pressure form only. Off by default.
     #[serde(default)]
     pub tensile_control: bool,
+    /// Whether shifting moves a fluid particle with a membrane node within
+    /// `2h` (true, Lind et al.'s shift everywhere, the default); false
+    /// leaves those particles where their velocity takes them, as a free
+    /// surface's are left by Sun et al., since the concentration the shift
+    /// follows is not even across a membrane of nodes.
+    #[serde(default = "yes")]
+    pub shift_near_membrane: bool,
     /// Ring neighbours on each side of a membrane node that exert no SPH
     /// pressure on it (0, 1 or 2): a spring already sets their spacing, and
     /// their pairwise pressure would pre-stretch the membrane (docs/architecture.md).
@@ -471,6 +478,7 @@ pub const MAX_SITES: f64 = 1e8;
 fn yes() -> bool {
     true
 }
+
 pub(crate) fn one() -> f64 {
     1.0
 }
@@ -1051,6 +1059,12 @@ fn check_scheme(f: &Fluid, bad: Bad) -> Result<()> {
         if !(d.is_finite() && d >= 0.0) {
             return Err(bad("fluid.density_diffusion", format!("{d} must be >= 0")));
         }
+    }
+    if !f.shift_near_membrane && f.shifting == 0.0 {
+        return Err(bad(
+            "fluid.shift_near_membrane",
+            "says where shifting acts, so it needs fluid.shifting > 0".to_string(),
+        ));
     }
     if f.tensile_control && f.scheme.transports() {
         return Err(bad(
