@@ -48,6 +48,7 @@ run_one() {
   RAYON_NUM_THREADS=1 "$RBC" run "cases/$scene.toml" --backend cpu --frames 0 $ov \
     --out "/tmp/tensile/$name" --force >"/tmp/tensile/$name.log" 2>&1
   cp "/tmp/tensile/$name/summary.json" "$OUT/$name-summary.json"
+  cp "/tmp/tensile/$name/metrics.csv" "$OUT/$name-metrics.csv"
 }
 export -f run_one
 export RBC OUT
@@ -57,3 +58,4 @@ printf '%s\n' "$RUNS" | grep . | grep -E "^(${ONLY:-.*})\|" | xargs -P 2 -I{} ba
 "$RBC" run cases/taylor-green.toml --backend gpu --frames 0 $D $S $T $(hd 1.6) \
   --out /tmp/tensile/tg-delta-shift-tic-1.6-gpu --force >/tmp/tensile/tg-gpu.log 2>&1
 cp /tmp/tensile/tg-delta-shift-tic-1.6-gpu/summary.json "$OUT/tg-delta-shift-tic-1.6-gpu-summary.json"
+cp /tmp/tensile/tg-delta-shift-tic-1.6-gpu/metrics.csv "$OUT/tg-delta-shift-tic-1.6-gpu-metrics.csv"
