@@ -2,8 +2,8 @@
 // Monaghan's (2000) artificial stress R_ij f_ij^4, f = W(r)/W(dx), R_i =
 // ε|p_i|/ρ_i² where p_i < 0 (eq. 2.17), ε₊ p_i/ρ_i² where p_i > 0 (0 in the
 // paper's scheme), p/ρ² and R taken from `pterm`; with Sun et al.'s
-// tensile-instability control a particle with p_i < 0 takes (p_j - p_i)/(ρ_i
-// ρ_j) + R_ij f_ij^4 instead (ε is 0 then). In the transport-velocity
+// tensile-instability control (fluid.tensile_control) a particle with p_i < 0
+// takes (p_j - p_i)/(ρ_i ρ_j) + R_ij f_ij^4 instead (ε is 0 then). In the transport-velocity
 // and EDAC schemes Adami et al.'s form instead (entry point
 // `pressure_transported`): a_i = (1/m_i)
 // Σ_j (V_i² + V_j²) (½(A_i + A_j)·∇W - (p̃_ij - P_i) ∇W), p̃_ij = (ρ_j p_i +
@@ -51,14 +51,19 @@ fn passes_over(i: u32) -> bool {
     return false;
 }
 
-// The paper's form, from each particle's `pterm` (p/ρ², R).
+// The paper's form, from each particle's `pterm`. With the tensile-instability
+// control, where p_i < 0, i's side of each pair is (p_j - p_i)/(ρ_i ρ_j) +
+// R_ij f_ij^4 = (p_j/ρ_j)(1/ρ_i) - (p_i/ρ_i)(1/ρ_j) + R_ij f_ij^4, from the
+// (p/ρ, 1/ρ) that `set_pterm` writes into `pterm` then.
 @compute @workgroup_size(64)
 fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (passes_over(i)) { return; }
     let p = pos[i].xy;
     let pl = pos[i].zw;
-    let ti = pterm[i];
+    let ui = pterm[i];
+    let ti = paper_terms(ui);
+    let tension = prm.tensile_control != 0u && ui.x < 0.0;
     let nbr = bonded_ids(i);
     var s = vec2<f32>(0.0, 0.0);
     var it = neighbors_of(i, p, pl);
@@ -66,12 +71,23 @@ fn pressure(@builtin(global_invocation_id) gid: vec3<u32>) {
         let q = it.q;
         if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !is_bonded(nbr, q.j)) {
             let rr = sqrt(q.r_sq);
-            let tj = pterm[q.j];
-            let term = ti.x + tj.x + artificial_part(ti.y, tj.y, rr);
+            let uj = pterm[q.j];
+            let tj = paper_terms(uj);
+            let art = artificial_part(ti.y, tj.y, rr);
+            var term = ti.x + tj.x + art;
+            if (tension) { term = uj.x * ui.y - ui.x * uj.y + art; }
             s -= mass_of(kind[q.j]) * term * kernel_dwdr(rr, prm.h) / rr * q.r;
         }
     }
     acc[i] = s;
+}
+
+// A particle's (p/ρ², R) from its `pterm`: as it is, or, with the tensile
+// control, from its (p/ρ, 1/ρ) (R = ε₊ max(p/ρ², 0), ε being 0 then).
+fn paper_terms(t: vec2<f32>) -> vec2<f32> {
+    if (prm.tensile_control == 0u) { return t; }
+    let a = t.x * t.y;
+    return vec2<f32>(a, prm.epsilon_positive * max(a, 0.0));
 }
 
 // The artificial stress's part of a pair term, R_ij f_ij^4, from each side's R.
@@ -82,39 +98,6 @@ fn artificial_part(ri: f32, rj: f32, rr: f32) -> f32 {
         return (ri + rj) * f2 * f2;
     }
     return 0.0;
-}
-
-// The paper's form with Sun et al.'s tensile-instability control (entry
-// point of stage `pressure` where fluid.tensile_control is set): where
-// p_i < 0, i's side of each pair is (p_j - p_i)/(ρ_i ρ_j) + R_ij f_ij^4 =
-// (p_j/ρ_j)(1/ρ_i) - (p_i/ρ_i)(1/ρ_j) + R_ij f_ij^4, the paper's pair term
-// elsewhere, all from each particle's (p/ρ, 1/ρ) in `pterm` (`set_pterm`):
-// p/ρ² is their product and R = ε₊ max(p/ρ², 0), ε being 0.
-@compute @workgroup_size(64)
-fn pressure_tension(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    if (passes_over(i)) { return; }
-    let p = pos[i].xy;
-    let pl = pos[i].zw;
-    let ti = pterm[i];
-    let ai = ti.x * ti.y;
-    let ri = prm.epsilon_positive * max(ai, 0.0);
-    let nbr = bonded_ids(i);
-    var s = vec2<f32>(0.0, 0.0);
-    var it = neighbors_of(i, p, pl);
-    while (next_neighbor(&it)) {
-        let q = it.q;
-        if (q.r_sq < prm.support_sq && q.r_sq > 0.0 && !is_bonded(nbr, q.j)) {
-            let rr = sqrt(q.r_sq);
-            let tj = pterm[q.j];
-            let aj = tj.x * tj.y;
-            let art = artificial_part(ri, prm.epsilon_positive * max(aj, 0.0), rr);
-            var term = ai + aj + art;
-            if (ti.x < 0.0) { term = tj.x * ti.y - ti.x * tj.y + art; }
-            s -= mass_of(kind[q.j]) * term * kernel_dwdr(rr, prm.h) / rr * q.r;
-        }
-    }
-    acc[i] = s;
 }
 
 // The transport-velocity and EDAC schemes' form: the stage's pipeline in

@@ -151,9 +151,6 @@ pub struct Plan {
     /// δ-SPH's density evolved in place of the summation (`fluid.scheme =
     /// "delta-sph"`, stage `continuity`).
     pub continuity: bool,
-    /// Sun et al.'s tensile-instability control in stage `pressure`
-    /// (`fluid.tensile_control`), in place of the artificial stress for tension.
-    pub tensile_control: bool,
     /// Evaluations (two a step) between neighbour-grid sorts
     /// (`resolution.sort_every`, or the CPU path's default; 1: a sort before
     /// each; [`Plan::for_gpu`] gives the GPU path's).
@@ -232,7 +229,6 @@ impl Plan {
             transport,
             edac,
             continuity,
-            tensile_control,
             sort_every,
             skin,
             speeds,

@@ -403,7 +403,7 @@ fn background_pressure_matches_its_cpu_twin() {
 
 /// Sun et al.'s tensile-instability control (`fluid.tensile_control`), with a
 /// negative background pressure so that most particles are in tension: the
-/// GPU's `pressure_tension` matches its CPU twin, and the control changes the
+/// GPU's `pressure` stage in that form matches its CPU twin, and the control changes the
 /// acceleration by far more than the parity bound (a shader that ignored it,
 /// or the CPU's form without it, would fail).
 #[test]

@@ -295,7 +295,7 @@ fn every_stage_binds_only_what_it_uses_within_webgpu_limits() {
     let entries = layout::STAGES
         .iter()
         .map(|s| (s.0, s.0))
-        .chain(layout::SCHEME_ENTRIES.iter().map(|e| (e.stage, e.entry)));
+        .chain(layout::SCHEME_ENTRIES.iter().map(|e| (e.0, e.1)));
     for (stem, entry) in entries {
         let src = layout::stage_source(stem).unwrap();
         let used = reflect::bindings(&src, entry).unwrap();

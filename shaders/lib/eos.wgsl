@@ -23,7 +23,7 @@ fn artificial_r(p: f32, r: f32) -> f32 {
 
 // Particle i's pressure terms into `pterm`, from its pressure and density:
 // (p/ρ², R), or with the tensile-instability control (p/ρ, 1/ρ), from which
-// `pressure_tension` makes p/ρ², R (ε is 0 there) and (p_j - p_i)/(ρ_i ρ_j).
+// stage `pressure` makes p/ρ², R (ε is 0 there) and (p_j - p_i)/(ρ_i ρ_j).
 fn set_pterm(i: u32) {
     let p = prs[i];
     let r = rho[i];

@@ -389,7 +389,7 @@ pub fn fused_stages(name: &str) -> Vec<&'static str> {
 /// part's split stage (the first, for a part of several: [`ends_several`]),
 /// or the stage a scheme's dispatch goes before, else its own name.
 pub fn plan_stage_of(part: &'static str) -> &'static str {
-    let scheme = SCHEME_ENTRIES.iter().map(|e| (e.stage, e.before));
+    let scheme = SCHEME_ENTRIES.iter().map(|e| (e.0, e.2));
     SPLIT
         .into_iter()
         .chain(scheme)
@@ -453,76 +453,28 @@ pub fn fused_source(name: &str) -> Result<String> {
 /// only what its form reads, so the paper's `pressure` fits 8 storage
 /// buffers, and the transported form's pair sweep does too, reading each
 /// particle's terms that `pressure_terms` and `pressure_bonds` write.
-pub const SCHEME_ENTRIES: [SchemeEntry; 2] = [
-    SchemeEntry {
-        form: Form::Transported,
-        stage: "pressure",
-        entry: "pressure_transported",
-        before: &["pressure_terms", "pressure_bonds"],
-    },
-    SchemeEntry {
-        form: Form::Tension,
-        stage: "pressure",
-        entry: "pressure_tension",
-        before: &[],
-    },
-];
+pub const SCHEME_ENTRIES: [(&str, &str, &[&str]); 1] = [(
+    "pressure",
+    "pressure_transported",
+    &["pressure_terms", "pressure_bonds"],
+)];
 
-/// One row of [`SCHEME_ENTRIES`].
-pub struct SchemeEntry {
-    /// The form that takes this pipeline.
-    pub form: Form,
-    /// The Plan's stage.
-    pub stage: &'static str,
-    /// Its entry point in that form.
-    pub entry: &'static str,
-    /// The dispatches that go before it there.
-    pub before: &'static [&'static str],
-}
-
-/// The form of the pressure stage a Plan runs, which picks its pipeline.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Form {
-    /// The paper's pair term (δ-SPH's too).
-    Paper,
-    /// The paper's with Sun et al.'s tensile-instability control, whose
-    /// pair sweep reads each particle's `(p/ρ, 1/ρ)`, which `set_pterm`
-    /// writes into `pterm` in that form, so that it binds and reads no more
-    /// than the paper's.
-    Tension,
-    /// Adami et al.'s (the transport-velocity and EDAC schemes).
-    Transported,
-}
-
-impl Form {
-    /// The form of `plan`'s pressure stage.
-    pub fn of(plan: &crate::plan::Plan) -> Form {
-        if plan.transport {
-            Form::Transported
-        } else if plan.tensile_control {
-            Form::Tension
-        } else {
-            Form::Paper
-        }
-    }
-}
-
-/// The row of [`SCHEME_ENTRIES`] for stage `stem` in `form`, if any.
-fn scheme_entry(stem: &str, form: Form) -> Option<&'static SchemeEntry> {
+/// The entry point of stage `stem` (its own name) in a scheme that
+/// transports the particles or not.
+pub fn entry_for(stem: &'static str, transports: bool) -> &'static str {
     SCHEME_ENTRIES
         .iter()
-        .find(|e| e.form == form && e.stage == stem)
+        .find(|e| transports && e.0 == stem)
+        .map_or(stem, |e| e.1)
 }
 
-/// The entry point of stage `stem` (its own name) in `form`.
-pub fn entry_for(stem: &'static str, form: Form) -> &'static str {
-    scheme_entry(stem, form).map_or(stem, |e| e.entry)
-}
-
-/// The dispatches of stage `stem` in `form`: those that go before it
-/// there, then its own.
-pub fn dispatches_of(stem: &str, form: Form) -> Vec<&str> {
-    let before = scheme_entry(stem, form).map_or(&[][..], |e| e.before);
+/// The dispatches of stage `stem` in a scheme that transports the
+/// particles or not: those that go before it there, then its own.
+pub fn dispatches_of(stem: &str, transports: bool) -> Vec<&str> {
+    let before = SCHEME_ENTRIES
+        .iter()
+        .find(|e| transports && e.0 == stem)
+        .map_or(&[][..], |e| e.2);
     before.iter().copied().chain([stem]).collect()
 }
 
@@ -602,7 +554,7 @@ pub fn storage_needs() -> crate::error::Result<(u32, u32)> {
     let entries = STAGES
         .iter()
         .map(|s| (s.0, s.0))
-        .chain(SCHEME_ENTRIES.iter().map(|e| (e.stage, e.entry)));
+        .chain(SCHEME_ENTRIES.iter().map(|e| (e.0, e.1)));
     for (stem, entry) in entries {
         let src = stage_source(stem)?;
         stage = stage.max(reflect::storage_count(&reflect::bindings(&src, entry)?));

@@ -292,11 +292,11 @@ fn evaluations(plan: &Plan) -> [Vec<&'static str>; 2] {
         .iter()
         .position(|s| *s == Stage::Predict)
         .map_or(plan.stages.len(), |k| k + 1);
-    let form = layout::Form::of(plan);
+    let transports = plan.transport;
     let names = |st: &[Stage]| -> Vec<&'static str> {
         st.iter()
             .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
-            .flat_map(|s| layout::dispatches_of(s.name(), form))
+            .flat_map(|s| layout::dispatches_of(s.name(), transports))
             .collect()
     };
     [names(&plan.stages[..k]), names(&plan.stages[k..])]
@@ -1092,8 +1092,8 @@ impl GpuBackend {
                 });
                 // A scheme's dispatches before the stage too; a split stage
                 // the device could not build whole runs as its parts.
-                let form = layout::Form::of(&self.plan);
-                for d in layout::dispatches_of(st, form) {
+                let transports = self.plan.transport;
+                for d in layout::dispatches_of(st, transports) {
                     let count = self.items(d);
                     if count == 0 {
                         continue;
@@ -1306,7 +1306,7 @@ fn stage_pipelines(
         };
         [bg(|k| k), bg(swapped)]
     };
-    let form = layout::Form::of(plan);
+    let transports = plan.transport;
     let wanted: Vec<&str> = [
         "sort_keys",
         "cell_ranges",
@@ -1320,7 +1320,7 @@ fn stage_pipelines(
         plan.stages
             .iter()
             .filter(|s| !matches!(s, Stage::Sort | Stage::CellRanges))
-            .flat_map(|s| layout::dispatches_of(s.name(), form)),
+            .flat_map(|s| layout::dispatches_of(s.name(), transports)),
     )
     .flat_map(layout::fused_stages)
     .collect();
@@ -1339,7 +1339,7 @@ fn stage_pipelines(
     let stages = layout::STAGES.iter().filter(|s| wanted.contains(&s.0));
     let sources: Vec<(&str, &str, String)> = stages
         .map(|&(stem, _, _)| {
-            let entry = layout::entry_for(stem, form);
+            let entry = layout::entry_for(stem, transports);
             layout::stage_source(stem).map(|src| (stem, entry, src))
         })
         .chain(fused)
